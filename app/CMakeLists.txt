@@ -1,0 +1,24 @@
+# The Qt Widgets application: MainWindow, VolumeView, RenderController, dock
+# panels, the scene model and the command line.
+find_package(Qt6 REQUIRED COMPONENTS Concurrent)
+configure_file(Version.h.in ${CMAKE_CURRENT_BINARY_DIR}/Version.h @ONLY)
+
+add_library(fovea_app STATIC
+  Scene.h Scene.cpp
+  VolumeLoader.h VolumeLoader.cpp
+  CpuSceneRenderer.h CpuSceneRenderer.cpp
+  RenderController.h RenderController.cpp
+  VolumeView.h VolumeView.cpp
+  WindowLevelDock.h WindowLevelDock.cpp
+  MainWindow.h MainWindow.cpp
+  Commands.h CommandLine.h CommandLine.cpp
+  RenderCommand.cpp InfoCommand.cpp GazeCommand.cpp
+)
+target_include_directories(fovea_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(fovea_app
+  PUBLIC fovea_render fovea_tools fovea_dicom fovea_resources Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
+  PRIVATE fovea_warnings)
+
+add_executable(fovea main.cpp)
+target_link_libraries(fovea PRIVATE fovea_app fovea_warnings)
+install(TARGETS fovea RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

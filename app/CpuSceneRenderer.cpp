@@ -1,0 +1,49 @@
+#include "CpuSceneRenderer.h"
+
+namespace fovea {
+
+CpuSceneRenderer::CpuSceneRenderer(std::shared_ptr<const Volume> volume)
+    : m_volume(std::move(volume)) {}
+
+Camera CpuSceneRenderer::cameraFor(const Scene& scene) const {
+    if (scene.camera)
+        return *scene.camera;
+    double bounds[6];
+    m_volume->bounds(bounds);
+    return resetCamera(bounds, double(scene.viewportWidth) / double(scene.viewportHeight));
+}
+
+RayCastSettings CpuSceneRenderer::settingsFor(const Scene& scene) const {
+    RayCastSettings s;
+    s.sampleDistance = scene.sampleDistance.value_or(m_volume->voxelDiagonal());
+    s.opacityUnitDistance = scene.opacityUnitDistance;
+    s.raysPerPixel = scene.raysPerPixel;
+    s.stepFactor = scene.stepFactor;
+    s.background = scene.background;
+    return s;
+}
+
+const PreparedTransferFunction& CpuSceneRenderer::prepare(const TransferFunction& tf) {
+    if (!m_blocks)
+        m_blocks.emplace(*m_volume);
+    if (!m_prepared || m_preparedFor != tf) {
+        m_prepared = std::make_unique<PreparedTransferFunction>(tf, *m_volume, *m_blocks);
+        m_preparedFor = tf;
+    }
+    return *m_prepared;
+}
+
+CpuSceneRenderer::Frame CpuSceneRenderer::render(const Scene& scene, const std::atomic<bool>* cancel) {
+    Frame frame;
+    frame.image = QImage(scene.viewportWidth, scene.viewportHeight, QImage::Format_RGBA8888);
+    frame.image.fill(Qt::black);
+    const PreparedTransferFunction& tf = prepare(scene.tf);
+    CpuRayCaster caster(*m_volume, *m_blocks);
+    frame.stats = caster.render(cameraFor(scene), scene.viewportWidth, scene.viewportHeight,
+                                {0, 0, scene.viewportWidth, scene.viewportHeight}, tf,
+                                settingsFor(scene), frame.image.bits(), frame.image.bytesPerLine(),
+                                cancel);
+    return frame;
+}
+
+} // namespace fovea

@@ -1,0 +1,44 @@
+#pragma once
+
+#include "CpuRayCaster.h"
+#include "MinMaxBlocks.h"
+#include "Scene.h"
+#include "Volume.h"
+
+#include <QImage>
+
+#include <atomic>
+#include <memory>
+#include <optional>
+
+namespace fovea {
+
+// Renders a Scene's whole view on the CPU at full resolution. Keeps what
+// does not change between frames: the min/max blocks per volume and the
+// classification of the last transfer function.
+class CpuSceneRenderer {
+  public:
+    explicit CpuSceneRenderer(std::shared_ptr<const Volume> volume);
+
+    const Volume& volume() const { return *m_volume; }
+    // The scene's camera, or VTK's default camera reset on the volume.
+    Camera cameraFor(const Scene& scene) const;
+    RayCastSettings settingsFor(const Scene& scene) const;
+    // Builds the min/max blocks once, and the table and empty-space map when
+    // the TF changed.
+    const PreparedTransferFunction& prepare(const TransferFunction& tf);
+
+    struct Frame {
+        QImage image; // RGBA8888, viewport-sized, row 0 at the top
+        RayCastStats stats;
+    };
+    Frame render(const Scene& scene, const std::atomic<bool>* cancel = nullptr);
+
+  private:
+    std::shared_ptr<const Volume> m_volume;
+    std::optional<MinMaxBlocks> m_blocks; // built on first use, off the GUI thread
+    std::optional<TransferFunction> m_preparedFor;
+    std::unique_ptr<PreparedTransferFunction> m_prepared;
+};
+
+} // namespace fovea

@@ -1,0 +1,136 @@
+#include "Commands.h"
+#include "MainWindow.h"
+#include "VolumeView.h"
+#include "Version.h"
+
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QFileInfo>
+#include <QSurfaceFormat>
+#include <QTimer>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+namespace {
+
+using namespace fovea;
+
+struct GuiOptions {
+    QString path = QStringLiteral("phantom:cenovix");
+    QString screenshot;
+};
+
+// Parses the workstation's own options; returns an exit code when done.
+int parseGuiOptions(int argc, char** argv, GuiOptions& options) {
+    QCoreApplication app(argc, argv);
+    QCommandLineParser parser;
+    parser.setApplicationDescription(
+        "Fovea: hybrid CPU-GPU volume ray casting for large CT/MR volumes.\n\n"
+        "Subcommands (run 'fovea COMMAND --help'):\n"
+        "  info PATH [--series UID]      describe image series as JSON\n"
+        "  render SCENE.json --out F.png render one frame headless\n"
+        "  gaze SOURCE [--seconds S]     check an eye tracker");
+    parser.addHelpOption();
+    parser.addVersionOption();
+    parser.addPositionalArgument("path", "Volume to open: a DICOM folder/file, DICOMDIR, NRRD, "
+                                         "MHA, NIfTI or phantom:NAME (default phantom:cenovix).",
+                                 "[PATH]");
+    const QCommandLineOption screenshot(
+        "screenshot", "Open the workstation, write its window to FILE once the first frame shows, and quit.",
+        "FILE");
+    parser.addOption(screenshot);
+    if (!parser.parse(app.arguments())) {
+        std::fprintf(stderr, "fovea: %s\n", qPrintable(parser.errorText()));
+        return ExitUsage;
+    }
+    if (parser.isSet("help")) {
+        std::fputs(qPrintable(parser.helpText()), stdout);
+        return ExitOk;
+    }
+    if (parser.isSet("version")) {
+        std::printf("fovea %s\n", FOVEA_VERSION);
+        return ExitOk;
+    }
+    const QStringList positional = parser.positionalArguments();
+    if (positional.size() > 1) {
+        std::fprintf(stderr, "fovea: expected at most one PATH, got %lld\n", qlonglong(positional.size()));
+        return ExitUsage;
+    }
+    if (!positional.isEmpty())
+        options.path = positional.first();
+    options.screenshot = parser.value(screenshot);
+    return -1;
+}
+
+bool haveDisplay() {
+    const QByteArray platform = qgetenv("QT_QPA_PLATFORM");
+    if (!platform.isEmpty() && !platform.startsWith("xcb") && !platform.startsWith("wayland"))
+        return true;
+    return !qEnvironmentVariableIsEmpty("DISPLAY") || !qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY");
+}
+
+int runWorkstation(int argc, char** argv, const GuiOptions& options) {
+    QSurfaceFormat format;
+    format.setVersion(3, 3);
+    format.setProfile(QSurfaceFormat::CoreProfile);
+    QSurfaceFormat::setDefaultFormat(format);
+    QApplication app(argc, argv);
+    MainWindow window;
+    window.resize(1100, 640);
+    window.show();
+    int exitCode = ExitOk;
+    if (!options.screenshot.isEmpty()) {
+        QObject::connect(&window, &MainWindow::loadFailed, &app, [&](const QString& message) {
+            std::fprintf(stderr, "fovea: %s\n", qPrintable(message));
+            exitCode = ExitBadInput;
+            app.quit();
+        });
+        QObject::connect(&window, &MainWindow::frameShown, &app, [&] {
+            // Let the window finish painting the docks around the view.
+            QTimer::singleShot(200, &app, [&] {
+                const QString path = QFileInfo(options.screenshot).absoluteFilePath();
+                if (window.grab().save(path, "PNG")) {
+                    std::printf("fovea: wrote the workstation's first frame to %s\n", qPrintable(path));
+                } else {
+                    std::fprintf(stderr, "fovea: cannot write %s\n", qPrintable(path));
+                    exitCode = ExitBadInput;
+                }
+                app.quit();
+            });
+        });
+    }
+    window.openVolume(options.path);
+    const int rc = app.exec();
+    return exitCode != ExitOk ? exitCode : rc;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    QCoreApplication::setApplicationName("fovea");
+    QCoreApplication::setOrganizationName("Fovea");
+    QCoreApplication::setApplicationVersion(FOVEA_VERSION);
+
+    const QString command = argc > 1 ? QString::fromLocal8Bit(argv[1]) : QString();
+    if (command == "info" || command == "render" || command == "gaze") {
+        QCoreApplication app(argc, argv);
+        const QStringList args = app.arguments().mid(2);
+        if (command == "info")
+            return runInfoCommand(args);
+        if (command == "render")
+            return runRenderCommand(args);
+        return runGazeCommand(args);
+    }
+
+    GuiOptions options;
+    if (const int code = parseGuiOptions(argc, argv, options); code >= 0)
+        return code;
+    if (!haveDisplay()) {
+        std::fprintf(stderr, "fovea: no display to open the workstation on; run it under "
+                             "xvfb-run, or render headless with 'fovea render'\n");
+        return ExitBadInput;
+    }
+    return runWorkstation(argc, argv, options);
+}

@@ -1,0 +1,24 @@
+#pragma once
+
+#include "Volume.h"
+
+#include <string>
+#include <vector>
+
+namespace fovea {
+
+// NRRD, MetaImage and NIfTI through ITK's ImageIO. Orientation is ITK's
+// physical space, which is LPS like DICOM.
+bool isVolumeFileName(const std::string& path);
+
+struct VolumeFile {
+    Volume volume;
+    std::vector<std::string> warnings;
+};
+
+// Reads straight into the Volume's buffer when the file holds int16;
+// other types get the linear value map that keeps their range (DESIGN.md).
+// Throws InputError with a one-line reason.
+VolumeFile readVolumeFile(const std::string& path);
+
+} // namespace fovea

@@ -1,0 +1,56 @@
+#pragma once
+
+#include "Vec3.h"
+
+namespace fovea {
+
+// vtkCamera semantics: position, focal point, view-up, vertical view angle in
+// degrees, perspective or parallel projection (parallelScale = half the view
+// height in mm).
+struct Camera {
+    Vec3 position{0, 0, 1};
+    Vec3 focalPoint{0, 0, 0};
+    Vec3 viewUp{0, 1, 0};
+    double viewAngle = 30.0;
+    bool parallel = false;
+    double parallelScale = 1.0;
+
+    Vec3 directionOfProjection() const { return normalized(focalPoint - position); }
+    friend bool operator==(const Camera&, const Camera&) = default;
+};
+
+// A fresh vtkCamera followed by vtkRenderer::ResetCamera(bounds) for a
+// viewport of the given aspect (width / height). Bounds: x0,x1,y0,y1,z0,z1.
+Camera resetCamera(const double bounds[6], double aspect, Camera camera = {});
+
+struct Ray {
+    Vec3 origin;
+    Vec3 direction; // unit length
+};
+
+// Rays through pixel positions of a viewport. Pixel (x, y) has its centre at
+// (x + 0.5, y + 0.5); row 0 is the top of the view (the view-up side).
+class ViewRays {
+  public:
+    ViewRays(const Camera& camera, int width, int height);
+    Ray through(double px, double py) const;
+
+  private:
+    Camera m_camera;
+    Vec3 m_forward, m_right, m_up;
+    double m_halfHeight; // tan(angle/2) for perspective, parallel scale otherwise
+    double m_aspect;
+    int m_width, m_height;
+};
+
+} // namespace fovea
+
+namespace fovea {
+
+// vtkCamera's motions, about the focal point.
+void azimuth(Camera& camera, double degrees);   // about the view-up
+void elevation(Camera& camera, double degrees); // about the right axis
+void dolly(Camera& camera, double factor);      // > 1 moves closer
+void orthogonalizeViewUp(Camera& camera);
+
+} // namespace fovea

@@ -1,0 +1,72 @@
+#pragma once
+
+#include "Camera.h"
+#include "ClassificationTable.h"
+#include "EmptySpaceMap.h"
+#include "MinMaxBlocks.h"
+#include "TransferFunction.h"
+#include "Volume.h"
+
+#include <atomic>
+#include <cstdint>
+
+namespace fovea {
+
+// A rectangle of view pixels, top-left origin.
+struct PixelRect {
+    int x = 0, y = 0, width = 0, height = 0;
+    int64_t area() const { return int64_t(width) * height; }
+    friend bool operator==(PixelRect, PixelRect) = default;
+};
+
+// The per-TF state both passes need: the classification table and the
+// empty-space map derived from it.
+struct PreparedTransferFunction {
+    PreparedTransferFunction(const TransferFunction& tf, const Volume& volume,
+                             const MinMaxBlocks& blocks)
+        : table(tf, volume.valueMap, blocks.storedMin(), blocks.storedMax()),
+          emptySpace(blocks, table) {}
+
+    ClassificationTable table;
+    EmptySpaceMap emptySpace;
+};
+
+struct RayCastSettings {
+    double sampleDistance = 1.0; // mm, before the step factor
+    double opacityUnitDistance = 1.0;
+    int raysPerPixel = 1;        // 1, 4, 16 or 64
+    int stepFactor = 1;          // divides the sample distance
+    double earlyTerminationEpsilon = 0.005;
+    Rgb background;
+    bool emptySpaceSkipping = true;
+    int threads = 0;             // 0: one per core
+};
+
+struct RayCastStats {
+    int64_t samples = 0; // classified samples (not skipped)
+    int64_t rays = 0;
+    bool cancelled = false;
+};
+
+// Full-resolution CPU ray caster of DESIGN.md's optical model: samples at
+// t_k = k * dt from the ray origin, trilinear in index space, one shared
+// classification table, opacity correction, front-to-back compositing, early
+// termination, exact empty-space skipping. Deterministic for any number of
+// threads: each pixel is a pure function of the scene.
+class CpuRayCaster {
+  public:
+    CpuRayCaster(const Volume& volume, const MinMaxBlocks& blocks);
+
+    // Renders `pixels` of a width x height view into an RGBA8 buffer holding
+    // the whole view (rows of `strideBytes`). Rows are interleaved over threads.
+    RayCastStats render(const Camera& camera, int width, int height, PixelRect pixels,
+                        const PreparedTransferFunction& tf, const RayCastSettings& settings,
+                        uint8_t* rgba, int64_t strideBytes,
+                        const std::atomic<bool>* cancel = nullptr) const;
+
+  private:
+    const Volume& m_volume;
+    const MinMaxBlocks& m_blocks;
+};
+
+} // namespace fovea

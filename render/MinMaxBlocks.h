@@ -1,0 +1,38 @@
+#pragma once
+
+#include "Volume.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace fovea {
+
+// Stored-value min/max per block of BlockCells^3 cells, including the
+// one-voxel apron that trilinear reads of the block's cells touch. Built once
+// per volume; every TF change derives its empty-space map from it.
+class MinMaxBlocks {
+  public:
+    static constexpr int BlockShift = 3;
+    static constexpr int BlockCells = 1 << BlockShift;
+
+    MinMaxBlocks() = default;
+    explicit MinMaxBlocks(const Volume& volume);
+
+    Dims blockDims() const { return m_blockDims; }
+    int64_t blockCount() const { return m_blockDims.x * m_blockDims.y * m_blockDims.z; }
+    int64_t blockIndex(int64_t bx, int64_t by, int64_t bz) const {
+        return bx + m_blockDims.x * (by + m_blockDims.y * bz);
+    }
+    int16_t minAt(int64_t block) const { return m_min[size_t(block)]; }
+    int16_t maxAt(int64_t block) const { return m_max[size_t(block)]; }
+    // Stored range of the whole volume.
+    int storedMin() const { return m_storedMin; }
+    int storedMax() const { return m_storedMax; }
+
+  private:
+    Dims m_blockDims;
+    std::vector<int16_t> m_min, m_max;
+    int m_storedMin = 0, m_storedMax = 0;
+};
+
+} // namespace fovea

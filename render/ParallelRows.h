@@ -1,0 +1,18 @@
+#pragma once
+
+#include <atomic>
+#include <functional>
+
+namespace fovea {
+
+// Runs rowFn(row) for every row in [0, rowCount) on `threadCount` threads of
+// the render thread pool, rows interleaved (thread t takes t, t+T, t+2T, ...)
+// as in Gallo & Placitelli. The calling thread takes a share itself, so it is
+// safe to call from a pool thread. Stops early when *cancel becomes true.
+// threadCount <= 0 means one thread per core.
+void runInterleavedRows(int rowCount, int threadCount, const std::function<void(int row)>& rowFn,
+                        const std::atomic<bool>* cancel = nullptr);
+
+int idealRenderThreads();
+
+} // namespace fovea

@@ -1,0 +1,210 @@
+#include "Phantom.h"
+
+#include "ParallelRows.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fovea {
+namespace {
+
+// Anatomy in millimetres relative to the centre of the volume, or in fractions
+// of the field of view where DESIGN.md gives fractions (the body ellipse).
+constexpr double BodySemiX = 0.45; // of the field width: the body fills 90 %
+constexpr double BodySemiY = 0.35; // of the field height: 70 %
+constexpr double FatRimMm = 10.0;
+constexpr double SpineRadiusMm = 18.0;
+constexpr double CorticalShellMm = 3.0;
+constexpr double DiscPeriodMm = 30.0;
+constexpr double DiscHeightMm = 6.0;
+constexpr double AortaRadiusMm = 12.0;
+constexpr double RibPeriodMm = 25.0;
+constexpr double RibHeightMm = 10.0;
+constexpr double RibThicknessMm = 3.0;
+constexpr double RenalArteryRadiusMm = 1.5; // 3 mm wide
+constexpr double KidneySemiMm[3] = {28.0, 24.0, 50.0};
+constexpr double KidneyCortexMm = 7.0;
+
+struct Anatomy {
+    Vec3 extent; // mm spanned by the voxel centres
+    double bodyA, bodyB;
+    Vec3 spine, aorta;
+    double thoraxZ;    // lungs and ribs above this z
+    Vec3 kidney[2];    // centres
+    double lungSemi[2], lungCentreX, lungCentreY, lungZMid, lungZHalf;
+
+    explicit Anatomy(Vec3 e) : extent(e) {
+        bodyA = BodySemiX * e.x;
+        bodyB = BodySemiY * e.y;
+        spine = {0.0, 0.62 * bodyB, 0.0};
+        aorta = {0.25 * SpineRadiusMm, spine.y - SpineRadiusMm - AortaRadiusMm - 6.0, 0.0};
+        thoraxZ = 0.0;
+        const double kidneyZ = -0.25 * e.z;
+        kidney[0] = {-0.48 * bodyA, 0.45 * bodyB, kidneyZ};
+        kidney[1] = {+0.48 * bodyA, 0.45 * bodyB, kidneyZ};
+        lungSemi[0] = 0.30 * bodyA;
+        lungSemi[1] = 0.55 * bodyB;
+        lungCentreX = 0.47 * bodyA;
+        lungCentreY = -0.05 * bodyB;
+        lungZMid = 0.25 * e.z;
+        lungZHalf = 0.26 * e.z;
+    }
+};
+
+double sq(double v) { return v * v; }
+
+bool inKidney(const Anatomy& a, Vec3 p, int side, double shrinkMm) {
+    const Vec3 c = a.kidney[side];
+    return sq((p.x - c.x) / (KidneySemiMm[0] - shrinkMm)) +
+               sq((p.y - c.y) / (KidneySemiMm[1] - shrinkMm)) +
+               sq((p.z - c.z) / (KidneySemiMm[2] - shrinkMm)) <=
+           1.0;
+}
+
+// Distance from p to the segment from a to b in the axial plane of b.
+double renalArteryDistance(const Anatomy& a, Vec3 p, int side) {
+    const Vec3 from{a.aorta.x, a.aorta.y, a.kidney[side].z};
+    const Vec3 to = a.kidney[side];
+    const Vec3 d = to - from;
+    const double t = std::clamp(dot(p - from, d) / dot(d, d), 0.0, 1.0);
+    return norm(p - (from + t * d));
+}
+
+int tissueAt(const Anatomy& a, Vec3 p) {
+    namespace hu = phantom_hu;
+    const double r = std::sqrt(sq(p.x / a.bodyA) + sq(p.y / a.bodyB));
+    if (r > 1.0)
+        return hu::Air;
+    const double rimInner = 1.0 - FatRimMm / a.bodyB;
+    int tissue = r > rimInner ? hu::Fat : hu::SoftTissue;
+
+    if (p.z > a.thoraxZ) {
+        const double zf = (p.z - a.lungZMid) / a.lungZHalf;
+        const double dome = std::sqrt(std::max(0.0, 1.0 - zf * zf));
+        for (double side : {-1.0, 1.0}) {
+            if (dome > 0 && sq((p.x - side * a.lungCentreX) / (a.lungSemi[0] * dome)) +
+                                    sq((p.y - a.lungCentreY) / (a.lungSemi[1] * dome)) <=
+                                1.0)
+                tissue = hu::Lung;
+        }
+        const double ribR = rimInner - 1.5 / a.bodyB;
+        const bool ribBand = std::fmod(p.z + 1000.0 * RibPeriodMm, RibPeriodMm) < RibHeightMm;
+        const bool sternumGap = p.y < 0 && std::abs(p.x) < 0.15 * a.bodyA;
+        if (ribBand && !sternumGap && r <= ribR && r > ribR - RibThicknessMm / a.bodyB)
+            tissue = hu::Rib;
+    }
+
+    for (int side = 0; side < 2; ++side) {
+        if (inKidney(a, p, side, KidneyCortexMm))
+            tissue = hu::KidneyMedulla;
+        else if (inKidney(a, p, side, 0.0))
+            tissue = hu::KidneyCortex;
+    }
+
+    const double spineR = std::hypot(p.x - a.spine.x, p.y - a.spine.y);
+    if (spineR <= SpineRadiusMm) {
+        const bool disc = std::fmod(p.z + 1000.0 * DiscPeriodMm, DiscPeriodMm) < DiscHeightMm;
+        if (disc)
+            tissue = hu::Disc;
+        else
+            tissue = spineR > SpineRadiusMm - CorticalShellMm ? hu::Cortical : hu::Trabecular;
+    }
+
+    if (std::hypot(p.x - a.aorta.x, p.y - a.aorta.y) <= AortaRadiusMm)
+        tissue = hu::Contrast;
+    for (int side = 0; side < 2; ++side)
+        if (std::abs(p.z - a.kidney[side].z) <= RenalArteryRadiusMm &&
+            renalArteryDistance(a, p, side) <= RenalArteryRadiusMm)
+            tissue = hu::Contrast;
+    return tissue;
+}
+
+uint64_t splitmix64(uint64_t x) {
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+}
+
+// Approximately normal noise (Irwin-Hall of four uniforms), deterministic per voxel.
+double noiseAt(uint64_t index) {
+    const uint64_t h = splitmix64(index);
+    double sum = 0;
+    for (int i = 0; i < 4; ++i)
+        sum += double((h >> (16 * i)) & 0xffff) / 65535.0;
+    constexpr double IrwinHallSigma = 0.57735026918962576; // sqrt(4/12)
+    return (sum - 2.0) * (phantom_hu::NoiseSigma / IrwinHallSigma);
+}
+
+} // namespace
+
+PhantomSpec phantomSpec(PhantomSize size) {
+    switch (size) {
+    case PhantomSize::Tiny: {
+        // The cenovix field of view sampled by 64 voxels per axis.
+        const double xy = 511 * 0.5625 / 63.0, z = 360 * 0.5625 / 63.0;
+        return {{64, 64, 64}, {xy, xy, z}};
+    }
+    case PhantomSize::Cenovix:
+        return {{512, 512, 361}, {0.5625, 0.5625, 0.5625}};
+    case PhantomSize::Vhf:
+        return {{512, 512, 1734}, {1.0, 1.0, 1.0}};
+    }
+    return {};
+}
+
+std::optional<PhantomSize> phantomSizeFromName(std::string_view name) {
+    if (name == "tiny")
+        return PhantomSize::Tiny;
+    if (name == "cenovix")
+        return PhantomSize::Cenovix;
+    if (name == "vhf")
+        return PhantomSize::Vhf;
+    return std::nullopt;
+}
+
+std::string phantomName(PhantomSize size) {
+    switch (size) {
+    case PhantomSize::Tiny:
+        return "tiny";
+    case PhantomSize::Cenovix:
+        return "cenovix";
+    case PhantomSize::Vhf:
+        return "vhf";
+    }
+    return {};
+}
+
+int phantomTissueAt(Vec3 p, Vec3 extent) { return tissueAt(Anatomy(extent), p); }
+
+Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel) {
+    const PhantomSpec spec = phantomSpec(size);
+    Volume volume(spec.dims);
+    volume.spacing = spec.spacing;
+    const Dims d = spec.dims;
+    const Vec3 extent{double(d.x - 1) * spec.spacing.x, double(d.y - 1) * spec.spacing.y,
+                      double(d.z - 1) * spec.spacing.z};
+    volume.origin = -0.5 * extent;
+    const Anatomy anatomy(extent);
+    int16_t* voxels = volume.data();
+    const VoxelGrid& grid = volume.grid();
+
+    runInterleavedRows(
+        int(d.z), 0,
+        [&](int k) {
+            for (int64_t j = 0; j < d.y; ++j) {
+                for (int64_t i = 0; i < d.x; ++i) {
+                    const Vec3 p = volume.indexToWorld({double(i), double(j), double(k)});
+                    const int64_t index = grid.index(i, j, k);
+                    const double hu = tissueAt(anatomy, p) + noiseAt(uint64_t(index));
+                    voxels[index] = int16_t(std::clamp(std::lround(hu), -32768L, 32767L));
+                }
+            }
+        },
+        cancel);
+    if (cancel && cancel->load())
+        return {};
+    return volume;
+}
+
+} // namespace fovea

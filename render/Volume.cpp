@@ -1,0 +1,90 @@
+#include "Volume.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <new>
+#include <sstream>
+
+namespace fovea {
+
+VoxelGrid::VoxelGrid(Dims dims) : m_dims(dims) {
+    if (dims.x < 1 || dims.y < 1 || dims.z < 1)
+        throw InputError("volume dimensions must be at least 1 (got " + std::to_string(dims.x) +
+                         "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z) + ")");
+    int64_t xy = 0;
+    if (__builtin_mul_overflow(dims.x, dims.y, &xy) || __builtin_mul_overflow(xy, dims.z, &m_count))
+        throw InputError("volume of " + std::to_string(dims.x) + "x" + std::to_string(dims.y) +
+                         "x" + std::to_string(dims.z) + " voxels overflows a 64-bit voxel count");
+}
+
+int64_t availableMemoryBytes() {
+    std::ifstream meminfo("/proc/meminfo");
+    std::string key;
+    int64_t kib = 0;
+    std::string unit;
+    while (meminfo >> key >> kib >> unit) {
+        if (key == "MemAvailable:")
+            return kib * 1024;
+    }
+    return 0;
+}
+
+std::string formatBytes(int64_t bytes) {
+    const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+    double v = double(bytes);
+    int u = 0;
+    while (v >= 1024.0 && u < 6) {
+        v /= 1024.0;
+        ++u;
+    }
+    char buf[32];
+    std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : "%.1f %s", v, units[u]);
+    return buf;
+}
+
+Volume::Volume(Dims dims) : m_grid(dims) {
+    int64_t bytes = 0;
+    if (__builtin_mul_overflow(m_grid.voxelCount(), int64_t(sizeof(int16_t)), &bytes))
+        throw InputError("volume of " + std::to_string(m_grid.voxelCount()) +
+                         " voxels overflows a 64-bit byte count");
+    const int64_t available = availableMemoryBytes();
+    if (available > 0 && bytes > available)
+        throw InputError("volume of " + std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" +
+                         std::to_string(dims.z) + " voxels needs " + formatBytes(bytes) +
+                         " but only " + formatBytes(available) + " of memory is available");
+    m_voxels.reset(new (std::nothrow) int16_t[size_t(m_grid.voxelCount())]);
+    if (!m_voxels)
+        throw InputError("could not allocate " + formatBytes(bytes) + " for the volume");
+}
+
+Vec3 Volume::indexToWorld(Vec3 ijk) const {
+    return origin + direction * Vec3{ijk.x * spacing.x, ijk.y * spacing.y, ijk.z * spacing.z};
+}
+
+Vec3 Volume::worldToIndex(Vec3 p) const {
+    // The direction matrix is orthonormal: its inverse is its transpose.
+    const Vec3 local = direction.transposed() * (p - origin);
+    return {local.x / spacing.x, local.y / spacing.y, local.z / spacing.z};
+}
+
+void Volume::bounds(double out[6]) const {
+    const Dims d = dims();
+    for (int a = 0; a < 3; ++a) {
+        out[2 * a] = 1e300;
+        out[2 * a + 1] = -1e300;
+    }
+    for (int corner = 0; corner < 8; ++corner) {
+        const Vec3 ijk{(corner & 1) ? double(d.x - 1) : 0.0, (corner & 2) ? double(d.y - 1) : 0.0,
+                       (corner & 4) ? double(d.z - 1) : 0.0};
+        const Vec3 p = indexToWorld(ijk);
+        for (int a = 0; a < 3; ++a) {
+            out[2 * a] = std::min(out[2 * a], p[a]);
+            out[2 * a + 1] = std::max(out[2 * a + 1], p[a]);
+        }
+    }
+}
+
+double Volume::voxelDiagonal() const { return norm(spacing); }
+
+} // namespace fovea

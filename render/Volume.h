@@ -1,0 +1,95 @@
+#pragma once
+
+#include "Vec3.h"
+
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace fovea {
+
+// Thrown for input the program refuses (sizes that overflow or do not fit,
+// malformed files). The message is one line meant for the user.
+class InputError : public std::runtime_error {
+  public:
+    using std::runtime_error::runtime_error;
+};
+
+struct Dims {
+    int64_t x = 0, y = 0, z = 0;
+
+    friend constexpr bool operator==(Dims a, Dims b) = default;
+    int64_t operator[](int axis) const { return axis == 0 ? x : (axis == 1 ? y : z); }
+};
+
+// Index arithmetic of a voxel grid, x fastest, always in 64 bits.
+class VoxelGrid {
+  public:
+    VoxelGrid() = default;
+    // Throws InputError when a dimension is < 1 or the voxel count overflows.
+    explicit VoxelGrid(Dims dims);
+
+    Dims dims() const { return m_dims; }
+    int64_t voxelCount() const { return m_count; }
+    int64_t index(int64_t i, int64_t j, int64_t k) const { return i + m_dims.x * (j + m_dims.y * k); }
+
+  private:
+    Dims m_dims;
+    int64_t m_count = 0;
+};
+
+// Stored values map to data values (HU for CT) by value = scale * stored + offset.
+struct ValueMap {
+    double scale = 1.0;
+    double offset = 0.0;
+
+    double toValue(double stored) const { return scale * stored + offset; }
+    double toStored(double value) const { return (value - offset) / scale; }
+    friend bool operator==(ValueMap, ValueMap) = default;
+};
+
+// Bytes of system memory the process may still allocate (MemAvailable), or 0 if unknown.
+int64_t availableMemoryBytes();
+
+// The one full-resolution copy of the voxels: int16, x fastest, with geometry
+// in DICOM LPS millimetres (voxel (i,j,k) at origin + D * (i*sx, j*sy, k*sz)).
+class Volume {
+  public:
+    Volume() = default;
+    // Allocates uninitialised voxels. Throws InputError, naming the sizes, when
+    // the size overflows or the voxels cannot fit in the memory available.
+    explicit Volume(Dims dims);
+
+    Dims dims() const { return m_grid.dims(); }
+    const VoxelGrid& grid() const { return m_grid; }
+    int64_t voxelCount() const { return m_grid.voxelCount(); }
+    int64_t byteCount() const { return m_grid.voxelCount() * int64_t(sizeof(int16_t)); }
+    bool isEmpty() const { return m_grid.voxelCount() == 0; }
+
+    int16_t* data() { return m_voxels.get(); }
+    const int16_t* data() const { return m_voxels.get(); }
+    int16_t at(int64_t i, int64_t j, int64_t k) const { return m_voxels[size_t(m_grid.index(i, j, k))]; }
+
+    Vec3 spacing{1, 1, 1};
+    Vec3 origin{0, 0, 0};
+    Mat3 direction;
+    ValueMap valueMap;
+
+    // Patient-space point of a (continuous) voxel index.
+    Vec3 indexToWorld(Vec3 ijk) const;
+    Vec3 worldToIndex(Vec3 p) const;
+    // Axis-aligned patient-space bounds of the voxel-centre box: x0,x1,y0,y1,z0,z1.
+    void bounds(double out[6]) const;
+    // Length of the voxel diagonal, the default sample distance.
+    double voxelDiagonal() const;
+
+  private:
+    VoxelGrid m_grid;
+    std::unique_ptr<int16_t[]> m_voxels;
+};
+
+// Human-readable byte count ("1.2 GiB").
+std::string formatBytes(int64_t bytes);
+
+} // namespace fovea

@@ -1,0 +1,8 @@
+# One tst_<unit> executable per unit, registered with CTest and labelled
+# unit, gl, gui, cli or package.
+include(FoveaTest.cmake)
+add_subdirectory(render)
+add_subdirectory(tools)
+add_subdirectory(dicom)
+add_subdirectory(app)
+add_subdirectory(packaging)
