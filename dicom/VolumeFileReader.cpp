@@ -99,6 +99,13 @@ VolumeFile readVolumeFile(const std::string& path) {
             }
         }
         volume.direction = direction;
+        // ImageIO reads the region it is given; ITK's reader normally sets it.
+        itk::ImageIORegion region(dimsCount);
+        for (unsigned axis = 0; axis < dimsCount; ++axis) {
+            region.SetIndex(axis, 0);
+            region.SetSize(axis, io->GetDimensions(axis));
+        }
+        io->SetIORegion(region);
         switch (io->GetComponentType()) {
         case IOComponent::SHORT:
             io->Read(volume.data());

@@ -1,1 +1,5 @@
-
+fovea_add_test(NAME tst_phantom SOURCES tst_phantom.cpp LIBS fovea_render LABELS unit)
+fovea_add_test(NAME tst_volume SOURCES tst_volume.cpp LIBS fovea_render LABELS unit)
+fovea_add_test(NAME tst_transferfunction SOURCES tst_transferfunction.cpp LIBS fovea_render LABELS unit)
+fovea_add_test(NAME tst_camera SOURCES tst_camera.cpp LIBS fovea_render LABELS unit)
+fovea_add_test(NAME tst_cpuraycaster SOURCES tst_cpuraycaster.cpp LIBS fovea_render LABELS unit)

@@ -1,0 +1,121 @@
+// The fovea command line, run as a process: exit codes, stdout/stderr split,
+// and the headless render of DESIGN.md.
+#include <QImage>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QTest>
+
+class TestCli : public QObject {
+    Q_OBJECT
+    QTemporaryDir m_dir;
+
+    struct Run {
+        int code;
+        QByteArray out, err;
+    };
+
+    static Run fovea(const QStringList& args, bool withDisplay = true) {
+        QProcess p;
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        if (!withDisplay) {
+            env.remove("DISPLAY");
+            env.remove("WAYLAND_DISPLAY");
+            env.remove("QT_QPA_PLATFORM");
+        }
+        p.setProcessEnvironment(env);
+        p.start(FOVEA_BINARY, args);
+        if (!p.waitForFinished(120000)) {
+            p.kill();
+            return {-1, {}, "timed out"};
+        }
+        return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2, p.readAllStandardOutput(),
+                p.readAllStandardError()};
+    }
+
+    QString writeScene(const char* name, const QByteArray& json) {
+        QFile f(m_dir.filePath(name));
+        if (!f.open(QIODevice::WriteOnly))
+            return {};
+        f.write(json);
+        return f.fileName();
+    }
+
+  private slots:
+    void helpAndVersion() {
+        const Run help = fovea({"--help"}, false);
+        QCOMPARE(help.code, 0);
+        QVERIFY(help.out.contains("render SCENE.json"));
+        const Run version = fovea({"--version"}, false);
+        QCOMPARE(version.code, 0);
+        QVERIFY(version.out.startsWith("fovea 0."));
+        QCOMPARE(fovea({"render", "--help"}, false).code, 0);
+    }
+
+    void usageErrorsExitOne_data() {
+        QTest::addColumn<QStringList>("args");
+        QTest::newRow("unknown option") << QStringList{"--no-such-option"};
+        QTest::newRow("two paths") << QStringList{"a", "b"};
+        QTest::newRow("info without path") << QStringList{"info"};
+        QTest::newRow("info unknown option") << QStringList{"info", "x", "--frobnicate"};
+        QTest::newRow("render without out") << QStringList{"render", "scene.json"};
+        QTest::newRow("render bad frames") << QStringList{"render", "s.json", "--out", "f.png", "--frames", "0"};
+        QTest::newRow("gaze without source") << QStringList{"gaze"};
+    }
+    void usageErrorsExitOne() {
+        QFETCH(QStringList, args);
+        const Run r = fovea(args, false);
+        QCOMPARE(r.code, 1);
+        QVERIFY(r.out.isEmpty());
+        QVERIFY(!r.err.isEmpty());
+    }
+
+    void badInputExitsTwo() {
+        const QString out = m_dir.filePath("x.png");
+        QCOMPARE(fovea({"render", m_dir.filePath("missing.json"), "--out", out}, false).code, 2);
+        const QString broken = writeScene("broken.json", "{\"mode\": \"cpu\", ");
+        const Run r = fovea({"render", broken, "--out", out}, false);
+        QCOMPARE(r.code, 2);
+        QCOMPARE(r.err.count('\n'), 1); // one line says why
+        const QString badPhantom = writeScene("phantom.json", R"({"mode": "cpu", "volume": "phantom:huge"})");
+        QCOMPARE(fovea({"render", badPhantom, "--out", out}, false).code, 2);
+        // The workstation without a display says so instead of crashing.
+        QCOMPARE(fovea({"phantom:tiny"}, false).code, 2);
+    }
+
+    void notYetAvailableExitsThree() {
+        QCOMPARE(fovea({"info", "/tmp"}, false).code, 3);
+        QCOMPARE(fovea({"gaze", "mouse"}, false).code, 3);
+        const QString hybrid = writeScene("hybrid.json", R"({"volume": "phantom:tiny"})");
+        QCOMPARE(fovea({"render", hybrid, "--out", m_dir.filePath("h.png")}, false).code, 3);
+    }
+
+    void renderCpuHeadless() {
+        const QString scene = writeScene("cpu.json", R"({"volume": "phantom:tiny", "mode": "cpu",
+            "viewport": [96, 64], "colour_map": 1})");
+        const QString out = m_dir.filePath("cpu.png");
+        const Run r = fovea({"render", scene, "--out", out, "--json", "--frames", "3"}, false);
+        QCOMPARE(r.code, 0);
+        QVERIFY(r.err.contains("colour_map")); // unknown key reported on stderr
+        QJsonParseError error{};
+        const QJsonObject o = QJsonDocument::fromJson(r.out, &error).object();
+        QCOMPARE(error.error, QJsonParseError::NoError);
+        for (const char* key : {"ms_prepare", "ms_total", "ms_context", "ms_roi", "scale_factor",
+                                "context_dims", "roi_pixels", "mode"})
+            QVERIFY2(o.contains(key), key);
+        QCOMPARE(o["mode"].toString(), QString("cpu"));
+        QVERIFY(o["ms_context"].isNull() && o["scale_factor"].isNull());
+        QCOMPARE(o["roi_pixels"].toInt(), 96 * 64);
+        QVERIFY(o["ms_total"].toDouble() > 0);
+        const QImage png(out);
+        QCOMPARE(png.size(), QSize(96, 64));
+        QVERIFY(!png.hasAlphaChannel());
+        // The body is in the middle of the view, air at the corners.
+        QVERIFY(qGray(png.pixel(48, 32)) > 40);
+        QCOMPARE(png.pixel(0, 0), qRgb(0, 0, 0));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCli)
+#include "tst_cli.moc"

@@ -1,0 +1,91 @@
+#include "Scene.h"
+
+#include <QJsonDocument>
+#include <QTemporaryDir>
+#include <QTest>
+
+using namespace fovea;
+
+class TestScene : public QObject {
+    Q_OBJECT
+  private slots:
+    void defaultsAreDesignMd() {
+        const Scene s = Scene::fromJson({});
+        QCOMPARE(s.volume, QString("phantom:cenovix"));
+        QCOMPARE(s.viewportWidth, 720);
+        QCOMPARE(s.viewportHeight, 380);
+        QVERIFY(!s.camera);
+        QCOMPARE(s.tf.windowLevel(), std::optional(WindowLevel{50, 350}));
+        QVERIFY(!s.lensTf && !s.roi && !s.sampleDistance && !s.vramBudgetMiB);
+        QCOMPARE(s.raysPerPixel, 1);
+        QCOMPARE(s.stepFactor, 1);
+        QCOMPARE(s.mode, RenderMode::Hybrid);
+        QCOMPARE(s.opacityUnitDistance, 1.0);
+        QCOMPARE(s.background, (Rgb{0, 0, 0}));
+    }
+
+    void everyKeyRoundTrips() {
+        const QByteArray json = R"({
+          "volume": "phantom:tiny", "viewport": [640, 480],
+          "camera": {"position": [1, 2, 300], "focal_point": [1, 2, 3], "view_up": [0, 1, 0],
+                     "view_angle": 25, "parallel": true, "parallel_scale": 80},
+          "tf": {"opacity": [[0, 0], [500, 0.7]], "color": [[0, 1, 0, 0], [500, 1, 1, 1]]},
+          "lens_tf": {"window": {"level": 400, "width": 1000}},
+          "roi": [10, 20, 100, 50],
+          "oversampling": {"rays_per_pixel": 16, "step_factor": 2},
+          "mode": "cpu", "sample_distance": 0.5, "opacity_unit_distance": 2.0,
+          "vram_budget_mib": 256, "background": [0.1, 0.2, 0.3]})";
+        const Scene s = Scene::fromJson(QJsonDocument::fromJson(json).object());
+        QCOMPARE(s.viewportWidth, 640);
+        QVERIFY(s.camera && s.camera->parallel && s.camera->parallelScale == 80);
+        QCOMPARE(s.roi, std::optional(PixelRect{10, 20, 100, 50}));
+        QCOMPARE(s.raysPerPixel, 16);
+        QCOMPARE(s.mode, RenderMode::Cpu);
+        QCOMPARE(s.vramBudgetMiB, std::optional(256.0));
+        QCOMPARE(Scene::fromJson(s.toJson()), s);
+    }
+
+    void unknownKeysAreReportedAndIgnored() {
+        QStringList unknown;
+        const Scene s = Scene::fromJson(QJsonDocument::fromJson(R"({"colour": 1, "mode": "gpu"})").object(), &unknown);
+        QCOMPARE(unknown, QStringList{"colour"});
+        QCOMPARE(s.mode, RenderMode::Gpu);
+    }
+
+    void malformedScenesThrow_data() {
+        QTest::addColumn<QByteArray>("json");
+        QTest::newRow("viewport") << QByteArray(R"({"viewport": [0, 10]})");
+        QTest::newRow("viewport huge") << QByteArray(R"({"viewport": [100000, 100000]})");
+        QTest::newRow("mode") << QByteArray(R"({"mode": "fast"})");
+        QTest::newRow("rays") << QByteArray(R"({"oversampling": {"rays_per_pixel": 3}})");
+        QTest::newRow("camera") << QByteArray(R"({"camera": {"position": [0, 0, 1]}})");
+        QTest::newRow("camera same") << QByteArray(R"({"camera": {"position": [1,1,1], "focal_point": [1,1,1], "view_up": [0,1,0]}})");
+        QTest::newRow("tf") << QByteArray(R"({"tf": 3})");
+        QTest::newRow("sample distance") << QByteArray(R"({"sample_distance": -1})");
+        QTest::newRow("background") << QByteArray(R"({"background": [2, 0, 0]})");
+        QTest::newRow("roi") << QByteArray(R"({"roi": [0, 0, -5, 5]})");
+        QTest::newRow("volume") << QByteArray(R"({"volume": ""})");
+    }
+    void malformedScenesThrow() {
+        QFETCH(QByteArray, json);
+        QVERIFY_THROWS_EXCEPTION(SceneError, Scene::fromJson(QJsonDocument::fromJson(json).object()));
+    }
+
+    void fileRelativeVolumePaths() {
+        QTemporaryDir dir;
+        Scene s;
+        s.volume = "ct/head.mha";
+        s.save(dir.filePath("scene.json"));
+        const Scene back = Scene::load(dir.filePath("scene.json"));
+        QCOMPARE(back.volume, dir.filePath("ct/head.mha"));
+        QFile bad(dir.filePath("bad.json"));
+        QVERIFY(bad.open(QIODevice::WriteOnly));
+        bad.write("{ not json");
+        bad.close();
+        QVERIFY_THROWS_EXCEPTION(SceneError, Scene::load(dir.filePath("bad.json")));
+        QVERIFY_THROWS_EXCEPTION(SceneError, Scene::load(dir.filePath("missing.json")));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestScene)
+#include "tst_scene.moc"

@@ -1,0 +1,73 @@
+#include "Camera.h"
+
+#include <QTest>
+
+#include <cmath>
+#include <numbers>
+
+using namespace fovea;
+
+namespace {
+bool near(Vec3 a, Vec3 b, double tol = 1e-9) { return norm(a - b) < tol; }
+} // namespace
+
+class TestCamera : public QObject {
+    Q_OBJECT
+  private slots:
+    void resetCameraLikeVtk() {
+        const double bounds[6] = {-1, 1, -1, 1, -1, 1};
+        const Camera c = resetCamera(bounds, 720.0 / 380.0);
+        const double radius = std::sqrt(12.0) / 2;
+        const double distance = radius / std::sin(15.0 * std::numbers::pi / 180);
+        QVERIFY(near(c.focalPoint, {0, 0, 0}));
+        QVERIFY(near(c.position, {0, 0, distance}));
+        QVERIFY(near(c.viewUp, {0, 1, 0}));
+        QCOMPARE(c.parallelScale, radius);
+        // A tall viewport narrows the horizontal angle instead.
+        const Camera tall = resetCamera(bounds, 0.5);
+        const double angle = 2 * std::atan(std::tan(15.0 * std::numbers::pi / 180) * 0.5);
+        QVERIFY(near(tall.position, {0, 0, radius / std::sin(angle / 2)}));
+        QCOMPARE(tall.parallelScale, radius / 0.5);
+    }
+
+    void raysFollowPixelConventions() {
+        Camera c;
+        c.position = {0, 0, 10};
+        c.focalPoint = {0, 0, 0};
+        const ViewRays rays(c, 200, 100);
+        // The centre of the view looks at the focal point.
+        const Ray centre = rays.through(100, 50);
+        QVERIFY(near(centre.direction, {0, 0, -1}));
+        // Row 0 is the view-up side, column 0 the left.
+        QVERIFY(rays.through(100, 0).direction.y > 0);
+        QVERIFY(rays.through(0, 50).direction.x < 0);
+        // The top edge is half the vertical view angle above the axis.
+        const Ray top = rays.through(100, 0);
+        const double angle = std::acos(dot(top.direction, {0, 0, -1})) * 180 / std::numbers::pi;
+        QVERIFY(std::abs(angle - 15.0) < 1e-9);
+
+        c.parallel = true;
+        c.parallelScale = 5;
+        const ViewRays flat(c, 200, 100);
+        const Ray corner = flat.through(0, 0);
+        QVERIFY(near(corner.direction, {0, 0, -1}));
+        QVERIFY(near(corner.origin, {-10, 5, 10}));
+    }
+
+    void motionsKeepDistance() {
+        Camera c;
+        c.position = {0, 0, 10};
+        azimuth(c, 90);
+        QVERIFY(near(c.position, {10, 0, 0}, 1e-9));
+        elevation(c, 45);
+        QVERIFY(std::abs(norm(c.position) - 10) < 1e-9);
+        QVERIFY(c.position.y > 0);
+        orthogonalizeViewUp(c);
+        QVERIFY(std::abs(dot(c.viewUp, c.directionOfProjection())) < 1e-12);
+        dolly(c, 2);
+        QVERIFY(std::abs(norm(c.position) - 5) < 1e-9);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCamera)
+#include "tst_camera.moc"

@@ -1,0 +1,267 @@
+#include "CpuRayCaster.h"
+#include "Phantom.h"
+
+#include <QTest>
+
+#include <cmath>
+#include <vector>
+
+using namespace fovea;
+
+namespace {
+
+struct Image {
+    int width = 0, height = 0;
+    std::vector<uint8_t> rgba;
+    uint8_t at(int x, int y, int c) const { return rgba[size_t((y * width + x) * 4 + c)]; }
+};
+
+Volume constantVolume(Dims dims, int16_t value) {
+    Volume v(dims);
+    std::fill(v.data(), v.data() + v.voxelCount(), value);
+    return v;
+}
+
+TransferFunction constantTf(double opacity) {
+    return TransferFunction({{0, opacity}}, {{0, {1, 1, 1}}});
+}
+
+Image render(const Volume& volume, const TransferFunction& tf, const Camera& camera, int w, int h,
+             RayCastSettings settings, RayCastStats* stats = nullptr) {
+    const MinMaxBlocks blocks(volume);
+    const PreparedTransferFunction prepared(tf, volume, blocks);
+    Image img{w, h, std::vector<uint8_t>(size_t(w * h * 4), 7)};
+    const RayCastStats s = CpuRayCaster(volume, blocks)
+                               .render(camera, w, h, {0, 0, w, h}, prepared, settings, img.rgba.data(), w * 4);
+    if (stats)
+        *stats = s;
+    return img;
+}
+
+// A parallel camera looking down -z at the centre of a slab [0, 1]^2 x [0, L],
+// its plane half a step above the slab so that exactly L / dt samples fall in.
+Camera slabCamera(double length, double dt) {
+    Camera c;
+    c.parallel = true;
+    c.parallelScale = 0.25;
+    c.position = {0.5, 0.5, length + 10 * dt + 0.5 * dt};
+    c.focalPoint = {0.5, 0.5, 0};
+    return c;
+}
+
+Camera phantomCamera(const Volume& v, double az, double el, double aspect) {
+    double b[6];
+    v.bounds(b);
+    Camera c = resetCamera(b, aspect);
+    azimuth(c, az);
+    elevation(c, el);
+    orthogonalizeViewUp(c);
+    return c;
+}
+
+} // namespace
+
+class TestCpuRayCaster : public QObject {
+    Q_OBJECT
+  private slots:
+    // 1 - exp(-sigma L) for a homogeneous slab, at every step size.
+    void homogeneousSlabMatchesClosedForm() {
+        const Volume slab = constantVolume({2, 2, 11}, 100); // L = 10 mm
+        const double a = 0.1, sigma = -std::log(1 - a);
+        const double expected = 255.0 * (1 - std::exp(-sigma * 10.0));
+        for (double dt : {0.125, 0.25, 0.5, 1.0, 2.0, 5.0}) {
+            RayCastSettings s;
+            s.sampleDistance = dt;
+            const Image img = render(slab, constantTf(a), slabCamera(10, dt), 4, 4, s);
+            for (int y = 0; y < 4; ++y)
+                for (int x = 0; x < 4; ++x)
+                    QVERIFY2(std::abs(img.at(x, y, 0) - expected) <= 0.5 + 1e-3,
+                             qPrintable(QString("dt %1: %2 vs %3").arg(dt).arg(img.at(x, y, 0)).arg(expected)));
+        }
+    }
+
+    void opacityUnitDistanceScalesOpacity() {
+        const Volume slab = constantVolume({2, 2, 11}, 100);
+        RayCastSettings s;
+        s.sampleDistance = 0.5;
+        s.opacityUnitDistance = 2.0; // 10 mm is 5 units
+        const Image img = render(slab, constantTf(0.1), slabCamera(10, 0.5), 2, 2, s);
+        QVERIFY(std::abs(img.at(0, 0, 0) - 255.0 * (1 - std::pow(0.9, 5))) <= 0.5 + 1e-3);
+    }
+
+    void earlyTerminationErrorIsBoundedByEpsilon() {
+        const Volume slab = constantVolume({2, 2, 11}, 100);
+        RayCastSettings s;
+        s.sampleDistance = 0.5;
+        s.background = {1, 1, 1};
+        for (double eps : {0.005, 0.05}) {
+            s.earlyTerminationEpsilon = eps;
+            RayCastStats stats;
+            const Image img = render(slab, TransferFunction({{0, 0.5}}, {{0, {0, 0, 0}}}), slabCamera(10, 0.5), 2, 2, s, &stats);
+            // Exact: black slab over white, 2^-10 of white shows through.
+            const double exact = 255.0 * std::pow(0.5, 10);
+            QVERIFY2(std::abs(img.at(0, 0, 0) - exact) <= 255.0 * eps + 0.5,
+                     qPrintable(QString::number(img.at(0, 0, 0))));
+            QVERIFY(stats.samples < 4 * 20); // stopped before the far side
+        }
+    }
+
+    void raysThatMissShowTheBackground() {
+        const Volume v = constantVolume({4, 4, 4}, 100);
+        Camera c;
+        c.position = {100, 100, 10};
+        c.focalPoint = {100, 100, 0};
+        RayCastSettings s;
+        s.background = {0.2, 0.4, 0.6};
+        RayCastStats stats;
+        const Image img = render(v, constantTf(1.0), c, 8, 8, s, &stats);
+        QCOMPARE(stats.samples, int64_t(0));
+        for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 8; ++x) {
+                QCOMPARE(int(img.at(x, y, 0)), 51);
+                QCOMPARE(int(img.at(x, y, 1)), 102);
+                QCOMPARE(int(img.at(x, y, 2)), 153);
+                QCOMPARE(int(img.at(x, y, 3)), 255);
+            }
+    }
+
+    // Along the axes, grazing faces and edges, into corners: all inside the
+    // box [0, n-1], never a read outside the voxels (ASan watches).
+    void axisGrazingAndCornerRays() {
+        const Volume v = constantVolume({5, 6, 7}, 100);
+        const double eps = 1e-12;
+        struct Case { Vec3 from, to; bool parallel; int hit; }; // hit: 1 yes, 0 no, -1 a single point
+        const Case cases[] = {
+            {{2, 2.5, 50}, {2, 2.5, 0}, true, 1},   // along -z
+            {{-50, 2.5, 3}, {0, 2.5, 3}, true, 1},  // along +x
+            {{0, 0, 50}, {0, 0, 0}, false, 1},      // down the edge x = y = 0
+            {{4, 5, 50}, {4, 5, 0}, false, 1},      // down the far edge
+            {{-10, -10, -10}, {0, 0, 0}, false, -1}, // into the corner
+            {{50, 50, 50}, {4, 5, 6}, false, -1},    // into the far corner
+            {{2, -eps, 50}, {2, -eps, 0}, true, 0}, // just outside a face
+        };
+        for (const Case& k : cases) {
+            Camera c;
+            c.position = k.from;
+            c.focalPoint = k.to;
+            c.viewUp = std::abs(k.to.x - k.from.x) > 1 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
+            c.parallel = k.parallel;
+            c.parallelScale = 4;
+            RayCastSettings s;
+            s.sampleDistance = 0.37;
+            const Image img = render(v, constantTf(0.3), c, 9, 9, s);
+            QCOMPARE(int(img.at(4, 4, 3)), 255);
+            if (k.hit >= 0)
+                QCOMPARE(img.at(4, 4, 0) > 0, k.hit == 1);
+        }
+    }
+
+    void cameraInsideTheVolume() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        Camera c;
+        c.position = {0, 0, 0};
+        c.focalPoint = {0, 50, 0};
+        c.viewUp = {0, 0, 1};
+        RayCastSettings s;
+        s.sampleDistance = 2.0;
+        RayCastStats stats;
+        const Image img = render(v, TransferFunction::fromWindowLevel({50, 350}), c, 16, 16, s, &stats);
+        QVERIFY(stats.samples > 0);
+        QVERIFY(img.at(8, 8, 0) > 0); // soft tissue all around the camera
+    }
+
+    void volumesWithADimensionOfOne() {
+        for (Dims d : {Dims{1, 8, 8}, Dims{8, 1, 8}, Dims{1, 1, 1}}) {
+            const Volume v = constantVolume(d, 100);
+            for (Vec3 from : {Vec3{20, 3, 3}, Vec3{3, 20, 3}, Vec3{3, 3, 20}, Vec3{15, 12, 9}}) {
+                Camera c;
+                c.position = from;
+                c.focalPoint = {0, 3, 3};
+                c.viewUp = std::abs(from.z - 3) > 1 ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
+                RayCastSettings s;
+                s.sampleDistance = 0.5;
+                const Image img = render(v, constantTf(0.5), c, 6, 6, s);
+                QCOMPARE(int(img.at(3, 3, 3)), 255);
+            }
+        }
+    }
+
+    void emptySpaceSkippingNeverChangesAPixel() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const TransferFunction bone({{150, 0}, {400, 0.6}, {1000, 0.9}},
+                                    {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
+        const TransferFunction tfs[] = {TransferFunction::fromWindowLevel({50, 350}), bone};
+        for (const TransferFunction& tf : tfs) {
+            for (double az : {0.0, 33.0, 90.0}) {
+                const Camera c = phantomCamera(v, az, 20, 1.5);
+                RayCastSettings s;
+                s.sampleDistance = 1.3;
+                RayCastStats with, without;
+                s.emptySpaceSkipping = true;
+                const Image a = render(v, tf, c, 60, 40, s, &with);
+                s.emptySpaceSkipping = false;
+                const Image b = render(v, tf, c, 60, 40, s, &without);
+                QVERIFY(a.rgba == b.rgba);
+                QVERIFY(with.samples <= without.samples);
+            }
+        }
+    }
+
+    void identicalBytesForAnyThreadCount() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const Camera c = phantomCamera(v, 30, 20, 1.5);
+        RayCastSettings s;
+        s.sampleDistance = 1.1;
+        s.raysPerPixel = 4;
+        s.threads = 1;
+        const Image one = render(v, TransferFunction::fromWindowLevel({50, 350}), c, 45, 30, s);
+        for (int threads : {2, 3, 8}) {
+            s.threads = threads;
+            const Image many = render(v, TransferFunction::fromWindowLevel({50, 350}), c, 45, 30, s);
+            QVERIFY2(one.rgba == many.rgba, qPrintable(QString("%1 threads differ").arg(threads)));
+        }
+    }
+
+    void rendersOnlyTheRequestedPixels() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const MinMaxBlocks blocks(v);
+        const PreparedTransferFunction tf(TransferFunction::fromWindowLevel({50, 350}), v, blocks);
+        const Camera c = phantomCamera(v, 0, 0, 1.0);
+        std::vector<uint8_t> rgba(32 * 32 * 4, 7);
+        RayCastSettings s;
+        const RayCastStats stats =
+            CpuRayCaster(v, blocks).render(c, 32, 32, {10, 12, 5, 4}, tf, s, rgba.data(), 32 * 4);
+        QCOMPARE(stats.rays, int64_t(20));
+        for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x) {
+                const bool inside = x >= 10 && x < 15 && y >= 12 && y < 16;
+                QCOMPARE(rgba[size_t((y * 32 + x) * 4 + 3)] == 255, inside);
+            }
+    }
+
+    void cancelledBeforeStartRendersNothing() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const MinMaxBlocks blocks(v);
+        const PreparedTransferFunction tf(TransferFunction::fromWindowLevel({50, 350}), v, blocks);
+        std::vector<uint8_t> rgba(16 * 16 * 4, 7);
+        std::atomic<bool> cancel{true};
+        const RayCastStats stats = CpuRayCaster(v, blocks).render(
+            phantomCamera(v, 0, 0, 1), 16, 16, {0, 0, 16, 16}, tf, {}, rgba.data(), 16 * 4, &cancel);
+        QVERIFY(stats.cancelled);
+        QVERIFY(std::all_of(rgba.begin(), rgba.end(), [](uint8_t b) { return b == 7; }));
+    }
+
+    void minMaxBlocksCoverTheApron() {
+        Volume v = constantVolume({17, 9, 9}, 0);
+        v.data()[v.grid().index(8, 4, 4)] = 500; // on the face shared by blocks 0 and 1 in x
+        const MinMaxBlocks blocks(v);
+        QCOMPARE(blocks.blockDims(), (Dims{2, 1, 1}));
+        QCOMPARE(int(blocks.maxAt(0)), 500);
+        QCOMPARE(int(blocks.maxAt(1)), 500);
+        QCOMPARE(blocks.storedMin(), 0);
+        QCOMPARE(blocks.storedMax(), 500);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCpuRayCaster)
+#include "tst_cpuraycaster.moc"

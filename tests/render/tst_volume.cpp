@@ -1,0 +1,64 @@
+#include "Volume.h"
+
+#include <QTest>
+
+using namespace fovea;
+
+class TestVolume : public QObject {
+    Q_OBJECT
+  private slots:
+    void indexArithmeticPast2To31() {
+        // 2048^3 = 2^33 voxels: indexed in 64 bits without allocating them.
+        const VoxelGrid grid({2048, 2048, 2048});
+        QCOMPARE(grid.voxelCount(), int64_t(1) << 33);
+        QCOMPARE(grid.index(2047, 2047, 2047), (int64_t(1) << 33) - 1);
+        QCOMPARE(grid.index(0, 0, 1024), int64_t(1) << 32);
+        QCOMPARE(grid.index(5, 3, 1500), 5 + 2048 * (3 + 2048 * int64_t(1500)));
+    }
+
+    void overflowingSizesAreRefused() {
+        const int64_t big = int64_t(1) << 40;
+        QVERIFY_THROWS_EXCEPTION(InputError, VoxelGrid({big, big, big}));
+        QVERIFY_THROWS_EXCEPTION(InputError, VoxelGrid({0, 4, 4}));
+        QVERIFY_THROWS_EXCEPTION(InputError, VoxelGrid({4, -1, 4}));
+    }
+
+    void tooBigForMemoryIsRefusedUpFront() {
+        try {
+            Volume v({100000, 100000, 100000});
+            QFAIL("a 2 PB volume was allocated");
+        } catch (const InputError& e) {
+            const QString message = e.what();
+            QVERIFY2(message.contains("100000x100000x100000") && message.contains("PiB"),
+                     qPrintable(message));
+        }
+    }
+
+    void geometry() {
+        Volume v({3, 4, 5});
+        v.spacing = {0.5, 1.0, 2.0};
+        v.origin = {10, 20, 30};
+        // i along -y, j along +x, k along +z (columns of the direction matrix).
+        v.direction.m[0][0] = 0; v.direction.m[0][1] = 1;
+        v.direction.m[1][0] = -1; v.direction.m[1][1] = 0;
+        const Vec3 p = v.indexToWorld({2, 3, 4});
+        QCOMPARE(p, (Vec3{10 + 3.0, 20 - 1.0, 30 + 8.0}));
+        const Vec3 back = v.worldToIndex(p);
+        QVERIFY(norm(back - Vec3{2, 3, 4}) < 1e-12);
+        double b[6];
+        v.bounds(b);
+        QCOMPARE(b[0], 10.0);
+        QCOMPARE(b[1], 13.0);
+        QCOMPARE(b[2], 19.0);
+        QCOMPARE(b[3], 20.0);
+        QCOMPARE(v.voxelDiagonal(), std::sqrt(0.25 + 1 + 4));
+    }
+
+    void formatBytesNamesUnits() {
+        QCOMPARE(QString::fromStdString(formatBytes(512)), QString("512 B"));
+        QCOMPARE(QString::fromStdString(formatBytes(int64_t(3) << 30)), QString("3.0 GiB"));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestVolume)
+#include "tst_volume.moc"
