@@ -92,6 +92,7 @@ int runRenderCommand(const QStringList& args) {
                                 {"context_dims", QJsonValue::Null},
                                 {"roi_pixels", qint64(scene.viewportWidth) * scene.viewportHeight},
                                 {"samples", qint64(frame.stats.samples)},
+                                {"skips", qint64(frame.stats.skips)},
                                 {"frames", frameCount},
                                 {"mode", renderModeName(scene.mode)},
                                 {"out", QFileInfo(outPath).absoluteFilePath()}};

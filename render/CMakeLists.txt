@@ -11,7 +11,9 @@ add_library(fovea_render STATIC
   MinMaxBlocks.h MinMaxBlocks.cpp
   EmptySpaceMap.h EmptySpaceMap.cpp
   ParallelRows.h ParallelRows.cpp
+  RayMarch.h RayMarch.cpp RayMarchAvx2.cpp
   CpuRayCaster.h CpuRayCaster.cpp
+  ReferenceRenderer.h ReferenceRenderer.cpp
 )
 target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fovea_render PUBLIC Qt6::Core PRIVATE fovea_warnings)

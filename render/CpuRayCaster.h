@@ -39,11 +39,14 @@ struct RayCastSettings {
     double earlyTerminationEpsilon = 0.005;
     Rgb background;
     bool emptySpaceSkipping = true;
+    bool allowPacketKernel = true; // the AVX2 8-ray kernel where the CPU has it
     int threads = 0;             // 0: one per core
+    int rowsPerBand = 1;         // rows interleaved over threads in bands of this many
 };
 
 struct RayCastStats {
     int64_t samples = 0; // classified samples (not skipped)
+    int64_t skips = 0;   // jumps over empty blocks
     int64_t rays = 0;
     bool cancelled = false;
 };

@@ -7,7 +7,8 @@ namespace fovea {
 EmptySpaceMap::EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table)
     : m_blockDims(blocks.blockDims()) {
     const int64_t n = blocks.blockCount();
-    m_distance.assign(size_t(n), 255);
+    // Four bytes of padding: the packet kernel gathers 32 bits per block.
+    m_distance.assign(size_t(n) + 4, 255);
     for (int64_t b = 0; b < n; ++b)
         if (table.anyVisible(blocks.minAt(b), blocks.maxAt(b))) {
             m_distance[size_t(b)] = 0;

@@ -12,7 +12,7 @@ namespace fovea {
 // per volume; every TF change derives its empty-space map from it.
 class MinMaxBlocks {
   public:
-    static constexpr int BlockShift = 3;
+    static constexpr int BlockShift = 2;
     static constexpr int BlockCells = 1 << BlockShift;
 
     MinMaxBlocks() = default;

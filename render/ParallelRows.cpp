@@ -5,6 +5,7 @@
 #include <QThread>
 #include <QThreadPool>
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -24,23 +25,25 @@ QThreadPool& renderPool() {
 
 class StripeTask : public QRunnable {
   public:
-    StripeTask(int first, int stride, int rowCount, const std::function<void(int)>& fn,
+    StripeTask(int first, int stride, int band, int rowCount, const std::function<void(int)>& fn,
                const std::atomic<bool>* cancel, QSemaphore& done)
-        : m_first(first), m_stride(stride), m_rowCount(rowCount), m_fn(fn), m_cancel(cancel),
-          m_done(done) {
+        : m_first(first), m_stride(stride), m_band(band), m_rowCount(rowCount), m_fn(fn),
+          m_cancel(cancel), m_done(done) {
         setAutoDelete(false);
     }
     void run() override {
-        for (int row = m_first; row < m_rowCount; row += m_stride) {
-            if (m_cancel && m_cancel->load(std::memory_order_relaxed))
-                break;
-            m_fn(row);
+        for (int bandStart = m_first * m_band; bandStart < m_rowCount; bandStart += m_stride * m_band) {
+            for (int row = bandStart; row < std::min(bandStart + m_band, m_rowCount); ++row) {
+                if (m_cancel && m_cancel->load(std::memory_order_relaxed))
+                    break;
+                m_fn(row);
+            }
         }
         m_done.release();
     }
 
   private:
-    int m_first, m_stride, m_rowCount;
+    int m_first, m_stride, m_band, m_rowCount;
     const std::function<void(int)>& m_fn;
     const std::atomic<bool>* m_cancel;
     QSemaphore& m_done;
@@ -51,18 +54,19 @@ class StripeTask : public QRunnable {
 int idealRenderThreads() { return std::max(1, QThread::idealThreadCount()); }
 
 void runInterleavedRows(int rowCount, int threadCount, const std::function<void(int row)>& rowFn,
-                        const std::atomic<bool>* cancel) {
+                        const std::atomic<bool>* cancel, int rowsPerBand) {
+    rowsPerBand = std::max(rowsPerBand, 1);
     if (rowCount <= 0)
         return;
     if (threadCount <= 0)
         threadCount = idealRenderThreads();
-    threadCount = std::min(threadCount, rowCount);
+    threadCount = std::min(threadCount, (rowCount + rowsPerBand - 1) / rowsPerBand);
 
     QSemaphore done;
     std::vector<std::unique_ptr<StripeTask>> tasks;
     tasks.reserve(size_t(threadCount));
     for (int t = 0; t < threadCount; ++t)
-        tasks.push_back(std::make_unique<StripeTask>(t, threadCount, rowCount, rowFn, cancel, done));
+        tasks.push_back(std::make_unique<StripeTask>(t, threadCount, rowsPerBand, rowCount, rowFn, cancel, done));
 
     QThreadPool& pool = renderPool();
     if (pool.maxThreadCount() < threadCount)

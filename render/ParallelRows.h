@@ -6,12 +6,13 @@
 namespace fovea {
 
 // Runs rowFn(row) for every row in [0, rowCount) on `threadCount` threads of
-// the render thread pool, rows interleaved (thread t takes t, t+T, t+2T, ...)
-// as in Gallo & Placitelli. The calling thread takes a share itself, so it is
-// safe to call from a pool thread. Stops early when *cancel becomes true.
+// the render thread pool, rows interleaved as in Gallo & Placitelli: thread t
+// takes row bands t, t+T, t+2T, ... of `rowsPerBand` rows each (1: single
+// rows, the paper's scheme). The calling thread takes a share itself, so it
+// is safe to call from a pool thread. Stops early when *cancel becomes true.
 // threadCount <= 0 means one thread per core.
 void runInterleavedRows(int rowCount, int threadCount, const std::function<void(int row)>& rowFn,
-                        const std::atomic<bool>* cancel = nullptr);
+                        const std::atomic<bool>* cancel = nullptr, int rowsPerBand = 1);
 
 int idealRenderThreads();
 

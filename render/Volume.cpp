@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <cstdlib>
 #include <new>
+
+#include <sys/mman.h>
 #include <sstream>
 
 namespace fovea {
@@ -53,10 +56,22 @@ Volume::Volume(Dims dims) : m_grid(dims) {
         throw InputError("volume of " + std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" +
                          std::to_string(dims.z) + " voxels needs " + formatBytes(bytes) +
                          " but only " + formatBytes(available) + " of memory is available");
-    m_voxels.reset(new (std::nothrow) int16_t[size_t(m_grid.voxelCount())]);
+    // Large volumes are 2 MiB aligned and marked for transparent huge pages:
+    // rays cross slices hundreds of KiB apart, and with 4 KiB pages each
+    // slice would cost a TLB miss.
+    constexpr size_t HugePage = size_t(2) << 20;
+    const bool huge = size_t(bytes) >= 16 * HugePage;
+    const size_t alignment = huge ? HugePage : 64;
+    const size_t rounded = (size_t(bytes) + alignment - 1) / alignment * alignment;
+    void* memory = std::aligned_alloc(alignment, rounded);
+    if (memory && huge)
+        madvise(memory, rounded, MADV_HUGEPAGE);
+    m_voxels.reset(static_cast<int16_t*>(memory));
     if (!m_voxels)
         throw InputError("could not allocate " + formatBytes(bytes) + " for the volume");
 }
+
+void Volume::FreeVoxels::operator()(int16_t* p) const { std::free(p); }
 
 Vec3 Volume::indexToWorld(Vec3 ijk) const {
     return origin + direction * Vec3{ijk.x * spacing.x, ijk.y * spacing.y, ijk.z * spacing.z};

@@ -85,8 +85,11 @@ class Volume {
     double voxelDiagonal() const;
 
   private:
+    struct FreeVoxels {
+        void operator()(int16_t* p) const;
+    };
     VoxelGrid m_grid;
-    std::unique_ptr<int16_t[]> m_voxels;
+    std::unique_ptr<int16_t[], FreeVoxels> m_voxels;
 };
 
 // Human-readable byte count ("1.2 GiB").

@@ -207,6 +207,47 @@ class TestCpuRayCaster : public QObject {
         }
     }
 
+    // The AVX2 packet kernel and the scalar kernel agree bit for bit, so a
+    // pixel does not depend on which kernel, ROI or thread computed it.
+    void packetKernelMatchesScalar() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const TransferFunction bone({{150, 0}, {400, 0.6}, {1000, 0.9}},
+                                    {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
+        for (const TransferFunction& tf : {TransferFunction::fromWindowLevel({50, 350}), bone}) {
+            for (double az : {0.0, 33.0, 120.0}) {
+                for (int rpp : {1, 4}) {
+                    RayCastSettings s;
+                    s.sampleDistance = 1.3;
+                    s.raysPerPixel = rpp;
+                    const Camera c = phantomCamera(v, az, 25, 1.5);
+                    s.allowPacketKernel = true;
+                    const Image packet = render(v, tf, c, 61, 40, s);
+                    s.allowPacketKernel = false;
+                    const Image scalar = render(v, tf, c, 61, 40, s);
+                    QVERIFY(packet.rgba == scalar.rgba);
+                }
+            }
+        }
+    }
+
+    // A rectangle rendered on its own equals the same pixels of the whole view.
+    void roiPixelsEqualTheWholeView() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const MinMaxBlocks blocks(v);
+        const PreparedTransferFunction tf(TransferFunction::fromWindowLevel({50, 350}), v, blocks);
+        const Camera c = phantomCamera(v, 20, 10, 1.5);
+        const int w = 60, h = 40;
+        std::vector<uint8_t> whole(size_t(w * h * 4), 0), part(size_t(w * h * 4), 0);
+        const CpuRayCaster caster(v, blocks);
+        caster.render(c, w, h, {0, 0, w, h}, tf, {}, whole.data(), w * 4);
+        const PixelRect roi{13, 7, 29, 21};
+        caster.render(c, w, h, roi, tf, {}, part.data(), w * 4);
+        for (int y = roi.y; y < roi.y + roi.height; ++y)
+            for (int x = roi.x; x < roi.x + roi.width; ++x)
+                for (int ch = 0; ch < 4; ++ch)
+                    QCOMPARE(part[size_t((y * w + x) * 4 + ch)], whole[size_t((y * w + x) * 4 + ch)]);
+    }
+
     void identicalBytesForAnyThreadCount() {
         const Volume v = makePhantom(PhantomSize::Tiny);
         const Camera c = phantomCamera(v, 30, 20, 1.5);
@@ -252,8 +293,9 @@ class TestCpuRayCaster : public QObject {
     }
 
     void minMaxBlocksCoverTheApron() {
-        Volume v = constantVolume({17, 9, 9}, 0);
-        v.data()[v.grid().index(8, 4, 4)] = 500; // on the face shared by blocks 0 and 1 in x
+        constexpr int B = MinMaxBlocks::BlockCells;
+        Volume v = constantVolume({2 * B + 1, B + 1, B + 1}, 0);
+        v.data()[v.grid().index(B, B / 2, B / 2)] = 500; // on the face blocks 0 and 1 share in x
         const MinMaxBlocks blocks(v);
         QCOMPARE(blocks.blockDims(), (Dims{2, 1, 1}));
         QCOMPARE(int(blocks.maxAt(0)), 500);

@@ -1,0 +1,127 @@
+#include "RayMarch.h"
+
+#include "Camera.h"
+#include "MinMaxBlocks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fovea {
+
+IndexTransform::IndexTransform(const Volume& volume) : origin(volume.origin), dims(volume.dims()) {
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            m[r][c] = volume.direction.m[c][r] / volume.spacing[r];
+}
+
+IndexRay toIndexRay(const IndexTransform& x, const Ray& ray, double dt) {
+    const Vec3 rel = ray.origin - x.origin;
+    double o[3], d[3];
+    for (int r = 0; r < 3; ++r) {
+        o[r] = x.m[r][0] * rel.x + x.m[r][1] * rel.y + x.m[r][2] * rel.z;
+        d[r] = x.m[r][0] * ray.direction.x + x.m[r][1] * ray.direction.y + x.m[r][2] * ray.direction.z;
+    }
+    double tEnter = 0.0, tExit = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+        const double hi = double(x.dims[a] - 1);
+        if (d[a] == 0.0) {
+            if (o[a] < 0.0 || o[a] > hi)
+                tExit = -1.0;
+            continue;
+        }
+        const double inv = 1.0 / d[a];
+        double t0 = (0.0 - o[a]) * inv, t1 = (hi - o[a]) * inv;
+        if (t0 > t1)
+            std::swap(t0, t1);
+        tEnter = std::max(tEnter, t0);
+        tExit = std::min(tExit, t1);
+    }
+    IndexRay r{};
+    for (int a = 0; a < 3; ++a) {
+        r.o[a] = float(o[a]);
+        r.d[a] = float(d[a]);
+    }
+    if (!(tExit >= tEnter)) {
+        r.kBegin = 1;
+        r.kEnd = 0;
+        return r;
+    }
+    r.kBegin = int64_t(std::ceil(tEnter / dt));
+    r.kEnd = int64_t(std::floor(tExit / dt));
+    return r;
+}
+
+int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t cell[3], int dist,
+                     int64_t k) {
+    constexpr float Margin = 0.01f; // cells; covers rounding of the sample positions
+    float tExit = std::numeric_limits<float>::infinity();
+    for (int a = 0; a < 3; ++a) {
+        if (ray.d[a] == 0.0f)
+            continue;
+        const int64_t block = cell[a] >> MinMaxBlocks::BlockShift;
+        const float lo = float((block - dist + 1) * MinMaxBlocks::BlockCells) + Margin;
+        const float hi = float((block + dist) * MinMaxBlocks::BlockCells) - Margin;
+        const float bound = ray.d[a] > 0 ? hi : lo;
+        tExit = std::min(tExit, (bound - ray.o[a]) * (1.0f / ray.d[a]));
+    }
+    const float kExit = std::floor(tExit / c.dt);
+    return std::max(k + 1, kExit >= float(ray.kEnd) ? ray.kEnd + 1 : int64_t(kExit) + 1);
+}
+
+Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters) {
+    Rgba acc;
+    for (int64_t k = ray.kBegin; k <= ray.kEnd;) {
+        const float t = float(k) * c.dt;
+        float p[3];
+        int64_t cell[3];
+        float f[3];
+        for (int a = 0; a < 3; ++a) {
+            p[a] = std::clamp(ray.o[a] + t * ray.d[a], 0.0f, c.upper[a]);
+            cell[a] = std::min(int64_t(p[a]), c.cellMax[a]);
+            f[a] = p[a] - float(cell[a]);
+        }
+        if (c.distance) {
+            const int64_t block =
+                (cell[0] >> MinMaxBlocks::BlockShift) +
+                c.blockDims[0] * ((cell[1] >> MinMaxBlocks::BlockShift) +
+                                  c.blockDims[1] * (cell[2] >> MinMaxBlocks::BlockShift));
+            const int dist = c.distance[block];
+            if (dist > 0) {
+                ++counters.skips;
+                k = skipEmptyBox(c, ray, cell, dist, k);
+                continue;
+            }
+        }
+        const int16_t* v = c.voxels + cell[0] + c.n[0] * (cell[1] + c.n[1] * cell[2]);
+        const int64_t sx = c.stride[0], sy = c.stride[1], sz = c.stride[2];
+        const float c00 = float(v[0]) + f[0] * float(v[sx] - v[0]);
+        const float c10 = float(v[sy]) + f[0] * float(v[sy + sx] - v[sy]);
+        const float c01 = float(v[sz]) + f[0] * float(v[sz + sx] - v[sz]);
+        const float c11 = float(v[sz + sy]) + f[0] * float(v[sz + sy + sx] - v[sz + sy]);
+        const float c0 = c00 + f[1] * (c10 - c00);
+        const float c1 = c01 + f[1] * (c11 - c01);
+        const float value = c0 + f[2] * (c1 - c0);
+        ++counters.samples;
+
+        const float u = std::max(value - c.storedMin, 0.0f);
+        const int i = std::min(int(u), c.tableLast - 1);
+        const float w = u - float(i);
+        const ClassifiedSample& e0 = c.table[i];
+        const ClassifiedSample& e1 = c.table[i + 1];
+        const float alpha = e0.opacity + w * (e1.opacity - e0.opacity);
+        if (alpha > 0.0f) {
+            const float weight = (1.0f - acc.a) * alpha;
+            acc.r += weight * (e0.r + w * (e1.r - e0.r));
+            acc.g += weight * (e0.g + w * (e1.g - e0.g));
+            acc.b += weight * (e0.b + w * (e1.b - e0.b));
+            acc.a += weight;
+            if (acc.a >= c.opaque)
+                break;
+        }
+        ++k;
+    }
+    return acc;
+}
+
+} // namespace fovea

@@ -1,0 +1,69 @@
+#pragma once
+
+// The inner loop of the CPU pass, shared by the scalar kernel and the 8-ray
+// AVX2 packet kernel. Both perform the same float operations in the same
+// order (no FMA contraction: the project builds in ISO mode and neither
+// kernel enables FMA), so a pixel is bitwise the same whichever kernel, ROI
+// or thread computed it.
+
+#include "ClassificationTable.h"
+#include "Volume.h"
+
+#include <cstdint>
+
+namespace fovea {
+
+struct Ray;
+
+struct IndexRay {
+    float o[3], d[3];
+    int64_t kBegin, kEnd; // inclusive sample range; empty when kBegin > kEnd
+};
+
+// World-to-index map of a volume, computed once per frame.
+struct IndexTransform {
+    double m[3][3]; // D^T scaled by 1 / spacing
+    Vec3 origin;
+    Dims dims;
+    explicit IndexTransform(const Volume& volume);
+};
+
+// The ray in index space and the samples t_k = k * dt inside [0, n-1]^3.
+IndexRay toIndexRay(const IndexTransform& transform, const Ray& ray, double dt);
+
+struct MarchContext {
+    const int16_t* voxels;
+    int64_t n[3];
+    int64_t stride[3];  // voxel strides, 0 along a dimension of 1
+    int64_t cellMax[3]; // largest cell index
+    float upper[3];     // n - 1
+    const ClassifiedSample* table;
+    int tableLast;
+    float storedMin;
+    const uint8_t* distance; // per block; null: no skipping
+    int64_t blockDims[3];
+    float dt;
+    float opaque; // 1 - epsilon
+};
+
+struct Rgba {
+    float r = 0, g = 0, b = 0, a = 0;
+};
+
+struct MarchCounters {
+    int64_t samples = 0, skips = 0;
+};
+
+// First sample index past the empty box of (2 dist - 1)^3 blocks around the
+// block of `cell`, conservatively inside it.
+int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t cell[3], int dist,
+                     int64_t k);
+
+Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters);
+
+// Eight rays at once; out[i] receives what marchScalar would return for
+// rays[i]. Only valid when packetKernelAvailable(c).
+bool packetKernelAvailable(const MarchContext& c);
+void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters);
+
+} // namespace fovea

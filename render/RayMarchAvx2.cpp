@@ -1,0 +1,213 @@
+// The 8-ray packet kernel: the scalar kernel's float operations, lane by lane,
+// on AVX2. Compiled for AVX2 only in this function (no -march flags, no FMA),
+// chosen at run time when the processor has it.
+#include "RayMarch.h"
+
+#include "MinMaxBlocks.h"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <climits>
+
+namespace fovea {
+
+bool packetKernelAvailable(const MarchContext& c) {
+    // 32-bit gather offsets, and an x neighbour next to every voxel read.
+    const int64_t voxels = c.n[0] * c.n[1] * c.n[2];
+    return __builtin_cpu_supports("avx2") && c.stride[0] == 1 && c.stride[1] > 0 && c.stride[2] > 0 &&
+           voxels < (int64_t(1) << 31) - 1 && c.tableLast < (1 << 27);
+}
+
+#pragma GCC push_options
+#pragma GCC target("avx2")
+
+namespace {
+
+// Ray parameter where each lane leaves the (2 dist - 1)^3 empty blocks
+// around its cell along one axis, shrunk by a margin; +inf when the ray does
+// not move along the axis.
+__m256 emptyBoxExit(__m256i cell, __m256i dist, __m256 o, __m256 d, __m256 inv) {
+    const __m256 margin = _mm256_set1_ps(0.01f);
+    const __m256i block = _mm256_srai_epi32(cell, MinMaxBlocks::BlockShift);
+    const __m256 lo = _mm256_add_ps(
+        _mm256_cvtepi32_ps(_mm256_slli_epi32(
+            _mm256_add_epi32(_mm256_sub_epi32(block, dist), _mm256_set1_epi32(1)), MinMaxBlocks::BlockShift)),
+        margin);
+    const __m256 hi = _mm256_sub_ps(
+        _mm256_cvtepi32_ps(_mm256_slli_epi32(_mm256_add_epi32(block, dist), MinMaxBlocks::BlockShift)), margin);
+    const __m256 zero = _mm256_setzero_ps();
+    const __m256 bound = _mm256_blendv_ps(lo, hi, _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
+    const __m256 t = _mm256_mul_ps(_mm256_sub_ps(bound, o), inv);
+    return _mm256_blendv_ps(t, _mm256_set1_ps(__builtin_inff()), _mm256_cmp_ps(d, zero, _CMP_EQ_OQ));
+}
+
+} // namespace
+
+void marchPacket8(const MarchContext& c, const IndexRay rays[8],
+                                                  Rgba out[8], MarchCounters& counters) {
+    alignas(32) float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];
+    alignas(32) int32_t kBegin[8], kEnd[8];
+    int64_t kFirst = INT64_MAX, kLast = INT64_MIN;
+    for (int l = 0; l < 8; ++l) {
+        ox[l] = rays[l].o[0];
+        oy[l] = rays[l].o[1];
+        oz[l] = rays[l].o[2];
+        dx[l] = rays[l].d[0];
+        dy[l] = rays[l].d[1];
+        dz[l] = rays[l].d[2];
+        const bool empty = rays[l].kBegin > rays[l].kEnd;
+        kBegin[l] = empty ? INT32_MAX : int32_t(std::clamp<int64_t>(rays[l].kBegin, 0, INT32_MAX - 1));
+        kEnd[l] = empty ? INT32_MIN : int32_t(std::clamp<int64_t>(rays[l].kEnd, 0, INT32_MAX - 2));
+        if (!empty) {
+            kFirst = std::min<int64_t>(kFirst, kBegin[l]);
+            kLast = std::max<int64_t>(kLast, kEnd[l]);
+        }
+    }
+    const __m256 vox = _mm256_load_ps(ox), voy = _mm256_load_ps(oy), voz = _mm256_load_ps(oz);
+    const __m256 vdx = _mm256_load_ps(dx), vdy = _mm256_load_ps(dy), vdz = _mm256_load_ps(dz);
+    const __m256i vkBegin = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBegin));
+    const __m256i vkEnd = _mm256_load_si256(reinterpret_cast<const __m256i*>(kEnd));
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    const __m256 invX = _mm256_div_ps(one, vdx), invY = _mm256_div_ps(one, vdy), invZ = _mm256_div_ps(one, vdz);
+    const __m256 vdt = _mm256_set1_ps(c.dt), kCap = _mm256_set1_ps(1e9f);
+    const __m256 upX = _mm256_set1_ps(c.upper[0]), upY = _mm256_set1_ps(c.upper[1]), upZ = _mm256_set1_ps(c.upper[2]);
+    const __m256i cellMaxX = _mm256_set1_epi32(int32_t(c.cellMax[0]));
+    const __m256i cellMaxY = _mm256_set1_epi32(int32_t(c.cellMax[1]));
+    const __m256i cellMaxZ = _mm256_set1_epi32(int32_t(c.cellMax[2]));
+    const __m256i nx = _mm256_set1_epi32(int32_t(c.n[0])), ny = _mm256_set1_epi32(int32_t(c.n[1]));
+    const __m256i bdx = _mm256_set1_epi32(int32_t(c.blockDims[0])), bdy = _mm256_set1_epi32(int32_t(c.blockDims[1]));
+    const __m256 storedMin = _mm256_set1_ps(c.storedMin), opaque = _mm256_set1_ps(c.opaque);
+    const __m256i tableLastM1 = _mm256_set1_epi32(c.tableLast - 1);
+    const int sy = int(c.stride[1]), sz = int(c.stride[2]);
+    const int* voxels = reinterpret_cast<const int*>(c.voxels);
+    const float* table = reinterpret_cast<const float*>(c.table);
+
+    __m256 accR = zero, accG = zero, accB = zero, accA = zero;
+    __m256i done = _mm256_setzero_si256(); // lanes stopped by early termination
+    const __m256i allOnes = _mm256_set1_epi32(-1);
+
+    for (int64_t k = kFirst; k <= kLast;) {
+        const __m256i vk = _mm256_set1_epi32(int32_t(k));
+        // Active: kBegin <= k <= kEnd and not terminated.
+        const __m256i started = _mm256_xor_si256(_mm256_cmpgt_epi32(vkBegin, vk), allOnes);
+        const __m256i notEnded = _mm256_xor_si256(_mm256_cmpgt_epi32(vk, vkEnd), allOnes);
+        const __m256i active = _mm256_andnot_si256(done, _mm256_and_si256(started, notEnded));
+        const int activeBits = _mm256_movemask_ps(_mm256_castsi256_ps(active));
+        if (activeBits == 0) {
+            // No lane here: go to the next lane start, or stop.
+            int64_t next = INT64_MAX;
+            bool anyLeft = false;
+            for (int l = 0; l < 8; ++l)
+                if (kBegin[l] > k && kBegin[l] != INT32_MAX) {
+                    next = std::min<int64_t>(next, kBegin[l]);
+                    anyLeft = true;
+                }
+            if (!anyLeft)
+                break;
+            k = next;
+            continue;
+        }
+        const __m256 t = _mm256_set1_ps(float(k) * c.dt);
+        const __m256 px = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(vox, _mm256_mul_ps(t, vdx)), zero), upX);
+        const __m256 py = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voy, _mm256_mul_ps(t, vdy)), zero), upY);
+        const __m256 pz = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voz, _mm256_mul_ps(t, vdz)), zero), upZ);
+        const __m256i cx = _mm256_min_epi32(_mm256_cvttps_epi32(px), cellMaxX);
+        const __m256i cy = _mm256_min_epi32(_mm256_cvttps_epi32(py), cellMaxY);
+        const __m256i cz = _mm256_min_epi32(_mm256_cvttps_epi32(pz), cellMaxZ);
+        const __m256 fx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(cx));
+        const __m256 fy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(cy));
+        const __m256 fz = _mm256_sub_ps(pz, _mm256_cvtepi32_ps(cz));
+
+        if (c.distance) {
+            const __m256i block = _mm256_add_epi32(
+                _mm256_srai_epi32(cx, MinMaxBlocks::BlockShift),
+                _mm256_mullo_epi32(bdx, _mm256_add_epi32(_mm256_srai_epi32(cy, MinMaxBlocks::BlockShift),
+                                                         _mm256_mullo_epi32(bdy, _mm256_srai_epi32(cz, MinMaxBlocks::BlockShift)))));
+            // The distance map is padded, so 4-byte reads of the last block stay inside.
+            const __m256i dist = _mm256_and_si256(
+                _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(c.distance),
+                                            block, active, 1),
+                _mm256_set1_epi32(0xff));
+            const __m256i emptyLanes = _mm256_cmpgt_epi32(dist, _mm256_setzero_si256());
+            const int emptyBits = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(emptyLanes, active)));
+            if (emptyBits == activeBits) {
+                // Every active lane is in empty space: jump as far as the
+                // nearest lane allows. Any conservative jump gives the same
+                // pixels (skipped samples are clear), so this need not match
+                // skipEmptyBox bit for bit.
+                const __m256 tExit = _mm256_min_ps(
+                    _mm256_min_ps(emptyBoxExit(cx, dist, vox, vdx, invX), emptyBoxExit(cy, dist, voy, vdy, invY)),
+                    emptyBoxExit(cz, dist, voz, vdz, invZ));
+                const __m256 kExit = _mm256_min_ps(_mm256_floor_ps(_mm256_div_ps(tExit, vdt)), kCap);
+                __m256i next = _mm256_add_epi32(_mm256_cvttps_epi32(kExit), _mm256_set1_epi32(1));
+                next = _mm256_max_epi32(next, _mm256_add_epi32(vk, _mm256_set1_epi32(1)));
+                next = _mm256_min_epi32(next, _mm256_add_epi32(vkEnd, _mm256_set1_epi32(1)));
+                // Inactive lanes do not limit the jump, except those yet to start.
+                const __m256i notYet = _mm256_cmpgt_epi32(vkBegin, vk);
+                next = _mm256_blendv_epi8(_mm256_set1_epi32(INT32_MAX), next, active);
+                next = _mm256_min_epi32(next, _mm256_blendv_epi8(_mm256_set1_epi32(INT32_MAX), vkBegin, notYet));
+                alignas(32) int32_t lanes[8];
+                _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), next);
+                ++counters.skips;
+                k = *std::min_element(lanes, lanes + 8);
+                continue;
+            }
+        }
+
+        const __m256i base = _mm256_add_epi32(cx, _mm256_mullo_epi32(nx, _mm256_add_epi32(cy, _mm256_mullo_epi32(ny, cz))));
+        // Each 32-bit gather brings a voxel and its +x neighbour.
+        const __m256i g00 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels, base, active, 2);
+        const __m256i g10 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels, _mm256_add_epi32(base, _mm256_set1_epi32(sy)), active, 2);
+        const __m256i g01 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels, _mm256_add_epi32(base, _mm256_set1_epi32(sz)), active, 2);
+        const __m256i g11 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels, _mm256_add_epi32(base, _mm256_set1_epi32(sy + sz)), active, 2);
+        auto lerpX = [&](__m256i g) {
+            const __m256i lo = _mm256_srai_epi32(_mm256_slli_epi32(g, 16), 16);
+            const __m256i hi = _mm256_srai_epi32(g, 16);
+            return _mm256_add_ps(_mm256_cvtepi32_ps(lo), _mm256_mul_ps(fx, _mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo))));
+        };
+        const __m256 c00 = lerpX(g00), c10 = lerpX(g10), c01 = lerpX(g01), c11 = lerpX(g11);
+        const __m256 c0 = _mm256_add_ps(c00, _mm256_mul_ps(fy, _mm256_sub_ps(c10, c00)));
+        const __m256 c1 = _mm256_add_ps(c01, _mm256_mul_ps(fy, _mm256_sub_ps(c11, c01)));
+        const __m256 value = _mm256_add_ps(c0, _mm256_mul_ps(fz, _mm256_sub_ps(c1, c0)));
+        counters.samples += __builtin_popcount(unsigned(activeBits));
+
+        const __m256 u = _mm256_max_ps(_mm256_sub_ps(value, storedMin), zero);
+        const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), tableLastM1);
+        const __m256 w = _mm256_sub_ps(u, _mm256_cvtepi32_ps(i));
+        const __m256i e0 = _mm256_slli_epi32(i, 2); // 4 floats per entry
+        const __m256i e1 = _mm256_add_epi32(e0, _mm256_set1_epi32(4));
+        const __m256 activePs = _mm256_castsi256_ps(active);
+        const __m256 a0 = _mm256_mask_i32gather_ps(zero, table, e0, activePs, 4);
+        const __m256 a1 = _mm256_mask_i32gather_ps(zero, table, e1, activePs, 4);
+        const __m256 alpha = _mm256_add_ps(a0, _mm256_mul_ps(w, _mm256_sub_ps(a1, a0)));
+        const __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), activePs);
+        if (_mm256_movemask_ps(visible) != 0) {
+            auto channel = [&](int offset) {
+                const __m256i o = _mm256_set1_epi32(offset);
+                const __m256 v0 = _mm256_mask_i32gather_ps(zero, table, _mm256_add_epi32(e0, o), visible, 4);
+                const __m256 v1 = _mm256_mask_i32gather_ps(zero, table, _mm256_add_epi32(e1, o), visible, 4);
+                return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0)));
+            };
+            const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, accA), alpha);
+            accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, channel(1))), visible);
+            accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, channel(2))), visible);
+            accB = _mm256_blendv_ps(accB, _mm256_add_ps(accB, _mm256_mul_ps(weight, channel(3))), visible);
+            accA = _mm256_blendv_ps(accA, _mm256_add_ps(accA, weight), visible);
+            const __m256 stop = _mm256_and_ps(_mm256_cmp_ps(accA, opaque, _CMP_GE_OQ), visible);
+            done = _mm256_or_si256(done, _mm256_castps_si256(stop));
+        }
+        ++k;
+    }
+    alignas(32) float r[8], g[8], b[8], a[8];
+    _mm256_store_ps(r, accR);
+    _mm256_store_ps(g, accG);
+    _mm256_store_ps(b, accB);
+    _mm256_store_ps(a, accA);
+    for (int l = 0; l < 8; ++l)
+        out[l] = {r[l], g[l], b[l], a[l]};
+}
+
+#pragma GCC pop_options
+
+} // namespace fovea

@@ -1,0 +1,237 @@
+#include "ReferenceRenderer.h"
+
+#include "OpacityCorrection.h"
+#include "ParallelRows.h"
+
+#include <QCryptographicHash>
+#include <QDir>
+#include <QFile>
+#include <QSaveFile>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace fovea {
+namespace {
+
+struct Accumulated {
+    double r = 0, g = 0, b = 0, transmittance = 1;
+};
+
+class ReferenceRay {
+  public:
+    ReferenceRay(const Volume& v, const MinMaxBlocks& blocks, const std::vector<bool>& clearBlocks,
+                 const TransferFunction& tf, double dt, double ratio, double cutoff)
+        : m_v(v), m_blocks(blocks), m_clear(clearBlocks), m_tf(tf), m_dt(dt), m_ratio(ratio),
+          m_cutoff(cutoff) {}
+
+    Accumulated integrate(const Ray& ray) const {
+        Accumulated acc;
+        const Vec3 o = m_v.worldToIndex(ray.origin);
+        const Vec3 dl = m_v.direction.transposed() * ray.direction;
+        const Vec3 d{dl.x / m_v.spacing.x, dl.y / m_v.spacing.y, dl.z / m_v.spacing.z};
+        double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+        const Dims n = m_v.dims();
+        for (int a = 0; a < 3; ++a) {
+            const double hi = double(n[a] - 1);
+            if (d[a] == 0) {
+                if (o[a] < 0 || o[a] > hi)
+                    return acc;
+                continue;
+            }
+            const double ta = -o[a] / d[a], tb = (hi - o[a]) / d[a];
+            t0 = std::max(t0, std::min(ta, tb));
+            t1 = std::min(t1, std::max(ta, tb));
+        }
+        if (!(t1 >= t0))
+            return acc;
+        for (int64_t k = int64_t(std::ceil(t0 / m_dt)); double(k) * m_dt <= t1; ++k) {
+            const double t = double(k) * m_dt;
+            sample(o + t * d, acc);
+            if (acc.transmittance < m_cutoff)
+                break;
+        }
+        return acc;
+    }
+
+  private:
+    void sample(Vec3 p, Accumulated& acc) const {
+        const Dims n = m_v.dims();
+        int64_t c[3];
+        double f[3];
+        for (int a = 0; a < 3; ++a) {
+            const double x = std::clamp(p[a], 0.0, double(n[a] - 1));
+            c[a] = std::min(int64_t(std::floor(x)), std::max<int64_t>(n[a] - 2, 0));
+            f[a] = x - double(c[a]);
+        }
+        const int64_t block = m_blocks.blockIndex(c[0] >> MinMaxBlocks::BlockShift,
+                                                  c[1] >> MinMaxBlocks::BlockShift,
+                                                  c[2] >> MinMaxBlocks::BlockShift);
+        if (m_clear[size_t(block)])
+            return;
+        double value = 0;
+        for (int corner = 0; corner < 8; ++corner) {
+            const int64_t i = std::min(c[0] + (corner & 1), n.x - 1);
+            const int64_t j = std::min(c[1] + ((corner >> 1) & 1), n.y - 1);
+            const int64_t k = std::min(c[2] + ((corner >> 2) & 1), n.z - 1);
+            const double w = ((corner & 1) ? f[0] : 1 - f[0]) * (((corner >> 1) & 1) ? f[1] : 1 - f[1]) *
+                             (((corner >> 2) & 1) ? f[2] : 1 - f[2]);
+            value += w * double(m_v.at(i, j, k));
+        }
+        const double hu = m_v.valueMap.toValue(value);
+        const double alpha = correctedOpacity(m_tf.opacityAt(hu), m_ratio);
+        if (alpha <= 0)
+            return;
+        const Rgb col = m_tf.colorAt(hu);
+        const double w = acc.transmittance * alpha;
+        acc.r += w * col.r;
+        acc.g += w * col.g;
+        acc.b += w * col.b;
+        acc.transmittance *= 1 - alpha;
+    }
+
+    const Volume& m_v;
+    const MinMaxBlocks& m_blocks;
+    const std::vector<bool>& m_clear;
+    const TransferFunction& m_tf;
+    double m_dt, m_ratio, m_cutoff;
+};
+
+// Largest TF opacity over [lo, hi]: a piecewise-linear function peaks at an
+// end of the range or at one of its points inside it.
+double maxOpacityOver(const TransferFunction& tf, double lo, double hi) {
+    double m = std::max(tf.opacityAt(lo), tf.opacityAt(hi));
+    for (const auto& p : tf.opacityPoints())
+        if (p.value > lo && p.value < hi)
+            m = std::max(m, p.opacity);
+    return m;
+}
+
+double psnrOf(double sumSq, int64_t count) {
+    if (count == 0 || sumSq == 0)
+        return std::numeric_limits<double>::infinity();
+    return 10.0 * std::log10(255.0 * 255.0 / (sumSq / double(count)));
+}
+
+} // namespace
+
+FloatImage renderReference(const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
+                           int width, int height, const TransferFunction& tf,
+                           const RayCastSettings& settings, const ReferenceSettings& reference,
+                           const std::atomic<bool>* cancel) {
+    FloatImage out{width, height, std::vector<float>(size_t(int64_t(width) * height * 3), 0.0f)};
+    std::vector<bool> clear(size_t(blocks.blockCount()));
+    for (int64_t b = 0; b < blocks.blockCount(); ++b)
+        clear[size_t(b)] = maxOpacityOver(tf, volume.valueMap.toValue(blocks.minAt(b)),
+                                          volume.valueMap.toValue(blocks.maxAt(b))) <= 0;
+    const double dt = settings.sampleDistance / std::max(settings.stepFactor, 1) / reference.stepDivisor;
+    const ReferenceRay integrator(volume, blocks, clear, tf, dt, dt / settings.opacityUnitDistance,
+                                  reference.transmittanceCutoff);
+    const ViewRays rays(camera, width, height);
+    const int grid = std::max(1, int(std::lround(std::sqrt(double(reference.raysPerPixel)))));
+    const Rgb bg = settings.background;
+    runInterleavedRows(
+        height, reference.threads,
+        [&](int y) {
+            for (int x = 0; x < width; ++x) {
+                double r = 0, g = 0, b = 0;
+                for (int sy = 0; sy < grid; ++sy)
+                    for (int sx = 0; sx < grid; ++sx) {
+                        const Accumulated a =
+                            integrator.integrate(rays.through(x + (sx + 0.5) / grid, y + (sy + 0.5) / grid));
+                        r += a.r + a.transmittance * bg.r;
+                        g += a.g + a.transmittance * bg.g;
+                        b += a.b + a.transmittance * bg.b;
+                    }
+                float* px = &out.rgb[size_t((int64_t(y) * width + x) * 3)];
+                const double inv = 1.0 / double(grid * grid);
+                px[0] = float(r * inv);
+                px[1] = float(g * inv);
+                px[2] = float(b * inv);
+            }
+        },
+        cancel);
+    return out;
+}
+
+FloatImage cachedReference(const QString& dir, const QByteArray& sceneKey, const Volume& volume,
+                           const MinMaxBlocks& blocks, const Camera& camera, int width, int height,
+                           const TransferFunction& tf, const RayCastSettings& settings,
+                           const ReferenceSettings& reference) {
+    QCryptographicHash hash(QCryptographicHash::Sha256);
+    hash.addData(sceneKey);
+    const double numbers[] = {camera.position.x, camera.position.y, camera.position.z,
+                              camera.focalPoint.x, camera.focalPoint.y, camera.focalPoint.z,
+                              camera.viewUp.x, camera.viewUp.y, camera.viewUp.z, camera.viewAngle,
+                              camera.parallel ? 1.0 : 0.0, camera.parallelScale, double(width),
+                              double(height), settings.sampleDistance, double(settings.stepFactor),
+                              settings.opacityUnitDistance, settings.background.r,
+                              settings.background.g, settings.background.b,
+                              double(reference.stepDivisor), double(reference.raysPerPixel),
+                              reference.transmittanceCutoff, double(volume.voxelCount())};
+    hash.addData(QByteArrayView(reinterpret_cast<const char*>(numbers), sizeof numbers));
+    for (const auto& p : tf.opacityPoints())
+        hash.addData(QByteArray::number(p.value, 'g', 17) + ":" + QByteArray::number(p.opacity, 'g', 17) + ";");
+    for (const auto& p : tf.colorPoints())
+        hash.addData(QByteArray::number(p.value, 'g', 17) + ":" + QByteArray::number(p.color.r, 'g', 17) +
+                     "," + QByteArray::number(p.color.g, 'g', 17) + "," +
+                     QByteArray::number(p.color.b, 'g', 17) + ";");
+    const QString file = QDir(dir).filePath(QString::fromLatin1(hash.result().toHex()) + ".ref");
+    const int64_t bytes = int64_t(width) * height * 3 * int64_t(sizeof(float));
+
+    QFile cached(file);
+    if (cached.open(QIODevice::ReadOnly) && cached.size() == bytes) {
+        FloatImage img{width, height, std::vector<float>(size_t(int64_t(width) * height * 3))};
+        if (cached.read(reinterpret_cast<char*>(img.rgb.data()), bytes) == bytes)
+            return img;
+    }
+    FloatImage img = renderReference(volume, blocks, camera, width, height, tf, settings, reference);
+    QDir().mkpath(dir);
+    QSaveFile save(file);
+    if (save.open(QIODevice::WriteOnly)) {
+        save.write(reinterpret_cast<const char*>(img.rgb.data()), bytes);
+        save.commit();
+    }
+    return img;
+}
+
+ImageError compareToReference(const uint8_t* rgba, int64_t strideBytes, const FloatImage& reference,
+                              PixelRect region) {
+    ImageError e;
+    double sumSq = 0;
+    int64_t count = 0;
+    for (int y = region.y; y < region.y + region.height; ++y)
+        for (int x = region.x; x < region.x + region.width; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const double diff = double(rgba[y * strideBytes + x * 4 + c]) -
+                                    255.0 * double(std::clamp(reference.at(x, y, c), 0.0f, 1.0f));
+                sumSq += diff * diff;
+                e.maxError = std::max(e.maxError, std::abs(diff));
+                ++count;
+            }
+    e.psnr = psnrOf(sumSq, count);
+    e.rmse = count ? std::sqrt(sumSq / double(count)) : 0;
+    return e;
+}
+
+ImageError compareImages(const uint8_t* a, int64_t strideA, const uint8_t* b, int64_t strideB,
+                         PixelRect region) {
+    ImageError e;
+    double sumSq = 0;
+    int64_t count = 0;
+    for (int y = region.y; y < region.y + region.height; ++y)
+        for (int x = region.x; x < region.x + region.width; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const double diff = double(a[y * strideA + x * 4 + c]) - double(b[y * strideB + x * 4 + c]);
+                sumSq += diff * diff;
+                e.maxError = std::max(e.maxError, std::abs(diff));
+                ++count;
+            }
+    e.psnr = psnrOf(sumSq, count);
+    e.rmse = count ? std::sqrt(sumSq / double(count)) : 0;
+    return e;
+}
+
+} // namespace fovea

@@ -1,0 +1,143 @@
+#include "BenchReport.h"
+
+#include <QFile>
+#include <QImage>
+#include <QPainter>
+#include <QTextStream>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace fovea::bench {
+namespace {
+
+QString num(double v) { return std::isfinite(v) ? QString::number(v, 'f', 3) : QStringLiteral("inf"); }
+
+const QColor Palette[] = {QColor(61, 126, 166), QColor(230, 126, 34), QColor(46, 160, 67),
+                          QColor(155, 89, 182), QColor(200, 60, 60), QColor(120, 120, 120)};
+
+} // namespace
+
+double median(std::vector<double> v) {
+    if (v.empty())
+        return 0;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+bool writeCsv(const QString& path, const std::vector<BenchRow>& rows) {
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly | QIODevice::Text))
+        return false;
+    QTextStream out(&f);
+    out << "suite,scene,width,height,renderer,variant,rays_per_pixel,step_factor,threads,frames,"
+           "ms_median,ms_min,ms_max,cpu_ms_median,msamples_per_s_per_core,psnr_ref,psnr_ref_roi,max_err_ref,"
+           "psnr_vs_vtk_fixed\n";
+    for (const BenchRow& r : rows)
+        out << r.suite << ',' << r.scene << ',' << r.width << ',' << r.height << ',' << r.renderer << ','
+            << r.variant << ',' << r.raysPerPixel << ',' << r.stepFactor << ',' << r.threads << ','
+            << r.frames << ',' << num(r.msMedian) << ',' << num(r.msMin) << ',' << num(r.msMax) << ',' << num(r.cpuMsMedian) << ','
+            << num(r.msamplesPerSecondPerCore) << ',' << num(r.psnrRef) << ',' << num(r.psnrRefRoi)
+            << ',' << num(r.maxErrRef) << ',' << num(r.psnrVsVtk) << '\n';
+    return true;
+}
+
+bool writeTimingPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows) {
+    std::map<QString, std::vector<const BenchRow*>> groups;
+    QStringList series;
+    for (const BenchRow& r : rows) {
+        groups[QStringLiteral("%1 %2x%3").arg(r.scene).arg(r.width).arg(r.height)].push_back(&r);
+        const QString s = r.renderer + " " + r.variant;
+        if (!series.contains(s))
+            series.append(s);
+    }
+    const int barW = 28, groupGap = 40, left = 70, top = 50, plotH = 320;
+    const int groupW = int(series.size()) * barW;
+    const int width = left + int(groups.size()) * (groupW + groupGap) + 260;
+    QImage img(std::max(width, 640), top + plotH + 90, QImage::Format_RGB32);
+    img.fill(Qt::white);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    double maxMs = 1;
+    for (const BenchRow& r : rows)
+        maxMs = std::max(maxMs, r.msMedian);
+    p.drawText(QRect(0, 8, img.width(), 24), Qt::AlignHCenter, title);
+    p.drawLine(left, top, left, top + plotH);
+    p.drawLine(left, top + plotH, img.width() - 250, top + plotH);
+    for (int t = 0; t <= 4; ++t) {
+        const int y = top + plotH - t * plotH / 4;
+        p.drawText(QRect(0, y - 8, left - 6, 16), Qt::AlignRight, QString::number(maxMs * t / 4, 'f', 0));
+    }
+    p.save();
+    p.translate(14, top + plotH / 2);
+    p.rotate(-90);
+    p.drawText(QRect(-60, -10, 120, 20), Qt::AlignCenter, "median ms");
+    p.restore();
+    int gx = left + groupGap / 2;
+    for (const auto& [name, members] : groups) {
+        for (const BenchRow* r : members) {
+            const int s = int(series.indexOf(r->renderer + " " + r->variant));
+            const int h = int(r->msMedian / maxMs * plotH);
+            const QRect bar(gx + s * barW, top + plotH - h, barW - 4, h);
+            p.fillRect(bar, Palette[s % 6]);
+            p.save();
+            p.translate(bar.center().x() + 4, bar.top() - 4);
+            p.rotate(-90);
+            p.setFont(QFont(p.font().family(), 7));
+            p.drawText(0, 0, QStringLiteral("%1 dB").arg(r->psnrRef, 0, 'f', 1));
+            p.restore();
+        }
+        p.drawText(QRect(gx - 10, top + plotH + 6, groupW + 20, 40), Qt::AlignHCenter | Qt::TextWordWrap, name);
+        gx += groupW + groupGap;
+    }
+    for (int s = 0; s < series.size(); ++s) {
+        const int y = top + 10 + s * 20;
+        p.fillRect(img.width() - 240, y, 14, 14, Palette[s % 6]);
+        p.drawText(img.width() - 220, y + 12, series[s]);
+    }
+    return img.save(path, "PNG");
+}
+
+bool writeQualityPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows) {
+    QImage img(720, 460, QImage::Format_RGB32);
+    img.fill(Qt::white);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    const int left = 70, top = 50, w = 600, h = 330;
+    double maxMs = 1, minDb = 1e9, maxDb = -1e9;
+    for (const BenchRow& r : rows) {
+        maxMs = std::max(maxMs, r.msMedian);
+        if (std::isfinite(r.psnrRef)) {
+            minDb = std::min(minDb, r.psnrRef);
+            maxDb = std::max(maxDb, r.psnrRef);
+        }
+    }
+    if (minDb > maxDb)
+        return false;
+    minDb = std::floor(minDb - 1);
+    maxDb = std::ceil(maxDb + 1);
+    p.drawText(QRect(0, 8, img.width(), 24), Qt::AlignHCenter, title);
+    p.drawRect(left, top, w, h);
+    p.drawText(QRect(left, top + h + 20, w, 20), Qt::AlignHCenter, "median ms per frame");
+    p.drawText(QRect(0, top - 30, left + 40, 20), Qt::AlignLeft, "PSNR dB");
+    for (int t = 0; t <= 4; ++t) {
+        p.drawText(QRect(left + t * w / 4 - 30, top + h + 2, 60, 16), Qt::AlignHCenter,
+                   QString::number(maxMs * t / 4, 'f', 0));
+        p.drawText(QRect(0, top + h - t * h / 4 - 8, left - 6, 16), Qt::AlignRight,
+                   QString::number(minDb + (maxDb - minDb) * t / 4, 'f', 1));
+    }
+    int i = 0;
+    for (const BenchRow& r : rows) {
+        if (!std::isfinite(r.psnrRef))
+            continue;
+        const QPointF pt(left + r.msMedian / maxMs * w, top + h - (r.psnrRef - minDb) / (maxDb - minDb) * h);
+        p.setBrush(Palette[i++ % 6]);
+        p.drawEllipse(pt, 5, 5);
+        p.drawText(pt + QPointF(8, -6), QStringLiteral("%1 rpp, f=%2 (%3)").arg(r.raysPerPixel).arg(r.stepFactor).arg(r.variant));
+    }
+    return img.save(path, "PNG");
+}
+
+} // namespace fovea::bench

@@ -1,0 +1,28 @@
+#pragma once
+
+#include <QString>
+#include <QStringList>
+
+#include <vector>
+
+namespace fovea::bench {
+
+// One measured configuration: a row of the CSV.
+struct BenchRow {
+    QString suite, scene, renderer, variant;
+    int width = 0, height = 0, raysPerPixel = 1, stepFactor = 1, threads = 0, frames = 0;
+    double msMedian = 0, msMin = 0, msMax = 0;
+    double cpuMsMedian = 0; // process CPU time per frame: robust to other load
+    double msamplesPerSecondPerCore = 0;
+    double psnrRef = 0, psnrRefRoi = 0, maxErrRef = 0, psnrVsVtk = 0;
+};
+
+double median(std::vector<double> values);
+bool writeCsv(const QString& path, const std::vector<BenchRow>& rows);
+// Bar chart of median ms per renderer and variant, grouped by scene and
+// window size, each bar labelled with its PSNR against the reference.
+bool writeTimingPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
+// ms against dB, one point per oversampling setting.
+bool writeQualityPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
+
+} // namespace fovea::bench

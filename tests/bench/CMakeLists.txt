@@ -1,0 +1,17 @@
+# The benchmark harness (tests/bench): Fovea vs VTK's mappers. Only --smoke
+# runs in the test suite (label bench); the full runs are by hand.
+find_package(MPI COMPONENTS C)
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonExecutionModel
+  RenderingCore RenderingOpenGL2 RenderingVolume RenderingVolumeOpenGL2)
+
+add_executable(fovea_bench main.cpp CpuSuite.h CpuSuite.cpp BenchReport.h BenchReport.cpp
+  VtkBaseline.h VtkBaseline.cpp)
+target_link_libraries(fovea_bench PRIVATE fovea_app ${VTK_LIBRARIES} Qt6::Widgets fovea_warnings)
+target_compile_definitions(fovea_bench PRIVATE FOVEA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+vtk_module_autoinit(TARGETS fovea_bench MODULES ${VTK_LIBRARIES})
+
+add_test(NAME bench_smoke COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24"
+  $<TARGET_FILE:fovea_bench> --smoke --out ${CMAKE_CURRENT_BINARY_DIR}/smoke-results)
+set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 600
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")

@@ -1,0 +1,204 @@
+#include "CpuSuite.h"
+
+#include "CpuRayCaster.h"
+#include "ReferenceRenderer.h"
+#include "Scene.h"
+#include "VolumeLoader.h"
+#include "VtkBaseline.h"
+
+#include <QElapsedTimer>
+#include <QFileInfo>
+#include <QSize>
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+
+namespace fovea::bench {
+namespace {
+
+double processCpuMs() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) / 1e6;
+}
+
+struct Timed {
+    std::vector<double> ms, cpuMs;
+    std::vector<uint8_t> rgba;
+    int64_t samples = 0;
+};
+
+PixelRect centredRoi(int w, int h, double areaFraction) {
+    const double s = std::sqrt(areaFraction);
+    const int rw = int(std::lround(w * s)), rh = int(std::lround(h * s));
+    return {(w - rw) / 2, (h - rh) / 2, rw, rh};
+}
+
+class SceneBench {
+  public:
+    SceneBench(const Scene& scene, const LoadedVolume& loaded, const BenchOptions& options)
+        : m_scene(scene), m_volume(*loaded.volume), m_blocks(m_volume),
+          m_tf(scene.tf, m_volume, m_blocks), m_options(options) {}
+
+    Camera camera() const {
+        if (m_scene.camera)
+            return *m_scene.camera;
+        double b[6];
+        m_volume.bounds(b);
+        return resetCamera(b, double(m_scene.viewportWidth) / m_scene.viewportHeight);
+    }
+
+    RayCastSettings settings(int rpp = 1, int stepFactor = 1, bool skipping = true, bool packets = true,
+                             int band = 1) const {
+        RayCastSettings s;
+        s.sampleDistance = m_scene.sampleDistance.value_or(m_volume.voxelDiagonal());
+        s.opacityUnitDistance = m_scene.opacityUnitDistance;
+        s.background = m_scene.background;
+        s.threads = m_options.threads;
+        s.raysPerPixel = rpp;
+        s.stepFactor = stepFactor;
+        s.emptySpaceSkipping = skipping;
+        s.allowPacketKernel = packets;
+        s.rowsPerBand = band;
+        return s;
+    }
+
+    void foveaFrame(const RayCastSettings& s, Timed& out) const {
+        const int w = m_scene.viewportWidth, h = m_scene.viewportHeight;
+        out.rgba.assign(size_t(w) * size_t(h) * 4, 0);
+        QElapsedTimer t;
+        const double cpu0 = processCpuMs();
+        t.start();
+        const RayCastStats stats = CpuRayCaster(m_volume, m_blocks)
+                                       .render(camera(), w, h, {0, 0, w, h}, m_tf, s, out.rgba.data(), w * 4);
+        out.ms.push_back(double(t.nsecsElapsed()) / 1e6);
+        out.cpuMs.push_back(processCpuMs() - cpu0);
+        out.samples = stats.samples;
+    }
+
+    FloatImage reference(const QString& sceneName) const {
+        ReferenceSettings r;
+        r.stepDivisor = m_options.referenceStepDivisor;
+        r.raysPerPixel = m_options.referenceRays;
+        std::fprintf(stderr, "  reference (cached in %s)...\n", qPrintable(m_options.cacheDir));
+        return cachedReference(m_options.cacheDir, (sceneName + ":" + m_scene.volume).toUtf8(), m_volume,
+                               m_blocks, camera(), m_scene.viewportWidth, m_scene.viewportHeight,
+                               m_scene.tf, settings(), r);
+    }
+
+    const Volume& volume() const { return m_volume; }
+    Scene& scene() { return m_scene; }
+
+  private:
+    Scene m_scene;
+    const Volume& m_volume;
+    MinMaxBlocks m_blocks;
+    PreparedTransferFunction m_tf;
+    const BenchOptions& m_options;
+};
+
+BenchRow makeRow(const QString& scene, QSize size, const QString& renderer, const QString& variant,
+                 const Timed& t, const FloatImage& ref, const std::vector<uint8_t>* vtk, int threads,
+                 int rpp = 1, int stepFactor = 1) {
+    BenchRow r;
+    r.suite = "cpu";
+    r.scene = scene;
+    r.width = size.width();
+    r.height = size.height();
+    r.renderer = renderer;
+    r.variant = variant;
+    r.raysPerPixel = rpp;
+    r.stepFactor = stepFactor;
+    r.threads = threads;
+    r.frames = int(t.ms.size());
+    r.msMedian = median(t.ms);
+    r.cpuMsMedian = median(t.cpuMs);
+    r.msMin = *std::min_element(t.ms.begin(), t.ms.end());
+    r.msMax = *std::max_element(t.ms.begin(), t.ms.end());
+    r.msamplesPerSecondPerCore = t.samples > 0 ? double(t.samples) / (r.msMedian / 1000.0) / 1e6 / threads : 0;
+    const PixelRect whole{0, 0, size.width(), size.height()};
+    const ImageError e = compareToReference(t.rgba.data(), size.width() * 4, ref, whole);
+    r.psnrRef = e.psnr;
+    r.maxErrRef = e.maxError;
+    r.psnrRefRoi = compareToReference(t.rgba.data(), size.width() * 4, ref,
+                                      centredRoi(size.width(), size.height(), 0.2))
+                       .psnr;
+    r.psnrVsVtk = vtk ? compareImages(t.rgba.data(), size.width() * 4, vtk->data(), size.width() * 4, whole).psnr
+                      : std::nan("");
+    return r;
+}
+
+} // namespace
+
+std::vector<BenchRow> runCpuSuite(const BenchOptions& options, QStringList& failures) {
+    std::vector<BenchRow> rows;
+    for (const QString& file : options.scenes) {
+        const QString name = QFileInfo(file).completeBaseName();
+        const Scene base = Scene::load(file);
+        std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(name), qPrintable(base.volume));
+        const LoadedVolume loaded = loadVolume(base.volume);
+        SceneBench bench(base, loaded, options);
+        VtkBaseline vtk(bench.volume(), VtkBaseline::Mapper::FixedPoint, options.threads);
+        for (QSize size : options.sizes) {
+            bench.scene().viewportWidth = size.width();
+            bench.scene().viewportHeight = size.height();
+            std::fprintf(stderr, " %dx%d\n", size.width(), size.height());
+            const FloatImage ref = bench.reference(name);
+            vtk.setScene(bench.camera(), size.width(), size.height(), bench.scene().tf,
+                         bench.settings().sampleDistance, bench.settings().opacityUnitDistance,
+                         bench.scene().background);
+            Timed fovea, noSkip, scalar, band8, band32, vtkFrames;
+            // Warm-up frame for each, then interleaved pairs against drift.
+            bench.foveaFrame(bench.settings(), fovea);
+            vtk.render();
+            fovea.ms.clear();
+            for (int i = 0; i < options.frames; ++i) {
+                bench.foveaFrame(bench.settings(), fovea);
+                const double cpu0 = processCpuMs();
+                vtkFrames.ms.push_back(vtk.render());
+                vtkFrames.cpuMs.push_back(processCpuMs() - cpu0);
+                bench.foveaFrame(bench.settings(1, 1, false), noSkip);
+                bench.foveaFrame(bench.settings(1, 1, true, false), scalar);
+                bench.foveaFrame(bench.settings(1, 1, true, true, 8), band8);
+                bench.foveaFrame(bench.settings(1, 1, true, true, 32), band32);
+            }
+            vtkFrames.rgba = vtk.rgba();
+            rows.push_back(makeRow(name, size, "fovea-cpu", "skipping", fovea, ref, &vtkFrames.rgba, options.threads));
+            rows.push_back(makeRow(name, size, "fovea-cpu", "no-skipping", noSkip, ref, &vtkFrames.rgba, options.threads));
+            rows.push_back(makeRow(name, size, "fovea-cpu", "scalar-kernel", scalar, ref, &vtkFrames.rgba, options.threads));
+            rows.push_back(makeRow(name, size, "fovea-cpu", "bands-8", band8, ref, &vtkFrames.rgba, options.threads));
+            rows.push_back(makeRow(name, size, "fovea-cpu", "bands-32", band32, ref, &vtkFrames.rgba, options.threads));
+            rows.push_back(makeRow(name, size, "vtk-fixed-point", "default", vtkFrames, ref, &vtkFrames.rgba, options.threads));
+            std::printf("  bands of 8 rows: %.1f ms, of 32: %.1f ms\n", rows[rows.size() - 3].msMedian, rows[rows.size() - 2].msMedian);
+            const BenchRow& f = rows[rows.size() - 6];
+            const BenchRow& v = rows.back();
+            std::printf("cpu %-10s %4dx%-4d fovea %7.1f ms (cpu %7.1f, %5.1f dB, %5.1f Msamples/s/core)  vtk %7.1f ms "
+                        "(cpu %7.1f, %5.1f dB)  speed-up %.2fx (cpu %.2fx)  fovea-vs-vtk %.1f dB  skipping buys %.2fx  "
+                        "packets buy %.2fx\n",
+                        qPrintable(name), size.width(), size.height(), f.msMedian, f.cpuMsMedian, f.psnrRef,
+                        f.msamplesPerSecondPerCore, v.msMedian, v.cpuMsMedian, v.psnrRef, v.msMedian / f.msMedian,
+                        v.cpuMsMedian / f.cpuMsMedian, f.psnrVsVtk, rows[rows.size() - 5].msMedian / f.msMedian,
+                        rows[rows.size() - 4].msMedian / f.msMedian);
+            std::fflush(stdout);
+            if (!std::isfinite(f.msMedian) || f.msMedian <= 0 || !(f.psnrRef > 0))
+                failures.append(QStringLiteral("%1 %2x%3: no valid Fovea frame").arg(name).arg(size.width()).arg(size.height()));
+
+            if (!options.oversampling || size != options.sizes.front())
+                continue;
+            for (auto [rpp, step] : {std::pair{1, 1}, {4, 1}, {16, 1}, {1, 2}, {1, 4}, {4, 2}}) {
+                Timed t;
+                for (int i = 0; i < std::max(1, options.frames / 2); ++i)
+                    bench.foveaFrame(bench.settings(rpp, step), t);
+                rows.push_back(makeRow(name, size, "fovea-cpu", "oversampling", t, ref, nullptr, options.threads, rpp, step));
+                std::printf("oversampling %-10s %dx%d rpp %2d step %d: %8.1f ms  %6.2f dB vs reference\n",
+                            qPrintable(name), size.width(), size.height(), rpp, step, rows.back().msMedian,
+                            rows.back().psnrRef);
+                std::fflush(stdout);
+            }
+        }
+    }
+    return rows;
+}
+
+} // namespace fovea::bench

@@ -1,0 +1,83 @@
+// The benchmark harness: Fovea against VTK's mappers on DESIGN.md's scenes,
+// interleaved, with errors against the reference. Not part of the test
+// suite, except `--smoke`, which runs every path on the tiny phantom.
+#include "BenchReport.h"
+#include "CpuSuite.h"
+
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QDir>
+#include <QSize>
+
+#include <cstdio>
+
+using namespace fovea::bench;
+
+namespace {
+
+std::vector<QSize> parseSizes(const QString& text) {
+    std::vector<QSize> sizes;
+    for (const QString& s : text.split(',', Qt::SkipEmptyParts)) {
+        const QStringList wh = s.split('x');
+        if (wh.size() == 2 && wh[0].toInt() > 0 && wh[1].toInt() > 0)
+            sizes.emplace_back(wh[0].toInt(), wh[1].toInt());
+    }
+    return sizes;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    QApplication app(argc, argv);
+    QCommandLineParser parser;
+    parser.setApplicationDescription("Fovea benchmark harness");
+    parser.addHelpOption();
+    const QString sceneDir = QStringLiteral(FOVEA_SOURCE_DIR "/tests/bench/scenes");
+    parser.addOptions({
+        {"smoke", "Run every path on the tiny phantom in seconds."},
+        {"scenes", "Comma-separated scene names from tests/bench/scenes.", "names", "paper,angio"},
+        {"sizes", "Comma-separated window sizes.", "WxH,...", "720x380,1440x760"},
+        {"frames", "Interleaved frames per configuration (median).", "N", "5"},
+        {"threads", "Render threads for Fovea and VTK.", "N", "2"},
+        {"out", "Folder for CSV and PNG results.", "DIR", "bench-results"},
+        {"cache", "Folder for cached reference images.", "DIR", ""},
+        {"no-oversampling", "Skip the oversampling sweep."},
+    });
+    parser.process(app);
+
+    BenchOptions options;
+    const bool smoke = parser.isSet("smoke");
+    const QStringList names = smoke ? QStringList{"smoke"} : parser.value("scenes").split(',', Qt::SkipEmptyParts);
+    for (const QString& n : names)
+        options.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+    options.sizes = parseSizes(smoke ? QStringLiteral("96x64") : parser.value("sizes"));
+    options.frames = smoke ? 2 : std::max(1, parser.value("frames").toInt());
+    options.threads = std::max(1, parser.value("threads").toInt());
+    if (smoke) {
+        // Test-scene reference quality on the tiny phantom.
+        options.referenceStepDivisor = 8;
+        options.referenceRays = 16;
+    }
+    options.oversampling = !parser.isSet("no-oversampling");
+    const QString outDir = parser.value("out");
+    QDir().mkpath(outDir);
+    options.cacheDir = parser.value("cache").isEmpty() ? QDir(outDir).filePath("reference-cache") : parser.value("cache");
+
+    QStringList failures;
+    const std::vector<BenchRow> rows = runCpuSuite(options, failures);
+    std::vector<BenchRow> timing, quality;
+    for (const BenchRow& r : rows)
+        (r.variant == "oversampling" ? quality : timing).push_back(r);
+    const QString csv = QDir(outDir).filePath("cpu.csv");
+    if (!writeCsv(csv, rows))
+        failures.append("cannot write " + csv);
+    if (!writeTimingPlot(QDir(outDir).filePath("cpu-timing.png"), "CPU pass vs vtkFixedPointVolumeRayCastMapper", timing))
+        failures.append("cannot write the timing plot");
+    if (!quality.empty() &&
+        !writeQualityPlot(QDir(outDir).filePath("cpu-oversampling.png"), "Oversampling: ms against PSNR", quality))
+        failures.append("cannot write the oversampling plot");
+    std::printf("results: %s\n", qPrintable(QDir(outDir).absolutePath()));
+    for (const QString& f : failures)
+        std::fprintf(stderr, "FAIL: %s\n", qPrintable(f));
+    return failures.isEmpty() ? 0 : 1;
+}
