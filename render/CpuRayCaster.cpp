@@ -45,7 +45,8 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     c.stride[0] = d.x > 1 ? 1 : 0;
     c.stride[1] = d.y > 1 ? d.x : 0;
     c.stride[2] = d.z > 1 ? d.x * d.y : 0;
-    c.table = stepTable.data();
+    const std::vector<ClassifiedPair> pairs = pairTable(stepTable);
+    c.table = pairs.data();
     c.tableLast = int(stepTable.size()) - 1;
     c.storedMin = float(tf.table.storedMin());
     c.distance = settings.emptySpaceSkipping ? tf.emptySpace.distances() : nullptr;

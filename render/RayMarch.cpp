@@ -9,6 +9,14 @@
 
 namespace fovea {
 
+std::vector<ClassifiedPair> pairTable(const std::vector<ClassifiedSample>& e) {
+    std::vector<ClassifiedPair> pairs(e.size() > 1 ? e.size() - 1 : 0);
+    for (size_t i = 0; i < pairs.size(); ++i)
+        pairs[i] = {e[i].opacity, e[i + 1].opacity, e[i].r, e[i + 1].r,
+                    e[i].g,       e[i + 1].g,       e[i].b, e[i + 1].b};
+    return pairs;
+}
+
 IndexTransform::IndexTransform(const Volume& volume) : origin(volume.origin), dims(volume.dims()) {
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
@@ -107,14 +115,13 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
         const float u = std::max(value - c.storedMin, 0.0f);
         const int i = std::min(int(u), c.tableLast - 1);
         const float w = u - float(i);
-        const ClassifiedSample& e0 = c.table[i];
-        const ClassifiedSample& e1 = c.table[i + 1];
-        const float alpha = e0.opacity + w * (e1.opacity - e0.opacity);
+        const ClassifiedPair& e = c.table[i];
+        const float alpha = e.a0 + w * (e.a1 - e.a0);
         if (alpha > 0.0f) {
             const float weight = (1.0f - acc.a) * alpha;
-            acc.r += weight * (e0.r + w * (e1.r - e0.r));
-            acc.g += weight * (e0.g + w * (e1.g - e0.g));
-            acc.b += weight * (e0.b + w * (e1.b - e0.b));
+            acc.r += weight * (e.r0 + w * (e.r1 - e.r0));
+            acc.g += weight * (e.g0 + w * (e.g1 - e.g0));
+            acc.b += weight * (e.b0 + w * (e.b1 - e.b0));
             acc.a += weight;
             if (acc.a >= c.opaque)
                 break;

@@ -10,6 +10,7 @@
 #include "Volume.h"
 
 #include <cstdint>
+#include <vector>
 
 namespace fovea {
 
@@ -31,14 +32,22 @@ struct IndexTransform {
 // The ray in index space and the samples t_k = k * dt inside [0, n-1]^3.
 IndexRay toIndexRay(const IndexTransform& transform, const Ray& ray, double dt);
 
+// Classification of the cell [i, i+1] of the stored-value table: both ends
+// of every channel side by side, so one 32-byte load per ray has all a
+// sample needs.
+struct alignas(32) ClassifiedPair {
+    float a0, a1, r0, r1, g0, g1, b0, b1;
+};
+std::vector<ClassifiedPair> pairTable(const std::vector<ClassifiedSample>& entries);
+
 struct MarchContext {
     const int16_t* voxels;
     int64_t n[3];
     int64_t stride[3];  // voxel strides, 0 along a dimension of 1
     int64_t cellMax[3]; // largest cell index
     float upper[3];     // n - 1
-    const ClassifiedSample* table;
-    int tableLast;
+    const ClassifiedPair* table; // tableLast entries
+    int tableLast;               // index of the last stored-value entry
     float storedMin;
     const uint8_t* distance; // per block; null: no skipping
     int64_t blockDims[3];

@@ -42,6 +42,27 @@ __m256 emptyBoxExit(__m256i cell, __m256i dist, __m256 o, __m256 d, __m256 inv) 
     return _mm256_blendv_ps(t, _mm256_set1_ps(__builtin_inff()), _mm256_cmp_ps(d, zero, _CMP_EQ_OQ));
 }
 
+// 8x8 float transpose: row l of the input becomes lane l of every output.
+void transpose8(__m256& r0, __m256& r1, __m256& r2, __m256& r3, __m256& r4, __m256& r5, __m256& r6,
+                __m256& r7) {
+    const __m256 u0 = _mm256_unpacklo_ps(r0, r1), u1 = _mm256_unpackhi_ps(r0, r1);
+    const __m256 u2 = _mm256_unpacklo_ps(r2, r3), u3 = _mm256_unpackhi_ps(r2, r3);
+    const __m256 u4 = _mm256_unpacklo_ps(r4, r5), u5 = _mm256_unpackhi_ps(r4, r5);
+    const __m256 u6 = _mm256_unpacklo_ps(r6, r7), u7 = _mm256_unpackhi_ps(r6, r7);
+    const __m256 s0 = _mm256_shuffle_ps(u0, u2, 0x44), s1 = _mm256_shuffle_ps(u0, u2, 0xEE);
+    const __m256 s2 = _mm256_shuffle_ps(u1, u3, 0x44), s3 = _mm256_shuffle_ps(u1, u3, 0xEE);
+    const __m256 s4 = _mm256_shuffle_ps(u4, u6, 0x44), s5 = _mm256_shuffle_ps(u4, u6, 0xEE);
+    const __m256 s6 = _mm256_shuffle_ps(u5, u7, 0x44), s7 = _mm256_shuffle_ps(u5, u7, 0xEE);
+    r0 = _mm256_permute2f128_ps(s0, s4, 0x20);
+    r1 = _mm256_permute2f128_ps(s1, s5, 0x20);
+    r2 = _mm256_permute2f128_ps(s2, s6, 0x20);
+    r3 = _mm256_permute2f128_ps(s3, s7, 0x20);
+    r4 = _mm256_permute2f128_ps(s0, s4, 0x31);
+    r5 = _mm256_permute2f128_ps(s1, s5, 0x31);
+    r6 = _mm256_permute2f128_ps(s2, s6, 0x31);
+    r7 = _mm256_permute2f128_ps(s3, s7, 0x31);
+}
+
 } // namespace
 
 void marchPacket8(const MarchContext& c, const IndexRay rays[8],
@@ -81,7 +102,6 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
     const __m256i tableLastM1 = _mm256_set1_epi32(c.tableLast - 1);
     const int sy = int(c.stride[1]), sz = int(c.stride[2]);
     const int* voxels = reinterpret_cast<const int*>(c.voxels);
-    const float* table = reinterpret_cast<const float*>(c.table);
 
     __m256 accR = zero, accG = zero, accB = zero, accA = zero;
     __m256i done = _mm256_setzero_si256(); // lanes stopped by early termination
@@ -175,24 +195,25 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
         const __m256 u = _mm256_max_ps(_mm256_sub_ps(value, storedMin), zero);
         const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), tableLastM1);
         const __m256 w = _mm256_sub_ps(u, _mm256_cvtepi32_ps(i));
-        const __m256i e0 = _mm256_slli_epi32(i, 2); // 4 floats per entry
-        const __m256i e1 = _mm256_add_epi32(e0, _mm256_set1_epi32(4));
+        // One 32-byte row per lane, transposed into one register per channel end.
+        alignas(32) int32_t rows[8];
+        _mm256_store_si256(reinterpret_cast<__m256i*>(rows), i);
+        __m256 t0 = _mm256_load_ps(&c.table[rows[0]].a0), t1 = _mm256_load_ps(&c.table[rows[1]].a0);
+        __m256 t2 = _mm256_load_ps(&c.table[rows[2]].a0), t3 = _mm256_load_ps(&c.table[rows[3]].a0);
+        __m256 t4 = _mm256_load_ps(&c.table[rows[4]].a0), t5 = _mm256_load_ps(&c.table[rows[5]].a0);
+        __m256 t6 = _mm256_load_ps(&c.table[rows[6]].a0), t7 = _mm256_load_ps(&c.table[rows[7]].a0);
+        transpose8(t0, t1, t2, t3, t4, t5, t6, t7); // t0 = a0 of lanes 0..7, t1 = a1, t2 = r0, ...
         const __m256 activePs = _mm256_castsi256_ps(active);
-        const __m256 a0 = _mm256_mask_i32gather_ps(zero, table, e0, activePs, 4);
-        const __m256 a1 = _mm256_mask_i32gather_ps(zero, table, e1, activePs, 4);
-        const __m256 alpha = _mm256_add_ps(a0, _mm256_mul_ps(w, _mm256_sub_ps(a1, a0)));
+        const __m256 alpha = _mm256_add_ps(t0, _mm256_mul_ps(w, _mm256_sub_ps(t1, t0)));
         const __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), activePs);
         if (_mm256_movemask_ps(visible) != 0) {
-            auto channel = [&](int offset) {
-                const __m256i o = _mm256_set1_epi32(offset);
-                const __m256 v0 = _mm256_mask_i32gather_ps(zero, table, _mm256_add_epi32(e0, o), visible, 4);
-                const __m256 v1 = _mm256_mask_i32gather_ps(zero, table, _mm256_add_epi32(e1, o), visible, 4);
+            auto channel = [&](__m256 v0, __m256 v1) {
                 return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0)));
             };
             const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, accA), alpha);
-            accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, channel(1))), visible);
-            accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, channel(2))), visible);
-            accB = _mm256_blendv_ps(accB, _mm256_add_ps(accB, _mm256_mul_ps(weight, channel(3))), visible);
+            accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, channel(t2, t3))), visible);
+            accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, channel(t4, t5))), visible);
+            accB = _mm256_blendv_ps(accB, _mm256_add_ps(accB, _mm256_mul_ps(weight, channel(t6, t7))), visible);
             accA = _mm256_blendv_ps(accA, _mm256_add_ps(accA, weight), visible);
             const __m256 stop = _mm256_and_ps(_mm256_cmp_ps(accA, opaque, _CMP_GE_OQ), visible);
             done = _mm256_or_si256(done, _mm256_castps_si256(stop));
