@@ -101,7 +101,8 @@ int tissueAt(const Anatomy& a, Vec3 p) {
             tissue = hu::KidneyCortex;
     }
 
-    const double spineR = std::hypot(p.x - a.spine.x, p.y - a.spine.y);
+    // sqrt, not hypot: millimetre values never overflow, and hypot is slow.
+    const double spineR = std::sqrt(sq(p.x - a.spine.x) + sq(p.y - a.spine.y));
     if (spineR <= SpineRadiusMm) {
         const bool disc = std::fmod(p.z + 1000.0 * DiscPeriodMm, DiscPeriodMm) < DiscHeightMm;
         if (disc)
@@ -110,7 +111,7 @@ int tissueAt(const Anatomy& a, Vec3 p) {
             tissue = spineR > SpineRadiusMm - CorticalShellMm ? hu::Cortical : hu::Trabecular;
     }
 
-    if (std::hypot(p.x - a.aorta.x, p.y - a.aorta.y) <= AortaRadiusMm)
+    if (sq(p.x - a.aorta.x) + sq(p.y - a.aorta.y) <= sq(AortaRadiusMm))
         tissue = hu::Contrast;
     for (int side = 0; side < 2; ++side)
         if (std::abs(p.z - a.kidney[side].z) <= RenalArteryRadiusMm &&
@@ -197,7 +198,7 @@ Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel) {
                     const Vec3 p = volume.indexToWorld({double(i), double(j), double(k)});
                     const int64_t index = grid.index(i, j, k);
                     const double hu = tissueAt(anatomy, p) + noiseAt(uint64_t(index));
-                    voxels[index] = int16_t(std::clamp(std::lround(hu), -32768L, 32767L));
+                    voxels[index] = int16_t(std::clamp(std::floor(hu + 0.5), -32768.0, 32767.0));
                 }
             }
         },
