@@ -81,6 +81,12 @@ void MainWindow::buildMenus() {
     QAction* open = file->addAction(tr("&Open Volume…"), this, &MainWindow::openFileDialog);
     open->setObjectName("openAction");
     open->setShortcut(QKeySequence::Open);
+    QAction* openFolder = file->addAction(tr("Open DICOM &Folder…"), this, [this] {
+        const QString dir = QFileDialog::getExistingDirectory(this, tr("Open DICOM Folder"));
+        if (!dir.isEmpty())
+            openVolume(dir);
+    });
+    openFolder->setObjectName("openFolderAction");
     QAction* shot = file->addAction(tr("&Export Screenshot…"), this, &MainWindow::exportScreenshot);
     shot->setObjectName("exportScreenshotAction");
     file->addSeparator();
@@ -160,7 +166,7 @@ void MainWindow::onFrameReady(const QImage& frame, double ms, qint64 samples) {
 
 void MainWindow::openFileDialog() {
     const QString path = QFileDialog::getOpenFileName(
-        this, tr("Open Volume"), QString(), tr("Volumes (*.nrrd *.nhdr *.mha *.mhd *.nii *.nii.gz);;All files (*)"));
+        this, tr("Open Volume"), QString(), tr("Volumes (*.dcm DICOMDIR *.nrrd *.nhdr *.mha *.mhd *.nii *.nii.gz);;All files (*)"));
     if (!path.isEmpty())
         openVolume(path);
 }

@@ -1,5 +1,6 @@
 #include "VolumeLoader.h"
 
+#include "DicomLoader.h"
 #include "Phantom.h"
 #include "VolumeFileReader.h"
 
@@ -32,10 +33,12 @@ LoadedVolume loadVolume(const QString& spec, const std::atomic<bool>* cancel) {
             loaded.warnings.append(QString::fromStdString(w));
         return loaded;
     }
-    throw InputError(QStringLiteral("%1: DICOM import is not yet available; this build reads "
-                                    "phantom:NAME, NRRD, MetaImage and NIfTI")
-                         .arg(spec)
-                         .toStdString());
+    // Anything else is DICOM: a file, a folder (searched recursively) or a DICOMDIR.
+    DicomVolume dicom = openDicom(spec.toStdString(), {}, {}, cancel);
+    loaded.volume = std::make_shared<const Volume>(std::move(dicom.volume));
+    for (const auto& w : dicom.warnings)
+        loaded.warnings.append(QString::fromStdString(w));
+    return loaded;
 }
 
 } // namespace fovea

@@ -16,8 +16,8 @@ struct LoadedVolume {
 };
 
 // Opens what a scene's "volume" or the command line names: "phantom:NAME",
-// or a NRRD / MetaImage / NIfTI file. Throws InputError with a one-line reason
-// (DICOM series arrive with the DICOM import issue and are refused by name).
+// a NRRD / MetaImage / NIfTI file, or a DICOM file, folder or DICOMDIR (the
+// series with the most slices). Throws InputError with a one-line reason.
 LoadedVolume loadVolume(const QString& spec, const std::atomic<bool>* cancel = nullptr);
 
 } // namespace fovea

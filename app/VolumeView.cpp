@@ -3,11 +3,19 @@
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPainter>
+#include <QSurfaceFormat>
 #include <QWheelEvent>
 
 #include <cmath>
 
 namespace fovea {
+
+void setDefaultSurfaceFormat() {
+    QSurfaceFormat format;
+    format.setVersion(3, 3);
+    format.setProfile(QSurfaceFormat::CoreProfile);
+    QSurfaceFormat::setDefaultFormat(format);
+}
 
 VolumeView::VolumeView(QWidget* parent) : QOpenGLWidget(parent) {
     setObjectName("volumeView");

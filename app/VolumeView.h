@@ -6,6 +6,10 @@
 
 namespace fovea {
 
+// The GL format every view and test asks for: 3.3 core. Call it before the
+// QApplication is constructed.
+void setDefaultSurfaceFormat();
+
 // The view: shows the last composed frame and turns the mouse into camera
 // motions with VTK's trackball bindings (left rotate, right drag or wheel
 // zoom, R reset). It renders nothing itself; the RenderController does.

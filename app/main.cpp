@@ -6,7 +6,6 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QFileInfo>
-#include <QSurfaceFormat>
 #include <QTimer>
 
 #include <cstdio>
@@ -72,10 +71,7 @@ bool haveDisplay() {
 }
 
 int runWorkstation(int argc, char** argv, const GuiOptions& options) {
-    QSurfaceFormat format;
-    format.setVersion(3, 3);
-    format.setProfile(QSurfaceFormat::CoreProfile);
-    QSurfaceFormat::setDefaultFormat(format);
+    setDefaultSurfaceFormat();
     QApplication app(argc, argv);
     MainWindow window;
     window.resize(1100, 640);

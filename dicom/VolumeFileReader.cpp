@@ -2,6 +2,10 @@
 
 #include <itkImageIOBase.h>
 #include <itkImageIOFactory.h>
+// Only the reader's header pulls in ITK's generated IO factory registration
+// (ITK_USE_FILE); without it CreateImageIO finds no NRRD/Meta/NIfTI IO in a
+// program that does not itself include an ITK reader.
+#include <itkImageFileReader.h>
 
 #include <algorithm>
 #include <cmath>

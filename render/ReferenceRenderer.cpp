@@ -197,16 +197,17 @@ FloatImage cachedReference(const QString& dir, const QByteArray& sceneKey, const
     return img;
 }
 
-ImageError compareToReference(const uint8_t* rgba, int64_t strideBytes, const FloatImage& reference,
-                              PixelRect region) {
+namespace {
+
+// PSNR, max and RMS error over a region, from a per-channel difference.
+template <typename Diff> ImageError compareRegion(PixelRect region, Diff diffAt) {
     ImageError e;
     double sumSq = 0;
     int64_t count = 0;
     for (int y = region.y; y < region.y + region.height; ++y)
         for (int x = region.x; x < region.x + region.width; ++x)
             for (int c = 0; c < 3; ++c) {
-                const double diff = double(rgba[y * strideBytes + x * 4 + c]) -
-                                    255.0 * double(std::clamp(reference.at(x, y, c), 0.0f, 1.0f));
+                const double diff = diffAt(x, y, c);
                 sumSq += diff * diff;
                 e.maxError = std::max(e.maxError, std::abs(diff));
                 ++count;
@@ -216,22 +217,21 @@ ImageError compareToReference(const uint8_t* rgba, int64_t strideBytes, const Fl
     return e;
 }
 
+} // namespace
+
+ImageError compareToReference(const uint8_t* rgba, int64_t strideBytes, const FloatImage& reference,
+                              PixelRect region) {
+    return compareRegion(region, [&](int x, int y, int c) {
+        return double(rgba[y * strideBytes + x * 4 + c]) -
+               255.0 * double(std::clamp(reference.at(x, y, c), 0.0f, 1.0f));
+    });
+}
+
 ImageError compareImages(const uint8_t* a, int64_t strideA, const uint8_t* b, int64_t strideB,
                          PixelRect region) {
-    ImageError e;
-    double sumSq = 0;
-    int64_t count = 0;
-    for (int y = region.y; y < region.y + region.height; ++y)
-        for (int x = region.x; x < region.x + region.width; ++x)
-            for (int c = 0; c < 3; ++c) {
-                const double diff = double(a[y * strideA + x * 4 + c]) - double(b[y * strideB + x * 4 + c]);
-                sumSq += diff * diff;
-                e.maxError = std::max(e.maxError, std::abs(diff));
-                ++count;
-            }
-    e.psnr = psnrOf(sumSq, count);
-    e.rmse = count ? std::sqrt(sumSq / double(count)) : 0;
-    return e;
+    return compareRegion(region, [&](int x, int y, int c) {
+        return double(a[y * strideA + x * 4 + c]) - double(b[y * strideB + x * 4 + c]);
+    });
 }
 
 } // namespace fovea

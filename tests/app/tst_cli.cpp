@@ -85,7 +85,9 @@ class TestCli : public QObject {
     }
 
     void notYetAvailableExitsThree() {
-        QCOMPARE(fovea({"info", "/tmp"}, false).code, 3);
+        // info has landed: a folder without series is bad input (tests/dicom/tst_info covers the rest).
+        const QTemporaryDir noSeries;
+        QCOMPARE(fovea({"info", noSeries.path()}, false).code, 2);
         QCOMPARE(fovea({"gaze", "mouse"}, false).code, 3);
         const QString hybrid = writeScene("hybrid.json", R"({"volume": "phantom:tiny"})");
         QCOMPARE(fovea({"render", hybrid, "--out", m_dir.filePath("h.png")}, false).code, 3);

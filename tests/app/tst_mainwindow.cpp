@@ -9,7 +9,6 @@
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QSignalSpy>
-#include <QSurfaceFormat>
 #include <QTest>
 
 using namespace fovea;
@@ -77,10 +76,7 @@ class TestMainWindow : public QObject {
 };
 
 int main(int argc, char** argv) {
-    QSurfaceFormat format;
-    format.setVersion(3, 3);
-    format.setProfile(QSurfaceFormat::CoreProfile);
-    QSurfaceFormat::setDefaultFormat(format);
+    setDefaultSurfaceFormat();
     QApplication app(argc, argv);
     TestMainWindow test;
     return QTest::qExec(&test, argc, argv);

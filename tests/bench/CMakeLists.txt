@@ -15,3 +15,8 @@ add_test(NAME bench_smoke COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24"
   $<TARGET_FILE:fovea_bench> --smoke --out ${CMAKE_CURRENT_BINARY_DIR}/smoke-results)
 set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 600
   ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+
+# Issue 3's load benchmark: a vhf-sized DICOM series against reading the same
+# files raw, and peak RSS against the voxel bytes.
+add_executable(bench_dicomload bench_dicomload.cpp)
+target_link_libraries(bench_dicomload PRIVATE fovea_dicom Qt6::Core fovea_warnings)

@@ -1,0 +1,22 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+class DcmXfer;
+
+namespace fovea {
+
+// Checks on a file's raw bytes, made before (or beside) DCMTK's parser.
+
+// Empty string when the file looks like DICOM (a "DICM" marker, or a bare
+// dataset starting with group 0008) and nests sequences no deeper than
+// DCMTK's recursive parser can survive; else the one-line reason.
+std::string sniffFile(const std::string& path);
+
+// File offset of uncompressed little-endian pixel data of `length` bytes
+// that ends the file, verified against the PixelData element header before
+// it; -1 when that is not the layout (the decoder then goes through DCMTK).
+int64_t trailingPixelDataOffset(const std::string& path, const DcmXfer& xfer, int64_t length);
+
+} // namespace fovea

@@ -1,0 +1,323 @@
+#include "DicomHeader.h"
+
+#include "DicomFileChecks.h"
+
+#include <dcmtk/dcmdata/dcdeftag.h>
+#include <dcmtk/dcmdata/dcfilefo.h>
+#include <dcmtk/dcmdata/dcmetinf.h>
+#include <dcmtk/dcmdata/dcpixel.h>
+#include <dcmtk/dcmdata/dcpixseq.h>
+#include <dcmtk/dcmdata/dcuid.h>
+#include <dcmtk/dcmdata/dcxfer.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+namespace fovea {
+namespace {
+
+// Values longer than this stay on disk during the header scan; pixel data
+// and big private blobs are never read here.
+constexpr Uint32 HeaderReadLimit = 4096;
+
+struct Reject {
+    std::string reason;
+};
+
+std::string getString(DcmItem& item, const DcmTagKey& tag) {
+    OFString value;
+    if (item.findAndGetOFStringArray(tag, value).good())
+        return std::string(value.c_str());
+    return {};
+}
+
+bool getDoubles(DcmItem& item, const DcmTagKey& tag, double* out, unsigned long count) {
+    for (unsigned long i = 0; i < count; ++i) {
+        Float64 v = 0;
+        if (item.findAndGetFloat64(tag, v, i).bad() || !std::isfinite(v))
+            return false;
+        out[i] = v;
+    }
+    // More values than the attribute has means a malformed element.
+    Float64 extra = 0;
+    return item.findAndGetFloat64(tag, extra, count).bad();
+}
+
+std::optional<int> getUint16(DcmItem& item, const DcmTagKey& tag) {
+    Uint16 v = 0;
+    if (item.findAndGetUint16(tag, v).good())
+        return int(v);
+    return std::nullopt;
+}
+
+// A 16-bit attribute whose VR follows PixelRepresentation (US or SS).
+std::optional<int32_t> getStoredValue(DcmItem& item, const DcmTagKey& tag, bool isSigned) {
+    Uint16 u = 0;
+    Sint16 s = 0;
+    if (item.findAndGetUint16(tag, u).good())
+        return isSigned ? int32_t(int16_t(u)) : int32_t(u);
+    if (item.findAndGetSint16(tag, s).good())
+        return isSigned ? int32_t(s) : int32_t(uint16_t(s));
+    return std::nullopt;
+}
+
+PixelLayout readLayout(DcmItem& ds) {
+    PixelLayout l;
+    const auto rows = getUint16(ds, DCM_Rows), columns = getUint16(ds, DCM_Columns);
+    if (!rows || !columns || *rows == 0 || *columns == 0)
+        throw Reject{"Rows or Columns missing or zero"};
+    l.rows = *rows;
+    l.columns = *columns;
+    if (getUint16(ds, DCM_SamplesPerPixel).value_or(1) != 1)
+        throw Reject{"colour images (SamplesPerPixel > 1) are not supported"};
+    l.bitsAllocated = getUint16(ds, DCM_BitsAllocated).value_or(0);
+    if (l.bitsAllocated != 8 && l.bitsAllocated != 16)
+        throw Reject{"BitsAllocated " + std::to_string(l.bitsAllocated) + " is not supported (8 or 16)"};
+    l.bitsStored = getUint16(ds, DCM_BitsStored).value_or(l.bitsAllocated);
+    if (l.bitsStored < 1 || l.bitsStored > l.bitsAllocated)
+        throw Reject{"BitsStored " + std::to_string(l.bitsStored) + " exceeds BitsAllocated " +
+                     std::to_string(l.bitsAllocated)};
+    l.highBit = getUint16(ds, DCM_HighBit).value_or(l.bitsStored - 1);
+    if (l.highBit < l.bitsStored - 1 || l.highBit >= l.bitsAllocated)
+        throw Reject{"HighBit " + std::to_string(l.highBit) + " does not fit BitsStored " +
+                     std::to_string(l.bitsStored) + " in BitsAllocated " + std::to_string(l.bitsAllocated)};
+    const int representation = getUint16(ds, DCM_PixelRepresentation).value_or(0);
+    if (representation > 1)
+        throw Reject{"PixelRepresentation " + std::to_string(representation) + " is invalid"};
+    l.isSigned = representation == 1;
+    Sint32 frames = 1;
+    if (ds.tagExistsWithValue(DCM_NumberOfFrames) && ds.findAndGetSint32(DCM_NumberOfFrames, frames).bad())
+        throw Reject{"NumberOfFrames is not a number"};
+    if (frames < 1)
+        throw Reject{"NumberOfFrames " + std::to_string(frames) + " is invalid"};
+    l.frameCount = frames;
+    if (l.bytesPerFrame() > MaxFrameBytes)
+        throw Reject{"a frame of " + std::to_string(l.rows) + "x" + std::to_string(l.columns) +
+                     " pixels is too large"};
+    return l;
+}
+
+void checkTransferSyntax(const DcmXfer& xfer, PixelLayout& layout) {
+    layout.encapsulated = xfer.isEncapsulated();
+    if (!layout.encapsulated)
+        return;
+    switch (xfer.getXfer()) {
+    case EXS_JPEGProcess1: case EXS_JPEGProcess2_4: case EXS_JPEGProcess14: case EXS_JPEGProcess14SV1:
+    case EXS_JPEGLSLossless: case EXS_JPEGLSLossy: case EXS_RLELossless:
+    case EXS_JPEG2000LosslessOnly: case EXS_JPEG2000: // decoded through GDCM
+        return;
+    default:
+        throw Reject{std::string("unsupported transfer syntax ") + xfer.getXferName() + " (" +
+                     xfer.getXferID() + ")"};
+    }
+}
+
+// Never trust the header: the pixel data must be as long as the sizes say.
+int64_t checkPixelData(DcmDataset& ds, const DcmXfer& xfer, const PixelLayout& l, const std::string& path) {
+    DcmElement* element = nullptr;
+    if (ds.findAndGetElement(DCM_PixelData, element).bad() || !element)
+        throw Reject{"no pixel data"};
+    const int64_t needed = l.bytesPerFrame() * l.frameCount;
+    if (!l.encapsulated) {
+        if (needed > int64_t(0xFFFFFFFE))
+            throw Reject{"Rows x Columns x Frames (" + std::to_string(l.rows) + "x" + std::to_string(l.columns) +
+                         "x" + std::to_string(l.frameCount) + ") needs " + std::to_string(needed) +
+                         " bytes, more than a DICOM pixel data element can hold"};
+        const int64_t length = element->getLengthField();
+        if (length < needed)
+            throw Reject{"pixel data holds " + std::to_string(length) + " bytes but Rows x Columns x Frames (" +
+                         std::to_string(l.rows) + "x" + std::to_string(l.columns) + "x" +
+                         std::to_string(l.frameCount) + ") needs " + std::to_string(needed)};
+        return trailingPixelDataOffset(path, xfer, length);
+    }
+    auto* pixels = dynamic_cast<DcmPixelData*>(element);
+    DcmPixelSequence* sequence = nullptr;
+    if (!pixels || pixels->getEncapsulatedRepresentation(xfer.getXfer(), nullptr, sequence).bad() || !sequence)
+        throw Reject{"compressed pixel data is missing or not encapsulated"};
+    // Item 0 is the offset table; every frame needs at least one fragment.
+    const int64_t fragments = int64_t(sequence->card()) - 1;
+    if (fragments < l.frameCount)
+        throw Reject{"compressed pixel data holds " + std::to_string(std::max<int64_t>(fragments, 0)) +
+                     " fragments for " + std::to_string(l.frameCount) + " frames"};
+    return -1;
+}
+
+// The first item of a functional-group macro sequence, per-frame before shared.
+DcmItem* macroItem(DcmItem* perFrame, DcmItem* shared, const DcmTagKey& sequence) {
+    DcmItem* item = nullptr;
+    if (perFrame && perFrame->findAndGetSequenceItem(sequence, item, 0).good() && item)
+        return item;
+    if (shared && shared->findAndGetSequenceItem(sequence, item, 0).good() && item)
+        return item;
+    return nullptr;
+}
+
+void readOrientation(DcmItem& item, DicomFileHeader& h) {
+    double iop[6];
+    if (!getDoubles(item, DCM_ImageOrientationPatient, iop, 6))
+        throw Reject{"ImageOrientationPatient is missing or not 6 finite numbers"};
+    const Vec3 row{iop[0], iop[1], iop[2]}, column{iop[3], iop[4], iop[5]};
+    if (std::abs(norm(row) - 1) > 1e-2 || std::abs(norm(column) - 1) > 1e-2 || std::abs(dot(row, column)) > 1e-2)
+        throw Reject{"ImageOrientationPatient is not two orthogonal unit vectors"};
+    h.rowDirection = normalized(row);
+    h.columnDirection = normalized(cross(cross(h.rowDirection, column), h.rowDirection));
+}
+
+void readPixelMeasures(DcmItem& item, DicomFileHeader& h) {
+    double spacing[2];
+    if (getDoubles(item, DCM_PixelSpacing, spacing, 2) && spacing[0] > 0 && spacing[1] > 0) {
+        h.rowSpacing = spacing[0];
+        h.columnSpacing = spacing[1];
+    } else {
+        h.notes.push_back("PixelSpacing is missing or invalid; 1 mm assumed");
+    }
+    Float64 thickness = 0;
+    if (item.findAndGetFloat64(DCM_SliceThickness, thickness).good() && std::isfinite(thickness) && thickness > 0)
+        h.sliceThickness = thickness;
+}
+
+void readRescale(DcmItem* item, DicomFrame& frame) {
+    Float64 slope = 1, intercept = 0;
+    if (item && item->findAndGetFloat64(DCM_RescaleSlope, slope).bad())
+        slope = 1;
+    if (item && item->findAndGetFloat64(DCM_RescaleIntercept, intercept).bad())
+        intercept = 0;
+    if (!std::isfinite(slope) || !std::isfinite(intercept) || slope == 0)
+        throw Reject{"RescaleSlope/RescaleIntercept are not finite or the slope is zero"};
+    frame.slope = slope;
+    frame.intercept = intercept;
+}
+
+Vec3 readPosition(DcmItem* item) {
+    double p[3];
+    if (!item || !getDoubles(*item, DCM_ImagePositionPatient, p, 3))
+        throw Reject{"ImagePositionPatient is missing or not 3 finite numbers"};
+    return {p[0], p[1], p[2]};
+}
+
+// Classic single-frame images keep geometry at the top level.
+void readClassicGeometry(DcmDataset& ds, DicomFileHeader& h) {
+    if (h.layout.frameCount != 1)
+        throw Reject{"multi-frame image without per-frame functional groups (no per-frame positions)"};
+    readOrientation(ds, h);
+    readPixelMeasures(ds, h);
+    DicomFrame frame;
+    frame.position = readPosition(&ds);
+    readRescale(&ds, frame);
+    h.frames.push_back(frame);
+}
+
+// Enhanced multi-frame images (PS3.3 C.7.6.16): per-frame positions, the
+// rest usually shared. Orientation and pixel measures come from frame 0.
+void readEnhancedGeometry(DcmDataset& ds, DicomFileHeader& h) {
+    DcmItem* shared = nullptr;
+    ds.findAndGetSequenceItem(DCM_SharedFunctionalGroupsSequence, shared, 0);
+    DcmSequenceOfItems* perFrame = nullptr;
+    if (ds.findAndGetSequence(DCM_PerFrameFunctionalGroupsSequence, perFrame).bad() || !perFrame ||
+        int64_t(perFrame->card()) != h.layout.frameCount)
+        throw Reject{"PerFrameFunctionalGroupsSequence does not hold one item per frame (NumberOfFrames " +
+                     std::to_string(h.layout.frameCount) + ")"};
+    h.frames.reserve(size_t(h.layout.frameCount));
+    unsigned long index = 0;
+    for (DcmObject* object = perFrame->nextInContainer(nullptr); object;
+         object = perFrame->nextInContainer(object), ++index) {
+        auto* frameItem = dynamic_cast<DcmItem*>(object);
+        if (index == 0) {
+            DcmItem* orientation = macroItem(frameItem, shared, DCM_PlaneOrientationSequence);
+            if (!orientation)
+                throw Reject{"ImageOrientationPatient is missing or not 6 finite numbers"};
+            readOrientation(*orientation, h);
+            DcmItem* measures = macroItem(frameItem, shared, DCM_PixelMeasuresSequence);
+            if (measures)
+                readPixelMeasures(*measures, h);
+            else
+                h.notes.push_back("PixelSpacing is missing or invalid; 1 mm assumed");
+        }
+        DicomFrame frame;
+        frame.position = readPosition(macroItem(frameItem, shared, DCM_PlanePositionSequence));
+        readRescale(macroItem(frameItem, shared, DCM_PixelValueTransformationSequence), frame);
+        h.frames.push_back(frame);
+    }
+}
+
+bool isNonImageSopClass(const std::string& uid) {
+    // Segmentations carry pixel data but are labels, not a scalar volume.
+    if (uid == UID_SegmentationStorage)
+        return true;
+    return !uid.empty() && !dcmIsImageStorageSOPClassUID(uid.c_str());
+}
+
+std::string sopClassName(const std::string& uid) {
+    const char* name = dcmFindNameOfUID(uid.c_str());
+    return name ? std::string(name) : uid;
+}
+
+DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path) {
+    DcmDataset& ds = *file.getDataset();
+    DicomFileHeader h;
+    h.path = path;
+    h.sopClassUid = getString(ds, DCM_SOPClassUID);
+    if (isNonImageSopClass(h.sopClassUid))
+        throw Reject{"not an image (" + sopClassName(h.sopClassUid) + ")"};
+    if (!ds.tagExists(DCM_PixelData))
+        throw Reject{"no pixel data"};
+    h.seriesUid = getString(ds, DCM_SeriesInstanceUID);
+    if (h.seriesUid.empty())
+        throw Reject{"SeriesInstanceUID is missing"};
+    h.modality = getString(ds, DCM_Modality);
+    h.description = getString(ds, DCM_SeriesDescription);
+    Sint32 instance = 0;
+    if (ds.findAndGetSint32(DCM_InstanceNumber, instance).good())
+        h.instanceNumber = instance;
+    const DcmXfer xfer(ds.getOriginalXfer());
+    h.transferSyntaxUid = xfer.getXferID();
+    h.layout = readLayout(ds);
+    checkTransferSyntax(xfer, h.layout);
+    h.pixelDataOffset = checkPixelData(ds, xfer, h.layout, path);
+    if (auto padding = getStoredValue(ds, DCM_PixelPaddingValue, h.layout.isSigned)) {
+        h.paddingValue = padding;
+        h.paddingLimit = getStoredValue(ds, DCM_PixelPaddingRangeLimit, h.layout.isSigned);
+    }
+    if (ds.tagExists(DCM_PerFrameFunctionalGroupsSequence))
+        readEnhancedGeometry(ds, h);
+    else
+        readClassicGeometry(ds, h);
+    return h;
+}
+
+} // namespace
+
+DicomHeaderResult readDicomHeader(const std::string& path) {
+    DicomHeaderResult result;
+    if (std::string sniff = sniffFile(path); !sniff.empty()) {
+        result.skipReason = sniff;
+        return result;
+    }
+    DcmFileFormat file;
+    const OFCondition status = file.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, HeaderReadLimit);
+    if (status == EC_StreamNotifyClient) {
+        // DCMTK's "I/O suspension or premature end of stream": the file ends early.
+        result.skipReason = "truncated DICOM file (ends inside an element)";
+        return result;
+    }
+    if (status.bad()) {
+        result.skipReason = std::string("damaged DICOM file (") + status.text() + ")";
+        return result;
+    }
+    OFString mediaClass;
+    file.getMetaInfo()->findAndGetOFString(DCM_MediaStorageSOPClassUID, mediaClass);
+    if (mediaClass == UID_MediaStorageDirectoryStorage) {
+        result.kind = DicomFileKind::DicomDir;
+        return result;
+    }
+    try {
+        result.header = readImageHeader(file, path);
+        result.kind = DicomFileKind::Image;
+    } catch (const Reject& reject) {
+        result.skipReason = reject.reason;
+    }
+    return result;
+}
+
+} // namespace fovea

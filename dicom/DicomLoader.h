@@ -1,0 +1,40 @@
+#pragma once
+
+#include "DicomScan.h"
+#include "Volume.h"
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace fovea {
+
+struct DicomVolume {
+    Volume volume;
+    std::vector<std::string> warnings;
+    std::string seriesUid;
+};
+
+// Called from decoding threads (so it must be thread-safe) after each slice.
+using LoadProgress = std::function<void(int64_t slicesDone, int64_t sliceCount)>;
+
+// Decodes a scanned series slice by slice, in parallel, straight into the
+// Volume's buffer. CT in HU (integral rescale that fits int16) is stored
+// exactly with the identity map; other data gets the map that preserves its
+// range (exact where 16 bits allow, else quantised with a warning).
+// Throws InputError naming the file on bad pixel data, "loading was
+// cancelled" when *cancel becomes true, or when the voxels cannot fit in RAM.
+DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progress = {},
+                            const std::atomic<bool>* cancel = nullptr);
+
+// scanDicom + chooseSeries + loadDicomSeries, with one-line errors naming
+// `path` when nothing (or not the named series) can be loaded.
+DicomVolume openDicom(const std::string& path, const std::string& seriesUid = {},
+                      const LoadProgress& progress = {}, const std::atomic<bool>* cancel = nullptr);
+
+// The one-line reason a scan yielded nothing loadable.
+std::string nothingLoadableMessage(const std::string& path, const DicomScan& scan, const std::string& seriesUid);
+
+} // namespace fovea

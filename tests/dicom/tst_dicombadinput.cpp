@@ -1,0 +1,392 @@
+// Bad input built byte by byte: every case gives a specific error or
+// warning, and none crashes, hangs or reads out of bounds (run under ASan).
+#include "DicomBytes.h"
+#include "DicomLoader.h"
+#include "DicomTestUtil.h"
+#include "DicomWriter.h"
+
+#include <QDir>
+#include <QTemporaryDir>
+
+using namespace fovea;
+using namespace fovea::test;
+
+class TestDicomBadInput : public QObject {
+    Q_OBJECT
+    QTemporaryDir m_dir;
+    int m_count = 0;
+
+    QString save(const QByteArray& bytes, const QString& name = {}) {
+        const QString path = m_dir.filePath(name.isEmpty() ? QString("f%1.dcm").arg(++m_count) : name);
+        QFile f(path);
+        if (!f.open(QIODevice::WriteOnly) || f.write(bytes) != bytes.size())
+            qFatal("cannot write %s", qPrintable(path));
+        return path;
+    }
+    QString folder() {
+        const QString path = m_dir.filePath(QString("d%1").arg(++m_count));
+        QDir().mkpath(path);
+        return path;
+    }
+
+    // The reason openDicom gives, or "" when it loads.
+    static std::string loadError(const QString& path) {
+        try {
+            openDicom(path.toStdString());
+        } catch (const InputError& e) {
+            return e.what();
+        }
+        return {};
+    }
+    static std::string skipReason(const QByteArray& bytes, TestDicomBadInput& self) {
+        return readDicomHeader(self.save(bytes).toStdString()).skipReason;
+    }
+
+    static bool contains(const std::string& s, const char* part) { return s.find(part) != std::string::npos; }
+    static bool anyWarning(const std::vector<std::string>& warnings, const char* part) {
+        return std::any_of(warnings.begin(), warnings.end(), [&](const std::string& w) { return contains(w, part); });
+    }
+
+  private slots:
+    void validByteBuiltImageLoads() {
+        ImageSpec spec;
+        spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, uint16_t(-5)});
+        const DicomVolume v = openDicom(save(ctImage(spec)).toStdString());
+        QCOMPARE(v.volume.dims(), (Dims{4, 4, 1}));
+        QCOMPARE(v.volume.at(3, 3, 0), int16_t(-5));
+        QVERIFY(anyWarning(v.warnings, "single slice"));
+    }
+
+    void emptyAndNonDicomFiles() {
+        const QString empty = save({});
+        QCOMPARE(loadError(empty), empty.toStdString() + ": empty file");
+        QVERIFY(contains(loadError(save("just some text, not an image\n")), "not a DICOM file"));
+        QVERIFY(contains(loadError(save(QByteArray(132, 'x'))), "not a DICOM file"));
+        QVERIFY(contains(loadError(save(QByteArray(128, '\0') + "DICM")), ": "));
+    }
+
+    void truncationAtManyOffsets() {
+        const QByteArray whole = ctImage(ImageSpec{});
+        QVERIFY(loadError(save(whole)).empty());
+        for (int cut = 1; cut < whole.size(); cut += (cut < 140 ? 1 : 3)) {
+            const std::string error = loadError(save(whole.left(cut), "cut.dcm"));
+            QVERIFY2(!error.empty(), qPrintable(QString("truncated at %1 of %2 loaded").arg(cut).arg(whole.size())));
+        }
+    }
+
+    void elementLengthPastTheEnd() {
+        DicomBytes b = DicomBytes::fileStart();
+        b.str(0x0008, 0x0016, "UI", "1.2.840.10008.5.1.4.1.1.2");
+        b.header(0x0010, 0x0010, "UT", 0x7FFFFFF0).raw("Phantom");
+        const std::string reason = skipReason(b.bytes(), *this);
+        QVERIFY2(contains(reason, "truncated") || contains(reason, "damaged"), reason.c_str());
+        // Pixel data that claims more bytes than the file holds.
+        ImageSpec spec;
+        spec.declaredPixelLength = 0x7FFFFFF0;
+        const std::string error = loadError(save(ctImage(spec)));
+        QVERIFY2(contains(error, "truncated") || contains(error, "damaged"), error.c_str());
+    }
+
+    void bitsStoredAboveBitsAllocated() {
+        ImageSpec spec;
+        spec.bitsStored = 17;
+        QCOMPARE(skipReason(ctImage(spec), *this), std::string("BitsStored 17 exceeds BitsAllocated 16"));
+        spec.bitsStored = 12;
+        spec.highBit = 15;
+        QVERIFY(skipReason(ctImage(spec), *this).empty()); // top-aligned 12 bits are legal
+        spec.highBit = 16;
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "HighBit 16 does not fit"));
+        spec = {};
+        spec.bitsAllocated = 32;
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "BitsAllocated 32 is not supported"));
+    }
+
+    void rowsColumnsFramesOverflow32Bits() {
+        ImageSpec spec;
+        spec.rows = 65535;
+        spec.columns = 65535;
+        spec.frames = "3";
+        spec.pixels = QByteArray(32, '\0');
+        // Rejected on sizes before any allocation; the reason names them.
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "a frame of 65535x65535 pixels is too large"));
+        spec.rows = 32768;
+        spec.columns = 32768;
+        spec.bitsAllocated = spec.bitsStored = 8;
+        spec.highBit = 7;
+        spec.frames = "5"; // 5 GiB: past what 32 bits (and a pixel data element) can hold
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "(32768x32768x5) needs 5368709120 bytes"));
+        spec.frames = "-1";
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "NumberOfFrames -1 is invalid"));
+        spec.frames = "lots";
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "NumberOfFrames"));
+    }
+
+    void pixelDataShorterThanHeader() {
+        ImageSpec spec;
+        spec.rows = 16;
+        spec.columns = 16;
+        spec.pixels = QByteArray(100, '\0');
+        QCOMPARE(skipReason(ctImage(spec), *this),
+                 std::string("pixel data holds 100 bytes but Rows x Columns x Frames (16x16x1) needs 512"));
+    }
+
+    void inconsistentSliceSizesSplitTheSeries() {
+        const QString dir = folder();
+        for (int i = 0; i < 3; ++i) {
+            ImageSpec spec;
+            spec.instance = i + 1;
+            spec.position = "0\\0\\" + QByteArray::number(i);
+            save(ctImage(spec), QString("d%1/a%2.dcm").arg(m_count).arg(i));
+        }
+        ImageSpec odd;
+        odd.rows = 8;
+        odd.instance = 9;
+        save(ctImage(odd), QString("d%1/odd.dcm").arg(m_count));
+        const DicomScan scan = scanDicom(dir.toStdString());
+        QCOMPARE(scan.series.size(), size_t(2));
+        QCOMPARE(scan.series[0].geometry.dims, (Dims{4, 4, 3}));
+        QVERIFY(anyWarning(scan.series[0].warnings, "holds images of different size"));
+        QCOMPARE(scan.series[1].uid, ImageSpec{}.seriesUid.toStdString() + ":2");
+        QCOMPARE(openDicom(dir.toStdString()).volume.dims(), (Dims{4, 4, 3}));
+    }
+
+    void nanOrEmptyOrientation() {
+        ImageSpec spec;
+        spec.orientation = "NaN\\0\\0\\0\\1\\0";
+        QCOMPARE(skipReason(ctImage(spec), *this), std::string("ImageOrientationPatient is missing or not 6 finite numbers"));
+        spec.orientation = "";
+        QCOMPARE(skipReason(ctImage(spec), *this), std::string("ImageOrientationPatient is missing or not 6 finite numbers"));
+        spec.orientation = "1\\0\\0\\1\\0\\0";
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "not two orthogonal unit vectors"));
+        spec.orientation = "1\\0\\0\\0\\1\\0\\5";
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "ImageOrientationPatient"));
+        spec = {};
+        spec.position = "inf\\0\\0";
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "ImagePositionPatient"));
+    }
+
+    void signExtensionMaskingAndPadding() {
+        ImageSpec spec;
+        spec.bitsStored = 12;
+        spec.highBit = 11;
+        spec.paddingValue = 0xF800; // SS -2048, the stored value of 12-bit 0x800
+        // Junk above bit 11 must be masked off; 0xF800 and 0x0800 both hold -2048.
+        spec.pixels = words16({0x0001, 0xA7FF, 0x0FFF, 0xF801, 0x0800, 0xF800, 0x0000, 0x0000,
+                               0, 0, 0, 0, 0, 0, 0, 0});
+        const DicomVolume v = openDicom(save(ctImage(spec)).toStdString());
+        QCOMPARE(v.volume.at(0, 0, 0), int16_t(1));
+        QCOMPARE(v.volume.at(1, 0, 0), int16_t(2047));
+        QCOMPARE(v.volume.at(2, 0, 0), int16_t(-1));
+        QCOMPARE(v.volume.at(3, 0, 0), int16_t(-2047));
+        QCOMPARE(v.volume.at(0, 1, 0), int16_t(-1000)); // padding becomes air
+        QCOMPARE(v.volume.at(1, 1, 0), int16_t(-1000));
+    }
+
+    void unsignedAbove32767KeepsItsRange() {
+        ImageSpec spec;
+        spec.pixelRepresentation = 0;
+        spec.pixels = words16({0, 65535, 40000, 7, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
+        const DicomVolume v = openDicom(save(ctImage(spec)).toStdString());
+        QCOMPARE(v.volume.valueMap.toValue(v.volume.at(1, 0, 0)), 65535.0);
+        QCOMPARE(v.volume.valueMap.toValue(v.volume.at(2, 0, 0)), 40000.0);
+        QCOMPARE(v.volume.valueMap.toValue(v.volume.at(3, 0, 0)), 7.0);
+    }
+
+    // Fractional rescale (as in PET or MR): the stored values are kept exactly
+    // under the map slope x stored + intercept, shifted into int16.
+    void fractionalRescaleIsExact() {
+        ImageSpec spec;
+        spec.pixelRepresentation = 0;
+        spec.slope = "0.5";
+        spec.intercept = "0.25";
+        spec.pixels = words16({0, 65535, 3, 40001, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
+        const DicomVolume v = openDicom(save(ctImage(spec)).toStdString());
+        const ValueMap map = v.volume.valueMap;
+        QCOMPARE(map.toValue(v.volume.at(0, 0, 0)), 0.25);
+        QCOMPARE(map.toValue(v.volume.at(1, 0, 0)), 32767.75);
+        QCOMPARE(map.toValue(v.volume.at(2, 0, 0)), 1.75);
+        QCOMPARE(map.toValue(v.volume.at(3, 0, 0)), 20000.75);
+        QVERIFY(!anyWarning(v.warnings, "quantised"));
+        spec.slope = "0";
+        QVERIFY(contains(skipReason(ctImage(spec), *this), "slope is zero"));
+    }
+
+    void nonImageObjectsAreSkipped() {
+        DicomBytes sr = DicomBytes::fileStart("1.2.840.10008.5.1.4.1.1.88.11");
+        sr.str(0x0008, 0x0016, "UI", "1.2.840.10008.5.1.4.1.1.88.11");
+        sr.str(0x0020, 0x000E, "UI", "1.2.3");
+        QVERIFY(contains(skipReason(sr.bytes(), *this), "not an image (BasicTextSRStorage)"));
+        ImageSpec spec;
+        QByteArray noPixels = ctImage(spec);
+        noPixels.chop(int(4 * 4 * 2 + 12));
+        QCOMPARE(skipReason(noPixels, *this), std::string("no pixel data"));
+    }
+
+    void dicomDirNeverLeavesItsFolder() {
+        const QString dir = folder();
+        save(ctImage(ImageSpec{}), QString("d%1/IMG1").arg(m_count));
+        save(ctImage(ImageSpec{}), "SECRET"); // one level up, must not be reached
+        DicomBytes b = DicomBytes::fileStart("1.2.840.10008.1.3.10", "1.2.840.10008.1.2.1");
+        // Items are written by hand: tag (FFFE,E000) has no VR.
+        QByteArray sequence;
+        for (const char* id : {"..\\SECRET", "IMG1", "\\IMG1", "SUB\\..\\..\\SECRET"}) {
+            DicomBytes item;
+            item.str(0x0004, 0x1430, "CS", "IMAGE");
+            item.str(0x0004, 0x1500, "CS", id);
+            const auto n = uint32_t(item.bytes().size());
+            sequence.append(QByteArray("\xFE\xFF\x00\xE0", 4));
+            for (int i = 0; i < 4; ++i)
+                sequence.append(char((n >> (8 * i)) & 0xff));
+            sequence.append(item.bytes());
+        }
+        b.header(0x0004, 0x1220, "SQ", uint32_t(sequence.size())).raw(sequence);
+        const QString dicomDir = save(b.bytes(), QString("d%1/DICOMDIR").arg(m_count));
+        const DicomScan scan = scanDicom(dicomDir.toStdString());
+        QCOMPARE(scan.series.size(), size_t(1));
+        QCOMPARE(scan.series[0].files.size(), size_t(1));
+        QVERIFY(scan.series[0].files[0].path.find("SECRET") == std::string::npos);
+        QCOMPARE(scan.skipped.size(), size_t(3));
+        for (const SkippedFile& s : scan.skipped)
+            QVERIFY2(contains(s.reason, "DICOMDIR file ID"), s.reason.c_str());
+    }
+
+    void missingSliceTiltAndMixedSeriesFromTheWriter() {
+        const QString dir = folder();
+        const Volume phantom = smallPhantom(10);
+        DicomWriteOptions gap;
+        gap.omitSlice = 4;
+        gap.shuffleFileNames = true;
+        writeDicomSeries(phantom, dir.toStdString(), gap);
+        DicomWriteOptions tilted;
+        tilted.fileNamePrefix = "tilt";
+        tilted.gantryTiltDegrees = 15;
+        tilted.description = "tilted";
+        writeDicomSeries(smallPhantom(6), dir.toStdString(), tilted);
+        const DicomScan scan = scanDicom(dir.toStdString());
+        QCOMPARE(scan.series.size(), size_t(2));
+        const DicomSeries* chosen = chooseSeries(scan, {});
+        QVERIFY(chosen && chosen->geometry.dims.z == 10);
+        QVERIFY(anyWarning(chosen->warnings, "1 slice(s) missing"));
+        const DicomVolume loaded = loadDicomSeries(*chosen);
+        // The missing slice is the blend of its neighbours.
+        const int16_t expected = int16_t(std::lround(0.5 * phantom.at(20, 30, 3) + 0.5 * phantom.at(20, 30, 5)));
+        QCOMPARE(loaded.volume.at(20, 30, 4), expected);
+        QCOMPARE(loaded.volume.at(20, 30, 5), phantom.at(20, 30, 5));
+        const DicomSeries* tilt = chooseSeries(scan, scan.series[0].uid == chosen->uid ? scan.series[1].uid
+                                                                                    : scan.series[0].uid);
+        QVERIFY(tilt && anyWarning(tilt->warnings, "gantry tilt of 15.00 degrees"));
+    }
+
+    // The dataset of a valid image with its pixel data encapsulated in the
+    // given transfer syntax: empty offset table, one fragment of `fragment`.
+    static QByteArray encapsulated(const char* transferSyntax, const QByteArray& fragment) {
+        DicomBytes b = DicomBytes::fileStart("1.2.840.10008.5.1.4.1.1.2", transferSyntax);
+        const QByteArray image = ctImage(ImageSpec{});
+        const qsizetype dataStart = image.indexOf(QByteArray("\x08\x00\x16\x00", 4));
+        const qsizetype pixelStart = image.lastIndexOf(QByteArray("\xE0\x7F\x10\x00", 4));
+        b.raw(image.mid(dataStart, pixelStart - dataStart));
+        b.header(0x7FE0, 0x0010, "OB", 0xFFFFFFFF);
+        b.raw(QByteArray("\xFE\xFF\x00\xE0\0\0\0\0", 8));
+        QByteArray item("\xFE\xFF\x00\xE0", 4);
+        const auto n = uint32_t(fragment.size());
+        for (int i = 0; i < 4; ++i)
+            item.append(char((n >> (8 * i)) & 0xff));
+        b.raw(item + fragment);
+        b.raw(QByteArray("\xFE\xFF\xDD\xE0\0\0\0\0", 8));
+        return b.bytes();
+    }
+
+    void unsupportedTransferSyntaxIsNamed() {
+        const QByteArray mpeg = encapsulated("1.2.840.10008.1.2.4.100", QByteArray(16, '\0'));
+        QVERIFY(contains(skipReason(mpeg, *this), "unsupported transfer syntax MPEG2"));
+    }
+
+    void brokenJpeg2000FailsCleanly() {
+        const QByteArray j2k = encapsulated("1.2.840.10008.1.2.4.90", QByteArray("\xFF\x4F\xFF\x51", 4));
+        const std::string error = loadError(save(j2k));
+        QVERIFY2(contains(error, "JPEG 2000"), error.c_str());
+    }
+
+    void trailingElementAfterPixelDataStillLoads() {
+        ImageSpec spec;
+        spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15});
+        DicomBytes tail;
+        tail.element(0xFFFC, 0xFFFC, "OB", QByteArray(6, '\0')); // DataSetTrailingPadding
+        const DicomVolume v = openDicom(save(ctImage(spec) + tail.bytes()).toStdString());
+        QCOMPARE(v.volume.at(3, 3, 0), int16_t(15));
+        QCOMPARE(readDicomHeader(m_dir.filePath(QString("f%1.dcm").arg(m_count)).toStdString()).header.pixelDataOffset,
+                 int64_t(-1)); // read through DCMTK, not at a guessed offset
+    }
+
+    // Compressed streams with garbage in them (and RLE segment offsets past
+    // the fragment) fail with an error or decode to something; never crash.
+    void corruptedCompressedFramesFailCleanly_data() {
+        QTest::addColumn<int>("syntax");
+        QTest::newRow("jpeg-lossless") << int(DicomTransferSyntax::JpegLossless);
+        QTest::newRow("jpeg-ls-lossless") << int(DicomTransferSyntax::JpegLsLossless);
+        QTest::newRow("rle") << int(DicomTransferSyntax::Rle);
+        QTest::newRow("jpeg2000-lossless") << int(DicomTransferSyntax::Jpeg2000Lossless);
+    }
+    void corruptedCompressedFramesFailCleanly() {
+        QFETCH(int, syntax);
+        const QString dir = folder();
+        DicomWriteOptions options;
+        options.syntax = DicomTransferSyntax(syntax);
+        const auto files = writeDicomSeries(smallPhantom(1), dir.toStdString(), options);
+        QFile f(QString::fromStdString(files.front()));
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QByteArray whole = f.readAll();
+        // The first fragment follows the (empty or short) offset table item.
+        const qsizetype pixels = whole.lastIndexOf(QByteArray("\xE0\x7F\x10\x00", 4));
+        const qsizetype table = whole.indexOf(QByteArray("\xFE\xFF\x00\xE0", 4), pixels);
+        const auto tableLength = qsizetype(uint8_t(whole[table + 4]) | (uint8_t(whole[table + 5]) << 8));
+        const qsizetype fragment = table + 8 + tableLength + 8;
+        QVERIFY(pixels > 0 && table > pixels && fragment < whole.size());
+        int failures = 0;
+        for (qsizetype at = fragment; at < whole.size() - 8; at += 97) {
+            QByteArray bad = whole;
+            for (int i = 0; i < 8; ++i)
+                bad[at + i] = char(0xFF - i);
+            failures += loadError(save(bad, "corrupt.dcm")).empty() ? 0 : 1;
+        }
+        if (DicomTransferSyntax(syntax) == DicomTransferSyntax::Rle) {
+            QByteArray bad = whole;
+            for (int i = 4; i < 64; ++i)
+                bad[fragment + i] = char(0xF0);
+            QVERIFY(contains(loadError(save(bad, "corrupt.dcm")), "could not be decoded"));
+        }
+        qInfo("%d corrupted variants were refused", failures);
+    }
+
+    // Deeply nested sequences (undefined lengths) before the image data.
+    void deepSequenceNestingFailsCleanly() {
+        DicomBytes b = DicomBytes::fileStart();
+        b.str(0x0008, 0x0016, "UI", "1.2.840.10008.5.1.4.1.1.2");
+        const int depth = qEnvironmentVariableIntValue("FOVEA_NESTING_DEPTH") > 0
+                              ? qEnvironmentVariableIntValue("FOVEA_NESTING_DEPTH") : 100000;
+        for (int i = 0; i < depth; ++i) {
+            b.header(0x0008, 0x1115, "SQ", 0xFFFFFFFF);
+            b.raw(QByteArray("\xFE\xFF\x00\xE0\xFF\xFF\xFF\xFF", 8));
+        }
+        QCOMPARE(skipReason(b.bytes(), *this), std::string("sequences nested deeper than 32 levels"));
+    }
+
+    void cancellationStopsLoading() {
+        const QString dir = folder();
+        writeDicomSeries(smallPhantom(8), dir.toStdString());
+        std::atomic<bool> cancel{false};
+        int64_t calls = 0;
+        std::mutex mutex;
+        const DicomScan scan = scanDicom(dir.toStdString());
+        auto progress = [&](int64_t, int64_t) {
+            std::lock_guard lock(mutex);
+            ++calls;
+            cancel = true;
+        };
+        QVERIFY_THROWS_EXCEPTION(InputError, loadDicomSeries(scan.series[0], progress, &cancel));
+        QVERIFY(calls >= 1 && calls < 8 + 2);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestDicomBadInput)
+#include "tst_dicombadinput.moc"
