@@ -4,7 +4,6 @@
 #include "DicomPixels.h"
 #include "ParallelRows.h"
 
-#include <sys/mman.h>
 
 #include <algorithm>
 #include <cmath>
@@ -218,18 +217,6 @@ ValueMap rangeValueMap(double lo, double hi, bool integral, std::vector<std::str
     return map;
 }
 
-// The voxels are written once, slice by slice; backing the fresh buffer with
-// transparent huge pages cuts the page faults of first touch ~500-fold,
-// which otherwise cost as much as reading the files from the page cache.
-void adviseHugePages(Volume& volume) {
-    constexpr uintptr_t HugePage = uintptr_t(2) << 20;
-    const auto begin = reinterpret_cast<uintptr_t>(volume.data());
-    const uintptr_t end = begin + uintptr_t(volume.byteCount());
-    const uintptr_t alignedBegin = (begin + HugePage - 1) & ~(HugePage - 1);
-    if (end > alignedBegin + HugePage)
-        ::madvise(reinterpret_cast<void*>(alignedBegin), (end - alignedBegin) & ~(HugePage - 1), MADV_HUGEPAGE);
-}
-
 void fillMissingSlices(const StackGeometry& g, Volume& volume) {
     const int64_t pixels = g.dims.x * g.dims.y;
     for (size_t k = 0; k < g.slices.size(); ++k) {
@@ -279,7 +266,6 @@ DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progr
     result.seriesUid = series.uid;
     result.warnings = series.warnings;
     Volume volume(g.dims);
-    adviseHugePages(volume);
     volume.spacing = g.spacing;
     volume.origin = g.origin;
     volume.direction = g.direction;

@@ -41,7 +41,7 @@ struct RayCastSettings {
     bool emptySpaceSkipping = true;
     bool allowPacketKernel = true; // the AVX2 8-ray kernel where the CPU has it
     int threads = 0;             // 0: one per core
-    int rowsPerBand = 1;         // rows interleaved over threads in bands of this many
+    int rowsPerBand = 8;         // rows interleaved over threads in bands of this many (1: the paper's)
 };
 
 struct RayCastStats {

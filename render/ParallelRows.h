@@ -10,7 +10,10 @@ namespace fovea {
 // takes row bands t, t+T, t+2T, ... of `rowsPerBand` rows each (1: single
 // rows, the paper's scheme). The calling thread takes a share itself, so it
 // is safe to call from a pool thread. Stops early when *cancel becomes true.
-// threadCount <= 0 means one thread per core.
+// threadCount <= 0 means one thread per core. Contract relied on by callers
+// that keep per-stripe scratch: row r belongs to stripe (r / rowsPerBand) % T
+// (T = min(threadCount, number of bands)), and a stripe's rows never run
+// concurrently with each other.
 void runInterleavedRows(int rowCount, int threadCount, const std::function<void(int row)>& rowFn,
                         const std::atomic<bool>* cancel = nullptr, int rowsPerBand = 1);
 

@@ -50,7 +50,7 @@ class SceneBench {
     }
 
     RayCastSettings settings(int rpp = 1, int stepFactor = 1, bool skipping = true, bool packets = true,
-                             int band = 1) const {
+                             int band = RayCastSettings{}.rowsPerBand) const {
         RayCastSettings s;
         s.sampleDistance = m_scene.sampleDistance.value_or(m_volume.voxelDiagonal());
         s.opacityUnitDistance = m_scene.opacityUnitDistance;
@@ -148,7 +148,7 @@ std::vector<BenchRow> runCpuSuite(const BenchOptions& options, QStringList& fail
             vtk.setScene(bench.camera(), size.width(), size.height(), bench.scene().tf,
                          bench.settings().sampleDistance, bench.settings().opacityUnitDistance,
                          bench.scene().background);
-            Timed fovea, noSkip, scalar, band8, band32, vtkFrames;
+            Timed fovea, noSkip, scalar, singleRows, band32, vtkFrames;
             // Warm-up frame for each, then interleaved pairs against drift.
             bench.foveaFrame(bench.settings(), fovea);
             vtk.render();
@@ -160,17 +160,17 @@ std::vector<BenchRow> runCpuSuite(const BenchOptions& options, QStringList& fail
                 vtkFrames.cpuMs.push_back(processCpuMs() - cpu0);
                 bench.foveaFrame(bench.settings(1, 1, false), noSkip);
                 bench.foveaFrame(bench.settings(1, 1, true, false), scalar);
-                bench.foveaFrame(bench.settings(1, 1, true, true, 8), band8);
+                bench.foveaFrame(bench.settings(1, 1, true, true, 1), singleRows);
                 bench.foveaFrame(bench.settings(1, 1, true, true, 32), band32);
             }
             vtkFrames.rgba = vtk.rgba();
             rows.push_back(makeRow(name, size, "fovea-cpu", "skipping", fovea, ref, &vtkFrames.rgba, options.threads));
             rows.push_back(makeRow(name, size, "fovea-cpu", "no-skipping", noSkip, ref, &vtkFrames.rgba, options.threads));
             rows.push_back(makeRow(name, size, "fovea-cpu", "scalar-kernel", scalar, ref, &vtkFrames.rgba, options.threads));
-            rows.push_back(makeRow(name, size, "fovea-cpu", "bands-8", band8, ref, &vtkFrames.rgba, options.threads));
+            rows.push_back(makeRow(name, size, "fovea-cpu", "single-rows", singleRows, ref, &vtkFrames.rgba, options.threads));
             rows.push_back(makeRow(name, size, "fovea-cpu", "bands-32", band32, ref, &vtkFrames.rgba, options.threads));
             rows.push_back(makeRow(name, size, "vtk-fixed-point", "default", vtkFrames, ref, &vtkFrames.rgba, options.threads));
-            std::printf("  bands of 8 rows: %.1f ms, of 32: %.1f ms\n", rows[rows.size() - 3].msMedian, rows[rows.size() - 2].msMedian);
+            std::printf("  rows interleaved one by one (the paper): %.1f ms, in bands of 32: %.1f ms\n", rows[rows.size() - 3].msMedian, rows[rows.size() - 2].msMedian);
             const BenchRow& f = rows[rows.size() - 6];
             const BenchRow& v = rows.back();
             std::printf("cpu %-10s %4dx%-4d fovea %7.1f ms (cpu %7.1f, %5.1f dB, %5.1f Msamples/s/core)  vtk %7.1f ms "
