@@ -1,5 +1,6 @@
 #include "Camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -32,20 +33,23 @@ Camera resetCamera(const double bounds[6], double aspect, Camera camera) {
     return camera;
 }
 
-ViewRays::ViewRays(const Camera& camera, int width, int height)
-    : m_camera(camera), m_width(width), m_height(height) {
-    m_forward = camera.directionOfProjection();
-    m_right = normalized(cross(m_forward, camera.viewUp));
-    m_up = cross(m_right, m_forward);
-    m_aspect = height > 0 ? double(width) / double(height) : 1.0;
-    m_halfHeight = camera.parallel ? camera.parallelScale
-                                   : std::tan(0.5 * camera.viewAngle * std::numbers::pi / 180.0);
+ViewRays::ViewRays(const Camera& camera, int width, int height) : m_camera(camera) {
+    const Vec3 forward = camera.directionOfProjection();
+    const Vec3 right = normalized(cross(forward, camera.viewUp));
+    const Vec3 up = cross(right, forward);
+    const double aspect = height > 0 ? double(width) / double(height) : 1.0;
+    const double halfHeight = camera.parallel
+                                  ? camera.parallelScale
+                                  : std::tan(0.5 * camera.viewAngle * std::numbers::pi / 180.0);
+    // Per pixel only multiply-adds: offset(px, py) = corner + px * xStep - py * yStep.
+    m_forward = forward;
+    m_xStep = (2.0 * halfHeight * aspect / std::max(width, 1)) * right;
+    m_yStep = (2.0 * halfHeight / std::max(height, 1)) * up;
+    m_corner = (halfHeight * up) - ((halfHeight * aspect) * right);
 }
 
 Ray ViewRays::through(double px, double py) const {
-    const double ndcX = 2.0 * px / m_width - 1.0;
-    const double ndcY = 1.0 - 2.0 * py / m_height;
-    const Vec3 offset = (ndcX * m_halfHeight * m_aspect) * m_right + (ndcY * m_halfHeight) * m_up;
+    const Vec3 offset = m_corner + px * m_xStep - py * m_yStep;
     if (m_camera.parallel)
         return {m_camera.position + offset, m_forward};
     return {m_camera.position, normalized(m_forward + offset)};

@@ -35,12 +35,19 @@ class ViewRays {
     ViewRays(const Camera& camera, int width, int height);
     Ray through(double px, double py) const;
 
+    // What through() computes from, for kernels that build many rays at once
+    // with the same operations.
+    const Camera& camera() const { return m_camera; }
+    Vec3 forward() const { return m_forward; }
+    Vec3 corner() const { return m_corner; }
+    Vec3 xStep() const { return m_xStep; }
+    Vec3 yStep() const { return m_yStep; }
+
   private:
     Camera m_camera;
-    Vec3 m_forward, m_right, m_up;
-    double m_halfHeight; // tan(angle/2) for perspective, parallel scale otherwise
-    double m_aspect;
-    int m_width, m_height;
+    Vec3 m_forward;
+    Vec3 m_corner;       // offset of the view's top-left corner from the axis
+    Vec3 m_xStep, m_yStep; // offset per pixel to the right and down
 };
 
 } // namespace fovea

@@ -86,12 +86,11 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
                     if (packets) {
                         for (; i + 8 <= count; i += 8) {
                             IndexRay packet[8];
+                            indexRays8(toIndex, rays, double(x0 + i), (sx + 0.5) / grid, fy, dt, packet);
                             bool fits = true;
-                            for (int l = 0; l < 8; ++l) {
-                                packet[l] = rayAt(i + l);
+                            for (int l = 0; l < 8; ++l)
                                 fits = fits && packet[l].kEnd < (int64_t(1) << 30) &&
                                        packet[l].kBegin > -(int64_t(1) << 30);
-                            }
                             Rgba acc[8];
                             if (fits)
                                 marchPacket8(c, packet, acc, counters);

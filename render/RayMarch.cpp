@@ -55,8 +55,11 @@ IndexRay toIndexRay(const IndexTransform& x, const Ray& ray, double dt) {
         r.kEnd = 0;
         return r;
     }
-    r.kBegin = int64_t(std::ceil(tEnter / dt));
-    r.kEnd = int64_t(std::floor(tExit / dt));
+    // A product, not a quotient: a sample a rounding error outside the box is
+    // clamped onto its face, so either is safe, and this is faster.
+    const double perStep = 1.0 / dt;
+    r.kBegin = int64_t(std::ceil(tEnter * perStep));
+    r.kEnd = int64_t(std::floor(tExit * perStep));
     return r;
 }
 
