@@ -7,44 +7,46 @@ namespace fovea {
 EmptySpaceMap::EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table)
     : m_blockDims(blocks.blockDims()) {
     const int64_t n = blocks.blockCount();
-    // Four bytes of padding: the packet kernel gathers 32 bits per block.
-    m_distance.assign(size_t(n) + 4, 255);
+    // Four bytes of padding: the packet kernel gathers 32 bits per lookup.
+    m_distance.assign(size_t(n) * 8 + 4, 1);
     for (int64_t b = 0; b < n; ++b)
         if (table.anyVisible(blocks.minAt(b), blocks.maxAt(b))) {
-            m_distance[size_t(b)] = 0;
+            std::fill_n(m_distance.begin() + b * 8, 8, uint8_t(0));
             ++m_visible;
         }
+    for (int octant = 0; octant < 8; ++octant)
+        fillOctant(octant);
+}
 
-    // Two-pass chamfer over the 26-neighbourhood with unit weights: exact
-    // chessboard distance.
+// The largest clear cube starting at a block grows by one over the smallest of
+// its 7 neighbours further along the octant (the 3-D "largest square" rule);
+// beyond the grid nothing is visible.
+void EmptySpaceMap::fillOctant(int octant) {
     const Dims d = m_blockDims;
-    auto pass = [&](int dir) {
-        const int64_t zBegin = dir > 0 ? 0 : d.z - 1, zEnd = dir > 0 ? d.z : -1;
-        const int64_t yBegin = dir > 0 ? 0 : d.y - 1, yEnd = dir > 0 ? d.y : -1;
-        const int64_t xBegin = dir > 0 ? 0 : d.x - 1, xEnd = dir > 0 ? d.x : -1;
-        for (int64_t z = zBegin; z != zEnd; z += dir)
-            for (int64_t y = yBegin; y != yEnd; y += dir)
-                for (int64_t x = xBegin; x != xEnd; x += dir) {
-                    uint8_t& here = m_distance[size_t(blocks.blockIndex(x, y, z))];
-                    if (here == 0)
-                        continue;
-                    int best = here;
-                    // Neighbours already visited in this scan order.
-                    for (int dz = -1; dz <= 0; ++dz)
-                        for (int dy = -1; dy <= 1; ++dy)
-                            for (int dx = -1; dx <= 1; ++dx) {
-                                if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0)))
-                                    continue;
-                                const int64_t nx = x + dir * dx, ny = y + dir * dy, nz = z + dir * dz;
-                                if (nx < 0 || ny < 0 || nz < 0 || nx >= d.x || ny >= d.y || nz >= d.z)
-                                    continue;
-                                best = std::min(best, m_distance[size_t(blocks.blockIndex(nx, ny, nz))] + 1);
-                            }
-                    here = uint8_t(std::min(best, 255));
-                }
+    const int sx = (octant & 1) ? 1 : -1, sy = (octant & 2) ? 1 : -1, sz = (octant & 4) ? 1 : -1;
+    auto at = [&](int64_t x, int64_t y, int64_t z) -> int {
+        if (x < 0 || y < 0 || z < 0 || x >= d.x || y >= d.y || z >= d.z)
+            return 255;
+        return m_distance[size_t((x + d.x * (y + d.y * z)) * 8 + octant)];
     };
-    pass(+1);
-    pass(-1);
+    // Visit blocks so that the neighbours along the octant come first.
+    for (int64_t iz = 0; iz < d.z; ++iz) {
+        const int64_t z = sz > 0 ? d.z - 1 - iz : iz;
+        for (int64_t iy = 0; iy < d.y; ++iy) {
+            const int64_t y = sy > 0 ? d.y - 1 - iy : iy;
+            for (int64_t ix = 0; ix < d.x; ++ix) {
+                const int64_t x = sx > 0 ? d.x - 1 - ix : ix;
+                uint8_t& here = m_distance[size_t((x + d.x * (y + d.y * z)) * 8 + octant)];
+                if (here == 0)
+                    continue;
+                int smallest = 255;
+                for (int corner = 1; corner < 8; ++corner)
+                    smallest = std::min(smallest, at(x + ((corner & 1) ? sx : 0), y + ((corner & 2) ? sy : 0),
+                                                     z + ((corner & 4) ? sz : 0)));
+                here = uint8_t(std::min(smallest + 1, 255));
+            }
+        }
+    }
 }
 
 } // namespace fovea

@@ -8,21 +8,33 @@
 
 namespace fovea {
 
-// Per TF: for every block, the Chebyshev distance (in blocks, capped at 255)
-// to the nearest block the TF makes visible; 0 for visible blocks. A ray in a
-// block at distance d may jump to the exit of the (2d-1)^3 blocks around it,
-// all of which contribute nothing, so skipping never changes a pixel.
+// Per TF, an anisotropic Chebyshev distance field over the min/max blocks:
+// for every block and each of the 8 direction octants, the edge (in blocks,
+// capped at 255) of the largest cube of clear blocks that starts at the block
+// and extends in that octant's directions; 0 for blocks the TF makes visible.
+// A ray whose direction lies in octant o, in a block with distance d > 0, may
+// jump to where it leaves that cube: every sample inside contributes nothing,
+// so skipping never changes a pixel. Along a wall the one-sided cube grows
+// away from it, so rays grazing a structure still take long steps.
 class EmptySpaceMap {
   public:
+    // Octant index: bit 0 set for +x, bit 1 for +y, bit 2 for +z directions.
+    static int octantOf(float dx, float dy, float dz) {
+        return (dx > 0 ? 1 : 0) | (dy > 0 ? 2 : 0) | (dz > 0 ? 4 : 0);
+    }
+
     EmptySpaceMap() = default;
     EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table);
 
     Dims blockDims() const { return m_blockDims; }
-    uint8_t distanceAt(int64_t block) const { return m_distance[size_t(block)]; }
+    uint8_t distanceAt(int64_t block, int octant) const { return m_distance[size_t(block * 8 + octant)]; }
+    // 8 bytes per block, octant-major within a block, padded for 32-bit reads.
     const uint8_t* distances() const { return m_distance.data(); }
     int64_t visibleBlockCount() const { return m_visible; }
 
   private:
+    void fillOctant(int octant);
+
     Dims m_blockDims;
     std::vector<uint8_t> m_distance;
     int64_t m_visible = 0;

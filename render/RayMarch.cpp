@@ -1,6 +1,7 @@
 #include "RayMarch.h"
 
 #include "Camera.h"
+#include "EmptySpaceMap.h"
 #include "MinMaxBlocks.h"
 
 #include <algorithm>
@@ -65,6 +66,8 @@ IndexRay toIndexRay(const IndexTransform& x, const Ray& ray, double dt) {
 
 int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t cell[3], int dist,
                      int64_t k) {
+    // The clear cube runs from the block `dist` blocks forward along each axis
+    // the ray moves on (and contains it on an axis it does not move along).
     constexpr float Margin = 0.01f; // cells; covers rounding of the sample positions
     float tExit = std::numeric_limits<float>::infinity();
     for (int a = 0; a < 3; ++a) {
@@ -82,6 +85,7 @@ int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t c
 
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters) {
     Rgba acc;
+    const int octant = EmptySpaceMap::octantOf(ray.d[0], ray.d[1], ray.d[2]);
     for (int64_t k = ray.kBegin; k <= ray.kEnd;) {
         const float t = float(k) * c.dt;
         float p[3];
@@ -97,7 +101,7 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
                 (cell[0] >> MinMaxBlocks::BlockShift) +
                 c.blockDims[0] * ((cell[1] >> MinMaxBlocks::BlockShift) +
                                   c.blockDims[1] * (cell[2] >> MinMaxBlocks::BlockShift));
-            const int dist = c.distance[block];
+            const int dist = c.distance[block * 8 + octant];
             if (dist > 0) {
                 ++counters.skips;
                 k = skipEmptyBox(c, ray, cell, dist, k);

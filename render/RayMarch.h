@@ -49,7 +49,7 @@ struct MarchContext {
     const ClassifiedPair* table; // tableLast entries
     int tableLast;               // index of the last stored-value entry
     float storedMin;
-    const uint8_t* distance; // per block; null: no skipping
+    const uint8_t* distance; // 8 octant distances per block; null: no skipping
     int64_t blockDims[3];
     float dt;
     float opaque; // 1 - epsilon
@@ -63,8 +63,8 @@ struct MarchCounters {
     int64_t samples = 0, skips = 0;
 };
 
-// First sample index past the empty box of (2 dist - 1)^3 blocks around the
-// block of `cell`, conservatively inside it.
+// First sample index past the clear cube of `dist` blocks that starts at the
+// block of `cell` and extends along the ray's octant, conservatively inside it.
 int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t cell[3], int dist,
                      int64_t k);
 

@@ -25,9 +25,9 @@ bool packetKernelAvailable(const MarchContext& c) {
 
 namespace {
 
-// Ray parameter where each lane leaves the (2 dist - 1)^3 empty blocks
-// around its cell along one axis, shrunk by a margin; +inf when the ray does
-// not move along the axis.
+// Ray parameter where each lane leaves, along one axis, the clear cube of
+// `dist` blocks that starts at its block and extends along its octant, shrunk
+// by a margin; +inf when the ray does not move along the axis.
 __m256 emptyBoxExit(__m256i cell, __m256i dist, __m256 o, __m256 d, __m256 inv) {
     const __m256 margin = _mm256_set1_ps(0.01f);
     const __m256i block = _mm256_srai_epi32(cell, MinMaxBlocks::BlockShift);
@@ -191,6 +191,11 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
     const __m256i vkBegin = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBegin));
     const __m256i vkEnd = _mm256_load_si256(reinterpret_cast<const __m256i*>(kEnd));
     const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    // Each lane's direction octant (bit 0: +x, 1: +y, 2: +z), as EmptySpaceMap::octantOf.
+    const __m256i octant = _mm256_or_si256(
+        _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdx, zero, _CMP_GT_OQ)), _mm256_set1_epi32(1)),
+                        _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdy, zero, _CMP_GT_OQ)), _mm256_set1_epi32(2))),
+        _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdz, zero, _CMP_GT_OQ)), _mm256_set1_epi32(4)));
     const __m256 invX = _mm256_div_ps(one, vdx), invY = _mm256_div_ps(one, vdy), invZ = _mm256_div_ps(one, vdz);
     const __m256 vdt = _mm256_set1_ps(c.dt), kCap = _mm256_set1_ps(1e9f);
     const __m256 upX = _mm256_set1_ps(c.upper[0]), upY = _mm256_set1_ps(c.upper[1]), upZ = _mm256_set1_ps(c.upper[2]);
@@ -245,10 +250,11 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
                 _mm256_srai_epi32(cx, MinMaxBlocks::BlockShift),
                 _mm256_mullo_epi32(bdx, _mm256_add_epi32(_mm256_srai_epi32(cy, MinMaxBlocks::BlockShift),
                                                          _mm256_mullo_epi32(bdy, _mm256_srai_epi32(cz, MinMaxBlocks::BlockShift)))));
-            // The distance map is padded, so 4-byte reads of the last block stay inside.
+            // The distance map is padded, so 4-byte reads of the last entry stay inside.
+            const __m256i entry = _mm256_add_epi32(_mm256_slli_epi32(block, 3), octant);
             const __m256i dist = _mm256_and_si256(
                 _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(c.distance),
-                                            block, active, 1),
+                                            entry, active, 1),
                 _mm256_set1_epi32(0xff));
             const __m256i emptyLanes = _mm256_cmpgt_epi32(dist, _mm256_setzero_si256());
             const int emptyBits = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(emptyLanes, active)));

@@ -292,6 +292,30 @@ class TestCpuRayCaster : public QObject {
         QVERIFY(std::all_of(rgba.begin(), rgba.end(), [](uint8_t b) { return b == 7; }));
     }
 
+    // One visible block in the middle of a 9^3-block grid: the clear cubes
+    // that start at a corner grow toward it until they would reach it, and
+    // away from it until the edge of the grid (capped at 255).
+    void octantDistancesAreLargestClearCubes() {
+        constexpr int B = MinMaxBlocks::BlockCells;
+        Volume v = constantVolume({9 * B + 1, 9 * B + 1, 9 * B + 1}, 0);
+        const int64_t centre = 4 * B + B / 2;
+        v.data()[v.grid().index(centre, centre, centre)] = 500;
+        const MinMaxBlocks blocks(v);
+        const ClassificationTable table(TransferFunction({{0, 0}, {100, 1}}, {{0, {1, 1, 1}}}), v.valueMap,
+                                        blocks.storedMin(), blocks.storedMax());
+        const EmptySpaceMap map(blocks, table);
+        QCOMPARE(map.visibleBlockCount(), int64_t(1));
+        const int64_t corner = blocks.blockIndex(0, 0, 0);
+        QCOMPARE(int(map.distanceAt(corner, 7)), 4);   // +x+y+z: blocks 0..3 clear, 4 is not
+        QCOMPARE(int(map.distanceAt(corner, 0)), 255); // -x-y-z: off the grid at once
+        QCOMPARE(int(map.distanceAt(corner, 1)), 255); // +x only: the cube leaves the grid in y, z
+        const int64_t beside = blocks.blockIndex(3, 4, 4);
+        QCOMPARE(int(map.distanceAt(beside, 1)), 1);   // toward the visible block
+        QCOMPARE(int(map.distanceAt(beside, 0)), 255); // away from it
+        for (int o = 0; o < 8; ++o)
+            QCOMPARE(int(map.distanceAt(blocks.blockIndex(4, 4, 4), o)), 0);
+    }
+
     void minMaxBlocksCoverTheApron() {
         constexpr int B = MinMaxBlocks::BlockCells;
         Volume v = constantVolume({2 * B + 1, B + 1, B + 1}, 0);
