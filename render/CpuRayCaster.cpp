@@ -54,6 +54,7 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     c.blockDims[0] = bd.x;
     c.blockDims[1] = bd.y;
     c.blockDims[2] = bd.z;
+    c.blockCount = bd.x * bd.y * bd.z;
     c.dt = float(dt);
     c.opaque = float(1.0 - settings.earlyTerminationEpsilon);
 

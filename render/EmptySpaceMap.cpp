@@ -5,13 +5,14 @@
 namespace fovea {
 
 EmptySpaceMap::EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table)
-    : m_blockDims(blocks.blockDims()) {
+    : m_blockDims(blocks.blockDims()), m_blockCount(blocks.blockCount()) {
     const int64_t n = blocks.blockCount();
     // Four bytes of padding: the packet kernel gathers 32 bits per lookup.
     m_distance.assign(size_t(n) * 8 + 4, 1);
     for (int64_t b = 0; b < n; ++b)
         if (table.anyVisible(blocks.minAt(b), blocks.maxAt(b))) {
-            std::fill_n(m_distance.begin() + b * 8, 8, uint8_t(0));
+            for (int octant = 0; octant < 8; ++octant)
+                m_distance[size_t(octant * n + b)] = 0;
             ++m_visible;
         }
     for (int octant = 0; octant < 8; ++octant)
@@ -27,7 +28,7 @@ void EmptySpaceMap::fillOctant(int octant) {
     auto at = [&](int64_t x, int64_t y, int64_t z) -> int {
         if (x < 0 || y < 0 || z < 0 || x >= d.x || y >= d.y || z >= d.z)
             return 255;
-        return m_distance[size_t((x + d.x * (y + d.y * z)) * 8 + octant)];
+        return m_distance[size_t(octant * m_blockCount + x + d.x * (y + d.y * z))];
     };
     // Visit blocks so that the neighbours along the octant come first.
     for (int64_t iz = 0; iz < d.z; ++iz) {
@@ -36,7 +37,7 @@ void EmptySpaceMap::fillOctant(int octant) {
             const int64_t y = sy > 0 ? d.y - 1 - iy : iy;
             for (int64_t ix = 0; ix < d.x; ++ix) {
                 const int64_t x = sx > 0 ? d.x - 1 - ix : ix;
-                uint8_t& here = m_distance[size_t((x + d.x * (y + d.y * z)) * 8 + octant)];
+                uint8_t& here = m_distance[size_t(octant * m_blockCount + x + d.x * (y + d.y * z))];
                 if (here == 0)
                     continue;
                 int smallest = 255;

@@ -27,8 +27,9 @@ class EmptySpaceMap {
     EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table);
 
     Dims blockDims() const { return m_blockDims; }
-    uint8_t distanceAt(int64_t block, int octant) const { return m_distance[size_t(block * 8 + octant)]; }
-    // 8 bytes per block, octant-major within a block, padded for 32-bit reads.
+    uint8_t distanceAt(int64_t block, int octant) const { return m_distance[size_t(octant * m_blockCount + block)]; }
+    // One map per octant (a frame's rays mostly share one or two octants, so
+    // this keeps the bytes they read together), padded for 32-bit reads.
     const uint8_t* distances() const { return m_distance.data(); }
     int64_t visibleBlockCount() const { return m_visible; }
 
@@ -36,6 +37,7 @@ class EmptySpaceMap {
     void fillOctant(int octant);
 
     Dims m_blockDims;
+    int64_t m_blockCount = 0;
     std::vector<uint8_t> m_distance;
     int64_t m_visible = 0;
 };

@@ -101,7 +101,7 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
                 (cell[0] >> MinMaxBlocks::BlockShift) +
                 c.blockDims[0] * ((cell[1] >> MinMaxBlocks::BlockShift) +
                                   c.blockDims[1] * (cell[2] >> MinMaxBlocks::BlockShift));
-            const int dist = c.distance[block * 8 + octant];
+            const int dist = c.distance[octant * c.blockCount + block];
             if (dist > 0) {
                 ++counters.skips;
                 k = skipEmptyBox(c, ray, cell, dist, k);

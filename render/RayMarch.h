@@ -49,8 +49,9 @@ struct MarchContext {
     const ClassifiedPair* table; // tableLast entries
     int tableLast;               // index of the last stored-value entry
     float storedMin;
-    const uint8_t* distance; // 8 octant distances per block; null: no skipping
+    const uint8_t* distance; // octant-major distances (EmptySpaceMap); null: no skipping
     int64_t blockDims[3];
+    int64_t blockCount;
     float dt;
     float opaque; // 1 - epsilon
 };

@@ -17,7 +17,7 @@ bool packetKernelAvailable(const MarchContext& c) {
     // 32-bit gather offsets, and an x neighbour next to every voxel read.
     const int64_t voxels = c.n[0] * c.n[1] * c.n[2];
     return __builtin_cpu_supports("avx2") && c.stride[0] == 1 && c.stride[1] > 0 && c.stride[2] > 0 &&
-           voxels < (int64_t(1) << 31) - 1 && c.tableLast < (1 << 27);
+           voxels < (int64_t(1) << 31) - 1 && c.tableLast < (1 << 27) && 8 * c.blockCount < (int64_t(1) << 31);
 }
 
 #pragma GCC push_options
@@ -41,6 +41,13 @@ __m256 emptyBoxExit(__m256i cell, __m256i dist, __m256 o, __m256 d, __m256 inv) 
     const __m256 bound = _mm256_blendv_ps(lo, hi, _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
     const __m256 t = _mm256_mul_ps(_mm256_sub_ps(bound, o), inv);
     return _mm256_blendv_ps(t, _mm256_set1_ps(__builtin_inff()), _mm256_cmp_ps(d, zero, _CMP_EQ_OQ));
+}
+
+int32_t horizontalMin(__m256i v) {
+    __m128i m = _mm_min_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+    m = _mm_min_epi32(m, _mm_shuffle_epi32(m, 0x4E));
+    m = _mm_min_epi32(m, _mm_shuffle_epi32(m, 0xB1));
+    return _mm_cvtsi128_si32(m);
 }
 
 // 8x8 float transpose: row l of the input becomes lane l of every output.
@@ -196,8 +203,9 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
         _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdx, zero, _CMP_GT_OQ)), _mm256_set1_epi32(1)),
                         _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdy, zero, _CMP_GT_OQ)), _mm256_set1_epi32(2))),
         _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdz, zero, _CMP_GT_OQ)), _mm256_set1_epi32(4)));
+    const __m256i blockCount = _mm256_set1_epi32(int32_t(c.blockCount));
     const __m256 invX = _mm256_div_ps(one, vdx), invY = _mm256_div_ps(one, vdy), invZ = _mm256_div_ps(one, vdz);
-    const __m256 vdt = _mm256_set1_ps(c.dt), kCap = _mm256_set1_ps(1e9f);
+    const __m256 perStep = _mm256_set1_ps(1.0f / c.dt), kCap = _mm256_set1_ps(1e9f);
     const __m256 upX = _mm256_set1_ps(c.upper[0]), upY = _mm256_set1_ps(c.upper[1]), upZ = _mm256_set1_ps(c.upper[2]);
     const __m256i cellMaxX = _mm256_set1_epi32(int32_t(c.cellMax[0]));
     const __m256i cellMaxY = _mm256_set1_epi32(int32_t(c.cellMax[1]));
@@ -251,7 +259,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
                 _mm256_mullo_epi32(bdx, _mm256_add_epi32(_mm256_srai_epi32(cy, MinMaxBlocks::BlockShift),
                                                          _mm256_mullo_epi32(bdy, _mm256_srai_epi32(cz, MinMaxBlocks::BlockShift)))));
             // The distance map is padded, so 4-byte reads of the last entry stay inside.
-            const __m256i entry = _mm256_add_epi32(_mm256_slli_epi32(block, 3), octant);
+            const __m256i entry = _mm256_add_epi32(_mm256_mullo_epi32(octant, blockCount), block);
             const __m256i dist = _mm256_and_si256(
                 _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(c.distance),
                                             entry, active, 1),
@@ -266,7 +274,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
                 const __m256 tExit = _mm256_min_ps(
                     _mm256_min_ps(emptyBoxExit(cx, dist, vox, vdx, invX), emptyBoxExit(cy, dist, voy, vdy, invY)),
                     emptyBoxExit(cz, dist, voz, vdz, invZ));
-                const __m256 kExit = _mm256_min_ps(_mm256_floor_ps(_mm256_div_ps(tExit, vdt)), kCap);
+                const __m256 kExit = _mm256_min_ps(_mm256_floor_ps(_mm256_mul_ps(tExit, perStep)), kCap);
                 __m256i next = _mm256_add_epi32(_mm256_cvttps_epi32(kExit), _mm256_set1_epi32(1));
                 next = _mm256_max_epi32(next, _mm256_add_epi32(vk, _mm256_set1_epi32(1)));
                 next = _mm256_min_epi32(next, _mm256_add_epi32(vkEnd, _mm256_set1_epi32(1)));
@@ -274,10 +282,8 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
                 const __m256i notYet = _mm256_cmpgt_epi32(vkBegin, vk);
                 next = _mm256_blendv_epi8(_mm256_set1_epi32(INT32_MAX), next, active);
                 next = _mm256_min_epi32(next, _mm256_blendv_epi8(_mm256_set1_epi32(INT32_MAX), vkBegin, notYet));
-                alignas(32) int32_t lanes[8];
-                _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), next);
                 ++counters.skips;
-                k = *std::min_element(lanes, lanes + 8);
+                k = horizontalMin(next);
                 continue;
             }
         }
