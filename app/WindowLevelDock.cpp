@@ -68,11 +68,25 @@ WindowLevelDock::WindowLevelDock(QWidget* parent) : QDockWidget(tr("Window/Level
 WindowLevel WindowLevelDock::window() const { return {m_level->value(), m_width->value()}; }
 
 void WindowLevelDock::setWindow(WindowLevel window) {
-    const QSignalBlocker a(m_level), b(m_width);
+    const QSignalBlocker a(m_level), b(m_width), c(m_presets);
     m_level->setValue(window.level);
     m_width->setValue(window.width);
+    showMatchingPreset();
 }
 
-void WindowLevelDock::emitWindow() { emit windowChanged(window()); }
+void WindowLevelDock::showMatchingPreset() {
+    const QSignalBlocker blocker(m_presets);
+    const QPointF now(m_level->value(), m_width->value());
+    int match = 0; // "Custom"
+    for (int i = 1; i < m_presets->count() && match == 0; ++i)
+        if (m_presets->itemData(i).toPointF() == now)
+            match = i;
+    m_presets->setCurrentIndex(match);
+}
+
+void WindowLevelDock::emitWindow() {
+    showMatchingPreset();
+    emit windowChanged(window());
+}
 
 } // namespace fovea

@@ -30,6 +30,7 @@ class WindowLevelDock : public QDockWidget {
 
   private:
     void emitWindow();
+    void showMatchingPreset();
 
     QComboBox* m_presets;
     QDoubleSpinBox* m_level;

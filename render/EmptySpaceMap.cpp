@@ -1,5 +1,7 @@
 #include "EmptySpaceMap.h"
 
+#include "ParallelRows.h"
+
 #include <algorithm>
 
 namespace fovea {
@@ -15,8 +17,8 @@ EmptySpaceMap::EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTab
                 m_distance[size_t(octant * n + b)] = 0;
             ++m_visible;
         }
-    for (int octant = 0; octant < 8; ++octant)
-        fillOctant(octant);
+    // Each octant writes its own map: they fill in parallel.
+    runInterleavedRows(8, 0, [this](int octant) { fillOctant(octant); });
 }
 
 // The largest clear cube starting at a block grows by one over the smallest of
@@ -25,26 +27,27 @@ EmptySpaceMap::EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTab
 void EmptySpaceMap::fillOctant(int octant) {
     const Dims d = m_blockDims;
     const int sx = (octant & 1) ? 1 : -1, sy = (octant & 2) ? 1 : -1, sz = (octant & 4) ? 1 : -1;
-    auto at = [&](int64_t x, int64_t y, int64_t z) -> int {
-        if (x < 0 || y < 0 || z < 0 || x >= d.x || y >= d.y || z >= d.z)
-            return 255;
-        return m_distance[size_t(octant * m_blockCount + x + d.x * (y + d.y * z))];
-    };
+    uint8_t* map = m_distance.data() + octant * m_blockCount;
+    const int64_t ox = sx, oy = sy * d.x, oz = sz * d.x * d.y;
     // Visit blocks so that the neighbours along the octant come first.
     for (int64_t iz = 0; iz < d.z; ++iz) {
         const int64_t z = sz > 0 ? d.z - 1 - iz : iz;
+        const bool inZ = iz > 0;
         for (int64_t iy = 0; iy < d.y; ++iy) {
             const int64_t y = sy > 0 ? d.y - 1 - iy : iy;
+            const bool inY = iy > 0;
             for (int64_t ix = 0; ix < d.x; ++ix) {
                 const int64_t x = sx > 0 ? d.x - 1 - ix : ix;
-                uint8_t& here = m_distance[size_t(octant * m_blockCount + x + d.x * (y + d.y * z))];
-                if (here == 0)
+                const int64_t i = x + d.x * (y + d.y * z);
+                if (map[i] == 0)
                     continue;
-                int smallest = 255;
-                for (int corner = 1; corner < 8; ++corner)
-                    smallest = std::min(smallest, at(x + ((corner & 1) ? sx : 0), y + ((corner & 2) ? sy : 0),
-                                                     z + ((corner & 4) ? sz : 0)));
-                here = uint8_t(std::min(smallest + 1, 255));
+                const bool inX = ix > 0;
+                // A neighbour off the grid counts as clear as can be (255).
+                auto at = [&](bool inside, int64_t offset) { return inside ? int(map[i + offset]) : 255; };
+                const int smallest = std::min({at(inX, ox), at(inY, oy), at(inZ, oz), at(inX && inY, ox + oy),
+                                               at(inX && inZ, ox + oz), at(inY && inZ, oy + oz),
+                                               at(inX && inY && inZ, ox + oy + oz)});
+                map[i] = uint8_t(std::min(smallest + 1, 255));
             }
         }
     }

@@ -6,6 +6,7 @@
 #include "VolumeView.h"
 
 #include <QApplication>
+#include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QSignalSpy>
@@ -49,6 +50,11 @@ class TestMainWindow : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(window.view()->lastFrame() != frame, 60000);
         QTRY_COMPARE_WITH_TIMEOUT(window.view()->lastFrame(), expectedFrame(window.scene()), 60000);
         QCOMPARE(window.scene().tf.windowLevel()->level, 400.0);
+        // The preset box names a preset only while the window matches it.
+        auto* presets = window.findChild<QComboBox*>("windowPresetCombo");
+        QCOMPARE(presets->currentIndex(), 0);
+        level->setValue(50);
+        QVERIFY(presets->currentText().startsWith("Paper"));
     }
 
     void sceneJsonRoundTripsThroughTheWindow() {
