@@ -5,17 +5,21 @@ namespace fovea {
 CpuSceneRenderer::CpuSceneRenderer(std::shared_ptr<const Volume> volume)
     : m_volume(std::move(volume)) {}
 
-Camera CpuSceneRenderer::cameraFor(const Scene& scene) const {
-    if (scene.camera)
-        return *scene.camera;
+Camera defaultCamera(const Scene& scene, const Volume& volume) {
     double bounds[6];
-    m_volume->bounds(bounds);
+    volume.bounds(bounds);
     return resetCamera(bounds, double(scene.viewportWidth) / double(scene.viewportHeight));
 }
 
-RayCastSettings CpuSceneRenderer::settingsFor(const Scene& scene) const {
+Camera sceneCamera(const Scene& scene, const Volume& volume) {
+    return scene.camera ? *scene.camera : defaultCamera(scene, volume);
+}
+
+Camera CpuSceneRenderer::cameraFor(const Scene& scene) const { return sceneCamera(scene, *m_volume); }
+
+RayCastSettings sceneSettings(const Scene& scene, const Volume& volume) {
     RayCastSettings s;
-    s.sampleDistance = scene.sampleDistance.value_or(m_volume->voxelDiagonal());
+    s.sampleDistance = scene.sampleDistance.value_or(volume.voxelDiagonal());
     s.opacityUnitDistance = scene.opacityUnitDistance;
     s.raysPerPixel = scene.raysPerPixel;
     s.stepFactor = scene.stepFactor;
@@ -41,7 +45,7 @@ CpuSceneRenderer::Frame CpuSceneRenderer::render(const Scene& scene, const std::
     CpuRayCaster caster(*m_volume, *m_blocks);
     frame.stats = caster.render(cameraFor(scene), scene.viewportWidth, scene.viewportHeight,
                                 {0, 0, scene.viewportWidth, scene.viewportHeight}, tf,
-                                settingsFor(scene), frame.image.bits(), frame.image.bytesPerLine(),
+                                sceneSettings(scene, *m_volume), frame.image.bits(), frame.image.bytesPerLine(),
                                 cancel);
     return frame;
 }

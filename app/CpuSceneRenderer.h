@@ -13,6 +13,14 @@
 
 namespace fovea {
 
+// The scene's camera when it has one, else a fresh vtkCamera reset on the
+// volume's bounds for the scene's viewport (DESIGN.md, "Coordinates").
+Camera sceneCamera(const Scene& scene, const Volume& volume);
+Camera defaultCamera(const Scene& scene, const Volume& volume);
+// The ray-casting settings a scene asks for (sample distance defaults to the
+// voxel diagonal).
+RayCastSettings sceneSettings(const Scene& scene, const Volume& volume);
+
 // Renders a Scene's whole view on the CPU at full resolution. Keeps what
 // does not change between frames: the min/max blocks per volume and the
 // classification of the last transfer function.
@@ -23,7 +31,6 @@ class CpuSceneRenderer {
     const Volume& volume() const { return *m_volume; }
     // The scene's camera, or VTK's default camera reset on the volume.
     Camera cameraFor(const Scene& scene) const;
-    RayCastSettings settingsFor(const Scene& scene) const;
     // Builds the min/max blocks once, and the table and empty-space map when
     // the TF changed.
     const PreparedTransferFunction& prepare(const TransferFunction& tf);

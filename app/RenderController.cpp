@@ -23,11 +23,7 @@ void RenderController::setVolume(std::shared_ptr<const Volume> volume) {
     m_renderer.reset();
 }
 
-Camera RenderController::defaultCamera(const Scene& scene) const {
-    double bounds[6];
-    m_volume->bounds(bounds);
-    return resetCamera(bounds, double(scene.viewportWidth) / double(scene.viewportHeight));
-}
+Camera RenderController::defaultCamera(const Scene& scene) const { return fovea::defaultCamera(scene, *m_volume); }
 
 void RenderController::requestFrame(const Scene& scene) {
     if (!m_volume)

@@ -1,6 +1,7 @@
 #include "CpuSuite.h"
 
 #include "CpuRayCaster.h"
+#include "CpuSceneRenderer.h"
 #include "ReferenceRenderer.h"
 #include "Scene.h"
 #include "VolumeLoader.h"
@@ -41,20 +42,11 @@ class SceneBench {
         : m_scene(scene), m_volume(*loaded.volume), m_blocks(m_volume),
           m_tf(scene.tf, m_volume, m_blocks), m_options(options) {}
 
-    Camera camera() const {
-        if (m_scene.camera)
-            return *m_scene.camera;
-        double b[6];
-        m_volume.bounds(b);
-        return resetCamera(b, double(m_scene.viewportWidth) / m_scene.viewportHeight);
-    }
+    Camera camera() const { return sceneCamera(m_scene, m_volume); }
 
     RayCastSettings settings(int rpp = 1, int stepFactor = 1, bool skipping = true, bool packets = true,
                              int band = RayCastSettings{}.rowsPerBand) const {
-        RayCastSettings s;
-        s.sampleDistance = m_scene.sampleDistance.value_or(m_volume.voxelDiagonal());
-        s.opacityUnitDistance = m_scene.opacityUnitDistance;
-        s.background = m_scene.background;
+        RayCastSettings s = sceneSettings(m_scene, m_volume);
         s.threads = m_options.threads;
         s.raysPerPixel = rpp;
         s.stepFactor = stepFactor;
