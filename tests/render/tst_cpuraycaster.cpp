@@ -184,6 +184,18 @@ class TestCpuRayCaster : public QObject {
                 QCOMPARE(int(img.at(3, 3, 3)), 255);
             }
         }
+        // A plane of zero thickness contributes exactly the samples that land
+        // on it: the central ray meets x = 0 at t = 20 = 40 dt, one sample of
+        // opacity 1 - 0.5^0.5.
+        const Volume plane = constantVolume({1, 8, 8}, 100);
+        Camera c;
+        c.position = {20, 3, 3};
+        c.focalPoint = {0, 3, 3};
+        c.viewUp = {0, 0, 1};
+        RayCastSettings s;
+        s.sampleDistance = 0.5;
+        const Image img = render(plane, constantTf(0.5), c, 7, 7, s);
+        QCOMPARE(int(img.at(3, 3, 0)), int(std::lround(255.0 * (1.0 - std::sqrt(0.5)))));
     }
 
     void emptySpaceSkippingNeverChangesAPixel() {
