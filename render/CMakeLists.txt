@@ -1,4 +1,5 @@
-# Volume, camera, transfer functions, the optical model and the ray casters.
+# Volume, camera, transfer functions, the optical model, the CPU ray caster
+# and the GL context pass.
 # Knows nothing of DICOM or widgets.
 add_library(fovea_render STATIC
   Vec3.h
@@ -15,10 +16,14 @@ add_library(fovea_render STATIC
   CpuRayCaster.h CpuRayCaster.cpp
   ReferenceRenderer.h ReferenceRenderer.cpp
   ContextVolume.h ContextVolume.cpp
+  GlContext.h GlContext.cpp
+  GlRayCaster.h GlRayCaster.cpp
+  ContextPass.h ContextPass.cpp
 )
 target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # ITK resamples the context volume; its headers stay private to render/.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKSmoothing ITKImageGrid)
-target_link_libraries(fovea_render PUBLIC Qt6::Core PRIVATE ${ITK_LIBRARIES} fovea_warnings)
+# The GL context pass needs Qt's GL classes; its shaders live in resources/.
+target_link_libraries(fovea_render PUBLIC Qt6::Core Qt6::Gui Qt6::OpenGL PRIVATE fovea_resources ${ITK_LIBRARIES} fovea_warnings)
 target_include_directories(fovea_render SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 set_target_properties(fovea_render PROPERTIES AUTOMOC OFF)

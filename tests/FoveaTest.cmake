@@ -6,6 +6,7 @@ function(fovea_add_test)
   cmake_parse_arguments(T "DISPLAY" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} Qt6::Test fovea_warnings)
+  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${T_NAME} PRIVATE
     FOVEA_BINARY="$<TARGET_FILE:fovea>"
     FOVEA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,3 +5,4 @@ fovea_add_test(NAME tst_camera SOURCES tst_camera.cpp LIBS fovea_render LABELS u
 fovea_add_test(NAME tst_cpuraycaster SOURCES tst_cpuraycaster.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_referencerenderer SOURCES tst_referencerenderer.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_contextvolume SOURCES tst_contextvolume.cpp LIBS fovea_render LABELS unit)
+fovea_add_test(NAME tst_glraycaster SOURCES tst_glraycaster.cpp LIBS fovea_render LABELS gl DISPLAY)

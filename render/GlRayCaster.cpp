@@ -1,0 +1,304 @@
+#include "GlRayCaster.h"
+
+#include <QElapsedTimer>
+#include <QFile>
+#include <QOpenGLContext>
+#include <QOpenGLFunctions_3_3_Core>
+#include <QOpenGLVersionFunctionsFactory>
+
+#include <algorithm>
+#include <vector>
+
+namespace fovea {
+namespace {
+
+std::atomic<int> injectedFailures{0};
+
+QString builtInShader(const QString& name) {
+    QFile file(QStringLiteral(":/fovea/shaders/") + name);
+    if (!file.open(QIODevice::ReadOnly))
+        throw GlError(QStringLiteral("shader %1 is missing from the resources").arg(name).toStdString());
+    return QString::fromUtf8(file.readAll());
+}
+
+QString shaderLog(QOpenGLFunctions_3_3_Core* gl, GLuint shader) {
+    GLint length = 0;
+    gl->glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
+    std::vector<char> log(size_t(std::max(length, 1)), '\0');
+    gl->glGetShaderInfoLog(shader, GLsizei(log.size()), nullptr, log.data());
+    return QString::fromUtf8(log.data()).trimmed();
+}
+
+GLuint compileShader(QOpenGLFunctions_3_3_Core* gl, GLenum type, const QString& source, const char* what) {
+    const GLuint shader = gl->glCreateShader(type);
+    const QByteArray utf8 = source.toUtf8();
+    const char* text = utf8.constData();
+    gl->glShaderSource(shader, 1, &text, nullptr);
+    gl->glCompileShader(shader);
+    GLint ok = GL_FALSE;
+    gl->glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (ok != GL_TRUE) {
+        const QString log = shaderLog(gl, shader);
+        gl->glDeleteShader(shader);
+        throw GlError(QStringLiteral("the %1 shader does not compile: %2").arg(what, log).toStdString());
+    }
+    return shader;
+}
+
+void clearErrors(QOpenGLFunctions_3_3_Core* gl) {
+    for (int i = 0; i < 16 && gl->glGetError() != GL_NO_ERROR; ++i) {
+    }
+}
+
+// Packs the octant-major map (8 maps of one byte per block) into 8 bytes per
+// block, so one texel fetch has the distance for any ray direction.
+std::vector<uint32_t> packDistances(const EmptySpaceMap& map) {
+    const Dims bd = map.blockDims();
+    const int64_t count = bd.x * bd.y * bd.z;
+    std::vector<uint32_t> packed(size_t(count) * 2, 0);
+    for (int64_t b = 0; b < count; ++b)
+        for (int o = 0; o < 8; ++o)
+            packed[size_t(b * 2 + o / 4)] |= uint32_t(map.distanceAt(b, o)) << (8 * (o % 4));
+    return packed;
+}
+
+} // namespace
+
+void GlRayCaster::injectAllocationFailures(int count) { injectedFailures = count; }
+
+GlRayCaster::GlRayCaster(const QString& fragmentSource) {
+    QOpenGLContext* context = QOpenGLContext::currentContext();
+    if (!context)
+        throw GlError("no current OpenGL context");
+    m_gl = QOpenGLVersionFunctionsFactory::get<QOpenGLFunctions_3_3_Core>(context);
+    if (!m_gl || !m_gl->initializeOpenGLFunctions())
+        throw GlError("the OpenGL context does not offer the 3.3 core functions");
+    compile(fragmentSource.isEmpty() ? builtInShader("raycast.frag") : fragmentSource);
+    m_gl->glGenVertexArrays(1, &m_vao);
+}
+
+GlRayCaster::~GlRayCaster() {
+    if (m_gl && QOpenGLContext::currentContext())
+        release();
+}
+
+void GlRayCaster::abandon() {
+    m_program = m_vao = m_volumeTexture = m_distanceTexture = 0;
+    m_tableBuffer = m_tableTexture = m_framebuffer = m_frameTexture = 0;
+    m_frameWidth = m_frameHeight = 0;
+    m_textureBytes = 0;
+    m_gl = nullptr;
+}
+
+void GlRayCaster::release() {
+    m_gl->glDeleteTextures(1, &m_volumeTexture);
+    m_gl->glDeleteTextures(1, &m_distanceTexture);
+    m_gl->glDeleteTextures(1, &m_tableTexture);
+    m_gl->glDeleteBuffers(1, &m_tableBuffer);
+    m_gl->glDeleteTextures(1, &m_frameTexture);
+    m_gl->glDeleteFramebuffers(1, &m_framebuffer);
+    m_gl->glDeleteVertexArrays(1, &m_vao);
+    m_gl->glDeleteProgram(m_program);
+    abandon();
+}
+
+void GlRayCaster::compile(const QString& fragmentSource) {
+    const GLuint vertex = compileShader(m_gl, GL_VERTEX_SHADER, builtInShader("raycast.vert"), "vertex");
+    GLuint fragment = 0;
+    try {
+        fragment = compileShader(m_gl, GL_FRAGMENT_SHADER, fragmentSource, "ray-casting fragment");
+    } catch (...) {
+        m_gl->glDeleteShader(vertex);
+        throw;
+    }
+    m_program = m_gl->glCreateProgram();
+    m_gl->glAttachShader(m_program, vertex);
+    m_gl->glAttachShader(m_program, fragment);
+    m_gl->glLinkProgram(m_program);
+    m_gl->glDeleteShader(vertex);
+    m_gl->glDeleteShader(fragment);
+    GLint ok = GL_FALSE;
+    m_gl->glGetProgramiv(m_program, GL_LINK_STATUS, &ok);
+    if (ok != GL_TRUE) {
+        GLint length = 0;
+        m_gl->glGetProgramiv(m_program, GL_INFO_LOG_LENGTH, &length);
+        std::vector<char> log(size_t(std::max(length, 1)), '\0');
+        m_gl->glGetProgramInfoLog(m_program, GLsizei(log.size()), nullptr, log.data());
+        throw GlError(QStringLiteral("the ray-casting shaders do not link: %1")
+                          .arg(QString::fromUtf8(log.data()).trimmed())
+                          .toStdString());
+    }
+}
+
+void GlRayCaster::allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h,
+                             int d) {
+    if (texture)
+        m_gl->glDeleteTextures(1, &texture);
+    m_gl->glGenTextures(1, &texture);
+    m_gl->glBindTexture(GL_TEXTURE_3D, texture);
+    for (GLenum p : {GLenum(GL_TEXTURE_MIN_FILTER), GLenum(GL_TEXTURE_MAG_FILTER)})
+        m_gl->glTexParameteri(GL_TEXTURE_3D, p, GL_NEAREST);
+    for (GLenum p : {GLenum(GL_TEXTURE_WRAP_S), GLenum(GL_TEXTURE_WRAP_T), GLenum(GL_TEXTURE_WRAP_R)})
+        m_gl->glTexParameteri(GL_TEXTURE_3D, p, GL_CLAMP_TO_EDGE);
+    m_gl->glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
+    clearErrors(m_gl);
+    m_gl->glTexImage3D(GL_TEXTURE_3D, 0, internalFormat, w, h, d, 0, GLenum(format), GLenum(type), nullptr);
+    const bool injected = injectedFailures.fetch_sub(1) > 0;
+    if (injected || m_gl->glGetError() == GL_OUT_OF_MEMORY) {
+        m_gl->glDeleteTextures(1, &texture);
+        texture = 0;
+        throw GlOutOfMemory(QStringLiteral("the GPU cannot hold a %1 x %2 x %3 texture%4")
+                                .arg(w)
+                                .arg(h)
+                                .arg(d)
+                                .arg(injected ? " (injected failure)" : "")
+                                .toStdString());
+    }
+    if (injectedFailures < 0)
+        injectedFailures = 0;
+}
+
+void GlRayCaster::uploadVolume(const Volume& volume, int64_t slabBytes) {
+    const Dims d = volume.dims();
+    GLint maxTexture = 0;
+    m_gl->glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxTexture);
+    if (d.x > maxTexture || d.y > maxTexture || d.z > maxTexture || volume.isEmpty())
+        throw GlError(QStringLiteral("a %1 x %2 x %3 volume does not fit the GPU's 3-D texture limit of %4")
+                          .arg(d.x)
+                          .arg(d.y)
+                          .arg(d.z)
+                          .arg(maxTexture)
+                          .toStdString());
+    m_textureBytes = 0;
+    allocate3D(m_volumeTexture, GL_R16I, GL_RED_INTEGER, GL_SHORT, int(d.x), int(d.y), int(d.z));
+    m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
+    const int64_t sliceBytes = d.x * d.y * 2;
+    const int64_t slab = std::clamp<int64_t>(slabBytes / sliceBytes, 1, d.z);
+    for (int64_t z = 0; z < d.z; z += slab) {
+        const int64_t depth = std::min(slab, d.z - z);
+        m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, GLint(z), GLsizei(d.x), GLsizei(d.y), GLsizei(depth),
+                              GL_RED_INTEGER, GL_SHORT, volume.data() + z * d.x * d.y);
+    }
+    if (m_gl->glGetError() == GL_OUT_OF_MEMORY) {
+        m_gl->glDeleteTextures(1, &m_volumeTexture);
+        m_volumeTexture = 0;
+        throw GlOutOfMemory("the GPU ran out of memory while the volume was uploaded");
+    }
+    m_textureBytes = d.x * d.y * d.z * 2;
+    m_dims = d;
+    m_origin = volume.origin;
+    m_spacing = volume.spacing;
+    m_direction = volume.direction;
+}
+
+void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, double stepRatio) {
+    const std::vector<ClassifiedSample> entries = tf.table.forStep(stepRatio);
+    if (!m_tableBuffer) {
+        m_gl->glGenBuffers(1, &m_tableBuffer);
+        m_gl->glGenTextures(1, &m_tableTexture);
+    }
+    m_gl->glBindBuffer(GL_TEXTURE_BUFFER, m_tableBuffer);
+    m_gl->glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(entries.size() * sizeof(ClassifiedSample)),
+                       entries.data(), GL_STATIC_DRAW);
+    m_gl->glBindTexture(GL_TEXTURE_BUFFER, m_tableTexture);
+    m_gl->glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, m_tableBuffer);
+    m_tableLast = int(entries.size()) - 1;
+    m_storedMin = float(tf.table.storedMin());
+
+    const Dims bd = tf.emptySpace.blockDims();
+    const std::vector<uint32_t> packed = packDistances(tf.emptySpace);
+    allocate3D(m_distanceTexture, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, int(bd.x), int(bd.y), int(bd.z));
+    m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, GLsizei(bd.x), GLsizei(bd.y), GLsizei(bd.z),
+                          GL_RG_INTEGER, GL_UNSIGNED_INT, packed.data());
+}
+
+void GlRayCaster::ensureFrame(int width, int height) {
+    if (m_framebuffer && width == m_frameWidth && height == m_frameHeight)
+        return;
+    if (!m_framebuffer) {
+        m_gl->glGenFramebuffers(1, &m_framebuffer);
+        m_gl->glGenTextures(1, &m_frameTexture);
+    }
+    m_gl->glBindTexture(GL_TEXTURE_2D, m_frameTexture);
+    m_gl->glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    for (GLenum p : {GLenum(GL_TEXTURE_MIN_FILTER), GLenum(GL_TEXTURE_MAG_FILTER)})
+        m_gl->glTexParameteri(GL_TEXTURE_2D, p, GL_NEAREST);
+    m_gl->glBindFramebuffer(GL_FRAMEBUFFER, m_framebuffer);
+    m_gl->glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, m_frameTexture, 0);
+    if (m_gl->glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw GlError(QStringLiteral("cannot make a %1 x %2 framebuffer").arg(width).arg(height).toStdString());
+    m_frameWidth = width;
+    m_frameHeight = height;
+}
+
+void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const RayCastSettings& s) {
+    auto location = [&](const char* name) { return m_gl->glGetUniformLocation(m_program, name); };
+    auto vec3 = [&](const char* name, Vec3 v) {
+        m_gl->glUniform3f(location(name), float(v.x), float(v.y), float(v.z));
+    };
+    // World to index: D^T scaled by 1 / spacing, as IndexTransform.
+    float m[9];
+    Mat3 toIndex;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            toIndex.m[r][c] = m_direction.m[c][r] / m_spacing[r];
+            m[r * 3 + c] = float(toIndex.m[r][c]);
+        }
+    m_gl->glUniformMatrix3fv(location("worldToIndex"), 1, GL_TRUE, m);
+    const ViewRays rays(camera, width, height);
+    const Vec3 start = camera.parallel ? camera.position + rays.corner() : camera.position;
+    vec3("originIndex", toIndex * (start - m_origin));
+    vec3("forwardWorld", camera.parallel ? rays.forward() : rays.forward() + rays.corner());
+    vec3("xStepWorld", rays.xStep());
+    vec3("yStepWorld", rays.yStep());
+    m_gl->glUniform1i(location("parallelProjection"), camera.parallel ? 1 : 0);
+    m_gl->glUniform3i(location("dims"), GLint(m_dims.x), GLint(m_dims.y), GLint(m_dims.z));
+    m_gl->glUniform1i(location("tableLast"), m_tableLast);
+    m_gl->glUniform1f(location("storedMin"), m_storedMin);
+    m_gl->glUniform1i(location("skipping"), s.emptySpaceSkipping ? 1 : 0);
+    m_gl->glUniform1f(location("dt"), float(s.sampleDistance / std::max(s.stepFactor, 1)));
+    m_gl->glUniform1f(location("opaque"), float(1.0 - s.earlyTerminationEpsilon));
+    vec3("background", {s.background.r, s.background.g, s.background.b});
+    m_gl->glUniform1i(location("volumeTexture"), 0);
+    m_gl->glUniform1i(location("distanceTexture"), 1);
+    m_gl->glUniform1i(location("tableTexture"), 2);
+}
+
+double GlRayCaster::render(const Camera& camera, int width, int height, const RayCastSettings& settings) {
+    if (!m_volumeTexture || !m_distanceTexture)
+        throw GlError("the context pass has no volume or transfer function uploaded");
+    QElapsedTimer timer;
+    timer.start();
+    ensureFrame(width, height);
+    m_gl->glBindFramebuffer(GL_FRAMEBUFFER, m_framebuffer);
+    m_gl->glViewport(0, 0, width, height);
+    m_gl->glDisable(GL_BLEND);
+    m_gl->glDisable(GL_DEPTH_TEST);
+    m_gl->glUseProgram(m_program);
+    m_gl->glActiveTexture(GL_TEXTURE0);
+    m_gl->glBindTexture(GL_TEXTURE_3D, m_volumeTexture);
+    m_gl->glActiveTexture(GL_TEXTURE1);
+    m_gl->glBindTexture(GL_TEXTURE_3D, m_distanceTexture);
+    m_gl->glActiveTexture(GL_TEXTURE2);
+    m_gl->glBindTexture(GL_TEXTURE_BUFFER, m_tableTexture);
+    setUniforms(camera, width, height, settings);
+    m_gl->glBindVertexArray(m_vao);
+    m_gl->glDrawArrays(GL_TRIANGLES, 0, 3);
+    m_gl->glBindVertexArray(0);
+    m_gl->glActiveTexture(GL_TEXTURE0);
+    m_gl->glFinish();
+    return double(timer.nsecsElapsed()) / 1e6;
+}
+
+QImage GlRayCaster::readFrame() {
+    QImage image(m_frameWidth, m_frameHeight, QImage::Format_RGBA8888);
+    if (image.isNull())
+        return image;
+    m_gl->glBindFramebuffer(GL_FRAMEBUFFER, m_framebuffer);
+    m_gl->glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    m_gl->glReadPixels(0, 0, m_frameWidth, m_frameHeight, GL_RGBA, GL_UNSIGNED_BYTE, image.bits());
+    return image;
+}
+
+} // namespace fovea

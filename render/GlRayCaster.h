@@ -1,0 +1,76 @@
+#pragma once
+
+#include "Camera.h"
+#include "CpuRayCaster.h"
+#include "GlContext.h"
+#include "Volume.h"
+
+#include <QImage>
+#include <QString>
+
+#include <atomic>
+#include <cstdint>
+
+class QOpenGLFunctions_3_3_Core;
+
+namespace fovea {
+
+// The GL half of the context pass: one volume as an exact integer 3-D
+// texture (R16I, every int16 including -32768), the step-corrected
+// classification table as a buffer texture, the octant distance map as a
+// block texture, and a fragment shader that marches each pixel's ray exactly
+// as the CPU pass does (resources/shaders/raycast.frag). Every call needs the
+// context it was made in to be current.
+class GlRayCaster {
+  public:
+    // Compiles the shaders; a shader that fails reports its log as GlError.
+    // `fragmentSource` replaces the built-in shader (tests force failures).
+    explicit GlRayCaster(const QString& fragmentSource = {});
+    ~GlRayCaster();
+    GlRayCaster(const GlRayCaster&) = delete;
+    GlRayCaster& operator=(const GlRayCaster&) = delete;
+
+    // The context died with its objects: forget them instead of deleting.
+    void abandon();
+
+    // Uploads in z slabs of about `slabBytes`. GlOutOfMemory when the
+    // driver cannot hold it (the caller picks a smaller volume).
+    void uploadVolume(const Volume& volume, int64_t slabBytes = int64_t(16) << 20);
+    // The table for steps of dt / opacity unit distance and the empty-space
+    // map, both derived from the TF for this volume's min/max blocks.
+    void uploadClassification(const PreparedTransferFunction& tf, double stepRatio);
+    bool hasVolume() const { return m_volumeTexture != 0; }
+
+    // Renders the whole width x height view into the frame texture;
+    // returns GPU milliseconds (glFinish included).
+    double render(const Camera& camera, int width, int height, const RayCastSettings& settings);
+    // The last frame, RGBA8888, row 0 at the top.
+    QImage readFrame();
+    unsigned frameTexture() const { return m_frameTexture; }
+    int64_t textureBytes() const { return m_textureBytes; }
+
+    // Tests: the next `count` texture allocations fail as if out of memory.
+    static void injectAllocationFailures(int count);
+
+  private:
+    void compile(const QString& fragmentSource);
+    void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d);
+    void ensureFrame(int width, int height);
+    void setUniforms(const Camera& camera, int width, int height, const RayCastSettings& settings);
+    void release();
+
+    QOpenGLFunctions_3_3_Core* m_gl = nullptr;
+    unsigned m_program = 0, m_vao = 0;
+    unsigned m_volumeTexture = 0, m_distanceTexture = 0;
+    unsigned m_tableBuffer = 0, m_tableTexture = 0;
+    unsigned m_framebuffer = 0, m_frameTexture = 0;
+    int m_frameWidth = 0, m_frameHeight = 0;
+    int m_tableLast = 0;
+    float m_storedMin = 0;
+    Dims m_dims;
+    Vec3 m_origin, m_spacing;
+    Mat3 m_direction;
+    int64_t m_textureBytes = 0;
+};
+
+} // namespace fovea

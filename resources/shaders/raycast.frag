@@ -1,0 +1,158 @@
+#version 330 core
+// The context pass of DESIGN.md's optical model, step for step the CPU
+// pass's marchScalar (render/RayMarch.cpp): samples at t_k = k * dt from the
+// ray origin, trilinear in index space from exact integer texels, the shared
+// classification table read with linear interpolation, opacity corrected for
+// the step on upload, front-to-back compositing, early termination, and the
+// same octant distance map for exact empty-space skipping.
+
+uniform isampler3D volumeTexture;   // stored values, R16I
+uniform usampler3D distanceTexture; // per block: 8 octant distances, RG32UI
+uniform samplerBuffer tableTexture; // per stored value: opacity, r, g, b
+uniform int tableLast;
+uniform float storedMin;
+uniform ivec3 dims;
+uniform bool skipping;
+uniform float dt;
+uniform float opaque;
+uniform vec3 background;
+
+// Ray generation, precomputed in double on the CPU.
+uniform bool parallelProjection;
+uniform mat3 worldToIndex;
+uniform vec3 originIndex;  // camera position, or the top-left pixel corner (parallel), in index space
+uniform vec3 forwardWorld; // forward + corner (perspective), forward (parallel)
+uniform vec3 xStepWorld, yStepWorld;
+
+out vec4 fragColor;
+
+const int BlockShift = 2;
+const int BlockCells = 4;
+const float Margin = 0.01;
+const float Infinity = 1.0 / 0.0;
+
+struct IndexRay {
+    vec3 o, d;
+    int kBegin, kEnd;
+};
+
+IndexRay rayThrough(vec2 pixel) {
+    IndexRay r;
+    vec3 offset = pixel.x * xStepWorld - pixel.y * yStepWorld;
+    if (parallelProjection) {
+        r.o = originIndex + worldToIndex * offset;
+        r.d = worldToIndex * forwardWorld;
+    } else {
+        r.o = originIndex;
+        r.d = worldToIndex * normalize(forwardWorld + offset);
+    }
+    float tEnter = 0.0, tExit = Infinity;
+    for (int a = 0; a < 3; ++a) {
+        float hi = float(dims[a] - 1);
+        if (r.d[a] == 0.0) {
+            if (r.o[a] < 0.0 || r.o[a] > hi)
+                tExit = -1.0;
+            continue;
+        }
+        float inv = 1.0 / r.d[a];
+        float t0 = (0.0 - r.o[a]) * inv, t1 = (hi - r.o[a]) * inv;
+        tEnter = max(tEnter, min(t0, t1));
+        tExit = min(tExit, max(t0, t1));
+    }
+    if (!(tExit >= tEnter)) {
+        r.kBegin = 1;
+        r.kEnd = 0;
+    } else {
+        r.kBegin = int(ceil(tEnter / dt));
+        r.kEnd = int(floor(tExit / dt));
+    }
+    return r;
+}
+
+int octantOf(vec3 d) {
+    return (d.x > 0.0 ? 1 : 0) | (d.y > 0.0 ? 2 : 0) | (d.z > 0.0 ? 4 : 0);
+}
+
+int clearDistance(ivec3 cell, int octant) {
+    uvec2 words = texelFetch(distanceTexture, cell >> BlockShift, 0).rg;
+    uint word = octant < 4 ? words.r : words.g;
+    return int((word >> uint(8 * (octant & 3))) & 255u);
+}
+
+// First sample index past the clear cube of `dist` blocks at `cell`.
+int skipEmptyBox(IndexRay ray, ivec3 cell, int dist, int k) {
+    float tExit = Infinity;
+    for (int a = 0; a < 3; ++a) {
+        if (ray.d[a] == 0.0)
+            continue;
+        int block = cell[a] >> BlockShift;
+        float lo = float((block - dist + 1) * BlockCells) + Margin;
+        float hi = float((block + dist) * BlockCells) - Margin;
+        float bound = ray.d[a] > 0.0 ? hi : lo;
+        tExit = min(tExit, (bound - ray.o[a]) * (1.0 / ray.d[a]));
+    }
+    float kExit = floor(tExit / dt);
+    return max(k + 1, kExit >= float(ray.kEnd) ? ray.kEnd + 1 : int(kExit) + 1);
+}
+
+float trilinear(ivec3 cell, vec3 f) {
+    ivec3 upper = dims - 1;
+    ivec3 c1 = min(cell + 1, upper);
+    float v000 = float(texelFetch(volumeTexture, cell, 0).r);
+    float v100 = float(texelFetch(volumeTexture, ivec3(c1.x, cell.y, cell.z), 0).r);
+    float v010 = float(texelFetch(volumeTexture, ivec3(cell.x, c1.y, cell.z), 0).r);
+    float v110 = float(texelFetch(volumeTexture, ivec3(c1.x, c1.y, cell.z), 0).r);
+    float v001 = float(texelFetch(volumeTexture, ivec3(cell.x, cell.y, c1.z), 0).r);
+    float v101 = float(texelFetch(volumeTexture, ivec3(c1.x, cell.y, c1.z), 0).r);
+    float v011 = float(texelFetch(volumeTexture, ivec3(cell.x, c1.y, c1.z), 0).r);
+    float v111 = float(texelFetch(volumeTexture, c1, 0).r);
+    float c00 = v000 + f.x * (v100 - v000);
+    float c10 = v010 + f.x * (v110 - v010);
+    float c01 = v001 + f.x * (v101 - v001);
+    float c11 = v011 + f.x * (v111 - v011);
+    float c0 = c00 + f.y * (c10 - c00);
+    float c1v = c01 + f.y * (c11 - c01);
+    return c0 + f.z * (c1v - c0);
+}
+
+vec4 march(IndexRay ray) {
+    vec4 acc = vec4(0.0);
+    int octant = octantOf(ray.d);
+    vec3 upper = vec3(dims - 1);
+    ivec3 cellMax = max(dims - 2, ivec3(0));
+    for (int k = ray.kBegin; k <= ray.kEnd;) {
+        float t = float(k) * dt;
+        vec3 p = clamp(ray.o + t * ray.d, vec3(0.0), upper);
+        ivec3 cell = min(ivec3(p), cellMax);
+        vec3 f = p - vec3(cell);
+        if (skipping) {
+            int dist = clearDistance(cell, octant);
+            if (dist > 0) {
+                k = skipEmptyBox(ray, cell, dist, k);
+                continue;
+            }
+        }
+        float u = max(trilinear(cell, f) - storedMin, 0.0);
+        int i = max(min(int(u), tableLast - 1), 0);
+        float w = u - float(i);
+        vec4 e0 = texelFetch(tableTexture, i);
+        vec4 e = e0 + w * (texelFetch(tableTexture, i + 1) - e0);
+        if (e.x > 0.0) {
+            float weight = (1.0 - acc.a) * e.x;
+            acc.rgb += weight * e.yzw;
+            acc.a += weight;
+            if (acc.a >= opaque)
+                break;
+        }
+        ++k;
+    }
+    return acc;
+}
+
+void main() {
+    // Image row 0 is the first row in memory, so glReadPixels returns the
+    // frame top row first, as the CPU pass writes it.
+    vec2 pixel = vec2(gl_FragCoord.x, gl_FragCoord.y);
+    vec4 acc = march(rayThrough(pixel));
+    fragColor = vec4(acc.rgb + (1.0 - acc.a) * background, 1.0);
+}

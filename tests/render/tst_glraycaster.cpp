@@ -1,0 +1,201 @@
+// The GL context pass against the CPU pass: same optics, same pixels (to
+// 45 dB), exact skipping, and the failure paths (out of memory, lost
+// context, a shader that does not compile). Runs under Xvfb on llvmpipe.
+
+#include "ContextPass.h"
+#include "CpuRayCaster.h"
+#include "GlContext.h"
+#include "GlRayCaster.h"
+#include "ImageCheck.h"
+#include "Phantom.h"
+
+#include <QTest>
+
+#include <memory>
+
+using namespace fovea;
+
+namespace {
+
+constexpr double MinPsnr = 45.0;
+constexpr int Width = 160, Height = 120;
+
+TransferFunction angioTf() {
+    return TransferFunction({{-1000, 0}, {150, 0}, {250, 0.3}, {600, 0.6}, {1200, 0.9}},
+                            {{-1000, {0, 0, 0}}, {200, {0.8, 0.2, 0.1}}, {600, {1, 0.9, 0.8}}, {1200, {1, 1, 1}}});
+}
+
+Camera viewOf(const Volume& v, double az, double el, bool parallel, double dollyFactor = 1.0) {
+    double b[6];
+    v.bounds(b);
+    Camera c;
+    c.parallel = parallel;
+    c = resetCamera(b, double(Width) / Height, c);
+    azimuth(c, az);
+    elevation(c, el);
+    orthogonalizeViewUp(c);
+    dolly(c, dollyFactor);
+    return c;
+}
+
+RayCastSettings settingsFor(const Volume& v) {
+    RayCastSettings s;
+    s.sampleDistance = norm(v.spacing) * 0.8;
+    s.background = {0.1, 0.2, 0.3};
+    return s;
+}
+
+QImage cpuFrame(const Volume& v, const TransferFunction& tf, const Camera& camera, const RayCastSettings& s) {
+    const MinMaxBlocks blocks(v);
+    const PreparedTransferFunction prepared(tf, v, blocks);
+    QImage image(Width, Height, QImage::Format_RGBA8888);
+    CpuRayCaster(v, blocks).render(camera, Width, Height, {0, 0, Width, Height}, prepared, s, image.bits(),
+                                   image.bytesPerLine());
+    return image;
+}
+
+} // namespace
+
+class TestGlRayCaster : public QObject {
+    Q_OBJECT
+    std::shared_ptr<const Volume> m_tiny;
+    std::unique_ptr<OffscreenGl> m_gl;
+
+  private slots:
+    void initTestCase() {
+        m_tiny = std::make_shared<const Volume>(makePhantom(PhantomSize::Tiny));
+        m_gl = std::make_unique<OffscreenGl>();
+        const GlLimits limits = queryGlLimits();
+        qInfo("GL renderer: %s, max 3-D texture %d", qPrintable(limits.renderer), limits.maxTexture3D);
+        QVERIFY(limits.maxTexture3D >= 256);
+    }
+
+    void fullScaleMatchesTheCpuPass_data() {
+        QTest::addColumn<bool>("angio");
+        QTest::addColumn<double>("az");
+        QTest::addColumn<double>("el");
+        QTest::addColumn<bool>("parallel");
+        QTest::addColumn<double>("dollyFactor");
+        QTest::newRow("window, front") << false << 0.0 << 0.0 << false << 1.0;
+        QTest::newRow("window, oblique") << false << 30.0 << 20.0 << false << 1.3;
+        QTest::newRow("angio, oblique") << true << -40.0 << 25.0 << false << 1.0;
+        QTest::newRow("angio, parallel") << true << 60.0 << -15.0 << true << 1.0;
+        QTest::newRow("angio, camera inside") << true << 10.0 << 5.0 << false << 8.0;
+        QTest::newRow("along an axis") << true << 90.0 << 0.0 << false << 1.0;
+    }
+    void fullScaleMatchesTheCpuPass() {
+        QFETCH(bool, angio);
+        QFETCH(double, az);
+        QFETCH(double, el);
+        QFETCH(bool, parallel);
+        QFETCH(double, dollyFactor);
+        const TransferFunction tf = angio ? angioTf() : TransferFunction::fromWindowLevel({50, 350});
+        const Camera camera = viewOf(*m_tiny, az, el, parallel, dollyFactor);
+        const RayCastSettings s = settingsFor(*m_tiny);
+        ContextPass pass(m_tiny);
+        QVERIFY(pass.build(int64_t(1) << 30, queryGlLimits().maxTexture3D));
+        QCOMPARE(pass.scale().factor, 1.0);
+        pass.setTransferFunction(tf);
+        pass.render(camera, Width, Height, s);
+        const QImage gpu = pass.readFrame();
+        const QImage cpu = cpuFrame(*m_tiny, tf, camera, s);
+        qInfo("GPU vs CPU: %.2f dB", test::psnr(gpu, cpu));
+        QVERIFY(test::matches(gpu, cpu, MinPsnr, QStringLiteral("gl-full-%1").arg(QTest::currentDataTag()).replace(' ', '_').replace(',', "")));
+    }
+
+    void downsampledMatchesTheCpuPassOnTheSameVolume() {
+        const TransferFunction tf = angioTf();
+        const Camera camera = viewOf(*m_tiny, 30, 20, false);
+        const RayCastSettings s = settingsFor(*m_tiny);
+        ContextPass pass(m_tiny);
+        QVERIFY(pass.build(m_tiny->byteCount() / 4, 2048));
+        QVERIFY(pass.scale().factor < 0.7);
+        pass.setTransferFunction(tf);
+        pass.render(camera, Width, Height, s);
+        const QImage gpu = pass.readFrame();
+        const QImage cpu = cpuFrame(pass.contextVolume(), tf, camera, s);
+        qInfo("s = %.3f, context %lld x %lld x %lld: GPU vs CPU on it %.2f dB", pass.scale().factor,
+              qlonglong(pass.scale().dims.x), qlonglong(pass.scale().dims.y), qlonglong(pass.scale().dims.z),
+              test::psnr(gpu, cpu));
+        QVERIFY(test::matches(gpu, cpu, MinPsnr, "gl-downsampled"));
+    }
+
+    void skippingNeverChangesAPixel() {
+        ContextPass pass(m_tiny);
+        QVERIFY(pass.build(int64_t(1) << 30, 2048));
+        pass.setTransferFunction(angioTf());
+        RayCastSettings s = settingsFor(*m_tiny);
+        const Camera camera = viewOf(*m_tiny, 25, 35, false);
+        pass.render(camera, Width, Height, s);
+        const QImage skipped = pass.readFrame();
+        s.emptySpaceSkipping = false;
+        pass.render(camera, Width, Height, s);
+        QCOMPARE(skipped, pass.readFrame());
+    }
+
+    void outOfMemoryRetriesWithASmallerContext() {
+        ContextPass pass(m_tiny);
+        QVERIFY(pass.build(int64_t(1) << 30, 2048));
+        pass.setTransferFunction(angioTf());
+        GlRayCaster::injectAllocationFailures(2);
+        pass.render(viewOf(*m_tiny, 0, 0, false), Width, Height, settingsFor(*m_tiny));
+        QVERIFY(pass.scale().factor < 1.0);
+        QCOMPARE(pass.warnings().size(), 2);
+        QVERIFY2(pass.warnings().first().contains("rebuilt"), qPrintable(pass.warnings().first()));
+        QVERIFY(pass.readFrame().pixel(Width / 2, Height / 2) != qRgb(25, 51, 76)); // the body, not background
+    }
+
+    void outOfMemoryAtTheSmallestGridIsAnError() {
+        ContextPass pass(m_tiny);
+        QVERIFY(pass.build(64, 2048)); // 2 x 2 x 2 voxels = 16 bytes fit
+        pass.setTransferFunction(angioTf());
+        GlRayCaster::injectAllocationFailures(100);
+        QVERIFY_THROWS_EXCEPTION(InputError, pass.render(viewOf(*m_tiny, 0, 0, false), Width, Height,
+                                                         settingsFor(*m_tiny)));
+        GlRayCaster::injectAllocationFailures(0);
+    }
+
+    void aLostContextIsRebuilt() {
+        ContextPass pass(m_tiny);
+        QVERIFY(pass.build(int64_t(1) << 30, 2048));
+        pass.setTransferFunction(angioTf());
+        const Camera camera = viewOf(*m_tiny, 30, 20, false);
+        pass.render(camera, Width, Height, settingsFor(*m_tiny));
+        const QImage before = pass.readFrame();
+        QCOMPARE(pass.uploads(), 1);
+        {
+            auto other = std::make_unique<OffscreenGl>();
+            pass.render(camera, Width, Height, settingsFor(*m_tiny));
+            QCOMPARE(pass.uploads(), 2); // a new context gets its own copy
+            QCOMPARE(pass.readFrame(), before);
+            other.reset(); // destroyed: the pass drops what lived in it
+        }
+        m_gl->makeCurrent();
+        pass.render(camera, Width, Height, settingsFor(*m_tiny));
+        QCOMPARE(pass.uploads(), 3);
+        QCOMPARE(pass.readFrame(), before);
+    }
+
+    void aShaderThatDoesNotCompileReportsItsLog() {
+        try {
+            GlRayCaster broken("#version 330 core\nout vec4 c;\nvoid main() { c = undefinedThing; }\n");
+            QFAIL("a broken shader compiled");
+        } catch (const GlError& e) {
+            const QString message = QString::fromUtf8(e.what());
+            QVERIFY2(message.contains("does not compile") && message.contains("undefinedThing"),
+                     qPrintable(message));
+        }
+    }
+
+    void budgetComesFromOverrideDriverOrSettings() {
+        GlLimits limits;
+        QCOMPARE(contextBudgetBytes(int64_t(256) << 20, limits, 1024), int64_t(256) << 20);
+        QCOMPARE(contextBudgetBytes(std::nullopt, limits, int64_t(1024) << 20), int64_t(1024) << 20);
+        limits.driverFreeBytes = int64_t(8) << 30;
+        QCOMPARE(contextBudgetBytes(std::nullopt, limits, 1), int64_t(6) << 30);
+        QCOMPARE(contextBudgetBytes(int64_t(512) << 20, limits, 1), int64_t(512) << 20);
+    }
+};
+
+QTEST_MAIN(TestGlRayCaster)
+#include "tst_glraycaster.moc"
