@@ -7,6 +7,7 @@ add_library(fovea_app STATIC
   Scene.h Scene.cpp
   VolumeLoader.h VolumeLoader.cpp
   CpuSceneRenderer.h CpuSceneRenderer.cpp
+  ContextBudget.h ContextBudget.cpp
   RenderController.h RenderController.cpp
   VolumeView.h VolumeView.cpp
   WindowLevelDock.h WindowLevelDock.cpp

@@ -4,6 +4,7 @@
 #include "Version.h"
 
 #include <QApplication>
+#include <QGuiApplication>
 #include <QCommandLineParser>
 #include <QFileInfo>
 #include <QTimer>
@@ -111,8 +112,12 @@ int main(int argc, char** argv) {
 
     const QString command = argc > 1 ? QString::fromLocal8Bit(argv[1]) : QString();
     if (command == "info" || command == "render" || command == "gaze") {
-        QCoreApplication app(argc, argv);
-        const QStringList args = app.arguments().mid(2);
+        // The gpu and hybrid modes of `render` need a GL context, which takes
+        // a GUI application, which takes a display; the rest runs without one.
+        const std::unique_ptr<QCoreApplication> app =
+            command == "render" && haveDisplay() ? std::make_unique<QGuiApplication>(argc, argv)
+                                                 : std::make_unique<QCoreApplication>(argc, argv);
+        const QStringList args = QCoreApplication::arguments().mid(2);
         if (command == "info")
             return runInfoCommand(args);
         if (command == "render")

@@ -108,7 +108,7 @@ void ContextPass::uploadVolumeWithRetry() {
     }
 }
 
-void ContextPass::upload() {
+void ContextPass::upload(const RayCastSettings& settings) {
     QOpenGLContext* context = QOpenGLContext::currentContext();
     if (!context)
         throw GlError("no current OpenGL context for the context pass");
@@ -117,16 +117,16 @@ void ContextPass::upload() {
     attach(context);
     if (!m_volumeUploaded)
         uploadVolumeWithRetry();
-}
-
-double ContextPass::render(const Camera& camera, int width, int height, const RayCastSettings& settings) {
-    upload();
     const double ratio = settings.sampleDistance / std::max(settings.stepFactor, 1) / settings.opacityUnitDistance;
     if (!m_tfUploaded || ratio != m_uploadedRatio) {
         m_gl->uploadClassification(*m_prepared, ratio);
         m_uploadedRatio = ratio;
         m_tfUploaded = true;
     }
+}
+
+double ContextPass::render(const Camera& camera, int width, int height, const RayCastSettings& settings) {
+    upload(settings);
     return m_gl->render(camera, width, height, settings);
 }
 

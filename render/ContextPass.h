@@ -53,9 +53,9 @@ class ContextPass {
     unsigned frameTexture() const;
     // Drops the GL objects without touching GL (their context is gone).
     void contextLost();
-    // Makes sure the current context holds the volume and TF (timed apart
-    // from frames as part of "prepare").
-    void upload();
+    // Makes sure the current context holds the volume and the TF's table for
+    // these settings' step (timed apart from frames as part of "prepare").
+    void upload(const RayCastSettings& settings);
 
     const ContextScale& scale() const { return m_scale; }
     const Volume& contextVolume() const { return *m_context; }

@@ -1,0 +1,99 @@
+// `fovea render` in gpu mode, run as a process under Xvfb: the JSON keys of
+// DESIGN.md, the budget (scene key and --vram-budget), agreement with the
+// cpu mode, and a clear exit 2 without a display.
+#include "ImageCheck.h"
+
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QTest>
+
+class TestRenderGpu : public QObject {
+    Q_OBJECT
+    QTemporaryDir m_dir;
+
+    struct Run {
+        int code;
+        QByteArray out, err;
+    };
+
+    static Run fovea(const QStringList& args, bool withDisplay = true) {
+        QProcess p;
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        if (!withDisplay) {
+            env.remove("DISPLAY");
+            env.remove("WAYLAND_DISPLAY");
+            env.remove("QT_QPA_PLATFORM");
+        }
+        p.setProcessEnvironment(env);
+        p.start(FOVEA_BINARY, args);
+        if (!p.waitForFinished(300000)) {
+            p.kill();
+            return {-1, {}, "timed out"};
+        }
+        return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2, p.readAllStandardOutput(),
+                p.readAllStandardError()};
+    }
+
+    QString writeScene(const char* name, const QByteArray& json) {
+        QFile f(m_dir.filePath(name));
+        if (!f.open(QIODevice::WriteOnly))
+            return {};
+        f.write(json);
+        return f.fileName();
+    }
+
+    static QJsonObject json(const Run& r) { return QJsonDocument::fromJson(r.out).object(); }
+
+  private slots:
+    void gpuModeReportsTheContext() {
+        const QString scene = writeScene("gpu.json", R"({"volume": "phantom:tiny", "mode": "gpu", "viewport": [200, 150]})");
+        const QString out = m_dir.filePath("gpu.png");
+        const Run r = fovea({"render", scene, "--out", out, "--json", "--frames", "3"});
+        QVERIFY2(r.code == 0, r.err.constData());
+        const QJsonObject o = json(r);
+        for (const char* key : {"ms_prepare", "ms_total", "ms_context", "ms_roi", "scale_factor", "context_dims",
+                                "roi_pixels", "mode"})
+            QVERIFY2(o.contains(key), key);
+        QCOMPARE(o["mode"].toString(), QString("gpu"));
+        QCOMPARE(o["scale_factor"].toDouble(), 1.0);
+        QCOMPARE(o["context_dims"].toArray(), (QJsonArray{64, 64, 64}));
+        QVERIFY(o["ms_context"].toDouble() > 0);
+        QVERIFY(o["ms_roi"].isNull() && o["roi_pixels"].isNull());
+        QCOMPARE(QImage(out).size(), QSize(200, 150));
+
+        // The same scene on the CPU: one optical model, so the same picture.
+        const QString cpuScene = writeScene("cpu.json", R"({"volume": "phantom:tiny", "mode": "cpu", "viewport": [200, 150]})");
+        const QString cpuOut = m_dir.filePath("cpu.png");
+        QCOMPARE(fovea({"render", cpuScene, "--out", cpuOut}).code, 0);
+        QVERIFY(fovea::test::matches(QImage(out), QImage(cpuOut), 45.0, "render-gpu-vs-cpu"));
+    }
+
+    void theBudgetShrinksTheContext() {
+        const QString scene = writeScene("budget.json",
+                                         R"({"volume": "phantom:tiny", "mode": "gpu", "vram_budget_mib": 0.25})");
+        const Run fromScene = fovea({"render", scene, "--out", m_dir.filePath("b.png"), "--json"});
+        QVERIFY2(fromScene.code == 0, fromScene.err.constData());
+        const double s = json(fromScene)["scale_factor"].toDouble();
+        QVERIFY2(s < 1.0 && s > 0.5, qPrintable(QString::number(s)));
+        const QJsonArray dims = json(fromScene)["context_dims"].toArray();
+        QVERIFY(dims[0].toInt() < 64 && dims[0].toInt() == dims[1].toInt());
+        // --vram-budget overrides the scene.
+        const Run overridden = fovea({"render", scene, "--out", m_dir.filePath("c.png"), "--json", "--vram-budget", "0.05"});
+        QVERIFY2(overridden.code == 0, overridden.err.constData());
+        QVERIFY(json(overridden)["scale_factor"].toDouble() < s);
+        QCOMPARE(fovea({"render", scene, "--out", m_dir.filePath("d.png"), "--vram-budget", "-3"}).code, 1);
+    }
+
+    void withoutADisplayItSaysSo() {
+        const QString scene = writeScene("nodisplay.json", R"({"volume": "phantom:tiny", "mode": "gpu"})");
+        const Run r = fovea({"render", scene, "--out", m_dir.filePath("n.png")}, false);
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("display"), r.err.constData());
+    }
+};
+
+QTEST_MAIN(TestRenderGpu)
+#include "tst_rendergpu.moc"
