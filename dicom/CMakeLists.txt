@@ -11,6 +11,7 @@ add_library(fovea_dicom STATIC
   VolumeFileReader.h VolumeFileReader.cpp
   DicomCodecs.h DicomCodecs.cpp
   DicomHeader.h DicomHeader.cpp
+  DicomPrefix.h DicomPrefix.cpp
   DicomFileChecks.h DicomFileChecks.cpp
   DicomGeometry.h DicomGeometry.cpp
   DicomScan.h DicomScan.cpp

@@ -21,9 +21,28 @@ namespace {
 constexpr int MaxItemNesting = 32;
 constexpr int64_t NestingScanLimit = int64_t(64) << 20;
 
-// Counts undefined-length item starts and item delimiters in one pass over
-// the file, read in chunks into a per-thread buffer (patterns may straddle
-// chunks, so the last bytes of each are carried over).
+// Counts undefined-length item starts and item delimiters at positions
+// [3, n - 5) of `b`, carrying `depth` on; sets `reason` once too deep.
+void countNesting(const unsigned char* b, size_t n, int& depth, std::string& reason) {
+    for (size_t p = 3; p + 5 < n && reason.empty(); ++p) {
+        const auto* hit = static_cast<const unsigned char*>(std::memchr(b + p, 0xE0, n - 5 - p));
+        if (!hit)
+            break;
+        p = size_t(hit - b);
+        const bool undefinedLe = b[p + 1] == 0xFF && b[p + 2] == 0xFF && b[p + 3] == 0xFF && b[p + 4] == 0xFF;
+        const bool undefinedBe = b[p + 2] == 0xFF && b[p + 3] == 0xFF && b[p + 4] == 0xFF && b[p + 5] == 0xFF;
+        const bool le = b[p - 3] == 0xFE && b[p - 2] == 0xFF, be = b[p - 2] == 0xFF && b[p - 1] == 0xFE;
+        if ((le && b[p - 1] == 0x00 && undefinedLe) || (be && b[p + 1] == 0x00 && undefinedBe))
+            ++depth;
+        else if ((le && b[p - 1] == 0x0D) || (be && b[p + 1] == 0x0D))
+            depth = std::max(depth - 1, 0);
+        if (depth > MaxItemNesting)
+            reason = "sequences nested deeper than " + std::to_string(MaxItemNesting) + " levels";
+    }
+}
+
+// One pass over the file, read in chunks into a per-thread buffer (patterns
+// may straddle chunks, so the last bytes of each are carried over).
 std::string checkNesting(const std::string& path) {
     constexpr size_t Chunk = size_t(1) << 20, Carry = 8;
     thread_local const std::unique_ptr<unsigned char[]> buffer(new unsigned char[Chunk + Carry]);
@@ -41,21 +60,7 @@ std::string checkNesting(const std::string& path) {
             break;
         scanned += got;
         const size_t n = carried + size_t(got);
-        for (size_t p = 3; p + 5 < n && reason.empty(); ++p) {
-            const auto* hit = static_cast<const unsigned char*>(std::memchr(b + p, 0xE0, n - 5 - p));
-            if (!hit)
-                break;
-            p = size_t(hit - b);
-            const bool undefinedLe = b[p + 1] == 0xFF && b[p + 2] == 0xFF && b[p + 3] == 0xFF && b[p + 4] == 0xFF;
-            const bool undefinedBe = b[p + 2] == 0xFF && b[p + 3] == 0xFF && b[p + 4] == 0xFF && b[p + 5] == 0xFF;
-            const bool le = b[p - 3] == 0xFE && b[p - 2] == 0xFF, be = b[p - 2] == 0xFF && b[p - 1] == 0xFE;
-            if ((le && b[p - 1] == 0x00 && undefinedLe) || (be && b[p + 1] == 0x00 && undefinedBe))
-                ++depth;
-            else if ((le && b[p - 1] == 0x0D) || (be && b[p + 1] == 0x0D))
-                depth = std::max(depth - 1, 0);
-            if (depth > MaxItemNesting)
-                reason = "sequences nested deeper than " + std::to_string(MaxItemNesting) + " levels";
-        }
+        countNesting(b, n, depth, reason);
         // Keep the tail for patterns across the boundary; positions p < 3 of
         // the next chunk are never tested, so nothing is counted twice.
         carried = std::min(n, Carry);
@@ -63,6 +68,13 @@ std::string checkNesting(const std::string& path) {
     }
     ::close(fd);
     return reason;
+}
+
+bool looksLikeDicom(const unsigned char* head, size_t got) {
+    const bool dicm = got >= 132 && head[128] == 'D' && head[129] == 'I' && head[130] == 'C' && head[131] == 'M';
+    // Preamble-less datasets start with a group 0x0008 element (either byte order).
+    const bool bare = got >= 8 && ((head[0] == 0x08 && head[1] == 0x00) || (head[0] == 0x00 && head[1] == 0x08));
+    return dicm || bare;
 }
 
 } // namespace
@@ -79,13 +91,20 @@ std::string sniffFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     unsigned char head[132] = {};
     in.read(reinterpret_cast<char*>(head), sizeof head);
-    const auto got = in.gcount();
-    const bool dicm = got == 132 && head[128] == 'D' && head[129] == 'I' && head[130] == 'C' && head[131] == 'M';
-    // Preamble-less datasets start with a group 0x0008 element (either byte order).
-    const bool bare = got >= 8 && ((head[0] == 0x08 && head[1] == 0x00) || (head[0] == 0x00 && head[1] == 0x08));
-    if (!dicm && !bare)
+    if (!looksLikeDicom(head, size_t(in.gcount())))
         return "not a DICOM file (no DICM marker)";
     return checkNesting(path);
+}
+
+std::string sniffBytes(const unsigned char* bytes, size_t size) {
+    if (size == 0)
+        return "empty file";
+    if (!looksLikeDicom(bytes, size))
+        return "not a DICOM file (no DICM marker)";
+    int depth = 0;
+    std::string reason;
+    countNesting(bytes, size, depth, reason);
+    return reason;
 }
 
 // Most files end with their pixel data; where the bytes before the value are

@@ -1,6 +1,8 @@
 #include "DicomHeader.h"
 
+#include "DicomCodecs.h"
 #include "DicomFileChecks.h"
+#include "DicomPrefix.h"
 
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
@@ -16,10 +18,6 @@
 
 namespace fovea {
 namespace {
-
-// Values longer than this stay on disk during the header scan; pixel data
-// and big private blobs are never read here.
-constexpr Uint32 HeaderReadLimit = 4096;
 
 struct Reject {
     std::string reason;
@@ -114,21 +112,27 @@ void checkTransferSyntax(const DcmXfer& xfer, PixelLayout& layout) {
 }
 
 // Never trust the header: the pixel data must be as long as the sizes say.
+void checkUncompressedLength(const PixelLayout& l, int64_t length) {
+    const int64_t needed = l.bytesPerFrame() * l.frameCount;
+    if (needed > int64_t(0xFFFFFFFE))
+        throw Reject{"Rows x Columns x Frames (" + std::to_string(l.rows) + "x" + std::to_string(l.columns) + "x" +
+                     std::to_string(l.frameCount) + ") needs " + std::to_string(needed) +
+                     " bytes, more than a DICOM pixel data element can hold"};
+    if (length < needed)
+        throw Reject{"pixel data holds " + std::to_string(length) + " bytes but Rows x Columns x Frames (" +
+                     std::to_string(l.rows) + "x" + std::to_string(l.columns) + "x" +
+                     std::to_string(l.frameCount) + ") needs " + std::to_string(needed)};
+}
+
+// The pixel data of a fully parsed file; returns its offset where it can be
+// read directly (uncompressed little-endian data that ends the file), else -1.
 int64_t checkPixelData(DcmDataset& ds, const DcmXfer& xfer, const PixelLayout& l, const std::string& path) {
     DcmElement* element = nullptr;
     if (ds.findAndGetElement(DCM_PixelData, element).bad() || !element)
         throw Reject{"no pixel data"};
-    const int64_t needed = l.bytesPerFrame() * l.frameCount;
     if (!l.encapsulated) {
-        if (needed > int64_t(0xFFFFFFFE))
-            throw Reject{"Rows x Columns x Frames (" + std::to_string(l.rows) + "x" + std::to_string(l.columns) +
-                         "x" + std::to_string(l.frameCount) + ") needs " + std::to_string(needed) +
-                         " bytes, more than a DICOM pixel data element can hold"};
         const int64_t length = element->getLengthField();
-        if (length < needed)
-            throw Reject{"pixel data holds " + std::to_string(length) + " bytes but Rows x Columns x Frames (" +
-                         std::to_string(l.rows) + "x" + std::to_string(l.columns) + "x" +
-                         std::to_string(l.frameCount) + ") needs " + std::to_string(needed)};
+        checkUncompressedLength(l, length);
         return trailingPixelDataOffset(path, xfer, length);
     }
     auto* pixels = dynamic_cast<DcmPixelData*>(element);
@@ -253,14 +257,16 @@ std::string sopClassName(const std::string& uid) {
     return name ? std::string(name) : uid;
 }
 
-DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path) {
+// `prefix`: the file was parsed up to its (trailing, uncompressed) pixel
+// data only, which is described there; else it was parsed whole.
+DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path, const PrefixHeader* prefix) {
     DcmDataset& ds = *file.getDataset();
     DicomFileHeader h;
     h.path = path;
     h.sopClassUid = getString(ds, DCM_SOPClassUID);
     if (isNonImageSopClass(h.sopClassUid))
         throw Reject{"not an image (" + sopClassName(h.sopClassUid) + ")"};
-    if (!ds.tagExists(DCM_PixelData))
+    if (!prefix && !ds.tagExists(DCM_PixelData))
         throw Reject{"no pixel data"};
     h.seriesUid = getString(ds, DCM_SeriesInstanceUID);
     if (h.seriesUid.empty())
@@ -274,7 +280,11 @@ DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path) {
     h.transferSyntaxUid = xfer.getXferID();
     h.layout = readLayout(ds);
     checkTransferSyntax(xfer, h.layout);
-    h.pixelDataOffset = checkPixelData(ds, xfer, h.layout, path);
+    if (prefix && h.layout.encapsulated)
+        throw Reject{"compressed pixel data with a defined length"};
+    if (prefix)
+        checkUncompressedLength(h.layout, prefix->pixelDataLength);
+    h.pixelDataOffset = prefix ? prefix->pixelDataOffset : checkPixelData(ds, xfer, h.layout, path);
     if (auto padding = getStoredValue(ds, DCM_PixelPaddingValue, h.layout.isSigned)) {
         h.paddingValue = padding;
         h.paddingLimit = getStoredValue(ds, DCM_PixelPaddingRangeLimit, h.layout.isSigned);
@@ -286,9 +296,29 @@ DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path) {
     return h;
 }
 
-} // namespace
+// The fast way: header bytes only (see parseHeaderPrefix). Only a clean
+// image comes back; anything else is left to the whole-file read, so every
+// bad file is judged, and its reason worded, as before.
+std::optional<DicomHeaderResult> readHeaderFromPrefix(const std::string& path) {
+    std::optional<PrefixHeader> prefix = parseHeaderPrefix(path);
+    if (!prefix)
+        return std::nullopt;
+    OFString mediaClass;
+    prefix->file->getMetaInfo()->findAndGetOFString(DCM_MediaStorageSOPClassUID, mediaClass);
+    if (mediaClass == UID_MediaStorageDirectoryStorage)
+        return std::nullopt;
+    DicomHeaderResult result;
+    try {
+        result.header = readImageHeader(*prefix->file, path, &*prefix);
+        result.kind = DicomFileKind::Image;
+    } catch (const Reject&) {
+        return std::nullopt;
+    }
+    return result;
+}
 
-DicomHeaderResult readDicomHeader(const std::string& path) {
+// The whole file: its bytes checked, then parsed by DCMTK (pixel data left on disk).
+DicomHeaderResult readHeaderFromWholeFile(const std::string& path) {
     DicomHeaderResult result;
     if (std::string sniff = sniffFile(path); !sniff.empty()) {
         result.skipReason = sniff;
@@ -312,12 +342,21 @@ DicomHeaderResult readDicomHeader(const std::string& path) {
         return result;
     }
     try {
-        result.header = readImageHeader(file, path);
+        result.header = readImageHeader(file, path, nullptr);
         result.kind = DicomFileKind::Image;
     } catch (const Reject& reject) {
         result.skipReason = reject.reason;
     }
     return result;
+}
+
+} // namespace
+
+DicomHeaderResult readDicomHeader(const std::string& path) {
+    quietDicomLogging(); // DCMTK would note the stop at PixelData on stderr
+    if (std::optional<DicomHeaderResult> fast = readHeaderFromPrefix(path))
+        return std::move(*fast);
+    return readHeaderFromWholeFile(path);
 }
 
 } // namespace fovea

@@ -1,14 +1,12 @@
 #include "DicomScan.h"
 
 #include "DicomCodecs.h"
+#include "DicomFileChecks.h"
 #include "ParallelRows.h"
 
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
 #include <dcmtk/dcmdata/dcsequen.h>
-
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -57,6 +55,11 @@ std::string checkedFileId(const std::string& fileId, const fs::path& base, std::
 // tree: only file IDs matter, and a flat walk cannot recurse without bound.
 Found filesOfDicomDir(const std::string& path) {
     Found found;
+    // A file named DICOMDIR reaches DCMTK without a header scan: check its bytes here.
+    if (const std::string reason = sniffFile(path); !reason.empty()) {
+        found.skipped.push_back({path, reason});
+        return found;
+    }
     DcmFileFormat file;
     DcmSequenceOfItems* records = nullptr;
     if (file.loadFile(path.c_str()).bad() ||
@@ -94,21 +97,10 @@ Found filesOfFolder(const std::string& path) {
     return found;
 }
 
-// Asks the kernel to start reading the whole file now, so that the disk
-// reads of the pixel data overlap the header scan of the files after it.
-void prefetch(const std::string& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd >= 0) {
-        ::posix_fadvise(fd, 0, 0, POSIX_FADV_WILLNEED);
-        ::close(fd);
-    }
-}
-
 std::vector<DicomHeaderResult> readHeaders(const std::vector<std::string>& files, const std::atomic<bool>* cancel) {
     std::vector<DicomHeaderResult> results(files.size());
     runInterleavedRows(int(files.size()), 0, [&](int i) {
         try {
-            prefetch(files[size_t(i)]);
             results[size_t(i)] = readDicomHeader(files[size_t(i)]);
         } catch (const std::exception& e) {
             results[size_t(i)].skipReason = std::string("could not be read (") + e.what() + ")";

@@ -97,6 +97,7 @@ struct ImageSpec {
     QByteArray intercept, slope; // RescaleIntercept / RescaleSlope when set
     QByteArray pixels;      // defaults to rows*columns zero words
     int64_t declaredPixelLength = -1; // overrides the PixelData length field
+    QByteArray privateBlob; // a private OB element just before the pixel data, when set
 };
 
 inline QByteArray ctImage(const ImageSpec& s) {
@@ -125,6 +126,10 @@ inline QByteArray ctImage(const ImageSpec& s) {
         b.element(0x0028, 0x1052, "DS", s.intercept);
     if (!s.slope.isEmpty())
         b.element(0x0028, 0x1053, "DS", s.slope);
+    if (!s.privateBlob.isEmpty()) {
+        b.str(0x0029, 0x0010, "LO", "FOVEA TEST");
+        b.element(0x0029, 0x1010, "OB", s.privateBlob);
+    }
     const QByteArray pixels =
         s.pixels.isNull() ? QByteArray(int(s.rows) * s.columns * (s.bitsAllocated / 8), '\0') : s.pixels;
     b.header(0x7FE0, 0x0010, s.bitsAllocated == 8 ? "OB" : "OW",

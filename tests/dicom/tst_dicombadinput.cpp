@@ -2,6 +2,7 @@
 // warning, and none crashes, hangs or reads out of bounds (run under ASan).
 #include "DicomBytes.h"
 #include "DicomLoader.h"
+#include "DicomPrefix.h"
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
 
@@ -369,6 +370,39 @@ class TestDicomBadInput : public QObject {
             b.raw(QByteArray("\xFE\xFF\x00\xE0\xFF\xFF\xFF\xFF", 8));
         }
         QCOMPARE(skipReason(b.bytes(), *this), std::string("sequences nested deeper than 32 levels"));
+    }
+
+    // The fast header read stops at the pixel data; whatever follows it is
+    // left to the whole-file checks, so nesting there is still refused.
+    void deepNestingAfterThePixelDataFailsCleanly() {
+        DicomBytes tail;
+        for (int i = 0; i < 1000; ++i) {
+            tail.header(0xFFFC, 0xFFFC, "SQ", 0xFFFFFFFF);
+            tail.raw(QByteArray("\xFE\xFF\x00\xE0\xFF\xFF\xFF\xFF", 8));
+        }
+        const QString path = save(ctImage(ImageSpec{}) + tail.bytes());
+        QVERIFY(!parseHeaderPrefix(path.toStdString()));
+        QCOMPARE(readDicomHeader(path.toStdString()).skipReason, std::string("sequences nested deeper than 32 levels"));
+    }
+
+    // A long private value before the pixel data: the header read grows past
+    // it (DCMTK leaves it on disk), and the pixels are still read directly.
+    void longPrivateValueBeforeThePixelData() {
+        ImageSpec spec;
+        spec.privateBlob = QByteArray(100000, '\x5A');
+        spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15});
+        const QString path = save(ctImage(spec));
+        QVERIFY(parseHeaderPrefix(path.toStdString()).has_value()); // the fast read, not the whole file
+        QVERIFY(readDicomHeader(path.toStdString()).header.pixelDataOffset > 100000);
+        QCOMPARE(openDicom(path.toStdString()).volume.at(3, 3, 0), int16_t(15));
+        // Declared longer than the file: refused as before, not allocated.
+        QByteArray bytes = ctImage(spec);
+        const qsizetype blob = bytes.indexOf(QByteArray("\x29\x00\x10\x10OB", 6));
+        QVERIFY(blob > 0);
+        bytes[blob + 8] = char(0xF0);
+        bytes[blob + 11] = char(0x7F);
+        const std::string error = loadError(save(bytes));
+        QVERIFY2(contains(error, "truncated") || contains(error, "damaged"), error.c_str());
     }
 
     void cancellationStopsLoading() {

@@ -1,6 +1,7 @@
 // The phantom written as DICOM in every supported transfer syntax loads back
 // voxel for voxel with the right geometry, and agrees with ITK's reader.
 #include "DicomLoader.h"
+#include "DicomPrefix.h"
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
 
@@ -30,6 +31,14 @@ class TestDicomRoundTrip : public QObject {
         QVERIFY(nearMatrix(loaded.direction, written.direction, 1e-9));
     }
 
+    // Uncompressed little-endian files take the fast header read (headers
+    // only, pixels read directly); the rest are parsed whole by DCMTK.
+    static void checkHeaderRead(const std::string& file, DicomTransferSyntax syntax) {
+        const bool fast = syntax == DicomTransferSyntax::ExplicitLittle || syntax == DicomTransferSyntax::ImplicitLittle;
+        QCOMPARE(parseHeaderPrefix(file).has_value(), fast);
+        QCOMPARE(readDicomHeader(file).header.pixelDataOffset >= 0, fast);
+    }
+
     static void addSyntaxRows() {
         QTest::addColumn<DicomTransferSyntax>("syntax");
         for (DicomTransferSyntax s : AllDicomTransferSyntaxes)
@@ -48,6 +57,7 @@ class TestDicomRoundTrip : public QObject {
         const auto files = writeDicomSeries(phantom, folder.toStdString(), options);
         QCOMPARE(files.size(), size_t(64));
         QCOMPARE(readDicomHeader(files.front()).header.transferSyntaxUid, transferSyntaxUid(syntax));
+        checkHeaderRead(files.front(), syntax);
         const DicomVolume loaded = openDicom(folder.toStdString());
         checkGeometry(loaded.volume, phantom);
         QCOMPARE(loaded.volume.valueMap, (ValueMap{1.0, 0.0})); // CT in HU is stored exactly
@@ -66,6 +76,7 @@ class TestDicomRoundTrip : public QObject {
         const auto files = writeDicomSeries(phantom, folder.toStdString(), options);
         QCOMPARE(files.size(), size_t(1));
         QCOMPARE(readDicomHeader(files.front()).header.transferSyntaxUid, transferSyntaxUid(syntax));
+        checkHeaderRead(files.front(), syntax);
         const DicomVolume loaded = openDicom(files.front()); // the file itself
         checkGeometry(loaded.volume, phantom);
         QCOMPARE(mappedDifferences(loaded.volume, phantom), int64_t(0));
