@@ -1,44 +1,69 @@
 #include "VolumeLoader.h"
 
-#include "DicomLoader.h"
 #include "Phantom.h"
 #include "VolumeFileReader.h"
 
 #include <QFileInfo>
 
 namespace fovea {
+namespace {
+
+LoadedVolume loadPhantom(const QString& name, const std::atomic<bool>* cancel) {
+    const auto size = phantomSizeFromName(name.toStdString());
+    if (!size)
+        throw InputError(
+            QStringLiteral("unknown phantom \"%1\" (known: tiny, cenovix, vhf)").arg(name).toStdString());
+    Volume v = makePhantom(*size, cancel);
+    if (v.isEmpty())
+        throw InputError("loading was cancelled");
+    LoadedVolume loaded;
+    loaded.volume = std::make_shared<const Volume>(std::move(v));
+    return loaded;
+}
+
+LoadedVolume fromDicom(DicomVolume dicom) {
+    LoadedVolume loaded;
+    loaded.volume = std::make_shared<const Volume>(std::move(dicom.volume));
+    for (const auto& w : dicom.warnings)
+        loaded.warnings.append(QString::fromStdString(w));
+    loaded.seriesUid = QString::fromStdString(dicom.seriesUid);
+    return loaded;
+}
+
+} // namespace
+
+bool isPhantomOrVolumeFile(const QString& spec) {
+    return spec.startsWith("phantom:") ||
+           (QFileInfo(spec).isFile() && isVolumeFileName(spec.toStdString()));
+}
 
 LoadedVolume loadVolume(const QString& spec, const std::atomic<bool>* cancel) {
-    LoadedVolume loaded;
-    if (spec.startsWith("phantom:")) {
-        const QString name = spec.mid(8);
-        const auto size = phantomSizeFromName(name.toStdString());
-        if (!size)
-            throw InputError(QStringLiteral("unknown phantom \"%1\" (known: tiny, cenovix, vhf)")
-                                 .arg(name)
-                                 .toStdString());
-        Volume v = makePhantom(*size, cancel);
-        if (v.isEmpty())
-            throw InputError("loading was cancelled");
-        loaded.volume = std::make_shared<const Volume>(std::move(v));
-        return loaded;
-    }
+    LoadOptions options;
+    options.cancel = cancel;
+    return loadVolume(spec, options);
+}
+
+LoadedVolume loadVolume(const QString& spec, const LoadOptions& options) {
+    if (spec.startsWith("phantom:"))
+        return loadPhantom(spec.mid(8), options.cancel);
     const QFileInfo info(spec);
     if (!info.exists())
         throw InputError(QStringLiteral("%1: no such file or folder").arg(spec).toStdString());
     if (info.isFile() && isVolumeFileName(spec.toStdString())) {
         VolumeFile file = readVolumeFile(spec.toStdString());
+        LoadedVolume loaded;
         loaded.volume = std::make_shared<const Volume>(std::move(file.volume));
         for (const auto& w : file.warnings)
             loaded.warnings.append(QString::fromStdString(w));
         return loaded;
     }
     // Anything else is DICOM: a file, a folder (searched recursively) or a DICOMDIR.
-    DicomVolume dicom = openDicom(spec.toStdString(), {}, {}, cancel);
-    loaded.volume = std::make_shared<const Volume>(std::move(dicom.volume));
-    for (const auto& w : dicom.warnings)
-        loaded.warnings.append(QString::fromStdString(w));
-    return loaded;
+    return fromDicom(openDicom(spec.toStdString(), options.seriesUid.toStdString(), options.progress, options.cancel));
+}
+
+LoadedVolume loadScannedSeries(const DicomSeries& series, const LoadProgress& progress,
+                               const std::atomic<bool>* cancel) {
+    return fromDicom(loadDicomSeries(series, progress, cancel));
 }
 
 } // namespace fovea

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "DicomLoader.h"
 #include "Volume.h"
 
 #include <QString>
@@ -13,11 +14,26 @@ namespace fovea {
 struct LoadedVolume {
     std::shared_ptr<const Volume> volume;
     QStringList warnings;
+    QString seriesUid; // the DICOM series loaded; empty for phantoms and volume files
+};
+
+struct LoadOptions {
+    QString seriesUid;                         // DICOM: this series, else the one with the most slices
+    LoadProgress progress;                     // DICOM: slices decoded, from the decoding threads
+    const std::atomic<bool>* cancel = nullptr; // phantoms and DICOM stop soon after it turns true
 };
 
 // Opens what a scene's "volume" or the command line names: "phantom:NAME",
 // a NRRD / MetaImage / NIfTI file, or a DICOM file, folder or DICOMDIR (the
 // series with the most slices). Throws InputError with a one-line reason.
 LoadedVolume loadVolume(const QString& spec, const std::atomic<bool>* cancel = nullptr);
+LoadedVolume loadVolume(const QString& spec, const LoadOptions& options);
+
+// Decodes one series of a scan already made (e.g. the one a user picked).
+LoadedVolume loadScannedSeries(const DicomSeries& series, const LoadProgress& progress = {},
+                               const std::atomic<bool>* cancel = nullptr);
+
+// Whether `spec` is loaded without a DICOM scan: a phantom or a volume file.
+bool isPhantomOrVolumeFile(const QString& spec);
 
 } // namespace fovea
