@@ -11,6 +11,9 @@ add_library(fovea_app STATIC
   RenderController.h RenderController.cpp
   VolumeView.h VolumeView.cpp
   WindowLevelDock.h WindowLevelDock.cpp
+  RenderingDock.h RenderingDock.cpp
+  PerformanceDock.h PerformanceDock.cpp
+  FrameTimePlot.h FrameTimePlot.cpp
   MainWindow.h MainWindow.cpp
   Commands.h CommandLine.h CommandLine.cpp
   RenderCommand.cpp InfoCommand.cpp GazeCommand.cpp

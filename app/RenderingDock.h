@@ -1,0 +1,69 @@
+#pragma once
+
+#include "Scene.h"
+#include "Volume.h"
+
+#include <QDockWidget>
+
+#include <optional>
+
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+
+namespace fovea {
+
+// How frames are made: the render mode, the ray step, the GPU memory the
+// context volume may take, and what happens to full-resolution pixels.
+// Setters never emit; the signals report what the user changed.
+class RenderingDock : public QDockWidget {
+    Q_OBJECT
+  public:
+    explicit RenderingDock(QWidget* parent = nullptr);
+
+    RenderMode mode() const;
+    std::optional<double> sampleDistance() const; // none: the voxel diagonal
+    std::optional<double> vramBudgetMiB() const;  // none: the driver's figure
+    bool keepFullResolution() const;
+    bool showFullResolutionOverlay() const;
+
+    void setMode(RenderMode mode);
+    void setSampleDistance(std::optional<double> mm);
+    // What "voxel diagonal" means for the volume shown (the spin box shows it
+    // while the default is in use).
+    void setVoxelDiagonal(double mm);
+    void setVramBudgetMiB(std::optional<double> mib);
+    void setKeepFullResolution(bool keep);
+    void setShowFullResolutionOverlay(bool show);
+    // Mode, sample distance and budget from a scene.
+    void setScene(const Scene& scene);
+    // The context volume the budget led to; clearContextInfo() when there is none.
+    void setContextInfo(double scale, Dims dims, const QString& gpuName);
+    void clearContextInfo();
+
+  signals:
+    void modeChanged(fovea::RenderMode mode);
+    void sampleDistanceChanged(std::optional<double> mm);
+    void vramBudgetChanged(std::optional<double> mib);
+    void keepFullResolutionChanged(bool keep);
+    void overlayChanged(bool show);
+
+  private:
+    QWidget* buildSampleDistanceRow(QWidget* parent);
+    QWidget* buildVramBudgetRow(QWidget* parent);
+    void connectControls();
+    void updateEnabled();
+
+    QComboBox* m_mode;
+    QDoubleSpinBox* m_sampleDistance;
+    QCheckBox* m_sampleDistanceAuto;
+    QDoubleSpinBox* m_vramBudget;
+    QCheckBox* m_vramBudgetAuto;
+    QLabel* m_contextScale;
+    QCheckBox* m_keepFullResolution;
+    QCheckBox* m_overlay;
+    double m_voxelDiagonal = 1.0;
+};
+
+} // namespace fovea
