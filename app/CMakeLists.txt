@@ -14,6 +14,8 @@ add_library(fovea_app STATIC
   RenderingDock.h RenderingDock.cpp
   PerformanceDock.h PerformanceDock.cpp
   FrameTimePlot.h FrameTimePlot.cpp
+  OpenVolumeFlow.h OpenVolumeFlow.cpp
+  RecentFiles.h RecentFiles.cpp
   MainWindow.h MainWindow.cpp
   Commands.h CommandLine.h CommandLine.cpp
   RenderCommand.cpp InfoCommand.cpp GazeCommand.cpp

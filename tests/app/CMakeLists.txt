@@ -6,3 +6,6 @@ fovea_add_test(NAME tst_rendergpu SOURCES tst_rendergpu.cpp LIBS fovea_render LA
 add_dependencies(tst_rendergpu fovea)
 fovea_add_test(NAME tst_renderingdock SOURCES tst_renderingdock.cpp LIBS fovea_app LABELS gui DISPLAY)
 fovea_add_test(NAME tst_performancedock SOURCES tst_performancedock.cpp LIBS fovea_app LABELS gui DISPLAY)
+# Offscreen, not Xvfb: LeakSanitizer stays on, so a cancelled load that leaks fails the test.
+fovea_add_test(NAME tst_openvolumeflow SOURCES tst_openvolumeflow.cpp LIBS fovea_app LABELS gui)
+fovea_add_test(NAME tst_recentfiles SOURCES tst_recentfiles.cpp LIBS fovea_app LABELS gui DISPLAY)
