@@ -1,30 +1,56 @@
 #include "MainWindow.h"
 
-#include "RenderController.h"
+#include "OpenVolumeFlow.h"
+#include "PerformanceDock.h"
+#include "RecentFiles.h"
+#include "RenderingDock.h"
 #include "VolumeView.h"
 #include "WindowLevelDock.h"
 
 #include <QAction>
 #include <QCloseEvent>
+#include <QDragEnterEvent>
+#include <QDropEvent>
 #include <QFileDialog>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QMimeData>
 #include <QSettings>
 #include <QStatusBar>
-#include <QtConcurrent/QtConcurrentRun>
+
+#include <cmath>
 
 namespace fovea {
+namespace {
+
+// The lens a freshly opened volume starts with: centred, 10 % of the view.
+PixelRect defaultRoi(QSize view) {
+    const int w = int(std::lround(view.width() * std::sqrt(0.1)));
+    const int h = int(std::lround(view.height() * std::sqrt(0.1)));
+    return {(view.width() - w) / 2, (view.height() - h) / 2, w, h};
+}
+
+QString droppedPath(const QMimeData* mime) {
+    if (!mime || !mime->hasUrls() || mime->urls().isEmpty() || !mime->urls().first().isLocalFile())
+        return {};
+    return mime->urls().first().toLocalFile();
+}
+
+} // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     setObjectName("mainWindow");
     setAccessibleName("mainWindow");
     setWindowTitle("Fovea");
+    setAcceptDrops(true);
     m_view = new VolumeView(this);
     setCentralWidget(m_view);
-    m_windowLevel = new WindowLevelDock(this);
-    addDockWidget(Qt::RightDockWidgetArea, m_windowLevel);
     m_controller = new RenderController(this);
+    m_controller->setGlRunner(m_view);
+    m_flow = new OpenVolumeFlow(this);
+    m_recent = new RecentFiles(this);
+    buildDocks();
 
     m_volumeLabel = new QLabel(this);
     m_volumeLabel->setObjectName("volumeStatusLabel");
@@ -33,10 +59,80 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     statusBar()->addWidget(m_volumeLabel, 1);
     statusBar()->addPermanentWidget(m_frameLabel);
     buildMenus();
+    connectView();
+    connectDocks();
 
-    connect(m_windowLevel, &WindowLevelDock::windowChanged, this, [this](WindowLevel w) {
-        updateScene([w](Scene& s) { s.tf = TransferFunction::fromWindowLevel(w); });
+    connect(m_controller, &RenderController::frameReady, this, &MainWindow::onFrameReady);
+    connect(m_controller, &RenderController::idle, this, &MainWindow::renderIdle);
+    connect(m_controller, &RenderController::renderError, this,
+            [this](const QString& message) { statusBar()->showMessage(message, 10000); });
+    connect(m_controller, &RenderController::contextReady, this,
+            [this](double scale, Dims dims, const QString& gpu) { m_rendering->setContextInfo(scale, dims, gpu); });
+    connect(m_flow, &OpenVolumeFlow::loaded, this, &MainWindow::onVolumeLoaded);
+    connect(m_flow, &OpenVolumeFlow::failed, this, &MainWindow::onLoadFailed);
+    connect(m_flow, &OpenVolumeFlow::cancelled, this, [this] {
+        m_volumeLabel->setText(tr("Opening cancelled"));
+        m_view->setMessage(m_loadedOnce ? QString() : tr("Open a volume with File → Open"));
     });
+    connect(m_recent, &RecentFiles::openRequested, this, &MainWindow::openVolume);
+
+    QSettings settings;
+    restoreGeometry(settings.value("mainWindow/geometry").toByteArray());
+    restoreState(settings.value("mainWindow/state").toByteArray());
+}
+
+MainWindow::~MainWindow() {
+    delete m_flow; // cancels and waits for a load in flight
+    m_flow = nullptr;
+    // The controller's GPU pass lives in the view's GL context: it goes first.
+    delete m_controller;
+    m_controller = nullptr;
+}
+
+void MainWindow::buildDocks() {
+    m_windowLevel = new WindowLevelDock(this);
+    addDockWidget(Qt::RightDockWidgetArea, m_windowLevel);
+    m_rendering = new RenderingDock(this);
+    m_rendering->setScene(m_scene);
+    addDockWidget(Qt::RightDockWidgetArea, m_rendering);
+    m_performance = new PerformanceDock(this);
+    addDockWidget(Qt::RightDockWidgetArea, m_performance);
+}
+
+void MainWindow::buildMenus() {
+    QMenu* file = menuBar()->addMenu(tr("&File"));
+    file->setObjectName("fileMenu");
+    QAction* open = file->addAction(tr("&Open Volume…"), this, &MainWindow::openFileDialog);
+    open->setObjectName("openAction");
+    open->setShortcut(QKeySequence::Open);
+    QAction* openFolder = file->addAction(tr("Open DICOM &Folder…"), this, [this] {
+        const QString dir = QFileDialog::getExistingDirectory(this, tr("Open DICOM Folder"));
+        if (!dir.isEmpty())
+            openVolume(dir);
+    });
+    openFolder->setObjectName("openFolderAction");
+    m_recent->menu()->setTitle(tr("Open &Recent"));
+    file->addMenu(m_recent->menu());
+    file->addSeparator();
+    QAction* loadScene = file->addAction(tr("&Load Scene…"), this, &MainWindow::loadSceneDialog);
+    loadScene->setObjectName("loadSceneAction");
+    QAction* saveScene = file->addAction(tr("&Save Scene…"), this, &MainWindow::saveSceneDialog);
+    saveScene->setObjectName("saveSceneAction");
+    saveScene->setShortcut(QKeySequence::Save);
+    file->addSeparator();
+    QAction* shot = file->addAction(tr("&Export Screenshot…"), this, &MainWindow::exportScreenshot);
+    shot->setObjectName("exportScreenshotAction");
+    file->addSeparator();
+    QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
+    quit->setObjectName("quitAction");
+    quit->setShortcut(QKeySequence::Quit);
+    QMenu* view = menuBar()->addMenu(tr("&View"));
+    view->setObjectName("viewMenu");
+    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_rendering, m_performance})
+        view->addAction(dock->toggleViewAction());
+}
+
+void MainWindow::connectView() {
     connect(m_view, &VolumeView::rotateRequested, this, [this](double az, double el) {
         updateScene([az, el](Scene& s) {
             if (!s.camera)
@@ -52,6 +148,18 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
                 dolly(*s.camera, factor);
         });
     });
+    connect(m_view, &VolumeView::panRequested, this, [this](double dx, double dy) {
+        updateScene([dx, dy](Scene& s) {
+            if (s.camera)
+                pan(*s.camera, dx, dy, s.viewportHeight);
+        });
+    });
+    connect(m_view, &VolumeView::roiChangeRequested, this, [this](std::optional<PixelRect> roi) {
+        updateScene([roi](Scene& s) { s.roi = roi; });
+        showRoi();
+    });
+    connect(m_view, &VolumeView::interactionStarted, this, [this] { m_controller->setInteracting(true); });
+    connect(m_view, &VolumeView::interactionFinished, this, [this] { m_controller->setInteracting(false); });
     connect(m_view, &VolumeView::resetCameraRequested, this, [this] {
         updateScene([this](Scene& s) {
             if (m_controller->hasVolume())
@@ -65,93 +173,124 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         });
     });
     connect(m_view, &VolumeView::frameShown, this, &MainWindow::frameShown);
-    connect(m_controller, &RenderController::frameReady, this, &MainWindow::onFrameReady);
-    connect(&m_loader, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::onVolumeLoaded);
-
-    QSettings settings;
-    restoreGeometry(settings.value("mainWindow/geometry").toByteArray());
-    restoreState(settings.value("mainWindow/state").toByteArray());
 }
 
-MainWindow::~MainWindow() { m_loader.waitForFinished(); }
-
-void MainWindow::buildMenus() {
-    QMenu* file = menuBar()->addMenu(tr("&File"));
-    file->setObjectName("fileMenu");
-    QAction* open = file->addAction(tr("&Open Volume…"), this, &MainWindow::openFileDialog);
-    open->setObjectName("openAction");
-    open->setShortcut(QKeySequence::Open);
-    QAction* openFolder = file->addAction(tr("Open DICOM &Folder…"), this, [this] {
-        const QString dir = QFileDialog::getExistingDirectory(this, tr("Open DICOM Folder"));
-        if (!dir.isEmpty())
-            openVolume(dir);
+void MainWindow::connectDocks() {
+    connect(m_windowLevel, &WindowLevelDock::windowChanged, this, [this](WindowLevel w) {
+        updateScene([w](Scene& s) { s.tf = TransferFunction::fromWindowLevel(w); });
     });
-    openFolder->setObjectName("openFolderAction");
-    QAction* shot = file->addAction(tr("&Export Screenshot…"), this, &MainWindow::exportScreenshot);
-    shot->setObjectName("exportScreenshotAction");
-    file->addSeparator();
-    QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
-    quit->setObjectName("quitAction");
-    quit->setShortcut(QKeySequence::Quit);
-    QMenu* view = menuBar()->addMenu(tr("&View"));
-    view->setObjectName("viewMenu");
-    view->addAction(m_windowLevel->toggleViewAction());
+    connect(m_rendering, &RenderingDock::modeChanged, this, [this](RenderMode mode) {
+        updateScene([mode](Scene& s) { s.mode = mode; });
+        showRoi();
+        m_performance->clear();
+    });
+    connect(m_rendering, &RenderingDock::sampleDistanceChanged, this,
+            [this](std::optional<double> mm) { updateScene([mm](Scene& s) { s.sampleDistance = mm; }); });
+    connect(m_rendering, &RenderingDock::vramBudgetChanged, this,
+            [this](std::optional<double> mib) { updateScene([mib](Scene& s) { s.vramBudgetMiB = mib; }); });
+    connect(m_rendering, &RenderingDock::keepFullResolutionChanged, m_controller,
+            &RenderController::setKeepFullResolution);
+    connect(m_rendering, &RenderingDock::overlayChanged, m_view, &VolumeView::setOverlayVisible);
 }
+
+void MainWindow::showRoi() { m_view->setRoi(m_scene.mode == RenderMode::Hybrid ? m_scene.roi : std::nullopt); }
 
 void MainWindow::openVolume(const QString& spec) {
-    m_loader.waitForFinished();
-    m_volumeLabel->setText(tr("Loading %1…").arg(spec));
-    m_view->setMessage(tr("Loading %1…").arg(spec));
     m_scene.volume = spec;
-    m_loader.setFuture(QtConcurrent::run([spec]() {
-        LoadResult r;
-        try {
-            r.loaded = loadVolume(spec);
-        } catch (const InputError& e) {
-            r.error = QString::fromUtf8(e.what());
-        } catch (const std::bad_alloc&) {
-            r.error = QStringLiteral("%1: not enough memory to load it").arg(spec);
-        }
-        return r;
-    }));
+    m_scene.camera.reset();
+    m_scene.roi.reset();
+    m_wantDefaultRoi = true;
+    m_volumeLabel->setText(tr("Opening %1…").arg(spec));
+    m_view->setMessage(tr("Opening %1…").arg(spec));
+    m_flow->open(spec);
 }
 
-void MainWindow::onVolumeLoaded() {
-    const LoadResult r = m_loader.result();
-    if (!r.error.isEmpty()) {
-        m_volumeLabel->setText(tr("Could not open %1").arg(m_scene.volume));
-        m_view->setMessage(r.error);
-        emit loadFailed(r.error);
-        return;
-    }
-    m_controller->setVolume(r.loaded.volume);
-    const Dims d = r.loaded.volume->dims();
-    const Vec3 s = r.loaded.volume->spacing;
+void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path) {
+    m_loadedOnce = true;
+    m_scene.volume = path;
+    m_controller->setVolume(loaded.volume);
+    m_recent->add(path);
+    const Volume& v = *loaded.volume;
+    const Dims d = v.dims();
     m_volumeLabel->setText(tr("%1 — %2×%3×%4 voxels, %5×%6×%7 mm")
-                               .arg(m_scene.volume)
+                               .arg(path)
                                .arg(d.x).arg(d.y).arg(d.z)
-                               .arg(s.x, 0, 'g', 4).arg(s.y, 0, 'g', 4).arg(s.z, 0, 'g', 4));
-    setWindowTitle(tr("Fovea — %1").arg(m_scene.volume));
+                               .arg(v.spacing.x, 0, 'g', 4).arg(v.spacing.y, 0, 'g', 4).arg(v.spacing.z, 0, 'g', 4));
+    for (const QString& w : loaded.warnings)
+        statusBar()->showMessage(w, 15000);
+    setWindowTitle(tr("Fovea — %1").arg(path));
+    m_rendering->setVoxelDiagonal(v.voxelDiagonal());
+    m_rendering->clearContextInfo();
+    m_performance->clear();
     const QSize size = m_view->pixelSize();
     m_scene.viewportWidth = size.width();
     m_scene.viewportHeight = size.height();
-    m_scene.camera = m_controller->defaultCamera(m_scene);
+    if (!m_scene.camera)
+        m_scene.camera = m_controller->defaultCamera(m_scene);
+    if (m_wantDefaultRoi && m_scene.mode == RenderMode::Hybrid && !m_scene.roi)
+        m_scene.roi = defaultRoi(size);
+    m_wantDefaultRoi = false;
+    showRoi();
     emit volumeLoaded();
     m_controller->requestFrame(m_scene);
 }
 
-void MainWindow::setSceneJson(const QJsonObject& json) {
-    Scene next = Scene::fromJson(json);
-    const bool newVolume = next.volume != m_scene.volume;
+void MainWindow::onLoadFailed(const QString& message) {
+    m_volumeLabel->setText(tr("Could not open %1").arg(m_scene.volume));
+    m_view->setMessage(message);
+    emit loadFailed(message);
+}
+
+void MainWindow::setSceneJson(const QJsonObject& json) { setScene(Scene::fromJson(json)); }
+
+void MainWindow::setScene(Scene next) {
+    const bool newVolume = next.volume != m_scene.volume || !m_controller->hasVolume();
     next.viewportWidth = m_view->pixelSize().width();
     next.viewportHeight = m_view->pixelSize().height();
     m_scene = next;
     if (const auto w = m_scene.tf.windowLevel())
         m_windowLevel->setWindow(*w);
-    if (newVolume)
-        openVolume(m_scene.volume);
-    else
+    m_rendering->setScene(m_scene);
+    showRoi();
+    if (newVolume) {
+        m_wantDefaultRoi = false;
+        m_flow->open(m_scene.volume);
+    } else {
         m_controller->requestFrame(m_scene);
+    }
+}
+
+bool MainWindow::saveScene(const QString& path) {
+    try {
+        m_scene.save(path);
+        statusBar()->showMessage(tr("Saved the scene to %1").arg(path), 5000);
+        return true;
+    } catch (const SceneError& e) {
+        statusBar()->showMessage(QString::fromUtf8(e.what()), 15000);
+        return false;
+    }
+}
+
+bool MainWindow::loadScene(const QString& path) {
+    try {
+        setScene(Scene::load(path));
+        return true;
+    } catch (const SceneError& e) {
+        statusBar()->showMessage(QString::fromUtf8(e.what()), 15000);
+        return false;
+    }
+}
+
+void MainWindow::saveSceneDialog() {
+    const QString path = QFileDialog::getSaveFileName(this, tr("Save Scene"), "scene.json", tr("Scenes (*.json)"));
+    if (!path.isEmpty() && !saveScene(path))
+        QMessageBox::warning(this, tr("Save Scene"), tr("Could not save the scene to %1.").arg(path));
+}
+
+void MainWindow::loadSceneDialog() {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Load Scene"), QString(), tr("Scenes (*.json)"));
+    if (!path.isEmpty() && !loadScene(path))
+        QMessageBox::warning(this, tr("Load Scene"), statusBar()->currentMessage());
 }
 
 void MainWindow::updateScene(const std::function<void(Scene&)>& change) {
@@ -159,14 +298,19 @@ void MainWindow::updateScene(const std::function<void(Scene&)>& change) {
     m_controller->requestFrame(m_scene);
 }
 
-void MainWindow::onFrameReady(const QImage& frame, double ms, qint64 samples) {
+void MainWindow::onFrameReady(const QImage& frame, const FrameTimes& times) {
     m_view->setFrame(frame);
-    m_frameLabel->setText(tr("CPU frame %1 ms, %2 M samples").arg(ms, 0, 'f', 1).arg(double(samples) / 1e6, 0, 'f', 2));
+    m_view->setFullResolutionMask(m_controller->cache().heldMask());
+    m_performance->addFrame(times.contextMs, times.roiMs, times.roiFraction);
+    auto ms = [](double v) { return std::isfinite(v) ? QString::number(v, 'f', 1) + " ms" : QStringLiteral("—"); };
+    m_frameLabel->setText(
+        tr("%1 — context %2, ROI %3").arg(renderModeName(m_scene.mode), ms(times.contextMs), ms(times.roiMs)));
 }
 
 void MainWindow::openFileDialog() {
     const QString path = QFileDialog::getOpenFileName(
-        this, tr("Open Volume"), QString(), tr("Volumes (*.dcm DICOMDIR *.nrrd *.nhdr *.mha *.mhd *.nii *.nii.gz);;All files (*)"));
+        this, tr("Open Volume"), QString(),
+        tr("Volumes (*.dcm DICOMDIR *.nrrd *.nhdr *.mha *.mhd *.nii *.nii.gz);;All files (*)"));
     if (!path.isEmpty())
         openVolume(path);
 }
@@ -178,6 +322,19 @@ void MainWindow::exportScreenshot() {
         return;
     if (!m_view->lastFrame().convertToFormat(QImage::Format_RGB888).save(path, "PNG"))
         QMessageBox::warning(this, tr("Export Screenshot"), tr("Could not write %1.").arg(path));
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
+    if (!droppedPath(event->mimeData()).isEmpty())
+        event->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* event) {
+    const QString path = droppedPath(event->mimeData());
+    if (path.isEmpty())
+        return;
+    event->acceptProposedAction();
+    openVolume(path);
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {

@@ -1,17 +1,22 @@
 #pragma once
 
+#include "RenderController.h"
 #include "Scene.h"
 #include "VolumeLoader.h"
 
-#include <QFutureWatcher>
 #include <QJsonObject>
 #include <QMainWindow>
+
+#include <functional>
 
 class QLabel;
 
 namespace fovea {
 
-class RenderController;
+class OpenVolumeFlow;
+class PerformanceDock;
+class RecentFiles;
+class RenderingDock;
 class VolumeView;
 class WindowLevelDock;
 
@@ -23,41 +28,62 @@ class MainWindow : public QMainWindow {
     explicit MainWindow(QWidget* parent = nullptr);
     ~MainWindow() override;
 
-    // Loads in the background; volumeLoaded or loadFailed follow.
+    // Loads in the background (series chooser and progress as needed);
+    // volumeLoaded or loadFailed follow. Camera and ROI start afresh.
     void openVolume(const QString& spec);
     VolumeView* view() const { return m_view; }
+    RenderController* controller() const { return m_controller; }
+    OpenVolumeFlow* openFlow() const { return m_flow; }
     const Scene& scene() const { return m_scene; }
     // The scene model as scene-file JSON, for tests and automation.
     QJsonObject sceneJson() const { return m_scene.toJson(); }
     void setSceneJson(const QJsonObject& json);
+    // Shows a whole scene (loading its volume when it names another one).
+    void setScene(Scene scene);
+    // File → Load Scene and Save Scene without the dialogs; false (and the
+    // reason in the status bar) when the file cannot be used.
+    bool loadScene(const QString& path);
+    bool saveScene(const QString& path);
 
   signals:
     void volumeLoaded();
     void loadFailed(const QString& message);
     void frameShown();
+    // The last requested frame is complete: no pass is running or waiting.
+    void renderIdle();
 
   protected:
     void closeEvent(QCloseEvent* event) override;
+    void dragEnterEvent(QDragEnterEvent* event) override;
+    void dropEvent(QDropEvent* event) override;
 
   private:
-    struct LoadResult {
-        LoadedVolume loaded;
-        QString error;
-    };
+    void buildDocks();
     void buildMenus();
-    void onVolumeLoaded();
-    void onFrameReady(const QImage& frame, double ms, qint64 samples);
+    void connectView();
+    void connectDocks();
+    void onVolumeLoaded(const LoadedVolume& loaded, const QString& path);
+    void onLoadFailed(const QString& message);
+    void onFrameReady(const QImage& frame, const FrameTimes& times);
     void updateScene(const std::function<void(Scene&)>& change);
+    void showRoi();
     void openFileDialog();
     void exportScreenshot();
+    void saveSceneDialog();
+    void loadSceneDialog();
 
     Scene m_scene;
     VolumeView* m_view;
-    WindowLevelDock* m_windowLevel;
+    WindowLevelDock* m_windowLevel = nullptr;
+    RenderingDock* m_rendering = nullptr;
+    PerformanceDock* m_performance = nullptr;
     RenderController* m_controller;
+    OpenVolumeFlow* m_flow;
+    RecentFiles* m_recent;
     QLabel* m_volumeLabel;
     QLabel* m_frameLabel;
-    QFutureWatcher<LoadResult> m_loader;
+    bool m_wantDefaultRoi = false;
+    bool m_loadedOnce = false;
 };
 
 } // namespace fovea

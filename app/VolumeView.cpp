@@ -9,6 +9,12 @@
 #include <cmath>
 
 namespace fovea {
+namespace {
+
+constexpr double EdgeGrab = 6.0;  // pixels either side of an ROI edge
+constexpr int MinRoiSide = 16;
+
+} // namespace
 
 void setDefaultSurfaceFormat() {
     QSurfaceFormat format;
@@ -21,12 +27,22 @@ VolumeView::VolumeView(QWidget* parent) : QOpenGLWidget(parent) {
     setObjectName("volumeView");
     setAccessibleName("volumeView");
     setFocusPolicy(Qt::StrongFocus);
+    setMouseTracking(true);
     setMinimumSize(160, 120);
 }
 
 QSize VolumeView::pixelSize() const {
     const qreal dpr = devicePixelRatioF();
     return {std::max(1, int(std::lround(width() * dpr))), std::max(1, int(std::lround(height() * dpr)))};
+}
+
+bool VolumeView::runInContext(const std::function<void()>& work) {
+    if (!isValid() || !context())
+        return false;
+    makeCurrent();
+    work();
+    doneCurrent();
+    return true;
 }
 
 void VolumeView::setFrame(const QImage& frame) {
@@ -41,14 +57,57 @@ void VolumeView::setMessage(const QString& message) {
     update();
 }
 
+void VolumeView::setRoi(std::optional<PixelRect> roi) {
+    m_roi = roi;
+    if (roi)
+        m_lastRoi = roi;
+    update();
+}
+
+void VolumeView::setFullResolutionMask(const QImage& mask) {
+    m_mask = mask;
+    if (m_overlay)
+        update();
+}
+
+void VolumeView::setOverlayVisible(bool visible) {
+    m_overlay = visible;
+    update();
+}
+
+QPointF VolumeView::toPixels(QPointF p) const { return p * devicePixelRatioF(); }
+
+QRectF VolumeView::toWidget(PixelRect r) const {
+    const qreal dpr = devicePixelRatioF();
+    return {r.x / dpr, r.y / dpr, r.width / dpr, r.height / dpr};
+}
+
 void VolumeView::paintGL() {
     QPainter painter(this);
     painter.fillRect(rect(), Qt::black);
     if (!m_frame.isNull())
         painter.drawImage(QRectF(rect()), m_frame);
+    if (m_overlay && !m_mask.isNull()) {
+        // Full-resolution pixels tinted green, the rest left as they are.
+        QImage tint(m_mask.size(), QImage::Format_ARGB32_Premultiplied);
+        tint.fill(Qt::transparent);
+        for (int y = 0; y < m_mask.height(); ++y) {
+            const uchar* in = m_mask.constScanLine(y);
+            auto* out = reinterpret_cast<QRgb*>(tint.scanLine(y));
+            for (int x = 0; x < m_mask.width(); ++x)
+                if (in[x])
+                    out[x] = qPremultiply(qRgba(0, 255, 80, 70));
+        }
+        painter.drawImage(QRectF(rect()), tint);
+    }
+    if (m_roi) {
+        painter.setPen(QPen(QColor(255, 200, 0), 1.5, Qt::DashLine));
+        painter.setBrush(Qt::NoBrush);
+        painter.drawRect(toWidget(*m_roi));
+    }
     if (!m_message.isEmpty()) {
         painter.setPen(Qt::white);
-        painter.drawText(rect(), Qt::AlignCenter, m_message);
+        painter.drawText(rect(), Qt::AlignCenter | Qt::TextWordWrap, m_message);
     }
     painter.end();
     if (m_frameDirty) {
@@ -59,38 +118,149 @@ void VolumeView::paintGL() {
 
 void VolumeView::resizeGL(int, int) { emit pixelSizeChanged(pixelSize()); }
 
+int VolumeView::roiHit(QPointF p) const {
+    if (!m_roi)
+        return None;
+    const double x0 = m_roi->x, y0 = m_roi->y, x1 = x0 + m_roi->width, y1 = y0 + m_roi->height;
+    if (p.x() < x0 - EdgeGrab || p.x() > x1 + EdgeGrab || p.y() < y0 - EdgeGrab || p.y() > y1 + EdgeGrab)
+        return None;
+    int edges = None;
+    if (std::abs(p.x() - x0) <= EdgeGrab)
+        edges |= Left;
+    else if (std::abs(p.x() - x1) <= EdgeGrab)
+        edges |= Right;
+    if (std::abs(p.y() - y0) <= EdgeGrab)
+        edges |= Top;
+    else if (std::abs(p.y() - y1) <= EdgeGrab)
+        edges |= Bottom;
+    if (edges != None)
+        return edges;
+    return p.x() > x0 && p.x() < x1 && p.y() > y0 && p.y() < y1 ? Inside : None;
+}
+
+void VolumeView::updateCursor(QPointF pixel) {
+    const int hit = roiHit(pixel);
+    if (hit == Inside)
+        setCursor(Qt::SizeAllCursor);
+    else if ((hit & (Left | Top)) == (Left | Top) || (hit & (Right | Bottom)) == (Right | Bottom))
+        setCursor(Qt::SizeFDiagCursor);
+    else if ((hit & (Left | Bottom)) == (Left | Bottom) || (hit & (Right | Top)) == (Right | Top))
+        setCursor(Qt::SizeBDiagCursor);
+    else if (hit & (Left | Right))
+        setCursor(Qt::SizeHorCursor);
+    else if (hit & (Top | Bottom))
+        setCursor(Qt::SizeVerCursor);
+    else
+        unsetCursor();
+}
+
 void VolumeView::mousePressEvent(QMouseEvent* event) {
-    m_lastPos = event->position().toPoint();
+    m_lastPos = event->position();
     m_dragButton = event->button();
+    m_roiDragRest = {};
+    m_roiDrag = event->button() == Qt::LeftButton && !(event->modifiers() & Qt::ShiftModifier)
+                    ? roiHit(toPixels(event->position()))
+                    : None;
+    m_panning = event->button() == Qt::MiddleButton ||
+                (event->button() == Qt::LeftButton && (event->modifiers() & Qt::ShiftModifier));
+    if (m_roiDrag == None)
+        emit interactionStarted();
+}
+
+void VolumeView::dragRoi(QPointF delta) {
+    delta += m_roiDragRest;
+    const int dx = int(std::trunc(delta.x())), dy = int(std::trunc(delta.y()));
+    m_roiDragRest = delta - QPointF(dx, dy);
+    PixelRect r = *m_roi;
+    const QSize view = pixelSize();
+    if (m_roiDrag == Inside) {
+        r.x = std::clamp(r.x + dx, -r.width + MinRoiSide, view.width() - MinRoiSide);
+        r.y = std::clamp(r.y + dy, -r.height + MinRoiSide, view.height() - MinRoiSide);
+    } else {
+        int x0 = r.x, y0 = r.y, x1 = r.x + r.width, y1 = r.y + r.height;
+        if (m_roiDrag & Left)
+            x0 = std::min(x0 + dx, x1 - MinRoiSide);
+        if (m_roiDrag & Right)
+            x1 = std::max(x1 + dx, x0 + MinRoiSide);
+        if (m_roiDrag & Top)
+            y0 = std::min(y0 + dy, y1 - MinRoiSide);
+        if (m_roiDrag & Bottom)
+            y1 = std::max(y1 + dy, y0 + MinRoiSide);
+        r = {x0, y0, x1 - x0, y1 - y0};
+    }
+    if (r != *m_roi)
+        emit roiChangeRequested(r);
 }
 
 void VolumeView::mouseMoveEvent(QMouseEvent* event) {
-    const QPoint pos = event->position().toPoint();
-    const QPoint delta = pos - m_lastPos;
+    const QPointF pos = event->position();
+    const QPointF delta = pos - m_lastPos;
     m_lastPos = pos;
-    if (m_dragButton == Qt::LeftButton) {
+    if (m_dragButton == Qt::NoButton) {
+        updateCursor(toPixels(pos));
+        return;
+    }
+    if (m_roiDrag != None && m_roi) {
+        dragRoi(delta * devicePixelRatioF());
+    } else if (m_panning) {
+        emit panRequested(delta.x() * devicePixelRatioF(), delta.y() * devicePixelRatioF());
+    } else if (m_dragButton == Qt::LeftButton) {
         // vtkInteractorStyleTrackballCamera: a drag across the view is 20 degrees * MotionFactor(10)
         const double factor = 200.0;
-        emit rotateRequested(-delta.x() * factor / std::max(1, width()),
-                             delta.y() * factor / std::max(1, height()));
+        emit rotateRequested(-delta.x() * factor / std::max(1, width()), delta.y() * factor / std::max(1, height()));
     } else if (m_dragButton == Qt::RightButton) {
         emit zoomRequested(std::pow(1.1, -delta.y() * 10.0 / std::max(1, height())));
     }
 }
 
-void VolumeView::mouseReleaseEvent(QMouseEvent*) { m_dragButton = Qt::NoButton; }
+void VolumeView::mouseReleaseEvent(QMouseEvent*) {
+    const bool camera = m_roiDrag == None && m_dragButton != Qt::NoButton;
+    m_dragButton = Qt::NoButton;
+    m_roiDrag = None;
+    m_panning = false;
+    if (camera)
+        emit interactionFinished();
+}
+
+void VolumeView::scaleRoi(double factor) {
+    if (!m_roi)
+        return;
+    const QSize view = pixelSize();
+    const int w = std::clamp(int(std::lround(m_roi->width * factor)), MinRoiSide, view.width());
+    const int h = std::clamp(int(std::lround(m_roi->height * factor)), MinRoiSide, view.height());
+    const int cx = m_roi->x + m_roi->width / 2, cy = m_roi->y + m_roi->height / 2;
+    emit roiChangeRequested(PixelRect{cx - w / 2, cy - h / 2, w, h});
+}
 
 void VolumeView::wheelEvent(QWheelEvent* event) {
     const double steps = event->angleDelta().y() / 120.0;
-    if (steps != 0)
+    if (steps == 0)
+        return;
+    if (event->modifiers() & Qt::ControlModifier)
+        scaleRoi(std::pow(1.1, steps));
+    else
         emit zoomRequested(std::pow(1.1, steps));
 }
 
+PixelRect VolumeView::defaultRoi() const {
+    // A centred rectangle of the view's aspect covering 10 % of it.
+    const QSize v = pixelSize();
+    const int w = std::max(MinRoiSide, int(std::lround(v.width() * std::sqrt(0.1))));
+    const int h = std::max(MinRoiSide, int(std::lround(v.height() * std::sqrt(0.1))));
+    return {(v.width() - w) / 2, (v.height() - h) / 2, w, h};
+}
+
 void VolumeView::keyPressEvent(QKeyEvent* event) {
-    if (event->key() == Qt::Key_R)
+    switch (event->key()) {
+    case Qt::Key_R:
         emit resetCameraRequested();
-    else
+        break;
+    case Qt::Key_L:
+        emit roiChangeRequested(m_roi ? std::nullopt : std::optional<PixelRect>(m_lastRoi.value_or(defaultRoi())));
+        break;
+    default:
         QOpenGLWidget::keyPressEvent(event);
+    }
 }
 
 } // namespace fovea

@@ -1,8 +1,14 @@
 #pragma once
 
+#include "CpuRayCaster.h"
+#include "RenderController.h"
+
 #include <QImage>
 #include <QOpenGLWidget>
 #include <QPoint>
+#include <QRect>
+
+#include <optional>
 
 namespace fovea {
 
@@ -10,25 +16,42 @@ namespace fovea {
 // QApplication is constructed.
 void setDefaultSurfaceFormat();
 
-// The view: shows the last composed frame and turns the mouse into camera
-// motions with VTK's trackball bindings (left rotate, right drag or wheel
-// zoom, R reset). It renders nothing itself; the RenderController does.
-class VolumeView : public QOpenGLWidget {
+// The view: shows the last composed frame, the ROI outline and optionally
+// which pixels are full resolution, and turns the mouse into camera and ROI
+// motions. VTK's trackball bindings: left rotate, middle or Shift+left pan,
+// right drag or wheel zoom, R reset. The ROI lens: drag inside it to move it,
+// drag its edges or corners or Ctrl+wheel to resize it, L toggles it. Its GL
+// context runs the RenderController's context pass.
+class VolumeView : public QOpenGLWidget, public GlRunner {
     Q_OBJECT
   public:
     explicit VolumeView(QWidget* parent = nullptr);
 
     void setFrame(const QImage& frame);
-    // The last composed frame, for tests and screenshots.
+    // The last composed frame, for tests and screenshots (no outline).
     QImage lastFrame() const { return m_frame; }
     void setMessage(const QString& message);
     // The view size in device pixels, the size frames are rendered at.
     QSize pixelSize() const;
 
+    // The ROI in view pixels (top-left origin); none hides it.
+    void setRoi(std::optional<PixelRect> roi);
+    std::optional<PixelRect> roi() const { return m_roi; }
+    // Pixels to tint as full resolution (view-sized, non-zero = full), or none.
+    void setFullResolutionMask(const QImage& mask);
+    void setOverlayVisible(bool visible);
+    bool overlayVisible() const { return m_overlay; }
+
+    bool runInContext(const std::function<void()>& work) override;
+
   signals:
     void rotateRequested(double azimuthDegrees, double elevationDegrees);
     void zoomRequested(double factor);
+    void panRequested(double dxPixels, double dyPixels);
     void resetCameraRequested();
+    void roiChangeRequested(std::optional<fovea::PixelRect> roi);
+    void interactionStarted();
+    void interactionFinished();
     void pixelSizeChanged(QSize size);
     void frameShown();
 
@@ -42,10 +65,26 @@ class VolumeView : public QOpenGLWidget {
     void keyPressEvent(QKeyEvent* event) override;
 
   private:
+    enum Edge { None = 0, Left = 1, Right = 2, Top = 4, Bottom = 8, Inside = 16 };
+    int roiHit(QPointF pixel) const;
+    QPointF toPixels(QPointF widgetPos) const;
+    QRectF toWidget(PixelRect r) const;
+    void dragRoi(QPointF pixelDelta);
+    void scaleRoi(double factor);
+    PixelRect defaultRoi() const;
+    void updateCursor(QPointF pixel);
+
     QImage m_frame;
+    QImage m_mask;
     QString m_message;
-    QPoint m_lastPos;
+    std::optional<PixelRect> m_roi;
+    std::optional<PixelRect> m_lastRoi; // what L brings back
+    bool m_overlay = false;
+    QPointF m_lastPos;
+    QPointF m_roiDragRest; // sub-pixel remainder of ROI drags
     Qt::MouseButton m_dragButton = Qt::NoButton;
+    bool m_panning = false;
+    int m_roiDrag = None;
     bool m_frameDirty = false;
 };
 

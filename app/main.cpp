@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <utility>
 
 namespace {
 
@@ -84,7 +85,9 @@ int runWorkstation(int argc, char** argv, const GuiOptions& options) {
             exitCode = ExitBadInput;
             app.quit();
         });
-        QObject::connect(&window, &MainWindow::frameShown, &app, [&] {
+        QObject::connect(&window, &MainWindow::renderIdle, &app, [&, taken = false]() mutable {
+            if (std::exchange(taken, true))
+                return;
             // Let the window finish painting the docks around the view.
             QTimer::singleShot(200, &app, [&] {
                 const QString path = QFileInfo(options.screenshot).absoluteFilePath();

@@ -89,6 +89,20 @@ void dolly(Camera& camera, double factor) {
     camera.position = camera.focalPoint + (1.0 / factor) * (camera.position - camera.focalPoint);
 }
 
+void pan(Camera& camera, double dxPixels, double dyPixels, int viewHeight) {
+    const Vec3 forward = camera.directionOfProjection();
+    const Vec3 right = normalized(cross(forward, camera.viewUp));
+    const Vec3 up = cross(right, forward);
+    const double halfHeight =
+        camera.parallel ? camera.parallelScale
+                        : norm(camera.focalPoint - camera.position) *
+                              std::tan(0.5 * camera.viewAngle * std::numbers::pi / 180.0);
+    const double mmPerPixel = 2.0 * halfHeight / std::max(viewHeight, 1);
+    const Vec3 motion = (-dxPixels * mmPerPixel) * right + (dyPixels * mmPerPixel) * up;
+    camera.position = camera.position + motion;
+    camera.focalPoint = camera.focalPoint + motion;
+}
+
 void orthogonalizeViewUp(Camera& camera) {
     const Vec3 forward = camera.directionOfProjection();
     const Vec3 right = normalized(cross(forward, camera.viewUp));

@@ -59,5 +59,9 @@ void azimuth(Camera& camera, double degrees);   // about the view-up
 void elevation(Camera& camera, double degrees); // about the right axis
 void dolly(Camera& camera, double factor);      // > 1 moves closer
 void orthogonalizeViewUp(Camera& camera);
+// Moves position and focal point in the view plane so the scene follows a
+// drag of (dx, dy) pixels (right, down) in a view `viewHeight` pixels tall,
+// measured at the focal point's depth as vtkInteractorStyleTrackballCamera.
+void pan(Camera& camera, double dxPixels, double dyPixels, int viewHeight);
 
 } // namespace fovea

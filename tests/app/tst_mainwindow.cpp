@@ -1,5 +1,6 @@
 // The real MainWindow under Xvfb: opens the phantom, shows the CPU render of
-// the scene, and follows the window/level dock.
+// the scene in CPU-only mode, and follows the window/level dock. The hybrid
+// frame has its own suite (tst_hybridworkstation).
 #include "CpuSceneRenderer.h"
 #include "MainWindow.h"
 #include "VolumeLoader.h"
@@ -33,16 +34,23 @@ class TestMainWindow : public QObject {
         QSignalSpy shown(&window, &MainWindow::frameShown);
         window.openVolume("phantom:tiny");
         QVERIFY(shown.wait(60000));
+        auto* mode = window.findChild<QComboBox*>("renderModeCombo");
+        QVERIFY(mode);
+        mode->setCurrentIndex(mode->findData(int(RenderMode::Cpu)));
+        QTRY_COMPARE_WITH_TIMEOUT(window.scene().mode, RenderMode::Cpu, 10000);
 
         for (const char* name : {"mainWindow", "volumeView", "windowLevelDock", "levelSpinBox",
-                                 "widthSpinBox", "windowPresetCombo"}) {
+                                 "widthSpinBox", "windowPresetCombo", "renderingDock", "renderModeCombo",
+                                 "sampleDistanceSpinBox", "vramBudgetSpinBox", "contextScaleLabel",
+                                 "performanceDock", "fpsLabel", "contextMsLabel", "roiMsLabel",
+                                 "roiPercentLabel", "frameTimePlot"}) {
             QWidget* w = name == QByteArray("mainWindow") ? &window : window.findChild<QWidget*>(name);
             QVERIFY2(w, name);
             QCOMPARE(w->accessibleName(), QString(name));
         }
+        QTRY_COMPARE_WITH_TIMEOUT(window.view()->lastFrame(), expectedFrame(window.scene()), 60000);
         const QImage frame = window.view()->lastFrame();
         QCOMPARE(frame.size(), window.view()->pixelSize());
-        QCOMPARE(frame, expectedFrame(window.scene()));
 
         // Window/level: the frame follows the dock.
         auto* level = window.findChild<QDoubleSpinBox*>("levelSpinBox");
@@ -65,6 +73,7 @@ class TestMainWindow : public QObject {
         QVERIFY(shown.wait(60000));
         QJsonObject json = window.sceneJson();
         QCOMPARE(json["volume"].toString(), QString("phantom:tiny"));
+        json["mode"] = "cpu";
         json["tf"] = QJsonObject{{"window", QJsonObject{{"level", -500}, {"width", 1400}}}};
         window.setSceneJson(json);
         QCOMPARE(window.findChild<QDoubleSpinBox*>("levelSpinBox")->value(), -500.0);

@@ -6,3 +6,4 @@ fovea_add_test(NAME tst_cpuraycaster SOURCES tst_cpuraycaster.cpp LIBS fovea_ren
 fovea_add_test(NAME tst_referencerenderer SOURCES tst_referencerenderer.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_contextvolume SOURCES tst_contextvolume.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_glraycaster SOURCES tst_glraycaster.cpp LIBS fovea_render LABELS gl DISPLAY)
+fovea_add_test(NAME tst_fullresolutioncache SOURCES tst_fullresolutioncache.cpp LIBS fovea_render LABELS unit)

@@ -1,0 +1,235 @@
+// The hybrid frame in the real MainWindow under Xvfb (issue 6): the ROI's
+// pixels are the CPU's full-resolution render, pixels the ROI never covered
+// are the GPU context, what was computed is kept while the camera stands
+// still and dropped when it moves, both passes follow window/level, modes
+// switch, a saved scene comes back as the same frame, and the ROI border
+// shows no seam beyond the context's own error.
+#include "CpuSceneRenderer.h"
+#include "ImageCheck.h"
+#include "MainWindow.h"
+#include "VolumeLoader.h"
+#include "VolumeView.h"
+
+#include <QApplication>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QMouseEvent>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <cmath>
+
+using namespace fovea;
+
+namespace {
+
+constexpr int Timeout = 120000;
+
+QImage cpuFrame(const Scene& scene) {
+    Scene cpu = scene;
+    cpu.mode = RenderMode::Cpu;
+    cpu.raysPerPixel = 1;
+    cpu.stepFactor = 1;
+    return CpuSceneRenderer(loadVolume(scene.volume).volume).render(cpu).image;
+}
+
+bool sameRegion(const QImage& a, const QImage& b, PixelRect r) {
+    for (int y = r.y; y < r.y + r.height; ++y)
+        for (int x = r.x; x < r.x + r.width; ++x)
+            if (a.pixel(x, y) != b.pixel(x, y))
+                return false;
+    return true;
+}
+
+void send(QWidget* w, QEvent::Type type, QPoint pos, Qt::MouseButton button, Qt::MouseButtons buttons) {
+    QMouseEvent e(type, QPointF(pos), w->mapToGlobal(QPointF(pos)), button, buttons, Qt::NoModifier);
+    QApplication::sendEvent(w, &e);
+}
+
+void drag(QWidget* w, QPoint from, QPoint to, Qt::MouseButton button = Qt::LeftButton) {
+    send(w, QEvent::MouseButtonPress, from, button, button);
+    for (int i = 1; i <= 8; ++i)
+        send(w, QEvent::MouseMove, from + (to - from) * i / 8, Qt::NoButton, button);
+    send(w, QEvent::MouseButtonRelease, to, button, Qt::NoButton);
+}
+
+QPoint centre(PixelRect r) { return {r.x + r.width / 2, r.y + r.height / 2}; }
+
+} // namespace
+
+class TestHybridWorkstation : public QObject {
+    Q_OBJECT
+    std::unique_ptr<MainWindow> m_window;
+
+    MainWindow& window() { return *m_window; }
+    VolumeView* view() { return m_window->view(); }
+    bool waitIdle() {
+        QSignalSpy idle(m_window.get(), &MainWindow::renderIdle);
+        if (!m_window->controller()->isBusy())
+            QTest::qWait(50);
+        if (!m_window->controller()->isBusy())
+            return true;
+        return idle.wait(Timeout) || !m_window->controller()->isBusy();
+    }
+
+  private slots:
+    void initTestCase() { QCoreApplication::setOrganizationName("FoveaTests"); }
+
+    void init() {
+        m_window = std::make_unique<MainWindow>();
+        m_window->resize(1000, 640);
+        m_window->show();
+        QVERIFY(QTest::qWaitForWindowExposed(m_window.get()));
+        QSignalSpy loaded(m_window.get(), &MainWindow::volumeLoaded);
+        m_window->openVolume("phantom:tiny");
+        QVERIFY(loaded.wait(Timeout));
+        QTRY_VERIFY_WITH_TIMEOUT(m_window->controller()->contextScale().has_value(), Timeout);
+        QVERIFY(waitIdle());
+    }
+
+    void cleanup() { m_window.reset(); }
+
+    void roiPixelsAreTheCpuRenderAndTheRestIsTheContext() {
+        const Scene scene = window().scene();
+        QCOMPARE(scene.mode, RenderMode::Hybrid);
+        QVERIFY(scene.roi);
+        const PixelRect roi = *scene.roi;
+        const QImage frame = view()->lastFrame();
+        const QImage cpu = cpuFrame(scene);
+        const QImage context = window().controller()->contextImage();
+        QVERIFY(sameRegion(frame, cpu, roi));
+        QVERIFY(!sameRegion(frame, context, roi)); // the ROI really is CPU work (the passes differ slightly)
+        QVERIFY(sameRegion(frame, context, {0, 0, frame.width(), roi.y}));
+        QVERIFY(sameRegion(frame, context, {0, roi.y + roi.height, frame.width(), frame.height() - roi.y - roi.height}));
+        QCOMPARE(window().controller()->cache().heldPixels(), roi.area());
+    }
+
+    void aDraggedRoiGrowsTheSharpAreaAndComingBackCostsNothing() {
+        const PixelRect first = *window().scene().roi;
+        drag(view(), centre(first), centre(first) + QPoint(first.width / 2, 0));
+        QVERIFY(waitIdle());
+        const PixelRect second = *window().scene().roi;
+        QCOMPARE(second.x, first.x + first.width / 2);
+        const QImage frame = view()->lastFrame();
+        const QImage cpu = cpuFrame(window().scene());
+        QVERIFY(sameRegion(frame, cpu, second));
+        QVERIFY(sameRegion(frame, cpu, first)); // kept: the camera stood still
+        QCOMPARE(window().controller()->cache().heldPixels(), first.area() + int64_t(first.width / 2) * first.height);
+        const QImage context = window().controller()->contextImage();
+        QVERIFY(sameRegion(frame, context, {0, 0, first.x, frame.height()})); // never covered
+
+        const int64_t cpuPixels = window().controller()->cpuPixelsRendered();
+        drag(view(), centre(second), centre(second) - QPoint(first.width / 2, 0));
+        QVERIFY(waitIdle());
+        QCOMPARE(*window().scene().roi, first);
+        QCOMPARE(window().controller()->cpuPixelsRendered(), cpuPixels); // nothing redone
+        QCOMPARE(view()->lastFrame(), frame);
+    }
+
+    void rotatingClearsTheCache() {
+        const PixelRect roi = *window().scene().roi;
+        drag(view(), centre(roi), centre(roi) + QPoint(roi.width / 3, 0)); // widen the sharp area
+        QVERIFY(waitIdle());
+        QVERIFY(window().controller()->cache().heldPixels() > roi.area());
+        const QImage before = view()->lastFrame();
+        const PixelRect moved = *window().scene().roi;
+        drag(view(), {20, 20}, {60, 30}); // outside the ROI: rotate
+        QVERIFY(waitIdle());
+        QVERIFY(view()->lastFrame() != before);
+        QCOMPARE(window().controller()->cache().heldPixels(), moved.area());
+        const QImage frame = view()->lastFrame();
+        QVERIFY(sameRegion(frame, cpuFrame(window().scene()), moved));
+    }
+
+    void windowLevelChangesBothPasses() {
+        const QImage contextBefore = window().controller()->contextImage();
+        window().findChild<QDoubleSpinBox*>("levelSpinBox")->setValue(300);
+        QVERIFY(waitIdle());
+        QTRY_COMPARE_WITH_TIMEOUT(window().scene().tf.windowLevel()->level, 300.0, Timeout);
+        QVERIFY(waitIdle());
+        QVERIFY(window().controller()->contextImage() != contextBefore);
+        QVERIFY(sameRegion(view()->lastFrame(), cpuFrame(window().scene()), *window().scene().roi));
+    }
+
+    void modesSwitch() {
+        auto* mode = window().findChild<QComboBox*>("renderModeCombo");
+        mode->setCurrentIndex(mode->findData(int(RenderMode::Gpu)));
+        QVERIFY(waitIdle());
+        QCOMPARE(window().scene().mode, RenderMode::Gpu);
+        QCOMPARE(view()->lastFrame(), window().controller()->contextImage());
+        QVERIFY(!view()->roi()); // no lens in GPU-only mode
+
+        mode->setCurrentIndex(mode->findData(int(RenderMode::Cpu)));
+        QVERIFY(waitIdle());
+        QTRY_COMPARE_WITH_TIMEOUT(view()->lastFrame(), cpuFrame(window().scene()), Timeout);
+
+        mode->setCurrentIndex(mode->findData(int(RenderMode::Hybrid)));
+        QVERIFY(waitIdle());
+        QVERIFY(view()->roi());
+        QVERIFY(sameRegion(view()->lastFrame(), cpuFrame(window().scene()), *window().scene().roi));
+    }
+
+    void aSavedSceneComesBackAsTheSameFrame() {
+        const PixelRect roi = *window().scene().roi;
+        drag(view(), {30, 30}, {80, 50}); // a camera of its own
+        QVERIFY(waitIdle());
+        const QImage saved = view()->lastFrame();
+        QTemporaryDir dir;
+        const QString path = dir.filePath("scene.json");
+        QVERIFY(window().saveScene(path));
+        drag(view(), {30, 30}, {130, 90});
+        drag(view(), centre(roi), centre(roi) + QPoint(25, 10));
+        QVERIFY(waitIdle());
+        QVERIFY(view()->lastFrame() != saved);
+        QVERIFY(window().loadScene(path));
+        QVERIFY(waitIdle());
+        QCOMPARE(*window().scene().roi, roi);
+        QCOMPARE(view()->lastFrame(), saved);
+    }
+
+    void theRoiBorderShowsNoSeamBeyondTheContextError() {
+        // A context at half resolution or less: its own error is real.
+        auto* budget = window().findChild<QDoubleSpinBox*>("vramBudgetSpinBox");
+        auto* automatic = window().findChild<QWidget*>("vramBudgetAutoCheckBox");
+        QVERIFY(budget && automatic);
+        QJsonObject json = window().sceneJson();
+        json["vram_budget_mib"] = 0.1;
+        window().setSceneJson(json);
+        QTRY_VERIFY_WITH_TIMEOUT(window().controller()->contextScale() &&
+                                     window().controller()->contextScale()->factor < 0.7,
+                                 Timeout);
+        QVERIFY(waitIdle());
+        const PixelRect roi = *window().scene().roi;
+        const QImage frame = view()->lastFrame();
+        const QImage cpu = cpuFrame(window().scene());
+        const QImage context = window().controller()->contextImage();
+        auto grey = [](const QImage& img, int x, int y) { return double(qGray(img.pixel(x, y))); };
+        // Across the left and right borders: the composed frame's jump against
+        // the full-resolution image's own jump, and the context's error there.
+        double seam = 0, natural = 0, contextError = 0;
+        int n = 0;
+        for (int y = roi.y; y < roi.y + roi.height; ++y)
+            for (auto [inside, outside] : {std::pair{roi.x, roi.x - 1}, {roi.x + roi.width - 1, roi.x + roi.width}}) {
+                seam += std::abs(grey(frame, inside, y) - grey(frame, outside, y));
+                natural += std::abs(grey(cpu, inside, y) - grey(cpu, outside, y));
+                contextError += std::abs(grey(context, outside, y) - grey(cpu, outside, y));
+                ++n;
+            }
+        seam /= n;
+        natural /= n;
+        contextError /= n;
+        qInfo("across the ROI border: step %.2f, full-resolution step %.2f, context error %.2f (grey levels)", seam,
+              natural, contextError);
+        QVERIFY(contextError > 0.1); // the context really differs
+        QVERIFY(seam <= natural + contextError + 0.5);
+    }
+};
+
+int main(int argc, char** argv) {
+    setDefaultSurfaceFormat();
+    QApplication app(argc, argv);
+    TestHybridWorkstation test;
+    return QTest::qExec(&test, argc, argv);
+}
+#include "tst_hybridworkstation.moc"
