@@ -28,3 +28,7 @@ target_link_libraries(fovea_app
 add_executable(fovea main.cpp)
 target_link_libraries(fovea PRIVATE fovea_app fovea_warnings)
 install(TARGETS fovea RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The gaze plugins come with the program, and it finds the gaze interface
+# library (lib/fovea) relative to itself once installed.
+add_dependencies(fovea fovea_gaze_plugins)
+set_target_properties(fovea PROPERTIES INSTALL_RPATH "$ORIGIN/${FOVEA_BIN_TO_PRIVATE_LIBDIR}")

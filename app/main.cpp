@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <utility>
 
@@ -72,6 +73,13 @@ bool haveDisplay() {
     return !qEnvironmentVariableIsEmpty("DISPLAY") || !qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY");
 }
 
+bool wantsPointer(int argc, char** argv) {
+    for (int i = 2; i < argc; ++i)
+        if (std::strcmp(argv[i], "mouse") == 0)
+            return true;
+    return false;
+}
+
 int runWorkstation(int argc, char** argv, const GuiOptions& options) {
     setDefaultSurfaceFormat();
     QApplication app(argc, argv);
@@ -115,11 +123,14 @@ int main(int argc, char** argv) {
 
     const QString command = argc > 1 ? QString::fromLocal8Bit(argv[1]) : QString();
     if (command == "info" || command == "render" || command == "gaze") {
-        // The gpu and hybrid modes of `render` need a GL context, which takes
-        // a GUI application, which takes a display; the rest runs without one.
+        // `fovea gaze mouse` reads the pointer and the gpu and hybrid modes of
+        // `render` need a GL context: both take a GUI application, which
+        // takes a display. Everything else runs without one.
+        const bool gui = command == "render" || (command == "gaze" && wantsPointer(argc, argv));
         const std::unique_ptr<QCoreApplication> app =
-            command == "render" && haveDisplay() ? std::make_unique<QGuiApplication>(argc, argv)
-                                                 : std::make_unique<QCoreApplication>(argc, argv);
+            gui && haveDisplay()
+                ? std::make_unique<QGuiApplication>(argc, argv)
+                : std::make_unique<QCoreApplication>(argc, argv);
         const QStringList args = QCoreApplication::arguments().mid(2);
         if (command == "info")
             return runInfoCommand(args);

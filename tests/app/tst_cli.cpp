@@ -62,6 +62,10 @@ class TestCli : public QObject {
         QTest::newRow("render without out") << QStringList{"render", "scene.json"};
         QTest::newRow("render bad frames") << QStringList{"render", "s.json", "--out", "f.png", "--frames", "0"};
         QTest::newRow("gaze without source") << QStringList{"gaze"};
+        QTest::newRow("gaze two sources") << QStringList{"gaze", "mouse", "replay:x.csv"};
+        QTest::newRow("gaze zero seconds") << QStringList{"gaze", "mouse", "--seconds", "0"};
+        QTest::newRow("gaze bad seconds") << QStringList{"gaze", "mouse", "--seconds", "soon"};
+        QTest::newRow("gaze unknown option") << QStringList{"gaze", "mouse", "--hz", "60"};
     }
     void usageErrorsExitOne() {
         QFETCH(QStringList, args);
@@ -88,9 +92,72 @@ class TestCli : public QObject {
         // info has landed: a folder without series is bad input (tests/dicom/tst_info covers the rest).
         const QTemporaryDir noSeries;
         QCOMPARE(fovea({"info", noSeries.path()}, false).code, 2);
-        QCOMPARE(fovea({"gaze", "mouse"}, false).code, 3);
         const QString hybrid = writeScene("hybrid.json", R"({"volume": "phantom:tiny"})");
         QCOMPARE(fovea({"render", hybrid, "--out", m_dir.filePath("h.png")}, false).code, 3);
+    }
+
+    void gazeReplayPrintsJsonLines() {
+        QByteArray csv = "t,x,y,valid\n";
+        for (int i = 0; i < 20; ++i)
+            csv += QByteArray::number(i * 0.01) + ",0.25,0.75," + (i == 10 ? "0" : "1") + "\n";
+        const QString file = writeScene("walk.csv", csv);
+        const Run r = fovea({"gaze", "replay:" + file, "--seconds", "1"}, false);
+        QCOMPARE(r.code, 0);
+        QVERIFY2(r.err.isEmpty(), r.err.constData());
+        const QList<QByteArray> lines = r.out.trimmed().split('\n');
+        QCOMPARE(lines.size(), 20); // the replay ends before the second is up
+        double lastT = -1;
+        for (qsizetype i = 0; i < lines.size(); ++i) {
+            QJsonParseError error{};
+            const QJsonObject o = QJsonDocument::fromJson(lines[i], &error).object();
+            QCOMPARE(error.error, QJsonParseError::NoError);
+            QCOMPARE(o.keys(), (QStringList{"t", "valid", "x", "y"}));
+            QVERIFY(o["t"].isDouble() && o["x"].isDouble() && o["y"].isDouble() && o["valid"].isBool());
+            QVERIFY(o["t"].toDouble() >= lastT && o["t"].toDouble() < 1.0);
+            lastT = o["t"].toDouble();
+            QCOMPARE(o["x"].toDouble(), 0.25);
+            QCOMPARE(o["y"].toDouble(), 0.75);
+            QCOMPARE(o["valid"].toBool(), i != 10); // the invalid row holds the point
+        }
+    }
+
+    void gazeStopsAfterItsSeconds() {
+        const QString file = writeScene("long.csv", "t,x,y,valid\n0,0.5,0.5,1\n60,0.5,0.5,1\n");
+        const Run r = fovea({"gaze", "replay:" + file, "--seconds", "0.5"}, false);
+        QCOMPARE(r.code, 0);
+        QCOMPARE(r.out.count('\n'), 1);
+    }
+
+    void gazeReportsMalformedRowsAndGoesOn() {
+        const QString file = writeScene("bad.csv", "t,x,y,valid\n0,0.5,0.5,1\nnot,a,row\n0.01,0.5,0.5,1\n");
+        const Run r = fovea({"gaze", "replay:" + file, "--seconds", "1"}, false);
+        QCOMPARE(r.code, 0);
+        QCOMPARE(r.out.count('\n'), 2);
+        QVERIFY2(r.err.contains("line 3"), r.err.constData());
+    }
+
+    void gazeThatCannotOpenExitsTwo_data() {
+        QTest::addColumn<QStringList>("args");
+        QTest::newRow("missing replay file") << QStringList{"gaze", "replay:/no/such/walk.csv", "--seconds", "1"};
+        QTest::newRow("unknown scheme") << QStringList{"gaze", "tobii://localhost", "--seconds", "1"};
+        QTest::newRow("bad address") << QStringList{"gaze", "opengaze://", "--seconds", "1"};
+        QTest::newRow("mouse without display") << QStringList{"gaze", "mouse", "--seconds", "1"};
+    }
+    void gazeThatCannotOpenExitsTwo() {
+        QFETCH(QStringList, args);
+        const Run r = fovea(args, false);
+        QCOMPARE(r.code, 2);
+        QVERIFY(r.out.isEmpty());
+        QCOMPARE(r.err.count('\n'), 1); // one line says why
+    }
+
+    void gazeWithNothingListeningExitsTwo() {
+        // Port 1 (tcpmux) is privileged and practically never served.
+        const Run r = fovea({"gaze", "opengaze://127.0.0.1:1", "--seconds", "1"}, false);
+        QCOMPARE(r.code, 2);
+        QVERIFY(r.out.isEmpty());
+        QCOMPARE(r.err.count('\n'), 1);
+        QVERIFY2(r.err.contains("cannot open"), r.err.constData());
     }
 
     void renderCpuHeadless() {
