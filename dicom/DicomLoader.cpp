@@ -249,6 +249,13 @@ ValueMap decodeWithBestMap(const DicomSeries& series, SeriesDecoder& decoder, Vo
     const PassResult pass = decoder.run(first, &volume, progress, cancel);
     if (pass.exact)
         return first;
+    // Integral values spanning more than 16 bits (an integral slope > 1) may
+    // still be exact as the raw stored words under their shared rescale.
+    if (range.integral && range.commonRescale && pass.hi - pass.lo > 65535) {
+        const ValueMap raw = rawValueMap(series);
+        if (decoder.run(raw, &volume, progress, cancel).exact)
+            return raw;
+    }
     const ValueMap second = rangeValueMap(pass.lo, pass.hi, range.integral, warnings);
     decoder.run(second, &volume, progress, cancel);
     return second;

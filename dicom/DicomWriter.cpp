@@ -75,21 +75,49 @@ void check(OFCondition status, const std::string& what) {
 struct PixelEncoding {
     bool isSigned = true;
     int bitsStored = 16;
-    double intercept = 0;
+    double slope = 1, intercept = 0;
     uint16_t junk = 0; // set in the bits above BitsStored
 
+    double rawWord(double value) const { return (value - intercept) / slope; }
     uint16_t word(double value) const {
-        const long raw = std::lround(value - intercept);
+        const long raw = std::lround(rawWord(value));
         return uint16_t(uint16_t(raw) | junk);
     }
+    bool identity() const { return slope == 1 && intercept == 0; }
 };
+
+std::pair<double, double> valueRange(const Volume& v) {
+    const auto [lo, hi] = std::minmax_element(v.data(), v.data() + v.voxelCount());
+    return {v.valueMap.toValue(*lo), v.valueMap.toValue(*hi)};
+}
+
+// Every voxel must become a whole word in [0, 65535]: the writer makes test
+// data, and a value it rounded would make a round trip look wrong.
+PixelEncoding unsigned16For(const Volume& v, const DicomWriteOptions& o) {
+    PixelEncoding e;
+    e.isSigned = false;
+    e.slope = o.rescaleSlope;
+    e.intercept = o.rescaleIntercept;
+    if (!(e.slope > 0) || !std::isfinite(e.intercept))
+        throw InputError("the rescale slope must be positive and the intercept finite");
+    const auto [low, high] = valueRange(v);
+    if (e.rawWord(low) < -1e-9 || e.rawWord(high) > 65535 + 1e-9)
+        throw InputError("the volume's values do not fit 16 unsigned bits under the rescale");
+    for (int64_t i = 0; i < v.voxelCount(); ++i) {
+        const double raw = e.rawWord(v.valueMap.toValue(v.data()[i]));
+        if (std::abs(raw - std::round(raw)) > 1e-9)
+            throw InputError("a value of the volume is no whole multiple of the rescale slope");
+    }
+    return e;
+}
 
 PixelEncoding encodingFor(const Volume& v, const DicomWriteOptions& o) {
     PixelEncoding e;
     if (o.storage == DicomPixelStorage::Signed16)
         return e;
-    const auto [lo, hi] = std::minmax_element(v.data(), v.data() + v.voxelCount());
-    const double low = v.valueMap.toValue(*lo), high = v.valueMap.toValue(*hi);
+    if (o.storage == DicomPixelStorage::Unsigned16)
+        return unsigned16For(v, o);
+    const auto [low, high] = valueRange(v);
     if (high - low > 4095)
         throw InputError("the volume's range does not fit 12 unsigned bits");
     e.isSigned = false;
@@ -98,6 +126,8 @@ PixelEncoding encodingFor(const Volume& v, const DicomWriteOptions& o) {
     e.junk = isCompressed(o.syntax) ? 0 : 0xA000;
     return e;
 }
+
+bool isMr(const DicomWriteOptions& o) { return o.modality == DicomModality::MR; }
 
 struct SeriesIds {
     std::string study, series, frameOfReference;
@@ -111,7 +141,7 @@ void putCommon(DcmDataset& ds, const Volume& v, const DicomWriteOptions& o, cons
     ds.putAndInsertString(DCM_StudyInstanceUID, ids.study.c_str());
     ds.putAndInsertString(DCM_SeriesInstanceUID, ids.series.c_str());
     ds.putAndInsertString(DCM_FrameOfReferenceUID, ids.frameOfReference.c_str());
-    ds.putAndInsertString(DCM_Modality, "CT");
+    ds.putAndInsertString(DCM_Modality, isMr(o) ? "MR" : "CT");
     ds.putAndInsertString(DCM_SeriesDescription, o.description.c_str());
     ds.putAndInsertString(DCM_SeriesNumber, std::to_string(o.seriesNumber).c_str());
     ds.putAndInsertString(DCM_Manufacturer, "Fovea test-data writer");
@@ -123,6 +153,20 @@ void putCommon(DcmDataset& ds, const Volume& v, const DicomWriteOptions& o, cons
     ds.putAndInsertUint16(DCM_BitsStored, Uint16(e.bitsStored));
     ds.putAndInsertUint16(DCM_HighBit, Uint16(e.bitsStored - 1));
     ds.putAndInsertUint16(DCM_PixelRepresentation, e.isSigned ? 1 : 0);
+}
+
+// The MR Image module's required attributes: a 3D gradient-echo acquisition.
+void putMrAcquisition(DcmDataset& ds, const Volume& v) {
+    ds.putAndInsertString(DCM_ScanningSequence, "GR");
+    ds.putAndInsertString(DCM_SequenceVariant, "SP");
+    ds.putAndInsertString(DCM_ScanOptions, "");
+    ds.putAndInsertString(DCM_MRAcquisitionType, "3D");
+    ds.putAndInsertString(DCM_RepetitionTime, "8.1");
+    ds.putAndInsertString(DCM_EchoTime, "3.7");
+    ds.putAndInsertString(DCM_EchoTrainLength, "1");
+    ds.putAndInsertString(DCM_MagneticFieldStrength, "3");
+    ds.putAndInsertString(DCM_ImagedNucleus, "1H");
+    ds.putAndInsertString(DCM_SpacingBetweenSlices, decimal(v.spacing.z).c_str());
 }
 
 std::string orientationOf(const Volume& v) {
@@ -183,6 +227,16 @@ std::string fileName(const std::string& folder, const DicomWriteOptions& o, int 
     return (std::filesystem::path(folder) / (o.fileNamePrefix + buf)).string();
 }
 
+// CT always has a rescale (to HU); classic MR scanners write one only when
+// it is not the identity.
+void putClassicRescale(DcmDataset& ds, const DicomWriteOptions& o, const PixelEncoding& e) {
+    if (isMr(o) && e.identity())
+        return;
+    ds.putAndInsertString(DCM_RescaleIntercept, decimal(e.intercept).c_str());
+    ds.putAndInsertString(DCM_RescaleSlope, decimal(e.slope).c_str());
+    ds.putAndInsertString(DCM_RescaleType, isMr(o) ? "US" : "HU");
+}
+
 std::vector<std::string> writeSlices(const Volume& v, const std::string& folder, const DicomWriteOptions& o,
                                      const SeriesIds& ids, const PixelEncoding& e) {
     std::vector<std::string> written;
@@ -193,7 +247,9 @@ std::vector<std::string> writeSlices(const Volume& v, const std::string& folder,
         DcmFileFormat file;
         DcmDataset& ds = *file.getDataset();
         putCommon(ds, v, o, ids, e);
-        ds.putAndInsertString(DCM_SOPClassUID, UID_CTImageStorage);
+        if (isMr(o))
+            putMrAcquisition(ds, v);
+        ds.putAndInsertString(DCM_SOPClassUID, isMr(o) ? UID_MRImageStorage : UID_CTImageStorage);
         ds.putAndInsertString(DCM_SOPInstanceUID, newUid(SITE_INSTANCE_UID_ROOT).c_str());
         ds.putAndInsertString(DCM_ImageType, "ORIGINAL\\PRIMARY\\AXIAL");
         ds.putAndInsertString(DCM_InstanceNumber, std::to_string(k + 1).c_str());
@@ -202,9 +258,7 @@ std::vector<std::string> writeSlices(const Volume& v, const std::string& folder,
         ds.putAndInsertString(DCM_ImageOrientationPatient, orientationOf(v).c_str());
         ds.putAndInsertString(DCM_PixelSpacing, decimals({v.spacing.y, v.spacing.x}).c_str());
         ds.putAndInsertString(DCM_SliceThickness, decimal(v.spacing.z).c_str());
-        ds.putAndInsertString(DCM_RescaleIntercept, decimal(e.intercept).c_str());
-        ds.putAndInsertString(DCM_RescaleSlope, "1");
-        ds.putAndInsertString(DCM_RescaleType, "HU");
+        putClassicRescale(ds, o, e);
         const std::vector<uint16_t> words = sliceWords(v, k, 1, e);
         check(ds.putAndInsertUint16Array(DCM_PixelData, words.data(), Uint32(words.size())), "pixel data");
         written.push_back(fileName(folder, o, numbers[size_t(k)]));
@@ -213,10 +267,69 @@ std::vector<std::string> writeSlices(const Volume& v, const std::string& folder,
     return written;
 }
 
+constexpr const char* EnhancedImageType = "ORIGINAL\\PRIMARY\\VOLUME\\NONE";
+
 DcmItem* newItem(DcmItem& parent, const DcmTagKey& sequence) {
     DcmItem* item = nullptr;
     check(parent.findOrCreateSequenceItem(sequence, item, -2), "functional group");
     return item;
+}
+
+void putPixelValueTransformation(DcmItem& group, const DicomWriteOptions& o, const PixelEncoding& e) {
+    DcmItem* transform = newItem(group, DCM_PixelValueTransformationSequence);
+    transform->putAndInsertString(DCM_RescaleIntercept, decimal(e.intercept).c_str());
+    transform->putAndInsertString(DCM_RescaleSlope, decimal(e.slope).c_str());
+    transform->putAndInsertString(DCM_RescaleType, isMr(o) ? "US" : "HU");
+}
+
+// What Philips and others add to Enhanced MR: the same linear map to
+// "real world" values, in arbitrary units. The loader uses the rescale.
+void putRealWorldValueMapping(DcmItem& group, const PixelEncoding& e) {
+    DcmItem* mapping = newItem(group, DCM_RealWorldValueMappingSequence);
+    mapping->putAndInsertString(DCM_LUTExplanation, "Fovea phantom intensity");
+    mapping->putAndInsertString(DCM_LUTLabel, "FOVEA_MR");
+    mapping->putAndInsertUint16(DCM_RealWorldValueFirstValueMapped, 0);
+    mapping->putAndInsertUint16(DCM_RealWorldValueLastValueMapped, 65535);
+    mapping->putAndInsertFloat64(DCM_RealWorldValueIntercept, e.intercept);
+    mapping->putAndInsertFloat64(DCM_RealWorldValueSlope, e.slope);
+    DcmItem* units = newItem(*mapping, DCM_MeasurementUnitsCodeSequence);
+    units->putAndInsertString(DCM_CodeValue, "1");
+    units->putAndInsertString(DCM_CodingSchemeDesignator, "UCUM");
+    units->putAndInsertString(DCM_CodeMeaning, "no units");
+}
+
+// Shared Functional Groups: orientation, pixel measures and (unless per
+// frame) the rescale, as scanners write them.
+void putSharedGroups(DcmDataset& ds, const Volume& v, const DicomWriteOptions& o, const PixelEncoding& e) {
+    DcmItem* shared = newItem(ds, DCM_SharedFunctionalGroupsSequence);
+    newItem(*shared, DCM_PlaneOrientationSequence)
+        ->putAndInsertString(DCM_ImageOrientationPatient, orientationOf(v).c_str());
+    DcmItem* measures = newItem(*shared, DCM_PixelMeasuresSequence);
+    measures->putAndInsertString(DCM_PixelSpacing, decimals({v.spacing.y, v.spacing.x}).c_str());
+    measures->putAndInsertString(DCM_SliceThickness, decimal(v.spacing.z).c_str());
+    if (isMr(o)) {
+        newItem(*shared, DCM_MRImageFrameTypeSequence)->putAndInsertString(DCM_FrameType, EnhancedImageType);
+        putRealWorldValueMapping(*shared, e);
+    }
+    if (!o.perFrameRescale)
+        putPixelValueTransformation(*shared, o, e);
+}
+
+// Per-frame Functional Groups: where each frame is (and, if asked, its rescale).
+void putPerFrameGroups(DcmDataset& ds, const Volume& v, const DicomWriteOptions& o, const PixelEncoding& e) {
+    for (int64_t k = 0; k < v.dims().z; ++k) {
+        DcmItem* frame = newItem(ds, DCM_PerFrameFunctionalGroupsSequence);
+        DcmItem* content = newItem(*frame, DCM_FrameContentSequence);
+        content->putAndInsertString(DCM_StackID, "1");
+        content->putAndInsertUint32(DCM_InStackPositionNumber, Uint32(k + 1));
+        const Uint32 index[2] = {1, Uint32(k + 1)};
+        content->putAndInsertUint32Array(DCM_DimensionIndexValues, index, 2);
+        const Vec3 p = slicePosition(v, o, k);
+        newItem(*frame, DCM_PlanePositionSequence)
+            ->putAndInsertString(DCM_ImagePositionPatient, decimals({p.x, p.y, p.z}).c_str());
+        if (o.perFrameRescale)
+            putPixelValueTransformation(*frame, o, e);
+    }
 }
 
 std::vector<std::string> writeEnhanced(const Volume& v, const std::string& folder, const DicomWriteOptions& o,
@@ -224,27 +337,15 @@ std::vector<std::string> writeEnhanced(const Volume& v, const std::string& folde
     DcmFileFormat file;
     DcmDataset& ds = *file.getDataset();
     putCommon(ds, v, o, ids, e);
-    ds.putAndInsertString(DCM_SOPClassUID, UID_EnhancedCTImageStorage);
+    if (isMr(o))
+        putMrAcquisition(ds, v);
+    ds.putAndInsertString(DCM_SOPClassUID, isMr(o) ? UID_EnhancedMRImageStorage : UID_EnhancedCTImageStorage);
     ds.putAndInsertString(DCM_SOPInstanceUID, newUid(SITE_INSTANCE_UID_ROOT).c_str());
-    ds.putAndInsertString(DCM_ImageType, "ORIGINAL\\PRIMARY\\VOLUME\\NONE");
+    ds.putAndInsertString(DCM_ImageType, EnhancedImageType);
     ds.putAndInsertString(DCM_InstanceNumber, "1");
     ds.putAndInsertString(DCM_NumberOfFrames, std::to_string(v.dims().z).c_str());
-    DcmItem* shared = newItem(ds, DCM_SharedFunctionalGroupsSequence);
-    newItem(*shared, DCM_PlaneOrientationSequence)
-        ->putAndInsertString(DCM_ImageOrientationPatient, orientationOf(v).c_str());
-    DcmItem* measures = newItem(*shared, DCM_PixelMeasuresSequence);
-    measures->putAndInsertString(DCM_PixelSpacing, decimals({v.spacing.y, v.spacing.x}).c_str());
-    measures->putAndInsertString(DCM_SliceThickness, decimal(v.spacing.z).c_str());
-    DcmItem* transform = newItem(*shared, DCM_PixelValueTransformationSequence);
-    transform->putAndInsertString(DCM_RescaleIntercept, decimal(e.intercept).c_str());
-    transform->putAndInsertString(DCM_RescaleSlope, "1");
-    transform->putAndInsertString(DCM_RescaleType, "HU");
-    for (int64_t k = 0; k < v.dims().z; ++k) {
-        DcmItem* frame = newItem(ds, DCM_PerFrameFunctionalGroupsSequence);
-        const Vec3 p = slicePosition(v, o, k);
-        newItem(*frame, DCM_PlanePositionSequence)
-            ->putAndInsertString(DCM_ImagePositionPatient, decimals({p.x, p.y, p.z}).c_str());
-    }
+    putSharedGroups(ds, v, o, e);
+    putPerFrameGroups(ds, v, o, e);
     const std::vector<uint16_t> words = sliceWords(v, 0, v.dims().z, e);
     check(ds.putAndInsertUint16Array(DCM_PixelData, words.data(), Uint32(words.size())), "pixel data");
     const std::string path = fileName(folder, o, 1);

@@ -6,6 +6,7 @@
 
 #include <QTest>
 
+#include <algorithm>
 #include <cmath>
 
 namespace fovea::test {
@@ -20,6 +21,37 @@ inline Volume smallPhantom(int64_t slices = 64) {
     v.direction = tiny.direction;
     v.valueMap = tiny.valueMap;
     return v;
+}
+
+// An MR-like volume cut from the small phantom: 16-bit scanner words
+// w = clamp((HU + 1000) x 30, 0, 65535), above 32767 in bone, with data
+// values slope x w + intercept (stored as w - 32768 under the matching map).
+inline Volume mrPhantom(int64_t slices = 16, double slope = 1.0, double intercept = 0.0) {
+    Volume v = smallPhantom(slices);
+    for (int64_t i = 0; i < v.voxelCount(); ++i) {
+        const double word = std::clamp((v.valueMap.toValue(v.data()[i]) + 1000.0) * 30.0, 0.0, 65535.0);
+        v.data()[i] = int16_t(word - 32768.0);
+    }
+    v.valueMap = {slope, intercept + slope * 32768.0};
+    return v;
+}
+
+struct ValueStats {
+    double min = 0, max = 0, mean = 0;
+};
+
+// Min, max and mean of the mapped values.
+inline ValueStats mappedStats(const Volume& v) {
+    ValueStats s{1e300, -1e300, 0};
+    double sum = 0;
+    for (int64_t i = 0; i < v.voxelCount(); ++i) {
+        const double value = v.valueMap.toValue(v.data()[i]);
+        s.min = std::min(s.min, value);
+        s.max = std::max(s.max, value);
+        sum += value;
+    }
+    s.mean = sum / double(v.voxelCount());
+    return s;
 }
 
 inline bool near(Vec3 a, Vec3 b, double tolerance = 1e-6) { return norm(a - b) <= tolerance; }

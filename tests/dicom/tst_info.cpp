@@ -155,6 +155,37 @@ class TestInfo : public QObject {
         QCOMPARE(r.json["loaded"]["mean"].toDouble(), 15.0); // (-1000 + 1120) / 8
     }
 
+    // MR (classic series and one Enhanced MR object) with 16-bit words above
+    // 32767: modality MR, and min/max/mean in mapped values, unclipped.
+    void mrIsReportedAsMr_data() {
+        QTest::addColumn<bool>("multiFrame");
+        QTest::newRow("MR Image Storage") << false;
+        QTest::newRow("Enhanced MR Image Storage") << true;
+    }
+    void mrIsReportedAsMr() {
+        QFETCH(bool, multiFrame);
+        const Volume mr = mrPhantom(8);
+        const QString folder = m_dir.filePath(multiFrame ? "enhanced-mr" : "classic-mr");
+        DicomWriteOptions options;
+        options.modality = DicomModality::MR;
+        options.storage = DicomPixelStorage::Unsigned16;
+        options.multiFrame = multiFrame;
+        writeDicomSeries(mr, folder.toStdString(), options);
+        const Run r = info({folder});
+        QCOMPARE(r.code, 0);
+        QCOMPARE(r.json["series"].toArray().size(), 1);
+        QCOMPARE(r.json["series"][0]["modality"].toString(), QString("MR"));
+        QCOMPARE(r.json["series"][0]["files"].toInt(), multiFrame ? 1 : 8);
+        const QJsonObject loaded = r.json["loaded"].toObject();
+        QCOMPARE(loaded["dims"].toArray(), (QJsonArray{64, 64, 8}));
+        const ValueStats want = mappedStats(mr);
+        QVERIFY(want.max > 32767);
+        QCOMPARE(loaded["min"].toDouble(), want.min);
+        QCOMPARE(loaded["max"].toDouble(), want.max);
+        QVERIFY(std::abs(loaded["mean"].toDouble() - want.mean) < 1e-9 * want.mean);
+        QVERIFY(loaded["warnings"].toArray().isEmpty());
+    }
+
     void usageErrorsExitOne() {
         QCOMPARE(info({}).code, 1);
         QCOMPARE(info({"a", "b"}).code, 1);
