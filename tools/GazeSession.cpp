@@ -7,7 +7,8 @@ GazeSession::GazeSession(QObject* parent) : QObject(parent) {}
 GazeSession::~GazeSession() { stop(); }
 
 GazeSource::State GazeSession::state() const {
-    return m_source ? m_source->state() : GazeSource::State::Closed;
+    const GazeSource* source = m_source.data(); // read once: a QPointer may turn null
+    return source ? source->state() : GazeSource::State::Closed;
 }
 
 bool GazeSession::start(const QString& source) {
