@@ -3,6 +3,7 @@
 #include "ContextBudget.h"
 #include "ContextPass.h"
 #include "CpuSceneRenderer.h"
+#include "FullResolutionCache.h"
 #include "Scene.h"
 #include "VolumeLoader.h"
 
@@ -11,9 +12,11 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QPainter>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <optional>
 #include <vector>
 
@@ -30,6 +33,7 @@ double elapsedMs(const QElapsedTimer& t) { return double(t.nsecsElapsed()) / 1e6
 
 struct RenderOptions {
     int frames = 1;
+    bool overlay = false;
     std::optional<double> vramBudgetMiB;
 };
 
@@ -120,6 +124,66 @@ FrameReport renderGpu(const Scene& scene, const LoadedVolume& loaded, const Rend
     return report;
 }
 
+// The ROI outline and a green tint on the full-resolution pixels, as the
+// workstation's overlay draws them.
+void drawOverlay(QImage& image, PixelRect roi) {
+    QPainter painter(&image);
+    painter.fillRect(QRect(roi.x, roi.y, roi.width, roi.height), QColor(0, 255, 80, 70));
+    painter.setPen(QPen(QColor(255, 200, 0), 1.5, Qt::DashLine));
+    painter.drawRect(QRectF(roi.x + 0.5, roi.y + 0.5, roi.width - 1, roi.height - 1));
+}
+
+// Both passes, one after the other (on llvmpipe the "GPU" is these same
+// cores, so running them side by side would only blur the split): the
+// context over the whole view, then the ROI at full resolution with the
+// lens TF when there is one, composed over it.
+FrameReport renderHybrid(const Scene& scene, const LoadedVolume& loaded, const RenderOptions& options,
+                         QElapsedTimer& prepareTimer) {
+    OffscreenGl gl;
+    const GlLimits limits = queryGlLimits();
+    const Volume& volume = *loaded.volume;
+    ContextPass pass(loaded.volume);
+    pass.build(sceneBudgetBytes(scene, limits, options.vramBudgetMiB), limits.maxTexture3D);
+    pass.setTransferFunction(scene.tf);
+    const Camera camera = sceneCamera(scene, volume);
+    const RayCastSettings gpuSettings = contextSettings(scene, volume);
+    const int w = scene.viewportWidth, h = scene.viewportHeight;
+    pass.render(camera, w, h, gpuSettings); // upload and shader compile: preparation
+    const MinMaxBlocks blocks(volume);
+    const PreparedTransferFunction roiTf(scene.lensTf.value_or(scene.tf), volume, blocks);
+    const PixelRect roi = scene.roi ? clipToView(*scene.roi, w, h) : PixelRect{};
+    FrameReport report;
+    report.msPrepare = elapsedMs(prepareTimer);
+
+    std::vector<double> totals, contexts, rois;
+    std::vector<uint8_t> full(size_t(w) * size_t(h) * 4);
+    for (int i = 0; i < options.frames; ++i) {
+        QElapsedTimer frameTimer;
+        frameTimer.start();
+        contexts.push_back(pass.render(camera, w, h, gpuSettings));
+        report.image = pass.readFrame();
+        QElapsedTimer roiTimer;
+        roiTimer.start();
+        CpuRayCaster(volume, blocks).render(camera, w, h, roi, roiTf, sceneSettings(scene, volume), full.data(),
+                                            int64_t(w) * 4);
+        for (int y = roi.y; y < roi.y + roi.height; ++y)
+            std::memcpy(report.image.scanLine(y) + size_t(roi.x) * 4, &full[(size_t(y) * size_t(w) + size_t(roi.x)) * 4],
+                        size_t(roi.width) * 4);
+        rois.push_back(elapsedMs(roiTimer));
+        totals.push_back(elapsedMs(frameTimer));
+    }
+    for (const QString& warning : pass.warnings())
+        printError("render", warning);
+    if (options.overlay && roi.area() > 0)
+        drawOverlay(report.image, roi);
+    report.msTotal = median(totals);
+    report.msContext = median(contexts);
+    report.msRoi = median(rois);
+    report.roiPixels = roi.area();
+    report.context = pass.scale();
+    return report;
+}
+
 int parseOptions(QCommandLineParser& parser, const QStringList& args, RenderOptions& options) {
     parser.setApplicationDescription("Render one frame of a scene file headless.");
     parser.addPositionalArgument("scene", "Scene file (JSON).");
@@ -134,6 +198,7 @@ int parseOptions(QCommandLineParser& parser, const QStringList& args, RenderOpti
         printError("render", "--out FRAME.png is required");
         return ExitUsage;
     }
+    options.overlay = parser.isSet("overlay");
     bool ok = false;
     options.frames = parser.value("frames").toInt(&ok);
     if (!ok || options.frames < 1 || options.frames > 10000) {
@@ -165,15 +230,12 @@ int runRenderCommand(const QStringList& args) {
         const Scene scene = Scene::load(parser.positionalArguments().first(), &unknown);
         for (const QString& key : unknown)
             printError("render", QStringLiteral("ignoring unknown scene key \"%1\"").arg(key));
-        if (scene.mode == RenderMode::Hybrid) {
-            printError("render", "mode \"hybrid\" is not yet available; this build renders \"cpu\" and \"gpu\"");
-            return ExitNotAvailable;
-        }
         const LoadedVolume loaded = loadVolume(scene.volume);
         for (const QString& w : loaded.warnings)
             printError("render", w);
-        const FrameReport report = scene.mode == RenderMode::Cpu ? renderCpu(scene, loaded, options, prepareTimer)
-                                                                 : renderGpu(scene, loaded, options, prepareTimer);
+        const FrameReport report = scene.mode == RenderMode::Cpu   ? renderCpu(scene, loaded, options, prepareTimer)
+                                   : scene.mode == RenderMode::Gpu ? renderGpu(scene, loaded, options, prepareTimer)
+                                                                   : renderHybrid(scene, loaded, options, prepareTimer);
         const QString outPath = parser.value("out");
         if (!report.image.convertToFormat(QImage::Format_RGB888).save(outPath, "PNG")) {
             printError("render", QStringLiteral("cannot write %1").arg(outPath));

@@ -131,13 +131,13 @@ void GlRayCaster::compile(const QString& fragmentSource) {
 }
 
 void GlRayCaster::allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h,
-                             int d) {
+                             int d, bool linear) {
     if (texture)
         m_gl->glDeleteTextures(1, &texture);
     m_gl->glGenTextures(1, &texture);
     m_gl->glBindTexture(GL_TEXTURE_3D, texture);
     for (GLenum p : {GLenum(GL_TEXTURE_MIN_FILTER), GLenum(GL_TEXTURE_MAG_FILTER)})
-        m_gl->glTexParameteri(GL_TEXTURE_3D, p, GL_NEAREST);
+        m_gl->glTexParameteri(GL_TEXTURE_3D, p, linear ? GL_LINEAR : GL_NEAREST);
     for (GLenum p : {GLenum(GL_TEXTURE_WRAP_S), GLenum(GL_TEXTURE_WRAP_T), GLenum(GL_TEXTURE_WRAP_R)})
         m_gl->glTexParameteri(GL_TEXTURE_3D, p, GL_CLAMP_TO_EDGE);
     m_gl->glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
@@ -170,14 +170,14 @@ void GlRayCaster::uploadVolume(const Volume& volume, int64_t slabBytes) {
                           .arg(maxTexture)
                           .toStdString());
     m_textureBytes = 0;
-    allocate3D(m_volumeTexture, GL_R16I, GL_RED_INTEGER, GL_SHORT, int(d.x), int(d.y), int(d.z));
+    allocate3D(m_volumeTexture, GL_R16_SNORM, GL_RED, GL_SHORT, int(d.x), int(d.y), int(d.z), true);
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
     const int64_t sliceBytes = d.x * d.y * 2;
     const int64_t slab = std::clamp<int64_t>(slabBytes / sliceBytes, 1, d.z);
     for (int64_t z = 0; z < d.z; z += slab) {
         const int64_t depth = std::min(slab, d.z - z);
         m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, GLint(z), GLsizei(d.x), GLsizei(d.y), GLsizei(depth),
-                              GL_RED_INTEGER, GL_SHORT, volume.data() + z * d.x * d.y);
+                              GL_RED, GL_SHORT, volume.data() + z * d.x * d.y);
     }
     if (m_gl->glGetError() == GL_OUT_OF_MEMORY) {
         m_gl->glDeleteTextures(1, &m_volumeTexture);
@@ -207,7 +207,7 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
 
     const Dims bd = tf.emptySpace.blockDims();
     const std::vector<uint32_t> packed = packDistances(tf.emptySpace);
-    allocate3D(m_distanceTexture, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, int(bd.x), int(bd.y), int(bd.z));
+    allocate3D(m_distanceTexture, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, int(bd.x), int(bd.y), int(bd.z), false);
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, GLsizei(bd.x), GLsizei(bd.y), GLsizei(bd.z),
                           GL_RG_INTEGER, GL_UNSIGNED_INT, packed.data());
@@ -254,6 +254,7 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     vec3("yStepWorld", rays.yStep());
     m_gl->glUniform1i(location("parallelProjection"), camera.parallel ? 1 : 0);
     m_gl->glUniform3i(location("dims"), GLint(m_dims.x), GLint(m_dims.y), GLint(m_dims.z));
+    m_gl->glUniform3f(location("inverseDims"), 1.0f / float(m_dims.x), 1.0f / float(m_dims.y), 1.0f / float(m_dims.z));
     m_gl->glUniform1i(location("tableLast"), m_tableLast);
     m_gl->glUniform1f(location("storedMin"), m_storedMin);
     m_gl->glUniform1i(location("skipping"), s.emptySpaceSkipping ? 1 : 0);

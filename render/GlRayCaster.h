@@ -15,8 +15,9 @@ class QOpenGLFunctions_3_3_Core;
 
 namespace fovea {
 
-// The GL half of the context pass: one volume as an exact integer 3-D
-// texture (R16I, every int16 including -32768), the step-corrected
+// The GL half of the context pass: one volume as a 16-bit signed normalised
+// 3-D texture (R16_SNORM: every int16 exact, except -32768, which reads as
+// -32767), filtered trilinearly by the texture unit, the step-corrected
 // classification table as a buffer texture, the octant distance map as a
 // block texture, and a fragment shader that marches each pixel's ray exactly
 // as the CPU pass does (resources/shaders/raycast.frag). Every call needs the
@@ -54,7 +55,7 @@ class GlRayCaster {
 
   private:
     void compile(const QString& fragmentSource);
-    void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d);
+    void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d, bool linear);
     void ensureFrame(int width, int height);
     void setUniforms(const Camera& camera, int width, int height, const RayCastSettings& settings);
     void release();

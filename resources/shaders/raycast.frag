@@ -1,17 +1,18 @@
 #version 330 core
 // The context pass of DESIGN.md's optical model, step for step the CPU
 // pass's marchScalar (render/RayMarch.cpp): samples at t_k = k * dt from the
-// ray origin, trilinear in index space from exact integer texels, the shared
+// ray origin, trilinear in index space (the texture unit's filter), the shared
 // classification table read with linear interpolation, opacity corrected for
 // the step on upload, front-to-back compositing, early termination, and the
 // same octant distance map for exact empty-space skipping.
 
-uniform isampler3D volumeTexture;   // stored values, R16I
+uniform sampler3D volumeTexture;    // stored values / 32767, R16_SNORM, linear
 uniform usampler3D distanceTexture; // per block: 8 octant distances, RG32UI
 uniform samplerBuffer tableTexture; // per stored value: opacity, r, g, b
 uniform int tableLast;
 uniform float storedMin;
 uniform ivec3 dims;
+uniform vec3 inverseDims;
 uniform bool skipping;
 uniform float dt;
 uniform float opaque;
@@ -95,24 +96,10 @@ int skipEmptyBox(IndexRay ray, ivec3 cell, int dist, int k) {
     return max(k + 1, kExit >= float(ray.kEnd) ? ray.kEnd + 1 : int(kExit) + 1);
 }
 
-float trilinear(ivec3 cell, vec3 f) {
-    ivec3 upper = dims - 1;
-    ivec3 c1 = min(cell + 1, upper);
-    float v000 = float(texelFetch(volumeTexture, cell, 0).r);
-    float v100 = float(texelFetch(volumeTexture, ivec3(c1.x, cell.y, cell.z), 0).r);
-    float v010 = float(texelFetch(volumeTexture, ivec3(cell.x, c1.y, cell.z), 0).r);
-    float v110 = float(texelFetch(volumeTexture, ivec3(c1.x, c1.y, cell.z), 0).r);
-    float v001 = float(texelFetch(volumeTexture, ivec3(cell.x, cell.y, c1.z), 0).r);
-    float v101 = float(texelFetch(volumeTexture, ivec3(c1.x, cell.y, c1.z), 0).r);
-    float v011 = float(texelFetch(volumeTexture, ivec3(cell.x, c1.y, c1.z), 0).r);
-    float v111 = float(texelFetch(volumeTexture, c1, 0).r);
-    float c00 = v000 + f.x * (v100 - v000);
-    float c10 = v010 + f.x * (v110 - v010);
-    float c01 = v001 + f.x * (v101 - v001);
-    float c11 = v011 + f.x * (v111 - v011);
-    float c0 = c00 + f.y * (c10 - c00);
-    float c1v = c01 + f.y * (c11 - c01);
-    return c0 + f.z * (c1v - c0);
+// Trilinear in index space by the texture unit: the texel centres of the
+// R16_SNORM texture sit at (i + 0.5) / n, so sample position p maps there.
+float trilinear(vec3 p) {
+    return texture(volumeTexture, (p + 0.5) * inverseDims).r * 32767.0;
 }
 
 vec4 march(IndexRay ray) {
@@ -120,19 +107,22 @@ vec4 march(IndexRay ray) {
     int octant = octantOf(ray.d);
     vec3 upper = vec3(dims - 1);
     ivec3 cellMax = max(dims - 2, ivec3(0));
+    ivec3 visibleBlock = ivec3(-1);
     for (int k = ray.kBegin; k <= ray.kEnd;) {
         float t = float(k) * dt;
         vec3 p = clamp(ray.o + t * ray.d, vec3(0.0), upper);
         ivec3 cell = min(ivec3(p), cellMax);
-        vec3 f = p - vec3(cell);
-        if (skipping) {
+        // A visible block is looked up once, not at each of its samples.
+        ivec3 block = cell >> BlockShift;
+        if (skipping && block != visibleBlock) {
             int dist = clearDistance(cell, octant);
             if (dist > 0) {
                 k = skipEmptyBox(ray, cell, dist, k);
                 continue;
             }
+            visibleBlock = block;
         }
-        float u = max(trilinear(cell, f) - storedMin, 0.0);
+        float u = max(trilinear(p) - storedMin, 0.0);
         int i = max(min(int(u), tableLast - 1), 0);
         float w = u - float(i);
         vec4 e0 = texelFetch(tableTexture, i);

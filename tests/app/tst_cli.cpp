@@ -88,12 +88,15 @@ class TestCli : public QObject {
         QCOMPARE(fovea({"phantom:tiny"}, false).code, 2);
     }
 
-    void notYetAvailableExitsThree() {
+    void glModesWithoutADisplaySaySo() {
         // info has landed: a folder without series is bad input (tests/dicom/tst_info covers the rest).
         const QTemporaryDir noSeries;
         QCOMPARE(fovea({"info", noSeries.path()}, false).code, 2);
+        // hybrid (the default mode) and gpu need GL, which needs a display.
         const QString hybrid = writeScene("hybrid.json", R"({"volume": "phantom:tiny"})");
-        QCOMPARE(fovea({"render", hybrid, "--out", m_dir.filePath("h.png")}, false).code, 3);
+        const Run r = fovea({"render", hybrid, "--out", m_dir.filePath("h.png")}, false);
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("display"), r.err.constData());
     }
 
     void gazeReplayPrintsJsonLines() {

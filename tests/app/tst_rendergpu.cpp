@@ -87,6 +87,36 @@ class TestRenderGpu : public QObject {
         QCOMPARE(fovea({"render", scene, "--out", m_dir.filePath("d.png"), "--vram-budget", "-3"}).code, 1);
     }
 
+    void hybridModeComposesTheRoiOverTheContext() {
+        const QByteArray base = R"({"volume": "phantom:tiny", "viewport": [200, 150], "roi": [50, 40, 80, 60], )";
+        const QString hybrid = writeScene("hybrid.json", base + R"("mode": "hybrid", "vram_budget_mib": 0.1})");
+        const QString gpu = writeScene("ctx.json", base + R"("mode": "gpu", "vram_budget_mib": 0.1})");
+        const QString cpu = writeScene("full.json", base + R"("mode": "cpu"})");
+        const QString out = m_dir.filePath("hybrid.png"), gpuOut = m_dir.filePath("ctx.png"),
+                      cpuOut = m_dir.filePath("full.png");
+        const Run r = fovea({"render", hybrid, "--out", out, "--json", "--frames", "2"});
+        QVERIFY2(r.code == 0, r.err.constData());
+        const QJsonObject o = json(r);
+        QCOMPARE(o["mode"].toString(), QString("hybrid"));
+        QCOMPARE(o["roi_pixels"].toInt(), 80 * 60);
+        QVERIFY(o["ms_context"].toDouble() > 0 && o["ms_roi"].toDouble() > 0);
+        QVERIFY(o["scale_factor"].toDouble() < 1.0);
+        QCOMPARE(fovea({"render", gpu, "--out", gpuOut}).code, 0);
+        QCOMPARE(fovea({"render", cpu, "--out", cpuOut}).code, 0);
+        const QImage frame(out), context(gpuOut), full(cpuOut);
+        for (int y = 0; y < 150; ++y)
+            for (int x = 0; x < 200; ++x) {
+                const bool inRoi = x >= 50 && x < 130 && y >= 40 && y < 100;
+                QCOMPARE(frame.pixel(x, y), inRoi ? full.pixel(x, y) : context.pixel(x, y));
+            }
+        // --overlay draws the outline: the PNG differs from the plain frame only there and inside.
+        const QString overlaid = m_dir.filePath("overlay.png");
+        QCOMPARE(fovea({"render", hybrid, "--out", overlaid, "--overlay"}).code, 0);
+        const QImage withOverlay(overlaid);
+        QCOMPARE(withOverlay.pixel(10, 10), frame.pixel(10, 10));
+        QVERIFY(withOverlay.pixel(50, 70) != frame.pixel(50, 70));
+    }
+
     void withoutADisplayItSaysSo() {
         const QString scene = writeScene("nodisplay.json", R"({"volume": "phantom:tiny", "mode": "gpu"})");
         const Run r = fovea({"render", scene, "--out", m_dir.filePath("n.png")}, false);
