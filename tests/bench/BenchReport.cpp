@@ -34,13 +34,14 @@ bool writeCsv(const QString& path, const std::vector<BenchRow>& rows) {
     QTextStream out(&f);
     out << "suite,scene,width,height,renderer,variant,rays_per_pixel,step_factor,threads,frames,"
            "ms_median,ms_min,ms_max,cpu_ms_median,msamples_per_s_per_core,psnr_ref,psnr_ref_roi,max_err_ref,"
-           "psnr_vs_vtk_fixed\n";
+           "psnr_vs_vtk,budget_mib,context_scale\n";
     for (const BenchRow& r : rows)
         out << r.suite << ',' << r.scene << ',' << r.width << ',' << r.height << ',' << r.renderer << ','
             << r.variant << ',' << r.raysPerPixel << ',' << r.stepFactor << ',' << r.threads << ','
             << r.frames << ',' << num(r.msMedian) << ',' << num(r.msMin) << ',' << num(r.msMax) << ',' << num(r.cpuMsMedian) << ','
             << num(r.msamplesPerSecondPerCore) << ',' << num(r.psnrRef) << ',' << num(r.psnrRefRoi)
-            << ',' << num(r.maxErrRef) << ',' << num(r.psnrVsVtk) << '\n';
+            << ',' << num(r.maxErrRef) << ',' << num(r.psnrVsVtk) << ',' << num(r.budgetMiB) << ','
+            << num(r.contextScale) << '\n';
     return true;
 }
 
@@ -136,6 +137,59 @@ bool writeQualityPlot(const QString& path, const QString& title, const std::vect
         p.setBrush(Palette[i++ % 6]);
         p.drawEllipse(pt, 5, 5);
         p.drawText(pt + QPointF(8, -6), QStringLiteral("%1 rpp, f=%2 (%3)").arg(r.raysPerPixel).arg(r.stepFactor).arg(r.variant));
+    }
+    return img.save(path, "PNG");
+}
+
+} // namespace fovea::bench
+
+namespace fovea::bench {
+
+bool writeScalePlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows) {
+    std::map<QString, std::vector<const BenchRow*>> lines;
+    double minDb = 1e9, maxDb = -1e9;
+    for (const BenchRow& r : rows) {
+        if (r.renderer != "fovea-gpu" || !std::isfinite(r.psnrRef))
+            continue;
+        lines[QStringLiteral("%1 %2x%3").arg(r.scene).arg(r.width).arg(r.height)].push_back(&r);
+        minDb = std::min(minDb, r.psnrRef);
+        maxDb = std::max(maxDb, r.psnrRef);
+    }
+    if (lines.empty())
+        return false;
+    minDb = std::floor(minDb - 1);
+    maxDb = std::ceil(maxDb + 1);
+    QImage img(720, 460, QImage::Format_RGB32);
+    img.fill(Qt::white);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    const int left = 70, top = 50, w = 600, h = 330;
+    p.drawText(QRect(0, 8, img.width(), 24), Qt::AlignHCenter, title);
+    p.drawRect(left, top, w, h);
+    p.drawText(QRect(left, top + h + 20, w, 20), Qt::AlignHCenter, "context scale factor s");
+    p.drawText(QRect(0, top - 30, left + 80, 20), Qt::AlignLeft, "PSNR vs reference, dB");
+    for (int t = 0; t <= 4; ++t) {
+        p.drawText(QRect(left + t * w / 4 - 30, top + h + 2, 60, 16), Qt::AlignHCenter, QString::number(t / 4.0, 'f', 2));
+        p.drawText(QRect(0, top + h - t * h / 4 - 8, left - 6, 16), Qt::AlignRight,
+                   QString::number(minDb + (maxDb - minDb) * t / 4, 'f', 1));
+    }
+    int i = 0;
+    for (auto& [name, points] : lines) {
+        std::sort(points.begin(), points.end(), [](auto* a, auto* b) { return a->contextScale < b->contextScale; });
+        const QColor colour = Palette[i % 6];
+        p.setPen(QPen(colour, 2));
+        p.setBrush(colour);
+        QPointF previous;
+        for (size_t k = 0; k < points.size(); ++k) {
+            const QPointF pt(left + points[k]->contextScale * w,
+                             top + h - (points[k]->psnrRef - minDb) / (maxDb - minDb) * h);
+            if (k > 0)
+                p.drawLine(previous, pt);
+            p.drawEllipse(pt, 4, 4);
+            previous = pt;
+        }
+        p.drawText(QRect(left + 10, top + 10 + 18 * i, 300, 16), Qt::AlignLeft, name);
+        ++i;
     }
     return img.save(path, "PNG");
 }

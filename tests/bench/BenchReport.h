@@ -15,6 +15,7 @@ struct BenchRow {
     double cpuMsMedian = 0; // process CPU time per frame: robust to other load
     double msamplesPerSecondPerCore = 0;
     double psnrRef = 0, psnrRefRoi = 0, maxErrRef = 0, psnrVsVtk = 0;
+    double budgetMiB = 0, contextScale = 1; // the GPU suite's context volume
 };
 
 double median(std::vector<double> values);
@@ -22,6 +23,8 @@ bool writeCsv(const QString& path, const std::vector<BenchRow>& rows);
 // Bar chart of median ms per renderer and variant, grouped by scene and
 // window size, each bar labelled with its PSNR against the reference.
 bool writeTimingPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
+// Context error against its downsampling factor, one line per scene and size.
+bool writeScalePlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
 // ms against dB, one point per oversampling setting.
 bool writeQualityPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
 

@@ -3,6 +3,7 @@
 // suite, except `--smoke`, which runs every path on the tiny phantom.
 #include "BenchReport.h"
 #include "CpuSuite.h"
+#include "GpuSuite.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -15,6 +16,14 @@ using namespace fovea::bench;
 
 namespace {
 
+std::vector<double> parseNumbers(const QString& text) {
+    std::vector<double> numbers;
+    for (const QString& s : text.split(',', Qt::SkipEmptyParts))
+        if (const double v = s.toDouble(); v > 0)
+            numbers.push_back(v);
+    return numbers;
+}
+
 std::vector<QSize> parseSizes(const QString& text) {
     std::vector<QSize> sizes;
     for (const QString& s : text.split(',', Qt::SkipEmptyParts)) {
@@ -23,6 +32,30 @@ std::vector<QSize> parseSizes(const QString& text) {
             sizes.emplace_back(wh[0].toInt(), wh[1].toInt());
     }
     return sizes;
+}
+
+void writeCpuResults(const std::vector<BenchRow>& rows, const QString& outDir, QStringList& failures) {
+    std::vector<BenchRow> timing, quality;
+    for (const BenchRow& r : rows)
+        (r.variant == "oversampling" ? quality : timing).push_back(r);
+    const QString csv = QDir(outDir).filePath("cpu.csv");
+    if (!writeCsv(csv, rows))
+        failures.append("cannot write " + csv);
+    if (!writeTimingPlot(QDir(outDir).filePath("cpu-timing.png"), "CPU pass vs vtkFixedPointVolumeRayCastMapper", timing))
+        failures.append("cannot write the timing plot");
+    if (!quality.empty() &&
+        !writeQualityPlot(QDir(outDir).filePath("cpu-oversampling.png"), "Oversampling: ms against PSNR", quality))
+        failures.append("cannot write the oversampling plot");
+}
+
+void writeGpuResults(const std::vector<BenchRow>& rows, const QString& outDir, QStringList& failures) {
+    const QString csv = QDir(outDir).filePath("gpu.csv");
+    if (!writeCsv(csv, rows))
+        failures.append("cannot write " + csv);
+    if (!writeTimingPlot(QDir(outDir).filePath("gpu-timing.png"), "Context pass vs vtkGPUVolumeRayCastMapper", rows))
+        failures.append("cannot write the gpu timing plot");
+    if (!writeScalePlot(QDir(outDir).filePath("gpu-context-error.png"), "Context error against the downsampling factor", rows))
+        failures.append("cannot write the context error plot");
 }
 
 } // namespace
@@ -42,6 +75,9 @@ int main(int argc, char** argv) {
         {"out", "Folder for CSV and PNG results.", "DIR", "bench-results"},
         {"cache", "Folder for cached reference images.", "DIR", ""},
         {"no-oversampling", "Skip the oversampling sweep."},
+        {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5).", "names", "cpu,gpu"},
+        {"gpu-scenes", "Scenes for the gpu suite.", "names", "paper,paper-vhf"},
+        {"budgets", "VRAM budgets for the gpu suite.", "MiB,...", "256,512"},
     });
     parser.process(app);
 
@@ -64,18 +100,20 @@ int main(int argc, char** argv) {
     options.cacheDir = parser.value("cache").isEmpty() ? QDir(outDir).filePath("reference-cache") : parser.value("cache");
 
     QStringList failures;
-    const std::vector<BenchRow> rows = runCpuSuite(options, failures);
-    std::vector<BenchRow> timing, quality;
-    for (const BenchRow& r : rows)
-        (r.variant == "oversampling" ? quality : timing).push_back(r);
-    const QString csv = QDir(outDir).filePath("cpu.csv");
-    if (!writeCsv(csv, rows))
-        failures.append("cannot write " + csv);
-    if (!writeTimingPlot(QDir(outDir).filePath("cpu-timing.png"), "CPU pass vs vtkFixedPointVolumeRayCastMapper", timing))
-        failures.append("cannot write the timing plot");
-    if (!quality.empty() &&
-        !writeQualityPlot(QDir(outDir).filePath("cpu-oversampling.png"), "Oversampling: ms against PSNR", quality))
-        failures.append("cannot write the oversampling plot");
+    const QStringList suites = parser.value("suites").split(',', Qt::SkipEmptyParts);
+    if (suites.contains("cpu"))
+        writeCpuResults(runCpuSuite(options, failures), outDir, failures);
+    if (suites.contains("gpu")) {
+        BenchOptions gpu = options;
+        if (!smoke) {
+            gpu.scenes.clear();
+            for (const QString& n : parser.value("gpu-scenes").split(',', Qt::SkipEmptyParts))
+                gpu.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+        }
+        // The tiny phantom (512 KiB) needs budgets below its size to shrink.
+        const std::vector<double> budgets = smoke ? std::vector<double>{0.1, 1} : parseNumbers(parser.value("budgets"));
+        writeGpuResults(runGpuSuite(gpu, budgets, failures), outDir, failures);
+    }
     std::printf("results: %s\n", qPrintable(QDir(outDir).absolutePath()));
     for (const QString& f : failures)
         std::fprintf(stderr, "FAIL: %s\n", qPrintable(f));

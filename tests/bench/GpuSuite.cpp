@@ -1,0 +1,155 @@
+#include "GpuSuite.h"
+
+#include "ContextPass.h"
+#include "CpuSceneRenderer.h"
+#include "GlContext.h"
+#include "ReferenceRenderer.h"
+#include "Scene.h"
+#include "VolumeLoader.h"
+#include "VtkBaseline.h"
+
+#include <QFileInfo>
+#include <QSize>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace fovea::bench {
+namespace {
+
+struct Frames {
+    std::vector<double> ms;
+    std::vector<uint8_t> rgba;
+};
+
+PixelRect centredRoi(int w, int h, double areaFraction) {
+    const double s = std::sqrt(areaFraction);
+    const int rw = int(std::lround(w * s)), rh = int(std::lround(h * s));
+    return {(w - rw) / 2, (h - rh) / 2, rw, rh};
+}
+
+BenchRow gpuRow(const QString& scene, QSize size, const QString& renderer, double budgetMiB,
+                const ContextScale& scale, const Frames& f, const FloatImage& ref, const std::vector<uint8_t>& vtk) {
+    BenchRow r;
+    r.suite = "gpu";
+    r.scene = scene;
+    r.width = size.width();
+    r.height = size.height();
+    r.renderer = renderer;
+    r.variant = QStringLiteral("budget-%1").arg(budgetMiB);
+    r.budgetMiB = budgetMiB;
+    r.contextScale = scale.factor;
+    r.frames = int(f.ms.size());
+    r.msMedian = median(f.ms);
+    r.msMin = *std::min_element(f.ms.begin(), f.ms.end());
+    r.msMax = *std::max_element(f.ms.begin(), f.ms.end());
+    const PixelRect whole{0, 0, size.width(), size.height()};
+    const ImageError e = compareToReference(f.rgba.data(), size.width() * 4, ref, whole);
+    r.psnrRef = e.psnr;
+    r.maxErrRef = e.maxError;
+    r.psnrRefRoi = compareToReference(f.rgba.data(), size.width() * 4, ref,
+                                      centredRoi(size.width(), size.height(), 0.2))
+                       .psnr;
+    r.psnrVsVtk = compareImages(f.rgba.data(), size.width() * 4, vtk.data(), size.width() * 4, whole).psnr;
+    return r;
+}
+
+std::vector<uint8_t> bytesOf(const QImage& image) {
+    const QImage rgba = image.convertToFormat(QImage::Format_RGBA8888);
+    return {rgba.constBits(), rgba.constBits() + rgba.sizeInBytes()};
+}
+
+class GpuSceneBench {
+  public:
+    GpuSceneBench(const QString& name, const Scene& scene, std::shared_ptr<const Volume> volume,
+                  const BenchOptions& options)
+        : m_name(name), m_scene(scene), m_volume(std::move(volume)), m_blocks(*m_volume), m_options(options) {}
+
+    void run(OffscreenGl& gl, double budgetMiB, std::vector<BenchRow>& rows, QStringList& failures) {
+        // VTK makes its own context current behind Qt's back: ours is made
+        // current again before every GL call of the context pass.
+        gl.makeCurrent();
+        const GlLimits limits = queryGlLimits();
+        ContextPass pass(m_volume);
+        pass.build(int64_t(budgetMiB * double(1 << 20)), limits.maxTexture3D);
+        pass.setTransferFunction(m_scene.tf);
+        const ContextScale& s = pass.scale();
+        std::fprintf(stderr, " budget %g MiB: s = %.3f, context %lld x %lld x %lld\n", budgetMiB, s.factor,
+                     qlonglong(s.dims.x), qlonglong(s.dims.y), qlonglong(s.dims.z));
+        auto vtkMapper = std::make_unique<VtkBaseline>(pass.contextVolume(), VtkBaseline::Mapper::Gpu, m_options.threads);
+        VtkBaseline& vtk = *vtkMapper;
+        for (QSize size : m_options.sizes) {
+            m_scene.viewportWidth = size.width();
+            m_scene.viewportHeight = size.height();
+            const Camera camera = sceneCamera(m_scene, *m_volume);
+            RayCastSettings settings = sceneSettings(m_scene, *m_volume);
+            settings.threads = m_options.threads;
+            const FloatImage ref = reference(camera, settings);
+            vtk.setScene(camera, size.width(), size.height(), m_scene.tf, settings.sampleDistance,
+                         settings.opacityUnitDistance, m_scene.background);
+            Frames fovea, vtkFrames;
+            gl.makeCurrent();
+            pass.render(camera, size.width(), size.height(), settings); // shader compile, upload
+            vtk.render();
+            for (int i = 0; i < m_options.frames; ++i) {
+                gl.makeCurrent();
+                fovea.ms.push_back(pass.render(camera, size.width(), size.height(), settings));
+                vtkFrames.ms.push_back(vtk.render());
+            }
+            gl.makeCurrent();
+            fovea.rgba = bytesOf(pass.readFrame());
+            vtkFrames.rgba = vtk.rgba();
+            rows.push_back(gpuRow(m_name, size, "fovea-gpu", budgetMiB, s, fovea, ref, vtkFrames.rgba));
+            rows.push_back(gpuRow(m_name, size, "vtk-gpu", budgetMiB, s, vtkFrames, ref, vtkFrames.rgba));
+            const BenchRow& f = rows[rows.size() - 2];
+            const BenchRow& v = rows.back();
+            std::printf("gpu %-10s %4dx%-4d budget %4g MiB s %.3f  fovea %7.1f ms (%5.1f dB)  vtk-gpu %7.1f ms "
+                        "(%5.1f dB)  speed-up %.2fx  fovea-vs-vtk %.1f dB\n",
+                        qPrintable(m_name), size.width(), size.height(), budgetMiB, s.factor, f.msMedian,
+                        f.psnrRef, v.msMedian, v.psnrRef, v.msMedian / f.msMedian, f.psnrVsVtk);
+            std::fflush(stdout);
+            if (!(f.msMedian > 0) || !(f.psnrRef > 0))
+                failures.append(QStringLiteral("gpu %1 %2x%3: no valid Fovea frame").arg(m_name).arg(size.width()).arg(size.height()));
+        }
+        for (const QString& w : pass.warnings())
+            std::fprintf(stderr, "  warning: %s\n", qPrintable(w));
+        vtkMapper.reset();
+        gl.makeCurrent(); // the pass frees its textures in its own context
+    }
+
+  private:
+    FloatImage reference(const Camera& camera, const RayCastSettings& settings) const {
+        ReferenceSettings r;
+        r.stepDivisor = m_options.referenceStepDivisor;
+        r.raysPerPixel = m_options.referenceRays;
+        return cachedReference(m_options.cacheDir, (m_name + ":" + m_scene.volume).toUtf8(), *m_volume, m_blocks,
+                               camera, m_scene.viewportWidth, m_scene.viewportHeight, m_scene.tf, settings, r);
+    }
+
+    QString m_name;
+    Scene m_scene;
+    std::shared_ptr<const Volume> m_volume;
+    MinMaxBlocks m_blocks;
+    const BenchOptions& m_options;
+};
+
+} // namespace
+
+std::vector<BenchRow> runGpuSuite(const BenchOptions& options, const std::vector<double>& budgetsMiB,
+                                  QStringList& failures) {
+    std::vector<BenchRow> rows;
+    OffscreenGl gl;
+    std::fprintf(stderr, "GL renderer: %s\n", qPrintable(queryGlLimits().renderer));
+    for (const QString& file : options.scenes) {
+        const QString name = QFileInfo(file).completeBaseName();
+        const Scene scene = Scene::load(file);
+        std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(name), qPrintable(scene.volume));
+        GpuSceneBench bench(name, scene, loadVolume(scene.volume).volume, options);
+        for (double budget : budgetsMiB)
+            bench.run(gl, budget, rows, failures);
+    }
+    return rows;
+}
+
+} // namespace fovea::bench
