@@ -155,7 +155,7 @@ void putCommon(DcmDataset& ds, const Volume& v, const DicomWriteOptions& o, cons
     ds.putAndInsertUint16(DCM_PixelRepresentation, e.isSigned ? 1 : 0);
 }
 
-// The MR Image module's required attributes: a 3D gradient-echo acquisition.
+// The (classic) MR Image module's required attributes: a 3D gradient-echo acquisition.
 void putMrAcquisition(DcmDataset& ds, const Volume& v) {
     ds.putAndInsertString(DCM_ScanningSequence, "GR");
     ds.putAndInsertString(DCM_SequenceVariant, "SP");
@@ -298,6 +298,16 @@ void putRealWorldValueMapping(DcmItem& group, const PixelEncoding& e) {
     units->putAndInsertString(DCM_CodeMeaning, "no units");
 }
 
+// The Enhanced MR Image module's (and MR Image Frame Type macro's) Type 1
+// description of what the pixels are: a plain magnitude T1 volume.
+void putMrPixelCharacteristics(DcmItem& item) {
+    item.putAndInsertString(DCM_PixelPresentation, "MONOCHROME");
+    item.putAndInsertString(DCM_VolumetricProperties, "VOLUME");
+    item.putAndInsertString(DCM_VolumeBasedCalculationTechnique, "NONE");
+    item.putAndInsertString(DCM_ComplexImageComponent, "MAGNITUDE");
+    item.putAndInsertString(DCM_AcquisitionContrast, "T1");
+}
+
 // Shared Functional Groups: orientation, pixel measures and (unless per
 // frame) the rescale, as scanners write them.
 void putSharedGroups(DcmDataset& ds, const Volume& v, const DicomWriteOptions& o, const PixelEncoding& e) {
@@ -308,7 +318,9 @@ void putSharedGroups(DcmDataset& ds, const Volume& v, const DicomWriteOptions& o
     measures->putAndInsertString(DCM_PixelSpacing, decimals({v.spacing.y, v.spacing.x}).c_str());
     measures->putAndInsertString(DCM_SliceThickness, decimal(v.spacing.z).c_str());
     if (isMr(o)) {
-        newItem(*shared, DCM_MRImageFrameTypeSequence)->putAndInsertString(DCM_FrameType, EnhancedImageType);
+        DcmItem* frameType = newItem(*shared, DCM_MRImageFrameTypeSequence);
+        frameType->putAndInsertString(DCM_FrameType, EnhancedImageType);
+        putMrPixelCharacteristics(*frameType);
         putRealWorldValueMapping(*shared, e);
     }
     if (!o.perFrameRescale)
@@ -337,8 +349,13 @@ std::vector<std::string> writeEnhanced(const Volume& v, const std::string& folde
     DcmFileFormat file;
     DcmDataset& ds = *file.getDataset();
     putCommon(ds, v, o, ids, e);
-    if (isMr(o))
-        putMrAcquisition(ds, v);
+    if (isMr(o)) {
+        // The MR Image and Spectroscopy Instance macro and the Enhanced MR Image module.
+        ds.putAndInsertString(DCM_ResonantNucleus, "1H");
+        ds.putAndInsertString(DCM_MagneticFieldStrength, "3");
+        ds.putAndInsertString(DCM_KSpaceFiltering, "NONE");
+        putMrPixelCharacteristics(ds);
+    }
     ds.putAndInsertString(DCM_SOPClassUID, isMr(o) ? UID_EnhancedMRImageStorage : UID_EnhancedCTImageStorage);
     ds.putAndInsertString(DCM_SOPInstanceUID, newUid(SITE_INSTANCE_UID_ROOT).c_str());
     ds.putAndInsertString(DCM_ImageType, EnhancedImageType);
