@@ -34,14 +34,14 @@ bool writeCsv(const QString& path, const std::vector<BenchRow>& rows) {
     QTextStream out(&f);
     out << "suite,scene,width,height,renderer,variant,rays_per_pixel,step_factor,threads,frames,"
            "ms_median,ms_min,ms_max,cpu_ms_median,msamples_per_s_per_core,psnr_ref,psnr_ref_roi,max_err_ref,"
-           "psnr_vs_vtk,budget_mib,context_scale\n";
+           "psnr_vs_vtk,budget_mib,context_scale,roi_fraction\n";
     for (const BenchRow& r : rows)
         out << r.suite << ',' << r.scene << ',' << r.width << ',' << r.height << ',' << r.renderer << ','
             << r.variant << ',' << r.raysPerPixel << ',' << r.stepFactor << ',' << r.threads << ','
             << r.frames << ',' << num(r.msMedian) << ',' << num(r.msMin) << ',' << num(r.msMax) << ',' << num(r.cpuMsMedian) << ','
             << num(r.msamplesPerSecondPerCore) << ',' << num(r.psnrRef) << ',' << num(r.psnrRefRoi)
             << ',' << num(r.maxErrRef) << ',' << num(r.psnrVsVtk) << ',' << num(r.budgetMiB) << ','
-            << num(r.contextScale) << '\n';
+            << num(r.contextScale) << ',' << num(r.roiFraction) << '\n';
     return true;
 }
 
@@ -189,6 +189,56 @@ bool writeScalePlot(const QString& path, const QString& title, const std::vector
             previous = pt;
         }
         p.drawText(QRect(left + 10, top + 10 + 18 * i, 300, 16), Qt::AlignLeft, name);
+        ++i;
+    }
+    return img.save(path, "PNG");
+}
+
+} // namespace fovea::bench
+
+namespace fovea::bench {
+
+bool writeRoiSweepPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows) {
+    std::map<QString, std::vector<const BenchRow*>> lines;
+    double maxMs = 1;
+    for (const BenchRow& r : rows) {
+        lines[r.renderer + " " + r.variant].push_back(&r);
+        maxMs = std::max(maxMs, r.msMedian);
+    }
+    if (lines.empty())
+        return false;
+    QImage img(760, 480, QImage::Format_RGB32);
+    img.fill(Qt::white);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    const int left = 70, top = 50, w = 600, h = 340;
+    p.drawText(QRect(0, 8, img.width(), 24), Qt::AlignHCenter, title);
+    p.drawRect(left, top, w, h);
+    p.drawText(QRect(left, top + h + 22, w, 20), Qt::AlignHCenter, "ROI area, % of the view");
+    p.drawText(QRect(0, top - 30, left + 80, 20), Qt::AlignLeft, "median ms per frame");
+    for (int t = 0; t <= 4; ++t) {
+        p.drawText(QRect(left + t * w / 4 - 30, top + h + 2, 60, 16), Qt::AlignHCenter, QString::number(t * 25));
+        p.drawText(QRect(0, top + h - t * h / 4 - 8, left - 6, 16), Qt::AlignRight, QString::number(maxMs * t / 4, 'f', 0));
+    }
+    auto at = [&](double fraction, double ms) { return QPointF(left + fraction * w, top + h - ms / maxMs * h); };
+    int i = 0;
+    for (auto& [name, points] : lines) {
+        std::sort(points.begin(), points.end(), [](auto* a, auto* b) { return a->roiFraction < b->roiFraction; });
+        const QColor colour = Palette[i % 6];
+        p.setPen(QPen(colour, 2, points.size() == 1 ? Qt::DashLine : Qt::SolidLine));
+        p.setBrush(colour);
+        if (points.size() == 1) { // a baseline: the same at every ROI size
+            p.drawLine(at(0, points[0]->msMedian), at(1, points[0]->msMedian));
+        } else {
+            for (size_t k = 0; k < points.size(); ++k) {
+                const QPointF pt = at(points[k]->roiFraction, points[k]->msMedian);
+                if (k > 0)
+                    p.drawLine(at(points[k - 1]->roiFraction, points[k - 1]->msMedian), pt);
+                p.drawEllipse(pt, 3, 3);
+            }
+        }
+        p.drawText(QRect(left + 10, top + 8 + 16 * i, 400, 16), Qt::AlignLeft,
+                   QStringLiteral("%1 (%2 dB at the largest ROI)").arg(name).arg(points.back()->psnrRef, 0, 'f', 1));
         ++i;
     }
     return img.save(path, "PNG");

@@ -16,6 +16,7 @@ struct BenchRow {
     double msamplesPerSecondPerCore = 0;
     double psnrRef = 0, psnrRefRoi = 0, maxErrRef = 0, psnrVsVtk = 0;
     double budgetMiB = 0, contextScale = 1; // the GPU suite's context volume
+    double roiFraction = 0;                 // the hybrid suite's ROI area / view area
 };
 
 double median(std::vector<double> values);
@@ -23,6 +24,9 @@ bool writeCsv(const QString& path, const std::vector<BenchRow>& rows);
 // Bar chart of median ms per renderer and variant, grouped by scene and
 // window size, each bar labelled with its PSNR against the reference.
 bool writeTimingPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
+// Frame time against ROI area, one line per renderer and variant, for one
+// scene, window and budget (the paper's Figures 5 and 6).
+bool writeRoiSweepPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
 // Context error against its downsampling factor, one line per scene and size.
 bool writeScalePlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
 // ms against dB, one point per oversampling setting.

@@ -4,6 +4,7 @@
 #include "BenchReport.h"
 #include "CpuSuite.h"
 #include "GpuSuite.h"
+#include "HybridSuite.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -11,6 +12,7 @@
 #include <QSize>
 
 #include <cstdio>
+#include <map>
 
 using namespace fovea::bench;
 
@@ -58,6 +60,18 @@ void writeGpuResults(const std::vector<BenchRow>& rows, const QString& outDir, Q
         failures.append("cannot write the context error plot");
 }
 
+void writeHybridResults(const std::vector<BenchRow>& rows, const QString& outDir, QStringList& failures) {
+    const QString csv = QDir(outDir).filePath("hybrid.csv");
+    if (!writeCsv(csv, rows))
+        failures.append("cannot write " + csv);
+    std::map<QString, std::vector<BenchRow>> groups;
+    for (const BenchRow& r : rows)
+        groups[QStringLiteral("hybrid-%1-%2x%3-%4MiB").arg(r.scene).arg(r.width).arg(r.height).arg(r.budgetMiB)].push_back(r);
+    for (const auto& [name, group] : groups)
+        if (!writeRoiSweepPlot(QDir(outDir).filePath(name + ".png"), "Frame time against ROI area: " + name, group))
+            failures.append("cannot write the plot " + name);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -75,9 +89,10 @@ int main(int argc, char** argv) {
         {"out", "Folder for CSV and PNG results.", "DIR", "bench-results"},
         {"cache", "Folder for cached reference images.", "DIR", ""},
         {"no-oversampling", "Skip the oversampling sweep."},
-        {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5).", "names", "cpu,gpu"},
-        {"gpu-scenes", "Scenes for the gpu suite.", "names", "paper,paper-vhf"},
-        {"budgets", "VRAM budgets for the gpu suite.", "MiB,...", "256,512"},
+        {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6).", "names", "cpu,gpu,hybrid"},
+        {"gpu-scenes", "Scenes for the gpu and hybrid suites.", "names", "paper,paper-vhf"},
+        {"budgets", "VRAM budgets for the gpu and hybrid suites.", "MiB,...", "256,512"},
+        {"roi-areas", "ROI areas for the hybrid suite, fractions of the view.", "f,...", "0,0.05,0.1,0.25,0.5,0.75,1"},
     });
     parser.process(app);
 
@@ -101,18 +116,24 @@ int main(int argc, char** argv) {
 
     QStringList failures;
     const QStringList suites = parser.value("suites").split(',', Qt::SkipEmptyParts);
+    // The tiny phantom (512 KiB) needs budgets below its size to shrink.
+    const std::vector<double> budgets = smoke ? std::vector<double>{0.1, 1} : parseNumbers(parser.value("budgets"));
     if (suites.contains("cpu"))
         writeCpuResults(runCpuSuite(options, failures), outDir, failures);
-    if (suites.contains("gpu")) {
-        BenchOptions gpu = options;
-        if (!smoke) {
-            gpu.scenes.clear();
-            for (const QString& n : parser.value("gpu-scenes").split(',', Qt::SkipEmptyParts))
-                gpu.scenes.append(QDir(sceneDir).filePath(n + ".json"));
-        }
-        // The tiny phantom (512 KiB) needs budgets below its size to shrink.
-        const std::vector<double> budgets = smoke ? std::vector<double>{0.1, 1} : parseNumbers(parser.value("budgets"));
+    BenchOptions gpu = options; // the gpu and hybrid suites' scenes
+    if (!smoke) {
+        gpu.scenes.clear();
+        for (const QString& n : parser.value("gpu-scenes").split(',', Qt::SkipEmptyParts))
+            gpu.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+    }
+    if (suites.contains("gpu"))
         writeGpuResults(runGpuSuite(gpu, budgets, failures), outDir, failures);
+    if (suites.contains("hybrid")) {
+        const QString areaList = smoke ? QStringLiteral("0,0.1,1") : parser.value("roi-areas");
+        std::vector<double> areas;
+        for (const QString& a : areaList.split(',', Qt::SkipEmptyParts))
+            areas.push_back(std::clamp(a.toDouble(), 0.0, 1.0));
+        writeHybridResults(runHybridSuite(gpu, budgets, areas, failures), outDir, failures);
     }
     std::printf("results: %s\n", qPrintable(QDir(outDir).absolutePath()));
     for (const QString& f : failures)

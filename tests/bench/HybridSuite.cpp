@@ -1,0 +1,220 @@
+#include "HybridSuite.h"
+
+#include "ContextPass.h"
+#include "CpuRayCaster.h"
+#include "CpuSceneRenderer.h"
+#include "GlContext.h"
+#include "ReferenceRenderer.h"
+#include "Scene.h"
+#include "VolumeLoader.h"
+#include "VtkBaseline.h"
+
+#include <QElapsedTimer>
+#include <QFileInfo>
+#include <QImage>
+#include <QSize>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace fovea::bench {
+namespace {
+
+double msSince(const QElapsedTimer& t) { return double(t.nsecsElapsed()) / 1e6; }
+
+PixelRect centredRoi(int w, int h, double areaFraction) {
+    const double s = std::sqrt(areaFraction);
+    const int rw = int(std::lround(w * s)), rh = int(std::lround(h * s));
+    return {(w - rw) / 2, (h - rh) / 2, rw, rh};
+}
+
+struct Measured {
+    std::vector<double> ms;
+    std::vector<uint8_t> rgba;
+};
+
+class HybridSceneBench {
+  public:
+    HybridSceneBench(const QString& name, const Scene& scene, std::shared_ptr<const Volume> volume,
+                     const BenchOptions& options)
+        : m_name(name), m_scene(scene), m_volume(std::move(volume)), m_blocks(*m_volume),
+          m_tf(scene.tf, *m_volume, m_blocks), m_options(options) {}
+
+    void run(OffscreenGl& gl, double budgetMiB, const std::vector<double>& fractions, std::vector<BenchRow>& rows) {
+        gl.makeCurrent();
+        ContextPass pass(m_volume);
+        pass.build(int64_t(budgetMiB * double(1 << 20)), queryGlLimits().maxTexture3D);
+        pass.setTransferFunction(m_scene.tf);
+        std::fprintf(stderr, " budget %g MiB: s = %.3f\n", budgetMiB, pass.scale().factor);
+        for (QSize size : m_options.sizes)
+            runSize(gl, pass, budgetMiB, size, fractions, rows);
+        gl.makeCurrent();
+    }
+
+  private:
+    void runSize(OffscreenGl& gl, ContextPass& pass, double budgetMiB, QSize size,
+                 const std::vector<double>& fractions, std::vector<BenchRow>& rows) {
+        m_scene.viewportWidth = size.width();
+        m_scene.viewportHeight = size.height();
+        const int w = size.width(), h = size.height();
+        const Camera camera = sceneCamera(m_scene, *m_volume);
+        RayCastSettings settings = sceneSettings(m_scene, *m_volume);
+        settings.threads = m_options.threads;
+        const FloatImage ref = reference(camera, settings);
+        pass.render(camera, w, h, settings); // upload and shader compile
+        for (double fraction : fractions) {
+            const PixelRect roi = centredRoi(w, h, fraction);
+            // The ROI moved by a tenth of its width: only the strip it uncovers is new.
+            const PixelRect moved{roi.x + roi.width / 10, roi.y, roi.width, roi.height};
+            Measured cameraMoved, roiOnly;
+            for (int i = 0; i < m_options.frames; ++i) {
+                cameraMoved.ms.push_back(hybridFrame(gl, pass, camera, settings, roi, cameraMoved.rgba));
+                roiOnly.ms.push_back(roiOnlyFrame(camera, settings, roi, moved));
+            }
+            rows.push_back(row(size, "fovea-hybrid", "camera-moved", budgetMiB, pass.scale().factor, fraction,
+                               cameraMoved, ref, roi));
+            roiOnly.rgba = cameraMoved.rgba;
+            rows.push_back(row(size, "fovea-hybrid", "roi-only", budgetMiB, pass.scale().factor, fraction,
+                               roiOnly, ref, roi));
+            std::printf("hybrid %-10s %4dx%-4d budget %4g MiB roi %5.1f %%: camera-moved %7.1f ms (%5.1f dB, roi %5.1f dB)  "
+                        "roi-only %7.1f ms\n",
+                        qPrintable(m_name), w, h, budgetMiB, fraction * 100, rows[rows.size() - 2].msMedian,
+                        rows[rows.size() - 2].psnrRef, rows[rows.size() - 2].psnrRefRoi, rows.back().msMedian);
+            std::fflush(stdout);
+        }
+        baselines(gl, pass, camera, settings, budgetMiB, size, ref, rows);
+    }
+
+    // Context over the whole view, then the ROI on the CPU, composed.
+    double hybridFrame(OffscreenGl& gl, ContextPass& pass, const Camera& camera, const RayCastSettings& s,
+                       PixelRect roi, std::vector<uint8_t>& out) {
+        const int w = m_scene.viewportWidth, h = m_scene.viewportHeight;
+        QElapsedTimer t;
+        t.start();
+        gl.makeCurrent();
+        pass.render(camera, w, h, s);
+        const QImage context = pass.readFrame();
+        out.assign(context.constBits(), context.constBits() + context.sizeInBytes());
+        if (roi.area() > 0)
+            CpuRayCaster(*m_volume, m_blocks).render(camera, w, h, roi, m_tf, s, out.data(), int64_t(w) * 4);
+        return msSince(t);
+    }
+
+    // The ROI moved with the camera still: the CPU renders only the strip the
+    // cache lacks, and the frame is composed again.
+    double roiOnlyFrame(const Camera& camera, const RayCastSettings& s, PixelRect from, PixelRect to) {
+        const int w = m_scene.viewportWidth, h = m_scene.viewportHeight;
+        std::vector<uint8_t> scratch(size_t(w) * size_t(h) * 4);
+        QElapsedTimer t;
+        t.start();
+        const int x0 = std::max(from.x + from.width, to.x), x1 = to.x + to.width;
+        const PixelRect strip{x0, to.y, std::max(0, x1 - x0), to.height};
+        if (strip.area() > 0)
+            CpuRayCaster(*m_volume, m_blocks).render(camera, w, h, strip, m_tf, s, scratch.data(), int64_t(w) * 4);
+        return msSince(t);
+    }
+
+    void baselines(OffscreenGl& gl, ContextPass& pass, const Camera& camera, const RayCastSettings& s,
+                   double budgetMiB, QSize size, const FloatImage& ref, std::vector<BenchRow>& rows) {
+        const int w = size.width(), h = size.height();
+        Measured cpuOnly, gpuOnly, vtkFixed, vtkGpu;
+        VtkBaseline fixed(*m_volume, VtkBaseline::Mapper::FixedPoint, m_options.threads);
+        auto gpuMapper = std::make_unique<VtkBaseline>(pass.contextVolume(), VtkBaseline::Mapper::Gpu, m_options.threads);
+        for (VtkBaseline* v : {&fixed, gpuMapper.get()}) {
+            v->setScene(camera, w, h, m_scene.tf, s.sampleDistance, s.opacityUnitDistance, m_scene.background);
+            v->render();
+        }
+        for (int i = 0; i < m_options.frames; ++i) {
+            cpuOnly.rgba.assign(size_t(w) * size_t(h) * 4, 0);
+            QElapsedTimer t;
+            t.start();
+            CpuRayCaster(*m_volume, m_blocks).render(camera, w, h, {0, 0, w, h}, m_tf, s, cpuOnly.rgba.data(), int64_t(w) * 4);
+            cpuOnly.ms.push_back(msSince(t));
+            gl.makeCurrent();
+            gpuOnly.ms.push_back(pass.render(camera, w, h, s));
+            vtkFixed.ms.push_back(fixed.render());
+            vtkGpu.ms.push_back(gpuMapper->render());
+        }
+        gl.makeCurrent();
+        const QImage context = pass.readFrame();
+        gpuOnly.rgba.assign(context.constBits(), context.constBits() + context.sizeInBytes());
+        vtkFixed.rgba = fixed.rgba();
+        vtkGpu.rgba = gpuMapper->rgba();
+        const double sf = pass.scale().factor;
+        const PixelRect none{};
+        rows.push_back(row(size, "fovea-cpu-only", "whole-view", budgetMiB, sf, 1.0, cpuOnly, ref, none));
+        rows.push_back(row(size, "fovea-gpu-only", "context", budgetMiB, sf, 0.0, gpuOnly, ref, none));
+        rows.push_back(row(size, "vtk-fixed-point", "baseline", budgetMiB, 1.0, 1.0, vtkFixed, ref, none));
+        rows.push_back(row(size, "vtk-gpu", "baseline", budgetMiB, sf, 0.0, vtkGpu, ref, none));
+        for (size_t k = rows.size() - 4; k < rows.size(); ++k)
+            std::printf("hybrid %-10s %4dx%-4d budget %4g MiB %-16s %7.1f ms (%5.1f dB)\n", qPrintable(m_name), w, h,
+                        budgetMiB, qPrintable(rows[k].renderer), rows[k].msMedian, rows[k].psnrRef);
+        std::fflush(stdout);
+        gpuMapper.reset();
+        gl.makeCurrent();
+    }
+
+    BenchRow row(QSize size, const QString& renderer, const QString& variant, double budgetMiB, double scale,
+                 double roiFraction, const Measured& m, const FloatImage& ref, PixelRect roi) const {
+        BenchRow r;
+        r.suite = "hybrid";
+        r.scene = m_name;
+        r.width = size.width();
+        r.height = size.height();
+        r.renderer = renderer;
+        r.variant = variant;
+        r.threads = m_options.threads;
+        r.budgetMiB = budgetMiB;
+        r.contextScale = scale;
+        r.roiFraction = roiFraction;
+        r.frames = int(m.ms.size());
+        r.msMedian = median(m.ms);
+        r.msMin = *std::min_element(m.ms.begin(), m.ms.end());
+        r.msMax = *std::max_element(m.ms.begin(), m.ms.end());
+        const PixelRect whole{0, 0, size.width(), size.height()};
+        r.psnrRef = compareToReference(m.rgba.data(), size.width() * 4, ref, whole).psnr;
+        r.maxErrRef = compareToReference(m.rgba.data(), size.width() * 4, ref, whole).maxError;
+        r.psnrRefRoi = roi.area() > 0 ? compareToReference(m.rgba.data(), size.width() * 4, ref, roi).psnr : std::nan("");
+        r.psnrVsVtk = std::nan("");
+        return r;
+    }
+
+    FloatImage reference(const Camera& camera, const RayCastSettings& settings) const {
+        ReferenceSettings r;
+        r.stepDivisor = m_options.referenceStepDivisor;
+        r.raysPerPixel = m_options.referenceRays;
+        return cachedReference(m_options.cacheDir, (m_name + ":" + m_scene.volume).toUtf8(), *m_volume, m_blocks,
+                               camera, m_scene.viewportWidth, m_scene.viewportHeight, m_scene.tf, settings, r);
+    }
+
+    QString m_name;
+    Scene m_scene;
+    std::shared_ptr<const Volume> m_volume;
+    MinMaxBlocks m_blocks;
+    PreparedTransferFunction m_tf;
+    const BenchOptions& m_options;
+};
+
+} // namespace
+
+std::vector<BenchRow> runHybridSuite(const BenchOptions& options, const std::vector<double>& budgetsMiB,
+                                     const std::vector<double>& roiFractions, QStringList& failures) {
+    std::vector<BenchRow> rows;
+    OffscreenGl gl;
+    for (const QString& file : options.scenes) {
+        const QString name = QFileInfo(file).completeBaseName();
+        const Scene scene = Scene::load(file);
+        std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(name), qPrintable(scene.volume));
+        HybridSceneBench bench(name, scene, loadVolume(scene.volume).volume, options);
+        for (double budget : budgetsMiB)
+            bench.run(gl, budget, roiFractions, rows);
+    }
+    for (const BenchRow& r : rows)
+        if (!(r.msMedian > 0) && r.variant != "roi-only")
+            failures.append(QStringLiteral("hybrid %1 %2: no valid frame").arg(r.scene, r.renderer));
+    return rows;
+}
+
+} // namespace fovea::bench
