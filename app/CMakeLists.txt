@@ -13,6 +13,7 @@ add_library(fovea_app STATIC
   WindowLevelDock.h WindowLevelDock.cpp
   RenderingDock.h RenderingDock.cpp
   PerformanceDock.h PerformanceDock.cpp
+  LensDock.h LensDock.cpp
   FrameTimePlot.h FrameTimePlot.cpp
   OpenVolumeFlow.h OpenVolumeFlow.cpp
   RecentFiles.h RecentFiles.cpp

@@ -1,0 +1,75 @@
+#pragma once
+
+#include "TransferFunction.h"
+
+#include <QDockWidget>
+
+#include <optional>
+
+class QCheckBox;
+class QComboBox;
+class QLabel;
+class QPushButton;
+class QTabWidget;
+class QTableWidget;
+
+namespace fovea {
+
+struct LensPreset {
+    QString name;
+    TransferFunction tf;
+};
+
+// The lens presets, read from resources/presets/lens.json; an entry that
+// does not parse is skipped with a warning.
+QList<LensPreset> lensPresets();
+
+// The virtual lens (DESIGN.md, "Inspection tools"): on/off, a preset, and
+// an editor for the lens TF's opacity and colour points. The add/remove
+// buttons act on the table shown; choosing a preset turns the lens on
+// (picking one means "show me this"). An edit that does not make a valid TF is
+// refused with a message and nothing is emitted; the last valid TF stays.
+// Setters never emit; lensChanged reports what the user changed.
+class LensDock : public QDockWidget {
+    Q_OBJECT
+  public:
+    explicit LensDock(QWidget* parent = nullptr);
+
+    // The lens TF, nullopt while the lens is off.
+    std::optional<TransferFunction> lens() const;
+    // The TF in the editor, whether the lens is on or not.
+    TransferFunction transferFunction() const { return m_tf; }
+    // nullopt turns the lens off and keeps the editor as it is.
+    void setLens(std::optional<TransferFunction> tf);
+    // The message of the last refused edit; empty when the editor is valid.
+    QString errorText() const;
+
+  signals:
+    void lensChanged(std::optional<fovea::TransferFunction> tf);
+
+  private:
+    QWidget* buildEditor(QWidget* parent);
+    void connectControls();
+    void fillTables(const TransferFunction& tf);
+    void applyPreset(int index);
+    void onTableEdited();
+    void addPoint();
+    void removePoints();
+    void showError(const QString& message);
+    void showMatchingPreset();
+    void emitLens();
+    QTableWidget* currentTable() const;
+
+    QCheckBox* m_enabled;
+    QComboBox* m_presets;
+    QTabWidget* m_tabs;
+    QTableWidget* m_opacity;
+    QTableWidget* m_color;
+    QPushButton* m_add;
+    QPushButton* m_remove;
+    QLabel* m_error;
+    QList<LensPreset> m_presetList;
+    TransferFunction m_tf;
+};
+
+} // namespace fovea
