@@ -14,6 +14,7 @@ add_library(fovea_app STATIC
   RenderingDock.h RenderingDock.cpp
   PerformanceDock.h PerformanceDock.cpp
   LensDock.h LensDock.cpp
+  OversamplingDock.h OversamplingDock.cpp
   FrameTimePlot.h FrameTimePlot.cpp
   OpenVolumeFlow.h OpenVolumeFlow.cpp
   RecentFiles.h RecentFiles.cpp
