@@ -15,6 +15,8 @@ add_library(fovea_app STATIC
   PerformanceDock.h PerformanceDock.cpp
   LensDock.h LensDock.cpp
   OversamplingDock.h OversamplingDock.cpp
+  EyeTrackerDock.h EyeTrackerDock.cpp
+  GazeRecorder.h GazeRecorder.cpp
   FrameTimePlot.h FrameTimePlot.cpp
   OpenVolumeFlow.h OpenVolumeFlow.cpp
   RecentFiles.h RecentFiles.cpp

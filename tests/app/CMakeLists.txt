@@ -12,3 +12,8 @@ fovea_add_test(NAME tst_recentfiles SOURCES tst_recentfiles.cpp LIBS fovea_app L
 fovea_add_test(NAME tst_hybridworkstation SOURCES tst_hybridworkstation.cpp LIBS fovea_app LABELS gui DISPLAY)
 fovea_add_test(NAME tst_lensdock SOURCES tst_lensdock.cpp LIBS fovea_app LABELS gui)
 fovea_add_test(NAME tst_oversamplingdock SOURCES tst_oversamplingdock.cpp LIBS fovea_app LABELS gui)
+# A fake Open Gaze tracker (QTcpServer) and replays through the real plugins of the build tree.
+find_package(Qt6 REQUIRED COMPONENTS Network)
+fovea_add_test(NAME tst_eyetrackerdock SOURCES tst_eyetrackerdock.cpp LIBS fovea_app fovea_gaze_replay_core Qt6::Network LABELS gui)
+target_compile_definitions(tst_eyetrackerdock PRIVATE FOVEA_BUILD_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+add_dependencies(tst_eyetrackerdock fovea_gaze_plugins)
