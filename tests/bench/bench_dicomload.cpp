@@ -19,8 +19,8 @@
 // Memory: this VM hands freed memory back to its host (virtio-balloon free
 // page reporting, after about 2 s), and touching such memory again costs a
 // host fault: 2-3 s per GB, varying tenfold, which swamps whatever is being
-// measured. So before each child the parent touches and frees as much memory
-// as the child will allocate (--cold-memory skips this): children then get
+// measured. So before each child a helper process touches and frees as much
+// memory as the child will allocate (--cold-memory skips this): children then get
 // memory the host still backs, and first touch costs what it costs on a
 // workstation, the kernel zeroing fresh pages. Both contenders get the same.
 #include "DicomLoader.h"
@@ -165,27 +165,33 @@ void evict(const QString& dir) {
     }
 }
 
-// Touches and frees `bytes` of huge-page memory, so that the next process
-// gets host-backed pages (see the top of this file).
-void warmFreeMemory(int64_t bytes) {
+// Child: touches and frees `bytes` of huge-page memory, so that the next
+// process gets host-backed pages (see the top of this file). A process of
+// its own: a forked child inherits its parent's peak RSS.
+int warmFreeMemory(int64_t bytes) {
     void* p = ::mmap(nullptr, size_t(bytes), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (p == MAP_FAILED)
-        return;
+        return 1;
     ::madvise(p, size_t(bytes), MADV_HUGEPAGE);
     for (int64_t i = 0; i < bytes; i += 4096)
         static_cast<volatile char*>(p)[i] = 1;
     ::munmap(p, size_t(bytes));
+    return 0;
+}
+
+QJsonObject run(const QStringList& args) {
+    QProcess p;
+    p.start(QCoreApplication::applicationFilePath(), args);
+    p.waitForFinished(-1);
+    return QJsonDocument::fromJson(p.readAllStandardOutput()).object();
 }
 
 QJsonObject child(const QString& mode, const QString& dir, bool cold, int64_t warmBytes) {
     if (cold)
         evict(dir);
     if (warmBytes > 0)
-        warmFreeMemory(warmBytes);
-    QProcess p;
-    p.start(QCoreApplication::applicationFilePath(), {mode, dir});
-    p.waitForFinished(-1);
-    return QJsonDocument::fromJson(p.readAllStandardOutput()).object();
+        run({"warm-memory", QString::number(warmBytes)});
+    return run({mode, dir});
 }
 
 double median(std::vector<double> v) {
@@ -218,6 +224,8 @@ int main(int argc, char** argv) {
         return rawRead(args[1], RawMode::FreshParallel);
     if (args.size() == 2 && args[0] == "load")
         return load(args[1]);
+    if (args.size() == 2 && args[0] == "warm-memory")
+        return warmFreeMemory(args[1].toLongLong());
     auto option = [&](const char* name, const QString& fallback) {
         return args.contains(name) ? args.value(int(args.indexOf(name)) + 1) : fallback;
     };
