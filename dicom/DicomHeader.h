@@ -55,7 +55,10 @@ struct DicomHeaderResult {
 
 // Reads the header of one file without loading its pixel data, and checks
 // every size and value the pixel decoder will rely on, so that a file that
-// passes can be decoded without trusting anything else in it.
+// passes can be decoded without trusting anything else in it. Files whose
+// uncompressed little-endian pixel data ends them are read up to the pixel
+// data only (parseHeaderPrefix); all others, and every file that fails
+// there, are checked and parsed whole, which gives the reason.
 DicomHeaderResult readDicomHeader(const std::string& path);
 
 // Largest accepted frame (rows x columns x bytes); DCMTK frames are
