@@ -9,6 +9,8 @@ add_library(fovea_app STATIC
   CpuSceneRenderer.h CpuSceneRenderer.cpp
   ContextBudget.h ContextBudget.cpp
   RenderController.h RenderController.cpp
+  GazeRoiDriver.h GazeRoiDriver.cpp
+  WidgetNames.h
   VolumeView.h VolumeView.cpp
   WindowLevelDock.h WindowLevelDock.cpp
   RenderingDock.h RenderingDock.cpp

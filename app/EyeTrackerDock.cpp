@@ -1,5 +1,7 @@
 #include "EyeTrackerDock.h"
 
+#include "WidgetNames.h"
+
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -15,12 +17,6 @@
 
 namespace fovea {
 namespace {
-
-template <typename W> W* named(W* widget, const QString& name) {
-    widget->setObjectName(name);
-    widget->setAccessibleName(name);
-    return widget;
-}
 
 const QString Mouse = QStringLiteral("mouse");
 const QString Replay = QStringLiteral("replay");
@@ -96,6 +92,9 @@ void EyeTrackerDock::buildSourceRows(QWidget* body, QFormLayout* form) {
     m_state->setWordWrap(true);
     m_error = named(new QLabel(body), "gazeErrorLabel");
     m_error->setWordWrap(true);
+    // Messages wrap inside the dock rather than widen it (and shift the view).
+    for (QLabel* label : {m_state, m_error})
+        label->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Minimum);
     m_error->setStyleSheet(QStringLiteral("color: #c62828;"));
     m_error->setVisible(false);
     form->addRow(tr("Source"), m_scheme);

@@ -1,5 +1,7 @@
 #include "LensDock.h"
 
+#include "WidgetNames.h"
+
 #include <QCheckBox>
 #include <QComboBox>
 #include <QFile>
@@ -23,12 +25,6 @@
 
 namespace fovea {
 namespace {
-
-template <typename W> W* named(W* widget, const QString& name) {
-    widget->setObjectName(name);
-    widget->setAccessibleName(name);
-    return widget;
-}
 
 constexpr double Unbounded = std::numeric_limits<double>::infinity();
 // Enough digits that a TF read back from the table is the TF that filled it.
@@ -212,7 +208,9 @@ QWidget* LensDock::buildEditor(QWidget* parent) {
 
 void LensDock::connectControls() {
     connect(m_enabled, &QCheckBox::toggled, this, &LensDock::emitLens);
-    connect(m_presets, &QComboBox::activated, this, &LensDock::applyPreset);
+    // currentIndexChanged, not activated: automation that sets the index counts
+    // as a choice too (the dock itself changes it under a QSignalBlocker).
+    connect(m_presets, &QComboBox::currentIndexChanged, this, &LensDock::applyPreset);
     connect(m_opacity, &QTableWidget::itemChanged, this, &LensDock::onTableEdited);
     connect(m_color, &QTableWidget::itemChanged, this, &LensDock::onTableEdited);
     connect(m_add, &QPushButton::clicked, this, &LensDock::addPoint);

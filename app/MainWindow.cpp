@@ -1,6 +1,10 @@
 #include "MainWindow.h"
 
+#include "EyeTrackerDock.h"
+#include "GazeRoiDriver.h"
+#include "LensDock.h"
 #include "OpenVolumeFlow.h"
+#include "OversamplingDock.h"
 #include "PerformanceDock.h"
 #include "RecentFiles.h"
 #include "RenderingDock.h"
@@ -61,6 +65,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     buildMenus();
     connectView();
     connectDocks();
+    connectInspectionTools();
 
     connect(m_controller, &RenderController::frameReady, this, &MainWindow::onFrameReady);
     connect(m_controller, &RenderController::idle, this, &MainWindow::renderIdle);
@@ -97,6 +102,16 @@ void MainWindow::buildDocks() {
     addDockWidget(Qt::RightDockWidgetArea, m_rendering);
     m_performance = new PerformanceDock(this);
     addDockWidget(Qt::RightDockWidgetArea, m_performance);
+    m_lens = new LensDock(this);
+    addDockWidget(Qt::LeftDockWidgetArea, m_lens);
+    m_oversampling = new OversamplingDock(this);
+    addDockWidget(Qt::LeftDockWidgetArea, m_oversampling);
+    m_eyeTracker = new EyeTrackerDock(this);
+    addDockWidget(Qt::LeftDockWidgetArea, m_eyeTracker);
+    // Start with the inspection tools tabbed together, out of the view's way.
+    tabifyDockWidget(m_lens, m_oversampling);
+    tabifyDockWidget(m_oversampling, m_eyeTracker);
+    m_lens->raise();
 }
 
 void MainWindow::buildMenus() {
@@ -128,7 +143,8 @@ void MainWindow::buildMenus() {
     quit->setShortcut(QKeySequence::Quit);
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->setObjectName("viewMenu");
-    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_rendering, m_performance})
+    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_rendering, m_performance, m_lens,
+                                                                  m_oversampling, m_eyeTracker})
         view->addAction(dock->toggleViewAction());
 }
 
@@ -154,10 +170,7 @@ void MainWindow::connectView() {
                 pan(*s.camera, dx, dy, s.viewportHeight);
         });
     });
-    connect(m_view, &VolumeView::roiChangeRequested, this, [this](std::optional<PixelRect> roi) {
-        updateScene([roi](Scene& s) { s.roi = roi; });
-        showRoi();
-    });
+    connect(m_view, &VolumeView::roiChangeRequested, this, &MainWindow::setRoi);
     connect(m_view, &VolumeView::interactionStarted, this, [this] { m_controller->setInteracting(true); });
     connect(m_view, &VolumeView::interactionFinished, this, [this] { m_controller->setInteracting(false); });
     connect(m_view, &VolumeView::resetCameraRequested, this, [this] {
@@ -191,6 +204,31 @@ void MainWindow::connectDocks() {
     connect(m_rendering, &RenderingDock::keepFullResolutionChanged, m_controller,
             &RenderController::setKeepFullResolution);
     connect(m_rendering, &RenderingDock::overlayChanged, m_view, &VolumeView::setOverlayVisible);
+}
+
+void MainWindow::connectInspectionTools() {
+    connect(m_lens, &LensDock::lensChanged, this,
+            [this](std::optional<TransferFunction> tf) { updateScene([&tf](Scene& s) { s.lensTf = tf; }); });
+    connect(m_oversampling, &OversamplingDock::oversamplingChanged, this, [this](int rpp, int step) {
+        updateScene([rpp, step](Scene& s) {
+            s.raysPerPixel = rpp;
+            s.stepFactor = step;
+        });
+    });
+    m_gazeRoi = new GazeRoiDriver(m_view, this);
+    m_gazeRoi->setObjectName("gazeRoiDriver");
+    connect(m_eyeTracker, &EyeTrackerDock::gazePoint, m_gazeRoi, &GazeRoiDriver::onGaze);
+    connect(m_eyeTracker, &EyeTrackerDock::governorChanged, m_gazeRoi, &GazeRoiDriver::setGovernor);
+    connect(m_gazeRoi, &GazeRoiDriver::roiRequested, this, [this](PixelRect roi) {
+        if (m_scene.mode == RenderMode::Hybrid)
+            setRoi(roi);
+    });
+}
+
+void MainWindow::setRoi(std::optional<PixelRect> roi) {
+    updateScene([roi](Scene& s) { s.roi = roi; });
+    m_gazeRoi->setRoi(roi);
+    showRoi();
 }
 
 void MainWindow::showRoi() { m_view->setRoi(m_scene.mode == RenderMode::Hybrid ? m_scene.roi : std::nullopt); }
@@ -230,6 +268,8 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     if (m_wantDefaultRoi && m_scene.mode == RenderMode::Hybrid && !m_scene.roi)
         m_scene.roi = defaultRoi(size);
     m_wantDefaultRoi = false;
+    m_gazeRoi->setRoi(m_scene.roi);
+    m_oversampling->clearMeasurements();
     showRoi();
     emit volumeLoaded();
     m_controller->requestFrame(m_scene);
@@ -251,6 +291,9 @@ void MainWindow::setScene(Scene next) {
     if (const auto w = m_scene.tf.windowLevel())
         m_windowLevel->setWindow(*w);
     m_rendering->setScene(m_scene);
+    m_lens->setLens(m_scene.lensTf);
+    m_oversampling->setOversampling(m_scene.raysPerPixel, m_scene.stepFactor);
+    m_gazeRoi->setRoi(m_scene.roi);
     showRoi();
     if (newVolume) {
         m_wantDefaultRoi = false;
@@ -302,6 +345,9 @@ void MainWindow::onFrameReady(const QImage& frame, const FrameTimes& times) {
     m_view->setFrame(frame);
     m_view->setFullResolutionMask(m_controller->cache().heldMask());
     m_performance->addFrame(times.contextMs, times.roiMs, times.roiFraction);
+    if (std::isfinite(times.roiMs))
+        m_oversampling->addMeasurement(m_scene.raysPerPixel, m_scene.stepFactor, times.roiMs, times.roiFraction);
+    m_gazeRoi->onFrame(times);
     auto ms = [](double v) { return std::isfinite(v) ? QString::number(v, 'f', 1) + " ms" : QStringLiteral("—"); };
     m_frameLabel->setText(
         tr("%1 — context %2, ROI %3").arg(renderModeName(m_scene.mode), ms(times.contextMs), ms(times.roiMs)));

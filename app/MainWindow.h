@@ -13,7 +13,11 @@ class QLabel;
 
 namespace fovea {
 
+class EyeTrackerDock;
+class GazeRoiDriver;
+class LensDock;
 class OpenVolumeFlow;
+class OversamplingDock;
 class PerformanceDock;
 class RecentFiles;
 class RenderingDock;
@@ -62,6 +66,8 @@ class MainWindow : public QMainWindow {
     void buildMenus();
     void connectView();
     void connectDocks();
+    void connectInspectionTools();
+    void setRoi(std::optional<PixelRect> roi);
     void onVolumeLoaded(const LoadedVolume& loaded, const QString& path);
     void onLoadFailed(const QString& message);
     void onFrameReady(const QImage& frame, const FrameTimes& times);
@@ -77,6 +83,10 @@ class MainWindow : public QMainWindow {
     WindowLevelDock* m_windowLevel = nullptr;
     RenderingDock* m_rendering = nullptr;
     PerformanceDock* m_performance = nullptr;
+    LensDock* m_lens = nullptr;
+    OversamplingDock* m_oversampling = nullptr;
+    EyeTrackerDock* m_eyeTracker = nullptr;
+    GazeRoiDriver* m_gazeRoi = nullptr;
     RenderController* m_controller;
     OpenVolumeFlow* m_flow;
     RecentFiles* m_recent;

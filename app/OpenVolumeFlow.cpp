@@ -1,5 +1,7 @@
 #include "OpenVolumeFlow.h"
 
+#include "WidgetNames.h"
+
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QFileInfo>
@@ -17,12 +19,6 @@
 
 namespace fovea {
 namespace {
-
-template <typename W> W* named(W* widget, const QString& name) {
-    widget->setObjectName(name);
-    widget->setAccessibleName(name);
-    return widget;
-}
 
 // A library's reason, as one line that names what was opened.
 QString plainMessage(const QString& path, const QString& reason) {

@@ -1,5 +1,7 @@
 #include "OversamplingDock.h"
 
+#include "WidgetNames.h"
+
 #include <QComboBox>
 #include <QFormLayout>
 #include <QLabel>
@@ -13,12 +15,6 @@
 
 namespace fovea {
 namespace {
-
-template <typename W> W* named(W* widget, const QString& name) {
-    widget->setObjectName(name);
-    widget->setAccessibleName(name);
-    return widget;
-}
 
 // DESIGN.md, optical model: R rays per pixel on a fixed sub-pixel pattern.
 constexpr int RayCounts[] = {1, 4, 16, 64};

@@ -1,5 +1,7 @@
 #include "PerformanceDock.h"
 
+#include "WidgetNames.h"
+
 #include "FrameTimePlot.h"
 
 #include <QFormLayout>
@@ -11,12 +13,6 @@
 
 namespace fovea {
 namespace {
-
-template <typename W> W* named(W* widget, const QString& name) {
-    widget->setObjectName(name);
-    widget->setAccessibleName(name);
-    return widget;
-}
 
 const QString Absent = QStringLiteral("—");
 

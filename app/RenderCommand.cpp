@@ -4,6 +4,7 @@
 #include "ContextPass.h"
 #include "CpuSceneRenderer.h"
 #include "FullResolutionCache.h"
+#include "Median.h"
 #include "Scene.h"
 #include "VolumeLoader.h"
 
@@ -22,12 +23,6 @@
 
 namespace fovea {
 namespace {
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 double elapsedMs(const QElapsedTimer& t) { return double(t.nsecsElapsed()) / 1e6; }
 

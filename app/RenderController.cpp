@@ -76,14 +76,14 @@ RenderController::RenderController(QObject* parent) : QObject(parent) {
     connect(&m_cpuWatcher, &QFutureWatcher<std::shared_ptr<CpuResult>>::finished, this,
             &RenderController::onCpuFinished);
     connect(&m_contextWatcher, &QFutureWatcher<bool>::finished, this, [this] {
+        m_contextBuilding = false;
         m_contextBuilt = m_contextWatcher.result();
-        if (!m_contextBuilt || !m_shown)
+        if (!m_contextBuilt || !m_latest)
             return;
         const ContextScale s = m_context->scale();
         emit contextReady(s.factor, s.dims, m_glRenderer);
-        const Scene scene = *m_shown;
         m_shown.reset(); // the context image is new: everything is stale
-        requestFrame(scene);
+        requestFrame(*m_latest);
     });
 }
 
@@ -109,6 +109,7 @@ void RenderController::setVolume(std::shared_ptr<const Volume> volume) {
     m_contextBuilt = false;
     m_builtBudgetMiB.reset();
     m_shown.reset();
+    m_latest.reset();
     m_pending.reset();
     m_cpuPixelsTotal = 0;
     m_history.clear();
@@ -130,11 +131,9 @@ std::optional<ContextScale> RenderController::contextScale() const {
 
 void RenderController::setKeepFullResolution(bool keep) {
     m_keepFullResolution = keep;
-    if (!keep && m_shown) {
-        const Scene scene = *m_shown;
-        m_cache.reset(scene.viewportWidth, scene.viewportHeight);
+    if (!keep && m_latest) {
         m_shown.reset();
-        requestFrame(scene);
+        requestFrame(*m_latest);
     }
 }
 
@@ -142,8 +141,8 @@ void RenderController::setInteracting(bool interacting) {
     if (interacting == m_interacting)
         return;
     m_interacting = interacting;
-    if (!interacting && m_shown && m_shown->mode == RenderMode::Cpu)
-        requestFrame(*m_shown); // the drag is over: full quality
+    if (!interacting && m_latest && m_latest->mode == RenderMode::Cpu)
+        requestFrame(*m_latest); // the drag is over: full quality
 }
 
 bool RenderController::lensActive(const Scene& scene) const {
@@ -161,6 +160,7 @@ void RenderController::startContextBuild(double budgetMiB) {
     ContextPass* pass = m_context.get();
     const int64_t bytes = int64_t(budgetMiB * double(1 << 20));
     const int maxTexture = m_maxTexture3D;
+    m_contextBuilding = true;
     m_contextWatcher.setFuture(QtConcurrent::run([pass, bytes, maxTexture] {
         try {
             return pass->build(bytes, maxTexture);
@@ -234,7 +234,8 @@ RayCastSettings RenderController::cpuSettings(const Scene& scene) const {
 void RenderController::requestFrame(const Scene& scene) {
     if (!m_volume || scene.viewportWidth < 1 || scene.viewportHeight < 1)
         return;
-    if (m_cpuWatcher.isRunning()) {
+    m_latest = scene;
+    if (m_cpuInFlight) {
         // Work for another view or lens is stale; a moved ROI lets the job
         // finish, since its pixels stay valid for the cache.
         if (m_shown && (!sameView(*m_shown, scene) || !sameLens(*m_shown, scene)))
@@ -283,6 +284,7 @@ void RenderController::startCpu(const Scene& scene, FrameTimes times) {
     m_cancel = std::make_shared<std::atomic<bool>>(false);
     auto cancel = m_cancel;
     auto state = m_cpu;
+    m_cpuInFlight = true;
     m_cpuWatcher.setFuture(QtConcurrent::run([state, job, cancel, times]() {
         auto result = std::make_shared<CpuResult>();
         result->job = job;
@@ -311,6 +313,7 @@ void RenderController::startCpu(const Scene& scene, FrameTimes times) {
 }
 
 void RenderController::onCpuFinished() {
+    m_cpuInFlight = false;
     const std::shared_ptr<CpuResult> result = m_cpuWatcher.result();
     const CpuJob& job = result->job;
     const bool current = m_shown && sameView(*m_shown, job.scene) && sameLens(*m_shown, job.scene);
@@ -338,10 +341,9 @@ void RenderController::onCpuFinished() {
         const Scene next = *m_pending;
         m_pending.reset();
         requestFrame(next);
-    } else if (!current && m_shown) {
-        const Scene again = *m_shown;
+    } else if (!current && m_latest) {
         m_shown.reset();
-        requestFrame(again);
+        requestFrame(*m_latest);
     } else {
         emitIdleIfDone();
     }

@@ -59,7 +59,7 @@ class RenderController : public QObject {
     // CPU-only mode: a coarser step while the user drags, full quality after.
     void setInteracting(bool interacting);
 
-    bool isBusy() const { return m_cpuWatcher.isRunning() || m_contextWatcher.isRunning(); }
+    bool isBusy() const { return m_cpuInFlight || m_contextBuilding; }
     int framesRendered() const { return m_framesRendered; }
     int64_t cpuPixelsRendered() const { return m_cpuPixelsTotal; } // since the volume was set
     const FullResolutionCache& cache() const { return m_cache; }
@@ -106,10 +106,14 @@ class RenderController : public QObject {
 
     std::optional<Scene> m_shown;     // the scene of the cache and context image
     std::optional<Scene> m_pending;   // a newer scene waiting for the CPU
+    std::optional<Scene> m_latest;    // the last scene asked for
     FullResolutionCache m_cache, m_lensCache;
     QFutureWatcher<std::shared_ptr<CpuResult>> m_cpuWatcher;
     std::shared_ptr<std::atomic<bool>> m_cancel;
     bool m_keepFullResolution = true;
+    // Set until the watcher's finished() arrives: isRunning() turns false
+    // before that, and a new setFuture() then would drop the result.
+    bool m_cpuInFlight = false, m_contextBuilding = false;
     bool m_interacting = false;
     double m_lastFullCpuMs = 0;
     int m_framesRendered = 0;

@@ -1,5 +1,7 @@
 #include "RenderingDock.h"
 
+#include "WidgetNames.h"
+
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -10,12 +12,6 @@
 
 namespace fovea {
 namespace {
-
-template <typename W> W* named(W* widget, const QString& name) {
-    widget->setObjectName(name);
-    widget->setAccessibleName(name);
-    return widget;
-}
 
 constexpr double DefaultVramBudgetMiB = 1024; // DESIGN.md: when the driver does not tell
 

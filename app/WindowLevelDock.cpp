@@ -1,5 +1,7 @@
 #include "WindowLevelDock.h"
 
+#include "WidgetNames.h"
+
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFile>
@@ -10,15 +12,6 @@
 #include <QSignalBlocker>
 
 namespace fovea {
-namespace {
-
-template <typename W> W* named(W* widget, const QString& name) {
-    widget->setObjectName(name);
-    widget->setAccessibleName(name);
-    return widget;
-}
-
-} // namespace
 
 QList<WindowPreset> windowPresets() {
     QFile file(":/fovea/presets/windows.json");

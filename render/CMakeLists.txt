@@ -20,6 +20,7 @@ add_library(fovea_render STATIC
   GlRayCaster.h GlRayCaster.cpp
   ContextPass.h ContextPass.cpp
   FullResolutionCache.h FullResolutionCache.cpp
+  Median.h
 )
 target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # ITK resamples the context volume; its headers stay private to render/.

@@ -1,16 +1,12 @@
 #include "RoiGovernor.h"
 
+#include "Median.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace fovea {
 namespace {
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // Settings that cannot make the controller divide by zero or run away.
 RoiGovernor::Settings sanitized(RoiGovernor::Settings s) {
