@@ -19,14 +19,6 @@ const QColor Palette[] = {QColor(61, 126, 166), QColor(230, 126, 34), QColor(46,
 
 } // namespace
 
-double median(std::vector<double> v) {
-    if (v.empty())
-        return 0;
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 bool writeCsv(const QString& path, const std::vector<BenchRow>& rows) {
     QFile f(path);
     if (!f.open(QIODevice::WriteOnly | QIODevice::Text))

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "Median.h"
+
 #include <QString>
 #include <QStringList>
 
@@ -19,7 +21,6 @@ struct BenchRow {
     double roiFraction = 0;                 // the hybrid suite's ROI area / view area
 };
 
-double median(std::vector<double> values);
 bool writeCsv(const QString& path, const std::vector<BenchRow>& rows);
 // Bar chart of median ms per renderer and variant, grouped by scene and
 // window size, each bar labelled with its PSNR against the reference.

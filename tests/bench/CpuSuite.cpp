@@ -1,5 +1,7 @@
 #include "CpuSuite.h"
 
+#include "BenchCommon.h"
+
 #include "CpuRayCaster.h"
 #include "CpuSceneRenderer.h"
 #include "ReferenceRenderer.h"
@@ -29,12 +31,6 @@ struct Timed {
     std::vector<uint8_t> rgba;
     int64_t samples = 0;
 };
-
-PixelRect centredRoi(int w, int h, double areaFraction) {
-    const double s = std::sqrt(areaFraction);
-    const int rw = int(std::lround(w * s)), rh = int(std::lround(h * s));
-    return {(w - rw) / 2, (h - rh) / 2, rw, rh};
-}
 
 class SceneBench {
   public:
@@ -70,13 +66,8 @@ class SceneBench {
     }
 
     FloatImage reference(const QString& sceneName) const {
-        ReferenceSettings r;
-        r.stepDivisor = m_options.referenceStepDivisor;
-        r.raysPerPixel = m_options.referenceRays;
         std::fprintf(stderr, "  reference (cached in %s)...\n", qPrintable(m_options.cacheDir));
-        return cachedReference(m_options.cacheDir, (sceneName + ":" + m_scene.volume).toUtf8(), m_volume,
-                               m_blocks, camera(), m_scene.viewportWidth, m_scene.viewportHeight,
-                               m_scene.tf, settings(), r);
+        return sceneReference(m_options, sceneName, m_scene, m_volume, m_blocks, camera(), settings());
     }
 
     const Volume& volume() const { return m_volume; }
@@ -103,19 +94,11 @@ BenchRow makeRow(const QString& scene, QSize size, const QString& renderer, cons
     r.raysPerPixel = rpp;
     r.stepFactor = stepFactor;
     r.threads = threads;
-    r.frames = int(t.ms.size());
-    r.msMedian = median(t.ms);
+    setTimes(r, t.ms);
     r.cpuMsMedian = median(t.cpuMs);
-    r.msMin = *std::min_element(t.ms.begin(), t.ms.end());
-    r.msMax = *std::max_element(t.ms.begin(), t.ms.end());
     r.msamplesPerSecondPerCore = t.samples > 0 ? double(t.samples) / (r.msMedian / 1000.0) / 1e6 / threads : 0;
+    setErrors(r, t.rgba, size, ref, centredRoi(size.width(), size.height(), 0.2));
     const PixelRect whole{0, 0, size.width(), size.height()};
-    const ImageError e = compareToReference(t.rgba.data(), size.width() * 4, ref, whole);
-    r.psnrRef = e.psnr;
-    r.maxErrRef = e.maxError;
-    r.psnrRefRoi = compareToReference(t.rgba.data(), size.width() * 4, ref,
-                                      centredRoi(size.width(), size.height(), 0.2))
-                       .psnr;
     r.psnrVsVtk = vtk ? compareImages(t.rgba.data(), size.width() * 4, vtk->data(), size.width() * 4, whole).psnr
                       : std::nan("");
     return r;

@@ -1,5 +1,7 @@
 #include "GpuSuite.h"
 
+#include "BenchCommon.h"
+
 #include "ContextPass.h"
 #include "CpuSceneRenderer.h"
 #include "GlContext.h"
@@ -23,12 +25,6 @@ struct Frames {
     std::vector<uint8_t> rgba;
 };
 
-PixelRect centredRoi(int w, int h, double areaFraction) {
-    const double s = std::sqrt(areaFraction);
-    const int rw = int(std::lround(w * s)), rh = int(std::lround(h * s));
-    return {(w - rw) / 2, (h - rh) / 2, rw, rh};
-}
-
 BenchRow gpuRow(const QString& scene, QSize size, const QString& renderer, double budgetMiB,
                 const ContextScale& scale, const Frames& f, const FloatImage& ref, const std::vector<uint8_t>& vtk) {
     BenchRow r;
@@ -40,17 +36,9 @@ BenchRow gpuRow(const QString& scene, QSize size, const QString& renderer, doubl
     r.variant = QStringLiteral("budget-%1").arg(budgetMiB);
     r.budgetMiB = budgetMiB;
     r.contextScale = scale.factor;
-    r.frames = int(f.ms.size());
-    r.msMedian = median(f.ms);
-    r.msMin = *std::min_element(f.ms.begin(), f.ms.end());
-    r.msMax = *std::max_element(f.ms.begin(), f.ms.end());
+    setTimes(r, f.ms);
+    setErrors(r, f.rgba, size, ref, centredRoi(size.width(), size.height(), 0.2));
     const PixelRect whole{0, 0, size.width(), size.height()};
-    const ImageError e = compareToReference(f.rgba.data(), size.width() * 4, ref, whole);
-    r.psnrRef = e.psnr;
-    r.maxErrRef = e.maxError;
-    r.psnrRefRoi = compareToReference(f.rgba.data(), size.width() * 4, ref,
-                                      centredRoi(size.width(), size.height(), 0.2))
-                       .psnr;
     r.psnrVsVtk = compareImages(f.rgba.data(), size.width() * 4, vtk.data(), size.width() * 4, whole).psnr;
     return r;
 }
@@ -120,11 +108,7 @@ class GpuSceneBench {
 
   private:
     FloatImage reference(const Camera& camera, const RayCastSettings& settings) const {
-        ReferenceSettings r;
-        r.stepDivisor = m_options.referenceStepDivisor;
-        r.raysPerPixel = m_options.referenceRays;
-        return cachedReference(m_options.cacheDir, (m_name + ":" + m_scene.volume).toUtf8(), *m_volume, m_blocks,
-                               camera, m_scene.viewportWidth, m_scene.viewportHeight, m_scene.tf, settings, r);
+        return sceneReference(m_options, m_name, m_scene, *m_volume, m_blocks, camera, settings);
     }
 
     QString m_name;

@@ -1,5 +1,7 @@
 #include "HybridSuite.h"
 
+#include "BenchCommon.h"
+
 #include "ContextPass.h"
 #include "CpuRayCaster.h"
 #include "CpuSceneRenderer.h"
@@ -23,12 +25,6 @@ namespace fovea::bench {
 namespace {
 
 double msSince(const QElapsedTimer& t) { return double(t.nsecsElapsed()) / 1e6; }
-
-PixelRect centredRoi(int w, int h, double areaFraction) {
-    const double s = std::sqrt(areaFraction);
-    const int rw = int(std::lround(w * s)), rh = int(std::lround(h * s));
-    return {(w - rw) / 2, (h - rh) / 2, rw, rh};
-}
 
 struct Measured {
     std::vector<double> ms;
@@ -169,24 +165,14 @@ class HybridSceneBench {
         r.budgetMiB = budgetMiB;
         r.contextScale = scale;
         r.roiFraction = roiFraction;
-        r.frames = int(m.ms.size());
-        r.msMedian = median(m.ms);
-        r.msMin = *std::min_element(m.ms.begin(), m.ms.end());
-        r.msMax = *std::max_element(m.ms.begin(), m.ms.end());
-        const PixelRect whole{0, 0, size.width(), size.height()};
-        r.psnrRef = compareToReference(m.rgba.data(), size.width() * 4, ref, whole).psnr;
-        r.maxErrRef = compareToReference(m.rgba.data(), size.width() * 4, ref, whole).maxError;
-        r.psnrRefRoi = roi.area() > 0 ? compareToReference(m.rgba.data(), size.width() * 4, ref, roi).psnr : std::nan("");
+        setTimes(r, m.ms);
+        setErrors(r, m.rgba, size, ref, roi);
         r.psnrVsVtk = std::nan("");
         return r;
     }
 
     FloatImage reference(const Camera& camera, const RayCastSettings& settings) const {
-        ReferenceSettings r;
-        r.stepDivisor = m_options.referenceStepDivisor;
-        r.raysPerPixel = m_options.referenceRays;
-        return cachedReference(m_options.cacheDir, (m_name + ":" + m_scene.volume).toUtf8(), *m_volume, m_blocks,
-                               camera, m_scene.viewportWidth, m_scene.viewportHeight, m_scene.tf, settings, r);
+        return sceneReference(m_options, m_name, m_scene, *m_volume, m_blocks, camera, settings);
     }
 
     QString m_name;

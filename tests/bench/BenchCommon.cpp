@@ -1,0 +1,40 @@
+#include "BenchCommon.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fovea::bench {
+
+PixelRect centredRoi(int w, int h, double areaFraction) {
+    const double s = std::sqrt(areaFraction);
+    const int rw = int(std::lround(w * s)), rh = int(std::lround(h * s));
+    return {(w - rw) / 2, (h - rh) / 2, rw, rh};
+}
+
+FloatImage sceneReference(const BenchOptions& options, const QString& sceneName, const Scene& scene,
+                          const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
+                          const RayCastSettings& settings) {
+    ReferenceSettings r;
+    r.stepDivisor = options.referenceStepDivisor;
+    r.raysPerPixel = options.referenceRays;
+    return cachedReference(options.cacheDir, (sceneName + ":" + scene.volume).toUtf8(), volume, blocks, camera,
+                           scene.viewportWidth, scene.viewportHeight, scene.tf, settings, r);
+}
+
+void setTimes(BenchRow& row, const std::vector<double>& ms) {
+    row.frames = int(ms.size());
+    row.msMedian = median(ms);
+    row.msMin = ms.empty() ? 0 : *std::min_element(ms.begin(), ms.end());
+    row.msMax = ms.empty() ? 0 : *std::max_element(ms.begin(), ms.end());
+}
+
+void setErrors(BenchRow& row, const std::vector<uint8_t>& rgba, QSize size, const FloatImage& reference,
+               PixelRect roi) {
+    const int64_t stride = int64_t(size.width()) * 4;
+    const ImageError whole = compareToReference(rgba.data(), stride, reference, {0, 0, size.width(), size.height()});
+    row.psnrRef = whole.psnr;
+    row.maxErrRef = whole.maxError;
+    row.psnrRefRoi = roi.area() > 0 ? compareToReference(rgba.data(), stride, reference, roi).psnr : std::nan("");
+}
+
+} // namespace fovea::bench

@@ -1,0 +1,34 @@
+#pragma once
+
+// What the suites share: the ROI shape of DESIGN.md's benchmark, the cached
+// reference of a scene, and filling a row's timings and errors.
+
+#include "BenchReport.h"
+#include "CpuSuite.h"
+#include "ReferenceRenderer.h"
+#include "Scene.h"
+
+#include <QSize>
+
+#include <cstdint>
+#include <vector>
+
+namespace fovea::bench {
+
+// A centred rectangle of the view's aspect covering `areaFraction` of it.
+PixelRect centredRoi(int width, int height, double areaFraction);
+
+// The full-resolution reference of DESIGN.md for this scene and view, from
+// the cache when it is there (the suites share it by scene name and volume).
+FloatImage sceneReference(const BenchOptions& options, const QString& sceneName, const Scene& scene,
+                          const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
+                          const RayCastSettings& settings);
+
+// Median, min and max of the frame times.
+void setTimes(BenchRow& row, const std::vector<double>& ms);
+// PSNR and max error against the reference over the whole view, and PSNR
+// over `roi` (NaN when it is empty).
+void setErrors(BenchRow& row, const std::vector<uint8_t>& rgba, QSize size, const FloatImage& reference,
+               PixelRect roi);
+
+} // namespace fovea::bench
