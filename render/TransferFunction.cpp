@@ -47,6 +47,8 @@ bool readNumbers(const QJsonValue& v, qsizetype count, double* out) {
 
 } // namespace
 
+TransferFunction::TransferFunction() : m_opacity{{0.0, 0.0}}, m_color{{0.0, {1, 1, 1}}} {}
+
 TransferFunction::TransferFunction(std::vector<OpacityPoint> opacity, std::vector<ColorPoint> color)
     : m_opacity(std::move(opacity)), m_color(std::move(color)) {
     if (m_opacity.empty() || m_color.empty())

@@ -35,7 +35,9 @@ class TransferFunction {
         friend bool operator==(ColorPoint, ColorPoint) = default;
     };
 
-    TransferFunction() = default;
+    // Clear everywhere, white. Out of line: GCC 12 reports the inlined
+    // initializer lists as maybe-uninitialized in release builds.
+    TransferFunction();
     // Points are sorted by value; throws std::invalid_argument on empty lists
     // or values that are not finite.
     TransferFunction(std::vector<OpacityPoint> opacity, std::vector<ColorPoint> color);
@@ -57,8 +59,8 @@ class TransferFunction {
     friend bool operator==(const TransferFunction&, const TransferFunction&) = default;
 
   private:
-    std::vector<OpacityPoint> m_opacity{{0.0, 0.0}};
-    std::vector<ColorPoint> m_color{{0.0, {1, 1, 1}}};
+    std::vector<OpacityPoint> m_opacity;
+    std::vector<ColorPoint> m_color;
     std::optional<WindowLevel> m_window;
 };
 
