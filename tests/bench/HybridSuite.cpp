@@ -64,23 +64,62 @@ class HybridSceneBench {
             const PixelRect roi = centredRoi(w, h, fraction);
             // The ROI moved by a tenth of its width: only the strip it uncovers is new.
             const PixelRect moved{roi.x + roi.width / 10, roi.y, roi.width, roi.height};
-            Measured cameraMoved, roiOnly;
+            Measured cameraMoved, roiOnly, roiScratch;
             for (int i = 0; i < m_options.frames; ++i) {
                 cameraMoved.ms.push_back(hybridFrame(gl, pass, camera, settings, roi, cameraMoved.rgba));
                 roiOnly.ms.push_back(roiOnlyFrame(camera, settings, roi, moved));
+                roiScratch.ms.push_back(roiOnlyFrame(camera, settings, {0, 0, 0, 0}, roi));
             }
             rows.push_back(row(size, "fovea-hybrid", "camera-moved", budgetMiB, pass.scale().factor, fraction,
                                cameraMoved, ref, roi));
-            roiOnly.rgba = cameraMoved.rgba;
+            roiOnly.rgba = roiScratch.rgba = cameraMoved.rgba;
             rows.push_back(row(size, "fovea-hybrid", "roi-only", budgetMiB, pass.scale().factor, fraction,
                                roiOnly, ref, roi));
+            rows.push_back(row(size, "fovea-hybrid", "roi-from-scratch", budgetMiB, pass.scale().factor, fraction,
+                               roiScratch, ref, roi));
+            const BenchRow& moving = rows[rows.size() - 3];
             std::printf("hybrid %-10s %4dx%-4d budget %4g MiB roi %5.1f %%: camera-moved %7.1f ms (%5.1f dB, roi %5.1f dB)  "
-                        "roi-only %7.1f ms\n",
-                        qPrintable(m_name), w, h, budgetMiB, fraction * 100, rows[rows.size() - 2].msMedian,
-                        rows[rows.size() - 2].psnrRef, rows[rows.size() - 2].psnrRefRoi, rows.back().msMedian);
+                        "roi-only (drag, cache on) %7.1f ms  roi from scratch (cache off) %7.1f ms\n",
+                        qPrintable(m_name), w, h, budgetMiB, fraction * 100, moving.msMedian, moving.psnrRef,
+                        moving.psnrRefRoi, rows[rows.size() - 2].msMedian, rows.back().msMedian);
             std::fflush(stdout);
         }
+        const size_t first = rows.size();
         baselines(gl, pass, camera, settings, budgetMiB, size, ref, rows);
+        summarise(rows, first - fractions.size() * 3, first, rows[first].msMedian);
+    }
+
+    // R^2 of the hybrid frame time against ROI area, and where the hybrid
+    // frame stops beating the CPU-only one.
+    void summarise(const std::vector<BenchRow>& rows, size_t begin, size_t end, double cpuOnlyMs) const {
+        for (const char* variant : {"camera-moved", "roi-only", "roi-from-scratch"}) {
+            std::vector<double> x, y;
+            double crossover = std::nan("");
+            for (size_t k = begin; k < end; ++k)
+                if (rows[k].variant == variant) {
+                    x.push_back(rows[k].roiFraction);
+                    y.push_back(rows[k].msMedian);
+                    if (std::isnan(crossover) && rows[k].msMedian >= cpuOnlyMs)
+                        crossover = rows[k].roiFraction;
+                }
+            std::printf("hybrid %-10s %s: linear in ROI area with R^2 = %.3f; stops beating CPU-only (%.1f ms) at %s\n",
+                        qPrintable(m_name), variant, rSquared(x, y), cpuOnlyMs,
+                        std::isnan(crossover) ? "no ROI size measured" : qPrintable(QString::number(crossover * 100) + " %"));
+        }
+    }
+
+    static double rSquared(const std::vector<double>& x, const std::vector<double>& y) {
+        const double n = double(x.size());
+        double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+        for (size_t i = 0; i < x.size(); ++i) {
+            sx += x[i];
+            sy += y[i];
+            sxx += x[i] * x[i];
+            sxy += x[i] * y[i];
+            syy += y[i] * y[i];
+        }
+        const double cov = n * sxy - sx * sy, vx = n * sxx - sx * sx, vy = n * syy - sy * sy;
+        return vx > 0 && vy > 0 ? cov * cov / (vx * vy) : std::nan("");
     }
 
     // Context over the whole view, then the ROI on the CPU, composed.
