@@ -71,8 +71,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_controller, &RenderController::idle, this, &MainWindow::renderIdle);
     connect(m_controller, &RenderController::renderError, this,
             [this](const QString& message) { statusBar()->showMessage(message, 10000); });
-    connect(m_controller, &RenderController::contextReady, this,
-            [this](double scale, Dims dims, const QString& gpu) { m_rendering->setContextInfo(scale, dims, gpu); });
+    connect(m_controller, &RenderController::contextReady, this, [this](double scale, Dims dims, const QString& gpu) {
+        m_rendering->setContextInfo(scale, dims, gpu);
+        statusBar()->clearMessage();
+    });
+    connect(m_controller, &RenderController::contextProgress, this, [this](double done) {
+        statusBar()->showMessage(tr("Downsampling the context volume for the GPU… %1 %").arg(int(done * 100)));
+    });
     connect(m_flow, &OpenVolumeFlow::loaded, this, &MainWindow::onVolumeLoaded);
     connect(m_flow, &OpenVolumeFlow::failed, this, &MainWindow::onLoadFailed);
     connect(m_flow, &OpenVolumeFlow::cancelled, this, [this] {

@@ -161,9 +161,13 @@ void RenderController::startContextBuild(double budgetMiB) {
     const int64_t bytes = int64_t(budgetMiB * double(1 << 20));
     const int maxTexture = m_maxTexture3D;
     m_contextBuilding = true;
-    m_contextWatcher.setFuture(QtConcurrent::run([pass, bytes, maxTexture] {
+    // Progress crosses to the GUI thread as a queued signal.
+    auto progress = [this](double done) {
+        QMetaObject::invokeMethod(this, [this, done] { emit contextProgress(done); }, Qt::QueuedConnection);
+    };
+    m_contextWatcher.setFuture(QtConcurrent::run([pass, bytes, maxTexture, progress] {
         try {
-            return pass->build(bytes, maxTexture);
+            return pass->build(bytes, maxTexture, nullptr, progress);
         } catch (const std::exception&) {
             return false;
         }

@@ -70,6 +70,8 @@ class RenderController : public QObject {
   signals:
     void frameReady(const QImage& frame, const fovea::FrameTimes& times);
     void contextReady(double scale, fovea::Dims dims, const QString& renderer);
+    // The context volume is being downsampled: the fraction done.
+    void contextProgress(double done);
     void renderError(const QString& message);
     // Nothing is running or waiting: the last requested frame is complete.
     void idle();

@@ -36,7 +36,8 @@ ContextPass::~ContextPass() {
         m_gl->abandon(); // not current: its objects go with their context
 }
 
-bool ContextPass::build(int64_t budgetBytes, int maxTexture3D, const std::atomic<bool>* cancel) {
+bool ContextPass::build(int64_t budgetBytes, int maxTexture3D, const std::atomic<bool>* cancel,
+                        const std::function<void(double)>& progress) {
     m_budget = budgetBytes;
     m_maxTexture3D = maxTexture3D;
     const ContextScale scale =
@@ -45,7 +46,7 @@ bool ContextPass::build(int64_t budgetBytes, int maxTexture3D, const std::atomic
     if (scale.factor >= 1.0)
         context = m_volume; // the volume itself fits: no copy
     else
-        context = std::make_shared<const Volume>(makeContextVolume(*m_volume, scale, cancel));
+        context = std::make_shared<const Volume>(makeContextVolume(*m_volume, scale, cancel, progress));
     if (context->isEmpty())
         return false;
     m_scale = scale;

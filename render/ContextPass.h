@@ -13,6 +13,7 @@
 #include <QStringList>
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -42,7 +43,8 @@ class ContextPass {
     // CPU work, safe off the GL thread: downsamples to fit `budgetBytes`
     // (texture and distance map together) and the 3-D texture limit.
     // Returns false when cancelled.
-    bool build(int64_t budgetBytes, int maxTexture3D, const std::atomic<bool>* cancel = nullptr);
+    bool build(int64_t budgetBytes, int maxTexture3D, const std::atomic<bool>* cancel = nullptr,
+               const std::function<void(double)>& progress = {});
     void setTransferFunction(const TransferFunction& tf);
 
     // GL work, in the current context. Uploads what the context lacks (all

@@ -4,7 +4,6 @@
 #include <itkDiscreteGaussianImageFilter.h>
 #include <itkImportImageFilter.h>
 #include <itkResampleImageFilter.h>
-#include <itkStreamingImageFilter.h>
 
 #include <algorithm>
 #include <cmath>
@@ -79,7 +78,8 @@ ContextScale contextScale(const Volume& volume, int64_t budgetBytes, int maxText
     return s;
 }
 
-Volume makeContextVolume(const Volume& volume, const ContextScale& scale, const std::atomic<bool>* cancel) {
+Volume makeContextVolume(const Volume& volume, const ContextScale& scale, const std::atomic<bool>* cancel,
+                         const std::function<void(double)>& progress) {
     Volume out(scale.dims);
     out.spacing = scale.spacing;
     out.origin = volume.origin;
@@ -116,10 +116,8 @@ Volume makeContextVolume(const Volume& volume, const ContextScale& scale, const 
     resample->SetOutputOrigin(input->GetOrigin());
     resample->SetOutputDirection(input->GetDirection());
 
-    // Slabs: the smoothing reads only the input slab it needs plus its kernel.
-    auto streamer = itk::StreamingImageFilter<RealImage, RealImage>::New();
-    streamer->SetInput(resample->GetOutput());
-    streamer->SetNumberOfStreamDivisions(unsigned(std::clamp<int64_t>(scale.dims.z / 8, 1, 64)));
+    // Slab by slab along z: the smoothing reads only the input slab it needs
+    // plus its kernel, and only one slab of float output exists at a time.
     auto observer = itk::CStyleCommand::New();
     observer->SetClientData(const_cast<std::atomic<bool>*>(cancel));
     observer->SetConstCallback([](const itk::Object* caller, const itk::EventObject&, void* data) {
@@ -128,17 +126,29 @@ Volume makeContextVolume(const Volume& volume, const ContextScale& scale, const 
             const_cast<itk::ProcessObject*>(static_cast<const itk::ProcessObject*>(caller))->AbortGenerateDataOn();
     });
     smooth->AddObserver(itk::ProgressEvent(), observer);
-    try {
-        streamer->Update();
-    } catch (const itk::ProcessAborted&) {
-        return {};
+    const int64_t slabDepth = std::clamp<int64_t>(scale.dims.z / 16, 1, 64);
+    const int64_t sliceVoxels = scale.dims.x * scale.dims.y;
+    for (int64_t z0 = 0; z0 < scale.dims.z; z0 += slabDepth) {
+        RealImage::RegionType slab;
+        slab.SetIndex({0, 0, itk::IndexValueType(z0)});
+        slab.SetSize({size[0], size[1], itk::SizeValueType(std::min(slabDepth, scale.dims.z - z0))});
+        try {
+            resample->GetOutput()->SetRequestedRegion(slab);
+            resample->Update();
+        } catch (const itk::ProcessAborted&) {
+            return {};
+        }
+        if (cancel && cancel->load())
+            return {};
+        const RealImage* result = resample->GetOutput();
+        const float* smoothed = result->GetBufferPointer() + result->ComputeOffset(slab.GetIndex());
+        int16_t* voxels = out.data() + z0 * sliceVoxels;
+        const int64_t count = int64_t(slab.GetNumberOfPixels());
+        for (int64_t i = 0; i < count; ++i)
+            voxels[i] = int16_t(std::clamp(std::floor(double(smoothed[i]) + 0.5), -32768.0, 32767.0));
+        if (progress)
+            progress(double(z0 + int64_t(slab.GetSize(2))) / double(scale.dims.z));
     }
-    if (cancel && cancel->load())
-        return {};
-    const float* smoothed = streamer->GetOutput()->GetBufferPointer();
-    int16_t* voxels = out.data();
-    for (int64_t i = 0; i < out.voxelCount(); ++i)
-        voxels[i] = int16_t(std::clamp(std::floor(double(smoothed[i]) + 0.5), -32768.0, 32767.0));
     return out;
 }
 

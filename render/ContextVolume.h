@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 
 namespace fovea {
 
@@ -28,8 +29,10 @@ ContextScale contextScale(const Volume& volume, int64_t budgetBytes, int maxText
 // attenuated rather than aliased), then resamples linearly onto the context
 // grid, streamed in slabs so the extra memory stays a small fraction of the
 // volume. Keeps the value map and geometry. Returns the volume itself, copied,
-// when s = 1. Returns an empty volume when cancelled.
+// when s = 1. Returns an empty volume when cancelled. `progress` gets the
+// fraction done after each slab.
 Volume makeContextVolume(const Volume& volume, const ContextScale& scale,
-                         const std::atomic<bool>* cancel = nullptr);
+                         const std::atomic<bool>* cancel = nullptr,
+                         const std::function<void(double)>& progress = {});
 
 } // namespace fovea

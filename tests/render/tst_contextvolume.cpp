@@ -2,7 +2,9 @@
 
 #include <QTest>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 using namespace fovea;
 
@@ -86,6 +88,24 @@ class TestContextVolume : public QObject {
                 }
         QVERIFY2(peak < 100, qPrintable(QString::number(peak)));
         QVERIFY(std::abs(sum) / double(c.voxelCount()) < 50);
+    }
+
+    // Slab by slab: the same voxels as the whole volume at once would give
+    // (a linear ramp stays a ramp across slab borders), with progress.
+    void slabsJoinWithoutSeamsAndReportProgress() {
+        const Volume v = filled({48, 40, 120}, [](int64_t, int64_t, int64_t k) { return int16_t(10 * k); });
+        const ContextScale s = contextScale(v, v.byteCount() / 8, 2048);
+        std::vector<double> reports;
+        const Volume c = makeContextVolume(v, s, nullptr, [&](double done) { reports.push_back(done); });
+        QVERIFY(reports.size() > 2);
+        QVERIFY(std::is_sorted(reports.begin(), reports.end()));
+        QCOMPARE(reports.back(), 1.0);
+        // Away from the ends, the context voxel at k sits at input z = k * (n-1)/(m-1).
+        for (int64_t k = 3; k < c.dims().z - 3; ++k) {
+            const double expected = 10.0 * double(k) * double(v.dims().z - 1) / double(c.dims().z - 1);
+            QVERIFY2(std::abs(c.at(c.dims().x / 2, c.dims().y / 2, k) - expected) <= 1.0,
+                     qPrintable(QStringLiteral("k %1: %2 vs %3").arg(k).arg(c.at(c.dims().x / 2, c.dims().y / 2, k)).arg(expected)));
+        }
     }
 
     void cancelReturnsEmpty() {
