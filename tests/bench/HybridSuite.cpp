@@ -59,6 +59,7 @@ class HybridSceneBench {
         RayCastSettings settings = sceneSettings(m_scene, *m_volume);
         settings.threads = m_options.threads;
         const FloatImage ref = reference(camera, settings);
+        gl.makeCurrent(); // VTK's windows take the current context when they come and go
         pass.render(camera, w, h, settings); // upload and shader compile
         for (double fraction : fractions) {
             const PixelRect roi = centredRoi(w, h, fraction);
@@ -155,7 +156,8 @@ class HybridSceneBench {
                    double budgetMiB, QSize size, const FloatImage& ref, std::vector<BenchRow>& rows) {
         const int w = size.width(), h = size.height();
         Measured cpuOnly, gpuOnly, vtkFixed, vtkGpu;
-        VtkBaseline fixed(*m_volume, VtkBaseline::Mapper::FixedPoint, m_options.threads);
+        auto fixedMapper = std::make_unique<VtkBaseline>(*m_volume, VtkBaseline::Mapper::FixedPoint, m_options.threads);
+        VtkBaseline& fixed = *fixedMapper;
         auto gpuMapper = std::make_unique<VtkBaseline>(pass.contextVolume(), VtkBaseline::Mapper::Gpu, m_options.threads);
         for (VtkBaseline* v : {&fixed, gpuMapper.get()}) {
             v->setScene(camera, w, h, m_scene.tf, s.sampleDistance, s.opacityUnitDistance, m_scene.background);
@@ -188,6 +190,7 @@ class HybridSceneBench {
                         budgetMiB, qPrintable(rows[k].renderer), rows[k].msMedian, rows[k].psnrRef);
         std::fflush(stdout);
         gpuMapper.reset();
+        fixedMapper.reset();
         gl.makeCurrent();
     }
 

@@ -101,7 +101,8 @@ int main(int argc, char** argv) {
     const QStringList names = smoke ? QStringList{"smoke"} : parser.value("scenes").split(',', Qt::SkipEmptyParts);
     for (const QString& n : names)
         options.scenes.append(QDir(sceneDir).filePath(n + ".json"));
-    options.sizes = parseSizes(smoke ? QStringLiteral("96x64") : parser.value("sizes"));
+    // Two sizes: every suite then also walks from one view size to the next.
+    options.sizes = parseSizes(smoke ? QStringLiteral("96x64,80x48") : parser.value("sizes"));
     options.frames = smoke ? 2 : std::max(1, parser.value("frames").toInt());
     options.threads = std::max(1, parser.value("threads").toInt());
     if (smoke) {
@@ -118,22 +119,26 @@ int main(int argc, char** argv) {
     const QStringList suites = parser.value("suites").split(',', Qt::SkipEmptyParts);
     // The tiny phantom (512 KiB) needs budgets below its size to shrink.
     const std::vector<double> budgets = smoke ? std::vector<double>{0.1, 1} : parseNumbers(parser.value("budgets"));
-    if (suites.contains("cpu"))
-        writeCpuResults(runCpuSuite(options, failures), outDir, failures);
-    BenchOptions gpu = options; // the gpu and hybrid suites' scenes
-    if (!smoke) {
-        gpu.scenes.clear();
-        for (const QString& n : parser.value("gpu-scenes").split(',', Qt::SkipEmptyParts))
-            gpu.scenes.append(QDir(sceneDir).filePath(n + ".json"));
-    }
-    if (suites.contains("gpu"))
-        writeGpuResults(runGpuSuite(gpu, budgets, failures), outDir, failures);
-    if (suites.contains("hybrid")) {
-        const QString areaList = smoke ? QStringLiteral("0,0.1,1") : parser.value("roi-areas");
-        std::vector<double> areas;
-        for (const QString& a : areaList.split(',', Qt::SkipEmptyParts))
-            areas.push_back(std::clamp(a.toDouble(), 0.0, 1.0));
-        writeHybridResults(runHybridSuite(gpu, budgets, areas, failures), outDir, failures);
+    try {
+        if (suites.contains("cpu"))
+            writeCpuResults(runCpuSuite(options, failures), outDir, failures);
+        BenchOptions gpu = options; // the gpu and hybrid suites' scenes
+        if (!smoke) {
+            gpu.scenes.clear();
+            for (const QString& n : parser.value("gpu-scenes").split(',', Qt::SkipEmptyParts))
+                gpu.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+        }
+        if (suites.contains("gpu"))
+            writeGpuResults(runGpuSuite(gpu, budgets, failures), outDir, failures);
+        if (suites.contains("hybrid")) {
+            const QString areaList = smoke ? QStringLiteral("0,0.1,1") : parser.value("roi-areas");
+            std::vector<double> areas;
+            for (const QString& a : areaList.split(',', Qt::SkipEmptyParts))
+                areas.push_back(std::clamp(a.toDouble(), 0.0, 1.0));
+            writeHybridResults(runHybridSuite(gpu, budgets, areas, failures), outDir, failures);
+        }
+    } catch (const std::exception& e) {
+        failures.append(QStringLiteral("the benchmark stopped: %1").arg(QString::fromUtf8(e.what())));
     }
     std::printf("results: %s\n", qPrintable(QDir(outDir).absolutePath()));
     for (const QString& f : failures)
