@@ -5,6 +5,7 @@
 #include "CpuSuite.h"
 #include "GpuSuite.h"
 #include "HybridSuite.h"
+#include "OversamplingSuite.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -89,7 +90,9 @@ int main(int argc, char** argv) {
         {"out", "Folder for CSV and PNG results.", "DIR", "bench-results"},
         {"cache", "Folder for cached reference images.", "DIR", ""},
         {"no-oversampling", "Skip the oversampling sweep."},
-        {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6).", "names", "cpu,gpu,hybrid"},
+        {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7).",
+         "names", "cpu,gpu,hybrid,oversampling"},
+        {"oversampling-scenes", "Scenes for the oversampling suite.", "names", "angio"},
         {"gpu-scenes", "Scenes for the gpu and hybrid suites.", "names", "paper,paper-vhf"},
         {"budgets", "VRAM budgets for the gpu and hybrid suites.", "MiB,...", "256,512"},
         {"roi-areas", "ROI areas for the hybrid suite, fractions of the view.", "f,...", "0,0.05,0.1,0.25,0.5,0.75,1"},
@@ -136,6 +139,19 @@ int main(int argc, char** argv) {
             for (const QString& a : areaList.split(',', Qt::SkipEmptyParts))
                 areas.push_back(std::clamp(a.toDouble(), 0.0, 1.0));
             writeHybridResults(runHybridSuite(gpu, budgets, areas, failures), outDir, failures);
+        }
+        if (suites.contains("oversampling")) {
+            BenchOptions local = options;
+            if (!smoke) {
+                local.scenes.clear();
+                for (const QString& n : parser.value("oversampling-scenes").split(',', Qt::SkipEmptyParts))
+                    local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+            }
+            const std::vector<BenchRow> rows = runOversamplingSuite(local, failures);
+            if (!writeCsv(QDir(outDir).filePath("oversampling.csv"), rows))
+                failures.append("cannot write oversampling.csv");
+            if (!writeQualityPlot(QDir(outDir).filePath("oversampling.png"), "Oversampling in a 10 % ROI and the whole view", rows))
+                failures.append("cannot write the oversampling plot");
         }
     } catch (const std::exception& e) {
         failures.append(QStringLiteral("the benchmark stopped: %1").arg(QString::fromUtf8(e.what())));
