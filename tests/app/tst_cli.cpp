@@ -7,39 +7,20 @@
 #include <QTemporaryDir>
 #include <QTest>
 
+#include "FoveaProcess.h"
+
 class TestCli : public QObject {
     Q_OBJECT
     QTemporaryDir m_dir;
 
-    struct Run {
-        int code;
-        QByteArray out, err;
-    };
+    using Run = fovea::test::ProcessRun;
 
     static Run fovea(const QStringList& args, bool withDisplay = true) {
-        QProcess p;
-        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-        if (!withDisplay) {
-            env.remove("DISPLAY");
-            env.remove("WAYLAND_DISPLAY");
-            env.remove("QT_QPA_PLATFORM");
-        }
-        p.setProcessEnvironment(env);
-        p.start(FOVEA_BINARY, args);
-        if (!p.waitForFinished(120000)) {
-            p.kill();
-            return {-1, {}, "timed out"};
-        }
-        return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2, p.readAllStandardOutput(),
-                p.readAllStandardError()};
+        return fovea::test::runFovea(args, withDisplay, 120000);
     }
 
     QString writeScene(const char* name, const QByteArray& json) {
-        QFile f(m_dir.filePath(name));
-        if (!f.open(QIODevice::WriteOnly))
-            return {};
-        f.write(json);
-        return f.fileName();
+        return fovea::test::writeFile(QDir(m_dir.path()), name, json);
     }
 
   private slots:

@@ -6,6 +6,7 @@
 // shows no seam beyond the context's own error.
 #include "CpuSceneRenderer.h"
 #include "ImageCheck.h"
+#include "WorkstationCheck.h"
 #include "MainWindow.h"
 #include "VolumeLoader.h"
 #include "VolumeView.h"
@@ -24,23 +25,9 @@ using namespace fovea;
 
 namespace {
 
-constexpr int Timeout = 120000;
-
-QImage cpuFrame(const Scene& scene) {
-    Scene cpu = scene;
-    cpu.mode = RenderMode::Cpu;
-    cpu.raysPerPixel = 1;
-    cpu.stepFactor = 1;
-    return CpuSceneRenderer(loadVolume(scene.volume).volume).render(cpu).image;
-}
-
-bool sameRegion(const QImage& a, const QImage& b, PixelRect r) {
-    for (int y = r.y; y < r.y + r.height; ++y)
-        for (int x = r.x; x < r.x + r.width; ++x)
-            if (a.pixel(x, y) != b.pixel(x, y))
-                return false;
-    return true;
-}
+constexpr int Timeout = test::WorkstationTimeout;
+using test::cpuFrame;
+using test::sameRegion;
 
 void send(QWidget* w, QEvent::Type type, QPoint pos, Qt::MouseButton button, Qt::MouseButtons buttons) {
     QMouseEvent e(type, QPointF(pos), w->mapToGlobal(QPointF(pos)), button, buttons, Qt::NoModifier);
@@ -64,14 +51,7 @@ class TestHybridWorkstation : public QObject {
 
     MainWindow& window() { return *m_window; }
     VolumeView* view() { return m_window->view(); }
-    bool waitIdle() {
-        QSignalSpy idle(m_window.get(), &MainWindow::renderIdle);
-        if (!m_window->controller()->isBusy())
-            QTest::qWait(50);
-        if (!m_window->controller()->isBusy())
-            return true;
-        return idle.wait(Timeout) || !m_window->controller()->isBusy();
-    }
+    bool waitIdle() { return test::waitIdle(*m_window); }
 
   private slots:
     void initTestCase() { QCoreApplication::setOrganizationName("FoveaTests"); }

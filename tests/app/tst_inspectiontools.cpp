@@ -11,6 +11,7 @@
 #include "MainWindow.h"
 #include "VolumeLoader.h"
 #include "VolumeView.h"
+#include "WorkstationCheck.h"
 
 #include <QApplication>
 #include <QComboBox>
@@ -29,23 +30,9 @@ using namespace fovea;
 
 namespace {
 
-constexpr int Timeout = 120000;
-
-QImage cpuFrame(Scene scene, const TransferFunction& tf, int raysPerPixel = 1) {
-    scene.mode = RenderMode::Cpu;
-    scene.tf = tf;
-    scene.raysPerPixel = raysPerPixel;
-    scene.stepFactor = 1;
-    return CpuSceneRenderer(loadVolume(scene.volume).volume).render(scene).image;
-}
-
-bool sameRegion(const QImage& a, const QImage& b, PixelRect r) {
-    for (int y = r.y; y < r.y + r.height; ++y)
-        for (int x = r.x; x < r.x + r.width; ++x)
-            if (a.pixel(x, y) != b.pixel(x, y))
-                return false;
-    return true;
-}
+constexpr int Timeout = test::WorkstationTimeout;
+using test::cpuFrame;
+using test::sameRegion;
 
 QPointF centreOf(PixelRect r) { return {r.x + r.width / 2.0, r.y + r.height / 2.0}; }
 
@@ -94,13 +81,7 @@ class TestInspectionTools : public QObject {
     MainWindow& window() { return *m_window; }
     VolumeView* view() { return m_window->view(); }
     EyeTrackerDock* tracker() { return m_window->findChild<EyeTrackerDock*>("eyeTrackerDock"); }
-    bool waitIdle() {
-        QSignalSpy idle(m_window.get(), &MainWindow::renderIdle);
-        QTest::qWait(50);
-        if (!m_window->controller()->isBusy())
-            return true;
-        return idle.wait(Timeout) || !m_window->controller()->isBusy();
-    }
+    bool waitIdle() { return test::waitIdle(*m_window); }
     // The screen fraction the gaze must have to land on view pixel `p`.
     QPointF screenFraction(QPointF p) {
         const QRect screen = view()->screen()->geometry();
