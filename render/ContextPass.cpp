@@ -60,6 +60,8 @@ bool ContextPass::build(int64_t budgetBytes, int maxTexture3D, const std::atomic
 }
 
 void ContextPass::setTransferFunction(const TransferFunction& tf) {
+    if (m_tf == tf && m_prepared)
+        return; // a camera move keeps the table and the empty-space map
     m_tf = tf;
     if (!m_blocks)
         return;
