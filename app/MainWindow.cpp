@@ -208,7 +208,11 @@ void MainWindow::connectDocks() {
             [this](std::optional<double> mib) { updateScene([mib](Scene& s) { s.vramBudgetMiB = mib; }); });
     connect(m_rendering, &RenderingDock::keepFullResolutionChanged, m_controller,
             &RenderController::setKeepFullResolution);
-    connect(m_rendering, &RenderingDock::overlayChanged, m_view, &VolumeView::setOverlayVisible);
+    connect(m_rendering, &RenderingDock::overlayChanged, this, [this](bool show) {
+        if (show)
+            m_view->setFullResolutionMask(m_controller->cache().heldMask());
+        m_view->setOverlayVisible(show);
+    });
 }
 
 void MainWindow::connectInspectionTools() {
@@ -348,7 +352,8 @@ void MainWindow::updateScene(const std::function<void(Scene&)>& change) {
 
 void MainWindow::onFrameReady(const QImage& frame, const FrameTimes& times) {
     m_view->setFrame(frame);
-    m_view->setFullResolutionMask(m_controller->cache().heldMask());
+    if (m_view->overlayVisible()) // the mask costs a pass over the view
+        m_view->setFullResolutionMask(m_controller->cache().heldMask());
     m_performance->addFrame(times.contextMs, times.roiMs, times.roiFraction);
     if (std::isfinite(times.roiMs))
         m_oversampling->addMeasurement(m_scene.raysPerPixel, m_scene.stepFactor, times.roiMs, times.roiFraction);
