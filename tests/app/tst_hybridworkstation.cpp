@@ -57,14 +57,8 @@ class TestHybridWorkstation : public QObject {
     void initTestCase() { QCoreApplication::setOrganizationName("FoveaTests"); }
 
     void init() {
-        m_window = std::make_unique<MainWindow>();
-        m_window->resize(1000, 640);
-        m_window->show();
-        QVERIFY(QTest::qWaitForWindowExposed(m_window.get()));
-        QSignalSpy loaded(m_window.get(), &MainWindow::volumeLoaded);
-        m_window->openVolume("phantom:tiny");
-        QVERIFY(loaded.wait(Timeout));
-        QTRY_VERIFY_WITH_TIMEOUT(m_window->controller()->contextScale().has_value(), Timeout);
+        m_window = test::openTinyPhantom({1000, 640});
+        QVERIFY(m_window);
         QVERIFY(waitIdle());
     }
 

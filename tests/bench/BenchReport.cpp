@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 
 namespace fovea::bench {
@@ -16,6 +17,23 @@ QString num(double v) { return std::isfinite(v) ? QString::number(v, 'f', 3) : Q
 
 const QColor Palette[] = {QColor(61, 126, 166), QColor(230, 126, 34), QColor(46, 160, 67),
                           QColor(155, 89, 182), QColor(200, 60, 60), QColor(120, 120, 120)};
+
+// The frame of a line plot: title, box, axis labels and five ticks a side.
+struct PlotArea {
+    int left = 70, top = 50, w = 600, h = 330;
+};
+void drawAxes(QPainter& p, int imageWidth, const PlotArea& a, const QString& title, const QString& xLabel,
+              const QString& yLabel, const std::function<QString(int)>& xTick,
+              const std::function<QString(int)>& yTick) {
+    p.drawText(QRect(0, 8, imageWidth, 24), Qt::AlignHCenter, title);
+    p.drawRect(a.left, a.top, a.w, a.h);
+    p.drawText(QRect(a.left, a.top + a.h + 20, a.w, 20), Qt::AlignHCenter, xLabel);
+    p.drawText(QRect(0, a.top - 30, a.left + 120, 20), Qt::AlignLeft, yLabel);
+    for (int t = 0; t <= 4; ++t) {
+        p.drawText(QRect(a.left + t * a.w / 4 - 30, a.top + a.h + 2, 60, 16), Qt::AlignHCenter, xTick(t));
+        p.drawText(QRect(0, a.top + a.h - t * a.h / 4 - 8, a.left - 6, 16), Qt::AlignRight, yTick(t));
+    }
+}
 
 } // namespace
 
@@ -155,16 +173,11 @@ bool writeScalePlot(const QString& path, const QString& title, const std::vector
     img.fill(Qt::white);
     QPainter p(&img);
     p.setRenderHint(QPainter::Antialiasing);
-    const int left = 70, top = 50, w = 600, h = 330;
-    p.drawText(QRect(0, 8, img.width(), 24), Qt::AlignHCenter, title);
-    p.drawRect(left, top, w, h);
-    p.drawText(QRect(left, top + h + 20, w, 20), Qt::AlignHCenter, "context scale factor s");
-    p.drawText(QRect(0, top - 30, left + 80, 20), Qt::AlignLeft, "PSNR vs reference, dB");
-    for (int t = 0; t <= 4; ++t) {
-        p.drawText(QRect(left + t * w / 4 - 30, top + h + 2, 60, 16), Qt::AlignHCenter, QString::number(t / 4.0, 'f', 2));
-        p.drawText(QRect(0, top + h - t * h / 4 - 8, left - 6, 16), Qt::AlignRight,
-                   QString::number(minDb + (maxDb - minDb) * t / 4, 'f', 1));
-    }
+    const PlotArea area;
+    const int left = area.left, top = area.top, w = area.w, h = area.h;
+    drawAxes(p, img.width(), area, title, "context scale factor s", "PSNR vs reference, dB",
+             [](int t) { return QString::number(t / 4.0, 'f', 2); },
+             [&](int t) { return QString::number(minDb + (maxDb - minDb) * t / 4, 'f', 1); });
     int i = 0;
     for (auto& [name, points] : lines) {
         std::sort(points.begin(), points.end(), [](auto* a, auto* b) { return a->contextScale < b->contextScale; });
@@ -203,15 +216,11 @@ bool writeRoiSweepPlot(const QString& path, const QString& title, const std::vec
     img.fill(Qt::white);
     QPainter p(&img);
     p.setRenderHint(QPainter::Antialiasing);
-    const int left = 70, top = 50, w = 600, h = 340;
-    p.drawText(QRect(0, 8, img.width(), 24), Qt::AlignHCenter, title);
-    p.drawRect(left, top, w, h);
-    p.drawText(QRect(left, top + h + 22, w, 20), Qt::AlignHCenter, "ROI area, % of the view");
-    p.drawText(QRect(0, top - 30, left + 80, 20), Qt::AlignLeft, "median ms per frame");
-    for (int t = 0; t <= 4; ++t) {
-        p.drawText(QRect(left + t * w / 4 - 30, top + h + 2, 60, 16), Qt::AlignHCenter, QString::number(t * 25));
-        p.drawText(QRect(0, top + h - t * h / 4 - 8, left - 6, 16), Qt::AlignRight, QString::number(maxMs * t / 4, 'f', 0));
-    }
+    const PlotArea area{70, 50, 600, 340};
+    const int left = area.left, top = area.top, w = area.w, h = area.h;
+    drawAxes(p, img.width(), area, title, "ROI area, % of the view", "median ms per frame",
+             [](int t) { return QString::number(t * 25); },
+             [&](int t) { return QString::number(maxMs * t / 4, 'f', 0); });
     auto at = [&](double fraction, double ms) { return QPointF(left + fraction * w, top + h - ms / maxMs * h); };
     int i = 0;
     for (auto& [name, points] : lines) {

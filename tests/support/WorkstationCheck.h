@@ -12,6 +12,8 @@
 #include <QSignalSpy>
 #include <QTest>
 
+#include <memory>
+
 namespace fovea::test {
 
 constexpr int WorkstationTimeout = 120000; // ms; generous for a loaded 2-core machine
@@ -33,6 +35,22 @@ inline bool sameRegion(const QImage& a, const QImage& b, PixelRect r) {
             if (a.pixel(x, y) != b.pixel(x, y))
                 return false;
     return true;
+}
+
+// Shows a MainWindow of `size` on phantom:tiny and waits until its context
+// volume is built and its first frame complete.
+inline std::unique_ptr<MainWindow> openTinyPhantom(QSize size) {
+    auto window = std::make_unique<MainWindow>();
+    window->resize(size);
+    window->show();
+    if (!QTest::qWaitForWindowExposed(window.get()))
+        return nullptr;
+    QSignalSpy loaded(window.get(), &MainWindow::volumeLoaded);
+    window->openVolume("phantom:tiny");
+    if (!loaded.wait(WorkstationTimeout) ||
+        !QTest::qWaitFor([&] { return window->controller()->contextScale().has_value(); }, WorkstationTimeout))
+        return nullptr;
+    return window;
 }
 
 // True once no pass is running or waiting (the last frame is complete).
