@@ -43,13 +43,6 @@ __m256 emptyBoxExit(__m256i cell, __m256i dist, __m256 o, __m256 d, __m256 inv) 
     return _mm256_blendv_ps(t, _mm256_set1_ps(__builtin_inff()), _mm256_cmp_ps(d, zero, _CMP_EQ_OQ));
 }
 
-int32_t horizontalMin(__m256i v) {
-    __m128i m = _mm_min_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
-    m = _mm_min_epi32(m, _mm_shuffle_epi32(m, 0x4E));
-    m = _mm_min_epi32(m, _mm_shuffle_epi32(m, 0xB1));
-    return _mm_cvtsi128_si32(m);
-}
-
 // 8x8 float transpose: row l of the input becomes lane l of every output.
 void transpose8(__m256& r0, __m256& r1, __m256& r2, __m256& r3, __m256& r4, __m256& r5, __m256& r6,
                 __m256& r7) {
@@ -173,11 +166,9 @@ void indexRays8(const IndexTransform& transform, const ViewRays& rays, double x0
     indexRays4(transform, rays, _mm256_add_pd(_mm256_add_pd(base, _mm256_setr_pd(4, 5, 6, 7)), sub), y, dt, out + 4);
 }
 
-void marchPacket8(const MarchContext& c, const IndexRay rays[8],
-                                                  Rgba out[8], MarchCounters& counters) {
+void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
     alignas(32) float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];
     alignas(32) int32_t kBegin[8], kEnd[8];
-    int64_t kFirst = INT64_MAX, kLast = INT64_MIN;
     for (int l = 0; l < 8; ++l) {
         ox[l] = rays[l].o[0];
         oy[l] = rays[l].o[1];
@@ -186,26 +177,22 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
         dy[l] = rays[l].d[1];
         dz[l] = rays[l].d[2];
         const bool empty = rays[l].kBegin > rays[l].kEnd;
-        kBegin[l] = empty ? INT32_MAX : int32_t(std::clamp<int64_t>(rays[l].kBegin, 0, INT32_MAX - 1));
-        kEnd[l] = empty ? INT32_MIN : int32_t(std::clamp<int64_t>(rays[l].kEnd, 0, INT32_MAX - 2));
-        if (!empty) {
-            kFirst = std::min<int64_t>(kFirst, kBegin[l]);
-            kLast = std::max<int64_t>(kLast, kEnd[l]);
-        }
+        kBegin[l] = empty ? 1 : int32_t(rays[l].kBegin);
+        kEnd[l] = empty ? 0 : int32_t(rays[l].kEnd);
     }
     const __m256 vox = _mm256_load_ps(ox), voy = _mm256_load_ps(oy), voz = _mm256_load_ps(oz);
     const __m256 vdx = _mm256_load_ps(dx), vdy = _mm256_load_ps(dy), vdz = _mm256_load_ps(dz);
-    const __m256i vkBegin = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBegin));
     const __m256i vkEnd = _mm256_load_si256(reinterpret_cast<const __m256i*>(kEnd));
     const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    const __m256i oneI = _mm256_set1_epi32(1);
     // Each lane's direction octant (bit 0: +x, 1: +y, 2: +z), as EmptySpaceMap::octantOf.
     const __m256i octant = _mm256_or_si256(
-        _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdx, zero, _CMP_GT_OQ)), _mm256_set1_epi32(1)),
+        _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdx, zero, _CMP_GT_OQ)), oneI),
                         _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdy, zero, _CMP_GT_OQ)), _mm256_set1_epi32(2))),
         _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdz, zero, _CMP_GT_OQ)), _mm256_set1_epi32(4)));
-    const __m256i blockCount = _mm256_set1_epi32(int32_t(c.blockCount));
+    const __m256i octantBase = _mm256_mullo_epi32(octant, _mm256_set1_epi32(int32_t(c.blockCount)));
     const __m256 invX = _mm256_div_ps(one, vdx), invY = _mm256_div_ps(one, vdy), invZ = _mm256_div_ps(one, vdz);
-    const __m256 perStep = _mm256_set1_ps(1.0f / c.dt), kCap = _mm256_set1_ps(1e9f);
+    const __m256 dt = _mm256_set1_ps(c.dt), perStep = _mm256_set1_ps(1.0f / c.dt), kCap = _mm256_set1_ps(1e9f);
     const __m256 upX = _mm256_set1_ps(c.upper[0]), upY = _mm256_set1_ps(c.upper[1]), upZ = _mm256_set1_ps(c.upper[2]);
     const __m256i cellMaxX = _mm256_set1_epi32(int32_t(c.cellMax[0]));
     const __m256i cellMaxY = _mm256_set1_epi32(int32_t(c.cellMax[1]));
@@ -214,86 +201,71 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
     const __m256i bdx = _mm256_set1_epi32(int32_t(c.blockDims[0])), bdy = _mm256_set1_epi32(int32_t(c.blockDims[1]));
     const __m256 storedMin = _mm256_set1_ps(c.storedMin), opaque = _mm256_set1_ps(c.opaque);
     const __m256i tableLastM1 = _mm256_set1_epi32(c.tableLast - 1);
-    const int sy = int(c.stride[1]), sz = int(c.stride[2]);
     const int* voxels = reinterpret_cast<const int*>(c.voxels);
+    const int sy = int(c.stride[1]), sz = int(c.stride[2]);
 
+    // Every lane walks its own samples: a lane in a clear block jumps on while
+    // the others sample, so a packet takes as many steps as its longest ray
+    // needs, not as many as all its rays together.
+    __m256i k = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBegin));
     __m256 accR = zero, accG = zero, accB = zero, accA = zero;
     __m256i done = _mm256_setzero_si256(); // lanes stopped by early termination
-    const __m256i allOnes = _mm256_set1_epi32(-1);
-
-    for (int64_t k = kFirst; k <= kLast;) {
-        const __m256i vk = _mm256_set1_epi32(int32_t(k));
-        // Active: kBegin <= k <= kEnd and not terminated.
-        const __m256i started = _mm256_xor_si256(_mm256_cmpgt_epi32(vkBegin, vk), allOnes);
-        const __m256i notEnded = _mm256_xor_si256(_mm256_cmpgt_epi32(vk, vkEnd), allOnes);
-        const __m256i active = _mm256_andnot_si256(done, _mm256_and_si256(started, notEnded));
-        const int activeBits = _mm256_movemask_ps(_mm256_castsi256_ps(active));
-        if (activeBits == 0) {
-            // No lane here: go to the next lane start, or stop.
-            int64_t next = INT64_MAX;
-            bool anyLeft = false;
-            for (int l = 0; l < 8; ++l)
-                if (kBegin[l] > k && kBegin[l] != INT32_MAX) {
-                    next = std::min<int64_t>(next, kBegin[l]);
-                    anyLeft = true;
-                }
-            if (!anyLeft)
-                break;
-            k = next;
-            continue;
-        }
-        const __m256 t = _mm256_set1_ps(float(k) * c.dt);
+    for (;;) {
+        const __m256i live = _mm256_andnot_si256(_mm256_or_si256(done, _mm256_cmpgt_epi32(k, vkEnd)),
+                                                 _mm256_set1_epi32(-1));
+        if (_mm256_testz_si256(live, live))
+            break;
+        const __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(k), dt);
         const __m256 px = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(vox, _mm256_mul_ps(t, vdx)), zero), upX);
         const __m256 py = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voy, _mm256_mul_ps(t, vdy)), zero), upY);
         const __m256 pz = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voz, _mm256_mul_ps(t, vdz)), zero), upZ);
         const __m256i cx = _mm256_min_epi32(_mm256_cvttps_epi32(px), cellMaxX);
         const __m256i cy = _mm256_min_epi32(_mm256_cvttps_epi32(py), cellMaxY);
         const __m256i cz = _mm256_min_epi32(_mm256_cvttps_epi32(pz), cellMaxZ);
-        const __m256 fx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(cx));
-        const __m256 fy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(cy));
-        const __m256 fz = _mm256_sub_ps(pz, _mm256_cvtepi32_ps(cz));
 
+        // Lanes that take a sample: the live ones outside clear blocks (a
+        // sample in a clear block has opacity 0; leaving it out changes nothing).
+        __m256i sampled = live, next = _mm256_add_epi32(k, oneI);
         if (c.distance) {
             const __m256i block = _mm256_add_epi32(
                 _mm256_srai_epi32(cx, MinMaxBlocks::BlockShift),
                 _mm256_mullo_epi32(bdx, _mm256_add_epi32(_mm256_srai_epi32(cy, MinMaxBlocks::BlockShift),
                                                          _mm256_mullo_epi32(bdy, _mm256_srai_epi32(cz, MinMaxBlocks::BlockShift)))));
             // The distance map is padded, so 4-byte reads of the last entry stay inside.
-            const __m256i entry = _mm256_add_epi32(_mm256_mullo_epi32(octant, blockCount), block);
             const __m256i dist = _mm256_and_si256(
-                _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(c.distance),
-                                            entry, active, 1),
+                _mm256_i32gather_epi32(reinterpret_cast<const int*>(c.distance), _mm256_add_epi32(octantBase, block), 1),
                 _mm256_set1_epi32(0xff));
-            const __m256i emptyLanes = _mm256_cmpgt_epi32(dist, _mm256_setzero_si256());
-            const int emptyBits = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(emptyLanes, active)));
-            if (emptyBits == activeBits) {
-                // Every active lane is in empty space: jump as far as the
-                // nearest lane allows. Any conservative jump gives the same
-                // pixels (skipped samples are clear), so this need not match
-                // skipEmptyBox bit for bit.
+            const __m256i clear = _mm256_and_si256(_mm256_cmpgt_epi32(dist, _mm256_setzero_si256()), live);
+            if (!_mm256_testz_si256(clear, clear)) {
+                // Clear lanes jump to where they leave their clear cube. Any
+                // conservative jump gives the same pixels (skipped samples are
+                // clear), so this need not match skipEmptyBox bit for bit.
                 const __m256 tExit = _mm256_min_ps(
                     _mm256_min_ps(emptyBoxExit(cx, dist, vox, vdx, invX), emptyBoxExit(cy, dist, voy, vdy, invY)),
                     emptyBoxExit(cz, dist, voz, vdz, invZ));
                 const __m256 kExit = _mm256_min_ps(_mm256_floor_ps(_mm256_mul_ps(tExit, perStep)), kCap);
-                __m256i next = _mm256_add_epi32(_mm256_cvttps_epi32(kExit), _mm256_set1_epi32(1));
-                next = _mm256_max_epi32(next, _mm256_add_epi32(vk, _mm256_set1_epi32(1)));
-                next = _mm256_min_epi32(next, _mm256_add_epi32(vkEnd, _mm256_set1_epi32(1)));
-                // Inactive lanes do not limit the jump, except those yet to start.
-                const __m256i notYet = _mm256_cmpgt_epi32(vkBegin, vk);
-                next = _mm256_blendv_epi8(_mm256_set1_epi32(INT32_MAX), next, active);
-                next = _mm256_min_epi32(next, _mm256_blendv_epi8(_mm256_set1_epi32(INT32_MAX), vkBegin, notYet));
-                ++counters.skips;
-                k = horizontalMin(next);
-                continue;
+                __m256i jump = _mm256_add_epi32(_mm256_cvttps_epi32(kExit), oneI);
+                jump = _mm256_max_epi32(jump, next);
+                jump = _mm256_min_epi32(jump, _mm256_add_epi32(vkEnd, oneI));
+                next = _mm256_blendv_epi8(next, jump, clear);
+                sampled = _mm256_andnot_si256(clear, live);
+                counters.skips += __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(clear))));
             }
         }
+        k = next;
+        if (_mm256_testz_si256(sampled, sampled))
+            continue;
 
         const __m256i base = _mm256_add_epi32(cx, _mm256_mullo_epi32(nx, _mm256_add_epi32(cy, _mm256_mullo_epi32(ny, cz))));
-        // Each 32-bit gather brings a voxel and its +x neighbour.
-        const __m256i g00 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels, base, active, 2);
-        const __m256i g10 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels, _mm256_add_epi32(base, _mm256_set1_epi32(sy)), active, 2);
-        const __m256i g01 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels, _mm256_add_epi32(base, _mm256_set1_epi32(sz)), active, 2);
-        const __m256i g11 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels, _mm256_add_epi32(base, _mm256_set1_epi32(sy + sz)), active, 2);
+        // Each 32-bit gather brings a voxel and its +x neighbour; other lanes read nothing.
+        auto gather = [&](int offset) {
+            return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
+                                               _mm256_add_epi32(base, _mm256_set1_epi32(offset)), sampled, 2);
+        };
+        const __m256i g00 = gather(0), g10 = gather(sy), g01 = gather(sz), g11 = gather(sy + sz);
+        const __m256 fx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(cx));
+        const __m256 fy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(cy));
+        const __m256 fz = _mm256_sub_ps(pz, _mm256_cvtepi32_ps(cz));
         auto lerpX = [&](__m256i g) {
             const __m256i lo = _mm256_srai_epi32(_mm256_slli_epi32(g, 16), 16);
             const __m256i hi = _mm256_srai_epi32(g, 16);
@@ -303,7 +275,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
         const __m256 c0 = _mm256_add_ps(c00, _mm256_mul_ps(fy, _mm256_sub_ps(c10, c00)));
         const __m256 c1 = _mm256_add_ps(c01, _mm256_mul_ps(fy, _mm256_sub_ps(c11, c01)));
         const __m256 value = _mm256_add_ps(c0, _mm256_mul_ps(fz, _mm256_sub_ps(c1, c0)));
-        counters.samples += __builtin_popcount(unsigned(activeBits));
+        counters.samples += __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(sampled))));
 
         const __m256 u = _mm256_max_ps(_mm256_sub_ps(value, storedMin), zero);
         const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), tableLastM1);
@@ -316,22 +288,16 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8],
         __m256 t4 = _mm256_load_ps(&c.table[rows[4]].a0), t5 = _mm256_load_ps(&c.table[rows[5]].a0);
         __m256 t6 = _mm256_load_ps(&c.table[rows[6]].a0), t7 = _mm256_load_ps(&c.table[rows[7]].a0);
         transpose8(t0, t1, t2, t3, t4, t5, t6, t7); // t0 = a0 of lanes 0..7, t1 = a1, t2 = r0, ...
-        const __m256 activePs = _mm256_castsi256_ps(active);
         const __m256 alpha = _mm256_add_ps(t0, _mm256_mul_ps(w, _mm256_sub_ps(t1, t0)));
-        const __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), activePs);
-        if (_mm256_movemask_ps(visible) != 0) {
-            auto channel = [&](__m256 v0, __m256 v1) {
-                return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0)));
-            };
-            const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, accA), alpha);
-            accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, channel(t2, t3))), visible);
-            accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, channel(t4, t5))), visible);
-            accB = _mm256_blendv_ps(accB, _mm256_add_ps(accB, _mm256_mul_ps(weight, channel(t6, t7))), visible);
-            accA = _mm256_blendv_ps(accA, _mm256_add_ps(accA, weight), visible);
-            const __m256 stop = _mm256_and_ps(_mm256_cmp_ps(accA, opaque, _CMP_GE_OQ), visible);
-            done = _mm256_or_si256(done, _mm256_castps_si256(stop));
-        }
-        ++k;
+        const __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(sampled));
+        auto channel = [&](__m256 v0, __m256 v1) { return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0))); };
+        const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, accA), alpha);
+        accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, channel(t2, t3))), visible);
+        accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, channel(t4, t5))), visible);
+        accB = _mm256_blendv_ps(accB, _mm256_add_ps(accB, _mm256_mul_ps(weight, channel(t6, t7))), visible);
+        accA = _mm256_blendv_ps(accA, _mm256_add_ps(accA, weight), visible);
+        const __m256 stop = _mm256_and_ps(_mm256_cmp_ps(accA, opaque, _CMP_GE_OQ), visible);
+        done = _mm256_or_si256(done, _mm256_castps_si256(stop));
     }
     alignas(32) float r[8], g[8], b[8], a[8];
     _mm256_store_ps(r, accR);

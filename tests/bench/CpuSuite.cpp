@@ -40,15 +40,11 @@ class SceneBench {
 
     Camera camera() const { return sceneCamera(m_scene, m_volume); }
 
-    RayCastSettings settings(int rpp = 1, int stepFactor = 1, bool skipping = true, bool packets = true,
-                             int band = RayCastSettings{}.rowsPerBand) const {
+    RayCastSettings settings(int rpp = 1, int stepFactor = 1) const {
         RayCastSettings s = sceneSettings(m_scene, m_volume);
         s.threads = m_options.threads;
         s.raysPerPixel = rpp;
         s.stepFactor = stepFactor;
-        s.emptySpaceSkipping = skipping;
-        s.allowPacketKernel = packets;
-        s.rowsPerBand = band;
         return s;
     }
 
@@ -123,38 +119,63 @@ std::vector<BenchRow> runCpuSuite(const BenchOptions& options, QStringList& fail
             vtk.setScene(bench.camera(), size.width(), size.height(), bench.scene().tf,
                          bench.settings().sampleDistance, bench.settings().opacityUnitDistance,
                          bench.scene().background);
-            Timed fovea, noSkip, scalar, singleRows, band32, vtkFrames;
+            // Each optimisation switched off on its own, to show what it buys.
+            struct Variant {
+                const char* name;
+                RayCastSettings settings;
+                Timed frames;
+            };
+            const RayCastSettings full = bench.settings();
+            auto without = [&](auto change) {
+                RayCastSettings s = full;
+                change(s);
+                return s;
+            };
+            std::vector<Variant> variants{
+                {"skipping", full, {}},
+                {"no-skipping", without([](RayCastSettings& s) { s.emptySpaceSkipping = false; }), {}},
+                {"scalar-kernel", without([](RayCastSettings& s) { s.allowPacketKernel = false; }), {}},
+                {"single-rows", without([](RayCastSettings& s) { s.rowsPerBand = 1; }), {}},
+                {"bands-32", without([](RayCastSettings& s) { s.rowsPerBand = 32; }), {}},
+            };
+            Timed vtkFrames;
             // Warm-up frame for each, then interleaved pairs against drift.
-            bench.foveaFrame(bench.settings(), fovea);
+            bench.foveaFrame(full, variants.front().frames);
             vtk.render();
-            fovea.ms.clear();
-            for (int i = 0; i < options.frames; ++i) {
-                bench.foveaFrame(bench.settings(), fovea);
-                const double cpu0 = processCpuMs();
-                vtkFrames.ms.push_back(vtk.render());
-                vtkFrames.cpuMs.push_back(processCpuMs() - cpu0);
-                bench.foveaFrame(bench.settings(1, 1, false), noSkip);
-                bench.foveaFrame(bench.settings(1, 1, true, false), scalar);
-                bench.foveaFrame(bench.settings(1, 1, true, true, 1), singleRows);
-                bench.foveaFrame(bench.settings(1, 1, true, true, 32), band32);
-            }
+            variants.front().frames.ms.clear();
+            variants.front().frames.cpuMs.clear();
+            for (int i = 0; i < options.frames; ++i)
+                for (size_t v = 0; v < variants.size(); ++v) {
+                    bench.foveaFrame(variants[v].settings, variants[v].frames);
+                    if (v == 0) {
+                        const double cpu0 = processCpuMs();
+                        vtkFrames.ms.push_back(vtk.render());
+                        vtkFrames.cpuMs.push_back(processCpuMs() - cpu0);
+                    }
+                }
             vtkFrames.rgba = vtk.rgba();
-            rows.push_back(makeRow(name, size, "fovea-cpu", "skipping", fovea, ref, &vtkFrames.rgba, options.threads));
-            rows.push_back(makeRow(name, size, "fovea-cpu", "no-skipping", noSkip, ref, &vtkFrames.rgba, options.threads));
-            rows.push_back(makeRow(name, size, "fovea-cpu", "scalar-kernel", scalar, ref, &vtkFrames.rgba, options.threads));
-            rows.push_back(makeRow(name, size, "fovea-cpu", "single-rows", singleRows, ref, &vtkFrames.rgba, options.threads));
-            rows.push_back(makeRow(name, size, "fovea-cpu", "bands-32", band32, ref, &vtkFrames.rgba, options.threads));
-            rows.push_back(makeRow(name, size, "vtk-fixed-point", "default", vtkFrames, ref, &vtkFrames.rgba, options.threads));
-            std::printf("  rows interleaved one by one (the paper): %.1f ms, in bands of 32: %.1f ms\n", rows[rows.size() - 3].msMedian, rows[rows.size() - 2].msMedian);
-            const BenchRow& f = rows[rows.size() - 6];
-            const BenchRow& v = rows.back();
+            std::vector<BenchRow> measured;
+            for (const Variant& v : variants)
+                measured.push_back(makeRow(name, size, "fovea-cpu", v.name, v.frames, ref, &vtkFrames.rgba, options.threads));
+            measured.push_back(makeRow(name, size, "vtk-fixed-point", "default", vtkFrames, ref, &vtkFrames.rgba, options.threads));
+            rows.insert(rows.end(), measured.begin(), measured.end());
+            auto msOf = [&](const char* variant) {
+                for (const BenchRow& r : measured)
+                    if (r.variant == QLatin1String(variant))
+                        return r.msMedian;
+                return std::nan("");
+            };
+            std::printf("  rows interleaved one by one (the paper): %.1f ms, in bands of 32: %.1f ms\n",
+                        msOf("single-rows"), msOf("bands-32"));
+            const BenchRow& f = measured.front();
+            const BenchRow& v = measured.back();
             std::printf("cpu %-10s %4dx%-4d fovea %7.1f ms (cpu %7.1f, %5.1f dB, %5.1f Msamples/s/core)  vtk %7.1f ms "
                         "(cpu %7.1f, %5.1f dB)  speed-up %.2fx (cpu %.2fx)  fovea-vs-vtk %.1f dB  skipping buys %.2fx  "
                         "packets buy %.2fx\n",
                         qPrintable(name), size.width(), size.height(), f.msMedian, f.cpuMsMedian, f.psnrRef,
                         f.msamplesPerSecondPerCore, v.msMedian, v.cpuMsMedian, v.psnrRef, v.msMedian / f.msMedian,
-                        v.cpuMsMedian / f.cpuMsMedian, f.psnrVsVtk, rows[rows.size() - 5].msMedian / f.msMedian,
-                        rows[rows.size() - 4].msMedian / f.msMedian);
+                        v.cpuMsMedian / f.cpuMsMedian, f.psnrVsVtk, msOf("no-skipping") / f.msMedian,
+                        msOf("scalar-kernel") / f.msMedian);
             std::fflush(stdout);
             if (!std::isfinite(f.msMedian) || f.msMedian <= 0 || !(f.psnrRef > 0))
                 failures.append(QStringLiteral("%1 %2x%3: no valid Fovea frame").arg(name).arg(size.width()).arg(size.height()));

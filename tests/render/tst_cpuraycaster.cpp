@@ -242,6 +242,37 @@ class TestCpuRayCaster : public QObject {
         }
     }
 
+    // Lanes of a packet walk their own samples; where they part (partial
+    // blocks at the edges of an odd-sized volume, rays entering and leaving
+    // at different steps, a sparse TF) each still equals the scalar ray.
+    void packetLanesMatchScalarRaysOnPartialBlocks() {
+        Volume odd({23, 17, 19});
+        for (int64_t i = 0; i < odd.voxelCount(); ++i)
+            odd.data()[i] = int16_t((i * 7919) % 1400 - 200);
+        const TransferFunction bone({{150, 0}, {400, 0.6}, {1000, 0.9}},
+                                    {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
+        const TransferFunction ribs({{700, 0}, {850, 0.7}}, {{0, {0.9, 0.5, 0.2}}});
+        const Volume tiny = makePhantom(PhantomSize::Tiny);
+        for (const Volume* v : std::initializer_list<const Volume*>{&tiny, &odd}) {
+            for (const TransferFunction& tf : {bone, ribs}) {
+                for (double az : {0.0, 33.0, 120.0}) {
+                    for (int rpp : {1, 4}) {
+                        RayCastSettings s;
+                        s.sampleDistance = 0.9;
+                        s.raysPerPixel = rpp;
+                        const Camera c = phantomCamera(*v, az, 25, 1.5);
+                        RayCastStats packetStats;
+                        const Image packet = render(*v, tf, c, 61, 40, s, &packetStats);
+                        s.allowPacketKernel = false;
+                        const Image scalar = render(*v, tf, c, 61, 40, s);
+                        QVERIFY(packetStats.samples > 0);
+                        QVERIFY(packet.rgba == scalar.rgba);
+                    }
+                }
+            }
+        }
+    }
+
     // A rectangle rendered on its own equals the same pixels of the whole view.
     void roiPixelsEqualTheWholeView() {
         const Volume v = makePhantom(PhantomSize::Tiny);
