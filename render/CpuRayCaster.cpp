@@ -11,6 +11,13 @@
 namespace fovea {
 namespace {
 
+int bandRows(const RayCastSettings& settings, int rows) {
+    if (settings.rowsPerBand > 0)
+        return settings.rowsPerBand;
+    const int threads = settings.threads > 0 ? settings.threads : idealRenderThreads();
+    return std::clamp(rows / (4 * threads), 1, 32);
+}
+
 uint8_t toByte(float v) { return uint8_t(std::floor(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f)); }
 
 } // namespace
@@ -116,7 +123,7 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
             totalSamples.fetch_add(counters.samples, std::memory_order_relaxed);
             totalSkips.fetch_add(counters.skips, std::memory_order_relaxed);
         },
-        cancel, settings.rowsPerBand);
+        cancel, bandRows(settings, y1 - y0));
     stats.samples = totalSamples.load();
     stats.skips = totalSkips.load();
     stats.rays = int64_t(x1 - x0) * (y1 - y0) * grid * grid;

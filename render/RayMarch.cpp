@@ -61,8 +61,18 @@ IndexRay toIndexRay(const IndexTransform& x, const Ray& ray, double dt) {
     const double perStep = 1.0 / dt;
     r.kBegin = int64_t(std::ceil(tEnter * perStep));
     r.kEnd = int64_t(std::floor(tExit * perStep));
+    setFaceLengths(r, tEnter * perStep, tExit * perStep);
     return r;
 }
+
+void setFaceLengths(IndexRay& ray, double enterSteps, double exitSteps) {
+    if (ray.kEnd <= ray.kBegin)
+        return;
+    ray.firstLength = float(double(ray.kBegin) - enterSteps + 0.5);
+    ray.lastLength = float(exitSteps - double(ray.kEnd) + 0.5);
+}
+
+float segmentOpacity(float alpha, float length) { return 1.0f - std::pow(1.0f - alpha, length); }
 
 int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t cell[3], int dist,
                      int64_t k) {
@@ -123,7 +133,7 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
         const int i = std::min(int(u), c.tableLast - 1);
         const float w = u - float(i);
         const ClassifiedPair& e = c.table[i];
-        const float alpha = e.a0 + w * (e.a1 - e.a0);
+        const float alpha = sampleOpacity(ray, k, e.a0 + w * (e.a1 - e.a0));
         if (alpha > 0.0f) {
             const float weight = (1.0f - acc.a) * alpha;
             acc.r += weight * (e.r0 + w * (e.r1 - e.r0));

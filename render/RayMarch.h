@@ -19,7 +19,23 @@ struct Ray;
 struct IndexRay {
     float o[3], d[3];
     int64_t kBegin, kEnd; // inclusive sample range; empty when kBegin > kEnd
+    // Lengths, in steps, of the ray parts the first and last samples stand
+    // for: half a step on the inner side and all the way to the volume's face
+    // on the outer one (0.5 to 1.5). 1 for a ray of one sample.
+    float firstLength = 1, lastLength = 1;
 };
+
+// Opacity of a sample that stands for `length` steps instead of one. Where
+// structures are cut by the volume's faces, a whole step for the first and
+// last samples would over- or under-weight the cut by up to a step: the
+// silhouettes of paper's scene at 1440x760 carried most of the error.
+float segmentOpacity(float alpha, float length);
+
+// The opacity of sample k of `ray`, whose step opacity is `alpha`.
+inline float sampleOpacity(const IndexRay& ray, int64_t k, float alpha) {
+    const float length = k == ray.kBegin ? ray.firstLength : (k == ray.kEnd ? ray.lastLength : 1.0f);
+    return length == 1.0f ? alpha : segmentOpacity(alpha, length);
+}
 
 // World-to-index map of a volume, computed once per frame.
 struct IndexTransform {
@@ -31,6 +47,9 @@ struct IndexTransform {
 
 // The ray in index space and the samples t_k = k * dt inside [0, n-1]^3.
 IndexRay toIndexRay(const IndexTransform& transform, const Ray& ray, double dt);
+// firstLength and lastLength of a ray entering and leaving the volume at
+// these ray parameters, in steps.
+void setFaceLengths(IndexRay& ray, double enterSteps, double exitSteps);
 
 // Classification of the cell [i, i+1] of the stored-value table: both ends
 // of every channel side by side, so one 32-byte load per ray has all a

@@ -129,9 +129,11 @@ void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, doub
         tExit = _mm256_blendv_pd(exited, _mm256_blendv_pd(tExit, splat(-1.0), outside), still);
     }
     const __m256d perStep = splat(1.0 / dt);
-    alignas(32) double enter[4], exit[4], kb[4], ke[4];
+    alignas(32) double enter[4], exit[4], enterSteps[4], exitSteps[4], kb[4], ke[4];
     _mm256_store_pd(enter, tEnter);
     _mm256_store_pd(exit, tExit);
+    _mm256_store_pd(enterSteps, _mm256_mul_pd(tEnter, perStep));
+    _mm256_store_pd(exitSteps, _mm256_mul_pd(tExit, perStep));
     _mm256_store_pd(kb, _mm256_round_pd(_mm256_mul_pd(tEnter, perStep), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC));
     _mm256_store_pd(ke, _mm256_round_pd(_mm256_mul_pd(tExit, perStep), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
     alignas(16) float of[3][4], df[3][4];
@@ -151,6 +153,7 @@ void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, doub
         } else {
             r.kBegin = int64_t(kb[l]);
             r.kEnd = int64_t(ke[l]);
+            setFaceLengths(r, enterSteps[l], exitSteps[l]);
         }
     }
 }
@@ -169,7 +172,10 @@ void indexRays8(const IndexTransform& transform, const ViewRays& rays, double x0
 void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
     alignas(32) float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];
     alignas(32) int32_t kBegin[8], kEnd[8];
+    alignas(32) float firstLength[8], lastLength[8];
     for (int l = 0; l < 8; ++l) {
+        firstLength[l] = rays[l].firstLength;
+        lastLength[l] = rays[l].lastLength;
         ox[l] = rays[l].o[0];
         oy[l] = rays[l].o[1];
         oz[l] = rays[l].o[2];
@@ -183,6 +189,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
     const __m256 vox = _mm256_load_ps(ox), voy = _mm256_load_ps(oy), voz = _mm256_load_ps(oz);
     const __m256 vdx = _mm256_load_ps(dx), vdy = _mm256_load_ps(dy), vdz = _mm256_load_ps(dz);
     const __m256i vkEnd = _mm256_load_si256(reinterpret_cast<const __m256i*>(kEnd));
+    const __m256i vkBegin = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBegin));
     const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
     const __m256i oneI = _mm256_set1_epi32(1);
     // Each lane's direction octant (bit 0: +x, 1: +y, 2: +z), as EmptySpaceMap::octantOf.
@@ -225,6 +232,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
 
         // Lanes that take a sample: the live ones outside clear blocks (a
         // sample in a clear block has opacity 0; leaving it out changes nothing).
+        const __m256i kNow = k;
         __m256i sampled = live, next = _mm256_add_epi32(k, oneI);
         if (c.distance) {
             const __m256i block = _mm256_add_epi32(
@@ -288,7 +296,23 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         __m256 t4 = _mm256_load_ps(&c.table[rows[4]].a0), t5 = _mm256_load_ps(&c.table[rows[5]].a0);
         __m256 t6 = _mm256_load_ps(&c.table[rows[6]].a0), t7 = _mm256_load_ps(&c.table[rows[7]].a0);
         transpose8(t0, t1, t2, t3, t4, t5, t6, t7); // t0 = a0 of lanes 0..7, t1 = a1, t2 = r0, ...
-        const __m256 alpha = _mm256_add_ps(t0, _mm256_mul_ps(w, _mm256_sub_ps(t1, t0)));
+        __m256 alpha = _mm256_add_ps(t0, _mm256_mul_ps(w, _mm256_sub_ps(t1, t0)));
+        // First and last samples: the few lanes there take sampleOpacity's scalar path.
+        const __m256i atFace = _mm256_and_si256(
+            sampled, _mm256_or_si256(_mm256_cmpeq_epi32(kNow, vkBegin), _mm256_cmpeq_epi32(kNow, vkEnd)));
+        if (const int faceLanes = _mm256_movemask_ps(_mm256_castsi256_ps(atFace))) {
+            alignas(32) float a[8];
+            alignas(32) int32_t ks[8];
+            _mm256_store_ps(a, alpha);
+            _mm256_store_si256(reinterpret_cast<__m256i*>(ks), kNow);
+            for (int l = 0; l < 8; ++l)
+                if (faceLanes & (1 << l)) {
+                    const float length = ks[l] == kBegin[l] ? firstLength[l] : lastLength[l];
+                    if (length != 1.0f)
+                        a[l] = segmentOpacity(a[l], length);
+                }
+            alpha = _mm256_load_ps(a);
+        }
         const __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(sampled));
         auto channel = [&](__m256 v0, __m256 v1) { return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0))); };
         const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, accA), alpha);

@@ -35,6 +35,7 @@ const float Infinity = 1.0 / 0.0;
 struct IndexRay {
     vec3 o, d;
     int kBegin, kEnd;
+    float firstLength, lastLength; // steps the first and last samples stand for (RayMarch.h)
 };
 
 IndexRay rayThrough(vec2 pixel) {
@@ -66,6 +67,12 @@ IndexRay rayThrough(vec2 pixel) {
     } else {
         r.kBegin = int(ceil(tEnter / dt));
         r.kEnd = int(floor(tExit / dt));
+    }
+    r.firstLength = 1.0;
+    r.lastLength = 1.0;
+    if (r.kEnd > r.kBegin) {
+        r.firstLength = float(r.kBegin) - tEnter / dt + 0.5;
+        r.lastLength = tExit / dt - float(r.kEnd) + 0.5;
     }
     return r;
 }
@@ -127,6 +134,9 @@ vec4 march(IndexRay ray) {
         float w = u - float(i);
         vec4 e0 = texelFetch(tableTexture, i);
         vec4 e = e0 + w * (texelFetch(tableTexture, i + 1) - e0);
+        float length = k == ray.kBegin ? ray.firstLength : (k == ray.kEnd ? ray.lastLength : 1.0);
+        if (length != 1.0)
+            e.x = 1.0 - pow(1.0 - e.x, length);
         if (e.x > 0.0) {
             float weight = (1.0 - acc.a) * e.x;
             acc.rgb += weight * e.yzw;

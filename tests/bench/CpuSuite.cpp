@@ -136,7 +136,7 @@ std::vector<BenchRow> runCpuSuite(const BenchOptions& options, QStringList& fail
                 {"no-skipping", without([](RayCastSettings& s) { s.emptySpaceSkipping = false; }), {}},
                 {"scalar-kernel", without([](RayCastSettings& s) { s.allowPacketKernel = false; }), {}},
                 {"single-rows", without([](RayCastSettings& s) { s.rowsPerBand = 1; }), {}},
-                {"bands-32", without([](RayCastSettings& s) { s.rowsPerBand = 32; }), {}},
+                {"bands-8", without([](RayCastSettings& s) { s.rowsPerBand = 8; }), {}},
             };
             Timed vtkFrames;
             // Warm-up frame for each, then interleaved pairs against drift.
@@ -165,8 +165,8 @@ std::vector<BenchRow> runCpuSuite(const BenchOptions& options, QStringList& fail
                         return r.msMedian;
                 return std::nan("");
             };
-            std::printf("  rows interleaved one by one (the paper): %.1f ms, in bands of 32: %.1f ms\n",
-                        msOf("single-rows"), msOf("bands-32"));
+            std::printf("  rows interleaved one by one (the paper): %.1f ms, in bands of 8: %.1f ms\n",
+                        msOf("single-rows"), msOf("bands-8"));
             const BenchRow& f = measured.front();
             const BenchRow& v = measured.back();
             std::printf("cpu %-10s %4dx%-4d fovea %7.1f ms (cpu %7.1f, %5.1f dB, %5.1f Msamples/s/core)  vtk %7.1f ms "

@@ -40,11 +40,12 @@ Image render(const Volume& volume, const TransferFunction& tf, const Camera& cam
 
 // A parallel camera looking down -z at the centre of a slab [0, 1]^2 x [0, L],
 // its plane half a step above the slab so that exactly L / dt samples fall in.
-Camera slabCamera(double length, double dt) {
+// `phase` moves the plane so the faces fall elsewhere between two samples.
+Camera slabCamera(double length, double dt, double phase = 0.5) {
     Camera c;
     c.parallel = true;
     c.parallelScale = 0.25;
-    c.position = {0.5, 0.5, length + 10 * dt + 0.5 * dt};
+    c.position = {0.5, 0.5, length + 10 * dt + phase * dt};
     c.focalPoint = {0.5, 0.5, 0};
     return c;
 }
@@ -77,6 +78,29 @@ class TestCpuRayCaster : public QObject {
                 for (int x = 0; x < 4; ++x)
                     QVERIFY2(std::abs(img.at(x, y, 0) - expected) <= 0.5 + 1e-3,
                              qPrintable(QString("dt %1: %2 vs %3").arg(dt).arg(img.at(x, y, 0)).arg(expected)));
+        }
+    }
+
+    // Wherever the faces fall between samples, the first and last samples
+    // stand for the ray up to the faces, so the slab keeps its thickness:
+    // whole steps for them would be off by up to a step (here up to 1/5 of
+    // the optical depth at dt = 2).
+    void slabFacesBetweenSamplesKeepTheClosedForm() {
+        const Volume slab = constantVolume({2, 2, 11}, 100); // L = 10 mm
+        const double a = 0.1, sigma = -std::log(1 - a);
+        const double expected = 255.0 * (1 - std::exp(-sigma * 10.0));
+        for (double dt : {0.5, 2.0, 3.0}) {
+            for (double phase : {0.0, 0.1, 0.3, 0.7, 0.95}) {
+                RayCastSettings s;
+                s.sampleDistance = dt;
+                for (bool packets : {true, false}) {
+                    s.allowPacketKernel = packets;
+                    const Image img = render(slab, constantTf(a), slabCamera(10, dt, phase), 8, 4, s);
+                    QVERIFY2(std::abs(img.at(3, 2, 0) - expected) <= 0.5 + 1e-3,
+                             qPrintable(QString("dt %1 phase %2: %3 vs %4")
+                                            .arg(dt).arg(phase).arg(img.at(3, 2, 0)).arg(expected)));
+                }
+            }
         }
     }
 
