@@ -129,13 +129,14 @@ void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, doub
         tExit = _mm256_blendv_pd(exited, _mm256_blendv_pd(tExit, splat(-1.0), outside), still);
     }
     const __m256d perStep = splat(1.0 / dt);
+    const __m256d vEnterSteps = _mm256_mul_pd(tEnter, perStep), vExitSteps = _mm256_mul_pd(tExit, perStep);
     alignas(32) double enter[4], exit[4], enterSteps[4], exitSteps[4], kb[4], ke[4];
     _mm256_store_pd(enter, tEnter);
     _mm256_store_pd(exit, tExit);
-    _mm256_store_pd(enterSteps, _mm256_mul_pd(tEnter, perStep));
-    _mm256_store_pd(exitSteps, _mm256_mul_pd(tExit, perStep));
-    _mm256_store_pd(kb, _mm256_round_pd(_mm256_mul_pd(tEnter, perStep), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC));
-    _mm256_store_pd(ke, _mm256_round_pd(_mm256_mul_pd(tExit, perStep), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+    _mm256_store_pd(enterSteps, vEnterSteps);
+    _mm256_store_pd(exitSteps, vExitSteps);
+    _mm256_store_pd(kb, _mm256_round_pd(vEnterSteps, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC));
+    _mm256_store_pd(ke, _mm256_round_pd(vExitSteps, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
     alignas(16) float of[3][4], df[3][4];
     for (int a = 0; a < 3; ++a) {
         _mm_store_ps(of[a], _mm256_cvtpd_ps(o[a]));
@@ -172,10 +173,7 @@ void indexRays8(const IndexTransform& transform, const ViewRays& rays, double x0
 void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
     alignas(32) float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];
     alignas(32) int32_t kBegin[8], kEnd[8];
-    alignas(32) float firstLength[8], lastLength[8];
     for (int l = 0; l < 8; ++l) {
-        firstLength[l] = rays[l].firstLength;
-        lastLength[l] = rays[l].lastLength;
         ox[l] = rays[l].o[0];
         oy[l] = rays[l].o[1];
         oz[l] = rays[l].o[2];
@@ -183,7 +181,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         dy[l] = rays[l].d[1];
         dz[l] = rays[l].d[2];
         const bool empty = rays[l].kBegin > rays[l].kEnd;
-        kBegin[l] = empty ? 1 : int32_t(rays[l].kBegin);
+        kBegin[l] = empty ? 1 : int32_t(rays[l].kBegin); // the caller keeps k inside +-2^30
         kEnd[l] = empty ? 0 : int32_t(rays[l].kEnd);
     }
     const __m256 vox = _mm256_load_ps(ox), voy = _mm256_load_ps(oy), voz = _mm256_load_ps(oz);
@@ -230,9 +228,9 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         const __m256i cy = _mm256_min_epi32(_mm256_cvttps_epi32(py), cellMaxY);
         const __m256i cz = _mm256_min_epi32(_mm256_cvttps_epi32(pz), cellMaxZ);
 
+        const __m256i kNow = k;
         // Lanes that take a sample: the live ones outside clear blocks (a
         // sample in a clear block has opacity 0; leaving it out changes nothing).
-        const __m256i kNow = k;
         __m256i sampled = live, next = _mm256_add_epi32(k, oneI);
         if (c.distance) {
             const __m256i block = _mm256_add_epi32(
@@ -306,11 +304,8 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
             _mm256_store_ps(a, alpha);
             _mm256_store_si256(reinterpret_cast<__m256i*>(ks), kNow);
             for (int l = 0; l < 8; ++l)
-                if (faceLanes & (1 << l)) {
-                    const float length = ks[l] == kBegin[l] ? firstLength[l] : lastLength[l];
-                    if (length != 1.0f)
-                        a[l] = segmentOpacity(a[l], length);
-                }
+                if (faceLanes & (1 << l))
+                    a[l] = sampleOpacity(rays[l], ks[l], a[l]);
             alpha = _mm256_load_ps(a);
         }
         const __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(sampled));
