@@ -182,7 +182,7 @@ std::vector<BenchRow> runCpuSuite(const BenchOptions& options, QStringList& fail
 
             if (!options.oversampling || size != options.sizes.front())
                 continue;
-            for (auto [rpp, step] : {std::pair{1, 1}, {4, 1}, {16, 1}, {1, 2}, {1, 4}, {4, 2}}) {
+            for (auto [rpp, step] : {std::pair{1, 1}, {4, 1}, {16, 1}, {1, 2}, {1, 4}, {4, 2}, {4, 4}}) {
                 Timed t;
                 for (int i = 0; i < std::max(1, options.frames / 2); ++i)
                     bench.foveaFrame(bench.settings(rpp, step), t);
