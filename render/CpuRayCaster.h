@@ -42,7 +42,7 @@ struct RayCastSettings {
     bool allowPacketKernel = true; // the AVX2 8-ray kernel where the CPU has it
     int threads = 0;             // 0: one per core
     // Rows are interleaved over threads in bands of this many (1: the paper's
-    // single rows). 0: bands of up to 32 rows, the fastest measured, but at
+    // single rows). 0: bands of up to 32 rows, fastest on most scenes, but at
     // least 4 bands per thread so that a small ROI still spreads over all.
     int rowsPerBand = 0;
 };
