@@ -61,15 +61,20 @@ IndexRay toIndexRay(const IndexTransform& x, const Ray& ray, double dt) {
     const double perStep = 1.0 / dt;
     r.kBegin = int64_t(std::ceil(tEnter * perStep));
     r.kEnd = int64_t(std::floor(tExit * perStep));
-    setFaceLengths(r, tEnter * perStep, tExit * perStep);
+    setFaceLengths(r, tEnter * perStep, tExit * perStep, dt);
     return r;
 }
 
-void setFaceLengths(IndexRay& ray, double enterSteps, double exitSteps) {
+void setFaceLengths(IndexRay& ray, double enterSteps, double exitSteps, double dt) {
     if (ray.kEnd <= ray.kBegin)
         return;
-    ray.firstLength = float(double(ray.kBegin) - enterSteps + 0.5);
-    ray.lastLength = float(exitSteps - double(ray.kEnd) + 0.5);
+    const double enterGap = double(ray.kBegin) - enterSteps, exitGap = exitSteps - double(ray.kEnd);
+    ray.firstLength = float(0.5 + 0.5 * enterGap);
+    ray.lastLength = float(0.5 + 0.5 * exitGap);
+    ray.enterLength = float(0.5 * enterGap);
+    ray.exitLength = float(0.5 * exitGap);
+    ray.enterT = float(enterSteps * dt);
+    ray.exitT = float(exitSteps * dt);
 }
 
 float segmentOpacity(float alpha, float length) { return 1.0f - std::pow(1.0f - alpha, length); }
@@ -93,56 +98,78 @@ int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t c
     return std::max(k + 1, kExit >= float(ray.kEnd) ? ray.kEnd + 1 : int64_t(kExit) + 1);
 }
 
+namespace {
+
+struct SamplePoint {
+    int64_t cell[3];
+    float f[3];
+};
+
+SamplePoint samplePoint(const MarchContext& c, const IndexRay& ray, float t) {
+    SamplePoint s;
+    for (int a = 0; a < 3; ++a) {
+        const float p = std::clamp(ray.o[a] + t * ray.d[a], 0.0f, c.upper[a]);
+        s.cell[a] = std::min(int64_t(p), c.cellMax[a]);
+        s.f[a] = p - float(s.cell[a]);
+    }
+    return s;
+}
+
+int64_t blockOf(const MarchContext& c, const int64_t cell[3]) {
+    return (cell[0] >> MinMaxBlocks::BlockShift) +
+           c.blockDims[0] * ((cell[1] >> MinMaxBlocks::BlockShift) +
+                             c.blockDims[1] * (cell[2] >> MinMaxBlocks::BlockShift));
+}
+
+// Classifies sample k of `ray`, at `s`, and composites it; true when the ray
+// has become opaque.
+bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray, int64_t k, Rgba& acc) {
+    const int16_t* v = c.voxels + s.cell[0] + c.n[0] * (s.cell[1] + c.n[1] * s.cell[2]);
+    const int64_t sx = c.stride[0], sy = c.stride[1], sz = c.stride[2];
+    const float* f = s.f;
+    const float c00 = float(v[0]) + f[0] * float(v[sx] - v[0]);
+    const float c10 = float(v[sy]) + f[0] * float(v[sy + sx] - v[sy]);
+    const float c01 = float(v[sz]) + f[0] * float(v[sz + sx] - v[sz]);
+    const float c11 = float(v[sz + sy]) + f[0] * float(v[sz + sy + sx] - v[sz + sy]);
+    const float c0 = c00 + f[1] * (c10 - c00);
+    const float c1 = c01 + f[1] * (c11 - c01);
+    const float value = c0 + f[2] * (c1 - c0);
+
+    const float u = std::max(value - c.storedMin, 0.0f);
+    const int i = std::min(int(u), c.tableLast - 1);
+    const float w = u - float(i);
+    const ClassifiedPair& e = c.table[i];
+    const float alpha = sampleOpacity(ray, k, e.a0 + w * (e.a1 - e.a0));
+    if (alpha > 0.0f) {
+        const float weight = (1.0f - acc.a) * alpha;
+        acc.r += weight * (e.r0 + w * (e.r1 - e.r0));
+        acc.g += weight * (e.g0 + w * (e.g1 - e.g0));
+        acc.b += weight * (e.b0 + w * (e.b1 - e.b0));
+        acc.a += weight;
+        return acc.a >= c.opaque;
+    }
+    return false;
+}
+
+} // namespace
+
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters) {
     Rgba acc;
     const int octant = EmptySpaceMap::octantOf(ray.d[0], ray.d[1], ray.d[2]);
-    for (int64_t k = ray.kBegin; k <= ray.kEnd;) {
-        const float t = float(k) * c.dt;
-        float p[3];
-        int64_t cell[3];
-        float f[3];
-        for (int a = 0; a < 3; ++a) {
-            p[a] = std::clamp(ray.o[a] + t * ray.d[a], 0.0f, c.upper[a]);
-            cell[a] = std::min(int64_t(p[a]), c.cellMax[a]);
-            f[a] = p[a] - float(cell[a]);
-        }
+    const int64_t last = lastSample(ray);
+    for (int64_t k = firstSample(ray); k <= last;) {
+        const SamplePoint s = samplePoint(c, ray, sampleT(ray, k, c.dt));
         if (c.distance) {
-            const int64_t block =
-                (cell[0] >> MinMaxBlocks::BlockShift) +
-                c.blockDims[0] * ((cell[1] >> MinMaxBlocks::BlockShift) +
-                                  c.blockDims[1] * (cell[2] >> MinMaxBlocks::BlockShift));
-            const int dist = c.distance[octant * c.blockCount + block];
+            const int dist = c.distance[octant * c.blockCount + blockOf(c, s.cell)];
             if (dist > 0) {
                 ++counters.skips;
-                k = skipEmptyBox(c, ray, cell, dist, k);
+                k = skipEmptyBox(c, ray, s.cell, dist, k);
                 continue;
             }
         }
-        const int16_t* v = c.voxels + cell[0] + c.n[0] * (cell[1] + c.n[1] * cell[2]);
-        const int64_t sx = c.stride[0], sy = c.stride[1], sz = c.stride[2];
-        const float c00 = float(v[0]) + f[0] * float(v[sx] - v[0]);
-        const float c10 = float(v[sy]) + f[0] * float(v[sy + sx] - v[sy]);
-        const float c01 = float(v[sz]) + f[0] * float(v[sz + sx] - v[sz]);
-        const float c11 = float(v[sz + sy]) + f[0] * float(v[sz + sy + sx] - v[sz + sy]);
-        const float c0 = c00 + f[1] * (c10 - c00);
-        const float c1 = c01 + f[1] * (c11 - c01);
-        const float value = c0 + f[2] * (c1 - c0);
         ++counters.samples;
-
-        const float u = std::max(value - c.storedMin, 0.0f);
-        const int i = std::min(int(u), c.tableLast - 1);
-        const float w = u - float(i);
-        const ClassifiedPair& e = c.table[i];
-        const float alpha = sampleOpacity(ray, k, e.a0 + w * (e.a1 - e.a0));
-        if (alpha > 0.0f) {
-            const float weight = (1.0f - acc.a) * alpha;
-            acc.r += weight * (e.r0 + w * (e.r1 - e.r0));
-            acc.g += weight * (e.g0 + w * (e.g1 - e.g0));
-            acc.b += weight * (e.b0 + w * (e.b1 - e.b0));
-            acc.a += weight;
-            if (acc.a >= c.opaque)
-                break;
-        }
+        if (composite(c, s, ray, k, acc))
+            break;
         ++k;
     }
     return acc;

@@ -19,21 +19,42 @@ struct Ray;
 struct IndexRay {
     float o[3], d[3];
     int64_t kBegin, kEnd; // inclusive sample range; empty when kBegin > kEnd
-    // Lengths, in steps, of the ray parts the first and last samples stand
-    // for: half a step on the inner side and all the way to the volume's face
-    // on the outer one (0.5 to 1.5). 1 for a ray of one sample.
+    // A ray of two samples or more also samples the volume's faces where it
+    // enters and leaves (at ray parameters enterT and exitT; sample indices
+    // kBegin - 1 and kEnd + 1), and the gap between a face and the nearest
+    // t_k is split between the two: the face sample stands for half of it
+    // (enterLength, exitLength: 0 to 0.5 steps; 0 for no face sample) and
+    // the first or last t_k for the other half plus half a step inwards
+    // (firstLength, lastLength: 0.5 to 1). Without the face samples, dense
+    // tissue cut by a face was missed by rays whose first t_k fell just
+    // behind it. A ray of one sample keeps one whole step, so a one-slice
+    // volume still shows.
     float firstLength = 1, lastLength = 1;
+    float enterT = 0, exitT = 0, enterLength = 0, exitLength = 0;
 };
 
 // Opacity of a sample that stands for `length` steps instead of one. Where
-// structures are cut by the volume's faces, a whole step for the first and
-// last samples would over- or under-weight the cut by up to a step: the
-// silhouettes of paper's scene at 1440x760 carried most of the error.
+// structures are cut by the volume's faces, samples only at t_k would miss
+// or over-weight up to a step of the cut: the silhouettes of paper's scene
+// at 1440x760 carried most of the error.
 float segmentOpacity(float alpha, float length);
+
+// The samples of a ray are firstSample(ray)..lastSample(ray), face samples included.
+inline int64_t firstSample(const IndexRay& ray) { return ray.kBegin - (ray.enterLength > 0.0f ? 1 : 0); }
+inline int64_t lastSample(const IndexRay& ray) { return ray.kEnd + (ray.exitLength > 0.0f ? 1 : 0); }
+
+// Where sample k lies on the ray: t_k = k dt, or a face.
+inline float sampleT(const IndexRay& ray, int64_t k, float dt) {
+    return k < ray.kBegin ? ray.enterT : (k > ray.kEnd ? ray.exitT : float(k) * dt);
+}
 
 // The opacity of sample k of `ray`, whose step opacity is `alpha`.
 inline float sampleOpacity(const IndexRay& ray, int64_t k, float alpha) {
-    const float length = k == ray.kBegin ? ray.firstLength : (k == ray.kEnd ? ray.lastLength : 1.0f);
+    float length = 1.0f;
+    if (k <= ray.kBegin)
+        length = k < ray.kBegin ? ray.enterLength : ray.firstLength;
+    else if (k >= ray.kEnd)
+        length = k > ray.kEnd ? ray.exitLength : ray.lastLength;
     return length == 1.0f ? alpha : segmentOpacity(alpha, length);
 }
 
@@ -47,9 +68,9 @@ struct IndexTransform {
 
 // The ray in index space and the samples t_k = k * dt inside [0, n-1]^3.
 IndexRay toIndexRay(const IndexTransform& transform, const Ray& ray, double dt);
-// firstLength and lastLength of a ray entering and leaving the volume at
-// these ray parameters, in steps.
-void setFaceLengths(IndexRay& ray, double enterSteps, double exitSteps);
+// The face samples and lengths of a ray entering and leaving the volume at
+// these ray parameters, in steps of dt.
+void setFaceLengths(IndexRay& ray, double enterSteps, double exitSteps, double dt);
 
 // Classification of the cell [i, i+1] of the stored-value table: both ends
 // of every channel side by side, so one 32-byte load per ray has all a
@@ -89,6 +110,7 @@ int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t c
                      int64_t k);
 
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters);
+
 
 // The rays through pixel centres (x0 + i + subX, y) for i in 0..7, exactly as
 // toIndexRay(transform, rays.through(...), dt) gives them one by one.

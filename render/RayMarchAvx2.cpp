@@ -144,6 +144,7 @@ void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, doub
     }
     for (int l = 0; l < 4; ++l) {
         IndexRay& r = out[l];
+        r = IndexRay{};
         for (int a = 0; a < 3; ++a) {
             r.o[a] = of[a][l];
             r.d[a] = df[a][l];
@@ -154,7 +155,7 @@ void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, doub
         } else {
             r.kBegin = int64_t(kb[l]);
             r.kEnd = int64_t(ke[l]);
-            setFaceLengths(r, enterSteps[l], exitSteps[l]);
+            setFaceLengths(r, enterSteps[l], exitSteps[l], dt);
         }
     }
 }
@@ -172,7 +173,8 @@ void indexRays8(const IndexTransform& transform, const ViewRays& rays, double x0
 
 void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
     alignas(32) float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];
-    alignas(32) int32_t kBegin[8], kEnd[8];
+    alignas(32) int32_t kBegin[8], kEnd[8], kFirst[8], kLast[8];
+    alignas(32) float enterT[8], exitT[8];
     for (int l = 0; l < 8; ++l) {
         ox[l] = rays[l].o[0];
         oy[l] = rays[l].o[1];
@@ -183,11 +185,17 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         const bool empty = rays[l].kBegin > rays[l].kEnd;
         kBegin[l] = empty ? 1 : int32_t(rays[l].kBegin); // the caller keeps k inside +-2^30
         kEnd[l] = empty ? 0 : int32_t(rays[l].kEnd);
+        kFirst[l] = empty ? 1 : int32_t(firstSample(rays[l]));
+        kLast[l] = empty ? 0 : int32_t(lastSample(rays[l]));
+        enterT[l] = rays[l].enterT;
+        exitT[l] = rays[l].exitT;
     }
     const __m256 vox = _mm256_load_ps(ox), voy = _mm256_load_ps(oy), voz = _mm256_load_ps(oz);
     const __m256 vdx = _mm256_load_ps(dx), vdy = _mm256_load_ps(dy), vdz = _mm256_load_ps(dz);
     const __m256i vkEnd = _mm256_load_si256(reinterpret_cast<const __m256i*>(kEnd));
     const __m256i vkBegin = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBegin));
+    const __m256i vkLast = _mm256_load_si256(reinterpret_cast<const __m256i*>(kLast));
+    const __m256 vEnterT = _mm256_load_ps(enterT), vExitT = _mm256_load_ps(exitT);
     const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
     const __m256i oneI = _mm256_set1_epi32(1);
     // Each lane's direction octant (bit 0: +x, 1: +y, 2: +z), as EmptySpaceMap::octantOf.
@@ -212,15 +220,19 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
     // Every lane walks its own samples: a lane in a clear block jumps on while
     // the others sample, so a packet takes as many steps as its longest ray
     // needs, not as many as all its rays together.
-    __m256i k = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBegin));
+    __m256i k = _mm256_load_si256(reinterpret_cast<const __m256i*>(kFirst));
     __m256 accR = zero, accG = zero, accB = zero, accA = zero;
     __m256i done = _mm256_setzero_si256(); // lanes stopped by early termination
     for (;;) {
-        const __m256i live = _mm256_andnot_si256(_mm256_or_si256(done, _mm256_cmpgt_epi32(k, vkEnd)),
+        const __m256i live = _mm256_andnot_si256(_mm256_or_si256(done, _mm256_cmpgt_epi32(k, vkLast)),
                                                  _mm256_set1_epi32(-1));
         if (_mm256_testz_si256(live, live))
             break;
-        const __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(k), dt);
+        // sampleT: the face samples sit just before kBegin and after kEnd.
+        const __m256i beforeBegin = _mm256_cmpgt_epi32(vkBegin, k), afterEnd = _mm256_cmpgt_epi32(k, vkEnd);
+        const __m256 t = _mm256_blendv_ps(
+            _mm256_blendv_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(k), dt), vEnterT, _mm256_castsi256_ps(beforeBegin)),
+            vExitT, _mm256_castsi256_ps(afterEnd));
         const __m256 px = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(vox, _mm256_mul_ps(t, vdx)), zero), upX);
         const __m256 py = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voy, _mm256_mul_ps(t, vdy)), zero), upY);
         const __m256 pz = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voz, _mm256_mul_ps(t, vdz)), zero), upZ);
@@ -251,8 +263,8 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
                     emptyBoxExit(cz, dist, voz, vdz, invZ));
                 const __m256 kExit = _mm256_min_ps(_mm256_floor_ps(_mm256_mul_ps(tExit, perStep)), kCap);
                 __m256i jump = _mm256_add_epi32(_mm256_cvttps_epi32(kExit), oneI);
-                jump = _mm256_max_epi32(jump, next);
-                jump = _mm256_min_epi32(jump, _mm256_add_epi32(vkEnd, oneI));
+                // No further than the exit face sample, which a lane on it passes.
+                jump = _mm256_max_epi32(_mm256_min_epi32(jump, _mm256_add_epi32(vkEnd, oneI)), next);
                 next = _mm256_blendv_epi8(next, jump, clear);
                 sampled = _mm256_andnot_si256(clear, live);
                 counters.skips += __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(clear))));
@@ -295,9 +307,10 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         __m256 t6 = _mm256_load_ps(&c.table[rows[6]].a0), t7 = _mm256_load_ps(&c.table[rows[7]].a0);
         transpose8(t0, t1, t2, t3, t4, t5, t6, t7); // t0 = a0 of lanes 0..7, t1 = a1, t2 = r0, ...
         __m256 alpha = _mm256_add_ps(t0, _mm256_mul_ps(w, _mm256_sub_ps(t1, t0)));
-        // First and last samples: the few lanes there take sampleOpacity's scalar path.
-        const __m256i atFace = _mm256_and_si256(
-            sampled, _mm256_or_si256(_mm256_cmpeq_epi32(kNow, vkBegin), _mm256_cmpeq_epi32(kNow, vkEnd)));
+        // Face samples and the first and last t_k: the few lanes there take
+        // sampleOpacity's scalar path.
+        const __m256i inner = _mm256_and_si256(_mm256_cmpgt_epi32(kNow, vkBegin), _mm256_cmpgt_epi32(vkEnd, kNow));
+        const __m256i atFace = _mm256_andnot_si256(inner, sampled);
         if (const int faceLanes = _mm256_movemask_ps(_mm256_castsi256_ps(atFace))) {
             alignas(32) float a[8];
             alignas(32) int32_t ks[8];

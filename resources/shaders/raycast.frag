@@ -35,7 +35,9 @@ const float Infinity = 1.0 / 0.0;
 struct IndexRay {
     vec3 o, d;
     int kBegin, kEnd;
-    float firstLength, lastLength; // steps the first and last samples stand for (RayMarch.h)
+    // The face samples at enterT and exitT (indices kBegin - 1 and kEnd + 1)
+    // and the steps each end sample stands for, as IndexRay in RayMarch.h.
+    float firstLength, lastLength, enterT, exitT, enterLength, exitLength;
 };
 
 IndexRay rayThrough(vec2 pixel) {
@@ -70,9 +72,16 @@ IndexRay rayThrough(vec2 pixel) {
     }
     r.firstLength = 1.0;
     r.lastLength = 1.0;
+    r.enterT = tEnter;
+    r.exitT = tExit;
+    r.enterLength = 0.0;
+    r.exitLength = 0.0;
     if (r.kEnd > r.kBegin) {
-        r.firstLength = float(r.kBegin) - tEnter / dt + 0.5;
-        r.lastLength = tExit / dt - float(r.kEnd) + 0.5;
+        float enterGap = float(r.kBegin) - tEnter / dt, exitGap = tExit / dt - float(r.kEnd);
+        r.firstLength = 0.5 + 0.5 * enterGap;
+        r.lastLength = 0.5 + 0.5 * exitGap;
+        r.enterLength = 0.5 * enterGap;
+        r.exitLength = 0.5 * exitGap;
     }
     return r;
 }
@@ -115,8 +124,9 @@ vec4 march(IndexRay ray) {
     vec3 upper = vec3(dims - 1);
     ivec3 cellMax = max(dims - 2, ivec3(0));
     ivec3 visibleBlock = ivec3(-1);
-    for (int k = ray.kBegin; k <= ray.kEnd;) {
-        float t = float(k) * dt;
+    int last = ray.kEnd + (ray.exitLength > 0.0 ? 1 : 0);
+    for (int k = ray.kBegin - (ray.enterLength > 0.0 ? 1 : 0); k <= last;) {
+        float t = k < ray.kBegin ? ray.enterT : (k > ray.kEnd ? ray.exitT : float(k) * dt);
         vec3 p = clamp(ray.o + t * ray.d, vec3(0.0), upper);
         ivec3 cell = min(ivec3(p), cellMax);
         // A visible block is looked up once, not at each of its samples.
@@ -134,7 +144,11 @@ vec4 march(IndexRay ray) {
         float w = u - float(i);
         vec4 e0 = texelFetch(tableTexture, i);
         vec4 e = e0 + w * (texelFetch(tableTexture, i + 1) - e0);
-        float length = k == ray.kBegin ? ray.firstLength : (k == ray.kEnd ? ray.lastLength : 1.0);
+        float length = 1.0;
+        if (k <= ray.kBegin)
+            length = k < ray.kBegin ? ray.enterLength : ray.firstLength;
+        else if (k >= ray.kEnd)
+            length = k > ray.kEnd ? ray.exitLength : ray.lastLength;
         if (length != 1.0)
             e.x = 1.0 - pow(1.0 - e.x, length);
         if (e.x > 0.0) {

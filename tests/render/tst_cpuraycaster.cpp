@@ -104,6 +104,32 @@ class TestCpuRayCaster : public QObject {
         }
     }
 
+    // Only the slice on the top face is dense, so the field falls linearly to
+    // 0 one voxel inside: optical depth 1 + (1 - c) ln(1 - c) / c for a TF
+    // ramping to opacity c per unit. Without the face sample, rays whose first
+    // t_k fell more than a voxel inside missed the slice altogether.
+    void aDenseSliceOnAFaceShowsAtEveryPhase() {
+        Volume v = constantVolume({2, 2, 11}, 0);
+        for (int64_t i = 0; i < 4; ++i)
+            v.data()[10 * 4 + i] = 1000;
+        const double c = 0.5;
+        const TransferFunction ramp({{0, 0}, {1000, c}}, {{0, {1, 1, 1}}});
+        const double expected = 255.0 * (1 - std::exp(-(1 + (1 - c) * std::log(1 - c) / c)));
+        for (auto [dt, tolerance] : {std::pair{1.0, 0.25}, {0.25, 0.06}}) {
+            for (double phase : {0.0, 0.1, 0.3, 0.5, 0.7, 0.95}) {
+                RayCastSettings s;
+                s.sampleDistance = dt;
+                for (bool packets : {true, false}) {
+                    s.allowPacketKernel = packets;
+                    const Image img = render(v, ramp, slabCamera(10, dt, phase), 8, 4, s);
+                    QVERIFY2(std::abs(img.at(3, 2, 0) - expected) <= tolerance * expected,
+                             qPrintable(QString("dt %1 phase %2: %3 vs %4")
+                                            .arg(dt).arg(phase).arg(img.at(3, 2, 0)).arg(expected)));
+                }
+            }
+        }
+    }
+
     void opacityUnitDistanceScalesOpacity() {
         const Volume slab = constantVolume({2, 2, 11}, 100);
         RayCastSettings s;
