@@ -5,6 +5,8 @@
 #include <QString>
 #include <QStringList>
 
+#include <limits>
+
 #include <vector>
 
 namespace fovea::bench {
@@ -17,6 +19,10 @@ struct BenchRow {
     double cpuMsMedian = 0; // process CPU time per frame: robust to other load
     double msamplesPerSecondPerCore = 0;
     double psnrRef = 0, psnrRefRoi = 0, maxErrRef = 0, psnrVsVtk = 0;
+    // Against a reference traced along the same rays (same rays per pixel):
+    // the error of the integration along each ray alone, which the step
+    // factor controls, without the pixel's aliasing. NaN where not measured.
+    double psnrRefSameRays = std::numeric_limits<double>::quiet_NaN();
     double budgetMiB = 0, contextScale = 1; // the GPU suite's context volume
     double roiFraction = 0;                 // the hybrid suite's ROI area / view area
 };

@@ -61,9 +61,13 @@ class SceneBench {
         out.samples = stats.samples;
     }
 
-    FloatImage reference(const QString& sceneName) const {
+    // The scene's reference, or one traced with `rays` per pixel instead.
+    FloatImage reference(const QString& sceneName, int rays = 0) const {
         std::fprintf(stderr, "  reference (cached in %s)...\n", qPrintable(m_options.cacheDir));
-        return sceneReference(m_options, sceneName, m_scene, m_volume, m_blocks, camera(), settings());
+        BenchOptions options = m_options;
+        if (rays > 0)
+            options.referenceRays = rays;
+        return sceneReference(options, sceneName, m_scene, m_volume, m_blocks, camera(), settings());
     }
 
     const Volume& volume() const { return m_volume; }
@@ -182,15 +186,23 @@ std::vector<BenchRow> runCpuSuite(const BenchOptions& options, QStringList& fail
 
             if (!options.oversampling || size != options.sizes.front())
                 continue;
-            for (auto [rpp, step] : {std::pair{1, 1}, {4, 1}, {16, 1}, {1, 2}, {1, 4}, {4, 2}, {4, 4}}) {
-                Timed t;
-                for (int i = 0; i < std::max(1, options.frames / 2); ++i)
-                    bench.foveaFrame(bench.settings(rpp, step), t);
-                rows.push_back(makeRow(name, size, "fovea-cpu", "oversampling", t, ref, nullptr, options.threads, rpp, step));
-                std::printf("oversampling %-10s %dx%d rpp %2d step %d: %8.1f ms  %6.2f dB vs reference\n",
-                            qPrintable(name), size.width(), size.height(), rpp, step, rows.back().msMedian,
-                            rows.back().psnrRef);
-                std::fflush(stdout);
+            for (int rpp : {1, 4, 16}) {
+                const FloatImage sameRays = bench.reference(name, rpp);
+                for (int step : {1, 2, 4}) {
+                    Timed t;
+                    for (int i = 0; i < std::max(1, options.frames / 2); ++i)
+                        bench.foveaFrame(bench.settings(rpp, step), t);
+                    BenchRow row = makeRow(name, size, "fovea-cpu", "oversampling", t, ref, nullptr, options.threads, rpp, step);
+                    row.psnrRefSameRays = compareToReference(t.rgba.data(), size.width() * 4, sameRays,
+                                                             {0, 0, size.width(), size.height()})
+                                              .psnr;
+                    rows.push_back(row);
+                    std::printf("oversampling %-10s %dx%d rpp %2d step %d: %8.1f ms  %6.2f dB vs reference, %6.2f dB "
+                                "vs the same rays\n",
+                                qPrintable(name), size.width(), size.height(), rpp, step, row.msMedian, row.psnrRef,
+                                row.psnrRefSameRays);
+                    std::fflush(stdout);
+                }
             }
         }
     }

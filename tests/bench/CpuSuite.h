@@ -15,8 +15,11 @@ struct BenchOptions {
     std::vector<QSize> sizes;    // window sizes
     int frames = 5;              // interleaved pairs per configuration
     int threads = 2;
-    int referenceStepDivisor = 4; // dt/4 and 4 rays per pixel on benchmark scenes
-    int referenceRays = 4;
+    // The reference of test scenes, dt/8 and 16 rays per pixel, finer than
+    // every setting the benchmark measures (DESIGN.md's dt/4 and 4 rays per
+    // pixel for benchmark scenes cannot rank 16 rays or a step factor of 4).
+    int referenceStepDivisor = 8;
+    int referenceRays = 16;
     QString cacheDir;
     bool oversampling = true;
 };

@@ -90,8 +90,8 @@ int main(int argc, char** argv) {
         {"out", "Folder for CSV and PNG results.", "DIR", "bench-results"},
         {"cache", "Folder for cached reference images.", "DIR", ""},
         {"no-oversampling", "Skip the oversampling sweep."},
-        {"reference-step", "Reference step divisor (dt / N); DESIGN.md: 4 on benchmark scenes.", "N", "4"},
-        {"reference-rays", "Reference rays per pixel; DESIGN.md: 4 on benchmark scenes.", "N", "4"},
+        {"reference-step", "Reference step divisor (dt / N).", "N", "8"},
+        {"reference-rays", "Reference rays per pixel.", "N", "16"},
         {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7).",
          "names", "cpu,gpu,hybrid,oversampling"},
         {"oversampling-scenes", "Scenes for the oversampling suite.", "names", "angio"},
@@ -112,11 +112,6 @@ int main(int argc, char** argv) {
     options.threads = std::max(1, parser.value("threads").toInt());
     options.referenceStepDivisor = std::max(1, parser.value("reference-step").toInt());
     options.referenceRays = std::max(1, parser.value("reference-rays").toInt());
-    if (smoke) {
-        // Test-scene reference quality on the tiny phantom.
-        options.referenceStepDivisor = 8;
-        options.referenceRays = 16;
-    }
     options.oversampling = !parser.isSet("no-oversampling");
     const QString outDir = parser.value("out");
     QDir().mkpath(outDir);
