@@ -216,6 +216,26 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
     const __m256i tableLastM1 = _mm256_set1_epi32(c.tableLast - 1);
     const int* voxels = reinterpret_cast<const int*>(c.voxels);
     const int sy = int(c.stride[1]), sz = int(c.stride[2]);
+    // Half the marching time went into waiting on the first voxel gather.
+    // Fetching the lines of the sample two steps on while this one is worked
+    // on bought 12-24 % (paper, angio 720x380); one or four steps bought less,
+    // and so did also fetching the y + 1 lines or the distance entries.
+    constexpr int PrefetchSteps = 2;
+    auto prefetchAhead = [&](__m256i kNow, __m256i lanes) {
+        const __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(kNow, _mm256_set1_epi32(PrefetchSteps))), dt);
+        const __m256i qx = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(_mm256_add_ps(vox, _mm256_mul_ps(t, vdx)), zero), upX));
+        const __m256i qy = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voy, _mm256_mul_ps(t, vdy)), zero), upY));
+        const __m256i qz = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voz, _mm256_mul_ps(t, vdz)), zero), upZ));
+        alignas(32) int32_t index[8];
+        _mm256_store_si256(reinterpret_cast<__m256i*>(index),
+                           _mm256_add_epi32(qx, _mm256_mullo_epi32(nx, _mm256_add_epi32(qy, _mm256_mullo_epi32(ny, qz)))));
+        const int mask = _mm256_movemask_ps(_mm256_castsi256_ps(lanes));
+        for (int l = 0; l < 8; ++l)
+            if (mask & (1 << l)) {
+                _mm_prefetch(reinterpret_cast<const char*>(c.voxels + index[l]), _MM_HINT_T0);
+                _mm_prefetch(reinterpret_cast<const char*>(c.voxels + index[l] + sz), _MM_HINT_T0);
+            }
+    };
 
     // Every lane walks its own samples: a lane in a clear block jumps on while
     // the others sample, so a packet takes as many steps as its longest ray
@@ -275,6 +295,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
             continue;
 
         const __m256i base = _mm256_add_epi32(cx, _mm256_mullo_epi32(nx, _mm256_add_epi32(cy, _mm256_mullo_epi32(ny, cz))));
+        prefetchAhead(kNow, sampled);
         // Each 32-bit gather brings a voxel and its +x neighbour; other lanes read nothing.
         auto gather = [&](int offset) {
             return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
