@@ -111,7 +111,6 @@ int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t c
 
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters);
 
-
 // The rays through pixel centres (x0 + i + subX, y) for i in 0..7, exactly as
 // toIndexRay(transform, rays.through(...), dt) gives them one by one.
 void indexRays8(const IndexTransform& transform, const class ViewRays& rays, double x0, double subX,

@@ -117,36 +117,72 @@ bool writeQualityPlot(const QString& path, const QString& title, const std::vect
     QPainter p(&img);
     p.setRenderHint(QPainter::Antialiasing);
     const int left = 70, top = 50, w = 600, h = 330;
-    double maxMs = 1, minDb = 1e9, maxDb = -1e9;
+    // Milliseconds on a log axis: the settings span two orders of magnitude.
+    double minMs = 1e300, maxMs = 0, minDb = 1e9, maxDb = -1e9;
+    // The oversampling suite renders only its ROI in one variant, so its error is the ROI's.
+    auto dbOf = [](const BenchRow& r) { return r.suite == "oversampling" ? r.psnrRefRoi : r.psnrRef; };
     for (const BenchRow& r : rows) {
-        maxMs = std::max(maxMs, r.msMedian);
-        if (std::isfinite(r.psnrRef)) {
-            minDb = std::min(minDb, r.psnrRef);
-            maxDb = std::max(maxDb, r.psnrRef);
+        if (r.msMedian > 0) {
+            minMs = std::min(minMs, r.msMedian);
+            maxMs = std::max(maxMs, r.msMedian);
+        }
+        if (std::isfinite(dbOf(r))) {
+            minDb = std::min(minDb, dbOf(r));
+            maxDb = std::max(maxDb, dbOf(r));
         }
     }
-    if (minDb > maxDb)
+    if (minDb > maxDb || !(maxMs > 0))
         return false;
+    minMs /= 1.2;
+    maxMs = std::max(maxMs * 1.2, minMs * 2);
+    auto xOf = [&](double ms) { return left + std::log(std::max(ms, minMs) / minMs) / std::log(maxMs / minMs) * w; };
     minDb = std::floor(minDb - 1);
     maxDb = std::ceil(maxDb + 1);
     p.drawText(QRect(0, 8, img.width(), 24), Qt::AlignHCenter, title);
     p.drawRect(left, top, w, h);
-    p.drawText(QRect(left, top + h + 20, w, 20), Qt::AlignHCenter, "median ms per frame");
+    p.drawText(QRect(left, top + h + 20, w, 20), Qt::AlignHCenter, "median ms per frame (log)");
     p.drawText(QRect(0, top - 30, left + 40, 20), Qt::AlignLeft, "PSNR dB");
     for (int t = 0; t <= 4; ++t) {
-        p.drawText(QRect(left + t * w / 4 - 30, top + h + 2, 60, 16), Qt::AlignHCenter,
-                   QString::number(maxMs * t / 4, 'f', 0));
+        const double ms = minMs * std::pow(maxMs / minMs, t / 4.0);
+        p.drawText(QRect(int(xOf(ms)) - 30, top + h + 2, 60, 16), Qt::AlignHCenter, QString::number(ms, 'f', ms < 10 ? 1 : 0));
         p.drawText(QRect(0, top + h - t * h / 4 - 8, left - 6, 16), Qt::AlignRight,
                    QString::number(minDb + (maxDb - minDb) * t / 4, 'f', 1));
     }
+    // One line per scene, variant and rays per pixel through its step
+    // factors; where every such line has one point (no step factors swept),
+    // one line per scene and variant through its rays per pixel.
+    auto series = [&](bool byRays) {
+        std::map<QString, std::vector<const BenchRow*>> lines;
+        for (const BenchRow& r : rows)
+            if (std::isfinite(dbOf(r)))
+                lines[r.scene + ' ' + r.variant + (byRays ? QStringLiteral(" %1 rpp").arg(r.raysPerPixel) : QString())]
+                    .push_back(&r);
+        return lines;
+    };
+    auto lines = series(true);
+    const bool stepLines = std::any_of(lines.begin(), lines.end(), [](const auto& l) { return l.second.size() > 1; });
+    if (!stepLines)
+        lines = series(false);
+    auto at = [&](const BenchRow* r) {
+        return QPointF(xOf(r->msMedian), top + h - (dbOf(*r) - minDb) / (maxDb - minDb) * h);
+    };
     int i = 0;
-    for (const BenchRow& r : rows) {
-        if (!std::isfinite(r.psnrRef))
-            continue;
-        const QPointF pt(left + r.msMedian / maxMs * w, top + h - (r.psnrRef - minDb) / (maxDb - minDb) * h);
-        p.setBrush(Palette[i++ % 6]);
-        p.drawEllipse(pt, 5, 5);
-        p.drawText(pt + QPointF(8, -6), QStringLiteral("%1 rpp, f=%2 (%3)").arg(r.raysPerPixel).arg(r.stepFactor).arg(r.variant));
+    for (auto& [name, points] : lines) {
+        std::sort(points.begin(), points.end(), [](const BenchRow* a, const BenchRow* b) { return a->msMedian < b->msMedian; });
+        const QColor colour = Palette[i++ % 6];
+        p.setPen(QPen(colour, 2));
+        for (size_t k = 1; k < points.size(); ++k)
+            p.drawLine(at(points[k - 1]), at(points[k]));
+        p.setPen(Qt::black);
+        p.setBrush(colour);
+        for (const BenchRow* r : points) {
+            p.drawEllipse(at(r), 4, 4);
+            p.drawText(at(r) + QPointF(6, 14),
+                       stepLines ? QStringLiteral("f%1").arg(r->stepFactor) : QStringLiteral("%1").arg(r->raysPerPixel));
+        }
+        const QPointF end = at(points.back());
+        const int labelWidth = p.fontMetrics().horizontalAdvance(name);
+        p.drawText(end + QPointF(end.x() + 8 + labelWidth > img.width() ? -8 - labelWidth : 8, -6), name);
     }
     return img.save(path, "PNG");
 }

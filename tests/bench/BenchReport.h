@@ -36,7 +36,8 @@ bool writeTimingPlot(const QString& path, const QString& title, const std::vecto
 bool writeRoiSweepPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
 // Context error against its downsampling factor, one line per scene and size.
 bool writeScalePlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
-// ms against dB, one point per oversampling setting.
+// ms (log axis) against dB, one point per oversampling setting, joined along
+// the step factors of each rays-per-pixel setting, or else along rays per pixel.
 bool writeQualityPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
 
 } // namespace fovea::bench
