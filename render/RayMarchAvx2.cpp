@@ -216,19 +216,27 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
     const __m256i tableLastM1 = _mm256_set1_epi32(c.tableLast - 1);
     const int* voxels = reinterpret_cast<const int*>(c.voxels);
     const int sy = int(c.stride[1]), sz = int(c.stride[2]);
-    // Half the marching time went into waiting on the first voxel gather.
-    // Fetching the lines of the sample two steps on while this one is worked
-    // on bought 12-24 % (paper, angio 720x380); one or four steps bought less,
-    // and so did also fetching the y + 1 lines or the distance entries.
+    // Where each lane's sample at ray parameter t lies, clamped into the
+    // volume, its cell, and the index of the cell's first voxel.
+    auto position = [&](__m256 t, __m256 o, __m256 d, __m256 up) {
+        return _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(o, _mm256_mul_ps(t, d)), zero), up);
+    };
+    auto cellOf = [&](__m256 p, __m256i cellMax) { return _mm256_min_epi32(_mm256_cvttps_epi32(p), cellMax); };
+    auto voxelIndex = [&](__m256i cx, __m256i cy, __m256i cz) {
+        return _mm256_add_epi32(cx, _mm256_mullo_epi32(nx, _mm256_add_epi32(cy, _mm256_mullo_epi32(ny, cz))));
+    };
+    // About half the marching time went into waiting on the first voxel
+    // gather. Fetching the lines of the sample two steps on while this one is
+    // worked on made paper and angio 720x380 about 10 % faster side by side;
+    // one or four steps bought less, and so did also fetching the y + 1 lines
+    // or the distance entries.
     constexpr int PrefetchSteps = 2;
     auto prefetchAhead = [&](__m256i kNow, __m256i lanes) {
         const __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(kNow, _mm256_set1_epi32(PrefetchSteps))), dt);
-        const __m256i qx = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(_mm256_add_ps(vox, _mm256_mul_ps(t, vdx)), zero), upX));
-        const __m256i qy = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voy, _mm256_mul_ps(t, vdy)), zero), upY));
-        const __m256i qz = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voz, _mm256_mul_ps(t, vdz)), zero), upZ));
         alignas(32) int32_t index[8];
         _mm256_store_si256(reinterpret_cast<__m256i*>(index),
-                           _mm256_add_epi32(qx, _mm256_mullo_epi32(nx, _mm256_add_epi32(qy, _mm256_mullo_epi32(ny, qz)))));
+                           voxelIndex(cellOf(position(t, vox, vdx, upX), cellMaxX), cellOf(position(t, voy, vdy, upY), cellMaxY),
+                                      cellOf(position(t, voz, vdz, upZ), cellMaxZ)));
         const int mask = _mm256_movemask_ps(_mm256_castsi256_ps(lanes));
         for (int l = 0; l < 8; ++l)
             if (mask & (1 << l)) {
@@ -253,12 +261,8 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         const __m256 t = _mm256_blendv_ps(
             _mm256_blendv_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(k), dt), vEnterT, _mm256_castsi256_ps(beforeBegin)),
             vExitT, _mm256_castsi256_ps(afterEnd));
-        const __m256 px = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(vox, _mm256_mul_ps(t, vdx)), zero), upX);
-        const __m256 py = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voy, _mm256_mul_ps(t, vdy)), zero), upY);
-        const __m256 pz = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(voz, _mm256_mul_ps(t, vdz)), zero), upZ);
-        const __m256i cx = _mm256_min_epi32(_mm256_cvttps_epi32(px), cellMaxX);
-        const __m256i cy = _mm256_min_epi32(_mm256_cvttps_epi32(py), cellMaxY);
-        const __m256i cz = _mm256_min_epi32(_mm256_cvttps_epi32(pz), cellMaxZ);
+        const __m256 px = position(t, vox, vdx, upX), py = position(t, voy, vdy, upY), pz = position(t, voz, vdz, upZ);
+        const __m256i cx = cellOf(px, cellMaxX), cy = cellOf(py, cellMaxY), cz = cellOf(pz, cellMaxZ);
 
         const __m256i kNow = k;
         // Lanes that take a sample: the live ones outside clear blocks (a
@@ -294,7 +298,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         if (_mm256_testz_si256(sampled, sampled))
             continue;
 
-        const __m256i base = _mm256_add_epi32(cx, _mm256_mullo_epi32(nx, _mm256_add_epi32(cy, _mm256_mullo_epi32(ny, cz))));
+        const __m256i base = voxelIndex(cx, cy, cz);
         prefetchAhead(kNow, sampled);
         // Each 32-bit gather brings a voxel and its +x neighbour; other lanes read nothing.
         auto gather = [&](int offset) {
