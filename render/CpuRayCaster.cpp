@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 namespace fovea {
@@ -16,6 +17,21 @@ int bandRows(const RayCastSettings& settings, int rows) {
         return settings.rowsPerBand;
     const int threads = settings.threads > 0 ? settings.threads : idealRenderThreads();
     return std::clamp(rows / (4 * threads), 1, 32);
+}
+
+bool finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// The caster's own preconditions. The doors (scene checks, volume geometry
+// checks) refuse such input first; this keeps a NaN that slipped past them
+// from becoming a voxel index far outside the volume.
+void checkInputs(const Volume& volume, const Camera& camera, const RayCastSettings& settings, double dt) {
+    const bool geometry = finite(volume.spacing) && finite(volume.origin) && finite(volume.direction.column(0)) &&
+                          finite(volume.direction.column(1)) && finite(volume.direction.column(2));
+    const bool view = finite(camera.position) && finite(camera.focalPoint) && finite(camera.viewUp) &&
+                      std::isfinite(camera.viewAngle) && std::isfinite(camera.parallelScale);
+    if (!geometry || !view || !(dt > 0) || !std::isfinite(dt) || !(settings.opacityUnitDistance > 0) ||
+        !std::isfinite(settings.opacityUnitDistance))
+        throw std::invalid_argument("the CPU pass was given a non-finite camera, geometry or step");
 }
 
 uint8_t toByte(float v) { return uint8_t(std::floor(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f)); }
@@ -37,6 +53,7 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
         return stats;
 
     const double dt = settings.sampleDistance / std::max(settings.stepFactor, 1);
+    checkInputs(m_volume, camera, settings, dt);
     const std::vector<ClassifiedSample> stepTable =
         tf.table.forStep(dt / settings.opacityUnitDistance);
     const int grid = std::max(1, int(std::lround(std::sqrt(double(settings.raysPerPixel)))));

@@ -6,7 +6,9 @@
 #include <QThreadPool>
 
 #include <algorithm>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 namespace fovea {
@@ -23,29 +25,64 @@ QThreadPool& renderPool() {
     return pool;
 }
 
+// The first exception any stripe throws, carried back to the calling
+// thread: none escapes a pool thread (Qt would terminate the program), and
+// the other stripes stop at their next row.
+class FirstError {
+  public:
+    void capture() {
+        std::lock_guard lock(m_mutex);
+        if (!m_error)
+            m_error = std::current_exception();
+        m_failed.store(true, std::memory_order_relaxed);
+    }
+    bool failed() const { return m_failed.load(std::memory_order_relaxed); }
+    void rethrow() const {
+        if (m_error)
+            std::rethrow_exception(m_error);
+    }
+
+  private:
+    std::mutex m_mutex;
+    std::exception_ptr m_error;
+    std::atomic<bool> m_failed{false};
+};
+
 class StripeTask : public QRunnable {
   public:
     StripeTask(int first, int stride, int band, int rowCount, const std::function<void(int)>& fn,
-               const std::atomic<bool>* cancel, QSemaphore& done)
+               const std::atomic<bool>* cancel, FirstError& error, QSemaphore& done)
         : m_first(first), m_stride(stride), m_band(band), m_rowCount(rowCount), m_fn(fn),
-          m_cancel(cancel), m_done(done) {
+          m_cancel(cancel), m_error(error), m_done(done) {
         setAutoDelete(false);
     }
     void run() override {
-        for (int bandStart = m_first * m_band; bandStart < m_rowCount; bandStart += m_stride * m_band) {
-            for (int row = bandStart; row < std::min(bandStart + m_band, m_rowCount); ++row) {
-                if (m_cancel && m_cancel->load(std::memory_order_relaxed))
-                    break;
-                m_fn(row);
-            }
+        try {
+            runRows();
+        } catch (...) {
+            m_error.capture();
         }
         m_done.release();
     }
 
   private:
+    bool stopped() const {
+        return m_error.failed() || (m_cancel && m_cancel->load(std::memory_order_relaxed));
+    }
+    void runRows() {
+        for (int bandStart = m_first * m_band; bandStart < m_rowCount; bandStart += m_stride * m_band) {
+            for (int row = bandStart; row < std::min(bandStart + m_band, m_rowCount); ++row) {
+                if (stopped())
+                    return;
+                m_fn(row);
+            }
+        }
+    }
+
     int m_first, m_stride, m_band, m_rowCount;
     const std::function<void(int)>& m_fn;
     const std::atomic<bool>* m_cancel;
+    FirstError& m_error;
     QSemaphore& m_done;
 };
 
@@ -63,10 +100,12 @@ void runInterleavedRows(int rowCount, int threadCount, const std::function<void(
     threadCount = std::min(threadCount, (rowCount + rowsPerBand - 1) / rowsPerBand);
 
     QSemaphore done;
+    FirstError error;
     std::vector<std::unique_ptr<StripeTask>> tasks;
     tasks.reserve(size_t(threadCount));
     for (int t = 0; t < threadCount; ++t)
-        tasks.push_back(std::make_unique<StripeTask>(t, threadCount, rowsPerBand, rowCount, rowFn, cancel, done));
+        tasks.push_back(
+            std::make_unique<StripeTask>(t, threadCount, rowsPerBand, rowCount, rowFn, cancel, error, done));
 
     QThreadPool& pool = renderPool();
     if (pool.maxThreadCount() < threadCount)
@@ -79,6 +118,7 @@ void runInterleavedRows(int rowCount, int threadCount, const std::function<void(
         if (pool.tryTake(tasks[size_t(t)].get()))
             tasks[size_t(t)]->run();
     done.acquire(threadCount);
+    error.rethrow();
 }
 
 } // namespace fovea

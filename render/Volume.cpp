@@ -1,6 +1,7 @@
 #include "Volume.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <cstdlib>
@@ -21,7 +22,23 @@ VoxelGrid::VoxelGrid(Dims dims) : m_dims(dims) {
                          "x" + std::to_string(dims.z) + " voxels overflows a 64-bit voxel count");
 }
 
-int64_t availableMemoryBytes() {
+namespace {
+
+int64_t limitFromEnvironment() {
+    const char* mib = std::getenv("FOVEA_MEMORY_LIMIT_MIB");
+    if (!mib)
+        return 0;
+    char* end = nullptr;
+    const long long v = std::strtoll(mib, &end, 10);
+    return end != mib && *end == 0 && v > 0 && v < (int64_t(1) << 43) ? int64_t(v) << 20 : 0;
+}
+
+std::atomic<int64_t>& memoryLimit() {
+    static std::atomic<int64_t> limit{limitFromEnvironment()};
+    return limit;
+}
+
+int64_t memAvailable() {
     std::ifstream meminfo("/proc/meminfo");
     std::string key;
     int64_t kib = 0;
@@ -31,6 +48,35 @@ int64_t availableMemoryBytes() {
             return kib * 1024;
     }
     return 0;
+}
+
+} // namespace
+
+int64_t availableMemoryBytes() {
+    const int64_t available = memAvailable();
+    const int64_t limit = memoryLimit().load();
+    if (limit <= 0)
+        return available;
+    return available > 0 ? std::min(available, limit) : limit;
+}
+
+void setMemoryLimitBytes(int64_t bytes) { memoryLimit() = std::max<int64_t>(bytes, 0); }
+
+MemoryPlan& MemoryPlan::add(int64_t count, int64_t bytesEach, const char* part) {
+    int64_t bytes = 0;
+    if (count < 0 || bytesEach < 0 || __builtin_mul_overflow(count, bytesEach, &bytes) ||
+        __builtin_add_overflow(m_total, bytes, &m_total))
+        throw InputError(m_what + ": the " + part + " would need more bytes than a 64-bit count holds");
+    if (bytes > 0)
+        m_parts += (m_parts.empty() ? "" : ", ") + std::string(part) + " " + formatBytes(bytes);
+    return *this;
+}
+
+void MemoryPlan::check() const {
+    const int64_t available = availableMemoryBytes();
+    if (available > 0 && m_total > available)
+        throw InputError(m_what + " needs " + formatBytes(m_total) + " (" + m_parts + ") but only " +
+                         formatBytes(available) + " of memory is available");
 }
 
 std::string formatBytes(int64_t bytes) {

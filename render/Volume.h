@@ -49,8 +49,31 @@ struct ValueMap {
     friend bool operator==(ValueMap, ValueMap) = default;
 };
 
-// Bytes of system memory the process may still allocate (MemAvailable), or 0 if unknown.
+// Bytes of system memory the process may still allocate (MemAvailable,
+// capped by setMemoryLimitBytes), or 0 if unknown.
 int64_t availableMemoryBytes();
+// Caps what availableMemoryBytes reports (0: no cap). Fuzz targets and tests
+// use it to hold a loader to a small budget; FOVEA_MEMORY_LIMIT_MIB in the
+// environment sets it at start-up too.
+void setMemoryLimitBytes(int64_t bytes);
+
+// Every buffer a loader will make, added up before the first byte is
+// touched: `what` names the load in the error. Throws InputError when the
+// sum overflows or exceeds availableMemoryBytes().
+class MemoryPlan {
+  public:
+    explicit MemoryPlan(std::string what) : m_what(std::move(what)) {}
+    // Adds count x bytesEach (both >= 0); throws on overflow.
+    MemoryPlan& add(int64_t count, int64_t bytesEach, const char* part);
+    int64_t total() const { return m_total; }
+    // Throws InputError naming the total and what is available.
+    void check() const;
+
+  private:
+    std::string m_what;
+    std::string m_parts;
+    int64_t m_total = 0;
+};
 
 // The one full-resolution copy of the voxels: int16, x fastest, with geometry
 // in DICOM LPS millimetres (voxel (i,j,k) at origin + D * (i*sx, j*sy, k*sz)).

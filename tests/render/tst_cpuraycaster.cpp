@@ -4,6 +4,7 @@
 #include <QTest>
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 using namespace fovea;
@@ -173,6 +174,34 @@ class TestCpuRayCaster : public QObject {
                 QCOMPARE(int(img.at(x, y, 2)), 153);
                 QCOMPARE(int(img.at(x, y, 3)), 255);
             }
+    }
+
+    // Non-finite input that slipped past the doors (a zero spacing turned
+    // to inf, a float step that overflowed, a NaN camera) is refused at the
+    // caster's own door, never turned into a voxel index (it segfaulted).
+    void nonFiniteInputIsRefusedNotMarched_data() {
+        QTest::addColumn<int>("what");
+        QTest::newRow("spacing inf") << 0;
+        QTest::newRow("sample distance inf") << 1;
+        QTest::newRow("camera NaN") << 2;
+        QTest::newRow("sample distance 0") << 3;
+    }
+    void nonFiniteInputIsRefusedNotMarched() {
+        QFETCH(int, what);
+        Volume v = constantVolume({4, 4, 4}, 100);
+        Camera c;
+        c.position = {1.5, 1.5, 10};
+        c.focalPoint = {1.5, 1.5, 0};
+        RayCastSettings s;
+        if (what == 0)
+            v.spacing.x = INFINITY;
+        if (what == 1)
+            s.sampleDistance = INFINITY;
+        if (what == 2)
+            c.position.x = NAN;
+        if (what == 3)
+            s.sampleDistance = 0;
+        QVERIFY_THROWS_EXCEPTION(std::invalid_argument, render(v, constantTf(1.0), c, 8, 8, s));
     }
 
     // Along the axes, grazing faces and edges, into corners: all inside the
