@@ -9,6 +9,7 @@ find_package(GDCM REQUIRED)
 
 add_library(fovea_dicom STATIC
   VolumeFileReader.h VolumeFileReader.cpp
+  VolumeFileHeader.h VolumeFileHeader.cpp
   DicomCodecs.h DicomCodecs.cpp
   DicomHeader.h DicomHeader.cpp
   DicomPrefix.h DicomPrefix.cpp

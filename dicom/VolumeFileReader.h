@@ -18,6 +18,9 @@ struct VolumeFile {
 
 // Reads straight into the Volume's buffer when the file holds int16;
 // other types get the linear value map that keeps their range (DESIGN.md).
+// Before allocating, checks the header's data file (VolumeFileHeader.h),
+// that the declared size is on disk and that every buffer fits memory
+// (MemoryPlan); after reading, the geometry rules of VolumeChecks.h.
 // Throws InputError with a one-line reason.
 VolumeFile readVolumeFile(const std::string& path);
 

@@ -4,6 +4,7 @@
 add_library(fovea_render STATIC
   Vec3.h
   Volume.h Volume.cpp
+  VolumeChecks.h VolumeChecks.cpp
   Phantom.h Phantom.cpp
   Camera.h Camera.cpp
   TransferFunction.h TransferFunction.cpp
