@@ -29,10 +29,24 @@ bool parseSeconds(const QString& text, double* seconds) {
     return ok && std::isfinite(*seconds) && *seconds > 0 && *seconds <= MaxSeconds;
 }
 
-void printSample(const GazeSample& s, double offset) {
-    std::printf("{\"t\": %.4f, \"x\": %.6f, \"y\": %.6f, \"valid\": %s}\n", s.t + offset, s.x, s.y,
+void printSample(const GazeSample& s) {
+    std::printf("{\"t\": %.4f, \"x\": %.6f, \"y\": %.6f, \"valid\": %s}\n", s.t, s.x, s.y,
                 s.valid ? "true" : "false");
     std::fflush(stdout);
+}
+
+// The smoother gives only finite points, but a line out must be JSON
+// whatever happens upstream ("nan" is none): a point that is not finite
+// goes out as the last one printed, invalid, like a blink.
+GazeSample printable(GazeSample s, const GazeSample& last) {
+    if (!std::isfinite(s.t))
+        s.t = last.t;
+    if (!std::isfinite(s.x) || !std::isfinite(s.y)) {
+        s.x = last.x;
+        s.y = last.y;
+        s.valid = false;
+    }
+    return s;
 }
 
 class GazeRun {
@@ -42,12 +56,19 @@ class GazeRun {
 
   private:
     void onError(const QString& message);
+    void print(GazeSample s);
 
     QString m_source;
     double m_seconds;
     GazeSession m_session;
     QString m_lastPrinted;
+    GazeSample m_lastPoint; // the screen centre, invalid, at t = 0 until the first
 };
+
+void GazeRun::print(GazeSample s) {
+    m_lastPoint = printable(s, m_lastPoint);
+    printSample(m_lastPoint);
+}
 
 void GazeRun::onError(const QString& message) {
     // Before the first connection the error is only kept (for the exit-2
@@ -71,8 +92,10 @@ int GazeRun::exec() {
     // Sample times count from the source's open(), which ends start(), and
     // no source delivers inside start(): the offset is the time until then.
     double offset = 0;
-    QObject::connect(&m_session, &GazeSession::pointReady, &loop,
-                     [&](const GazeSample& s) { printSample(s, offset); });
+    QObject::connect(&m_session, &GazeSession::pointReady, &loop, [&](GazeSample s) {
+        s.t += offset;
+        print(s);
+    });
     if (!m_session.start(m_source)) {
         printError("gaze", m_session.errorString());
         return ExitBadInput;

@@ -12,6 +12,9 @@ OneEuroFilter::Parameters filterParameters(const GazeSmoother::Settings& s) {
 
 double clampToScreen(double v) { return std::clamp(v, 0.0, 1.0); }
 
+// std::clamp passes NaN through; the held coordinate stands in for it.
+double onScreen(double v, double held) { return std::isfinite(v) ? clampToScreen(v) : held; }
+
 } // namespace
 
 GazeSmoother::GazeSmoother(Settings settings)
@@ -32,7 +35,8 @@ void GazeSmoother::reset() {
 }
 
 GazeSample GazeSmoother::push(const GazeSample& raw) {
-    // Time never runs backwards in the output, even if a source's does.
+    // Time never runs backwards in the output, even if a source's does, and
+    // is always finite (a non-finite t is "no time passed").
     const double rawT = std::isfinite(raw.t) ? raw.t : m_lastT;
     const double t = m_haveTime ? std::max(rawT, m_lastT) : rawT;
     m_haveTime = true;
@@ -44,9 +48,10 @@ GazeSample GazeSmoother::push(const GazeSample& raw) {
         out.valid = false;
         return out;
     }
-    // The filters skip the derivative step themselves when t did not advance.
-    m_held.x = clampToScreen(m_x.filter(clampToScreen(raw.x), t));
-    m_held.y = clampToScreen(m_y.filter(clampToScreen(raw.y), t));
+    // The filters skip the derivative step themselves when t did not
+    // (measurably) advance, and never return a non-finite value.
+    m_held.x = onScreen(m_x.filter(clampToScreen(raw.x), t), m_held.x);
+    m_held.y = onScreen(m_y.filter(clampToScreen(raw.y), t), m_held.y);
     m_held.t = t;
     m_held.valid = true;
     return m_held;

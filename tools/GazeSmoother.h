@@ -20,8 +20,10 @@ class GazeSmoother {
     explicit GazeSmoother(Settings settings);
 
     // Filters one sample; positions are clamped to the screen (0..1).
-    // Samples not later than the previous one (bursts) keep the filter's
-    // state instead of dividing by a zero time step.
+    // Samples not measurably later than the previous one (bursts, a
+    // non-finite t) keep the filter's state instead of dividing by a zero
+    // time step. Whatever comes in, x and y come out finite and in 0..1,
+    // and t finite and never decreasing.
     GazeSample push(const GazeSample& raw);
     void reset();
 

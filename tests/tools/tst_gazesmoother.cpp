@@ -107,6 +107,43 @@ class TestGazeSmoother : public QObject {
         QVERIFY(std::isfinite(noTime.t) && std::isfinite(noTime.x));
     }
 
+    void untrustedTimesAndPositionsComeOutFinite() {
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        const double inf = std::numeric_limits<double>::infinity();
+        const double big = std::numeric_limits<double>::max();
+        const double denormal = std::numeric_limits<double>::denorm_min();
+        // Denormal steps first (the replay that printed nan), then every kind of bad value.
+        QList<GazeSample> in;
+        for (int i = 0; i < 20; ++i)
+            in << valid(i * 1e-310, i % 2, 1 - i % 2);
+        for (const double t : {nan, inf, -inf, denormal, 1.0, 1e308, -1e308, 1.7e308, big})
+            for (const double v : {nan, inf, -inf, big, -big, 0.5, denormal})
+                in << valid(t, v, 1 - v) << invalid(t) << GazeSample{t, v, v, false};
+        GazeSmoother smoother;
+        double lastT = -inf;
+        for (qsizetype i = 0; i < in.size(); ++i) {
+            const GazeSample out = smoother.push(in[i]);
+            const QString where = QString("sample %1: t %2, x %3, y %4").arg(i).arg(out.t).arg(out.x).arg(out.y);
+            QVERIFY2(std::isfinite(out.t) && out.t >= lastT, qPrintable(where));
+            QVERIFY2(out.x >= 0.0 && out.x <= 1.0, qPrintable(where)); // false for NaN
+            QVERIFY2(out.y >= 0.0 && out.y <= 1.0, qPrintable(where));
+            lastT = out.t;
+        }
+    }
+
+    void denormalStepsHoldThePoint() {
+        GazeSmoother smoother;
+        smoother.push(valid(0.0, 0.2, 0.2));
+        for (int i = 1; i < 10; ++i) {
+            const GazeSample s = smoother.push(valid(i * 1e-310, 0.9, 0.9));
+            QCOMPARE(s.x, 0.2);
+            QCOMPARE(s.y, 0.2);
+        }
+        // Real time passing moves it again, from the held point.
+        const GazeSample later = smoother.push(valid(1 / 60.0, 0.9, 0.9));
+        QVERIFY2(later.x > 0.2 && later.x < 0.9, qPrintable(QString::number(later.x)));
+    }
+
     void positionsAreClampedToTheScreen() {
         GazeSmoother smoother;
         const GazeSample s = smoother.push(valid(0.0, 1.4, -0.2));

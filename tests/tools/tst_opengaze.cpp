@@ -8,6 +8,7 @@
 #include <QTcpSocket>
 #include <QTest>
 
+#include <algorithm>
 #include <memory>
 
 using namespace fovea;
@@ -109,8 +110,64 @@ class TestOpenGaze : public QObject {
                                       QByteArray("<REC FPOGX=\"abc\" FPOGY=\"0.5\" FPOGV=\"1\" />"),
                                       QByteArray("<REC FPOGX=\"0.5\" FPOGV=\"1\" />"),
                                       QByteArray("<REC FPOGX=\"0.5\" FPOGY=\"0.5\" FPOGV=\"7\" />"),
-                                      QByteArray("<REC FPOGX=\"inf\" FPOGY=\"0.5\" FPOGV=\"1\" />")})
+                                      QByteArray("<REC FPOGX=\"inf\" FPOGY=\"0.5\" FPOGV=\"1\" />"),
+                                      QByteArray("<REC FPOGX=\"0.5\" FPOGY=\"nan\" FPOGV=\"1\" />"),
+                                      QByteArray("<REC FPOGX=\"-inf\" FPOGY=\"NaN\" FPOGV=\"0\" />"),
+                                      QByteArray("<REC FPOGX=\"1e999\" FPOGY=\"0.5\" FPOGV=\"1\" />")})
             QVERIFY2(parseOpenGazeRecord(bad).kind == OpenGazeRecord::Kind::Malformed, bad.constData());
+    }
+
+    void anOverLongLineIsNoRecord() {
+        const QByteArray padding(MaxOpenGazeLineBytes, ' ');
+        const OpenGazeRecord r =
+            parseOpenGazeRecord("<REC FPOGX=\"0.5\" FPOGY=\"0.5\" FPOGV=\"1\"" + padding + "/>");
+        QCOMPARE(r.kind, OpenGazeRecord::Kind::Malformed);
+        QVERIFY(r.why.size() < 200);
+    }
+
+    void aLineWithoutEndIsBounded() {
+        // A peer that never sends "\r\n": 10 MB in reads of 4 KB.
+        OpenGazeLineReader reader;
+        const QByteArray chunk(4096, 'x');
+        qsizetype dropped = 0;
+        for (int i = 0; i < 2560; ++i) {
+            for (const OpenGazeLineReader::Line& line : reader.feed(chunk)) {
+                QVERIFY(line.tooLong);
+                ++dropped;
+            }
+            QVERIFY2(reader.pendingBytes() <= MaxOpenGazeLineBytes + 1,
+                     qPrintable(QString::number(reader.pendingBytes())));
+        }
+        QCOMPARE(dropped, 1); // reported once, not per read
+        // Its end ends the drop; the next record is read as usual.
+        const QList<OpenGazeLineReader::Line> lines = reader.feed("xx\r\n" + rec(0.3, 0.4, 1));
+        QCOMPARE(lines.size(), 1);
+        QVERIFY(!lines[0].tooLong);
+        QCOMPARE(parseOpenGazeRecord(lines[0].bytes).x, 0.3);
+        QCOMPARE(reader.pendingBytes(), 0);
+    }
+
+    void linesAreTheSameHoweverTheReadsSplit() {
+        constexpr qsizetype Max = 64;
+        const QByteArray stream = rec(0.1, 0.2, 1) + "\r\n" + QByteArray(Max, 'a') + "\r\n" + // at the limit
+                                  QByteArray(Max + 1, 'b') + "\n" + QByteArray(Max, 'c') + "\r\r\n" +
+                                  QByteArray(3 * Max, 'd') + "\n<ACK />\r\nno end";
+        auto linesOf = [&](qsizetype step) {
+            OpenGazeLineReader reader(Max);
+            QList<QByteArray> out;
+            for (qsizetype at = 0; at < stream.size(); at += step) {
+                const QByteArrayView read = QByteArrayView(stream).sliced(at, std::min(step, stream.size() - at));
+                for (const OpenGazeLineReader::Line& line : reader.feed(read))
+                    out << (line.tooLong ? QByteArray("<too long>") : line.bytes);
+            }
+            return out;
+        };
+        const QList<QByteArray> whole = linesOf(stream.size());
+        const QList<QByteArray> expected = {"<too long>", "", QByteArray(Max, 'a'), "<too long>",
+                                            "<too long>", "<too long>", "<ACK />"};
+        QCOMPARE(whole, expected);
+        for (const qsizetype step : {1, 2, 7, 63, 64, 65, 200})
+            QCOMPARE(linesOf(step), whole);
     }
 
     void enablesTheStreamAndReceivesPoints() {
@@ -171,9 +228,12 @@ class TestOpenGaze : public QObject {
         // A line that never ends is dropped, not buffered for ever.
         tracker.send(QByteArray(70 * 1024, 'x'));
         QTRY_COMPARE_WITH_TIMEOUT(c->errors.size(), 5, Patience);
-        QVERIFY(c->errors[4].contains("without a line end"));
+        QVERIFY2(c->errors[4].contains("longer than"), qPrintable(c->errors[4]));
+        tracker.send(QByteArray(200 * 1024, 'x')); // the same line goes on: no new error
+        QTest::qWait(50);
         tracker.send("\r\n" + rec(0.1, 0.1, 1));
         QTRY_COMPARE_WITH_TIMEOUT(c->samples.size(), 2, Patience);
+        QCOMPARE(c->errors.size(), 5);
         QCOMPARE(c->source->state(), GazeSource::State::Connected);
     }
 

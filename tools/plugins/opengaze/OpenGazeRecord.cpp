@@ -45,6 +45,8 @@ OpenGazeRecord gazeRecord(const QXmlStreamAttributes& a, const QByteArray& line)
 } // namespace
 
 OpenGazeRecord parseOpenGazeRecord(const QByteArray& line) {
+    if (line.size() > MaxOpenGazeLineBytes)
+        return malformed(QStringLiteral("a line of %1 bytes is no record: %2").arg(line.size()).arg(quoted(line)));
     QXmlStreamReader xml(line);
     while (!xml.atEnd() && xml.readNext() != QXmlStreamReader::StartElement) {
     }
@@ -61,6 +63,50 @@ OpenGazeRecord parseOpenGazeRecord(const QByteArray& line) {
         r.why = QStringLiteral("the tracker refused a command: %1").arg(quoted(line));
     }
     return r;
+}
+
+QList<OpenGazeLineReader::Line> OpenGazeLineReader::feed(QByteArrayView bytes) {
+    QList<Line> lines;
+    for (qsizetype end; (end = bytes.indexOf('\n')) >= 0; bytes = bytes.sliced(end + 1)) {
+        appendPending(bytes.first(end), &lines);
+        endLine(&lines);
+    }
+    appendPending(bytes, &lines);
+    return lines;
+}
+
+void OpenGazeLineReader::clear() {
+    m_pending.clear();
+    m_dropping = false;
+}
+
+// The "+ 1" keeps a full-length line's "\r" while its "\n" is still on the
+// way: the verdict must not depend on where the reads split the stream.
+void OpenGazeLineReader::appendPending(QByteArrayView bytes, QList<Line>* lines) {
+    if (m_dropping)
+        return;
+    if (m_pending.size() + bytes.size() > m_maxLine + 1) {
+        m_pending.clear();
+        m_dropping = true;
+        lines->append(Line{{}, true});
+        return;
+    }
+    m_pending += bytes;
+}
+
+void OpenGazeLineReader::endLine(QList<Line>* lines) {
+    if (m_dropping) {
+        m_dropping = false; // reported when the drop began
+        return;
+    }
+    QByteArray line;
+    line.swap(m_pending);
+    if (line.endsWith('\r'))
+        line.chop(1);
+    if (line.size() > m_maxLine)
+        lines->append(Line{{}, true});
+    else
+        lines->append(Line{std::move(line), false});
 }
 
 } // namespace fovea

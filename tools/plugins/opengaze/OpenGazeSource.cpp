@@ -7,8 +7,9 @@
 namespace fovea {
 namespace {
 
-// A line longer than this is no Open Gaze record: drop it, do not grow.
-constexpr qsizetype MaxLineBytes = 64 * 1024;
+// What Qt may hold unread for us. Unset, it is unlimited: a peer flooding
+// while the event loop is busy (a long render) would fill memory.
+constexpr qint64 MaxUnreadBytes = 1 << 20;
 
 const QByteArray EnableCommands = "<SET ID=\"ENABLE_SEND_POG_FIX\" STATE=\"1\" />\r\n"
                                   "<SET ID=\"ENABLE_SEND_DATA\" STATE=\"1\" />\r\n";
@@ -25,6 +26,7 @@ OpenGazeSource::OpenGazeSource(QString host, quint16 port, QObject* parent)
     connect(&m_socket, &QTcpSocket::readyRead, this, &OpenGazeSource::onReadyRead);
     connect(&m_socket, &QTcpSocket::stateChanged, this, &OpenGazeSource::onSocketStateChanged);
     connect(&m_socket, &QTcpSocket::errorOccurred, this, &OpenGazeSource::onSocketError);
+    m_socket.setReadBufferSize(MaxUnreadBytes);
 }
 
 OpenGazeSource::~OpenGazeSource() {
@@ -48,7 +50,7 @@ void OpenGazeSource::closeSource() {
     m_retryTimer.stop();
     m_connectTimer.stop();
     m_socket.abort();
-    m_buffer.clear();
+    m_lines.clear();
     m_closing = false;
 }
 
@@ -56,7 +58,7 @@ void OpenGazeSource::connectNow() {
     m_closing = true; // a leftover socket going down is no new drop
     m_socket.abort();
     m_closing = false;
-    m_buffer.clear();
+    m_lines.clear();
     m_connectTimer.start(m_timing.connectTimeout);
     m_socket.connectToHost(m_host, m_port);
 }
@@ -103,20 +105,15 @@ void OpenGazeSource::scheduleRetry() {
 }
 
 void OpenGazeSource::onReadyRead() {
-    m_buffer += m_socket.readAll();
-    qsizetype start = 0;
-    for (qsizetype end; (end = m_buffer.indexOf('\n', start)) >= 0; start = end + 1) {
-        QByteArray line = m_buffer.mid(start, end - start);
-        if (line.endsWith('\r'))
-            line.chop(1);
-        handleLine(line);
+    for (const OpenGazeLineReader::Line& line : m_lines.feed(m_socket.readAll())) {
+        if (line.tooLong)
+            reportError(QStringLiteral("%1: dropped a line longer than %2 bytes (no record is that long)")
+                            .arg(address())
+                            .arg(MaxOpenGazeLineBytes));
+        else
+            handleLine(line.bytes);
         if (state() == State::Closed)
-            return; // a receiver closed us, and the buffer is gone
-    }
-    m_buffer.remove(0, start);
-    if (m_buffer.size() > MaxLineBytes) {
-        reportError(QStringLiteral("%1: dropped %2 bytes without a line end").arg(address()).arg(m_buffer.size()));
-        m_buffer.clear();
+            return; // a receiver closed us
     }
 }
 

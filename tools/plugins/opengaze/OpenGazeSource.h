@@ -1,6 +1,7 @@
 #pragma once
 
 #include "GazeSource.h"
+#include "OpenGazeRecord.h"
 
 #include <QByteArray>
 #include <QTcpSocket>
@@ -53,7 +54,7 @@ class OpenGazeSource : public GazeSource {
     Timing m_timing;
     QTcpSocket m_socket;
     QTimer m_retryTimer, m_connectTimer;
-    QByteArray m_buffer;
+    OpenGazeLineReader m_lines;
     std::chrono::milliseconds m_nextRetry{0};
     bool m_closing = false;
 };

@@ -10,8 +10,30 @@
 namespace fovea {
 namespace {
 
-// Enough to find a broken export, not so many that they bury the output.
-constexpr qsizetype MaxReportedErrors = 20;
+// What the parser skipped, at most ReplayCsvLimits::maxErrors lines and
+// two summaries, however broken the file.
+QStringList problemsOf(const ReplayCsv& csv) {
+    QStringList problems = csv.errors;
+    if (csv.malformedRows > csv.errors.size())
+        problems << QStringLiteral("%1 more malformed rows").arg(csv.malformedRows - csv.errors.size());
+    if (csv.timeSkippedRows > 0)
+        problems << QStringLiteral("%1 rows skipped: time not finite or going back").arg(csv.timeSkippedRows);
+    return problems;
+}
+
+// Times count from the first row. Rows so far from it that the difference
+// overflows would never come due: they end the recording instead.
+QList<GazeSample> fromFirstRow(QList<GazeSample> samples) {
+    const double t0 = samples.isEmpty() ? 0.0 : samples.first().t;
+    for (qsizetype i = 0; i < samples.size(); ++i) {
+        samples[i].t -= t0;
+        if (!std::isfinite(samples[i].t)) {
+            samples.resize(i);
+            break;
+        }
+    }
+    return samples;
+}
 
 } // namespace
 
@@ -30,19 +52,15 @@ bool ReplayGazeSource::openSource() {
     if (!csv.fatal.isEmpty())
         return fail(QStringLiteral("%1: %2").arg(m_path, csv.fatal));
     if (csv.samples.isEmpty())
-        return fail(QStringLiteral("%1: no samples (%2 malformed rows)").arg(m_path).arg(csv.errors.size()));
-    m_samples = csv.samples;
-    const double t0 = m_samples.first().t;
-    for (GazeSample& s : m_samples)
-        s.t -= t0;
+        return fail(QStringLiteral("%1: no samples (%2 malformed rows, %3 with a bad time)")
+                        .arg(m_path)
+                        .arg(csv.malformedRows)
+                        .arg(csv.timeSkippedRows));
+    m_samples = fromFirstRow(csv.samples);
     m_next = 0;
     setState(State::Connected);
-    for (qsizetype i = 0; i < csv.errors.size() && i < MaxReportedErrors; ++i)
-        reportError(QStringLiteral("%1: %2").arg(m_path, csv.errors[i]));
-    if (csv.errors.size() > MaxReportedErrors)
-        reportError(QStringLiteral("%1: %2 more malformed rows")
-                        .arg(m_path)
-                        .arg(csv.errors.size() - MaxReportedErrors));
+    for (const QString& problem : problemsOf(csv))
+        reportError(QStringLiteral("%1: %2").arg(m_path, problem));
     scheduleNext();
     return true;
 }
