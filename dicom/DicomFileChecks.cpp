@@ -10,34 +10,63 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <vector>
 
 namespace fovea {
 namespace {
 
 // DCMTK parses nested sequences recursively without a depth limit, so a
-// crafted file overflows the stack. Undefined-length items (the only way to
-// nest without sizes adding up) are counted from their byte patterns, in
-// both byte orders, before DCMTK sees the file; real data nests a few levels.
+// crafted file overflows the stack (dcmdump itself does from ~10,000
+// levels). Items are counted from their byte patterns, in both byte orders,
+// before DCMTK sees the file: an undefined-length item stays open until its
+// delimiter, a defined-length one until its last byte, so nesting by sizes
+// counts as well as nesting by delimiters. Real data nests a few levels.
 constexpr int MaxItemNesting = 32;
 constexpr int64_t NestingScanLimit = int64_t(64) << 20;
 
-// Counts undefined-length item starts and item delimiters at positions
-// [3, n - 5) of `b`, carrying `depth` on; sets `reason` once too deep.
-void countNesting(const unsigned char* b, size_t n, int& depth, std::string& reason) {
-    for (size_t p = 3; p + 5 < n && reason.empty(); ++p) {
+struct NestingScan {
+    int undefinedDepth = 0;
+    std::vector<int64_t> definedEnds; // file offsets where open defined-length items end
+    std::string reason;
+
+    int depth() const { return undefinedDepth + int(definedEnds.size()); }
+    void closeEndedItems(int64_t offset) {
+        std::erase_if(definedEnds, [offset](int64_t end) { return end <= offset; });
+    }
+};
+
+uint32_t word32(const unsigned char* b, bool littleEndian) {
+    return littleEndian ? uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24
+                        : uint32_t(b[3]) | uint32_t(b[2]) << 8 | uint32_t(b[1]) << 16 | uint32_t(b[0]) << 24;
+}
+
+// Looks at item and delimiter tags at positions [3, n - 5) of `b`, which
+// starts at file offset `base`; sets scan.reason once too deep.
+void countNesting(const unsigned char* b, size_t n, int64_t base, NestingScan& scan) {
+    for (size_t p = 3; p + 5 < n && scan.reason.empty(); ++p) {
         const auto* hit = static_cast<const unsigned char*>(std::memchr(b + p, 0xE0, n - 5 - p));
         if (!hit)
             break;
         p = size_t(hit - b);
-        const bool undefinedLe = b[p + 1] == 0xFF && b[p + 2] == 0xFF && b[p + 3] == 0xFF && b[p + 4] == 0xFF;
-        const bool undefinedBe = b[p + 2] == 0xFF && b[p + 3] == 0xFF && b[p + 4] == 0xFF && b[p + 5] == 0xFF;
+        // (FFFE,E000) item, (FFFE,E00D) item delimiter: LE "FE FF 00 E0", BE "FF FE E0 00".
         const bool le = b[p - 3] == 0xFE && b[p - 2] == 0xFF, be = b[p - 2] == 0xFF && b[p - 1] == 0xFE;
-        if ((le && b[p - 1] == 0x00 && undefinedLe) || (be && b[p + 1] == 0x00 && undefinedBe))
-            ++depth;
-        else if ((le && b[p - 1] == 0x0D) || (be && b[p + 1] == 0x0D))
-            depth = std::max(depth - 1, 0);
-        if (depth > MaxItemNesting)
-            reason = "sequences nested deeper than " + std::to_string(MaxItemNesting) + " levels";
+        const bool leItem = le && b[p - 1] == 0x00, beItem = be && b[p + 1] == 0x00;
+        if (leItem || beItem) {
+            const unsigned char* lengthBytes = b + p + (leItem ? 1 : 2);
+            if (lengthBytes + 4 > b + n)
+                continue;
+            const uint32_t length = word32(lengthBytes, leItem);
+            const int64_t valueStart = base + int64_t(lengthBytes - b) + 4;
+            scan.closeEndedItems(valueStart);
+            if (length == 0xFFFFFFFF)
+                ++scan.undefinedDepth;
+            else if (length > 0)
+                scan.definedEnds.push_back(valueStart + int64_t(length));
+        } else if ((le && b[p - 1] == 0x0D) || (be && b[p + 1] == 0x0D)) {
+            scan.undefinedDepth = std::max(scan.undefinedDepth - 1, 0);
+        }
+        if (scan.depth() > MaxItemNesting)
+            scan.reason = "sequences nested deeper than " + std::to_string(MaxItemNesting) + " levels";
     }
 }
 
@@ -50,24 +79,24 @@ std::string checkNesting(const std::string& path) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0)
         return "cannot be read";
-    int depth = 0;
+    NestingScan scan;
     int64_t scanned = 0;
     size_t carried = 0;
-    std::string reason;
-    while (reason.empty() && scanned < NestingScanLimit) {
+    while (scan.reason.empty() && scanned < NestingScanLimit) {
         const ssize_t got = ::read(fd, b + carried, Chunk);
         if (got <= 0)
             break;
-        scanned += got;
         const size_t n = carried + size_t(got);
-        countNesting(b, n, depth, reason);
-        // Keep the tail for patterns across the boundary; positions p < 3 of
-        // the next chunk are never tested, so nothing is counted twice.
+        countNesting(b, n, scanned - int64_t(carried), scan);
+        scanned += got;
+        // Keep the tail for patterns across the boundary; a pattern is only
+        // taken once its length bytes are in the buffer, and positions p < 3
+        // of the next chunk are never tested, so nothing is counted twice.
         carried = std::min(n, Carry);
         std::memmove(b, b + n - carried, carried);
     }
     ::close(fd);
-    return reason;
+    return scan.reason;
 }
 
 bool looksLikeDicom(const unsigned char* head, size_t got) {
@@ -101,36 +130,9 @@ std::string sniffBytes(const unsigned char* bytes, size_t size) {
         return "empty file";
     if (!looksLikeDicom(bytes, size))
         return "not a DICOM file (no DICM marker)";
-    int depth = 0;
-    std::string reason;
-    countNesting(bytes, size, depth, reason);
-    return reason;
-}
-
-// Most files end with their pixel data; where the bytes before the value are
-// exactly the PixelData element header with this length, the value's offset
-// is known and the decoder may read it without DCMTK.
-int64_t trailingPixelDataOffset(const std::string& path, const DcmXfer& xfer, int64_t length) {
-    if (xfer.isEncapsulated() || xfer.getByteOrder() != EBO_LittleEndian ||
-        xfer.getXfer() == EXS_DeflatedLittleEndianExplicit)
-        return -1;
-    std::error_code ec;
-    const auto size = int64_t(std::filesystem::file_size(path, ec));
-    const int64_t headerBytes = xfer.isExplicitVR() ? 12 : 8;
-    const int64_t offset = size - length;
-    if (ec || offset < headerBytes + 132)
-        return -1;
-    std::ifstream in(path, std::ios::binary);
-    in.seekg(offset - headerBytes);
-    unsigned char h[12] = {};
-    in.read(reinterpret_cast<char*>(h), std::streamsize(headerBytes));
-    if (in.gcount() != headerBytes || h[0] != 0xE0 || h[1] != 0x7F || h[2] != 0x10 || h[3] != 0x00)
-        return -1;
-    const unsigned char* l = h + (xfer.isExplicitVR() ? 8 : 4);
-    if (xfer.isExplicitVR() && !(h[5] == 'B' || h[5] == 'W'))
-        return -1;
-    const int64_t declared = int64_t(l[0]) | int64_t(l[1]) << 8 | int64_t(l[2]) << 16 | int64_t(l[3]) << 24;
-    return declared == length ? offset : -1;
+    NestingScan scan;
+    countNesting(bytes, size, 0, scan);
+    return scan.reason;
 }
 
 } // namespace fovea

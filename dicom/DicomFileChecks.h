@@ -4,8 +4,6 @@
 #include <cstdint>
 #include <string>
 
-class DcmXfer;
-
 namespace fovea {
 
 // Checks on a file's raw bytes, made before (or beside) DCMTK's parser.
@@ -20,10 +18,5 @@ std::string sniffFile(const std::string& path);
 // A prefix that passes says nothing about the bytes after it, so DCMTK may
 // then parse only the prefix.
 std::string sniffBytes(const unsigned char* bytes, size_t size);
-
-// File offset of uncompressed little-endian pixel data of `length` bytes
-// that ends the file, verified against the PixelData element header before
-// it; -1 when that is not the layout (the decoder then goes through DCMTK).
-int64_t trailingPixelDataOffset(const std::string& path, const DcmXfer& xfer, int64_t length);
 
 } // namespace fovea

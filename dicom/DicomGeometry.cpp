@@ -29,8 +29,14 @@ struct Placed {
 std::vector<Placed> sortAlongNormal(const StackInput& in, Vec3 normal) {
     std::vector<Placed> placed;
     placed.reserve(in.positions.size());
-    for (size_t i = 0; i < in.positions.size(); ++i)
-        placed.push_back({dot(in.positions[i], normal), int(i)});
+    for (size_t i = 0; i < in.positions.size(); ++i) {
+        // Finite positions can still project to inf or NaN (1e308 on two axes):
+        // refused here, before any count is derived from them.
+        const double along = dot(in.positions[i], normal);
+        if (!std::isfinite(along))
+            throw InputError("slice positions project to a non-finite distance along the stack");
+        placed.push_back({along, int(i)});
+    }
     std::stable_sort(placed.begin(), placed.end(), [](const Placed& a, const Placed& b) { return a.along < b.along; });
     return placed;
 }
@@ -162,6 +168,8 @@ StackGeometry computeStackGeometry(const StackInput& in) {
         g.direction.m[r][2] = normal[r];
     }
     g.spacing = {in.columnSpacing, in.rowSpacing, in.sliceThickness > 0 ? in.sliceThickness : 1.0};
+    if (!std::isfinite(normal.x) || !std::isfinite(normal.y) || !std::isfinite(normal.z))
+        throw InputError("the slice orientation has no finite normal");
     std::vector<Placed> placed = sortAlongNormal(in, normal);
     dropDuplicates(placed, g.warnings);
     if (placed.size() == 1) {

@@ -3,6 +3,7 @@
 #include "DicomCodecs.h"
 #include "DicomFileChecks.h"
 #include "DicomPrefix.h"
+#include "VolumeChecks.h"
 
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
@@ -124,16 +125,24 @@ void checkUncompressedLength(const PixelLayout& l, int64_t length) {
                      std::to_string(l.frameCount) + ") needs " + std::to_string(needed)};
 }
 
-// The pixel data of a fully parsed file; returns its offset where it can be
-// read directly (uncompressed little-endian data that ends the file), else -1.
-int64_t checkPixelData(DcmDataset& ds, const DcmXfer& xfer, const PixelLayout& l, const std::string& path) {
+// The pixel data of a fully parsed file. Its pixels are decoded through
+// DCMTK: only the prefix parse (parseHeaderPrefix), which found the element
+// by parsing up to it, may hand out a file offset to read them directly.
+// Bytes that merely look like a PixelData header (say, at the end of a
+// trailing element's value) are never trusted for that.
+void checkPixelData(DcmDataset& ds, const DcmXfer& xfer, const PixelLayout& l, const std::string& path) {
     DcmElement* element = nullptr;
     if (ds.findAndGetElement(DCM_PixelData, element).bad() || !element)
         throw Reject{"no pixel data"};
     if (!l.encapsulated) {
         const int64_t length = element->getLengthField();
         checkUncompressedLength(l, length);
-        return trailingPixelDataOffset(path, xfer, length);
+        std::error_code ec;
+        const auto fileSize = int64_t(std::filesystem::file_size(path, ec));
+        if (ec || length > fileSize)
+            throw Reject{"pixel data declares " + std::to_string(length) + " bytes but the file holds only " +
+                         std::to_string(ec ? 0 : fileSize)};
+        return;
     }
     auto* pixels = dynamic_cast<DcmPixelData*>(element);
     DcmPixelSequence* sequence = nullptr;
@@ -144,7 +153,6 @@ int64_t checkPixelData(DcmDataset& ds, const DcmXfer& xfer, const PixelLayout& l
     if (fragments < l.frameCount)
         throw Reject{"compressed pixel data holds " + std::to_string(std::max<int64_t>(fragments, 0)) +
                      " fragments for " + std::to_string(l.frameCount) + " frames"};
-    return -1;
 }
 
 // The first item of a functional-group macro sequence, per-frame before shared.
@@ -197,6 +205,9 @@ Vec3 readPosition(DcmItem* item) {
     double p[3];
     if (!item || !getDoubles(*item, DCM_ImagePositionPatient, p, 3))
         throw Reject{"ImagePositionPatient is missing or not 3 finite numbers"};
+    for (double c : p)
+        if (std::abs(c) > MaxCoordinateMm)
+            throw Reject{"ImagePositionPatient " + std::to_string(c) + " mm lies beyond ±1e7 mm (10 km)"};
     return {p[0], p[1], p[2]};
 }
 
@@ -284,7 +295,10 @@ DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path, co
         throw Reject{"compressed pixel data with a defined length"};
     if (prefix)
         checkUncompressedLength(h.layout, prefix->pixelDataLength);
-    h.pixelDataOffset = prefix ? prefix->pixelDataOffset : checkPixelData(ds, xfer, h.layout, path);
+    if (prefix)
+        h.pixelDataOffset = prefix->pixelDataOffset;
+    else
+        checkPixelData(ds, xfer, h.layout, path);
     if (auto padding = getStoredValue(ds, DCM_PixelPaddingValue, h.layout.isSigned)) {
         h.paddingValue = padding;
         h.paddingLimit = getStoredValue(ds, DCM_PixelPaddingRangeLimit, h.layout.isSigned);

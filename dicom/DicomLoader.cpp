@@ -3,17 +3,32 @@
 #include "DicomCodecs.h"
 #include "DicomPixels.h"
 #include "ParallelRows.h"
+#include "VolumeChecks.h"
 
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <optional>
+#include <set>
+#include <filesystem>
+#include <tuple>
 
 namespace fovea {
 namespace {
 
 constexpr double CtAir = -1000.0;
+// Tables shared by all threads, one per distinct (layout, rescale). Beyond
+// this many (a multi-frame file whose frames each carry their own rescale)
+// each thread builds the table of the slice in hand instead, so the tables
+// cost threads x one table however many rescales a file declares.
+constexpr size_t MaxSharedLuts = 8;
+
+using LutKey = std::tuple<int, int, int, bool, double, double>;
+
+// A PixelLut holds per word an int16, an exact flag and the double value.
+constexpr int64_t LutBytesPerWord = int64_t(sizeof(int16_t) + sizeof(uint8_t) + sizeof(double));
 
 struct PassResult {
     bool exact = true;
@@ -30,15 +45,37 @@ class SeriesDecoder {
     }
 
     int64_t sliceCount() const { return int64_t(m_readSlices.size()); }
+    int threads() const { return std::min(idealRenderThreads(), int(std::max<int64_t>(sliceCount(), 1))); }
+    size_t distinctLutCount() const {
+        std::set<LutKey> keys;
+        for (int64_t k : m_readSlices)
+            keys.insert(lutKey(k));
+        return keys.size();
+    }
+    // What run() allocates besides the volume, for the loader's memory plan.
+    void planMemory(MemoryPlan& plan) const {
+        int64_t frameBytes = 0, words = 0;
+        for (const DicomFileHeader& f : m_series.files) {
+            frameBytes = std::max(frameBytes, f.layout.bytesPerFrame());
+            words = std::max(words, int64_t(1) << f.layout.bitsAllocated);
+        }
+        const size_t tables = distinctLutCount();
+        const int64_t lut = words * LutBytesPerWord;
+        plan.add(int64_t(std::min(tables, MaxSharedLuts)), lut, "shared value tables");
+        const int64_t ownTable = tables > MaxSharedLuts ? lut : 0;
+        // A frame buffer, the words-seen flags of convert() and, unshared, a table.
+        plan.add(threads(), frameBytes + words + ownTable, "per-thread frame buffers and tables");
+    }
 
     // Decodes every read slice; writes into `volume` unless it is null.
     PassResult run(ValueMap map, Volume* volume, const LoadProgress& progress, const std::atomic<bool>* cancel) {
         buildLuts(map);
-        const int threads = std::min(idealRenderThreads(), int(std::max<int64_t>(sliceCount(), 1)));
+        const int threads = this->threads();
         const auto perThread = static_cast<size_t>(threads);
         std::vector<FrameDecoder> decoders(perThread);
         std::vector<PassResult> results(perThread);
         std::vector<std::vector<uint8_t>> scratch(perThread);
+        std::vector<ThreadLut> threadLuts(perThread);
         std::atomic<bool> stop{false};
         std::atomic<int64_t> done{0};
         runInterleavedRows(int(sliceCount()), threads, [&](int row) {
@@ -49,7 +86,8 @@ class SeriesDecoder {
                 return;
             }
             try {
-                decodeSlice(m_readSlices[size_t(row)], decoders[t], scratch[t], volume, results[t]);
+                const int64_t k = m_readSlices[size_t(row)];
+                decodeSlice(k, decoders[t], scratch[t], lutFor(k, threadLuts[t]), volume, results[t]);
             } catch (const std::exception& e) {
                 std::lock_guard lock(m_errorMutex);
                 if (m_error.empty())
@@ -81,28 +119,54 @@ class SeriesDecoder {
         const FrameRef ref = m_series.frames[size_t(m_series.geometry.slices[size_t(slice)].frame)];
         return m_series.files[size_t(ref.file)].frames[size_t(ref.frame)];
     }
-    static std::pair<double, double> rescaleKey(const DicomFrame& f) { return {f.slope, f.intercept}; }
+    LutKey lutKey(int64_t k) const {
+        const PixelLayout& l = fileOf(k).layout;
+        return {l.bitsAllocated, l.bitsStored, l.highBit, l.isSigned, frameOf(k).slope, frameOf(k).intercept};
+    }
+    ValueConversion conversionOf(int64_t k) const {
+        const DicomFileHeader& file = fileOf(k);
+        return {frameOf(k), file.paddingValue, file.paddingLimit, m_paddingTarget, m_map};
+    }
 
-    // One table per distinct (layout, rescale): usually a single one.
+    // The table a thread built last, when tables are not shared.
+    struct ThreadLut {
+        std::optional<LutKey> key;
+        std::optional<PixelLut> lut;
+    };
+
+    // One table per distinct (layout, rescale), usually a single one, shared
+    // by all threads; none when there are more than MaxSharedLuts.
     void buildLuts(ValueMap map) {
+        m_map = map;
         m_luts.clear();
         m_lutOfSlice.assign(m_series.geometry.slices.size(), -1);
-        std::map<std::tuple<int, int, int, bool, double, double>, int> index;
+        if (distinctLutCount() > MaxSharedLuts)
+            return;
+        std::map<LutKey, int> index;
         for (int64_t k : m_readSlices) {
-            const DicomFileHeader& file = fileOf(k);
-            const PixelLayout& l = file.layout;
-            const auto key = std::tuple(l.bitsAllocated, l.bitsStored, l.highBit, l.isSigned, frameOf(k).slope,
-                                        frameOf(k).intercept);
-            auto [it, inserted] = index.try_emplace(key, int(m_luts.size()));
+            auto [it, inserted] = index.try_emplace(lutKey(k), int(m_luts.size()));
             if (inserted)
-                m_luts.emplace_back(l, ValueConversion{frameOf(k), file.paddingValue, file.paddingLimit,
-                                                       m_paddingTarget, map});
+                m_luts.emplace_back(fileOf(k).layout, conversionOf(k));
             m_lutOfSlice[size_t(k)] = it->second;
         }
     }
 
-    void decodeSlice(int64_t k, FrameDecoder& decoder, std::vector<uint8_t>& scratch, Volume* volume,
-                     PassResult& result) const {
+    const PixelLut& lutFor(int64_t k, ThreadLut& own) const {
+        if (m_lutOfSlice[size_t(k)] >= 0)
+            return m_luts[size_t(m_lutOfSlice[size_t(k)])];
+        const LutKey key = lutKey(k);
+        if (own.key != key) {
+            if (own.lut)
+                own.lut->assign(fileOf(k).layout, conversionOf(k)); // in place: one table's memory per thread
+            else
+                own.lut.emplace(fileOf(k).layout, conversionOf(k));
+            own.key = key;
+        }
+        return *own.lut;
+    }
+
+    void decodeSlice(int64_t k, FrameDecoder& decoder, std::vector<uint8_t>& scratch, const PixelLut& lut,
+                     Volume* volume, PassResult& result) const {
         const FrameRef ref = m_series.frames[size_t(m_series.geometry.slices[size_t(k)].frame)];
         const DicomFileHeader& file = m_series.files[size_t(ref.file)];
         const PixelLayout& l = file.layout;
@@ -117,7 +181,6 @@ class SeriesDecoder {
             words = scratch.data();
         }
         decoder.decode(file, ref.frame, words);
-        const PixelLut& lut = m_luts[size_t(m_lutOfSlice[size_t(k)])];
         if (l.bitsAllocated == 16)
             convert(static_cast<const uint16_t*>(words), pixels, lut, slice, result);
         else
@@ -155,6 +218,7 @@ class SeriesDecoder {
 
     const DicomSeries& m_series;
     double m_paddingTarget;
+    ValueMap m_map;
     std::vector<int64_t> m_readSlices;
     std::vector<PixelLut> m_luts;
     std::vector<int> m_lutOfSlice;
@@ -261,6 +325,35 @@ ValueMap decodeWithBestMap(const DicomSeries& series, SeriesDecoder& decoder, Vo
     return second;
 }
 
+// Every buffer the load makes, checked before the first byte is touched:
+// the voxels, the value tables, and per thread a frame buffer, a table and
+// (for compressed files, which DCMTK holds whole) the largest such file.
+void planLoadMemory(const DicomSeries& series, const SeriesDecoder& decoder) {
+    const StackGeometry& g = series.geometry;
+    MemoryPlan plan("series " + series.uid + " (" + std::to_string(g.dims.x) + "x" + std::to_string(g.dims.y) + "x" +
+                    std::to_string(g.dims.z) + " voxels)");
+    plan.add(VoxelGrid(g.dims).voxelCount(), int64_t(sizeof(int16_t)), "voxels");
+    decoder.planMemory(plan);
+    int64_t largestCompressed = 0;
+    for (const DicomFileHeader& f : series.files) {
+        std::error_code ec;
+        if (f.layout.encapsulated)
+            largestCompressed = std::max(largestCompressed, int64_t(std::filesystem::file_size(f.path, ec)));
+    }
+    plan.add(decoder.threads(), largestCompressed, "compressed files held while decoding");
+    plan.check();
+}
+
+// Rescaled values must stay finite numbers (a huge slope would make the
+// value map, and every voxel under it, garbage).
+void checkValueRange(const DicomSeries& series, double paddingTarget) {
+    const HeaderRange r = headerRange(series, paddingTarget);
+    constexpr double MaxValue = 1e30;
+    if (!(std::abs(r.lo) <= MaxValue && std::abs(r.hi) <= MaxValue))
+        throw InputError("series " + series.uid + ": RescaleSlope and RescaleIntercept map the stored values to " +
+                         std::to_string(r.lo) + " .. " + std::to_string(r.hi) + ", beyond ±1e30");
+}
+
 } // namespace
 
 DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progress, const std::atomic<bool>* cancel) {
@@ -272,15 +365,18 @@ DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progr
     DicomVolume result;
     result.seriesUid = series.uid;
     result.warnings = series.warnings;
+    const double paddingTarget =
+        series.modality == "CT" ? CtAir : headerRange(series, 0.0).lo; // lowest representable value
+    checkValueRange(series, paddingTarget);
+    SeriesDecoder decoder(series, paddingTarget);
+    planLoadMemory(series, decoder);
     Volume volume(g.dims);
     volume.spacing = g.spacing;
     volume.origin = g.origin;
     volume.direction = g.direction;
-    const double paddingTarget =
-        series.modality == "CT" ? CtAir : headerRange(series, 0.0).lo; // lowest representable value
-    SeriesDecoder decoder(series, paddingTarget);
     volume.valueMap = decodeWithBestMap(series, decoder, volume, progress, cancel, result.warnings, paddingTarget);
     fillMissingSlices(g, volume);
+    checkVolumeGeometry(volume, result.warnings);
     result.volume = std::move(volume);
     return result;
 }

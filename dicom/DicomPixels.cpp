@@ -44,7 +44,11 @@ std::pair<int32_t, int32_t> storedRange(const PixelLayout& l) {
     return {0, (int32_t(1) << l.bitsStored) - 1};
 }
 
-PixelLut::PixelLut(const PixelLayout& layout, const ValueConversion& c) {
+PixelLut::PixelLut(const PixelLayout& layout, const ValueConversion& c) { assign(layout, c); }
+
+void PixelLut::assign(const PixelLayout& layout, const ValueConversion& c) {
+    m_allExact = true;
+    m_identity = true;
     const size_t words = size_t(1) << layout.bitsAllocated;
     m_stored.resize(words);
     m_exact.resize(words);

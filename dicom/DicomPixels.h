@@ -32,6 +32,8 @@ std::pair<int32_t, int32_t> storedRange(const PixelLayout& layout);
 class PixelLut {
   public:
     PixelLut(const PixelLayout& layout, const ValueConversion& conversion);
+    // Builds the table for another conversion in place, reusing its storage.
+    void assign(const PixelLayout& layout, const ValueConversion& conversion);
     int16_t operator[](uint32_t word) const { return m_stored[word]; }
     // Whether `word` is kept exactly (else it was rounded or clipped).
     bool exact(uint32_t word) const { return m_exact[word] != 0; }

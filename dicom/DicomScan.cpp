@@ -37,14 +37,21 @@ std::string checkedFileId(const std::string& fileId, const fs::path& base, std::
         relative /= part;
         start = end + 1;
     }
-    const fs::path resolved = fs::weakly_canonical(base / relative);
-    const fs::path root = fs::weakly_canonical(base);
+    // Error codes, not exceptions: a component the file system refuses (longer
+    // than NAME_MAX, say) makes this one record unusable, not the scan.
+    std::error_code ec;
+    const fs::path resolved = fs::weakly_canonical(base / relative, ec);
+    const fs::path root = ec ? fs::path() : fs::weakly_canonical(base, ec);
+    if (ec) {
+        reason = "DICOMDIR file ID \"" + fileId + "\" cannot be resolved (" + ec.message() + ")";
+        return {};
+    }
     const auto [rootEnd, unused] = std::mismatch(root.begin(), root.end(), resolved.begin(), resolved.end());
     if (rootEnd != root.end()) {
         reason = "DICOMDIR file ID \"" + fileId + "\" leads outside the DICOMDIR's folder";
         return {};
     }
-    if (!fs::is_regular_file(resolved)) {
+    if (!fs::is_regular_file(resolved, ec)) {
         reason = "DICOMDIR refers to a missing file";
         return {};
     }
@@ -75,7 +82,12 @@ Found filesOfDicomDir(const std::string& path) {
         if (!record || record->findAndGetOFStringArray(DCM_ReferencedFileID, fileId).bad() || fileId.empty())
             continue;
         std::string reason;
-        const std::string resolved = checkedFileId(fileId.c_str(), base, reason);
+        std::string resolved;
+        try {
+            resolved = checkedFileId(fileId.c_str(), base, reason);
+        } catch (const std::exception& e) { // one bad record is skipped, never the whole scan
+            reason = std::string("DICOMDIR record cannot be used (") + e.what() + ")";
+        }
         if (resolved.empty())
             found.skipped.push_back({fileId.c_str(), reason});
         else if (seen.insert(resolved).second)
@@ -185,14 +197,15 @@ bool isDicomDirPath(const std::string& path) {
     const std::string name = fs::path(path).filename().string();
     std::string upper(name);
     std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return char(std::toupper(c)); });
-    return upper == "DICOMDIR" && fs::is_regular_file(path);
+    std::error_code ec;
+    return upper == "DICOMDIR" && fs::is_regular_file(path, ec);
 }
 
 DicomScan scanDicom(const std::string& path, const std::atomic<bool>* cancel) {
     quietDicomLogging();
     std::error_code ec;
     if (!fs::exists(path, ec))
-        throw InputError(path + ": no such file or folder");
+        throw InputError(path + ": no such file or folder" + (ec ? " (" + ec.message() + ")" : ""));
     Found found;
     if (fs::is_directory(path, ec))
         found = filesOfFolder(path);

@@ -5,6 +5,9 @@
 #include "DicomPrefix.h"
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
+#include "DicomGeometry.h"
+
+#include <QFileInfo>
 
 #include <QDir>
 #include <QTemporaryDir>
@@ -44,6 +47,40 @@ class TestDicomBadInput : public QObject {
     }
 
     static bool contains(const std::string& s, const char* part) { return s.find(part) != std::string::npos; }
+    // Starts the peak resident set (VmHWM) afresh from the current one.
+    static void resetPeakRss() {
+        QFile clear("/proc/self/clear_refs");
+        if (clear.open(QIODevice::WriteOnly))
+            clear.write("5");
+    }
+    // The peak resident set since the last reset (VmHWM), in bytes.
+    static int64_t peakRss() {
+        QFile status("/proc/self/status");
+        if (!status.open(QIODevice::ReadOnly))
+            return 0;
+        for (const QByteArray& line : status.readAll().split('\n'))
+            if (line.startsWith("VmHWM:"))
+                return line.mid(6).trimmed().split(' ').front().toLongLong() * 1024;
+        return 0;
+    }
+    // A DICOMDIR whose records name these file IDs (items written by hand:
+    // (FFFE,E000) has no VR).
+    QString writeDicomDir(const QString& dir, std::initializer_list<std::string> ids) {
+        DicomBytes b = DicomBytes::fileStart("1.2.840.10008.1.3.10", "1.2.840.10008.1.2.1");
+        QByteArray sequence;
+        for (const std::string& id : ids) {
+            DicomBytes item;
+            item.str(0x0004, 0x1430, "CS", "IMAGE");
+            item.str(0x0004, 0x1500, "CS", id.c_str());
+            const auto n = uint32_t(item.bytes().size());
+            sequence.append(QByteArray("\xFE\xFF\x00\xE0", 4));
+            for (int i = 0; i < 4; ++i)
+                sequence.append(char((n >> (8 * i)) & 0xff));
+            sequence.append(item.bytes());
+        }
+        b.header(0x0004, 0x1220, "SQ", uint32_t(sequence.size())).raw(sequence);
+        return save(b.bytes(), QFileInfo(dir).fileName() + "/DICOMDIR");
+    }
     static bool anyWarning(const std::vector<std::string>& warnings, const char* part) {
         return std::any_of(warnings.begin(), warnings.end(), [&](const std::string& w) { return contains(w, part); });
     }
@@ -227,21 +264,8 @@ class TestDicomBadInput : public QObject {
         const QString dir = folder();
         save(ctImage(ImageSpec{}), QString("d%1/IMG1").arg(m_count));
         save(ctImage(ImageSpec{}), "SECRET"); // one level up, must not be reached
-        DicomBytes b = DicomBytes::fileStart("1.2.840.10008.1.3.10", "1.2.840.10008.1.2.1");
-        // Items are written by hand: tag (FFFE,E000) has no VR.
-        QByteArray sequence;
-        for (const char* id : {"..\\SECRET", "IMG1", "\\IMG1", "SUB\\..\\..\\SECRET"}) {
-            DicomBytes item;
-            item.str(0x0004, 0x1430, "CS", "IMAGE");
-            item.str(0x0004, 0x1500, "CS", id);
-            const auto n = uint32_t(item.bytes().size());
-            sequence.append(QByteArray("\xFE\xFF\x00\xE0", 4));
-            for (int i = 0; i < 4; ++i)
-                sequence.append(char((n >> (8 * i)) & 0xff));
-            sequence.append(item.bytes());
-        }
-        b.header(0x0004, 0x1220, "SQ", uint32_t(sequence.size())).raw(sequence);
-        const QString dicomDir = save(b.bytes(), QString("d%1/DICOMDIR").arg(m_count));
+        const QString dicomDir =
+            writeDicomDir(dir, {"..\\SECRET", "IMG1", "\\IMG1", "SUB\\..\\..\\SECRET"});
         const DicomScan scan = scanDicom(dicomDir.toStdString());
         QCOMPARE(scan.series.size(), size_t(1));
         QCOMPARE(scan.series[0].files.size(), size_t(1));
@@ -403,6 +427,142 @@ class TestDicomBadInput : public QObject {
         bytes[blob + 11] = char(0x7F);
         const std::string error = loadError(save(bytes));
         QVERIFY2(contains(error, "truncated") || contains(error, "damaged"), error.c_str());
+    }
+
+    // A record whose file ID has a component longer than a file name may be
+    // (the file system's ENAMETOOLONG) is skipped with its reason; the
+    // other records still load.
+    void overlongDicomDirComponentSkipsOnlyThatRecord() {
+        const QString dir = folder();
+        save(ctImage(ImageSpec{}), QString("d%1/IMG1").arg(m_count));
+        const std::string longName(300, 'A');
+        const DicomScan scan = scanDicom(writeDicomDir(dir, {longName, "IMG1", "SUB\\" + longName}).toStdString());
+        QCOMPARE(scan.series.size(), size_t(1));
+        QCOMPARE(scan.skipped.size(), size_t(2));
+        for (const SkippedFile& s : scan.skipped)
+            QVERIFY2(contains(s.reason, "DICOMDIR"), s.reason.c_str());
+    }
+
+    // Sequences nested by their defined lengths alone (no delimiters): DCMTK
+    // recurses as deep as for undefined lengths, so they are counted too.
+    void deepDefinedLengthNestingFailsCleanly() {
+        constexpr int Depth = 20000;
+        constexpr uint32_t Level = 12 + 8; // an SQ header (explicit VR) and an item header
+        DicomBytes b = DicomBytes::fileStart();
+        b.str(0x0008, 0x0016, "UI", "1.2.840.10008.5.1.4.1.1.2");
+        QByteArray nested;
+        nested.reserve(Depth * int(Level));
+        for (int d = 0; d < Depth; ++d) {
+            const uint32_t inner = Level * uint32_t(Depth - d - 1);
+            DicomBytes level;
+            level.header(0x0008, 0x1115, "SQ", 8 + inner);
+            QByteArray item("\xFE\xFF\x00\xE0", 4);
+            for (int i = 0; i < 4; ++i)
+                item.append(char((inner >> (8 * i)) & 0xff));
+            nested.append(level.bytes()).append(item);
+        }
+        b.raw(nested);
+        const QString path = save(b.bytes());
+        QCOMPARE(readDicomHeader(path.toStdString()).skipReason, std::string("sequences nested deeper than 32 levels"));
+        QVERIFY(contains(loadError(path), "nested deeper"));
+    }
+
+    // Defined-length items side by side (a functional-groups sequence, say)
+    // are not nesting: a multi-frame object with one item per frame loads.
+    void manyDefinedLengthItemsAtOneLevelLoad() {
+        const QString dir = folder();
+        DicomWriteOptions options;
+        options.multiFrame = true;
+        writeDicomSeries(smallPhantom(40), dir.toStdString(), options);
+        QCOMPARE(openDicom(dir.toStdString()).volume.dims().z, int64_t(40));
+    }
+
+    // A trailing element whose value ends with bytes shaped like a PixelData
+    // header of the right length: the pixels shown are the file's pixel
+    // data, never those bytes.
+    void fakePixelDataHeaderInATrailingElementIsNotTrusted() {
+        ImageSpec spec;
+        spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15});
+        DicomBytes fake;
+        fake.header(0x7FE0, 0x0010, "OW", uint32_t(spec.pixels.size()));
+        fake.raw(QByteArray(spec.pixels.size(), '\x77'));
+        DicomBytes tail;
+        tail.element(0xFFFC, 0xFFFC, "OB", QByteArray(2, '\0') + fake.bytes());
+        const QString path = save(ctImage(spec) + tail.bytes());
+        QCOMPARE(readDicomHeader(path.toStdString()).header.pixelDataOffset, int64_t(-1));
+        const DicomVolume v = openDicom(path.toStdString());
+        QCOMPARE(v.volume.at(3, 3, 0), int16_t(15));
+        QCOMPARE(v.volume.at(1, 0, 0), int16_t(1));
+    }
+
+    // Finite positions far out, and positions whose projection on the
+    // normal overflows: refused by name, never a slice count from inf.
+    void overflowingPositionsAreRefused() {
+        ImageSpec far;
+        far.position = "0\\-1.7e308\\1.7e308";
+        far.orientation = "1\\0\\0\\0\\0.70710678\\0.70710678";
+        QVERIFY(contains(skipReason(ctImage(far), *this), "ImagePositionPatient"));
+        StackInput input{{{0, -1.7e308, 1.7e308}, {0, 1.7e308, -1.7e308}},
+                         {1, 0, 0}, normalized(Vec3{0, 1, 1}), 0.5, 0.5, 1.0, 4, 4};
+        QVERIFY_THROWS_EXCEPTION(InputError, computeStackGeometry(input));
+    }
+
+    // A rescale that maps stored values beyond any real data (and towards
+    // inf) is refused, not turned into an infinite value map.
+    void hugeRescaleSlopeIsRefused() {
+        ImageSpec spec;
+        spec.slope = "1e300";
+        const std::string error = loadError(save(ctImage(spec)));
+        QVERIFY2(contains(error, "beyond"), error.c_str());
+    }
+
+    // An Enhanced object whose frames each carry their own rescale: the
+    // value tables stay per thread, not one per frame (2.8 GiB before).
+    void perFrameRescalesShareBoundedTables() {
+        const QString dir = folder();
+        const Volume mr = mrPhantom(64, 0.5, -100.0);
+        DicomWriteOptions options;
+        options.modality = DicomModality::MR;
+        options.storage = DicomPixelStorage::Unsigned16;
+        options.multiFrame = true;
+        options.perFrameRescale = true;
+        options.rescaleSlope = 0.5;
+        options.rescaleIntercept = -100.0;
+        writeDicomSeries(mr, dir.toStdString(), options);
+        DicomScan scan = scanDicom(dir.toStdString());
+        QCOMPARE(scan.series.size(), size_t(1));
+        DicomSeries series = scan.series[0];
+        // Every frame its own intercept, as in the crafted file.
+        std::vector<DicomFrame>& frames = series.files[0].frames;
+        for (size_t k = 0; k < frames.size(); ++k)
+            frames[k].intercept += double(k) * 0.5;
+        resetPeakRss();
+        const int64_t before = peakRss();
+        const DicomVolume loaded = loadDicomSeries(series);
+        const int64_t grown = peakRss() - before;
+        // 64 tables of 704 KiB would be 44 MiB; per thread they are under 2.
+        QVERIFY2(grown < (int64_t(24) << 20), qPrintable(QString("peak RSS grew by %1 MiB").arg(grown >> 20)));
+        // Frame k went up by k/2: within the quantisation step of the map.
+        const ValueMap& map = loaded.volume.valueMap;
+        for (int64_t k : {0, 10, 63}) {
+            const double want = mr.valueMap.toValue(mr.at(20, 30, k)) + 0.5 * double(k);
+            const double got = map.toValue(loaded.volume.at(20, 30, k));
+            QVERIFY2(std::abs(got - want) <= map.scale, qPrintable(QString("slice %1: %2 vs %3").arg(k).arg(got).arg(want)));
+        }
+    }
+
+    // Every buffer of a load is planned before the first is made: with a
+    // memory limit below the voxels plus the tables, the load is refused
+    // naming the sum and its parts.
+    void theLoadersMemoryPlanComesFirst() {
+        const QString dir = folder();
+        writeDicomSeries(smallPhantom(8), dir.toStdString());
+        setMemoryLimitBytes(int64_t(600) << 10); // the voxels (64 KiB) fit; with the tables (704 KiB) not
+        const std::string error = loadError(dir);
+        setMemoryLimitBytes(0);
+        QVERIFY2(contains(error, "needs") && contains(error, "value tables") && contains(error, "voxels"),
+                 error.c_str());
+        QVERIFY(loadError(dir).empty());
     }
 
     void cancellationStopsLoading() {
