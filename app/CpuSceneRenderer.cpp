@@ -1,5 +1,7 @@
 #include "CpuSceneRenderer.h"
 
+#include <algorithm>
+
 namespace fovea {
 
 CpuSceneRenderer::CpuSceneRenderer(std::shared_ptr<const Volume> volume)
@@ -19,7 +21,10 @@ Camera CpuSceneRenderer::cameraFor(const Scene& scene) const { return sceneCamer
 
 RayCastSettings sceneSettings(const Scene& scene, const Volume& volume) {
     RayCastSettings s;
-    s.sampleDistance = scene.sampleDistance.value_or(volume.voxelDiagonal());
+    // A scene is checked against its volume where it comes in (the CLI refuses,
+    // the workstation resets); the clamp keeps a renderer safe regardless.
+    const SampleDistanceRange range = sampleDistanceRange(volume);
+    s.sampleDistance = std::clamp(scene.sampleDistance.value_or(volume.voxelDiagonal()), range.lo, range.hi);
     s.opacityUnitDistance = scene.opacityUnitDistance;
     s.raysPerPixel = scene.raysPerPixel;
     s.stepFactor = scene.stepFactor;

@@ -228,6 +228,7 @@ int runRenderCommand(const QStringList& args) {
         const LoadedVolume loaded = loadVolume(scene.volume);
         for (const QString& w : loaded.warnings)
             printError("render", w);
+        checkSceneForVolume(scene, *loaded.volume);
         const FrameReport report = scene.mode == RenderMode::Cpu   ? renderCpu(scene, loaded, options, prepareTimer)
                                    : scene.mode == RenderMode::Gpu ? renderGpu(scene, loaded, options, prepareTimer)
                                                                    : renderHybrid(scene, loaded, options, prepareTimer);
@@ -250,6 +251,10 @@ int runRenderCommand(const QStringList& args) {
         printError("render", e.what());
     } catch (const std::bad_alloc&) {
         printError("render", "out of memory");
+    } catch (const std::exception& e) {
+        printError("render", QString::fromUtf8(e.what()).simplified());
+    } catch (...) {
+        printError("render", "an unknown error stopped the render");
     }
     return ExitBadInput;
 }

@@ -7,6 +7,7 @@
 #include <QJsonDocument>
 #include <QSaveFile>
 
+#include <algorithm>
 #include <cmath>
 
 namespace fovea {
@@ -18,23 +19,30 @@ const QStringList KnownKeys = {"volume", "viewport", "camera", "tf", "lens_tf", 
 
 [[noreturn]] void fail(const QString& why) { throw SceneError(why.toStdString()); }
 
+QString shown(double v) { return QString::number(v, 'g', 6); }
+
+// One line naming the key, the value and the range allowed.
+[[noreturn]] void outOfRange(const QString& key, double v, const QString& range) {
+    fail(QStringLiteral("\"%1\" is %2; it must be %3").arg(key, shown(v), range));
+}
+
 double number(const QJsonValue& v, const QString& key) {
     if (!v.isDouble() || !std::isfinite(v.toDouble()))
         fail(QStringLiteral("\"%1\" must be a finite number").arg(key));
     return v.toDouble();
 }
 
-double positive(const QJsonValue& v, const QString& key) {
+double inRange(const QJsonValue& v, const QString& key, double lo, double hi, const QString& unit = {}) {
     const double d = number(v, key);
-    if (!(d > 0))
-        fail(QStringLiteral("\"%1\" must be positive").arg(key));
+    if (!(d >= lo && d <= hi))
+        outOfRange(key, d, QStringLiteral("from %1 to %2%3").arg(shown(lo), shown(hi), unit));
     return d;
 }
 
-int positiveInt(const QJsonValue& v, const QString& key) {
-    const double d = positive(v, key);
-    if (d != std::floor(d) || d > 1 << 20)
-        fail(QStringLiteral("\"%1\" must be a whole number from 1 to 1048576").arg(key));
+int wholeInRange(const QJsonValue& v, const QString& key, int lo, int hi) {
+    const double d = number(v, key);
+    if (d != std::floor(d) || d < lo || d > hi)
+        outOfRange(key, d, QStringLiteral("a whole number from %1 to %2").arg(lo).arg(hi));
     return int(d);
 }
 
@@ -47,12 +55,31 @@ std::vector<double> numbers(const QJsonValue& v, qsizetype count, const QString&
     return out;
 }
 
-Vec3 vec3(const QJsonValue& v, const QString& key) {
+Vec3 point(const QJsonValue& v, const QString& key) {
     const auto n = numbers(v, 3, key);
+    for (double c : n)
+        if (std::abs(c) > SceneLimits::MaxCoordinateMm)
+            outOfRange(key, c, QStringLiteral("within ±%1 mm on every axis").arg(shown(SceneLimits::MaxCoordinateMm)));
     return {n[0], n[1], n[2]};
 }
 
 QJsonArray toArray(Vec3 v) { return {v.x, v.y, v.z}; }
+
+void checkCameraFrame(const Camera& c) {
+    const Vec3 view = c.focalPoint - c.position;
+    const double scale = std::max({1.0, norm(c.position), norm(c.focalPoint)});
+    if (!(norm(view) > SceneLimits::RelativeTolerance * scale))
+        fail(QStringLiteral("camera position and focal point must differ (they are %1 mm apart, the least is "
+                            "%2 of their distance from the origin)")
+                 .arg(shown(norm(view)), shown(SceneLimits::RelativeTolerance)));
+    if (!(norm(c.viewUp) > 0))
+        fail("\"camera.view_up\" must not be the zero vector");
+    const double sine = norm(cross(normalized(c.viewUp), normalized(view)));
+    if (!(sine > SceneLimits::RelativeTolerance))
+        fail(QStringLiteral("\"camera.view_up\" is parallel to the view direction (sine of the angle %1; it must "
+                            "be above %2)")
+                 .arg(shown(sine), shown(SceneLimits::RelativeTolerance)));
+}
 
 Camera parseCamera(const QJsonValue& v) {
     if (!v.isObject())
@@ -62,25 +89,21 @@ Camera parseCamera(const QJsonValue& v) {
     for (const char* key : {"position", "focal_point", "view_up"})
         if (!o.contains(key))
             fail(QStringLiteral("\"camera\" needs \"%1\"").arg(key));
-    c.position = vec3(o["position"], "camera.position");
-    c.focalPoint = vec3(o["focal_point"], "camera.focal_point");
-    c.viewUp = vec3(o["view_up"], "camera.view_up");
-    if (norm(c.focalPoint - c.position) == 0)
-        fail("camera position and focal point must differ");
-    if (norm(cross(c.viewUp, c.focalPoint - c.position)) == 0)
-        fail("camera view_up must not be parallel to the view direction");
-    if (o.contains("view_angle")) {
-        c.viewAngle = positive(o["view_angle"], "camera.view_angle");
-        if (c.viewAngle >= 180)
-            fail("\"camera.view_angle\" must be below 180 degrees");
-    }
+    c.position = point(o["position"], "camera.position");
+    c.focalPoint = point(o["focal_point"], "camera.focal_point");
+    c.viewUp = point(o["view_up"], "camera.view_up");
+    checkCameraFrame(c);
+    if (o.contains("view_angle"))
+        c.viewAngle = inRange(o["view_angle"], "camera.view_angle", SceneLimits::MinViewAngle,
+                              SceneLimits::MaxViewAngle, " degrees");
     if (o.contains("parallel")) {
         if (!o["parallel"].isBool())
             fail("\"camera.parallel\" must be true or false");
         c.parallel = o["parallel"].toBool();
     }
     if (o.contains("parallel_scale"))
-        c.parallelScale = positive(o["parallel_scale"], "camera.parallel_scale");
+        c.parallelScale = inRange(o["parallel_scale"], "camera.parallel_scale", SceneLimits::MinLengthMm,
+                                  SceneLimits::MaxCoordinateMm, " mm");
     return c;
 }
 
@@ -151,10 +174,8 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
     if (o.contains("viewport")) {
         if (!o["viewport"].isArray() || o["viewport"].toArray().size() != 2)
             fail("\"viewport\" must be [width, height]");
-        s.viewportWidth = positiveInt(o["viewport"].toArray()[0], "viewport");
-        s.viewportHeight = positiveInt(o["viewport"].toArray()[1], "viewport");
-        if (int64_t(s.viewportWidth) * s.viewportHeight > 64LL * 1024 * 1024)
-            fail("\"viewport\" is larger than 64 megapixels");
+        s.viewportWidth = wholeInRange(o["viewport"].toArray()[0], "viewport[0]", 1, SceneLimits::MaxViewport);
+        s.viewportHeight = wholeInRange(o["viewport"].toArray()[1], "viewport[1]", 1, SceneLimits::MaxViewport);
     }
     if (o.contains("camera") && !o["camera"].isNull())
         s.camera = parseCamera(o["camera"]);
@@ -163,28 +184,25 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
     if (o.contains("lens_tf") && !o["lens_tf"].isNull())
         s.lensTf = parseTf(o["lens_tf"], "lens_tf");
     if (o.contains("roi") && !o["roi"].isNull()) {
-        const auto r = numbers(o["roi"], 4, "roi");
-        for (double v : r)
-            if (v != std::floor(v) || std::abs(v) > 1 << 20)
-                fail("\"roi\" must be four whole numbers [x, y, width, height]");
-        if (r[2] < 0 || r[3] < 0)
-            fail("\"roi\" width and height must not be negative");
-        s.roi = PixelRect{int(r[0]), int(r[1]), int(r[2]), int(r[3])};
+        if (!o["roi"].isArray() || o["roi"].toArray().size() != 4)
+            fail("\"roi\" must be four whole numbers [x, y, width, height]");
+        const QJsonArray r = o["roi"].toArray();
+        const int limit = SceneLimits::MaxViewport;
+        s.roi = PixelRect{wholeInRange(r[0], "roi[0]", -limit, limit), wholeInRange(r[1], "roi[1]", -limit, limit),
+                          wholeInRange(r[2], "roi[2]", 0, limit), wholeInRange(r[3], "roi[3]", 0, limit)};
     }
     if (o.contains("oversampling")) {
         if (!o["oversampling"].isObject())
             fail("\"oversampling\" must be an object");
         const QJsonObject os = o["oversampling"].toObject();
         if (os.contains("rays_per_pixel")) {
-            s.raysPerPixel = positiveInt(os["rays_per_pixel"], "oversampling.rays_per_pixel");
-            if (s.raysPerPixel != 1 && s.raysPerPixel != 4 && s.raysPerPixel != 16 && s.raysPerPixel != 64)
-                fail("\"oversampling.rays_per_pixel\" must be 1, 4, 16 or 64");
+            const double rpp = number(os["rays_per_pixel"], "oversampling.rays_per_pixel");
+            if (rpp != 1 && rpp != 4 && rpp != 16 && rpp != 64)
+                outOfRange("oversampling.rays_per_pixel", rpp, "1, 4, 16 or 64");
+            s.raysPerPixel = int(rpp);
         }
-        if (os.contains("step_factor")) {
-            s.stepFactor = positiveInt(os["step_factor"], "oversampling.step_factor");
-            if (s.stepFactor > 64)
-                fail("\"oversampling.step_factor\" must be from 1 to 64");
-        }
+        if (os.contains("step_factor"))
+            s.stepFactor = wholeInRange(os["step_factor"], "oversampling.step_factor", 1, SceneLimits::MaxStepFactor);
     }
     if (o.contains("mode")) {
         const auto m = renderModeFromName(o["mode"].toString());
@@ -193,16 +211,19 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
         s.mode = *m;
     }
     if (o.contains("sample_distance") && !o["sample_distance"].isNull())
-        s.sampleDistance = positive(o["sample_distance"], "sample_distance");
+        s.sampleDistance = inRange(o["sample_distance"], "sample_distance", SceneLimits::MinLengthMm,
+                                   SceneLimits::MaxCoordinateMm, " mm");
     if (o.contains("opacity_unit_distance"))
-        s.opacityUnitDistance = positive(o["opacity_unit_distance"], "opacity_unit_distance");
+        s.opacityUnitDistance = inRange(o["opacity_unit_distance"], "opacity_unit_distance",
+                                        SceneLimits::MinLengthMm, SceneLimits::MaxCoordinateMm, " mm");
     if (o.contains("vram_budget_mib") && !o["vram_budget_mib"].isNull())
-        s.vramBudgetMiB = positive(o["vram_budget_mib"], "vram_budget_mib");
+        s.vramBudgetMiB = inRange(o["vram_budget_mib"], "vram_budget_mib", SceneLimits::MinVramBudgetMiB,
+                                  SceneLimits::MaxVramBudgetMiB, " MiB");
     if (o.contains("background")) {
         const auto c = numbers(o["background"], 3, "background");
         for (double v : c)
             if (v < 0 || v > 1)
-                fail("\"background\" colours must be in 0..1");
+                outOfRange("background", v, "a colour in 0..1");
         s.background = {c[0], c[1], c[2]};
     }
     return s;
@@ -227,6 +248,28 @@ Scene Scene::load(const QString& path, QStringList* unknownKeys) {
     if (!s.volume.startsWith("phantom:") && QFileInfo(s.volume).isRelative())
         s.volume = QFileInfo(path).absoluteDir().filePath(s.volume);
     return s;
+}
+
+SampleDistanceRange sampleDistanceRange(const Volume& volume) {
+    const double finest = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
+    double bounds[6];
+    volume.bounds(bounds);
+    const double diagonal = norm(Vec3{bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4]});
+    const double lo = finest / SceneLimits::SamplesPerFinestVoxel;
+    return {lo, std::max(lo, diagonal)};
+}
+
+void checkSceneForVolume(const Scene& scene, const Volume& volume) {
+    if (!scene.sampleDistance)
+        return;
+    const SampleDistanceRange range = sampleDistanceRange(volume);
+    const double d = *scene.sampleDistance;
+    if (!(d >= range.lo && d <= range.hi))
+        outOfRange("sample_distance", d,
+                   QStringLiteral("from %1 to %2 mm for this volume (a %3th of its finest voxel spacing to its "
+                                  "diagonal)")
+                       .arg(shown(range.lo), shown(range.hi))
+                       .arg(SceneLimits::SamplesPerFinestVoxel));
 }
 
 void Scene::save(const QString& path) const {

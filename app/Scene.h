@@ -3,6 +3,7 @@
 #include "Camera.h"
 #include "CpuRayCaster.h"
 #include "TransferFunction.h"
+#include "Volume.h"
 
 #include <QJsonObject>
 #include <QString>
@@ -18,6 +19,21 @@ class SceneError : public std::runtime_error {
   public:
     using std::runtime_error::runtime_error;
 };
+
+// The ranges every scene file is checked against (docs/DESIGN.md, "Scene
+// file"); a value outside them is refused with one line naming it.
+namespace SceneLimits {
+inline constexpr int MaxViewport = 16384;                 // pixels per side
+inline constexpr int MaxStepFactor = 8;                   // the Oversampling dock's range
+inline constexpr double MaxCoordinateMm = 1e7;            // camera points, lengths: 10 km
+inline constexpr double MinLengthMm = 1e-6;               // any length or scale, before the volume is known
+inline constexpr double RelativeTolerance = 1e-9;         // position vs focal point, view-up vs view direction
+inline constexpr double MinViewAngle = 1e-3, MaxViewAngle = 179; // degrees
+inline constexpr double MinVramBudgetMiB = 1, MaxVramBudgetMiB = 1024.0 * 1024.0; // 1 MiB .. 1 TiB
+// The finest sample distance is this fraction of the finest voxel spacing:
+// below it a ray would take billions of steps and integration gains nothing.
+inline constexpr int SamplesPerFinestVoxel = 16;
+} // namespace SceneLimits
 
 enum class RenderMode { Hybrid, Cpu, Gpu };
 QString renderModeName(RenderMode mode);
@@ -50,5 +66,14 @@ struct Scene {
 
     friend bool operator==(const Scene&, const Scene&) = default;
 };
+
+// The sample distances a volume allows: a SamplesPerFinestVoxel-th of its
+// finest spacing up to its box's diagonal.
+struct SampleDistanceRange {
+    double lo, hi;
+};
+SampleDistanceRange sampleDistanceRange(const Volume& volume);
+// The checks that need the volume (sample distance); throws SceneError.
+void checkSceneForVolume(const Scene& scene, const Volume& volume);
 
 } // namespace fovea

@@ -33,6 +33,11 @@ struct RgbArith {
     }
 };
 
+// TF values beyond this are no data value any reader produces, and the
+// arithmetic on them (window ends, spans) would overflow.
+constexpr double MaxTfValue = 1e30;
+constexpr size_t MaxTfPoints = 4096;
+
 bool readNumbers(const QJsonValue& v, qsizetype count, double* out) {
     if (!v.isArray() || v.toArray().size() != count)
         return false;
@@ -98,9 +103,11 @@ std::optional<TransferFunction> TransferFunction::fromJson(const QJsonValue& jso
         const QJsonObject w = o["window"].toObject();
         if (!w["level"].isDouble() || !w["width"].isDouble())
             return fail("\"window\" needs numeric \"level\" and \"width\"");
-        const double width = w["width"].toDouble();
-        if (!(width > 0) || !std::isfinite(width) || !std::isfinite(w["level"].toDouble()))
-            return fail("window width must be a positive finite number");
+        const double width = w["width"].toDouble(), level = w["level"].toDouble();
+        if (!(width > 0) || !(width <= MaxTfValue))
+            return fail(QStringLiteral("window width is %1; it must be above 0 and at most 1e30").arg(width));
+        if (!(std::abs(level) <= MaxTfValue))
+            return fail(QStringLiteral("window level is %1; it must be within ±1e30").arg(level));
         return fromWindowLevel({w["level"].toDouble(), width});
     }
     if (!o["opacity"].isArray() || !o["color"].isArray())
@@ -108,19 +115,22 @@ std::optional<TransferFunction> TransferFunction::fromJson(const QJsonValue& jso
     std::vector<OpacityPoint> opacity;
     for (const QJsonValue& v : o["opacity"].toArray()) {
         double n[2];
-        if (!readNumbers(v, 2, n) || n[1] < 0 || n[1] > 1)
-            return fail("opacity points are [value, opacity] with opacity in 0..1");
+        if (!readNumbers(v, 2, n) || n[1] < 0 || n[1] > 1 || std::abs(n[0]) > MaxTfValue)
+            return fail("opacity points are [value, opacity] with opacity in 0..1 and the value within ±1e30");
         opacity.push_back({n[0], n[1]});
     }
     std::vector<ColorPoint> color;
     for (const QJsonValue& v : o["color"].toArray()) {
         double n[4];
-        if (!readNumbers(v, 4, n) || std::any_of(n + 1, n + 4, [](double c) { return c < 0 || c > 1; }))
-            return fail("colour points are [value, r, g, b] with colours in 0..1");
+        if (!readNumbers(v, 4, n) || std::abs(n[0]) > MaxTfValue ||
+            std::any_of(n + 1, n + 4, [](double c) { return c < 0 || c > 1; }))
+            return fail("colour points are [value, r, g, b] with colours in 0..1 and the value within ±1e30");
         color.push_back({n[0], {n[1], n[2], n[3]}});
     }
     if (opacity.empty() || color.empty())
         return fail("a transfer function needs at least one opacity and one colour point");
+    if (opacity.size() > MaxTfPoints || color.size() > MaxTfPoints)
+        return fail(QStringLiteral("a transfer function has at most %1 points of each kind").arg(MaxTfPoints));
     return TransferFunction(std::move(opacity), std::move(color));
 }
 

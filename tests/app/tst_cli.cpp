@@ -69,6 +69,32 @@ class TestCli : public QObject {
         QCOMPARE(fovea({"phantom:tiny"}, false).code, 2);
     }
 
+    // Scene values that used to hang or crash the CPU pass: exit 2 at once,
+    // one line naming the key, the value and the range.
+    void hostileScenesExitTwoWithOneLine_data() {
+        QTest::addColumn<QByteArray>("json");
+        QTest::addColumn<QByteArray>("named");
+        QTest::newRow("sample distance 1e-7 (billions of samples a ray)")
+            << QByteArray(R"({"mode": "cpu", "volume": "phantom:tiny", "sample_distance": 1e-7})")
+            << QByteArray("\"sample_distance\" is 1e-07");
+        QTest::newRow("sample distance that overflows a float")
+            << QByteArray(R"({"mode": "cpu", "volume": "phantom:tiny", "sample_distance": 1e39})")
+            << QByteArray("\"sample_distance\" is 1e+39");
+        QTest::newRow("camera 1e200 away")
+            << QByteArray(R"({"mode": "cpu", "volume": "phantom:tiny", "camera": {"position": [1e200, 0, 0],
+                 "focal_point": [0, 0, 0], "view_up": [0, 0, 1]}})")
+            << QByteArray("\"camera.position\" is 1e+200");
+    }
+    void hostileScenesExitTwoWithOneLine() {
+        QFETCH(QByteArray, json);
+        QFETCH(QByteArray, named);
+        const QString scene = writeScene("hostile.json", json);
+        const Run r = fovea({"render", scene, "--out", m_dir.filePath("hostile.png")}, false);
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains(named), r.err.constData());
+        QCOMPARE(r.err.count('\n'), 1);
+    }
+
     void glModesWithoutADisplaySaySo() {
         // info has landed: a folder without series is bad input (tests/dicom/tst_info covers the rest).
         const QTemporaryDir noSeries;

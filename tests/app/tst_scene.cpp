@@ -1,3 +1,4 @@
+#include "CpuSceneRenderer.h"
 #include "Scene.h"
 
 #include <QJsonDocument>
@@ -65,10 +66,63 @@ class TestScene : public QObject {
         QTest::newRow("background") << QByteArray(R"({"background": [2, 0, 0]})");
         QTest::newRow("roi") << QByteArray(R"({"roi": [0, 0, -5, 5]})");
         QTest::newRow("volume") << QByteArray(R"({"volume": ""})");
+        // The validation layer's ranges (docs/DESIGN.md, "Scene file").
+        QTest::newRow("viewport above 16384") << QByteArray(R"({"viewport": [16385, 10]})");
+        QTest::newRow("viewport fraction") << QByteArray(R"({"viewport": [100.5, 10]})");
+        QTest::newRow("sample distance overflows a float") << QByteArray(R"({"sample_distance": 1e39})");
+        QTest::newRow("sample distance tiny") << QByteArray(R"({"sample_distance": 1e-300})");
+        QTest::newRow("vram budget below 1 MiB") << QByteArray(R"({"vram_budget_mib": 0.5})");
+        QTest::newRow("vram budget above 1 TiB") << QByteArray(R"({"vram_budget_mib": 2e6})");
+        QTest::newRow("camera far away") << QByteArray(
+            R"({"camera": {"position": [1e200, 0, 0], "focal_point": [0, 0, 0], "view_up": [0, 0, 1]}})");
+        QTest::newRow("camera points nearly equal") << QByteArray(
+            R"({"camera": {"position": [1e6, 0, 0], "focal_point": [1000000.0000001, 0, 0], "view_up": [0, 0, 1]}})");
+        QTest::newRow("view up along the view") << QByteArray(
+            R"({"camera": {"position": [0, 0, 10], "focal_point": [0, 0, 0], "view_up": [0, 1e-12, 1]}})");
+        QTest::newRow("view up zero") << QByteArray(
+            R"({"camera": {"position": [0, 0, 10], "focal_point": [0, 0, 0], "view_up": [0, 0, 0]}})");
+        QTest::newRow("view angle tiny") << QByteArray(
+            R"({"camera": {"position": [0, 0, 10], "focal_point": [0, 0, 0], "view_up": [0, 1, 0], "view_angle": 1e-300}})");
+        QTest::newRow("step factor") << QByteArray(R"({"oversampling": {"step_factor": 9}})");
+        QTest::newRow("tf value overflows") << QByteArray(
+            R"({"tf": {"window": {"level": 1.7e308, "width": 1.7e308}}})");
+        QTest::newRow("tf point huge") << QByteArray(
+            R"({"tf": {"opacity": [[1e300, 1]], "color": [[0, 1, 1, 1]]}})");
+        QTest::newRow("roi huge") << QByteArray(R"({"roi": [0, 0, 1e9, 5]})");
     }
     void malformedScenesThrow() {
         QFETCH(QByteArray, json);
         QVERIFY_THROWS_EXCEPTION(SceneError, Scene::fromJson(QJsonDocument::fromJson(json).object()));
+    }
+
+    // A bad value is one line naming the key, the value and the range.
+    void errorsNameKeyValueAndRange() {
+        try {
+            Scene::fromJson(QJsonDocument::fromJson(R"({"vram_budget_mib": 0.5})").object());
+            QFAIL("no error");
+        } catch (const SceneError& e) {
+            QCOMPARE(QString(e.what()), QString("\"vram_budget_mib\" is 0.5; it must be from 1 to 1.04858e+06 MiB"));
+        }
+    }
+
+    // The sample distance a volume allows: a 16th of its finest spacing to
+    // its diagonal; the renderer's settings are clamped into it regardless.
+    void sampleDistanceIsCheckedAgainstTheVolume() {
+        Volume v(Dims{11, 11, 11});
+        v.spacing = {0.5, 1.0, 2.0};
+        const SampleDistanceRange range = sampleDistanceRange(v);
+        QCOMPARE(range.lo, 0.5 / 16);
+        QCOMPARE(range.hi, norm(Vec3{5, 10, 20}));
+        Scene s;
+        s.sampleDistance = 1e-7;
+        QVERIFY_THROWS_EXCEPTION(SceneError, checkSceneForVolume(s, v));
+        QCOMPARE(sceneSettings(s, v).sampleDistance, range.lo);
+        s.sampleDistance = 1000;
+        QVERIFY_THROWS_EXCEPTION(SceneError, checkSceneForVolume(s, v));
+        s.sampleDistance = 0.7;
+        checkSceneForVolume(s, v);
+        s.sampleDistance.reset();
+        checkSceneForVolume(s, v);
     }
 
     void fileRelativeVolumePaths() {
