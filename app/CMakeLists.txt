@@ -23,6 +23,7 @@ add_library(fovea_app STATIC
   OpenVolumeFlow.h OpenVolumeFlow.cpp
   RecentFiles.h RecentFiles.cpp
   MainWindow.h MainWindow.cpp
+  GuardedApplication.h GuardedApplication.cpp
   Commands.h CommandLine.h CommandLine.cpp
   RenderCommand.cpp InfoCommand.cpp GazeCommand.cpp
 )

@@ -141,6 +141,8 @@ int runInfoCommand(const QStringList& args) {
                          : describeDicom(path, parser.value("series"));
         } catch (const std::exception& e) {
             result.error = path + ": " + QString::fromUtf8(e.what());
+        } catch (...) {
+            result.error = path + ": could not be read (an unknown error)";
         }
     }
     std::fputs(QJsonDocument(result.json).toJson(QJsonDocument::Indented).constData(), stdout);

@@ -69,8 +69,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
     connect(m_controller, &RenderController::frameReady, this, &MainWindow::onFrameReady);
     connect(m_controller, &RenderController::idle, this, &MainWindow::renderIdle);
-    connect(m_controller, &RenderController::renderError, this,
-            [this](const QString& message) { statusBar()->showMessage(message, 10000); });
+    connect(m_controller, &RenderController::renderError, this, &MainWindow::showError);
     connect(m_controller, &RenderController::contextReady, this, [this](double scale, Dims dims, const QString& gpu) {
         m_rendering->setContextInfo(scale, dims, gpu);
         statusBar()->clearMessage();
@@ -81,6 +80,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_flow, &OpenVolumeFlow::loaded, this, &MainWindow::onVolumeLoaded);
     connect(m_flow, &OpenVolumeFlow::failed, this, &MainWindow::onLoadFailed);
     connect(m_flow, &OpenVolumeFlow::cancelled, this, [this] {
+        restoreFallback();
         m_volumeLabel->setText(tr("Opening cancelled"));
         m_view->setMessage(m_loadedOnce ? QString() : tr("Open a volume with File → Open"));
     });
@@ -243,6 +243,7 @@ void MainWindow::setRoi(std::optional<PixelRect> roi) {
 void MainWindow::showRoi() { m_view->setRoi(m_scene.mode == RenderMode::Hybrid ? m_scene.roi : std::nullopt); }
 
 void MainWindow::openVolume(const QString& spec) {
+    keepFallback();
     m_scene.volume = spec;
     m_scene.camera.reset();
     m_scene.roi.reset();
@@ -253,6 +254,7 @@ void MainWindow::openVolume(const QString& spec) {
 }
 
 void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path) {
+    m_fallback.reset();
     m_loadedOnce = true;
     m_scene.volume = path;
     m_controller->setVolume(loaded.volume);
@@ -265,6 +267,13 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
                                .arg(v.spacing.x, 0, 'g', 4).arg(v.spacing.y, 0, 'g', 4).arg(v.spacing.z, 0, 'g', 4));
     for (const QString& w : loaded.warnings)
         statusBar()->showMessage(w, 15000);
+    try {
+        checkSceneForVolume(m_scene, v);
+    } catch (const SceneError& e) {
+        statusBar()->showMessage(tr("%1; using the voxel diagonal instead").arg(QString::fromUtf8(e.what())), 15000);
+        m_scene.sampleDistance.reset();
+        m_rendering->setScene(m_scene);
+    }
     setWindowTitle(tr("Fovea — %1").arg(path));
     m_rendering->setVoxelDiagonal(v.voxelDiagonal());
     m_rendering->clearContextInfo();
@@ -286,14 +295,47 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
 
 void MainWindow::onLoadFailed(const QString& message) {
     m_volumeLabel->setText(tr("Could not open %1").arg(m_scene.volume));
-    m_view->setMessage(message);
+    // With a volume on screen, it stays there, with its scene: the error goes
+    // to the status bar. Without one, the view itself says what went wrong.
+    if (restoreFallback())
+        showError(message);
+    else
+        m_view->setMessage(message);
     emit loadFailed(message);
+}
+
+void MainWindow::keepFallback() {
+    if (m_controller->hasVolume() && !m_fallback)
+        m_fallback = m_scene;
+}
+
+bool MainWindow::restoreFallback() {
+    if (!m_fallback)
+        return false;
+    m_scene = *m_fallback;
+    m_fallback.reset();
+    if (const auto w = m_scene.tf.windowLevel())
+        m_windowLevel->setWindow(*w);
+    m_rendering->setScene(m_scene);
+    m_lens->setLens(m_scene.lensTf);
+    m_oversampling->setOversampling(m_scene.raysPerPixel, m_scene.stepFactor);
+    m_gazeRoi->setRoi(m_scene.roi);
+    showRoi();
+    m_controller->requestFrame(m_scene);
+    return true;
+}
+
+void MainWindow::showError(const QString& message) {
+    m_lastError = message;
+    statusBar()->showMessage(message, 15000);
 }
 
 void MainWindow::setSceneJson(const QJsonObject& json) { setScene(Scene::fromJson(json)); }
 
 void MainWindow::setScene(Scene next) {
     const bool newVolume = next.volume != m_scene.volume || !m_controller->hasVolume();
+    if (newVolume)
+        keepFallback();
     next.viewportWidth = m_view->pixelSize().width();
     next.viewportHeight = m_view->pixelSize().height();
     m_scene = next;

@@ -48,6 +48,9 @@ class MainWindow : public QMainWindow {
     // reason in the status bar) when the file cannot be used.
     bool loadScene(const QString& path);
     bool saveScene(const QString& path);
+    // A failure in plain words, in the status bar; what is shown stays.
+    void showError(const QString& message);
+    QString lastError() const { return m_lastError; }
 
   signals:
     void volumeLoaded();
@@ -62,6 +65,11 @@ class MainWindow : public QMainWindow {
     void dropEvent(QDropEvent* event) override;
 
   private:
+    QString m_lastError;
+    // The scene shown before a load began; back in place if the load fails.
+    std::optional<Scene> m_fallback;
+    void keepFallback();
+    bool restoreFallback();
     void buildDocks();
     void buildMenus();
     void connectView();

@@ -140,6 +140,8 @@ void OpenVolumeFlow::run(const std::shared_ptr<Job>& job, std::function<void()> 
             job->error = tr("%1: not enough memory to load it").arg(job->path);
         } catch (const std::exception& e) {
             job->error = plainMessage(job->path, QString::fromUtf8(e.what()));
+        } catch (...) { // nothing may escape a pool thread
+            job->error = tr("%1: could not be loaded (an unknown error)").arg(job->path);
         }
     });
     watcher->setFuture(m_running);

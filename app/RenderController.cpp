@@ -69,6 +69,7 @@ struct RenderController::CpuResult {
     double ms = 0;
     int64_t pixels = 0;
     bool cancelled = false;
+    QString error; // what stopped the job, for renderError; its pixels are not used
     FrameTimes times;
 };
 
@@ -168,7 +169,7 @@ void RenderController::startContextBuild(double budgetMiB) {
     m_contextWatcher.setFuture(QtConcurrent::run([pass, bytes, maxTexture, progress] {
         try {
             return pass->build(bytes, maxTexture, nullptr, progress);
-        } catch (const std::exception&) {
+        } catch (...) { // nothing may escape a pool thread; the context then stays unbuilt
             return false;
         }
     }));
@@ -293,27 +294,40 @@ void RenderController::startCpu(const Scene& scene, FrameTimes times) {
         auto result = std::make_shared<CpuResult>();
         result->job = job;
         result->times = times;
-        QElapsedTimer timer;
-        timer.start();
-        const Scene& s = job.scene;
-        const PreparedTransferFunction& tf =
-            state->prepare(job.lens ? state->lens : state->primary, job.lens ? *s.lensTf : s.tf);
-        const int w = s.viewportWidth, h = s.viewportHeight;
-        result->rgba.assign(size_t(w) * size_t(h) * 4, 0);
-        const Camera camera = sceneCamera(s, *state->volume);
-        CpuRayCaster caster(*state->volume, *state->blocks);
-        for (const PixelRect& r : job.rects) {
-            const RayCastStats stats =
-                caster.render(camera, w, h, r, tf, job.settings, result->rgba.data(), int64_t(w) * 4, cancel.get());
-            result->pixels += r.area();
-            if (stats.cancelled || cancel->load()) {
-                result->cancelled = true;
-                break;
-            }
+        // Nothing may escape a pool thread: a failure becomes the result's error.
+        try {
+            renderCpuJob(*state, job, *cancel, *result);
+        } catch (const std::bad_alloc&) {
+            result->error = tr("The CPU pass ran out of memory");
+        } catch (const std::exception& e) {
+            result->error = tr("The CPU pass failed: %1").arg(QString::fromUtf8(e.what()));
+        } catch (...) {
+            result->error = tr("The CPU pass failed");
         }
-        result->ms = double(timer.nsecsElapsed()) / 1e6;
         return result;
     }));
+}
+
+void RenderController::renderCpuJob(CpuState& state, const CpuJob& job, const std::atomic<bool>& cancel,
+                                    CpuResult& result) {
+    QElapsedTimer timer;
+    timer.start();
+    const Scene& s = job.scene;
+    const PreparedTransferFunction& tf = state.prepare(job.lens ? state.lens : state.primary, job.lens ? *s.lensTf : s.tf);
+    const int w = s.viewportWidth, h = s.viewportHeight;
+    result.rgba.assign(size_t(w) * size_t(h) * 4, 0);
+    const Camera camera = sceneCamera(s, *state.volume);
+    CpuRayCaster caster(*state.volume, *state.blocks);
+    for (const PixelRect& r : job.rects) {
+        const RayCastStats stats =
+            caster.render(camera, w, h, r, tf, job.settings, result.rgba.data(), int64_t(w) * 4, &cancel);
+        result.pixels += r.area();
+        if (stats.cancelled || cancel.load()) {
+            result.cancelled = true;
+            break;
+        }
+    }
+    result.ms = double(timer.nsecsElapsed()) / 1e6;
 }
 
 void RenderController::onCpuFinished() {
@@ -321,7 +335,9 @@ void RenderController::onCpuFinished() {
     const std::shared_ptr<CpuResult> result = m_cpuWatcher.result();
     const CpuJob& job = result->job;
     const bool current = m_shown && sameView(*m_shown, job.scene) && sameLens(*m_shown, job.scene);
-    if (!result->cancelled && current) {
+    if (!result->error.isEmpty())
+        emit renderError(result->error);
+    if (!result->cancelled && result->error.isEmpty() && current) {
         m_cpuPixelsTotal += result->pixels;
         FrameTimes times = result->times;
         times.roiMs = result->ms;

@@ -79,6 +79,9 @@ class RenderController : public QObject {
   private:
     struct CpuJob;
     struct CpuResult;
+    struct CpuState;
+    // Runs on a pool thread; may throw (startCpu catches everything).
+    static void renderCpuJob(CpuState& state, const CpuJob& job, const std::atomic<bool>& cancel, CpuResult& result);
     struct Staleness {
         bool view = false, lens = false;
     };
@@ -95,7 +98,6 @@ class RenderController : public QObject {
 
     GlRunner* m_gl = nullptr;
     std::shared_ptr<const Volume> m_volume;
-    struct CpuState;
     std::shared_ptr<CpuState> m_cpu;
     std::unique_ptr<ContextPass> m_context;
     QFutureWatcher<bool> m_contextWatcher;

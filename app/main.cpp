@@ -1,4 +1,5 @@
 #include "Commands.h"
+#include "GuardedApplication.h"
 #include "MainWindow.h"
 #include "VolumeView.h"
 #include "Version.h"
@@ -82,8 +83,9 @@ bool wantsPointer(int argc, char** argv) {
 
 int runWorkstation(int argc, char** argv, const GuiOptions& options) {
     setDefaultSurfaceFormat();
-    QApplication app(argc, argv);
+    GuardedApplication app(argc, argv);
     MainWindow window;
+    QObject::connect(&app, &GuardedApplication::uncaughtError, &window, &MainWindow::showError);
     window.resize(1100, 640);
     window.show();
     int exitCode = ExitOk;
@@ -114,9 +116,8 @@ int runWorkstation(int argc, char** argv, const GuiOptions& options) {
     return exitCode != ExitOk ? exitCode : rc;
 }
 
-} // namespace
-
-int main(int argc, char** argv) {
+// Each subcommand, or the workstation; may throw.
+int run(int argc, char** argv) {
     QCoreApplication::setApplicationName("fovea");
     QCoreApplication::setOrganizationName("Fovea");
     QCoreApplication::setApplicationVersion(FOVEA_VERSION);
@@ -148,4 +149,22 @@ int main(int argc, char** argv) {
         return ExitBadInput;
     }
     return runWorkstation(argc, argv, options);
+}
+
+} // namespace
+
+// The last barrier: whatever escapes a subcommand or the workstation (an
+// ITK or standard exception, anything else) is one line on stderr and exit
+// 2, never `terminate`.
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "fovea: out of memory\n");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "fovea: %s\n", QString::fromUtf8(e.what()).simplified().toLocal8Bit().constData());
+    } catch (...) {
+        std::fprintf(stderr, "fovea: an unknown error stopped the program\n");
+    }
+    return ExitBadInput;
 }

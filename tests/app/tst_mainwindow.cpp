@@ -2,6 +2,7 @@
 // the scene in CPU-only mode, and follows the window/level dock. The hybrid
 // frame has its own suite (tst_hybridworkstation).
 #include "CpuSceneRenderer.h"
+#include "GuardedApplication.h"
 #include "MainWindow.h"
 #include "VolumeLoader.h"
 #include "VolumeView.h"
@@ -11,7 +12,11 @@
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QTest>
+#include <QTimer>
+
+#include <stdexcept>
 
 using namespace fovea;
 
@@ -24,7 +29,17 @@ class TestMainWindow : public QObject {
     }
 
   private slots:
-    void initTestCase() { QCoreApplication::setOrganizationName("FoveaTests"); }
+    void initTestCase() {
+        QCoreApplication::setOrganizationName("FoveaTests");
+        auto* app = qobject_cast<GuardedApplication*>(qApp);
+        QVERIFY(app);
+        // As main.cpp wires it for the one workstation window: here, whichever is open.
+        connect(app, &GuardedApplication::uncaughtError, this, [](const QString& message) {
+            for (QWidget* w : QApplication::topLevelWidgets())
+                if (auto* window = qobject_cast<MainWindow*>(w))
+                    window->showError(message);
+        });
+    }
 
     void opensThePhantomAndShowsTheCpuRender() {
         MainWindow window;
@@ -88,11 +103,55 @@ class TestMainWindow : public QObject {
         QVERIFY(failed.wait(20000));
         QVERIFY(failed.first().first().toString().contains("/no/such/file.mha"));
     }
+
+    // Hostile input while a volume is shown: a broken file, a hostile
+    // scene, an exception out of an event handler. Each is a plain-words
+    // message; the volume, the scene and the picture stay; the program goes on.
+    void hostileInputKeepsTheVolumeAndScene() {
+        MainWindow window;
+        window.resize(700, 500);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QSignalSpy loaded(&window, &MainWindow::volumeLoaded);
+        window.openVolume("phantom:tiny");
+        QVERIFY(loaded.wait(60000));
+        const QJsonObject before = window.sceneJson();
+
+        QTemporaryDir dir;
+        QFile bomb(dir.filePath("bomb.mha"));
+        QVERIFY(bomb.open(QIODevice::WriteOnly));
+        bomb.write("ObjectType = Image\nNDims = 3\nDimSize = 1024 1024 512\nElementType = MET_DOUBLE\n"
+                   "ElementDataFile = LOCAL\n");
+        bomb.close();
+        QSignalSpy failed(&window, &MainWindow::loadFailed);
+        window.openVolume(bomb.fileName());
+        QVERIFY(failed.wait(20000));
+        QCOMPARE(window.sceneJson(), before);
+        QVERIFY(window.controller()->hasVolume());
+        QVERIFY2(window.lastError().contains("bomb.mha"), qPrintable(window.lastError()));
+
+        QFile scene(dir.filePath("hostile.json"));
+        QVERIFY(scene.open(QIODevice::WriteOnly));
+        scene.write(R"({"volume": "phantom:tiny", "sample_distance": 1e-7})");
+        scene.close();
+        QVERIFY(!window.loadScene(scene.fileName()));
+        QCOMPARE(window.sceneJson(), before);
+
+        // An exception escaping a slot reaches the application's barrier.
+        auto* app = qobject_cast<GuardedApplication*>(qApp);
+        QVERIFY(app);
+        QSignalSpy caught(app, &GuardedApplication::uncaughtError);
+        QTimer::singleShot(0, &window, [] { throw std::runtime_error("a test's deliberate failure"); });
+        QTRY_COMPARE_WITH_TIMEOUT(caught.size(), 1, 10000);
+        QVERIFY(window.lastError().contains("deliberate failure"));
+        QCOMPARE(window.sceneJson(), before);
+        QVERIFY(window.isVisible());
+    }
 };
 
 int main(int argc, char** argv) {
     setDefaultSurfaceFormat();
-    QApplication app(argc, argv);
+    GuardedApplication app(argc, argv); // the workstation's own, with its exception barrier
     TestMainWindow test;
     return QTest::qExec(&test, argc, argv);
 }
