@@ -14,6 +14,8 @@ include(GNUInstallDirs)
 
 option(FOVEA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FOVEA_BUILD_TESTS "Build the test suite" ON)
+option(FOVEA_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
+option(FOVEA_TSAN "Build with ThreadSanitizer (the tsan preset)" OFF)
 
 find_package(Qt6 6.2 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test)
 find_package(OpenGL REQUIRED)
@@ -27,6 +29,16 @@ target_compile_options(fovea_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
 if(FOVEA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(FOVEA_FUZZ)
+  # Every library gets coverage instrumentation; only the fuzz targets link
+  # libFuzzer's main (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(FOVEA_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 add_subdirectory(resources)
