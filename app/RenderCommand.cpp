@@ -202,8 +202,10 @@ int parseOptions(QCommandLineParser& parser, const QStringList& args, RenderOpti
     }
     if (parser.isSet("vram-budget")) {
         const double mib = parser.value("vram-budget").toDouble(&ok);
-        if (!ok || !(mib > 0)) {
-            printError("render", "--vram-budget must be a positive number of MiB");
+        if (!ok || !(mib >= SceneLimits::MinVramBudgetMiB && mib <= SceneLimits::MaxVramBudgetMiB)) {
+            printError("render", QStringLiteral("--vram-budget must be from %1 to %2 MiB")
+                                     .arg(SceneLimits::MinVramBudgetMiB)
+                                     .arg(SceneLimits::MaxVramBudgetMiB, 0, 'f', 0));
             return ExitUsage;
         }
         options.vramBudgetMiB = mib;

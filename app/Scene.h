@@ -29,7 +29,10 @@ inline constexpr double MaxCoordinateMm = 1e7;            // camera points, leng
 inline constexpr double MinLengthMm = 1e-6;               // any length or scale, before the volume is known
 inline constexpr double RelativeTolerance = 1e-9;         // position vs focal point, view-up vs view direction
 inline constexpr double MinViewAngle = 1e-3, MaxViewAngle = 179; // degrees
-inline constexpr double MinVramBudgetMiB = 1, MaxVramBudgetMiB = 1024.0 * 1024.0; // 1 MiB .. 1 TiB
+// 0.01 MiB (10 KiB) up to 1 TiB: below that every volume's context is the
+// 2-sample minimum; the test suites replay small cards with 0.05-0.25 MiB
+// on the 64^3 phantom, which a 1 MiB floor would forbid.
+inline constexpr double MinVramBudgetMiB = 0.01, MaxVramBudgetMiB = 1024.0 * 1024.0;
 // The finest sample distance is this fraction of the finest voxel spacing:
 // below it a ray would take billions of steps and integration gains nothing.
 inline constexpr int SamplesPerFinestVoxel = 16;

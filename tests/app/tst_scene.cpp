@@ -71,7 +71,7 @@ class TestScene : public QObject {
         QTest::newRow("viewport fraction") << QByteArray(R"({"viewport": [100.5, 10]})");
         QTest::newRow("sample distance overflows a float") << QByteArray(R"({"sample_distance": 1e39})");
         QTest::newRow("sample distance tiny") << QByteArray(R"({"sample_distance": 1e-300})");
-        QTest::newRow("vram budget below 1 MiB") << QByteArray(R"({"vram_budget_mib": 0.5})");
+        QTest::newRow("vram budget below 0.01 MiB") << QByteArray(R"({"vram_budget_mib": 0.005})");
         QTest::newRow("vram budget above 1 TiB") << QByteArray(R"({"vram_budget_mib": 2e6})");
         QTest::newRow("camera far away") << QByteArray(
             R"({"camera": {"position": [1e200, 0, 0], "focal_point": [0, 0, 0], "view_up": [0, 0, 1]}})");
@@ -98,10 +98,10 @@ class TestScene : public QObject {
     // A bad value is one line naming the key, the value and the range.
     void errorsNameKeyValueAndRange() {
         try {
-            Scene::fromJson(QJsonDocument::fromJson(R"({"vram_budget_mib": 0.5})").object());
+            Scene::fromJson(QJsonDocument::fromJson(R"({"vram_budget_mib": 2e6})").object());
             QFAIL("no error");
         } catch (const SceneError& e) {
-            QCOMPARE(QString(e.what()), QString("\"vram_budget_mib\" is 0.5; it must be from 1 to 1.04858e+06 MiB"));
+            QCOMPARE(QString(e.what()), QString("\"vram_budget_mib\" is 2e+06; it must be from 0.01 to 1.04858e+06 MiB"));
         }
     }
 
