@@ -33,7 +33,8 @@ endif()
 if(FOVEA_FUZZ)
   # Every library gets coverage instrumentation; only the fuzz targets link
   # libFuzzer's main (tests/fuzz).
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    "SHELL:-include ${PROJECT_SOURCE_DIR}/tests/fuzz/ItkClangCompat.h")
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(FOVEA_TSAN)

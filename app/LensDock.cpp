@@ -26,7 +26,10 @@
 namespace fovea {
 namespace {
 
-constexpr double Unbounded = std::numeric_limits<double>::infinity();
+// The scene file's bounds on TF values and points (TransferFunction::fromJson),
+// so a lens the dock accepts also saves and loads.
+constexpr double Unbounded = 1e30;
+constexpr int MaxPoints = 4096;
 // Enough digits that a TF read back from the table is the TF that filled it.
 constexpr int CellPrecision = 10;
 // Where a point added after the last one goes.
@@ -278,6 +281,8 @@ QTableWidget* LensDock::currentTable() const { return m_tabs->currentIndex() == 
 
 void LensDock::addPoint() {
     QTableWidget* table = currentTable();
+    if (table->rowCount() >= MaxPoints)
+        return;
     std::vector<double> values;
     if (table == m_opacity)
         for (const auto& p : m_tf.opacityPoints())

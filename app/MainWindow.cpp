@@ -80,6 +80,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_flow, &OpenVolumeFlow::loaded, this, &MainWindow::onVolumeLoaded);
     connect(m_flow, &OpenVolumeFlow::failed, this, &MainWindow::onLoadFailed);
     connect(m_flow, &OpenVolumeFlow::cancelled, this, [this] {
+        if (m_startingLoad) // the load a new one replaces: the new one's scene stands
+            return;
         restoreFallback();
         m_volumeLabel->setText(tr("Opening cancelled"));
         m_view->setMessage(m_loadedOnce ? QString() : tr("Open a volume with File → Open"));
@@ -155,25 +157,17 @@ void MainWindow::buildMenus() {
 
 void MainWindow::connectView() {
     connect(m_view, &VolumeView::rotateRequested, this, [this](double az, double el) {
-        updateScene([az, el](Scene& s) {
-            if (!s.camera)
-                return;
-            azimuth(*s.camera, az);
-            elevation(*s.camera, el);
-            orthogonalizeViewUp(*s.camera);
+        moveCamera([az, el](Camera& c) {
+            azimuth(c, az);
+            elevation(c, el);
+            orthogonalizeViewUp(c);
         });
     });
-    connect(m_view, &VolumeView::zoomRequested, this, [this](double factor) {
-        updateScene([factor](Scene& s) {
-            if (s.camera)
-                dolly(*s.camera, factor);
-        });
-    });
+    connect(m_view, &VolumeView::zoomRequested, this,
+            [this](double factor) { moveCamera([factor](Camera& c) { dolly(c, factor); }); });
     connect(m_view, &VolumeView::panRequested, this, [this](double dx, double dy) {
-        updateScene([dx, dy](Scene& s) {
-            if (s.camera)
-                pan(*s.camera, dx, dy, s.viewportHeight);
-        });
+        const int height = m_scene.viewportHeight;
+        moveCamera([dx, dy, height](Camera& c) { pan(c, dx, dy, height); });
     });
     connect(m_view, &VolumeView::roiChangeRequested, this, &MainWindow::setRoi);
     connect(m_view, &VolumeView::interactionStarted, this, [this] { m_controller->setInteracting(true); });
@@ -250,7 +244,7 @@ void MainWindow::openVolume(const QString& spec) {
     m_wantDefaultRoi = true;
     m_volumeLabel->setText(tr("Opening %1…").arg(spec));
     m_view->setMessage(tr("Opening %1…").arg(spec));
-    m_flow->open(spec);
+    startLoad(spec);
 }
 
 void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path) {
@@ -267,13 +261,9 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
                                .arg(v.spacing.x, 0, 'g', 4).arg(v.spacing.y, 0, 'g', 4).arg(v.spacing.z, 0, 'g', 4));
     for (const QString& w : loaded.warnings)
         statusBar()->showMessage(w, 15000);
-    try {
-        checkSceneForVolume(m_scene, v);
-    } catch (const SceneError& e) {
-        statusBar()->showMessage(tr("%1; using the voxel diagonal instead").arg(QString::fromUtf8(e.what())), 15000);
-        m_scene.sampleDistance.reset();
-        m_rendering->setScene(m_scene);
-    }
+    const SampleDistanceRange range = sampleDistanceRange(v);
+    m_rendering->setSampleDistanceRange(range.lo, range.hi);
+    fitSceneToVolume(v);
     setWindowTitle(tr("Fovea — %1").arg(path));
     m_rendering->setVoxelDiagonal(v.voxelDiagonal());
     m_rendering->clearContextInfo();
@@ -302,6 +292,24 @@ void MainWindow::onLoadFailed(const QString& message) {
     else
         m_view->setMessage(message);
     emit loadFailed(message);
+}
+
+// The checks a scene can only pass against its volume; a value the volume
+// does not allow is said in plain words and replaced by the default.
+void MainWindow::fitSceneToVolume(const Volume& volume) {
+    try {
+        checkSceneForVolume(m_scene, volume);
+    } catch (const SceneError& e) {
+        showError(tr("%1; using the voxel diagonal instead").arg(QString::fromUtf8(e.what())));
+        m_scene.sampleDistance.reset();
+        m_rendering->setScene(m_scene);
+    }
+}
+
+void MainWindow::startLoad(const QString& spec) {
+    m_startingLoad = true;
+    m_flow->open(spec);
+    m_startingLoad = false;
 }
 
 void MainWindow::keepFallback() {
@@ -348,8 +356,9 @@ void MainWindow::setScene(Scene next) {
     showRoi();
     if (newVolume) {
         m_wantDefaultRoi = false;
-        m_flow->open(m_scene.volume);
+        startLoad(m_scene.volume);
     } else {
+        fitSceneToVolume(*m_controller->volume());
         m_controller->requestFrame(m_scene);
     }
 }
@@ -385,6 +394,19 @@ void MainWindow::loadSceneDialog() {
     const QString path = QFileDialog::getOpenFileName(this, tr("Load Scene"), QString(), tr("Scenes (*.json)"));
     if (!path.isEmpty() && !loadScene(path))
         QMessageBox::warning(this, tr("Load Scene"), statusBar()->currentMessage());
+}
+
+// A move that would take the camera outside what a scene file may hold
+// (zoomed out past 10 km, into its own focal point) is not made: the saved
+// scene must load again.
+void MainWindow::moveCamera(const std::function<void(Camera&)>& move) {
+    if (!m_scene.camera)
+        return;
+    Camera moved = *m_scene.camera;
+    move(moved);
+    if (!cameraWithinSceneLimits(moved))
+        return;
+    updateScene([&moved](Scene& s) { s.camera = moved; });
 }
 
 void MainWindow::updateScene(const std::function<void(Scene&)>& change) {

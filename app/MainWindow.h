@@ -68,8 +68,12 @@ class MainWindow : public QMainWindow {
     QString m_lastError;
     // The scene shown before a load began; back in place if the load fails.
     std::optional<Scene> m_fallback;
+    bool m_startingLoad = false;
     void keepFallback();
     bool restoreFallback();
+    void startLoad(const QString& spec);
+    void moveCamera(const std::function<void(Camera&)>& move);
+    void fitSceneToVolume(const Volume& volume);
     void buildDocks();
     void buildMenus();
     void connectView();

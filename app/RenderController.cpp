@@ -334,10 +334,21 @@ void RenderController::onCpuFinished() {
     m_cpuInFlight = false;
     const std::shared_ptr<CpuResult> result = m_cpuWatcher.result();
     const CpuJob& job = result->job;
-    const bool current = m_shown && sameView(*m_shown, job.scene) && sameLens(*m_shown, job.scene);
-    if (!result->error.isEmpty())
+    if (!result->error.isEmpty()) {
+        // Reported once; the same request is not retried (it would fail
+        // again), only a newer one.
         emit renderError(result->error);
-    if (!result->cancelled && result->error.isEmpty() && current) {
+        if (m_pending) {
+            const Scene next = *m_pending;
+            m_pending.reset();
+            requestFrame(next);
+        } else {
+            emitIdleIfDone();
+        }
+        return;
+    }
+    const bool current = m_shown && sameView(*m_shown, job.scene) && sameLens(*m_shown, job.scene);
+    if (!result->cancelled && current) {
         m_cpuPixelsTotal += result->pixels;
         FrameTimes times = result->times;
         times.roiMs = result->ms;

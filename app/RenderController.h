@@ -52,6 +52,7 @@ class RenderController : public QObject {
     // Takes the volume; the context volume is built in the background.
     void setVolume(std::shared_ptr<const Volume> volume);
     bool hasVolume() const { return bool(m_volume); }
+    const std::shared_ptr<const Volume>& volume() const { return m_volume; }
     Camera defaultCamera(const Scene& scene) const;
     void requestFrame(const Scene& scene);
     // Off: the full-resolution pixels are only the current ROI's.

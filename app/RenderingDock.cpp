@@ -129,6 +129,12 @@ void RenderingDock::setSampleDistance(std::optional<double> mm) {
     m_sampleDistance->setEnabled(mm.has_value());
 }
 
+void RenderingDock::setSampleDistanceRange(double lo, double hi) {
+    const QSignalBlocker blocker(m_sampleDistance);
+    // Three decimals shown: round the floor up, so the box never offers less.
+    m_sampleDistance->setRange(std::ceil(lo * 1000.0) / 1000.0, hi);
+}
+
 void RenderingDock::setVoxelDiagonal(double mm) {
     m_voxelDiagonal = mm;
     m_sampleDistanceAuto->setToolTip(tr("The volume's voxel diagonal, %1 mm").arg(mm, 0, 'f', 3));

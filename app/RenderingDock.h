@@ -33,6 +33,9 @@ class RenderingDock : public QDockWidget {
     // What "voxel diagonal" means for the volume shown (the spin box shows it
     // while the default is in use).
     void setVoxelDiagonal(double mm);
+    // The sample distances the volume allows (sampleDistanceRange): the spin
+    // box offers no other, so a scene saved from the dock loads again.
+    void setSampleDistanceRange(double lo, double hi);
     void setVramBudgetMiB(std::optional<double> mib);
     void setKeepFullResolution(bool keep);
     void setShowFullResolutionOverlay(bool show);

@@ -230,13 +230,19 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
 }
 
 Scene Scene::load(const QString& path, QStringList* unknownKeys) {
+    constexpr qint64 MaxSceneBytes = 16 * 1024 * 1024;
+    // A FIFO or a device says size 0 and then never ends: regular files only,
+    // and never more read than the limit allows.
+    if (!QFileInfo(path).isFile())
+        fail(QStringLiteral("scene file %1 is not a regular file").arg(path));
     QFile file(path);
     if (!file.open(QIODevice::ReadOnly))
         fail(QStringLiteral("cannot open scene file %1: %2").arg(path, file.errorString()));
-    if (file.size() > 16 * 1024 * 1024)
+    const QByteArray bytes = file.read(MaxSceneBytes + 1);
+    if (bytes.size() > MaxSceneBytes)
         fail(QStringLiteral("scene file %1 is larger than 16 MiB").arg(path));
     QJsonParseError error{};
-    const QJsonDocument doc = QJsonDocument::fromJson(file.readAll(), &error);
+    const QJsonDocument doc = QJsonDocument::fromJson(bytes, &error);
     if (error.error != QJsonParseError::NoError)
         fail(QStringLiteral("scene file %1 is not valid JSON at offset %2: %3")
                  .arg(path)
@@ -248,6 +254,20 @@ Scene Scene::load(const QString& path, QStringList* unknownKeys) {
     if (!s.volume.startsWith("phantom:") && QFileInfo(s.volume).isRelative())
         s.volume = QFileInfo(path).absoluteDir().filePath(s.volume);
     return s;
+}
+
+bool cameraWithinSceneLimits(const Camera& c) {
+    try {
+        for (Vec3 p : {c.position, c.focalPoint, c.viewUp})
+            for (double v : {p.x, p.y, p.z})
+                if (!(std::abs(v) <= SceneLimits::MaxCoordinateMm))
+                    return false;
+        checkCameraFrame(c);
+    } catch (const SceneError&) {
+        return false;
+    }
+    return c.viewAngle >= SceneLimits::MinViewAngle && c.viewAngle <= SceneLimits::MaxViewAngle &&
+           c.parallelScale >= SceneLimits::MinLengthMm && c.parallelScale <= SceneLimits::MaxCoordinateMm;
 }
 
 SampleDistanceRange sampleDistanceRange(const Volume& volume) {

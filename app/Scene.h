@@ -70,6 +70,9 @@ struct Scene {
     friend bool operator==(const Scene&, const Scene&) = default;
 };
 
+// Whether a scene file could hold this camera (its "camera" rules).
+bool cameraWithinSceneLimits(const Camera& camera);
+
 // The sample distances a volume allows: a SamplesPerFinestVoxel-th of its
 // finest spacing up to its box's diagonal.
 struct SampleDistanceRange {

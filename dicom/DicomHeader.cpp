@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <new>
 
 namespace fovea {
 namespace {
@@ -70,6 +71,12 @@ PixelLayout readLayout(DcmItem& ds) {
     l.columns = *columns;
     if (getUint16(ds, DCM_SamplesPerPixel).value_or(1) != 1)
         throw Reject{"colour images (SamplesPerPixel > 1) are not supported"};
+    // GDCM (the JPEG 2000 decoder) asserts, and so aborts the process, on a
+    // photometric interpretation it does not know (found by fuzz_dicom_file).
+    const std::string photometric = getString(ds, DCM_PhotometricInterpretation);
+    if (!photometric.empty() && photometric != "MONOCHROME1" && photometric != "MONOCHROME2")
+        throw Reject{"PhotometricInterpretation " + photometric.substr(0, 32) +
+                     " is not supported (MONOCHROME1 or MONOCHROME2)"};
     l.bitsAllocated = getUint16(ds, DCM_BitsAllocated).value_or(0);
     if (l.bitsAllocated != 8 && l.bitsAllocated != 16)
         throw Reject{"BitsAllocated " + std::to_string(l.bitsAllocated) + " is not supported (8 or 16)"};
@@ -112,6 +119,12 @@ void checkTransferSyntax(const DcmXfer& xfer, PixelLayout& layout) {
     }
 }
 
+void checkJpeg2000Photometric(DcmItem& ds, const PixelLayout& layout, const DcmXfer& xfer) {
+    const bool jpeg2000 = xfer.getXfer() == EXS_JPEG2000LosslessOnly || xfer.getXfer() == EXS_JPEG2000;
+    if (layout.encapsulated && jpeg2000 && getString(ds, DCM_PhotometricInterpretation).empty())
+        throw Reject{"PhotometricInterpretation is missing (JPEG 2000 needs it)"};
+}
+
 // Never trust the header: the pixel data must be as long as the sizes say.
 void checkUncompressedLength(const PixelLayout& l, int64_t length) {
     const int64_t needed = l.bytesPerFrame() * l.frameCount;
@@ -137,6 +150,9 @@ void checkPixelData(DcmDataset& ds, const DcmXfer& xfer, const PixelLayout& l, c
     if (!l.encapsulated) {
         const int64_t length = element->getLengthField();
         checkUncompressedLength(l, length);
+        // Deflated files hold the value compressed: the file may be smaller.
+        if (xfer.getXfer() == EXS_DeflatedLittleEndianExplicit)
+            return;
         std::error_code ec;
         const auto fileSize = int64_t(std::filesystem::file_size(path, ec));
         if (ec || length > fileSize)
@@ -291,6 +307,7 @@ DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path, co
     h.transferSyntaxUid = xfer.getXferID();
     h.layout = readLayout(ds);
     checkTransferSyntax(xfer, h.layout);
+    checkJpeg2000Photometric(ds, h.layout, xfer);
     if (prefix && h.layout.encapsulated)
         throw Reject{"compressed pixel data with a defined length"};
     if (prefix)
@@ -368,9 +385,19 @@ DicomHeaderResult readHeaderFromWholeFile(const std::string& path) {
 
 DicomHeaderResult readDicomHeader(const std::string& path) {
     quietDicomLogging(); // DCMTK would note the stop at PixelData on stderr
-    if (std::optional<DicomHeaderResult> fast = readHeaderFromPrefix(path))
-        return std::move(*fast);
-    return readHeaderFromWholeFile(path);
+    // DCMTK 3.6.7 itself throws on some damaged values (std::out_of_range from
+    // DcmByteString::verify, found by fuzz_dicomdir): a skip, never an escape.
+    try {
+        if (std::optional<DicomHeaderResult> fast = readHeaderFromPrefix(path))
+            return std::move(*fast);
+        return readHeaderFromWholeFile(path);
+    } catch (const std::bad_alloc&) {
+        throw;
+    } catch (const std::exception& e) {
+        DicomHeaderResult result;
+        result.skipReason = std::string("damaged DICOM file (") + e.what() + ")";
+        return result;
+    }
 }
 
 } // namespace fovea

@@ -25,7 +25,8 @@ constexpr double CtAir = -1000.0;
 // cost threads x one table however many rescales a file declares.
 constexpr size_t MaxSharedLuts = 8;
 
-using LutKey = std::tuple<int, int, int, bool, double, double>;
+// Layout, rescale and padding: everything a PixelLut depends on.
+using LutKey = std::tuple<int, int, int, bool, double, double, std::optional<int32_t>, std::optional<int32_t>>;
 
 // A PixelLut holds per word an int16, an exact flag and the double value.
 constexpr int64_t LutBytesPerWord = int64_t(sizeof(int16_t) + sizeof(uint8_t) + sizeof(double));
@@ -120,8 +121,10 @@ class SeriesDecoder {
         return m_series.files[size_t(ref.file)].frames[size_t(ref.frame)];
     }
     LutKey lutKey(int64_t k) const {
-        const PixelLayout& l = fileOf(k).layout;
-        return {l.bitsAllocated, l.bitsStored, l.highBit, l.isSigned, frameOf(k).slope, frameOf(k).intercept};
+        const DicomFileHeader& file = fileOf(k);
+        const PixelLayout& l = file.layout;
+        return {l.bitsAllocated, l.bitsStored, l.highBit, l.isSigned, frameOf(k).slope, frameOf(k).intercept,
+                file.paddingValue, file.paddingLimit};
     }
     ValueConversion conversionOf(int64_t k) const {
         const DicomFileHeader& file = fileOf(k);
@@ -368,6 +371,13 @@ DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progr
     const double paddingTarget =
         series.modality == "CT" ? CtAir : headerRange(series, 0.0).lo; // lowest representable value
     checkValueRange(series, paddingTarget);
+    {
+        // Geometry first: a bad grid is refused before anything is allocated.
+        Vec3 spacing = g.spacing;
+        Mat3 direction = g.direction;
+        std::vector<std::string> ignored; // the full check below repeats any warning
+        checkGridGeometry(g.dims, spacing, g.origin, direction, ignored);
+    }
     SeriesDecoder decoder(series, paddingTarget);
     planLoadMemory(series, decoder);
     Volume volume(g.dims);

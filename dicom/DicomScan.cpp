@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <new>
 #include <map>
 #include <set>
 
@@ -69,8 +70,16 @@ Found filesOfDicomDir(const std::string& path) {
     }
     DcmFileFormat file;
     DcmSequenceOfItems* records = nullptr;
-    if (file.loadFile(path.c_str()).bad() ||
-        file.getDataset()->findAndGetSequence(DCM_DirectoryRecordSequence, records).bad() || !records) {
+    bool loaded = false;
+    try { // DCMTK 3.6.7 throws on some damaged records (found by fuzz_dicomdir)
+        loaded = file.loadFile(path.c_str()).good() &&
+                 file.getDataset()->findAndGetSequence(DCM_DirectoryRecordSequence, records).good() && records;
+    } catch (const std::bad_alloc&) {
+        throw;
+    } catch (const std::exception&) {
+        loaded = false;
+    }
+    if (!loaded) {
         found.skipped.push_back({path, "damaged DICOMDIR (no directory records)"});
         return found;
     }
@@ -79,13 +88,15 @@ Found filesOfDicomDir(const std::string& path) {
     for (DcmObject* object = records->nextInContainer(nullptr); object; object = records->nextInContainer(object)) {
         auto* record = dynamic_cast<DcmItem*>(object);
         OFString fileId;
-        if (!record || record->findAndGetOFStringArray(DCM_ReferencedFileID, fileId).bad() || fileId.empty())
-            continue;
         std::string reason;
         std::string resolved;
-        try {
+        try { // one bad record is skipped, never the whole scan
+            if (!record || record->findAndGetOFStringArray(DCM_ReferencedFileID, fileId).bad() || fileId.empty())
+                continue;
             resolved = checkedFileId(fileId.c_str(), base, reason);
-        } catch (const std::exception& e) { // one bad record is skipped, never the whole scan
+        } catch (const std::bad_alloc&) {
+            throw;
+        } catch (const std::exception& e) {
             reason = std::string("DICOMDIR record cannot be used (") + e.what() + ")";
         }
         if (resolved.empty())

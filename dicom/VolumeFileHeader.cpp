@@ -249,6 +249,28 @@ std::array<uint8_t, 540> niftiHead(const fs::path& file, bool gz) {
     return head;
 }
 
+// ITK's NiftiImageIO hands pixdim, the quaternion and the sform to VNL,
+// whose SVD aborts the process on a non-finite matrix (found by
+// fuzz_volume_header): they are checked here, before ITK reads the header.
+// NIfTI-1: pixdim float[8] at 76, quatern_b..qoffset_z float[6] at 256,
+// srow_x/y/z float[12] at 280; NIfTI-2: the same as doubles at 104, 352, 400.
+void checkNiftiGeometryFields(const fs::path& file, const std::array<uint8_t, 540>& head, bool nifti1, bool swap) {
+    struct Run {
+        size_t at;
+        int count;
+    };
+    const Run runs1[] = {{76, 8}, {256, 6}, {280, 12}}, runs2[] = {{104, 8}, {352, 6}, {400, 12}};
+    for (const Run& run : nifti1 ? runs1 : runs2)
+        for (int i = 0; i < run.count; ++i) {
+            const double v = nifti1 ? double(field<float>(head, run.at + size_t(i) * 4, swap))
+                                    : field<double>(head, run.at + size_t(i) * 8, swap);
+            if (!std::isfinite(v))
+                throw InputError(file.string() +
+                                 ": the NIfTI voxel size or orientation (pixdim, quaternion, sform) holds NaN or "
+                                 "infinite values");
+        }
+}
+
 // NIfTI-1 (sizeof_hdr 348: bitpix int16 at 72, vox_offset float at 108) or
 // NIfTI-2 (540: bitpix at 14, vox_offset int64 at 168), either byte order.
 DataLocation locateNifti(const fs::path& file, bool gz) {
@@ -267,6 +289,7 @@ DataLocation locateNifti(const fs::path& file, bool gz) {
                          " is not a whole byte count");
     if (!(voxOffset >= 0 && voxOffset < 0x1p62))
         throw InputError(file.string() + ": NIfTI vox_offset is not a byte offset");
+    checkNiftiGeometryFields(file, head, nifti1, swap);
     DataLocation where;
     where.file = file;
     where.bytesPerVoxel = bitpix / 8;

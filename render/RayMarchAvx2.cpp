@@ -20,8 +20,15 @@ bool packetKernelAvailable(const MarchContext& c) {
            voxels < (int64_t(1) << 31) - 1 && c.tableLast < (1 << 27) && 8 * c.blockCount < (int64_t(1) << 31);
 }
 
+// GCC takes a target for the rest of the file; clang (the fuzz preset) an
+// attribute on every function in it. Both leave the rest of the program
+// free of AVX2, which is only entered after the CPU check.
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx2")
+#endif
 
 namespace {
 
@@ -365,6 +372,10 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         out[l] = {r[l], g[l], b[l], a[l]};
 }
 
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 
 } // namespace fovea

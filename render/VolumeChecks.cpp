@@ -24,16 +24,16 @@ void setColumn(Mat3& m, int c, Vec3 v) {
         m.m[r][c] = v[r];
 }
 
-void checkSpacing(Volume& volume, std::vector<std::string>& warnings) {
+void checkSpacing(Vec3& spacing, Mat3& direction, std::vector<std::string>& warnings) {
     for (int axis = 0; axis < 3; ++axis) {
-        const double s = volume.spacing[axis];
+        const double s = spacing[axis];
         const std::string name =
             std::string("spacing along ") + AxisNames[axis] + " (" + number(s) + " mm)";
         if (!std::isfinite(s) || s == 0)
             throw InputError(name + " must be a finite, non-zero length");
         if (s < 0) {
-            volume.spacing[axis] = -s;
-            setColumn(volume.direction, axis, -volume.direction.column(axis));
+            spacing[axis] = -s;
+            setColumn(direction, axis, -direction.column(axis));
             warnings.push_back(name + " is negative: used " + number(-s) +
                                " mm and flipped that axis");
         }
@@ -91,15 +91,14 @@ bool withinBound(Vec3 p) {
     return true;
 }
 
-void checkExtent(const Volume& volume) {
-    if (!withinBound(volume.origin))
-        throw InputError("the origin " + vectorText(volume.origin) + " is not within " +
+void checkExtent(Dims n, Vec3 spacing, Vec3 origin, const Mat3& direction) {
+    if (!withinBound(origin))
+        throw InputError("the origin " + vectorText(origin) + " is not within " +
                          number(MaxCoordinateMm) + " mm of the patient-space origin");
-    const Dims n = volume.dims();
     for (int corner = 1; corner < 8; ++corner) {
         const Vec3 ijk{(corner & 1) ? double(n.x - 1) : 0.0, (corner & 2) ? double(n.y - 1) : 0.0,
                        (corner & 4) ? double(n.z - 1) : 0.0};
-        const Vec3 p = volume.indexToWorld(ijk);
+        const Vec3 p = origin + direction * Vec3{ijk.x * spacing.x, ijk.y * spacing.y, ijk.z * spacing.z};
         if (!withinBound(p))
             throw InputError("the volume reaches " + vectorText(p) + ", beyond " +
                              number(MaxCoordinateMm) + " mm from the patient-space origin");
@@ -116,12 +115,18 @@ void checkValueMap(const ValueMap& map) {
 
 } // namespace
 
+void checkGridGeometry(Dims dims, Vec3& spacing, Vec3 origin, Mat3& direction, std::vector<std::string>& warnings) {
+    if (dims.x < 1 || dims.y < 1 || dims.z < 1)
+        throw InputError("the volume has no voxels");
+    checkDirection(direction);
+    checkSpacing(spacing, direction, warnings);
+    checkExtent(dims, spacing, origin, direction);
+}
+
 void checkVolumeGeometry(Volume& volume, std::vector<std::string>& warnings) {
     if (volume.isEmpty())
         throw InputError("the volume has no voxels");
-    checkDirection(volume.direction);
-    checkSpacing(volume, warnings);
-    checkExtent(volume);
+    checkGridGeometry(volume.dims(), volume.spacing, volume.origin, volume.direction, warnings);
     checkValueMap(volume.valueMap);
 }
 

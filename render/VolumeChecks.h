@@ -51,5 +51,8 @@ inline constexpr double OrthonormalTolerance = 1e-3;
 // Checks a loaded volume's geometry and value map, whatever the reader. Fixes what may be fixed
 // (appending a warning) and throws InputError naming the rule otherwise.
 void checkVolumeGeometry(Volume& volume, std::vector<std::string>& warnings);
+// The same rules but the value map's, on a grid before its voxels exist, so
+// that a loader refuses bad geometry before it allocates.
+void checkGridGeometry(Dims dims, Vec3& spacing, Vec3 origin, Mat3& direction, std::vector<std::string>& warnings);
 
 } // namespace fovea

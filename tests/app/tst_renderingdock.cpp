@@ -60,6 +60,16 @@ class TestRenderingDock : public QObject {
         QCOMPARE(child<QLabel>(dock, "contextScaleLabel")->text(), QString("—"));
     }
 
+    // The spin box offers what the volume allows, no less: a scene saved from
+    // the dock passes the sample-distance check when it is loaded again.
+    void sampleDistanceRangeFollowsTheVolume() {
+        RenderingDock dock;
+        dock.setSampleDistanceRange(0.5 / 16, 812.5);
+        auto* spin = child<QDoubleSpinBox>(dock, "sampleDistanceSpinBox");
+        QCOMPARE(spin->minimum(), 0.032);
+        QCOMPARE(spin->maximum(), 812.5);
+    }
+
     void modeComboMapsToRenderMode() {
         RenderingDock dock;
         QSignalSpy changed(&dock, &RenderingDock::modeChanged);

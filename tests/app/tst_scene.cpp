@@ -5,6 +5,8 @@
 #include <QTemporaryDir>
 #include <QTest>
 
+#include <sys/stat.h>
+
 using namespace fovea;
 
 class TestScene : public QObject {
@@ -123,6 +125,15 @@ class TestScene : public QObject {
         checkSceneForVolume(s, v);
         s.sampleDistance.reset();
         checkSceneForVolume(s, v);
+    }
+
+    // A FIFO (or a device) as a scene file: refused at once, never read.
+    void aFifoIsRefusedNotRead() {
+        QTemporaryDir dir;
+        const QByteArray fifo = dir.filePath("scene.json").toLocal8Bit();
+        QCOMPARE(::mkfifo(fifo.constData(), 0600), 0);
+        QVERIFY_THROWS_EXCEPTION(SceneError, Scene::load(QString::fromLocal8Bit(fifo)));
+        QVERIFY_THROWS_EXCEPTION(SceneError, Scene::load("/dev/zero"));
     }
 
     void fileRelativeVolumePaths() {

@@ -20,3 +20,12 @@ set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 600
 # files raw, and peak RSS against the voxel bytes.
 add_executable(bench_dicomload bench_dicomload.cpp)
 target_link_libraries(bench_dicomload PRIVATE fovea_dicom Qt6::Core fovea_warnings)
+
+# The soak: a series opened, rendered and replaced in one MainWindow, again
+# and again; peak RSS per cycle. The suite runs a short one with --check.
+add_executable(fovea_soak soak.cpp)
+target_link_libraries(fovea_soak PRIVATE fovea_app Qt6::Widgets Qt6::Test fovea_warnings)
+target_include_directories(fovea_soak PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${PROJECT_SOURCE_DIR}/tests/dicom)
+add_test(NAME bench_soak COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24"
+  $<TARGET_FILE:fovea_soak> --cycles 30 --slices 64 --check)
+set_tests_properties(bench_soak PROPERTIES LABELS bench TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=xcb")

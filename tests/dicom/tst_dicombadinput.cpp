@@ -5,6 +5,7 @@
 #include "DicomPrefix.h"
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
+#include "ParallelRows.h"
 #include "DicomGeometry.h"
 
 #include <QFileInfo>
@@ -247,6 +248,19 @@ class TestDicomBadInput : public QObject {
         QVERIFY(!anyWarning(v.warnings, "quantised"));
         spec.slope = "0";
         QVERIFY(contains(skipReason(ctImage(spec), *this), "slope is zero"));
+    }
+
+    // GDCM asserts (the process aborts) on a photometric interpretation it
+    // does not know (found by fuzz_dicom_file): refused at the header.
+    void unknownPhotometricInterpretationIsRefused() {
+        QByteArray bytes = ctImage(ImageSpec{});
+        const qsizetype at = bytes.indexOf("MONOCHROME2 ");
+        QVERIFY(at > 0);
+        bytes.replace(at, 12, "PALETTE COL ");
+        QVERIFY(contains(skipReason(bytes, *this), "PhotometricInterpretation PALETTE COL is not supported"));
+        const QString j2k = save(encapsulated("1.2.840.10008.1.2.4.90", QByteArray("\xFF\x4F\xFF\x51", 4))
+                                     .replace("MONOCHROME2 ", "XYZ         "));
+        QVERIFY(contains(loadError(j2k), "PhotometricInterpretation XYZ"));
     }
 
     void nonImageObjectsAreSkipped() {
@@ -540,8 +554,10 @@ class TestDicomBadInput : public QObject {
         const int64_t before = peakRss();
         const DicomVolume loaded = loadDicomSeries(series);
         const int64_t grown = peakRss() - before;
-        // 64 tables of 704 KiB would be 44 MiB; per thread they are under 2.
-        QVERIFY2(grown < (int64_t(24) << 20), qPrintable(QString("peak RSS grew by %1 MiB").arg(grown >> 20)));
+        // 64 tables of 704 KiB would be 44 MiB; per thread, a table and a
+        // frame buffer (plus the volume and the file DCMTK holds).
+        const int64_t bound = int64_t(idealRenderThreads()) * (int64_t(1) << 20) + (int64_t(12) << 20);
+        QVERIFY2(grown < bound, qPrintable(QString("peak RSS grew by %1 MiB").arg(grown >> 20)));
         // Frame k went up by k/2: within the quantisation step of the map.
         const ValueMap& map = loaded.volume.valueMap;
         for (int64_t k : {0, 10, 63}) {

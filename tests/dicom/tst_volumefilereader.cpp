@@ -6,6 +6,7 @@
 #include <QTest>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <itkImage.h>
 #include <itkImageFileWriter.h>
@@ -366,6 +367,21 @@ class TestVolumeFileReader : public QObject {
         QVERIFY(whole.open(QIODevice::ReadOnly));
         const QByteArray bytes = whole.readAll();
         verifyRefused(writeFile("cut.nii", bytes.left(bytes.size() - 2)), "only 118 B follow");
+    }
+
+    // A NaN in the NIfTI quaternion or sform reached VNL's SVD inside ITK,
+    // which aborts the process (found by fuzz_volume_header): refused first.
+    void niftiNonFiniteOrientationIsRefusedBeforeItk() {
+        write(makeImage<short>([](int i, int, int) { return short(i); }), path("orient.nii"));
+        QFile whole(m_dir.filePath("orient.nii"));
+        QVERIFY(whole.open(QIODevice::ReadOnly));
+        const QByteArray bytes = whole.readAll();
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        for (int at : {80, 256, 268, 280, 312}) { // pixdim[1], quatern_b, qoffset_x, srow_x[0], srow_z[0]
+            QByteArray bad = bytes;
+            std::memcpy(bad.data() + at, &nan, sizeof nan);
+            verifyRefused(writeFile("nan.nii", bad), "NaN or infinite");
+        }
     }
 };
 

@@ -14,7 +14,7 @@ function(fovea_fuzz_target name)
   target_include_directories(${name}_replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME ${name}_corpus COMMAND ${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   set_tests_properties(${name}_corpus PROPERTIES LABELS fuzz TIMEOUT 300
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
   if(FOVEA_FUZZ)
     add_executable(${name} ${F_SOURCES})
     target_link_libraries(${name} PRIVATE ${F_LIBS} fovea_warnings)

@@ -39,7 +39,8 @@ for name in "${targets[@]}"; do
   parallel=()
   [ "$jobs" -gt 1 ] && parallel=(-fork="$jobs")
   # Leak checks stay on; any finding makes the fuzzer exit non-zero.
-  if ! ASAN_OPTIONS=detect_leaks=1 QT_QPA_PLATFORM=offscreen "$binary" "${parallel[@]}" \
+  if ! ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp QT_QPA_PLATFORM=offscreen \
+      "$binary" "${parallel[@]}" \
       -max_total_time="$seconds" -timeout=1 -rss_limit_mb=2048 -max_len=1048576 \
       -artifact_prefix="$findings/" -print_final_stats=1 \
       "$work" "tests/fuzz/corpus/$name" >"$log" 2>&1; then

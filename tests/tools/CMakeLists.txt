@@ -1,10 +1,10 @@
 # QTcpServer plays the eye tracker in tst_opengaze.
 find_package(Qt6 REQUIRED COMPONENTS Network)
 fovea_add_test(NAME tst_oneeurofilter SOURCES tst_oneeurofilter.cpp LIBS fovea_tools LABELS unit)
-fovea_add_test(NAME tst_gazesmoother SOURCES tst_gazesmoother.cpp LIBS fovea_tools LABELS unit)
+fovea_add_test(NAME tst_gazesmoother SOURCES tst_gazesmoother.cpp LIBS fovea_tools LABELS unit tsan)
 fovea_add_test(NAME tst_roigovernor SOURCES tst_roigovernor.cpp LIBS fovea_tools LABELS unit)
-fovea_add_test(NAME tst_replaygaze SOURCES tst_replaygaze.cpp LIBS fovea_gaze_replay_core LABELS unit)
-fovea_add_test(NAME tst_opengaze SOURCES tst_opengaze.cpp LIBS fovea_gaze_opengaze_core Qt6::Network LABELS unit)
+fovea_add_test(NAME tst_replaygaze SOURCES tst_replaygaze.cpp LIBS fovea_gaze_replay_core LABELS unit tsan)
+fovea_add_test(NAME tst_opengaze SOURCES tst_opengaze.cpp LIBS fovea_gaze_opengaze_core Qt6::Network LABELS unit tsan)
 fovea_add_test(NAME tst_gazeplugins SOURCES tst_gazeplugins.cpp LIBS fovea_tools Qt6::Gui LABELS unit)
 target_compile_definitions(tst_gazeplugins PRIVATE FOVEA_BUILD_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
 add_dependencies(tst_gazeplugins fovea_gaze_plugins)
