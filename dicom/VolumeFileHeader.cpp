@@ -1,6 +1,7 @@
 #include "VolumeFileHeader.h"
 
 #include "Volume.h"
+#include "VolumeChecks.h"
 
 #include <algorithm>
 #include <array>
@@ -250,8 +251,9 @@ std::array<uint8_t, 540> niftiHead(const fs::path& file, bool gz) {
 }
 
 // ITK's NiftiImageIO hands pixdim, the quaternion and the sform to VNL,
-// whose SVD aborts the process on a non-finite matrix (found by
-// fuzz_volume_header): they are checked here, before ITK reads the header.
+// whose SVD aborts the process on a non-finite matrix and loops on a huge
+// one (both found by fuzz_volume_header): they are checked here, before ITK
+// reads the header.
 // NIfTI-1: pixdim float[8] at 76, quatern_b..qoffset_z float[6] at 256,
 // srow_x/y/z float[12] at 280; NIfTI-2: the same as doubles at 104, 352, 400.
 void checkNiftiGeometryFields(const fs::path& file, const std::array<uint8_t, 540>& head, bool nifti1, bool swap) {
@@ -264,10 +266,13 @@ void checkNiftiGeometryFields(const fs::path& file, const std::array<uint8_t, 54
         for (int i = 0; i < run.count; ++i) {
             const double v = nifti1 ? double(field<float>(head, run.at + size_t(i) * 4, swap))
                                     : field<double>(head, run.at + size_t(i) * 8, swap);
-            if (!std::isfinite(v))
+            // Finite but huge values overflow inside the SVD and it never
+            // converges (a 1 s timeout found by fuzz_volume_header); real ones are
+            // voxel sizes, unit quaternions and offsets in mm.
+            if (!(std::abs(v) <= MaxCoordinateMm))
                 throw InputError(file.string() +
-                                 ": the NIfTI voxel size or orientation (pixdim, quaternion, sform) holds NaN or "
-                                 "infinite values");
+                                 ": the NIfTI voxel size or orientation (pixdim, quaternion, sform) holds NaN, "
+                                 "infinite or out-of-range values (beyond ±1e7)");
         }
 }
 

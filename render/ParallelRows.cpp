@@ -1,12 +1,12 @@
 #include "ParallelRows.h"
 
 #include <QRunnable>
-#include <QSemaphore>
 #include <QThread>
 #include <QThreadPool>
 
 #include <algorithm>
 #include <exception>
+#include <latch>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -51,18 +51,24 @@ class FirstError {
 class StripeTask : public QRunnable {
   public:
     StripeTask(int first, int stride, int band, int rowCount, const std::function<void(int)>& fn,
-               const std::atomic<bool>* cancel, FirstError& error, QSemaphore& done)
+               const std::atomic<bool>* cancel, FirstError& error, std::latch& done)
         : m_first(first), m_stride(stride), m_band(band), m_rowCount(rowCount), m_fn(fn),
           m_cancel(cancel), m_error(error), m_done(done) {
         setAutoDelete(false);
     }
+    // Hand-off by std::atomic and std::latch, not by the pool's own locks:
+    // both sides then order their memory in code ThreadSanitizer sees (the
+    // tsan preset; Qt itself is not instrumented).
+    void publish() { m_published.store(true, std::memory_order_release); }
     void run() override {
+        if (!m_published.load(std::memory_order_acquire))
+            std::terminate(); // cannot happen: every task is published before the pool sees it
         try {
             runRows();
         } catch (...) {
             m_error.capture();
         }
-        m_done.release();
+        m_done.count_down();
     }
 
   private:
@@ -83,7 +89,8 @@ class StripeTask : public QRunnable {
     const std::function<void(int)>& m_fn;
     const std::atomic<bool>* m_cancel;
     FirstError& m_error;
-    QSemaphore& m_done;
+    std::latch& m_done;
+    std::atomic<bool> m_published{false};
 };
 
 } // namespace
@@ -99,7 +106,7 @@ void runInterleavedRows(int rowCount, int threadCount, const std::function<void(
         threadCount = idealRenderThreads();
     threadCount = std::min(threadCount, (rowCount + rowsPerBand - 1) / rowsPerBand);
 
-    QSemaphore done;
+    std::latch done(threadCount);
     FirstError error;
     std::vector<std::unique_ptr<StripeTask>> tasks;
     tasks.reserve(size_t(threadCount));
@@ -110,6 +117,8 @@ void runInterleavedRows(int rowCount, int threadCount, const std::function<void(
     QThreadPool& pool = renderPool();
     if (pool.maxThreadCount() < threadCount)
         pool.setMaxThreadCount(threadCount);
+    for (const auto& task : tasks)
+        task->publish();
     for (int t = 1; t < threadCount; ++t)
         pool.start(tasks[size_t(t)].get());
     tasks[0]->run();
@@ -117,7 +126,7 @@ void runInterleavedRows(int rowCount, int threadCount, const std::function<void(
     for (int t = 1; t < threadCount; ++t)
         if (pool.tryTake(tasks[size_t(t)].get()))
             tasks[size_t(t)]->run();
-    done.acquire(threadCount);
+    done.wait();
     error.rethrow();
 }
 

@@ -377,11 +377,13 @@ class TestVolumeFileReader : public QObject {
         QVERIFY(whole.open(QIODevice::ReadOnly));
         const QByteArray bytes = whole.readAll();
         const float nan = std::numeric_limits<float>::quiet_NaN();
-        for (int at : {80, 256, 268, 280, 312}) { // pixdim[1], quatern_b, qoffset_x, srow_x[0], srow_z[0]
-            QByteArray bad = bytes;
-            std::memcpy(bad.data() + at, &nan, sizeof nan);
-            verifyRefused(writeFile("nan.nii", bad), "NaN or infinite");
-        }
+        const float huge = 3e38f; // finite: VNL's SVD never converged on it
+        for (float value : {nan, huge})
+            for (int at : {80, 256, 268, 280, 312}) { // pixdim[1], quatern_b, qoffset_x, srow_x[0], srow_z[0]
+                QByteArray bad = bytes;
+                std::memcpy(bad.data() + at, &value, sizeof value);
+                verifyRefused(writeFile("nan.nii", bad), "out-of-range values");
+            }
     }
 };
 

@@ -41,6 +41,6 @@ target_include_directories(fovea_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests/
 # registers the IO factories the reader finds the formats through.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKIOImageBase ITKIONRRD ITKIOMeta ITKIONIFTI)
 include(${ITK_USE_FILE})
-fovea_fuzz_target(fuzz_volume_header SOURCES fuzz_volume_header.cpp LIBS fovea_dicom ${ITK_LIBRARIES})
+fovea_fuzz_target(fuzz_volume_header SOURCES fuzz_volume_header.cpp FuzzSupport.h LIBS fovea_dicom ${ITK_LIBRARIES})
 fovea_fuzz_target(fuzz_replay_csv SOURCES fuzz_replay_csv.cpp LIBS fovea_gaze_replay_core fovea_tools)
 fovea_fuzz_target(fuzz_opengaze_record SOURCES fuzz_opengaze_record.cpp LIBS fovea_gaze_opengaze_core)
