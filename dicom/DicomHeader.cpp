@@ -10,11 +10,13 @@
 #include <dcmtk/dcmdata/dcmetinf.h>
 #include <dcmtk/dcmdata/dcpixel.h>
 #include <dcmtk/dcmdata/dcpixseq.h>
+#include <dcmtk/dcmdata/dcstack.h>
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/dcmdata/dcxfer.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <new>
 
@@ -119,10 +121,27 @@ void checkTransferSyntax(const DcmXfer& xfer, PixelLayout& layout) {
     }
 }
 
-void checkJpeg2000Photometric(DcmItem& ds, const PixelLayout& layout, const DcmXfer& xfer) {
+// JPEG 2000 frames are decoded by GDCM, which parses the file again, itself.
+// Where the two parsers could disagree, GDCM is not handed the file: an
+// element of a non-standard VR (DCMTK reads a 2-byte length, GDCM a 4-byte
+// one, then allocates and zero-fills that: a 1 s timeout found by
+// fuzz_dicom_file), or a missing PhotometricInterpretation (GDCM asserts).
+void checkForGdcm(DcmItem& ds, const PixelLayout& layout, const DcmXfer& xfer) {
     const bool jpeg2000 = xfer.getXfer() == EXS_JPEG2000LosslessOnly || xfer.getXfer() == EXS_JPEG2000;
-    if (layout.encapsulated && jpeg2000 && getString(ds, DCM_PhotometricInterpretation).empty())
+    if (!layout.encapsulated || !jpeg2000)
+        return;
+    if (getString(ds, DCM_PhotometricInterpretation).empty())
         throw Reject{"PhotometricInterpretation is missing (JPEG 2000 needs it)"};
+    DcmStack stack;
+    while (ds.nextObject(stack, OFTrue).good()) {
+        const DcmEVR vr = stack.top()->ident();
+        if (vr == EVR_UNKNOWN || vr == EVR_UNKNOWN2B) {
+            char tag[16];
+            std::snprintf(tag, sizeof tag, "(%04X,%04X)", stack.top()->getGTag(), stack.top()->getETag());
+            throw Reject{std::string("element ") + tag + " has a non-standard VR, which the JPEG 2000 decoder " +
+                         "would read differently"};
+        }
+    }
 }
 
 // Never trust the header: the pixel data must be as long as the sizes say.
@@ -307,7 +326,7 @@ DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path, co
     h.transferSyntaxUid = xfer.getXferID();
     h.layout = readLayout(ds);
     checkTransferSyntax(xfer, h.layout);
-    checkJpeg2000Photometric(ds, h.layout, xfer);
+    checkForGdcm(ds, h.layout, xfer);
     if (prefix && h.layout.encapsulated)
         throw Reject{"compressed pixel data with a defined length"};
     if (prefix)
