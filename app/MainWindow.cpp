@@ -322,6 +322,13 @@ bool MainWindow::restoreFallback() {
         return false;
     m_scene = *m_fallback;
     m_fallback.reset();
+    showSceneInDocks();
+    m_controller->requestFrame(m_scene);
+    return true;
+}
+
+// The docks, the gaze driver and the ROI outline show m_scene.
+void MainWindow::showSceneInDocks() {
     if (const auto w = m_scene.tf.windowLevel())
         m_windowLevel->setWindow(*w);
     m_rendering->setScene(m_scene);
@@ -329,8 +336,6 @@ bool MainWindow::restoreFallback() {
     m_oversampling->setOversampling(m_scene.raysPerPixel, m_scene.stepFactor);
     m_gazeRoi->setRoi(m_scene.roi);
     showRoi();
-    m_controller->requestFrame(m_scene);
-    return true;
 }
 
 void MainWindow::showError(const QString& message) {
@@ -347,13 +352,7 @@ void MainWindow::setScene(Scene next) {
     next.viewportWidth = m_view->pixelSize().width();
     next.viewportHeight = m_view->pixelSize().height();
     m_scene = next;
-    if (const auto w = m_scene.tf.windowLevel())
-        m_windowLevel->setWindow(*w);
-    m_rendering->setScene(m_scene);
-    m_lens->setLens(m_scene.lensTf);
-    m_oversampling->setOversampling(m_scene.raysPerPixel, m_scene.stepFactor);
-    m_gazeRoi->setRoi(m_scene.roi);
-    showRoi();
+    showSceneInDocks();
     if (newVolume) {
         m_wantDefaultRoi = false;
         startLoad(m_scene.volume);

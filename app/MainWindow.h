@@ -74,6 +74,7 @@ class MainWindow : public QMainWindow {
     void startLoad(const QString& spec);
     void moveCamera(const std::function<void(Camera&)>& move);
     void fitSceneToVolume(const Volume& volume);
+    void showSceneInDocks();
     void buildDocks();
     void buildMenus();
     void connectView();

@@ -131,6 +131,8 @@ DataLocation metaImageData(const fs::path& header, std::string_view value, int64
     return where;
 }
 
+constexpr size_t MaxMetaImageLineBytes = 250;
+
 // MetaImage: "Key = Value" lines up to ElementDataFile, which must be last.
 DataLocation locateMetaImage(const fs::path& header) {
     const std::string text = headText(header);
@@ -138,6 +140,12 @@ DataLocation locateMetaImage(const fs::path& header) {
     bool binary = true; // every writer says BinaryData; only an explicit False is text
     int64_t headerSize = 0;
     for (auto line = nextLine(text, 0); line; line = nextLine(text, line->end)) {
+        // MetaIO copies keys and values into fixed 255-byte buffers with
+        // strcpy (an overflow, found by fuzz_volume_header): longer lines are
+        // refused before MetaIO sees them.
+        if (line->text.size() > MaxMetaImageLineBytes)
+            throw InputError(header.string() + ": a MetaImage header line is longer than " +
+                             std::to_string(MaxMetaImageLineBytes) + " bytes");
         const size_t equals = line->text.find('=');
         if (equals == std::string_view::npos)
             continue;

@@ -138,6 +138,25 @@ inline QByteArray ctImage(const ImageSpec& s) {
     return b.bytes();
 }
 
+// A DICOMDIR whose image records name these file IDs; items are written by
+// hand, since (FFFE,E000) has no VR.
+inline QByteArray dicomDirBytes(std::initializer_list<std::string> ids) {
+    DicomBytes b = DicomBytes::fileStart("1.2.840.10008.1.3.10", "1.2.840.10008.1.2.1");
+    QByteArray sequence;
+    for (const std::string& id : ids) {
+        DicomBytes item;
+        item.str(0x0004, 0x1430, "CS", "IMAGE");
+        item.str(0x0004, 0x1500, "CS", id.c_str());
+        const auto n = uint32_t(item.bytes().size());
+        sequence.append(QByteArray("\xFE\xFF\x00\xE0", 4));
+        for (int i = 0; i < 4; ++i)
+            sequence.append(char((n >> (8 * i)) & 0xff));
+        sequence.append(item.bytes());
+    }
+    b.header(0x0004, 0x1220, "SQ", uint32_t(sequence.size())).raw(sequence);
+    return b.bytes();
+}
+
 inline QByteArray words16(std::initializer_list<uint16_t> words) {
     QByteArray b;
     for (uint16_t w : words)

@@ -64,23 +64,8 @@ class TestDicomBadInput : public QObject {
                 return line.mid(6).trimmed().split(' ').front().toLongLong() * 1024;
         return 0;
     }
-    // A DICOMDIR whose records name these file IDs (items written by hand:
-    // (FFFE,E000) has no VR).
     QString writeDicomDir(const QString& dir, std::initializer_list<std::string> ids) {
-        DicomBytes b = DicomBytes::fileStart("1.2.840.10008.1.3.10", "1.2.840.10008.1.2.1");
-        QByteArray sequence;
-        for (const std::string& id : ids) {
-            DicomBytes item;
-            item.str(0x0004, 0x1430, "CS", "IMAGE");
-            item.str(0x0004, 0x1500, "CS", id.c_str());
-            const auto n = uint32_t(item.bytes().size());
-            sequence.append(QByteArray("\xFE\xFF\x00\xE0", 4));
-            for (int i = 0; i < 4; ++i)
-                sequence.append(char((n >> (8 * i)) & 0xff));
-            sequence.append(item.bytes());
-        }
-        b.header(0x0004, 0x1220, "SQ", uint32_t(sequence.size())).raw(sequence);
-        return save(b.bytes(), QFileInfo(dir).fileName() + "/DICOMDIR");
+        return save(dicomDirBytes(ids), QFileInfo(dir).fileName() + "/DICOMDIR");
     }
     static bool anyWarning(const std::vector<std::string>& warnings, const char* part) {
         return std::any_of(warnings.begin(), warnings.end(), [&](const std::string& w) { return contains(w, part); });

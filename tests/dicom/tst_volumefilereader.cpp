@@ -369,6 +369,15 @@ class TestVolumeFileReader : public QObject {
         verifyRefused(writeFile("cut.nii", bytes.left(bytes.size() - 2)), "only 118 B follow");
     }
 
+    // A 300-byte key overflowed MetaIO's 255-byte field buffer (strcpy;
+    // found by fuzz_volume_header): such lines are refused before MetaIO.
+    void overlongMetaImageLinesAreRefused() {
+        const QByteArray line = QByteArray(300, 'B') + " = 1\n";
+        verifyRefused(writeFile("long.mha", "ObjectType = Image\nNDims = 2\n" + line + "DimSize = 2 2\n"
+                                            "ElementType = MET_SHORT\nElementDataFile = LOCAL\n" + QByteArray(8, '\0')),
+                      "longer than 250 bytes");
+    }
+
     // A NaN in the NIfTI quaternion or sform reached VNL's SVD inside ITK,
     // which aborts the process (found by fuzz_volume_header): refused first.
     void niftiNonFiniteOrientationIsRefusedBeforeItk() {

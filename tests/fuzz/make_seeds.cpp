@@ -121,29 +121,12 @@ void badInputSeeds(const QString& out) {
     write(out, "load-fake-trailing-pixel-data.dcm", good + tail.bytes());
 }
 
-QByteArray dicomDir(std::initializer_list<const char*> ids) {
-    DicomBytes b = DicomBytes::fileStart("1.2.840.10008.1.3.10", "1.2.840.10008.1.2.1");
-    QByteArray sequence;
-    for (const char* id : ids) {
-        DicomBytes item;
-        item.str(0x0004, 0x1430, "CS", "IMAGE");
-        item.str(0x0004, 0x1500, "CS", id);
-        const auto n = uint32_t(item.bytes().size());
-        sequence.append(QByteArray("\xFE\xFF\x00\xE0", 4));
-        for (int i = 0; i < 4; ++i)
-            sequence.append(char((n >> (8 * i)) & 0xff));
-        sequence.append(item.bytes());
-    }
-    b.header(0x0004, 0x1220, "SQ", uint32_t(sequence.size())).raw(sequence);
-    return b.bytes();
-}
-
 void dicomDirSeeds(const QString& out) {
     // fuzz_dicomdir writes IMAGES/IMG_00000.dcm and IMG_00001.dcm beside the DICOMDIR.
-    write(out, "two-images", dicomDir({"IMAGES\\IMG_00000.dcm", "IMAGES\\IMG_00001.dcm"}));
-    write(out, "escapes", dicomDir({"..\\..\\etc\\passwd", "IMAGES\\..\\..\\x", "\\IMAGES"}));
-    write(out, "missing-and-long", dicomDir({"IMAGES\\NOPE", std::string(300, 'A').c_str()}));
-    write(out, "empty", dicomDir({}));
+    write(out, "two-images", dicomDirBytes({"IMAGES\\IMG_00000.dcm", "IMAGES\\IMG_00001.dcm"}));
+    write(out, "escapes", dicomDirBytes({"..\\..\\etc\\passwd", "IMAGES\\..\\..\\x", "\\IMAGES"}));
+    write(out, "missing-and-long", dicomDirBytes({"IMAGES\\NOPE", std::string(300, 'A')}));
+    write(out, "empty", dicomDirBytes({}));
 }
 
 } // namespace
