@@ -133,6 +133,19 @@ DataLocation metaImageData(const fs::path& header, std::string_view value, int64
 
 constexpr size_t MaxMetaImageLineBytes = 250;
 
+// MetaIO reads NDims values for every array field (and as many channels as
+// declared) one by one, even past the end of the header: a huge count
+// loops for minutes (a timeout found by fuzz_volume_header). Fovea reads
+// 2-D and 3-D single-channel images, so those counts are checked first.
+void checkMetaImageCount(const fs::path& header, const std::string& key, std::string_view value) {
+    const std::optional<int64_t> n = parseInteger(value);
+    const bool dims = key == "ndims";
+    if (!n || (dims ? (*n < 2 || *n > 3) : *n != 1))
+        throw InputError(header.string() + ": MetaImage " + (dims ? "NDims" : "ElementNumberOfChannels") + " " +
+                         std::string(value.substr(0, 20)) + " is not supported (" +
+                         (dims ? "2 or 3" : "1") + ")");
+}
+
 // MetaImage: "Key = Value" lines up to ElementDataFile, which must be last.
 DataLocation locateMetaImage(const fs::path& header) {
     const std::string text = headText(header);
@@ -157,6 +170,8 @@ DataLocation locateMetaImage(const fs::path& header) {
             binary = isTrue(value);
         else if (key == "headersize")
             headerSize = std::max<int64_t>(parseInteger(value).value_or(0), 0);
+        else if (key == "ndims" || key == "elementnumberofchannels")
+            checkMetaImageCount(header, key, value);
         else if (key == "elementdatafile")
             return metaImageData(header, value, int64_t(line->end), headerSize,
                                  compressed ? DataEncoding::Gzip

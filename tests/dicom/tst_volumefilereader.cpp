@@ -378,6 +378,16 @@ class TestVolumeFileReader : public QObject {
                       "longer than 250 bytes");
     }
 
+    // MetaIO read a huge NDims' worth of values for each array field, one by
+    // one past the end of the header (a fuzz timeout): refused first.
+    void metaImageCountsAreCheckedBeforeMetaIo() {
+        for (const char* line : {"NDims = 777777777777\n", "NDims = 4\n", "ElementNumberOfChannels = 1000000000\n"}) {
+            const QByteArray header = QByteArray("ObjectType = Image\n") + line +
+                                      "DimSize = 2 2 1\nElementType = MET_SHORT\nElementDataFile = LOCAL\n";
+            verifyRefused(writeFile("count.mha", header + QByteArray(8, '\0')), "is not supported");
+        }
+    }
+
     // A NaN in the NIfTI quaternion or sform reached VNL's SVD inside ITK,
     // which aborts the process (found by fuzz_volume_header): refused first.
     void niftiNonFiniteOrientationIsRefusedBeforeItk() {
