@@ -8,6 +8,9 @@ add_library(fovea_app STATIC
   VolumeLoader.h VolumeLoader.cpp
   CpuSceneRenderer.h CpuSceneRenderer.cpp
   ContextBudget.h ContextBudget.cpp
+  FramePlanner.h FramePlanner.cpp
+  HeadlessRenderer.h HeadlessRenderer.cpp
+  PoolHandOff.h PoolHandOff.cpp
   RenderController.h RenderController.cpp
   GazeRoiDriver.h GazeRoiDriver.cpp
   WidgetNames.h

@@ -5,7 +5,7 @@
 namespace fovea {
 
 CpuSceneRenderer::CpuSceneRenderer(std::shared_ptr<const Volume> volume)
-    : m_volume(std::move(volume)) {}
+    : m_tables(std::move(volume)) {}
 
 Camera defaultCamera(const Scene& scene, const Volume& volume) {
     double bounds[6];
@@ -17,7 +17,7 @@ Camera sceneCamera(const Scene& scene, const Volume& volume) {
     return scene.camera ? *scene.camera : defaultCamera(scene, volume);
 }
 
-Camera CpuSceneRenderer::cameraFor(const Scene& scene) const { return sceneCamera(scene, *m_volume); }
+Camera CpuSceneRenderer::cameraFor(const Scene& scene) const { return sceneCamera(scene, volume()); }
 
 RayCastSettings sceneSettings(const Scene& scene, const Volume& volume) {
     RayCastSettings s;
@@ -32,25 +32,17 @@ RayCastSettings sceneSettings(const Scene& scene, const Volume& volume) {
     return s;
 }
 
-const PreparedTransferFunction& CpuSceneRenderer::prepare(const TransferFunction& tf) {
-    if (!m_blocks)
-        m_blocks.emplace(*m_volume);
-    if (!m_prepared || m_preparedFor != tf) {
-        m_prepared = std::make_unique<PreparedTransferFunction>(tf, *m_volume, *m_blocks);
-        m_preparedFor = tf;
-    }
-    return *m_prepared;
-}
+const PreparedTransferFunction& CpuSceneRenderer::prepare(const TransferFunction& tf) { return m_tables.prepare(tf); }
 
 CpuSceneRenderer::Frame CpuSceneRenderer::render(const Scene& scene, const std::atomic<bool>* cancel) {
     Frame frame;
     frame.image = QImage(scene.viewportWidth, scene.viewportHeight, QImage::Format_RGBA8888);
     frame.image.fill(Qt::black);
     const PreparedTransferFunction& tf = prepare(scene.tf);
-    CpuRayCaster caster(*m_volume, *m_blocks);
+    CpuRayCaster caster(volume(), m_tables.blocks());
     frame.stats = caster.render(cameraFor(scene), scene.viewportWidth, scene.viewportHeight,
                                 {0, 0, scene.viewportWidth, scene.viewportHeight}, tf,
-                                sceneSettings(scene, *m_volume), frame.image.bits(), frame.image.bytesPerLine(),
+                                sceneSettings(scene, volume()), frame.image.bits(), frame.image.bytesPerLine(),
                                 cancel);
     return frame;
 }

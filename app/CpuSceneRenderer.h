@@ -1,8 +1,8 @@
 #pragma once
 
 #include "CpuRayCaster.h"
-#include "MinMaxBlocks.h"
 #include "Scene.h"
+#include "TransferFunctionCache.h"
 #include "Volume.h"
 
 #include <QImage>
@@ -28,7 +28,7 @@ class CpuSceneRenderer {
   public:
     explicit CpuSceneRenderer(std::shared_ptr<const Volume> volume);
 
-    const Volume& volume() const { return *m_volume; }
+    const Volume& volume() const { return m_tables.volume(); }
     // The scene's camera, or VTK's default camera reset on the volume.
     Camera cameraFor(const Scene& scene) const;
     // Builds the min/max blocks once, and the table and empty-space map when
@@ -42,10 +42,7 @@ class CpuSceneRenderer {
     Frame render(const Scene& scene, const std::atomic<bool>* cancel = nullptr);
 
   private:
-    std::shared_ptr<const Volume> m_volume;
-    std::optional<MinMaxBlocks> m_blocks; // built on first use, off the GUI thread
-    std::optional<TransferFunction> m_preparedFor;
-    std::unique_ptr<PreparedTransferFunction> m_prepared;
+    TransferFunctionCache m_tables;
 };
 
 } // namespace fovea

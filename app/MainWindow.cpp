@@ -202,6 +202,14 @@ void MainWindow::connectDocks() {
             [this](std::optional<double> mib) { updateScene([mib](Scene& s) { s.vramBudgetMiB = mib; }); });
     connect(m_rendering, &RenderingDock::keepFullResolutionChanged, m_controller,
             &RenderController::setKeepFullResolution);
+    // Refinement is a setting of the workstation, not of a scene (on unless turned off).
+    const bool refine = QSettings().value("render/progressiveRefinement", true).toBool();
+    m_rendering->setProgressiveRefinement(refine);
+    m_controller->setProgressiveRefinement(refine);
+    connect(m_rendering, &RenderingDock::progressiveRefinementChanged, this, [this](bool on) {
+        QSettings().setValue("render/progressiveRefinement", on);
+        m_controller->setProgressiveRefinement(on);
+    });
     connect(m_rendering, &RenderingDock::overlayChanged, this, [this](bool show) {
         if (show)
             m_view->setFullResolutionMask(m_controller->cache().heldMask());
@@ -417,6 +425,8 @@ void MainWindow::onFrameReady(const QImage& frame, const FrameTimes& times) {
     m_view->setFrame(frame);
     if (m_view->overlayVisible()) // the mask costs a pass over the view
         m_view->setFullResolutionMask(m_controller->cache().heldMask());
+    if (times.refinement)
+        return; // a tile of spare time: no frame rate, cost or gaze measurement
     m_performance->addFrame(times.contextMs, times.roiMs, times.roiFraction);
     if (std::isfinite(times.roiMs))
         m_oversampling->addMeasurement(m_scene.raysPerPixel, m_scene.stepFactor, times.roiMs, times.roiFraction);

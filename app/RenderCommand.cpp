@@ -4,6 +4,7 @@
 #include "ContextPass.h"
 #include "CpuSceneRenderer.h"
 #include "FullResolutionCache.h"
+#include "HeadlessRenderer.h"
 #include "Median.h"
 #include "Scene.h"
 #include "VolumeLoader.h"
@@ -16,6 +17,7 @@
 #include <QPainter>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <optional>
@@ -29,95 +31,50 @@ double elapsedMs(const QElapsedTimer& t) { return double(t.nsecsElapsed()) / 1e6
 struct RenderOptions {
     int frames = 1;
     bool overlay = false;
+    bool serial = false;
     std::optional<double> vramBudgetMiB;
 };
 
 // What `--json` reports; a part the mode does not have stays null.
 struct FrameReport {
     QImage image;
-    double msPrepare = 0, msTotal = 0;
-    std::optional<double> msContext, msRoi;
+    double msPrepare = 0;
+    std::vector<HeadlessTimes> frames;
     std::optional<ContextScale> context;
-    std::optional<int64_t> roiPixels, samples, skips;
+    std::optional<int64_t> roiPixels;
 
-    QJsonObject toJson(const Scene& scene, int frames, const QString& out) const {
+    // The median of one figure over the frames; null when the mode lacks it.
+    QJsonValue median(double HeadlessTimes::*part) const {
+        std::vector<double> values;
+        for (const HeadlessTimes& t : frames)
+            if (std::isfinite(t.*part))
+                values.push_back(t.*part);
+        return values.empty() ? QJsonValue(QJsonValue::Null) : QJsonValue(fovea::median(values));
+    }
+
+    QJsonObject toJson(const Scene& scene, int frameCount, const QString& out) const {
         auto orNull = [](const auto& v) { return v ? QJsonValue(double(*v)) : QJsonValue(QJsonValue::Null); };
         QJsonValue dims = QJsonValue::Null;
         if (context)
             dims = QJsonArray{qint64(context->dims.x), qint64(context->dims.y), qint64(context->dims.z)};
+        const bool cpuOnly = scene.mode == RenderMode::Cpu;
+        const RayCastStats& stats = frames.back().cpuStats;
         return {{"ms_prepare", msPrepare},
-                {"ms_total", msTotal},
-                {"ms_context", orNull(msContext)},
-                {"ms_roi", orNull(msRoi)},
+                {"ms_total", median(&HeadlessTimes::total)},
+                {"ms_context", median(&HeadlessTimes::context)},
+                {"ms_roi", median(&HeadlessTimes::roi)},
+                {"ms_compose", median(&HeadlessTimes::compose)},
+                {"overlap", median(&HeadlessTimes::overlap)},
                 {"scale_factor", context ? QJsonValue(context->factor) : QJsonValue(QJsonValue::Null)},
                 {"context_dims", dims},
                 {"roi_pixels", orNull(roiPixels)},
-                {"samples", orNull(samples)},
-                {"skips", orNull(skips)},
-                {"frames", frames},
+                {"samples", cpuOnly ? QJsonValue(double(stats.samples)) : QJsonValue(QJsonValue::Null)},
+                {"skips", cpuOnly ? QJsonValue(double(stats.skips)) : QJsonValue(QJsonValue::Null)},
+                {"frames", frameCount},
                 {"mode", renderModeName(scene.mode)},
                 {"out", QFileInfo(out).absoluteFilePath()}};
     }
 };
-
-FrameReport renderCpu(const Scene& scene, const LoadedVolume& loaded, const RenderOptions& options,
-                      QElapsedTimer& prepareTimer) {
-    CpuSceneRenderer renderer(loaded.volume);
-    renderer.prepare(scene.tf);
-    FrameReport report;
-    report.msPrepare = elapsedMs(prepareTimer);
-    std::vector<double> totals;
-    CpuSceneRenderer::Frame frame;
-    for (int i = 0; i < options.frames; ++i) {
-        QElapsedTimer frameTimer;
-        frameTimer.start();
-        frame = renderer.render(scene);
-        totals.push_back(elapsedMs(frameTimer));
-    }
-    report.image = frame.image;
-    report.msTotal = median(totals);
-    report.msRoi = report.msTotal;
-    report.roiPixels = int64_t(scene.viewportWidth) * scene.viewportHeight;
-    report.samples = frame.stats.samples;
-    report.skips = frame.stats.skips;
-    return report;
-}
-
-// The context pass over the whole view: one ray per pixel and the scene's
-// sample distance (oversampling is the CPU pass's, inside the ROI).
-RayCastSettings contextSettings(const Scene& scene, const Volume& volume) {
-    RayCastSettings s = sceneSettings(scene, volume);
-    s.raysPerPixel = 1;
-    s.stepFactor = 1;
-    return s;
-}
-
-FrameReport renderGpu(const Scene& scene, const LoadedVolume& loaded, const RenderOptions& options,
-                      QElapsedTimer& prepareTimer) {
-    OffscreenGl gl;
-    const GlLimits limits = queryGlLimits();
-    ContextPass pass(loaded.volume);
-    pass.build(sceneBudgetBytes(scene, limits, options.vramBudgetMiB), limits.maxTexture3D);
-    pass.setTransferFunction(scene.tf);
-    const Camera camera = sceneCamera(scene, *loaded.volume);
-    const RayCastSettings settings = contextSettings(scene, *loaded.volume);
-    pass.upload(settings);
-    // The driver compiles the shader for the GPU at its first draw: that is
-    // preparation, not frame time.
-    pass.render(camera, scene.viewportWidth, scene.viewportHeight, settings);
-    FrameReport report;
-    report.msPrepare = elapsedMs(prepareTimer);
-    std::vector<double> totals;
-    for (int i = 0; i < options.frames; ++i)
-        totals.push_back(pass.render(camera, scene.viewportWidth, scene.viewportHeight, settings));
-    for (const QString& w : pass.warnings())
-        printError("render", w);
-    report.image = pass.readFrame();
-    report.msTotal = median(totals);
-    report.msContext = report.msTotal;
-    report.context = pass.scale();
-    return report;
-}
 
 // The ROI outline and a green tint on the full-resolution pixels, as the
 // workstation's overlay draws them.
@@ -128,54 +85,38 @@ void drawOverlay(QImage& image, PixelRect roi) {
     painter.drawRect(QRectF(roi.x + 0.5, roi.y + 0.5, roi.width - 1, roi.height - 1));
 }
 
-// Both passes, one after the other (on llvmpipe the "GPU" is these same
-// cores, so running them side by side would only blur the split): the
-// context over the whole view, then the ROI at full resolution with the
-// lens TF when there is one, composed over it.
-FrameReport renderHybrid(const Scene& scene, const LoadedVolume& loaded, const RenderOptions& options,
+// Every mode goes through the workstation's frame: the planner, the CPU
+// job first and the GL pass beside it (--serial: after it), one compose.
+FrameReport renderFrames(const Scene& scene, const LoadedVolume& loaded, const RenderOptions& options,
                          QElapsedTimer& prepareTimer) {
-    OffscreenGl gl;
-    const GlLimits limits = queryGlLimits();
-    const Volume& volume = *loaded.volume;
-    ContextPass pass(loaded.volume);
-    pass.build(sceneBudgetBytes(scene, limits, options.vramBudgetMiB), limits.maxTexture3D);
-    pass.setTransferFunction(scene.tf);
-    const Camera camera = sceneCamera(scene, volume);
-    const RayCastSettings gpuSettings = contextSettings(scene, volume);
-    const int w = scene.viewportWidth, h = scene.viewportHeight;
-    pass.render(camera, w, h, gpuSettings); // upload and shader compile: preparation
-    const MinMaxBlocks blocks(volume);
-    const PreparedTransferFunction roiTf(scene.lensTf.value_or(scene.tf), volume, blocks);
-    const PixelRect roi = scene.roi ? clipToView(*scene.roi, w, h) : PixelRect{};
+    std::optional<OffscreenGl> gl;
+    GlLimits limits;
+    if (scene.mode != RenderMode::Cpu) {
+        gl.emplace();
+        limits = queryGlLimits();
+    }
+    HeadlessRenderer renderer(loaded.volume, limits, options.vramBudgetMiB);
+    renderer.prepare(scene);
     FrameReport report;
     report.msPrepare = elapsedMs(prepareTimer);
-
-    std::vector<double> totals, contexts, rois;
-    std::vector<uint8_t> full(size_t(w) * size_t(h) * 4);
     for (int i = 0; i < options.frames; ++i) {
-        QElapsedTimer frameTimer;
-        frameTimer.start();
-        contexts.push_back(pass.render(camera, w, h, gpuSettings));
-        report.image = pass.readFrame();
-        QElapsedTimer roiTimer;
-        roiTimer.start();
-        CpuRayCaster(volume, blocks).render(camera, w, h, roi, roiTf, sceneSettings(scene, volume), full.data(),
-                                            int64_t(w) * 4);
-        for (int y = roi.y; y < roi.y + roi.height; ++y)
-            std::memcpy(report.image.scanLine(y) + size_t(roi.x) * 4, &full[(size_t(y) * size_t(w) + size_t(roi.x)) * 4],
-                        size_t(roi.width) * 4);
-        rois.push_back(elapsedMs(roiTimer));
-        totals.push_back(elapsedMs(frameTimer));
+        HeadlessTimes times;
+        report.image = renderer.render(scene, !options.serial, &times);
+        report.frames.push_back(times);
     }
-    for (const QString& warning : pass.warnings())
-        printError("render", warning);
-    if (options.overlay && roi.area() > 0)
+    const int w = scene.viewportWidth, h = scene.viewportHeight;
+    if (const ContextPass* pass = renderer.contextPass()) {
+        for (const QString& warning : pass->warnings())
+            printError("render", warning);
+        report.context = pass->scale();
+    }
+    if (scene.mode == RenderMode::Cpu)
+        report.roiPixels = int64_t(w) * h;
+    else if (scene.mode == RenderMode::Hybrid)
+        report.roiPixels = scene.roi ? clipToView(*scene.roi, w, h).area() : 0;
+    const PixelRect roi = scene.roi ? clipToView(*scene.roi, w, h) : PixelRect{};
+    if (options.overlay && scene.mode == RenderMode::Hybrid && roi.area() > 0)
         drawOverlay(report.image, roi);
-    report.msTotal = median(totals);
-    report.msContext = median(contexts);
-    report.msRoi = median(rois);
-    report.roiPixels = roi.area();
-    report.context = pass.scale();
     return report;
 }
 
@@ -186,6 +127,7 @@ int parseOptions(QCommandLineParser& parser, const QStringList& args, RenderOpti
                        {"json", "Print timings and frame facts as one JSON object."},
                        {"frames", "Render the frame N times and report medians.", "N", "1"},
                        {"overlay", "Draw the ROI outline and full-resolution overlay."},
+                       {"serial", "Run the GPU pass before the CPU pass instead of beside it (the baseline)."},
                        {"vram-budget", "GPU memory for the context volume, overriding the scene.", "MiB"}});
     if (const int code = parseSubcommand(parser, "render", args, 1); code >= 0)
         return code;
@@ -194,6 +136,7 @@ int parseOptions(QCommandLineParser& parser, const QStringList& args, RenderOpti
         return ExitUsage;
     }
     options.overlay = parser.isSet("overlay");
+    options.serial = parser.isSet("serial");
     bool ok = false;
     options.frames = parser.value("frames").toInt(&ok);
     if (!ok || options.frames < 1 || options.frames > 10000) {
@@ -231,9 +174,7 @@ int runRenderCommand(const QStringList& args) {
         for (const QString& w : loaded.warnings)
             printError("render", w);
         checkSceneForVolume(scene, *loaded.volume);
-        const FrameReport report = scene.mode == RenderMode::Cpu   ? renderCpu(scene, loaded, options, prepareTimer)
-                                   : scene.mode == RenderMode::Gpu ? renderGpu(scene, loaded, options, prepareTimer)
-                                                                   : renderHybrid(scene, loaded, options, prepareTimer);
+        const FrameReport report = renderFrames(scene, loaded, options, prepareTimer);
         const QString outPath = parser.value("out");
         if (!report.image.convertToFormat(QImage::Format_RGB888).save(outPath, "PNG")) {
             printError("render", QStringLiteral("cannot write %1").arg(outPath));

@@ -1,128 +1,100 @@
 #include "RenderController.h"
 
-#include "ContextBudget.h"
 #include "CpuSceneRenderer.h"
+#include "TransferFunctionCache.h"
 
-#include <QtConcurrent/QtConcurrentRun>
-
+#include <algorithm>
 #include <cmath>
 
 namespace fovea {
 namespace {
 
 constexpr size_t HistoryLength = 240;
-constexpr double InteractiveTargetMs = 80; // CPU-only drags aim for about 12 fps
+constexpr int FencePollMs = 1;
+constexpr qint64 RefinementFrameMs = 33; // refinement tiles show at about 30 fps
+constexpr uint64_t OneSecondNs = 1'000'000'000;
+constexpr int DefaultMaxTexture3D = 2048;
 
-QImage filled(int width, int height, Rgb background) {
-    QImage image(width, height, QImage::Format_RGBA8888);
-    image.fill(QColor::fromRgbF(float(background.r), float(background.g), float(background.b)));
-    return image;
-}
-
-bool sameView(const Scene& a, const Scene& b) {
-    const bool cpuOnly = a.mode == RenderMode::Cpu;
-    return a.volume == b.volume && a.viewportWidth == b.viewportWidth && a.viewportHeight == b.viewportHeight &&
-           a.camera == b.camera && a.tf == b.tf && a.mode == b.mode && a.sampleDistance == b.sampleDistance &&
-           a.opacityUnitDistance == b.opacityUnitDistance && a.background == b.background &&
-           a.vramBudgetMiB == b.vramBudgetMiB &&
-           // In CPU-only mode oversampling applies to the whole view.
-           (!cpuOnly || (a.raysPerPixel == b.raysPerPixel && a.stepFactor == b.stepFactor));
-}
-
-bool sameLens(const Scene& a, const Scene& b) {
-    return a.lensTf == b.lensTf && a.raysPerPixel == b.raysPerPixel && a.stepFactor == b.stepFactor;
-}
+double msSince(const QElapsedTimer& t) { return double(t.nsecsElapsed()) / 1e6; }
 
 } // namespace
 
-// The CPU pass's per-volume and per-TF state, used by one job at a time.
-struct RenderController::CpuState {
-    explicit CpuState(std::shared_ptr<const Volume> v) : volume(std::move(v)) {}
-    std::shared_ptr<const Volume> volume;
-    std::optional<MinMaxBlocks> blocks;
-    struct Prepared {
-        std::optional<TransferFunction> tf;
-        std::unique_ptr<PreparedTransferFunction> table;
-    } primary, lens;
-
-    const PreparedTransferFunction& prepare(Prepared& slot, const TransferFunction& tf) {
-        if (!blocks)
-            blocks.emplace(*volume);
-        if (!slot.table || slot.tf != tf) {
-            slot.table = std::make_unique<PreparedTransferFunction>(tf, *volume, *blocks);
-            slot.tf = tf;
-        }
-        return *slot.table;
-    }
-};
-
 struct RenderController::CpuJob {
     Scene scene;
-    std::vector<PixelRect> rects;
-    RayCastSettings settings;
-    bool lens = false, coarse = false;
+    CpuWork work;
+    QElapsedTimer frameWall; // the frame's clock, read on the pool thread
+    std::function<void()> startHook;
 };
 
 struct RenderController::CpuResult {
     CpuJob job;
     std::vector<uint8_t> rgba; // view-sized
-    double ms = 0;
+    double ms = 0, startMs = 0, endMs = 0;
     int64_t pixels = 0;
     bool cancelled = false;
     QString error; // what stopped the job, for renderError; its pixels are not used
-    FrameTimes times;
 };
 
 RenderController::RenderController(QObject* parent) : QObject(parent) {
-    connect(&m_cpuWatcher, &QFutureWatcher<std::shared_ptr<CpuResult>>::finished, this,
-            &RenderController::onCpuFinished);
-    connect(&m_contextWatcher, &QFutureWatcher<bool>::finished, this, [this] {
-        m_contextBuilding = false;
-        m_contextBuilt = m_contextWatcher.result();
-        if (!m_contextBuilt || !m_latest)
-            return;
-        const ContextScale s = m_context->scale();
-        emit contextReady(s.factor, s.dims, m_glRenderer);
-        m_shown.reset(); // the context image is new: everything is stale
-        requestFrame(*m_latest);
-    });
+    m_fencePoll.setInterval(FencePollMs);
+    connect(&m_fencePoll, &QTimer::timeout, this, &RenderController::pollContext);
 }
 
 RenderController::~RenderController() {
-    if (m_cancel)
-        m_cancel->store(true);
-    m_cpuWatcher.waitForFinished();
-    m_contextWatcher.waitForFinished();
+    stopAll();
     if (m_context && m_gl)
         m_gl->runInContext([this] { m_context.reset(); });
 }
 
-void RenderController::setVolume(std::shared_ptr<const Volume> volume) {
+void RenderController::stopAll() {
     if (m_cancel)
         m_cancel->store(true);
-    m_cpuWatcher.waitForFinished();
-    m_contextWatcher.waitForFinished();
+    if (m_buildCancel)
+        m_buildCancel->store(true);
+    m_cpuPool.wait();
+    m_buildPool.wait();
+    ++m_cpuGeneration; // their queued ends are ignored
+    ++m_buildGeneration;
+    m_cpuInFlight = m_contextBuilding = false;
+    if (m_frame.contextPending && m_context && m_gl)
+        m_gl->runInContext([this] {
+            try {
+                m_context->finished(OneSecondNs);
+            } catch (const std::exception&) { // the frame is dropped either way
+            }
+        });
+    m_fencePoll.stop();
+    m_frame = {};
+    m_pending.reset();
+}
+
+void RenderController::setVolume(std::shared_ptr<const Volume> volume) {
+    stopAll();
     if (m_context && m_gl)
         m_gl->runInContext([this] { m_context.reset(); });
     m_context.reset();
     m_volume = std::move(volume);
-    m_cpu = std::make_shared<CpuState>(m_volume);
+    m_tables = std::make_shared<TransferFunctionCache>(m_volume);
     m_contextBuilt = false;
-    m_builtBudgetMiB.reset();
-    m_shown.reset();
+    m_builtBudget.reset();
     m_latest.reset();
-    m_pending.reset();
     m_cpuPixelsTotal = 0;
+    m_refinedTiles = 0;
     m_history.clear();
+    m_glLimits = {};
     if (m_gl)
-        m_gl->runInContext([this] {
-            const GlLimits limits = queryGlLimits();
-            m_maxTexture3D = limits.maxTexture3D;
-            m_glRenderer = limits.renderer;
-        });
+        m_gl->runInContext([this] { m_glLimits = queryGlLimits(); });
+    if (m_glLimits.maxTexture3D <= 0)
+        m_glLimits.maxTexture3D = DefaultMaxTexture3D;
+    m_planner = std::make_unique<FramePlanner>(m_volume, m_glLimits);
 }
 
 Camera RenderController::defaultCamera(const Scene& scene) const { return fovea::defaultCamera(scene, *m_volume); }
+
+const FullResolutionCache& RenderController::cache() const {
+    static const FullResolutionCache empty;
+    return m_planner ? m_planner->cache() : empty;
+}
 
 std::optional<ContextScale> RenderController::contextScale() const {
     if (!m_contextBuilt || !m_context)
@@ -130,197 +102,266 @@ std::optional<ContextScale> RenderController::contextScale() const {
     return m_context->scale();
 }
 
+bool RenderController::isBusy() const { return m_frame.active || m_cpuInFlight || m_contextBuilding; }
+
+PlanOptions RenderController::planOptions() const {
+    PlanOptions o;
+    o.interacting = m_interacting;
+    o.keepFullResolution = m_keepFullResolution;
+    o.lastFullCpuMs = m_lastFullCpuMs;
+    return o;
+}
+
 void RenderController::setKeepFullResolution(bool keep) {
     m_keepFullResolution = keep;
-    if (!keep && m_latest) {
-        m_shown.reset();
+    if (keep || !m_latest)
+        return;
+    if (m_frame.active) {
+        m_restartView = true;
+        m_pending = m_latest;
+    } else {
+        m_planner->forgetShown();
         requestFrame(*m_latest);
     }
+}
+
+void RenderController::setProgressiveRefinement(bool on) {
+    m_refine = on;
+    if (on && m_planner && !m_frame.active && !m_pending)
+        continueAfterFrame();
 }
 
 void RenderController::setInteracting(bool interacting) {
     if (interacting == m_interacting)
         return;
     m_interacting = interacting;
-    if (!interacting && m_latest && m_latest->mode == RenderMode::Cpu)
+    if (interacting || !m_latest)
+        return;
+    if (m_latest->mode == RenderMode::Cpu)
         requestFrame(*m_latest); // the drag is over: full quality
+    else if (!m_frame.active && !m_pending)
+        continueAfterFrame(); // and refinement goes on
 }
 
-bool RenderController::lensActive(const Scene& scene) const {
-    return scene.mode == RenderMode::Hybrid && scene.lensTf && scene.roi;
+void RenderController::requestFrame(const Scene& scene) {
+    if (!m_planner || scene.viewportWidth < 1 || scene.viewportHeight < 1)
+        return;
+    m_latest = scene;
+    if (m_frame.active || m_cpuInFlight) {
+        // Work for another view, sampling or lens is stale; a moved ROI lets
+        // the job finish, since its pixels stay valid for the cache.
+        const std::optional<Scene>& shown = m_planner->shown();
+        const bool stale = !shown || Staleness::between(FrameKeys::of(*shown), FrameKeys::of(scene)).pixels();
+        if (stale && m_cancel)
+            m_cancel->store(true);
+        m_pending = scene;
+        return;
+    }
+    startFrame(scene);
 }
 
-void RenderController::startContextBuild(double budgetMiB) {
-    m_contextWatcher.waitForFinished();
+void RenderController::startFrame(const Scene& scene) {
+    const FramePlan plan = m_planner->plan(scene, planOptions());
+    m_frame = {};
+    m_frame.active = true;
+    m_frame.wall.start();
+    m_frame.times.roiFraction = plan.roiFraction;
+    m_frame.waitForCpu = plan.waitForCpu;
+    bool contextReady = false;
+    if (plan.contextPass && m_gl) {
+        if (!m_builtBudget || *m_builtBudget != plan.contextBudgetBytes)
+            startContextBuild(plan.contextBudgetBytes); // the context shows once it is built
+        else
+            contextReady = m_contextBuilt;
+    }
+    // The serial baseline waits for the GL pass before the CPU starts; the
+    // concurrent frame starts the CPU first, since it needs nothing from the GPU.
+    if (contextReady && !m_concurrent && issueContext(plan))
+        while (!takeContext(OneSecondNs)) {
+        }
+    if (!plan.cpu.rects.empty())
+        startCpu(scene, plan.cpu);
+    if (contextReady && m_concurrent && issueContext(plan))
+        m_fencePoll.start();
+    finishFrameIfDone();
+}
+
+void RenderController::startContextBuild(int64_t budgetBytes) {
+    if (m_buildCancel)
+        m_buildCancel->store(true);
+    m_buildPool.wait();
+    ++m_buildGeneration;
     if (m_context && m_gl)
         m_gl->runInContext([this] { m_context->contextLost(); }); // its GL copy is about to change
     if (!m_context)
         m_context = std::make_unique<ContextPass>(m_volume);
     m_contextBuilt = false;
-    m_builtBudgetMiB = budgetMiB;
-    ContextPass* pass = m_context.get();
-    const int64_t bytes = int64_t(budgetMiB * double(1 << 20));
-    const int maxTexture = m_maxTexture3D;
+    m_builtBudget = budgetBytes;
     m_contextBuilding = true;
-    // Progress crosses to the GUI thread as a queued signal.
+    m_buildCancel = std::make_shared<std::atomic<bool>>(false);
+    ContextPass* pass = m_context.get();
+    const int maxTexture = m_glLimits.maxTexture3D;
+    auto cancel = m_buildCancel;
+    // Progress crosses to the GUI thread as a queued call; the destructor
+    // waits for the build, so `this` outlives every one of them.
     auto progress = [this](double done) {
         QMetaObject::invokeMethod(this, [this, done] { emit contextProgress(done); }, Qt::QueuedConnection);
     };
-    m_contextWatcher.setFuture(QtConcurrent::run([pass, bytes, maxTexture, progress] {
-        try {
-            return pass->build(bytes, maxTexture, nullptr, progress);
-        } catch (...) { // nothing may escape a pool thread; the context then stays unbuilt
-            return false;
-        }
-    }));
+    struct Outcome {
+        bool built = false;
+        QString error;
+    };
+    auto outcome = std::make_shared<Outcome>();
+    const int generation = m_buildGeneration;
+    m_buildPool.start(
+        [pass, budgetBytes, maxTexture, cancel, progress, outcome] {
+            // Nothing may escape a pool thread: a failure becomes the outcome's error.
+            try {
+                outcome->built = pass->build(budgetBytes, maxTexture, cancel.get(), progress);
+            } catch (const std::bad_alloc&) {
+                outcome->error = tr("out of memory");
+            } catch (const std::exception& e) {
+                outcome->error = QString::fromUtf8(e.what());
+            } catch (...) {
+                outcome->error = tr("an unknown error");
+            }
+        },
+        [this, generation, outcome] {
+            if (generation == m_buildGeneration)
+                onContextBuilt(outcome->built, outcome->error);
+        });
 }
 
-void RenderController::renderContext(const Scene& scene, FrameTimes& times) {
-    m_contextImage = filled(scene.viewportWidth, scene.viewportHeight, scene.background);
-    if (scene.mode == RenderMode::Cpu || !m_gl)
+void RenderController::onContextBuilt(bool built, const QString& error) {
+    m_contextBuilding = false;
+    m_contextBuilt = built && error.isEmpty();
+    if (!error.isEmpty())
+        emit renderError(tr("The context volume for the GPU could not be built: %1").arg(error));
+    if (!m_contextBuilt) {
+        emitIdleIfDone();
         return;
-    GlLimits limits;
-    limits.maxTexture3D = m_maxTexture3D;
-    const double budgetMiB = double(sceneBudgetBytes(scene, limits)) / double(1 << 20);
-    if (!m_builtBudgetMiB || *m_builtBudgetMiB != budgetMiB) {
-        startContextBuild(budgetMiB);
-        return; // the context shows once it is built
     }
-    if (!m_contextBuilt)
+    const ContextScale s = m_context->scale();
+    emit contextReady(s.factor, s.dims, m_glLimits.renderer);
+    if (!m_latest) {
+        emitIdleIfDone();
         return;
-    RayCastSettings settings = sceneSettings(scene, *m_volume);
-    settings.raysPerPixel = 1;
-    settings.stepFactor = 1;
+    }
+    // The context image is new: everything is stale.
+    if (m_frame.active) {
+        m_restartView = true;
+        m_pending = m_latest;
+    } else {
+        m_planner->forgetShown();
+        requestFrame(*m_latest);
+    }
+}
+
+bool RenderController::issueContext(const FramePlan& plan) {
+    const Scene& scene = *m_planner->shown();
     const Camera camera = sceneCamera(scene, *m_volume);
     QString error;
     const bool ran = m_gl->runInContext([&] {
         try {
             m_context->setTransferFunction(scene.tf);
-            times.contextMs = m_context->render(camera, scene.viewportWidth, scene.viewportHeight, settings);
-            m_contextImage = m_context->readFrame();
+            m_context->issue(camera, scene.viewportWidth, scene.viewportHeight, plan.contextSettings);
         } catch (const std::exception& e) {
             error = QString::fromUtf8(e.what());
         }
     });
     if (!ran)
         error = tr("no OpenGL context for the GPU pass");
-    if (!error.isEmpty())
+    if (!error.isEmpty()) {
         emit renderError(error);
-}
-
-std::vector<PixelRect> RenderController::cpuRects(const Scene& scene) const {
-    const PixelRect whole{0, 0, scene.viewportWidth, scene.viewportHeight};
-    switch (scene.mode) {
-    case RenderMode::Gpu:
-        return {};
-    case RenderMode::Cpu:
-        return m_interacting ? std::vector<PixelRect>{whole} : m_cache.missing(whole);
-    case RenderMode::Hybrid:
-        if (!scene.roi)
-            return {};
-        return lensActive(scene) ? m_lensCache.missing(*scene.roi) : m_cache.missing(*scene.roi);
+        return false;
     }
-    return {};
+    m_frame.contextPending = true;
+    m_frame.contextStartMs = msSince(m_frame.wall);
+    return true;
 }
 
-RayCastSettings RenderController::cpuSettings(const Scene& scene) const {
-    RayCastSettings s = sceneSettings(scene, *m_volume);
-    if (scene.mode == RenderMode::Cpu && m_interacting) {
-        // Coarser while dragging, by as much as the last full frame needs to
-        // hold about InteractiveTargetMs.
-        const double factor = std::clamp(std::ceil(m_lastFullCpuMs / InteractiveTargetMs), 1.0, 4.0);
-        s.sampleDistance *= factor;
-        s.raysPerPixel = 1;
-        s.stepFactor = 1;
-    }
-    return s;
+bool RenderController::takeContext(uint64_t timeoutNs) {
+    bool done = false;
+    QImage image;
+    double ms = 0;
+    QString error;
+    const bool ran = m_gl->runInContext([&] {
+        try {
+            done = m_context->finished(timeoutNs);
+            if (done) {
+                image = m_context->readFrame();
+                ms = m_context->lastFrameMs();
+            }
+        } catch (const std::exception& e) {
+            error = QString::fromUtf8(e.what());
+        }
+    });
+    if (!ran)
+        error = tr("the OpenGL context went away during the GPU pass");
+    if (!done && error.isEmpty())
+        return false;
+    m_fencePoll.stop();
+    m_frame.contextPending = false;
+    m_frame.contextEndMs = msSince(m_frame.wall);
+    m_frame.times.contextMs = ms;
+    if (error.isEmpty())
+        m_planner->setContextImage(image);
+    else
+        emit renderError(error);
+    emit contextPassFinished();
+    return true;
 }
 
-void RenderController::requestFrame(const Scene& scene) {
-    if (!m_volume || scene.viewportWidth < 1 || scene.viewportHeight < 1)
-        return;
-    m_latest = scene;
-    if (m_cpuInFlight) {
-        // Work for another view or lens is stale; a moved ROI lets the job
-        // finish, since its pixels stay valid for the cache.
-        if (m_shown && (!sameView(*m_shown, scene) || !sameLens(*m_shown, scene)))
-            m_cancel->store(true);
-        m_pending = scene;
-        return;
-    }
-    FrameTimes times;
-    const bool viewStale = !m_shown || !sameView(*m_shown, scene);
-    if (viewStale) {
-        m_cache.reset(scene.viewportWidth, scene.viewportHeight);
-        m_lensCache.reset(scene.viewportWidth, scene.viewportHeight);
-        renderContext(scene, times);
-    } else if (!sameLens(*m_shown, scene)) {
-        m_lensCache.reset(scene.viewportWidth, scene.viewportHeight);
-        if (scene.roi && !scene.lensTf)
-            m_cache.forget(*scene.roi); // oversampling changed: the ROI again
-    }
-    if (!m_keepFullResolution && m_shown && m_shown->roi != scene.roi)
-        m_cache.reset(scene.viewportWidth, scene.viewportHeight);
-    m_shown = scene;
-    const int64_t viewPixels = int64_t(scene.viewportWidth) * scene.viewportHeight;
-    times.roiFraction = scene.mode == RenderMode::Cpu ? 1.0
-                        : scene.roi && scene.mode == RenderMode::Hybrid
-                            ? double(clipToView(*scene.roi, scene.viewportWidth, scene.viewportHeight).area()) /
-                                  double(viewPixels)
-                            : 0.0;
-    // CPU-only frames show when the CPU is done: an empty frame in between
-    // would flicker. The other modes show the new context at once.
-    if (scene.mode != RenderMode::Cpu || cpuRects(scene).empty())
-        compose(scene, times);
-    startCpu(scene, times);
-    emitIdleIfDone();
+void RenderController::pollContext() {
+    if (m_frame.contextPending && takeContext(0))
+        finishFrameIfDone();
 }
 
-void RenderController::emitIdleIfDone() {
-    if (!isBusy() && !m_pending)
-        emit idle();
-}
-
-void RenderController::startCpu(const Scene& scene, FrameTimes times) {
-    CpuJob job{scene, cpuRects(scene), cpuSettings(scene), lensActive(scene),
-               scene.mode == RenderMode::Cpu && m_interacting};
-    if (job.rects.empty())
-        return;
+void RenderController::startCpu(const Scene& scene, const CpuWork& work) {
+    auto job = std::make_shared<CpuJob>(CpuJob{scene, work, m_frame.wall, m_cpuStartHook});
     m_cancel = std::make_shared<std::atomic<bool>>(false);
     auto cancel = m_cancel;
-    auto state = m_cpu;
+    auto tables = m_tables;
+    auto result = std::make_shared<CpuResult>();
     m_cpuInFlight = true;
-    m_cpuWatcher.setFuture(QtConcurrent::run([state, job, cancel, times]() {
-        auto result = std::make_shared<CpuResult>();
-        result->job = job;
-        result->times = times;
-        // Nothing may escape a pool thread: a failure becomes the result's error.
-        try {
-            renderCpuJob(*state, job, *cancel, *result);
-        } catch (const std::bad_alloc&) {
-            result->error = tr("The CPU pass ran out of memory");
-        } catch (const std::exception& e) {
-            result->error = tr("The CPU pass failed: %1").arg(QString::fromUtf8(e.what()));
-        } catch (...) {
-            result->error = tr("The CPU pass failed");
-        }
-        return result;
-    }));
+    m_frame.cpuPending = true;
+    const int generation = ++m_cpuGeneration;
+    m_cpuPool.start(
+        [job, cancel, tables, result] {
+            result->job = *job;
+            // Nothing may escape a pool thread: a failure becomes the result's error.
+            try {
+                renderCpuJob(*tables, *job, *cancel, *result);
+            } catch (const std::bad_alloc&) {
+                result->error = tr("The CPU pass ran out of memory");
+            } catch (const std::exception& e) {
+                result->error = tr("The CPU pass failed: %1").arg(QString::fromUtf8(e.what()));
+            } catch (...) {
+                result->error = tr("The CPU pass failed");
+            }
+        },
+        [this, generation, result] {
+            if (generation == m_cpuGeneration)
+                onCpuFinished(result);
+        });
 }
 
-void RenderController::renderCpuJob(CpuState& state, const CpuJob& job, const std::atomic<bool>& cancel,
+void RenderController::renderCpuJob(TransferFunctionCache& tables, const CpuJob& job, const std::atomic<bool>& cancel,
                                     CpuResult& result) {
+    if (job.startHook)
+        job.startHook();
+    result.startMs = msSince(job.frameWall);
     QElapsedTimer timer;
     timer.start();
     const Scene& s = job.scene;
-    const PreparedTransferFunction& tf = state.prepare(job.lens ? state.lens : state.primary, job.lens ? *s.lensTf : s.tf);
+    const PreparedTransferFunction& tf = tables.prepare(job.work.lens ? *s.lensTf : s.tf);
     const int w = s.viewportWidth, h = s.viewportHeight;
     result.rgba.assign(size_t(w) * size_t(h) * 4, 0);
-    const Camera camera = sceneCamera(s, *state.volume);
-    CpuRayCaster caster(*state.volume, *state.blocks);
-    for (const PixelRect& r : job.rects) {
+    const Camera camera = sceneCamera(s, tables.volume());
+    CpuRayCaster caster(tables.volume(), tables.blocks());
+    for (const PixelRect& r : job.work.rects) {
         const RayCastStats stats =
-            caster.render(camera, w, h, r, tf, job.settings, result.rgba.data(), int64_t(w) * 4, &cancel);
+            caster.render(camera, w, h, r, tf, job.work.settings, result.rgba.data(), int64_t(w) * 4, &cancel);
         result.pixels += r.area();
         if (stats.cancelled || cancel.load()) {
             result.cancelled = true;
@@ -328,73 +369,98 @@ void RenderController::renderCpuJob(CpuState& state, const CpuJob& job, const st
         }
     }
     result.ms = double(timer.nsecsElapsed()) / 1e6;
+    result.endMs = msSince(job.frameWall);
 }
 
-void RenderController::onCpuFinished() {
+void RenderController::onCpuFinished(const std::shared_ptr<CpuResult>& result) {
     m_cpuInFlight = false;
-    const std::shared_ptr<CpuResult> result = m_cpuWatcher.result();
+    m_frame.cpuPending = false;
+    m_frame.cpuStartMs = result->startMs;
+    m_frame.cpuEndMs = result->endMs;
     const CpuJob& job = result->job;
     if (!result->error.isEmpty()) {
         // Reported once; the same request is not retried (it would fail
-        // again), only a newer one.
+        // again), only a newer one, and refinement waits for it.
         emit renderError(result->error);
-        if (m_pending) {
-            const Scene next = *m_pending;
-            m_pending.reset();
-            requestFrame(next);
-        } else {
-            emitIdleIfDone();
-        }
-        return;
-    }
-    const bool current = m_shown && sameView(*m_shown, job.scene) && sameLens(*m_shown, job.scene);
-    if (!result->cancelled && current) {
-        m_cpuPixelsTotal += result->pixels;
-        FrameTimes times = result->times;
-        times.roiMs = result->ms;
-        times.cpuPixels = result->pixels;
+        m_refineHalted = true;
+    } else if (!result->cancelled && m_planner->isCurrent(job.scene)) {
         const int64_t stride = int64_t(job.scene.viewportWidth) * 4;
-        if (job.coarse) {
-            m_lastCoarse = QImage(result->rgba.data(), job.scene.viewportWidth, job.scene.viewportHeight,
-                                  QImage::Format_RGBA8888)
-                               .copy();
+        m_planner->store(job.work, result->rgba.data(), stride);
+        m_cpuPixelsTotal += result->pixels;
+        m_frame.cpuStored = true;
+        if (job.work.kind == CpuWork::Kind::Refinement) {
+            ++m_refinedTiles;
         } else {
-            m_lastCoarse = QImage();
-            if (job.scene.mode == RenderMode::Cpu)
+            m_frame.times.roiMs = result->ms;
+            m_frame.times.cpuPixels = result->pixels;
+            if (job.scene.mode == RenderMode::Cpu && job.work.kind == CpuWork::Kind::Roi)
                 m_lastFullCpuMs = result->ms;
-            for (const PixelRect& r : job.rects)
-                (job.lens ? m_lensCache : m_cache).store(result->rgba.data(), stride, r);
         }
-        if (!m_pending)
-            compose(*m_shown, times);
     }
+    finishFrameIfDone();
+}
+
+void RenderController::finishFrameIfDone() {
+    if (!m_frame.active || m_frame.contextPending || m_frame.cpuPending)
+        return;
+    bool show = true;
+    if (m_frame.times.refinement)
+        show = m_frame.cpuStored && (m_planner->complete() || !m_sinceRefinementFrame.isValid() ||
+                                     m_sinceRefinementFrame.elapsed() >= RefinementFrameMs);
+    else if (m_frame.waitForCpu)
+        show = m_frame.cpuStored; // a CPU-only frame without its pixels would flicker
+    if (show) {
+        FrameTimes& times = m_frame.times;
+        QElapsedTimer composeTimer;
+        composeTimer.start();
+        const QImage frame = m_planner->compose();
+        times.composeMs = msSince(composeTimer);
+        times.totalMs = msSince(m_frame.wall);
+        if (std::isfinite(times.contextMs) && m_frame.cpuEndMs > 0)
+            times.overlapMs = std::max(0.0, std::min(m_frame.contextEndMs, m_frame.cpuEndMs) -
+                                                std::max(m_frame.contextStartMs, m_frame.cpuStartMs));
+        ++m_framesRendered;
+        if (times.refinement) {
+            m_sinceRefinementFrame.start();
+        } else {
+            m_history.push_back(times);
+            while (m_history.size() > HistoryLength)
+                m_history.pop_front();
+        }
+        emit frameReady(frame, times);
+    }
+    m_frame.active = false;
+    continueAfterFrame();
+}
+
+void RenderController::continueAfterFrame() {
     if (m_pending) {
         const Scene next = *m_pending;
         m_pending.reset();
-        requestFrame(next);
-    } else if (!current && m_latest) {
-        m_shown.reset();
-        requestFrame(*m_latest);
-    } else {
-        emitIdleIfDone();
+        m_refineHalted = false;
+        if (m_restartView) {
+            m_restartView = false;
+            m_planner->forgetShown();
+        }
+        startFrame(next);
+        return;
     }
+    if (m_refine && m_keepFullResolution && !m_interacting && !m_refineHalted && !m_cpuInFlight) {
+        if (std::optional<CpuWork> work = m_planner->nextRefinement()) {
+            m_frame = {};
+            m_frame.active = true;
+            m_frame.wall.start();
+            m_frame.times.refinement = true;
+            startCpu(*m_planner->shown(), *work);
+            return;
+        }
+    }
+    emitIdleIfDone();
 }
 
-void RenderController::compose(const Scene& scene, const FrameTimes& times) {
-    QImage frame = m_contextImage.size() == QSize(scene.viewportWidth, scene.viewportHeight)
-                       ? m_contextImage.copy()
-                       : filled(scene.viewportWidth, scene.viewportHeight, scene.background);
-    if (!m_lastCoarse.isNull() && m_lastCoarse.size() == frame.size() && scene.mode == RenderMode::Cpu &&
-        m_cache.heldPixels() == 0)
-        frame = m_lastCoarse.copy();
-    m_cache.drawOver(frame);
-    if (lensActive(scene))
-        m_lensCache.drawOver(frame, &*scene.roi);
-    ++m_framesRendered;
-    m_history.push_back(times);
-    while (m_history.size() > HistoryLength)
-        m_history.pop_front();
-    emit frameReady(frame, times);
+void RenderController::emitIdleIfDone() {
+    if (!isBusy() && !m_pending)
+        emit idle();
 }
 
 } // namespace fovea

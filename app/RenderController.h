@@ -1,23 +1,25 @@
 #pragma once
 
 #include "ContextPass.h"
-#include "CpuRayCaster.h"
-#include "FullResolutionCache.h"
+#include "FramePlanner.h"
+#include "PoolHandOff.h"
 #include "Scene.h"
 
 #include <QElapsedTimer>
-#include <QFutureWatcher>
 #include <QImage>
 #include <QObject>
+#include <QTimer>
 
 #include <atomic>
-#include <limits>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 
 namespace fovea {
+
+class TransferFunctionCache;
 
 // Runs GL work with the view's context current (VolumeView implements it;
 // tests may use an offscreen context).
@@ -32,16 +34,20 @@ class GlRunner {
 struct FrameTimes {
     double contextMs = std::numeric_limits<double>::quiet_NaN();
     double roiMs = std::numeric_limits<double>::quiet_NaN();
+    double composeMs = std::numeric_limits<double>::quiet_NaN();
+    double totalMs = std::numeric_limits<double>::quiet_NaN(); // wall time, request to frame
+    double overlapMs = 0;     // the time both passes ran at once
     double roiFraction = 0;   // ROI area / view area
     int64_t cpuPixels = 0;    // pixels the CPU pass computed for this frame
+    bool refinement = false;  // a refinement tile outside the ROI, not a requested frame
 };
 
-// The hybrid frame of DESIGN.md. Per request it works out what is stale:
-// camera, viewport, primary TF or sampling → a new context image from the
-// GPU and an empty full-resolution cache; ROI → only the ROI pixels the
-// cache lacks, on the render thread pool; lens TF or oversampling → the ROI
-// only. CPU work in flight is cancelled when a newer request makes it stale.
-// Composes context + cached pixels (+ lens pixels inside the ROI).
+// The threads and signals of the hybrid frame (docs/DESIGN.md, "Concurrent
+// passes"); what to render is the FramePlanner's. Per frame the CPU job
+// starts first on the render pool, the GL pass is issued behind a fence
+// that the event loop polls, and the frame is composed when both are done.
+// While the camera stands still, refinement tiles fill the rest of the view
+// at full resolution. A newer request cancels CPU work it makes stale.
 class RenderController : public QObject {
     Q_OBJECT
   public:
@@ -57,22 +63,35 @@ class RenderController : public QObject {
     void requestFrame(const Scene& scene);
     // Off: the full-resolution pixels are only the current ROI's.
     void setKeepFullResolution(bool keep);
+    // On: idle CPU time fills the view outside the ROI at full resolution.
+    void setProgressiveRefinement(bool on);
+    bool progressiveRefinement() const { return m_refine; }
+    // Off: the context pass is waited for before the CPU job starts (the
+    // serial frame, kept as the bench's baseline).
+    void setConcurrentPasses(bool concurrent) { m_concurrent = concurrent; }
     // CPU-only mode: a coarser step while the user drags, full quality after.
+    // Refinement waits while the user drags.
     void setInteracting(bool interacting);
 
-    bool isBusy() const { return m_cpuInFlight || m_contextBuilding; }
+    bool isBusy() const;
     int framesRendered() const { return m_framesRendered; }
     int64_t cpuPixelsRendered() const { return m_cpuPixelsTotal; } // since the volume was set
-    const FullResolutionCache& cache() const { return m_cache; }
-    QImage contextImage() const { return m_contextImage; }
+    int refinementTilesRendered() const { return m_refinedTiles; }
+    const FullResolutionCache& cache() const;
+    // The GPU's picture of the view shown (null until its pass is done).
+    QImage contextImage() const { return m_planner ? m_planner->contextImage() : QImage(); }
     std::optional<ContextScale> contextScale() const;
     const std::deque<FrameTimes>& history() const { return m_history; }
+    // Tests: runs on the pool thread as each CPU job begins.
+    void setCpuJobStartHook(std::function<void()> hook) { m_cpuStartHook = std::move(hook); }
 
   signals:
     void frameReady(const QImage& frame, const fovea::FrameTimes& times);
     void contextReady(double scale, fovea::Dims dims, const QString& renderer);
     // The context volume is being downsampled: the fraction done.
     void contextProgress(double done);
+    // The GL pass of a frame is complete (its fence signalled).
+    void contextPassFinished();
     void renderError(const QString& message);
     // Nothing is running or waiting: the last requested frame is complete.
     void idle();
@@ -80,50 +99,55 @@ class RenderController : public QObject {
   private:
     struct CpuJob;
     struct CpuResult;
-    struct CpuState;
-    // Runs on a pool thread; may throw (startCpu catches everything).
-    static void renderCpuJob(CpuState& state, const CpuJob& job, const std::atomic<bool>& cancel, CpuResult& result);
-    struct Staleness {
-        bool view = false, lens = false;
+    struct Frame {
+        bool active = false, contextPending = false, cpuPending = false;
+        bool waitForCpu = false, cpuStored = false;
+        QElapsedTimer wall;
+        double cpuStartMs = 0, cpuEndMs = 0, contextStartMs = 0, contextEndMs = 0;
+        FrameTimes times;
     };
-    Staleness compare(const Scene& next) const;
-    void startContextBuild(double budgetMiB);
-    void renderContext(const Scene& scene, FrameTimes& times);
-    void startCpu(const Scene& scene, FrameTimes times);
-    void onCpuFinished();
-    void compose(const Scene& scene, const FrameTimes& times);
+    static void renderCpuJob(TransferFunctionCache& tables, const CpuJob& job, const std::atomic<bool>& cancel,
+                             CpuResult& result);
+    void startFrame(const Scene& scene);
+    void startContextBuild(int64_t budgetBytes);
+    void onContextBuilt(bool built, const QString& error);
+    bool issueContext(const FramePlan& plan);
+    // Polls (or waits up to timeoutNs for) the GL pass; true once it ended.
+    bool takeContext(uint64_t timeoutNs);
+    void pollContext();
+    void startCpu(const Scene& scene, const CpuWork& work);
+    void onCpuFinished(const std::shared_ptr<CpuResult>& result);
+    void finishFrameIfDone();
+    void continueAfterFrame();
     void emitIdleIfDone();
-    std::vector<PixelRect> cpuRects(const Scene& scene) const;
-    RayCastSettings cpuSettings(const Scene& scene) const;
-    bool lensActive(const Scene& scene) const;
+    void stopAll();
+    PlanOptions planOptions() const;
 
     GlRunner* m_gl = nullptr;
     std::shared_ptr<const Volume> m_volume;
-    std::shared_ptr<CpuState> m_cpu;
+    std::unique_ptr<FramePlanner> m_planner;
+    std::shared_ptr<TransferFunctionCache> m_tables;
     std::unique_ptr<ContextPass> m_context;
-    QFutureWatcher<bool> m_contextWatcher;
-    bool m_contextBuilt = false;
-    std::optional<double> m_builtBudgetMiB;
-    QString m_glRenderer;
-    int m_maxTexture3D = 2048;
-    QImage m_contextImage;
-    QImage m_lastCoarse; // CPU-only: the last drag frame, never cached
+    PoolHandOff m_cpuPool{this}, m_buildPool{this};
+    std::shared_ptr<std::atomic<bool>> m_cancel, m_buildCancel;
+    int m_cpuGeneration = 0, m_buildGeneration = 0;
+    bool m_contextBuilt = false, m_contextBuilding = false, m_cpuInFlight = false;
+    std::optional<int64_t> m_builtBudget;
+    GlLimits m_glLimits;
+    QTimer m_fencePoll;
+    Frame m_frame;
 
-    std::optional<Scene> m_shown;     // the scene of the cache and context image
-    std::optional<Scene> m_pending;   // a newer scene waiting for the CPU
-    std::optional<Scene> m_latest;    // the last scene asked for
-    FullResolutionCache m_cache, m_lensCache;
-    QFutureWatcher<std::shared_ptr<CpuResult>> m_cpuWatcher;
-    std::shared_ptr<std::atomic<bool>> m_cancel;
-    bool m_keepFullResolution = true;
-    // Set until the watcher's finished() arrives: isRunning() turns false
-    // before that, and a new setFuture() then would drop the result.
-    bool m_cpuInFlight = false, m_contextBuilding = false;
-    bool m_interacting = false;
+    std::optional<Scene> m_pending; // a newer scene waiting for the frame in flight
+    std::optional<Scene> m_latest;  // the last scene asked for
+    bool m_keepFullResolution = true, m_refine = false, m_concurrent = true, m_interacting = false;
+    bool m_restartView = false;  // the next frame renders everything again (a new context volume)
+    bool m_refineHalted = false; // a CPU job failed: no refinement until a new request
     double m_lastFullCpuMs = 0;
-    int m_framesRendered = 0;
+    QElapsedTimer m_sinceRefinementFrame;
+    int m_framesRendered = 0, m_refinedTiles = 0;
     int64_t m_cpuPixelsTotal = 0;
     std::deque<FrameTimes> m_history;
+    std::function<void()> m_cpuStartHook;
 };
 
 } // namespace fovea

@@ -31,6 +31,9 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     m_keepFullResolution = named(new QCheckBox(tr("Keep full-resolution pixels while the camera stands still"), body),
                                  "keepFullResolutionCheckBox");
     m_keepFullResolution->setChecked(true);
+    m_refine = named(new QCheckBox(tr("Refine the whole view to full resolution while the camera stands still"), body),
+                     "progressiveRefinementCheckBox");
+    m_refine->setChecked(true);
     m_overlay = named(new QCheckBox(tr("Show which pixels are full resolution"), body),
                       "showFullResolutionOverlayCheckBox");
     form->addRow(tr("Mode"), m_mode);
@@ -38,6 +41,7 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     form->addRow(tr("VRAM budget"), buildVramBudgetRow(body));
     form->addRow(tr("Context"), m_contextScale);
     form->addRow(m_keepFullResolution);
+    form->addRow(m_refine);
     form->addRow(m_overlay);
     setWidget(body);
     clearContextInfo();
@@ -97,6 +101,8 @@ void RenderingDock::connectControls() {
     });
     connect(m_keepFullResolution, &QCheckBox::toggled, this, &RenderingDock::keepFullResolutionChanged);
     connect(m_overlay, &QCheckBox::toggled, this, &RenderingDock::overlayChanged);
+    connect(m_refine, &QCheckBox::toggled, this, &RenderingDock::progressiveRefinementChanged);
+    connect(m_keepFullResolution, &QCheckBox::toggled, this, &RenderingDock::updateEnabled);
 }
 
 RenderMode RenderingDock::mode() const { return RenderMode(m_mode->currentData().toInt()); }
@@ -115,6 +121,7 @@ std::optional<double> RenderingDock::vramBudgetMiB() const {
 
 bool RenderingDock::keepFullResolution() const { return m_keepFullResolution->isChecked(); }
 bool RenderingDock::showFullResolutionOverlay() const { return m_overlay->isChecked(); }
+bool RenderingDock::progressiveRefinement() const { return m_refine->isChecked(); }
 
 void RenderingDock::setMode(RenderMode mode) {
     const QSignalBlocker blocker(m_mode);
@@ -158,6 +165,11 @@ void RenderingDock::setKeepFullResolution(bool keep) {
     m_keepFullResolution->setChecked(keep);
 }
 
+void RenderingDock::setProgressiveRefinement(bool on) {
+    const QSignalBlocker blocker(m_refine);
+    m_refine->setChecked(on);
+}
+
 void RenderingDock::setShowFullResolutionOverlay(bool show) {
     const QSignalBlocker blocker(m_overlay);
     m_overlay->setChecked(show);
@@ -182,6 +194,8 @@ void RenderingDock::clearContextInfo() { m_contextScale->setText(QStringLiteral(
 void RenderingDock::updateEnabled() {
     const bool cpuPixels = mode() != RenderMode::Gpu;
     m_keepFullResolution->setEnabled(mode() == RenderMode::Hybrid);
+    // Refinement grows the kept pixels: without them there is nothing to grow.
+    m_refine->setEnabled(mode() == RenderMode::Hybrid && m_keepFullResolution->isChecked());
     m_overlay->setEnabled(cpuPixels);
     m_vramBudget->parentWidget()->setEnabled(mode() != RenderMode::Cpu);
 }

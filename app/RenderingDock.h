@@ -27,6 +27,7 @@ class RenderingDock : public QDockWidget {
     std::optional<double> vramBudgetMiB() const;  // none: the driver's figure
     bool keepFullResolution() const;
     bool showFullResolutionOverlay() const;
+    bool progressiveRefinement() const;
 
     void setMode(RenderMode mode);
     void setSampleDistance(std::optional<double> mm);
@@ -39,6 +40,7 @@ class RenderingDock : public QDockWidget {
     void setVramBudgetMiB(std::optional<double> mib);
     void setKeepFullResolution(bool keep);
     void setShowFullResolutionOverlay(bool show);
+    void setProgressiveRefinement(bool on);
     // Mode, sample distance and budget from a scene.
     void setScene(const Scene& scene);
     // The context volume the budget led to; clearContextInfo() when there is none.
@@ -51,6 +53,7 @@ class RenderingDock : public QDockWidget {
     void vramBudgetChanged(std::optional<double> mib);
     void keepFullResolutionChanged(bool keep);
     void overlayChanged(bool show);
+    void progressiveRefinementChanged(bool on);
 
   private:
     QWidget* buildSampleDistanceRow(QWidget* parent);
@@ -66,6 +69,7 @@ class RenderingDock : public QDockWidget {
     QLabel* m_contextScale;
     QCheckBox* m_keepFullResolution;
     QCheckBox* m_overlay;
+    QCheckBox* m_refine;
     double m_voxelDiagonal = 1.0;
 };
 

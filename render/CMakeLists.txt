@@ -21,6 +21,7 @@ add_library(fovea_render STATIC
   GlRayCaster.h GlRayCaster.cpp
   ContextPass.h ContextPass.cpp
   FullResolutionCache.h FullResolutionCache.cpp
+  TransferFunctionCache.h TransferFunctionCache.cpp
   Median.h
 )
 target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -133,6 +133,15 @@ double ContextPass::render(const Camera& camera, int width, int height, const Ra
     return m_gl->render(camera, width, height, settings);
 }
 
+void ContextPass::issue(const Camera& camera, int width, int height, const RayCastSettings& settings) {
+    upload(settings);
+    m_gl->issue(camera, width, height, settings);
+}
+
+bool ContextPass::finished(uint64_t timeoutNs) { return !m_gl || m_gl->finished(timeoutNs); }
+
+double ContextPass::lastFrameMs() const { return m_gl ? m_gl->lastFrameMs() : 0.0; }
+
 QImage ContextPass::readFrame() { return m_gl ? m_gl->readFrame() : QImage(); }
 
 unsigned ContextPass::frameTexture() const { return m_gl ? m_gl->frameTexture() : 0; }

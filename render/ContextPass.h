@@ -51,6 +51,12 @@ class ContextPass {
     // of it after a context change or loss); on GL_OUT_OF_MEMORY rebuilds at
     // half the budget and retries, with a warning. Returns GPU ms.
     double render(const Camera& camera, int width, int height, const RayCastSettings& settings);
+    // render() without the wait: issues the frame behind a fence.
+    void issue(const Camera& camera, int width, int height, const RayCastSettings& settings);
+    // Whether the issued frame is complete (GlRayCaster::finished); true
+    // when nothing is in flight. Its milliseconds are then lastFrameMs().
+    bool finished(uint64_t timeoutNs = 0);
+    double lastFrameMs() const;
     QImage readFrame();
     unsigned frameTexture() const;
     // Drops the GL objects without touching GL (their context is gone).

@@ -83,6 +83,7 @@ GlRayCaster::~GlRayCaster() {
 }
 
 void GlRayCaster::abandon() {
+    m_fence = nullptr;
     m_program = m_vao = m_volumeTexture = m_distanceTexture = 0;
     m_tableBuffer = m_tableTexture = m_framebuffer = m_frameTexture = 0;
     m_frameWidth = m_frameHeight = 0;
@@ -91,6 +92,8 @@ void GlRayCaster::abandon() {
 }
 
 void GlRayCaster::release() {
+    if (m_fence)
+        m_gl->glDeleteSync(static_cast<GLsync>(m_fence));
     m_gl->glDeleteTextures(1, &m_volumeTexture);
     m_gl->glDeleteTextures(1, &m_distanceTexture);
     m_gl->glDeleteTextures(1, &m_tableTexture);
@@ -266,11 +269,10 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("tableTexture"), 2);
 }
 
-double GlRayCaster::render(const Camera& camera, int width, int height, const RayCastSettings& settings) {
+void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCastSettings& settings) {
     if (!m_volumeTexture || !m_distanceTexture)
         throw GlError("the context pass has no volume or transfer function uploaded");
-    QElapsedTimer timer;
-    timer.start();
+    m_issued.start();
     ensureFrame(width, height);
     m_gl->glBindFramebuffer(GL_FRAMEBUFFER, m_framebuffer);
     m_gl->glViewport(0, 0, width, height);
@@ -288,8 +290,33 @@ double GlRayCaster::render(const Camera& camera, int width, int height, const Ra
     m_gl->glDrawArrays(GL_TRIANGLES, 0, 3);
     m_gl->glBindVertexArray(0);
     m_gl->glActiveTexture(GL_TEXTURE0);
-    m_gl->glFinish();
-    return double(timer.nsecsElapsed()) / 1e6;
+    if (m_fence)
+        m_gl->glDeleteSync(static_cast<GLsync>(m_fence));
+    m_fence = m_gl->glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+    // Submitted now, so the GPU works while the caller returns to its loop.
+    m_gl->glFlush();
+}
+
+bool GlRayCaster::finished(uint64_t timeoutNs) {
+    if (!m_fence)
+        return true;
+    const GLenum state = m_gl->glClientWaitSync(static_cast<GLsync>(m_fence), GL_SYNC_FLUSH_COMMANDS_BIT, timeoutNs);
+    if (state == GL_WAIT_FAILED)
+        throw GlError("the driver lost track of the context pass (glClientWaitSync failed)");
+    if (state == GL_TIMEOUT_EXPIRED)
+        return false;
+    m_gl->glDeleteSync(static_cast<GLsync>(m_fence));
+    m_fence = nullptr;
+    m_lastMs = double(m_issued.nsecsElapsed()) / 1e6;
+    return true;
+}
+
+double GlRayCaster::render(const Camera& camera, int width, int height, const RayCastSettings& settings) {
+    issue(camera, width, height, settings);
+    constexpr uint64_t OneSecondNs = 1'000'000'000;
+    while (!finished(OneSecondNs)) {
+    }
+    return m_lastMs;
 }
 
 QImage GlRayCaster::readFrame() {

@@ -5,6 +5,7 @@
 #include "GlContext.h"
 #include "Volume.h"
 
+#include <QElapsedTimer>
 #include <QImage>
 #include <QString>
 
@@ -42,8 +43,16 @@ class GlRayCaster {
     void uploadClassification(const PreparedTransferFunction& tf, double stepRatio);
     bool hasVolume() const { return m_volumeTexture != 0; }
 
-    // Renders the whole width x height view into the frame texture;
-    // returns GPU milliseconds (glFinish included).
+    // Issues the whole width x height view into the frame texture, with a
+    // fence behind it, and returns at once: the GPU works while the caller
+    // goes on (docs/DESIGN.md, "Concurrent passes").
+    void issue(const Camera& camera, int width, int height, const RayCastSettings& settings);
+    // Whether the last issued frame is complete, waiting up to `timeoutNs`
+    // (0: a poll). Throws GlError when the driver cannot tell.
+    bool finished(uint64_t timeoutNs = 0);
+    // Milliseconds from the last issue to the poll that found it complete.
+    double lastFrameMs() const { return m_lastMs; }
+    // issue() and wait for it; returns its milliseconds.
     double render(const Camera& camera, int width, int height, const RayCastSettings& settings);
     // The last frame, RGBA8888, row 0 at the top.
     QImage readFrame();
@@ -72,6 +81,9 @@ class GlRayCaster {
     Vec3 m_origin, m_spacing;
     Mat3 m_direction;
     int64_t m_textureBytes = 0;
+    void* m_fence = nullptr; // GLsync of the frame in flight
+    QElapsedTimer m_issued;
+    double m_lastMs = 0;
 };
 
 } // namespace fovea

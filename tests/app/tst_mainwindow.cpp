@@ -11,6 +11,7 @@
 #include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QSettings>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
@@ -31,6 +32,7 @@ class TestMainWindow : public QObject {
   private slots:
     void initTestCase() {
         QCoreApplication::setOrganizationName("FoveaTests");
+        QSettings().setValue("render/progressiveRefinement", false); // frames are compared with the context
         auto* app = qobject_cast<GuardedApplication*>(qApp);
         QVERIFY(app);
         // As main.cpp wires it for the one workstation window: here, whichever is open.

@@ -15,6 +15,7 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QFile>
+#include <QSettings>
 #include <QTemporaryDir>
 
 #include <cstdio>
@@ -51,6 +52,9 @@ int main(int argc, char** argv) {
     parser.process(app);
     const int cycles = std::max(parser.value("cycles").toInt(), 10);
     const int slices = std::clamp(parser.value("slices").toInt(), 1, 64);
+    // Each cycle renders its frame, not the refinement of the whole view.
+    QCoreApplication::setOrganizationName("FoveaBench");
+    QSettings().setValue("render/progressiveRefinement", false);
     QTemporaryDir dir;
     writeDicomSeries(test::smallPhantom(slices), dir.path().toStdString());
     MainWindow window;

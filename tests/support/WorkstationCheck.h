@@ -9,6 +9,7 @@
 #include "VolumeLoader.h"
 
 #include <QImage>
+#include <QSettings>
 #include <QSignalSpy>
 #include <QTest>
 
@@ -39,7 +40,12 @@ inline bool sameRegion(const QImage& a, const QImage& b, PixelRect r) {
 
 // Shows a MainWindow of `size` on phantom:tiny and waits until its context
 // volume is built and its first frame complete.
-inline std::unique_ptr<MainWindow> openTinyPhantom(QSize size) {
+// The workstation's progressive refinement for the windows made from now
+// on. Suites that compare frames with the context pass turn it off.
+inline void setProgressiveRefinement(bool on) { QSettings().setValue("render/progressiveRefinement", on); }
+
+inline std::unique_ptr<MainWindow> openTinyPhantom(QSize size, bool refine = false) {
+    setProgressiveRefinement(refine);
     auto window = std::make_unique<MainWindow>();
     window->resize(size);
     window->show();
