@@ -348,9 +348,9 @@ void RenderController::startCpu(const Scene& scene, const CpuWork& work) {
 
 void RenderController::renderCpuJob(TransferFunctionCache& tables, const CpuJob& job, const std::atomic<bool>& cancel,
                                     CpuResult& result) {
+    result.startMs = msSince(job.frameWall);
     if (job.startHook)
         job.startHook();
-    result.startMs = msSince(job.frameWall);
     QElapsedTimer timer;
     timer.start();
     const Scene& s = job.scene;

@@ -3,8 +3,12 @@
 // are the GPU context, what was computed is kept while the camera stands
 // still and dropped when it moves, both passes follow window/level, modes
 // switch, a saved scene comes back as the same frame, and the ROI border
-// shows no seam beyond the context's own error.
+// shows no seam beyond the context's own error. Issue 15: the window and
+// `fovea render` give the same bytes for the same scene in every mode,
+// progressive refinement ends on the CPU-only frame, and a context volume
+// that cannot be built is reported in the window.
 #include "CpuSceneRenderer.h"
+#include "FoveaProcess.h"
 #include "ImageCheck.h"
 #include "WorkstationCheck.h"
 #include "MainWindow.h"
@@ -12,6 +16,7 @@
 #include "VolumeView.h"
 
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QMouseEvent>
@@ -197,6 +202,79 @@ class TestHybridWorkstation : public QObject {
               natural, contextError);
         QVERIFY(contextError > 0.1); // the context really differs
         QVERIFY(seam <= natural + contextError + 0.5);
+    }
+
+    // The same scene, from the window and from `fovea render`: the same
+    // bytes (one planner, one compose). The context is downsampled, so the
+    // hybrid frame is not the CPU frame.
+    void theWindowAndTheCommandLineGiveTheSameFrame_data() {
+        QTest::addColumn<QString>("mode");
+        QTest::addColumn<bool>("lens");
+        QTest::addColumn<int>("raysPerPixel");
+        QTest::newRow("hybrid") << "hybrid" << false << 1;
+        QTest::newRow("cpu") << "cpu" << false << 1;
+        QTest::newRow("gpu") << "gpu" << false << 1;
+        QTest::newRow("lens") << "hybrid" << true << 1;
+        QTest::newRow("oversampling") << "hybrid" << false << 4;
+    }
+    void theWindowAndTheCommandLineGiveTheSameFrame() {
+        QFETCH(QString, mode);
+        QFETCH(bool, lens);
+        QFETCH(int, raysPerPixel);
+        QJsonObject json = window().sceneJson();
+        json["mode"] = mode;
+        json["vram_budget_mib"] = 0.1;
+        json["oversampling"] = QJsonObject{{"rays_per_pixel", raysPerPixel}, {"step_factor", 1}};
+        if (lens)
+            json["lens_tf"] = TransferFunction::fromWindowLevel({300, 900}).toJson();
+        window().setSceneJson(json);
+        QTRY_VERIFY_WITH_TIMEOUT(mode == "cpu" || (window().controller()->contextScale() &&
+                                                   window().controller()->contextScale()->factor < 1),
+                                 Timeout);
+        QVERIFY(waitIdle());
+        const QImage shown = view()->lastFrame().convertToFormat(QImage::Format_RGB888);
+        QTemporaryDir dir;
+        const QString scenePath = dir.filePath("scene.json"), png = dir.filePath("frame.png");
+        QVERIFY(window().saveScene(scenePath));
+        const test::ProcessRun run = test::runFovea({"render", scenePath, "--out", png});
+        QVERIFY2(run.code == 0, run.err.constData());
+        const QImage rendered = QImage(png).convertToFormat(QImage::Format_RGB888);
+        QCOMPARE(rendered.size(), shown.size());
+        if (rendered != shown) // saves both and their difference
+            test::matches(rendered, shown, 1e9, QStringLiteral("gui-vs-cli-%1").arg(QTest::currentDataTag()));
+        QVERIFY(rendered == shown);
+    }
+
+    // Refinement on and the camera still: the whole view becomes full
+    // resolution, bit for bit the CPU-only frame of the same scene.
+    void refinementEndsOnTheCpuOnlyFrame() {
+        auto* refine = window().findChild<QCheckBox*>("progressiveRefinementCheckBox");
+        QVERIFY(refine && !refine->isChecked() && refine->isEnabled());
+        QCOMPARE(refine->accessibleName(), QStringLiteral("progressiveRefinementCheckBox"));
+        refine->click();
+        QVERIFY(waitIdle());
+        QVERIFY(window().controller()->refinementTilesRendered() > 0);
+        const FullResolutionCache& cache = window().controller()->cache();
+        QCOMPARE(cache.heldPixels(), int64_t(cache.width()) * cache.height());
+        QCOMPARE(view()->lastFrame().convertToFormat(QImage::Format_RGBA8888),
+                 cpuFrame(window().scene()).convertToFormat(QImage::Format_RGBA8888));
+        refine->click(); // the setting is the suite's: off again
+    }
+
+    // A context volume that cannot be built (here: no memory for it) is
+    // reported in the window, which keeps running.
+    void aContextBuildThatFailsShowsAnError() {
+        setMemoryLimitBytes(4096);
+        QJsonObject json = window().sceneJson();
+        json["vram_budget_mib"] = 0.05;
+        window().setSceneJson(json);
+        QTRY_VERIFY_WITH_TIMEOUT(window().lastError().contains("context volume"), Timeout);
+        setMemoryLimitBytes(0);
+        qInfo("%s", qPrintable(window().lastError()));
+        QVERIFY(waitIdle());
+        json["vram_budget_mib"] = 0.2; // a new budget builds again
+        window().setSceneJson(json);
+        QTRY_VERIFY_WITH_TIMEOUT(window().controller()->contextScale().has_value(), Timeout);
     }
 };
 
