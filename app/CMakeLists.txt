@@ -9,6 +9,7 @@ add_library(fovea_app STATIC
   CpuSceneRenderer.h CpuSceneRenderer.cpp
   ContextBudget.h ContextBudget.cpp
   FramePlanner.h FramePlanner.cpp
+  ContextPassDriver.h ContextPassDriver.cpp
   HeadlessRenderer.h HeadlessRenderer.cpp
   PoolHandOff.h PoolHandOff.cpp
   RenderController.h RenderController.cpp

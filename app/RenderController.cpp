@@ -10,10 +10,7 @@ namespace fovea {
 namespace {
 
 constexpr size_t HistoryLength = 240;
-constexpr int FencePollMs = 1;
 constexpr qint64 RefinementFrameMs = 33; // refinement tiles show at about 30 fps
-constexpr uint64_t OneSecondNs = 1'000'000'000;
-constexpr int DefaultMaxTexture3D = 2048;
 
 double msSince(const QElapsedTimer& t) { return double(t.nsecsElapsed()) / 1e6; }
 
@@ -36,57 +33,38 @@ struct RenderController::CpuResult {
 };
 
 RenderController::RenderController(QObject* parent) : QObject(parent) {
-    m_fencePoll.setInterval(FencePollMs);
-    connect(&m_fencePoll, &QTimer::timeout, this, &RenderController::pollContext);
+    connect(&m_context, &ContextPassDriver::built, this, [this](double scale, Dims dims, const QString& gpu) {
+        emit contextReady(scale, dims, gpu);
+        onContextBuilt();
+    });
+    connect(&m_context, &ContextPassDriver::buildStopped, this, &RenderController::emitIdleIfDone);
+    connect(&m_context, &ContextPassDriver::progress, this, &RenderController::contextProgress);
+    connect(&m_context, &ContextPassDriver::renderError, this, &RenderController::renderError);
+    connect(&m_context, &ContextPassDriver::passFinished, this, &RenderController::onContextPass);
 }
 
-RenderController::~RenderController() {
-    stopAll();
-    if (m_context && m_gl)
-        m_gl->runInContext([this] { m_context.reset(); });
-}
+RenderController::~RenderController() { stopAll(); }
 
 void RenderController::stopAll() {
     if (m_cancel)
         m_cancel->store(true);
-    if (m_buildCancel)
-        m_buildCancel->store(true);
     m_cpuPool.wait();
-    m_buildPool.wait();
-    ++m_cpuGeneration; // their queued ends are ignored
-    ++m_buildGeneration;
-    m_cpuInFlight = m_contextBuilding = false;
-    if (m_frame.contextPending && m_context && m_gl)
-        m_gl->runInContext([this] {
-            try {
-                m_context->finished(OneSecondNs);
-            } catch (const std::exception&) { // the frame is dropped either way
-            }
-        });
-    m_fencePoll.stop();
+    ++m_cpuGeneration; // its queued end is ignored
+    m_cpuInFlight = false;
     m_frame = {};
     m_pending.reset();
 }
 
 void RenderController::setVolume(std::shared_ptr<const Volume> volume) {
     stopAll();
-    if (m_context && m_gl)
-        m_gl->runInContext([this] { m_context.reset(); });
-    m_context.reset();
     m_volume = std::move(volume);
+    m_context.reset(m_volume);
     m_tables = std::make_shared<TransferFunctionCache>(m_volume);
-    m_contextBuilt = false;
-    m_builtBudget.reset();
     m_latest.reset();
     m_cpuPixelsTotal = 0;
     m_refinedTiles = 0;
     m_history.clear();
-    m_glLimits = {};
-    if (m_gl)
-        m_gl->runInContext([this] { m_glLimits = queryGlLimits(); });
-    if (m_glLimits.maxTexture3D <= 0)
-        m_glLimits.maxTexture3D = DefaultMaxTexture3D;
-    m_planner = std::make_unique<FramePlanner>(m_volume, m_glLimits);
+    m_planner = std::make_unique<FramePlanner>(m_volume, m_context.glLimits());
 }
 
 Camera RenderController::defaultCamera(const Scene& scene) const { return fovea::defaultCamera(scene, *m_volume); }
@@ -96,13 +74,7 @@ const FullResolutionCache& RenderController::cache() const {
     return m_planner ? m_planner->cache() : empty;
 }
 
-std::optional<ContextScale> RenderController::contextScale() const {
-    if (!m_contextBuilt || !m_context)
-        return std::nullopt;
-    return m_context->scale();
-}
-
-bool RenderController::isBusy() const { return m_frame.active || m_cpuInFlight || m_contextBuilding; }
+bool RenderController::isBusy() const { return m_frame.active || m_cpuInFlight || m_context.building(); }
 
 PlanOptions RenderController::planOptions() const {
     PlanOptions o;
@@ -167,82 +139,22 @@ void RenderController::startFrame(const Scene& scene) {
     m_frame.wall.start();
     m_frame.times.roiFraction = plan.roiFraction;
     m_frame.waitForCpu = plan.waitForCpu;
-    bool contextReady = false;
-    if (plan.contextPass && m_gl) {
-        if (!m_builtBudget || *m_builtBudget != plan.contextBudgetBytes)
-            startContextBuild(plan.contextBudgetBytes); // the context shows once it is built
-        else
-            contextReady = m_contextBuilt;
-    }
+    // The context shows once it is built for the budget (onContextBuilt).
+    const bool contextReady = plan.contextPass && m_context.hasGl() && m_context.readyFor(plan.contextBudgetBytes);
+    m_starting = true;
     // The serial baseline waits for the GL pass before the CPU starts; the
     // concurrent frame starts the CPU first, since it needs nothing from the GPU.
-    if (contextReady && !m_concurrent && issueContext(plan))
-        while (!takeContext(OneSecondNs)) {
-        }
+    if (contextReady && !m_concurrent)
+        issueContext(plan);
     if (!plan.cpu.rects.empty())
         startCpu(scene, plan.cpu);
-    if (contextReady && m_concurrent && issueContext(plan))
-        m_fencePoll.start();
+    if (contextReady && m_concurrent)
+        issueContext(plan);
+    m_starting = false;
     finishFrameIfDone();
 }
 
-void RenderController::startContextBuild(int64_t budgetBytes) {
-    if (m_buildCancel)
-        m_buildCancel->store(true);
-    m_buildPool.wait();
-    ++m_buildGeneration;
-    if (m_context && m_gl)
-        m_gl->runInContext([this] { m_context->contextLost(); }); // its GL copy is about to change
-    if (!m_context)
-        m_context = std::make_unique<ContextPass>(m_volume);
-    m_contextBuilt = false;
-    m_builtBudget = budgetBytes;
-    m_contextBuilding = true;
-    m_buildCancel = std::make_shared<std::atomic<bool>>(false);
-    ContextPass* pass = m_context.get();
-    const int maxTexture = m_glLimits.maxTexture3D;
-    auto cancel = m_buildCancel;
-    // Progress crosses to the GUI thread as a queued call; the destructor
-    // waits for the build, so `this` outlives every one of them.
-    auto progress = [this](double done) {
-        QMetaObject::invokeMethod(this, [this, done] { emit contextProgress(done); }, Qt::QueuedConnection);
-    };
-    struct Outcome {
-        bool built = false;
-        QString error;
-    };
-    auto outcome = std::make_shared<Outcome>();
-    const int generation = m_buildGeneration;
-    m_buildPool.start(
-        [pass, budgetBytes, maxTexture, cancel, progress, outcome] {
-            // Nothing may escape a pool thread: a failure becomes the outcome's error.
-            try {
-                outcome->built = pass->build(budgetBytes, maxTexture, cancel.get(), progress);
-            } catch (const std::bad_alloc&) {
-                outcome->error = tr("out of memory");
-            } catch (const std::exception& e) {
-                outcome->error = QString::fromUtf8(e.what());
-            } catch (...) {
-                outcome->error = tr("an unknown error");
-            }
-        },
-        [this, generation, outcome] {
-            if (generation == m_buildGeneration)
-                onContextBuilt(outcome->built, outcome->error);
-        });
-}
-
-void RenderController::onContextBuilt(bool built, const QString& error) {
-    m_contextBuilding = false;
-    m_contextBuilt = built && error.isEmpty();
-    if (!error.isEmpty())
-        emit renderError(tr("The context volume for the GPU could not be built: %1").arg(error));
-    if (!m_contextBuilt) {
-        emitIdleIfDone();
-        return;
-    }
-    const ContextScale s = m_context->scale();
-    emit contextReady(s.factor, s.dims, m_glLimits.renderer);
+void RenderController::onContextBuilt() {
     if (!m_latest) {
         emitIdleIfDone();
         return;
@@ -257,64 +169,21 @@ void RenderController::onContextBuilt(bool built, const QString& error) {
     }
 }
 
-bool RenderController::issueContext(const FramePlan& plan) {
-    const Scene& scene = *m_planner->shown();
-    const Camera camera = sceneCamera(scene, *m_volume);
-    QString error;
-    const bool ran = m_gl->runInContext([&] {
-        try {
-            m_context->setTransferFunction(scene.tf);
-            m_context->issue(camera, scene.viewportWidth, scene.viewportHeight, plan.contextSettings);
-        } catch (const std::exception& e) {
-            error = QString::fromUtf8(e.what());
-        }
-    });
-    if (!ran)
-        error = tr("no OpenGL context for the GPU pass");
-    if (!error.isEmpty()) {
-        emit renderError(error);
-        return false;
-    }
+void RenderController::issueContext(const FramePlan& plan) {
     m_frame.contextPending = true;
     m_frame.contextStartMs = msSince(m_frame.wall);
-    return true;
+    if (!m_context.issue(*m_planner->shown(), *m_volume, plan.contextSettings, !m_concurrent))
+        m_frame.contextPending = false;
 }
 
-bool RenderController::takeContext(uint64_t timeoutNs) {
-    bool done = false;
-    QImage image;
-    double ms = 0;
-    QString error;
-    const bool ran = m_gl->runInContext([&] {
-        try {
-            done = m_context->finished(timeoutNs);
-            if (done) {
-                image = m_context->readFrame();
-                ms = m_context->lastFrameMs();
-            }
-        } catch (const std::exception& e) {
-            error = QString::fromUtf8(e.what());
-        }
-    });
-    if (!ran)
-        error = tr("the OpenGL context went away during the GPU pass");
-    if (!done && error.isEmpty())
-        return false;
-    m_fencePoll.stop();
+void RenderController::onContextPass(const QImage& image, double ms) {
     m_frame.contextPending = false;
     m_frame.contextEndMs = msSince(m_frame.wall);
     m_frame.times.contextMs = ms;
-    if (error.isEmpty())
+    if (!image.isNull())
         m_planner->setContextImage(image);
-    else
-        emit renderError(error);
     emit contextPassFinished();
-    return true;
-}
-
-void RenderController::pollContext() {
-    if (m_frame.contextPending && takeContext(0))
-        finishFrameIfDone();
+    finishFrameIfDone();
 }
 
 void RenderController::startCpu(const Scene& scene, const CpuWork& work) {
@@ -401,7 +270,7 @@ void RenderController::onCpuFinished(const std::shared_ptr<CpuResult>& result) {
 }
 
 void RenderController::finishFrameIfDone() {
-    if (!m_frame.active || m_frame.contextPending || m_frame.cpuPending)
+    if (!m_frame.active || m_starting || m_frame.contextPending || m_frame.cpuPending)
         return;
     bool show = true;
     if (m_frame.times.refinement)

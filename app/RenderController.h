@@ -1,6 +1,6 @@
 #pragma once
 
-#include "ContextPass.h"
+#include "ContextPassDriver.h"
 #include "FramePlanner.h"
 #include "PoolHandOff.h"
 #include "Scene.h"
@@ -8,7 +8,6 @@
 #include <QElapsedTimer>
 #include <QImage>
 #include <QObject>
-#include <QTimer>
 
 #include <atomic>
 #include <deque>
@@ -20,15 +19,6 @@
 namespace fovea {
 
 class TransferFunctionCache;
-
-// Runs GL work with the view's context current (VolumeView implements it;
-// tests may use an offscreen context).
-class GlRunner {
-  public:
-    virtual ~GlRunner() = default;
-    // False when there is no usable GL context.
-    virtual bool runInContext(const std::function<void()>& work) = 0;
-};
 
 // One composed frame's cost; a part the mode does not have is NaN.
 struct FrameTimes {
@@ -54,7 +44,7 @@ class RenderController : public QObject {
     explicit RenderController(QObject* parent = nullptr);
     ~RenderController() override;
 
-    void setGlRunner(GlRunner* runner) { m_gl = runner; }
+    void setGlRunner(GlRunner* runner) { m_context.setGlRunner(runner); }
     // Takes the volume; the context volume is built in the background.
     void setVolume(std::shared_ptr<const Volume> volume);
     bool hasVolume() const { return bool(m_volume); }
@@ -80,7 +70,7 @@ class RenderController : public QObject {
     const FullResolutionCache& cache() const;
     // The GPU's picture of the view shown (null until its pass is done).
     QImage contextImage() const { return m_planner ? m_planner->contextImage() : QImage(); }
-    std::optional<ContextScale> contextScale() const;
+    std::optional<ContextScale> contextScale() const { return m_context.scale(); }
     const std::deque<FrameTimes>& history() const { return m_history; }
     // Tests: runs on the pool thread as each CPU job begins.
     void setCpuJobStartHook(std::function<void()> hook) { m_cpuStartHook = std::move(hook); }
@@ -109,12 +99,9 @@ class RenderController : public QObject {
     static void renderCpuJob(TransferFunctionCache& tables, const CpuJob& job, const std::atomic<bool>& cancel,
                              CpuResult& result);
     void startFrame(const Scene& scene);
-    void startContextBuild(int64_t budgetBytes);
-    void onContextBuilt(bool built, const QString& error);
-    bool issueContext(const FramePlan& plan);
-    // Polls (or waits up to timeoutNs for) the GL pass; true once it ended.
-    bool takeContext(uint64_t timeoutNs);
-    void pollContext();
+    void onContextBuilt();
+    void issueContext(const FramePlan& plan);
+    void onContextPass(const QImage& image, double ms);
     void startCpu(const Scene& scene, const CpuWork& work);
     void onCpuFinished(const std::shared_ptr<CpuResult>& result);
     void finishFrameIfDone();
@@ -123,18 +110,15 @@ class RenderController : public QObject {
     void stopAll();
     PlanOptions planOptions() const;
 
-    GlRunner* m_gl = nullptr;
+    ContextPassDriver m_context{this};
     std::shared_ptr<const Volume> m_volume;
     std::unique_ptr<FramePlanner> m_planner;
     std::shared_ptr<TransferFunctionCache> m_tables;
-    std::unique_ptr<ContextPass> m_context;
-    PoolHandOff m_cpuPool{this}, m_buildPool{this};
-    std::shared_ptr<std::atomic<bool>> m_cancel, m_buildCancel;
-    int m_cpuGeneration = 0, m_buildGeneration = 0;
-    bool m_contextBuilt = false, m_contextBuilding = false, m_cpuInFlight = false;
-    std::optional<int64_t> m_builtBudget;
-    GlLimits m_glLimits;
-    QTimer m_fencePoll;
+    PoolHandOff m_cpuPool{this};
+    std::shared_ptr<std::atomic<bool>> m_cancel;
+    int m_cpuGeneration = 0;
+    bool m_cpuInFlight = false;
+    bool m_starting = false; // inside startFrame: the frame is not complete yet
     Frame m_frame;
 
     std::optional<Scene> m_pending; // a newer scene waiting for the frame in flight
