@@ -282,3 +282,37 @@ bool writeRoiSweepPlot(const QString& path, const QString& title, const std::vec
 }
 
 } // namespace fovea::bench
+
+namespace fovea::bench {
+
+bool writeCurvePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
+                    const std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>& curves) {
+    double maxX = 1;
+    for (const auto& [name, points] : curves)
+        for (auto [x, y] : points)
+            maxX = std::max(maxX, x);
+    QImage img(760, 480, QImage::Format_RGB32);
+    img.fill(Qt::white);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    const PlotArea area{70, 50, 600, 340};
+    drawAxes(p, img.width(), area, title, xLabel, yLabel, [&](int t) { return QString::number(maxX * t / 4, 'f', 0); },
+             [](int t) { return QString::number(t * 0.25, 'f', 2); });
+    auto at = [&](double x, double y) {
+        return QPointF(area.left + x / maxX * area.w, area.top + area.h - std::clamp(y, 0.0, 1.0) * area.h);
+    };
+    int i = 0;
+    for (const auto& [name, points] : curves) {
+        const QColor colour = Palette[i % 6];
+        p.setPen(QPen(colour, 2));
+        for (size_t k = 1; k < points.size(); ++k)
+            p.drawLine(at(points[k - 1].first, points[k - 1].second), at(points[k].first, points[k].second));
+        const double end = points.empty() ? 0 : points.back().first;
+        p.drawText(QRect(area.left + 10, area.top + area.h - 24 - 16 * i, 500, 16), Qt::AlignLeft,
+                   QStringLiteral("%1: all of it after %2 ms").arg(name).arg(end, 0, 'f', 0));
+        ++i;
+    }
+    return img.save(path, "PNG");
+}
+
+} // namespace fovea::bench

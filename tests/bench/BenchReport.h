@@ -6,6 +6,7 @@
 #include <QStringList>
 
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace fovea::bench {
@@ -38,5 +39,10 @@ bool writeScalePlot(const QString& path, const QString& title, const std::vector
 // ms (log axis) against dB, one point per oversampling setting, joined along
 // the step factors of each rays-per-pixel setting, or else along rays per pixel.
 bool writeQualityPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
+
+// Named curves of (x, y) with y a fraction from 0 to 1 (the refined part of
+// the view against ms).
+bool writeCurvePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
+                    const std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>& curves);
 
 } // namespace fovea::bench

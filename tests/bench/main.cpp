@@ -3,9 +3,11 @@
 // suite, except `--smoke`, which runs every path on the tiny phantom.
 #include "BenchReport.h"
 #include "CpuSuite.h"
+#include "FrameSuite.h"
 #include "GpuSuite.h"
 #include "HybridSuite.h"
 #include "OversamplingSuite.h"
+#include "VolumeView.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -76,6 +78,7 @@ void writeHybridResults(const std::vector<BenchRow>& rows, const QString& outDir
 } // namespace
 
 int main(int argc, char** argv) {
+    fovea::setDefaultSurfaceFormat(); // the frame suite's workstation window
     QApplication app(argc, argv);
     QCommandLineParser parser;
     parser.setApplicationDescription("Fovea benchmark harness");
@@ -92,8 +95,11 @@ int main(int argc, char** argv) {
         {"no-oversampling", "Skip the oversampling sweep."},
         {"reference-step", "Reference step divisor (dt / N).", "N", QString::number(BenchOptions{}.referenceStepDivisor)},
         {"reference-rays", "Reference rays per pixel.", "N", QString::number(BenchOptions{}.referenceRays)},
-        {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7).",
-         "names", "cpu,gpu,hybrid,oversampling"},
+        {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7), "
+                   "frame (issue 15).",
+         "names", "cpu,gpu,hybrid,oversampling,frame"},
+        {"frame-roi-areas", "ROI areas for the frame suite's serial-vs-concurrent sweep.", "f,...", "0.05,0.1,0.25,0.5"},
+        {"drag-seconds", "Length of each rotate drag of the frame suite.", "S", "3"},
         {"oversampling-scenes", "Scenes for the oversampling suite.", "names", "angio"},
         {"gpu-scenes", "Scenes for the gpu and hybrid suites.", "names", "paper,paper-vhf"},
         {"budgets", "VRAM budgets for the gpu and hybrid suites.", "MiB,...", "256,512"},
@@ -138,6 +144,22 @@ int main(int argc, char** argv) {
             for (const QString& a : areaList.split(',', Qt::SkipEmptyParts))
                 areas.push_back(std::clamp(a.toDouble(), 0.0, 1.0));
             writeHybridResults(runHybridSuite(gpu, budgets, areas, failures), outDir, failures);
+        }
+        if (suites.contains("frame")) {
+            std::vector<double> areas;
+            for (const QString& a : (smoke ? QStringLiteral("0.1,0.5") : parser.value("frame-roi-areas")).split(',', Qt::SkipEmptyParts))
+                areas.push_back(std::clamp(a.toDouble(), 0.0, 1.0));
+            const double drag = smoke ? 0.5 : std::clamp(parser.value("drag-seconds").toDouble(), 0.5, 60.0);
+            const std::vector<BenchRow> rows = runFrameSuite(gpu, budgets.front(), areas, outDir, drag, failures);
+            if (!writeCsv(QDir(outDir).filePath("frame.csv"), rows))
+                failures.append("cannot write frame.csv");
+            std::map<QString, std::vector<BenchRow>> groups;
+            for (const BenchRow& r : rows)
+                if (r.variant == "camera-moved")
+                    groups[QStringLiteral("frame-%1-%2x%3").arg(r.scene).arg(r.width).arg(r.height)].push_back(r);
+            for (const auto& [name, group] : groups)
+                if (!writeRoiSweepPlot(QDir(outDir).filePath(name + ".png"), "Serial vs concurrent passes: " + name, group))
+                    failures.append("cannot write the plot " + name);
         }
         if (suites.contains("oversampling")) {
             BenchOptions local = options;
