@@ -91,6 +91,36 @@ class TestRenderController : public QObject {
         const QImage shown = lastFrameOnceIdle(controller);
         QCOMPARE(shown.convertToFormat(QImage::Format_RGBA8888), CpuSceneRenderer(m_volume).render(scene).image);
     }
+
+    // Hybrid frames without a GL context: the ROI on the pool, then
+    // refinement tiles one pool job after another while ROI moves and camera
+    // moves supersede them; the view ends on the CPU-only frame of the last
+    // request. Under ThreadSanitizer this drives every PoolHandOff hand-off.
+    void refinementUnderSupersedingRequestsEndsOnTheCpuFrame() {
+        RenderController controller;
+        controller.setVolume(m_volume);
+        Scene scene = cpuScene(controller);
+        scene.mode = RenderMode::Hybrid;
+        scene.roi = PixelRect{20, 10, 40, 30};
+        controller.setProgressiveRefinement(true);
+        QImage last;
+        connect(&controller, &RenderController::frameReady, this,
+                [&last](const QImage& frame, const FrameTimes&) { last = frame; });
+        for (int i = 0; i < 10; ++i) {
+            if (i % 2)
+                azimuth(*scene.camera, 5.0);
+            else
+                scene.roi->x += 4;
+            controller.requestFrame(scene);
+            QTest::qWait(i % 4);
+        }
+        QSignalSpy idle(&controller, &RenderController::idle);
+        QVERIFY(controller.isBusy() ? idle.wait(60000) : true);
+        QVERIFY(controller.refinementTilesRendered() > 0);
+        Scene cpu = scene;
+        cpu.mode = RenderMode::Cpu;
+        QCOMPARE(last.convertToFormat(QImage::Format_RGBA8888), CpuSceneRenderer(m_volume).render(cpu).image);
+    }
 };
 
 QTEST_MAIN(TestRenderController)
