@@ -84,17 +84,20 @@ PlanOptions RenderController::planOptions() const {
     return o;
 }
 
-void RenderController::setKeepFullResolution(bool keep) {
-    m_keepFullResolution = keep;
-    if (keep || !m_latest)
-        return;
-    if (m_frame.active) {
+void RenderController::renderLatestAgain() {
+    if (m_frame.active) { // after the frame in flight
         m_restartView = true;
         m_pending = m_latest;
     } else {
         m_planner->forgetShown();
         requestFrame(*m_latest);
     }
+}
+
+void RenderController::setKeepFullResolution(bool keep) {
+    m_keepFullResolution = keep;
+    if (!keep && m_latest)
+        renderLatestAgain();
 }
 
 void RenderController::setProgressiveRefinement(bool on) {
@@ -159,14 +162,7 @@ void RenderController::onContextBuilt() {
         emitIdleIfDone();
         return;
     }
-    // The context image is new: everything is stale.
-    if (m_frame.active) {
-        m_restartView = true;
-        m_pending = m_latest;
-    } else {
-        m_planner->forgetShown();
-        requestFrame(*m_latest);
-    }
+    renderLatestAgain(); // the context image is new: everything is stale
 }
 
 void RenderController::issueContext(const FramePlan& plan) {

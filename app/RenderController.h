@@ -100,6 +100,8 @@ class RenderController : public QObject {
                              CpuResult& result);
     void startFrame(const Scene& scene);
     void onContextBuilt();
+    // Everything stale: the last request again from nothing.
+    void renderLatestAgain();
     void issueContext(const FramePlan& plan);
     void onContextPass(const QImage& image, double ms);
     void startCpu(const Scene& scene, const CpuWork& work);
