@@ -2,14 +2,41 @@
 
 #include "CpuSceneRenderer.h"
 
+#include <QOpenGLContext>
+
+#include <algorithm>
+#include <cmath>
+
 namespace fovea {
 namespace {
 
 constexpr int FencePollMs = 1;
 constexpr uint64_t OneSecondNs = 1'000'000'000;
 constexpr int DefaultMaxTexture3D = 2048;
+constexpr int MaxBands = 16;
+constexpr int BandRowMultiple = 64;
 
 } // namespace
+
+OffscreenGlRunner::OffscreenGlRunner() = default;
+OffscreenGlRunner::~OffscreenGlRunner() = default;
+
+bool OffscreenGlRunner::runInContext(const std::function<void()>& work) {
+    if (!m_tried) {
+        m_tried = true;
+        try {
+            m_gl = std::make_unique<OffscreenGl>();
+        } catch (const GlError& e) {
+            m_error = QString::fromUtf8(e.what());
+        }
+    }
+    if (!m_gl)
+        return false;
+    m_gl->makeCurrent();
+    work();
+    m_gl->context()->doneCurrent();
+    return true;
+}
 
 ContextPassDriver::ContextPassDriver(QObject* parent) : QObject(parent) {
     m_fencePoll.setInterval(FencePollMs);
@@ -120,12 +147,21 @@ void ContextPassDriver::onBuilt(bool built, const QString& error) {
 }
 
 bool ContextPassDriver::issue(const Scene& scene, const Volume& volume, const RayCastSettings& settings, bool wait) {
-    const Camera camera = sceneCamera(scene, volume);
+    const int bands =
+        wait || m_bandTargetMs <= 0 ? 1 : std::clamp(int(std::ceil(m_lastPassMs / m_bandTargetMs)), 1, MaxBands);
+    // Whole tiles of rows: llvmpipe bins in 64x64 tiles, and a band border
+    // through a tile row would have that row rasterized twice.
+    const int rows = (scene.viewportHeight + bands - 1) / bands;
+    m_bands = {sceneCamera(scene, volume), scene.viewportWidth, scene.viewportHeight,
+               (rows + BandRowMultiple - 1) / BandRowMultiple * BandRowMultiple, 0, settings, {}};
+    m_bands.clock.start();
     QString error;
     const bool ran = m_gl && m_built && m_gl->runInContext([&] {
         try {
             m_pass->setTransferFunction(scene.tf);
-            m_pass->issue(camera, scene.viewportWidth, scene.viewportHeight, settings);
+            issueBand();
+            if (m_bands.rows < m_bands.height)
+                issueBand();
         } catch (const std::exception& e) {
             error = QString::fromUtf8(e.what());
         }
@@ -145,6 +181,15 @@ bool ContextPassDriver::issue(const Scene& scene, const Volume& volume, const Ra
     return true;
 }
 
+// In the GL context; the next band of m_bands.
+void ContextPassDriver::issueBand() {
+    const Bands& b = m_bands;
+    const PixelRect rows{0, b.next * b.rows, b.width, std::min(b.rows, b.height - b.next * b.rows)};
+    m_pass->issue(b.camera, b.width, b.height, b.settings,
+                  rows.height == b.height ? std::nullopt : std::optional(rows));
+    ++m_bands.next;
+}
+
 bool ContextPassDriver::poll(uint64_t timeoutNs) {
     if (!m_inFlight)
         return true;
@@ -155,9 +200,15 @@ bool ContextPassDriver::poll(uint64_t timeoutNs) {
     const bool ran = m_gl->runInContext([&] {
         try {
             done = m_pass->finished(timeoutNs);
+            // Two bands in flight: the GPU never waits for this poll.
+            while (m_bands.next * m_bands.rows < m_bands.height && m_pass->issuesInFlight() < 2) {
+                issueBand();
+                done = false;
+            }
             if (done) {
                 image = m_pass->readFrame();
-                ms = m_pass->lastFrameMs();
+                ms = double(m_bands.clock.nsecsElapsed()) / 1e6;
+                m_lastPassMs = ms;
             }
         } catch (const std::exception& e) {
             error = QString::fromUtf8(e.what());

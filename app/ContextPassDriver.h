@@ -4,6 +4,7 @@
 #include "PoolHandOff.h"
 #include "Scene.h"
 
+#include <QElapsedTimer>
 #include <QImage>
 #include <QObject>
 #include <QTimer>
@@ -22,6 +23,25 @@ class GlRunner {
     virtual ~GlRunner() = default;
     // False when there is no usable GL context.
     virtual bool runInContext(const std::function<void()>& work) = 0;
+};
+
+// A GL context of the context pass's own on an offscreen surface, made on
+// first use on the thread that calls it (the GUI thread). Its own context,
+// not the view's: GL commands of one context run in order, so in the view's
+// context every repaint of the view would wait behind the ray-cast in flight
+// (measured on llvmpipe: a 220 ms gap in the event loop per frame, docs/DESIGN.md).
+class OffscreenGlRunner : public GlRunner {
+  public:
+    OffscreenGlRunner();
+    ~OffscreenGlRunner() override;
+    // False when no GL 3.3 core context can be made here (the reason: error()).
+    bool runInContext(const std::function<void()>& work) override;
+    const QString& error() const { return m_error; }
+
+  private:
+    std::unique_ptr<OffscreenGl> m_gl;
+    QString m_error;
+    bool m_tried = false;
 };
 
 // The GPU half of the workstation's frame, for RenderController: builds the
@@ -52,6 +72,10 @@ class ContextPassDriver : public QObject {
     // way passFinished follows (or a renderError and passFinished with a
     // null image). False when nothing could be issued (error reported).
     bool issue(const Scene& scene, const Volume& volume, const RayCastSettings& settings, bool wait);
+    // A pass slower than this is issued in bands of about this many ms
+    // (judged by the last pass), two in flight; 0: one draw.
+    void setBandTargetMs(double ms) { m_bandTargetMs = ms; }
+    static constexpr double DefaultBandTargetMs = 40;
     bool inFlight() const { return m_inFlight; }
 
   signals:
@@ -64,6 +88,7 @@ class ContextPassDriver : public QObject {
   private:
     void stop();
     bool poll(uint64_t timeoutNs);
+    void issueBand();
     void onBuilt(bool built, const QString& error);
 
     GlRunner* m_gl = nullptr;
@@ -76,6 +101,17 @@ class ContextPassDriver : public QObject {
     std::optional<int64_t> m_budget;
     bool m_built = false, m_building = false, m_inFlight = false;
     QTimer m_fencePoll;
+    // The pass in flight, in bands of rows issued one after another: a GPU
+    // runs one context's commands in order (and llvmpipe all contexts' on
+    // one rasterizer), so the window's own drawing waits at most one band.
+    struct Bands {
+        Camera camera;
+        int width = 0, height = 0, rows = 0, next = 0;
+        RayCastSettings settings;
+        QElapsedTimer clock;
+    } m_bands;
+    double m_lastPassMs = 0;
+    double m_bandTargetMs = DefaultBandTargetMs;
 };
 
 } // namespace fovea

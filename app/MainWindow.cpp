@@ -51,7 +51,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_view = new VolumeView(this);
     setCentralWidget(m_view);
     m_controller = new RenderController(this);
-    m_controller->setGlRunner(m_view);
+    m_controller->setGlRunner(&m_glRunner);
     m_flow = new OpenVolumeFlow(this);
     m_recent = new RecentFiles(this);
     buildDocks();
@@ -96,7 +96,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 MainWindow::~MainWindow() {
     delete m_flow; // cancels and waits for a load in flight
     m_flow = nullptr;
-    // The controller's GPU pass lives in the view's GL context: it goes first.
+    // The controller's GPU pass releases its GL objects in m_glRunner's context.
     delete m_controller;
     m_controller = nullptr;
 }

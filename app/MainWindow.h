@@ -100,6 +100,7 @@ class MainWindow : public QMainWindow {
     OversamplingDock* m_oversampling = nullptr;
     EyeTrackerDock* m_eyeTracker = nullptr;
     GazeRoiDriver* m_gazeRoi = nullptr;
+    OffscreenGlRunner m_glRunner; // the context pass's GL context: outlives the controller
     RenderController* m_controller;
     OpenVolumeFlow* m_flow;
     RecentFiles* m_recent;

@@ -5,14 +5,12 @@
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QFileInfo>
-#include <QFutureWatcher>
 #include <QHeaderView>
 #include <QLabel>
 #include <QProgressDialog>
 #include <QTimer>
 #include <QTreeWidget>
 #include <QVBoxLayout>
-#include <QtConcurrent/QtConcurrentRun>
 
 #include <climits>
 #include <optional>
@@ -77,7 +75,7 @@ OpenVolumeFlow::OpenVolumeFlow(QWidget* dialogParent)
 OpenVolumeFlow::~OpenVolumeFlow() {
     if (m_job) {
         m_job->cancel = true;
-        m_running.waitForFinished();
+        m_pool.wait();
         m_job->release();
     }
     delete m_progressDialog.data();
@@ -90,7 +88,7 @@ void OpenVolumeFlow::open(const QString& path) {
     if (m_job) {
         m_job->cancel = true;
         closeDialogs();
-        m_running.waitForFinished();
+        m_pool.wait();
         m_job->release();
         m_job.reset();
         emit cancelled();
@@ -122,29 +120,27 @@ void OpenVolumeFlow::cancel() {
 void OpenVolumeFlow::run(const std::shared_ptr<Job>& job, std::function<void()> work,
                          void (OpenVolumeFlow::*done)(const std::shared_ptr<Job>&)) {
     job->working = true;
-    auto* watcher = new QFutureWatcher<void>(this);
-    connect(watcher, &QFutureWatcher<void>::finished, this, [this, watcher, job, done] {
-        watcher->deleteLater();
-        job->working = false;
-        if (job != m_job)
-            return;
-        if (job->cancel)
-            finish([this] { emit cancelled(); });
-        else
-            (this->*done)(job);
-    });
-    m_running = QtConcurrent::run([job, task = std::move(work)] {
-        try {
-            task();
-        } catch (const std::bad_alloc&) {
-            job->error = tr("%1: not enough memory to load it").arg(job->path);
-        } catch (const std::exception& e) {
-            job->error = plainMessage(job->path, QString::fromUtf8(e.what()));
-        } catch (...) { // nothing may escape a pool thread
-            job->error = tr("%1: could not be loaded (an unknown error)").arg(job->path);
-        }
-    });
-    watcher->setFuture(m_running);
+    m_pool.start(
+        [job, task = std::move(work)] {
+            try {
+                task();
+            } catch (const std::bad_alloc&) {
+                job->error = tr("%1: not enough memory to load it").arg(job->path);
+            } catch (const std::exception& e) {
+                job->error = plainMessage(job->path, QString::fromUtf8(e.what()));
+            } catch (...) { // nothing may escape a pool thread
+                job->error = tr("%1: could not be loaded (an unknown error)").arg(job->path);
+            }
+        },
+        [this, job, done] {
+            job->working = false;
+            if (job != m_job)
+                return;
+            if (job->cancel)
+                finish([this] { emit cancelled(); });
+            else
+                (this->*done)(job);
+        });
 }
 
 void OpenVolumeFlow::onScanned(const std::shared_ptr<Job>& job) {
@@ -239,7 +235,6 @@ void OpenVolumeFlow::finish(const std::function<void()>& emitOutcome) {
     if (m_job)
         m_job->release();
     m_job.reset();
-    m_running = {};
     emitOutcome();
 }
 

@@ -2,7 +2,8 @@
 
 #include "VolumeLoader.h"
 
-#include <QFuture>
+#include "PoolHandOff.h"
+
 #include <QObject>
 #include <QPointer>
 #include <QProgressDialog> // QPointer needs the complete types
@@ -76,7 +77,7 @@ class OpenVolumeFlow : public QObject {
     QPointer<QWidget> m_dialogParent;
     QString m_autoSeriesUid;
     std::shared_ptr<Job> m_job;     // null when idle
-    QFuture<void> m_running;        // the job's background part, if any
+    PoolHandOff m_pool{this};       // the job's background part, if any
     QPointer<QProgressDialog> m_progressDialog;
     QPointer<QDialog> m_chooser;
     QTimer* m_progressTimer;

@@ -124,10 +124,14 @@ void RenderController::requestFrame(const Scene& scene) {
     m_latest = scene;
     if (m_frame.active || m_cpuInFlight) {
         // Work for another view, sampling or lens is stale; a moved ROI lets
-        // the job finish, since its pixels stay valid for the cache.
+        // the job finish, since its pixels stay valid for the cache. During a
+        // drag the frame in flight finishes whole: cancelled ROI jobs would
+        // have taken the cores from the GL pass beside them for nothing, and
+        // the drag would show fewer frames (docs/DESIGN.md, "Concurrent passes").
         const std::optional<Scene>& shown = m_planner->shown();
         const bool stale = !shown || Staleness::between(FrameKeys::of(*shown), FrameKeys::of(scene)).pixels();
-        if (stale && m_cancel)
+        const bool refining = m_frame.times.refinement;
+        if (stale && m_cancel && (refining || !m_interacting))
             m_cancel->store(true);
         m_pending = scene;
         return;

@@ -59,6 +59,8 @@ class RenderController : public QObject {
     // Off: the context pass is waited for before the CPU job starts (the
     // serial frame, kept as the bench's baseline).
     void setConcurrentPasses(bool concurrent) { m_concurrent = concurrent; }
+    // ContextPassDriver::setBandTargetMs (the bench compares).
+    void setContextBandTargetMs(double ms) { m_context.setBandTargetMs(ms); }
     // CPU-only mode: a coarser step while the user drags, full quality after.
     // Refinement waits while the user drags.
     void setInteracting(bool interacting);

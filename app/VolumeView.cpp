@@ -36,15 +36,6 @@ QSize VolumeView::pixelSize() const {
     return {std::max(1, int(std::lround(width() * dpr))), std::max(1, int(std::lround(height() * dpr)))};
 }
 
-bool VolumeView::runInContext(const std::function<void()>& work) {
-    if (!isValid() || !context())
-        return false;
-    makeCurrent();
-    work();
-    doneCurrent();
-    return true;
-}
-
 void VolumeView::setFrame(const QImage& frame) {
     m_frame = frame;
     m_message.clear();

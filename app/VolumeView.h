@@ -20,9 +20,9 @@ void setDefaultSurfaceFormat();
 // which pixels are full resolution, and turns the mouse into camera and ROI
 // motions. VTK's trackball bindings: left rotate, middle or Shift+left pan,
 // right drag or wheel zoom, R reset. The ROI lens: drag inside it to move it,
-// drag its edges or corners or Ctrl+wheel to resize it, L toggles it. Its GL
-// context runs the RenderController's context pass.
-class VolumeView : public QOpenGLWidget, public GlRunner {
+// drag its edges or corners or Ctrl+wheel to resize it, L toggles it. The
+// context pass has a GL context of its own (OffscreenGlRunner).
+class VolumeView : public QOpenGLWidget {
     Q_OBJECT
   public:
     explicit VolumeView(QWidget* parent = nullptr);
@@ -41,8 +41,6 @@ class VolumeView : public QOpenGLWidget, public GlRunner {
     void setFullResolutionMask(const QImage& mask);
     void setOverlayVisible(bool visible);
     bool overlayVisible() const { return m_overlay; }
-
-    bool runInContext(const std::function<void()>& work) override;
 
   signals:
     void rotateRequested(double azimuthDegrees, double elevationDegrees);

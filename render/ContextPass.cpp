@@ -133,12 +133,15 @@ double ContextPass::render(const Camera& camera, int width, int height, const Ra
     return m_gl->render(camera, width, height, settings);
 }
 
-void ContextPass::issue(const Camera& camera, int width, int height, const RayCastSettings& settings) {
+void ContextPass::issue(const Camera& camera, int width, int height, const RayCastSettings& settings,
+                        std::optional<PixelRect> rows) {
     upload(settings);
-    m_gl->issue(camera, width, height, settings);
+    m_gl->issue(camera, width, height, settings, rows);
 }
 
 bool ContextPass::finished(uint64_t timeoutNs) { return !m_gl || m_gl->finished(timeoutNs); }
+
+int ContextPass::issuesInFlight() const { return m_gl ? m_gl->issuesInFlight() : 0; }
 
 double ContextPass::lastFrameMs() const { return m_gl ? m_gl->lastFrameMs() : 0.0; }
 

@@ -52,10 +52,12 @@ class ContextPass {
     // half the budget and retries, with a warning. Returns GPU ms.
     double render(const Camera& camera, int width, int height, const RayCastSettings& settings);
     // render() without the wait: issues the frame behind a fence.
-    void issue(const Camera& camera, int width, int height, const RayCastSettings& settings);
+    void issue(const Camera& camera, int width, int height, const RayCastSettings& settings,
+               std::optional<PixelRect> rows = std::nullopt);
     // Whether the issued frame is complete (GlRayCaster::finished); true
     // when nothing is in flight. Its milliseconds are then lastFrameMs().
     bool finished(uint64_t timeoutNs = 0);
+    int issuesInFlight() const;
     double lastFrameMs() const;
     QImage readFrame();
     unsigned frameTexture() const;

@@ -83,7 +83,7 @@ GlRayCaster::~GlRayCaster() {
 }
 
 void GlRayCaster::abandon() {
-    m_fence = nullptr;
+    m_fences.clear();
     m_program = m_vao = m_volumeTexture = m_distanceTexture = 0;
     m_tableBuffer = m_tableTexture = m_framebuffer = m_frameTexture = 0;
     m_frameWidth = m_frameHeight = 0;
@@ -92,8 +92,8 @@ void GlRayCaster::abandon() {
 }
 
 void GlRayCaster::release() {
-    if (m_fence)
-        m_gl->glDeleteSync(static_cast<GLsync>(m_fence));
+    for (void* fence : m_fences)
+        m_gl->glDeleteSync(static_cast<GLsync>(fence));
     m_gl->glDeleteTextures(1, &m_volumeTexture);
     m_gl->glDeleteTextures(1, &m_distanceTexture);
     m_gl->glDeleteTextures(1, &m_tableTexture);
@@ -269,10 +269,10 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("tableTexture"), 2);
 }
 
-void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCastSettings& settings) {
+void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCastSettings& settings,
+                        std::optional<PixelRect> rows) {
     if (!m_volumeTexture || !m_distanceTexture)
         throw GlError("the context pass has no volume or transfer function uploaded");
-    m_issued.start();
     ensureFrame(width, height);
     m_gl->glBindFramebuffer(GL_FRAMEBUFFER, m_framebuffer);
     m_gl->glViewport(0, 0, width, height);
@@ -286,27 +286,35 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glActiveTexture(GL_TEXTURE2);
     m_gl->glBindTexture(GL_TEXTURE_BUFFER, m_tableTexture);
     setUniforms(camera, width, height, settings);
+    if (rows) { // framebuffer row r is image row r (readFrame does not flip)
+        m_gl->glEnable(GL_SCISSOR_TEST);
+        m_gl->glScissor(rows->x, rows->y, rows->width, rows->height);
+    }
     m_gl->glBindVertexArray(m_vao);
     m_gl->glDrawArrays(GL_TRIANGLES, 0, 3);
     m_gl->glBindVertexArray(0);
+    m_gl->glDisable(GL_SCISSOR_TEST);
     m_gl->glActiveTexture(GL_TEXTURE0);
-    if (m_fence)
-        m_gl->glDeleteSync(static_cast<GLsync>(m_fence));
-    m_fence = m_gl->glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+    if (m_fences.empty())
+        m_issued.start();
+    m_fences.push_back(m_gl->glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0));
     // Submitted now, so the GPU works while the caller returns to its loop.
     m_gl->glFlush();
 }
 
 bool GlRayCaster::finished(uint64_t timeoutNs) {
-    if (!m_fence)
+    if (m_fences.empty())
         return true;
-    const GLenum state = m_gl->glClientWaitSync(static_cast<GLsync>(m_fence), GL_SYNC_FLUSH_COMMANDS_BIT, timeoutNs);
+    const auto oldest = static_cast<GLsync>(m_fences.front());
+    const GLenum state = m_gl->glClientWaitSync(oldest, GL_SYNC_FLUSH_COMMANDS_BIT, timeoutNs);
     if (state == GL_WAIT_FAILED)
         throw GlError("the driver lost track of the context pass (glClientWaitSync failed)");
     if (state == GL_TIMEOUT_EXPIRED)
         return false;
-    m_gl->glDeleteSync(static_cast<GLsync>(m_fence));
-    m_fence = nullptr;
+    m_gl->glDeleteSync(oldest);
+    m_fences.pop_front();
+    if (!m_fences.empty())
+        return false;
     m_lastMs = double(m_issued.nsecsElapsed()) / 1e6;
     return true;
 }

@@ -10,6 +10,8 @@
 #include <QString>
 
 #include <atomic>
+#include <deque>
+#include <optional>
 #include <cstdint>
 
 class QOpenGLFunctions_3_3_Core;
@@ -46,11 +48,17 @@ class GlRayCaster {
     // Issues the whole width x height view into the frame texture, with a
     // fence behind it, and returns at once: the GPU works while the caller
     // goes on (docs/DESIGN.md, "Concurrent passes").
-    void issue(const Camera& camera, int width, int height, const RayCastSettings& settings);
-    // Whether the last issued frame is complete, waiting up to `timeoutNs`
-    // (0: a poll). Throws GlError when the driver cannot tell.
+    // `rows`: only these rows of the view (a band; the rest of the frame
+    // texture keeps what it had), so that a slow pass can be issued in parts.
+    void issue(const Camera& camera, int width, int height, const RayCastSettings& settings,
+               std::optional<PixelRect> rows = std::nullopt);
+    // Waits up to `timeoutNs` (0: a poll) for the oldest issue in flight;
+    // true once every issue is complete. Throws GlError when the driver
+    // cannot tell.
     bool finished(uint64_t timeoutNs = 0);
-    // Milliseconds from the last issue to the poll that found it complete.
+    int issuesInFlight() const { return int(m_fences.size()); }
+    // Milliseconds from the first issue in flight to the poll that found the
+    // last one complete.
     double lastFrameMs() const { return m_lastMs; }
     // issue() and wait for it; returns its milliseconds.
     double render(const Camera& camera, int width, int height, const RayCastSettings& settings);
@@ -81,7 +89,7 @@ class GlRayCaster {
     Vec3 m_origin, m_spacing;
     Mat3 m_direction;
     int64_t m_textureBytes = 0;
-    void* m_fence = nullptr; // GLsync of the frame in flight
+    std::deque<void*> m_fences; // GLsync of each issue in flight, oldest first
     QElapsedTimer m_issued;
     double m_lastMs = 0;
 };

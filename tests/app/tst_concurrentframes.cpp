@@ -5,7 +5,6 @@
 // apart), and a camera move stops progressive refinement before another
 // tile of the old view starts.
 #include "CpuSceneRenderer.h"
-#include "GlContext.h"
 #include "Phantom.h"
 #include "RenderController.h"
 
@@ -19,18 +18,6 @@
 using namespace fovea;
 
 namespace {
-
-class OffscreenRunner : public GlRunner {
-  public:
-    bool runInContext(const std::function<void()>& work) override {
-        m_gl.makeCurrent();
-        work();
-        return true;
-    }
-
-  private:
-    OffscreenGl m_gl;
-};
 
 constexpr int Timeout = 120000;
 
@@ -57,7 +44,7 @@ class TestConcurrentFrames : public QObject {
     }
 
     // A controller whose context volume is built and whose first frame is done.
-    void ready(RenderController& controller, OffscreenRunner& gl, Scene& scene) {
+    void ready(RenderController& controller, OffscreenGlRunner& gl, Scene& scene) {
         controller.setGlRunner(&gl);
         controller.setVolume(m_volume);
         scene = hybridScene(controller);
@@ -75,7 +62,7 @@ class TestConcurrentFrames : public QObject {
     }
     void theCpuJobStartsBeforeTheContextPassCompletes() {
         QFETCH(bool, concurrent);
-        OffscreenRunner gl;
+        OffscreenGlRunner gl;
         RenderController controller;
         Scene scene;
         ready(controller, gl, scene);
@@ -114,7 +101,7 @@ class TestConcurrentFrames : public QObject {
     // flight cancels it, and no other tile of the old view starts before the
     // rotated frame shows.
     void aRotateStopsRefinementBeforeTheNextTile() {
-        OffscreenRunner gl;
+        OffscreenGlRunner gl;
         RenderController controller;
         Scene scene;
         ready(controller, gl, scene);
@@ -145,7 +132,7 @@ class TestConcurrentFrames : public QObject {
 
     // With the camera still, refinement ends on the CPU-only frame, bit for bit.
     void refinementEndsOnTheCpuOnlyFrame() {
-        OffscreenRunner gl;
+        OffscreenGlRunner gl;
         RenderController controller;
         Scene scene;
         ready(controller, gl, scene);

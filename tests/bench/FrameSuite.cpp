@@ -36,19 +36,6 @@ std::vector<uint8_t> bytesOf(const QImage& image) {
     return {rgba.constBits(), rgba.constBits() + rgba.sizeInBytes()};
 }
 
-class OffscreenRunner : public GlRunner {
-  public:
-    explicit OffscreenRunner(OffscreenGl& gl) : m_gl(gl) {}
-    bool runInContext(const std::function<void()>& work) override {
-        m_gl.makeCurrent();
-        work();
-        return true;
-    }
-
-  private:
-    OffscreenGl& m_gl;
-};
-
 bool waitFor(RenderController& controller) {
     if (!controller.isBusy())
         return true;
@@ -121,9 +108,9 @@ void serialAgainstConcurrent(const QString& name, Scene scene, const std::shared
 
 // (2) A camera move, then refinement until the whole view is full resolution.
 void timeToFullResolution(const QString& name, Scene scene, const std::shared_ptr<const Volume>& volume,
-                          OffscreenGl& gl, const BenchOptions& options, double budgetMiB, std::vector<BenchRow>& rows,
+                          const BenchOptions& options, double budgetMiB, std::vector<BenchRow>& rows,
                           std::vector<Curve>& curves, QStringList& failures) {
-    OffscreenRunner runner(gl);
+    OffscreenGlRunner runner; // the workstation's own kind of context
     const MinMaxBlocks blocks(*volume);
     for (QSize size : options.sizes) {
         RenderController controller;
@@ -194,13 +181,15 @@ void send(QWidget* w, QEvent::Type type, QPointF pos, Qt::MouseButtons buttons) 
 
 struct Gaps {
     double maxMs = 0, p95Ms = 0, medianMs = 0;
+    double contextMs = 0; // median GL pass of the drag's frames
     int frames = 0;
 };
 
 // (3) A rotate drag of `seconds` in the real window, one mouse move every
 // 16 ms, while a 5 ms timer notes the gaps between its events.
-Gaps dragGaps(MainWindow& window, bool concurrent, double seconds) {
+Gaps dragGaps(MainWindow& window, bool concurrent, double bandMs, double seconds) {
     window.controller()->setConcurrentPasses(concurrent);
+    window.controller()->setContextBandTargetMs(bandMs);
     QWidget* view = window.view();
     std::vector<double> gaps;
     QElapsedTimer sinceTick;
@@ -212,8 +201,13 @@ Gaps dragGaps(MainWindow& window, bool concurrent, double seconds) {
         sinceTick.start();
     });
     int frames = 0;
+    std::vector<double> contextMs;
     const auto counter = QObject::connect(window.controller(), &RenderController::frameReady,
-                                          [&frames](const QImage&, const FrameTimes&) { ++frames; });
+                                          [&](const QImage&, const FrameTimes& t) {
+                                              ++frames;
+                                              if (std::isfinite(t.contextMs))
+                                                  contextMs.push_back(t.contextMs);
+                                          });
     const QPointF start(view->width() / 2.0, view->height() / 2.0);
     send(view, QEvent::MouseButtonPress, start, Qt::LeftButton);
     QElapsedTimer drag;
@@ -237,6 +231,7 @@ Gaps dragGaps(MainWindow& window, bool concurrent, double seconds) {
     QObject::disconnect(counter);
     Gaps g;
     g.frames = frames;
+    g.contextMs = median(contextMs);
     if (!gaps.empty()) {
         std::sort(gaps.begin(), gaps.end());
         g.maxMs = gaps.back();
@@ -246,15 +241,24 @@ Gaps dragGaps(MainWindow& window, bool concurrent, double seconds) {
     return g;
 }
 
-void writeGaps(const QString& path, const std::vector<std::tuple<QString, bool, Gaps>>& all) {
+struct DragSetting {
+    QString name;
+    bool concurrent;
+    double bandMs;
+};
+const DragSetting DragSettings[] = {{"serial", false, 0},
+                                    {"concurrent, one draw", true, 0},
+                                    {"concurrent, banded", true, ContextPassDriver::DefaultBandTargetMs}};
+
+void writeGaps(const QString& path, const std::vector<std::tuple<QString, QString, Gaps>>& all) {
     QFile f(path);
     if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate))
         return;
     QTextStream out(&f);
-    out << "scene,passes,max_gap_ms,p95_gap_ms,median_gap_ms,frames\n";
-    for (const auto& [scene, concurrent, g] : all)
-        out << scene << ',' << (concurrent ? "concurrent" : "serial") << ',' << g.maxMs << ',' << g.p95Ms << ','
-            << g.medianMs << ',' << g.frames << '\n';
+    out << "scene,passes,max_gap_ms,p95_gap_ms,median_gap_ms,frames,context_ms_median\n";
+    for (const auto& [scene, setting, g] : all)
+        out << scene << ',' << setting << ',' << g.maxMs << ',' << g.p95Ms << ','
+            << g.medianMs << ',' << g.frames << ',' << g.contextMs << '\n';
 }
 
 void writeCurves(const QString& path, const std::vector<Curve>& curves) {
@@ -272,11 +276,11 @@ void writeCurves(const QString& path, const std::vector<Curve>& curves) {
 
 std::vector<BenchRow> runFrameSuite(const BenchOptions& options, double budgetMiB,
                                     const std::vector<double>& roiFractions, const QString& outDir,
-                                    double dragSeconds, QStringList& failures) {
+                                    double dragSeconds, bool dragOnly, QStringList& failures) {
     std::vector<BenchRow> rows;
     std::vector<Curve> curves;
-    std::vector<std::tuple<QString, bool, Gaps>> gaps;
-    {
+    std::vector<std::tuple<QString, QString, Gaps>> gaps;
+    if (!dragOnly) {
         OffscreenGl gl;
         for (const QString& file : options.scenes) {
             const QString name = QFileInfo(file).completeBaseName();
@@ -284,15 +288,19 @@ std::vector<BenchRow> runFrameSuite(const BenchOptions& options, double budgetMi
             std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(name), qPrintable(scene.volume));
             const std::shared_ptr<const Volume> volume = loadVolume(scene.volume).volume;
             serialAgainstConcurrent(name, scene, volume, options, budgetMiB, roiFractions, rows, failures);
+            timeToFullResolution(name, scene, volume, options, budgetMiB, rows, curves, failures);
             gl.makeCurrent();
-            timeToFullResolution(name, scene, volume, gl, options, budgetMiB, rows, curves, failures);
         }
     }
-    // The drag in the workstation, on the first scene's volume.
+    // The drag in the workstation, on the first scene at the largest size.
     QSettings().setValue("render/progressiveRefinement", false);
-    const Scene first = Scene::load(options.scenes.front());
+    Scene first = Scene::load(options.scenes.front());
+    first.vramBudgetMiB = budgetMiB;
+    QSize largest = options.sizes.front();
+    for (QSize s : options.sizes)
+        largest = s.width() > largest.width() ? s : largest;
     MainWindow window;
-    window.resize(options.sizes.front() + QSize(420, 120));
+    window.resize(largest + QSize(440, 160)); // the docks take about that much
     window.show();
     if (!QTest::qWaitForWindowExposed(&window)) {
         failures.append("frame: the workstation window did not show");
@@ -303,15 +311,29 @@ std::vector<BenchRow> runFrameSuite(const BenchOptions& options, double budgetMi
         failures.append("frame: the workstation built no context volume");
         return rows;
     }
+    window.setScene(first); // its camera and TF, at the view's size
+    if (!QTest::qWaitFor([&] { return !window.controller()->isBusy(); }, WaitMs))
+        failures.append("frame: the workstation did not finish its first frame");
     const QString name = QFileInfo(options.scenes.front()).completeBaseName();
-    for (bool concurrent : {false, true, false, true}) {
-        const Gaps g = dragGaps(window, concurrent, dragSeconds);
-        gaps.emplace_back(name, concurrent, g);
-        std::printf("frame %-10s drag %.1f s, %s passes: longest event-loop gap %6.1f ms (p95 %5.1f, median %4.1f), "
-                    "%d frames\n",
-                    qPrintable(name), dragSeconds, concurrent ? "concurrent" : "serial    ", g.maxMs, g.p95Ms,
-                    g.medianMs, g.frames);
+    const QSize view = window.view()->pixelSize();
+    std::printf("frame %-10s drag in a %dx%d view, %s budget %g MiB\n", qPrintable(name), view.width(), view.height(),
+                qPrintable(first.volume), budgetMiB);
+    dragGaps(window, true, 0, 1.0); // warm-up: first uploads and shader compiles are not the drag's
+    for (int round = 0; round < 2; ++round)
+        for (const DragSetting& setting : DragSettings) {
+        const Gaps g = dragGaps(window, setting.concurrent, setting.bandMs, dragSeconds);
+        gaps.emplace_back(name, setting.name, g);
+        std::printf("frame %-10s drag %.1f s, %s: longest event-loop gap %6.1f ms (p95 %5.1f, median %4.1f), "
+                    "%d frames, GL pass %.1f ms\n",
+                    qPrintable(name), dragSeconds, qPrintable(setting.name.leftJustified(20)), g.maxMs, g.p95Ms,
+                    g.medianMs, g.frames, g.contextMs);
         std::fflush(stdout);
+    }
+    window.controller()->setConcurrentPasses(true);
+    window.controller()->setContextBandTargetMs(ContextPassDriver::DefaultBandTargetMs);
+    if (dragOnly) {
+        writeGaps(QDir(outDir).filePath("drag-gaps.csv"), gaps);
+        return rows;
     }
     writeCurves(QDir(outDir).filePath("refinement.csv"), curves);
     std::vector<std::pair<QString, std::vector<std::pair<double, double>>>> plotted;

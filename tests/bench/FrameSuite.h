@@ -20,6 +20,6 @@ namespace fovea::bench {
 // refinement.png; the gaps to drag-gaps.csv.
 std::vector<BenchRow> runFrameSuite(const BenchOptions& options, double budgetMiB,
                                     const std::vector<double>& roiFractions, const QString& outDir,
-                                    double dragSeconds, QStringList& failures);
+                                    double dragSeconds, bool dragOnly, QStringList& failures);
 
 } // namespace fovea::bench

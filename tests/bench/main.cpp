@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
          "names", "cpu,gpu,hybrid,oversampling,frame"},
         {"frame-roi-areas", "ROI areas for the frame suite's serial-vs-concurrent sweep.", "f,...", "0.05,0.1,0.25,0.5"},
         {"drag-seconds", "Length of each rotate drag of the frame suite.", "S", "3"},
+        {"drag-only", "Run only the frame suite's drag."},
         {"oversampling-scenes", "Scenes for the oversampling suite.", "names", "angio"},
         {"gpu-scenes", "Scenes for the gpu and hybrid suites.", "names", "paper,paper-vhf"},
         {"budgets", "VRAM budgets for the gpu and hybrid suites.", "MiB,...", "256,512"},
@@ -150,7 +151,7 @@ int main(int argc, char** argv) {
             for (const QString& a : (smoke ? QStringLiteral("0.1,0.5") : parser.value("frame-roi-areas")).split(',', Qt::SkipEmptyParts))
                 areas.push_back(std::clamp(a.toDouble(), 0.0, 1.0));
             const double drag = smoke ? 0.5 : std::clamp(parser.value("drag-seconds").toDouble(), 0.5, 60.0);
-            const std::vector<BenchRow> rows = runFrameSuite(gpu, budgets.front(), areas, outDir, drag, failures);
+            const std::vector<BenchRow> rows = runFrameSuite(gpu, budgets.front(), areas, outDir, drag, parser.isSet("drag-only"), failures);
             if (!writeCsv(QDir(outDir).filePath("frame.csv"), rows))
                 failures.append("cannot write frame.csv");
             std::map<QString, std::vector<BenchRow>> groups;
