@@ -102,10 +102,12 @@ bool ContextPassDriver::readyFor(int64_t budgetBytes) {
     ContextPass* pass = m_pass.get();
     const int maxTexture = m_limits.maxTexture3D;
     auto cancel = m_cancel;
-    // Progress crosses to the GUI thread as a queued call; stop() waits for
-    // the build, so `this` outlives every one of them.
+    // Progress crosses as an atomic and a queued call by name (no functor
+    // copied between threads); stop() waits for the build, so `this`
+    // outlives every call.
     auto reportProgress = [this](double done) {
-        QMetaObject::invokeMethod(this, [this, done] { emit progress(done); }, Qt::QueuedConnection);
+        m_progress.store(done);
+        QMetaObject::invokeMethod(this, "publishProgress", Qt::QueuedConnection);
     };
     struct Outcome {
         bool built = false;
@@ -132,6 +134,8 @@ bool ContextPassDriver::readyFor(int64_t budgetBytes) {
         });
     return false;
 }
+
+void ContextPassDriver::publishProgress() { emit progress(m_progress.load()); }
 
 void ContextPassDriver::onBuilt(bool built, const QString& error) {
     m_building = false;

@@ -86,6 +86,7 @@ class ContextPassDriver : public QObject {
     void renderError(const QString& message);
 
   private:
+    Q_INVOKABLE void publishProgress();
     void stop();
     bool poll(uint64_t timeoutNs);
     void issueBand();
@@ -111,6 +112,7 @@ class ContextPassDriver : public QObject {
         QElapsedTimer clock;
     } m_bands;
     double m_lastPassMs = 0;
+    std::atomic<double> m_progress{0};
     double m_bandTargetMs = DefaultBandTargetMs;
 };
 

@@ -1,49 +1,74 @@
 #include "PoolHandOff.h"
 
 #include <QMetaObject>
-#include <QThreadPool>
 
 namespace fovea {
+
+PoolHandOff::~PoolHandOff() {
+    {
+        const std::lock_guard lock(m_mutex);
+        m_stop = true;
+    }
+    m_wake.notify_all();
+    if (m_worker.joinable())
+        m_worker.join(); // after the job in flight, if any
+}
 
 void PoolHandOff::start(std::function<void()> work, std::function<void()> done) {
     wait();
     {
-        const std::lock_guard lock(m_shared->mutex);
-        m_shared->work = std::move(work);
-        m_shared->running = true;
+        const std::lock_guard lock(m_mutex);
+        m_work = std::move(work);
+        m_done = std::move(done);
+        m_running = true;
+        m_finished = false;
+        if (!m_worker.joinable())
+            m_worker = std::thread([this] { serve(); });
     }
-    std::shared_ptr<Shared> shared = m_shared;
-    QObject* owner = m_owner;
-    QThreadPool::globalInstance()->start([shared, owner, done = std::move(done)]() mutable {
-        std::function<void()> job;
-        {
-            const std::lock_guard lock(shared->mutex);
-            job = std::move(shared->work);
-        }
+    m_wake.notify_all();
+}
+
+void PoolHandOff::serve() {
+    std::unique_lock lock(m_mutex);
+    for (;;) {
+        m_wake.wait(lock, [this] { return m_stop || (m_running && m_work); });
+        if (m_stop && !m_work)
+            return;
+        std::function<void()> job = std::move(m_work);
+        m_work = nullptr;
+        lock.unlock();
         job();
-        const std::lock_guard lock(shared->mutex);
-        // Posted before `running` drops, so an owner that waits for the job
-        // in its destructor is still alive here; its posted events die with it.
-        QMetaObject::invokeMethod(
-            owner,
-            [shared, done = std::move(done)] {
-                { const std::lock_guard acquire(shared->mutex); } // the work's writes happen before `done`
-                done();
-            },
-            Qt::QueuedConnection);
-        shared->running = false;
-        shared->ended.notify_all();
-    });
+        lock.lock();
+        m_running = false;
+        m_finished = true;
+        // By name and without data: nothing crosses but the wake-up.
+        QMetaObject::invokeMethod(this, "deliver", Qt::QueuedConnection);
+        m_ended.notify_all();
+    }
+}
+
+void PoolHandOff::deliver() {
+    std::function<void()> done;
+    {
+        const std::lock_guard lock(m_mutex); // the work's writes happen before `done`
+        if (!m_finished)
+            return; // a newer job started since: its own delivery comes
+        m_finished = false;
+        done = std::move(m_done);
+        m_done = nullptr;
+    }
+    if (done)
+        done();
 }
 
 bool PoolHandOff::running() const {
-    const std::lock_guard lock(m_shared->mutex);
-    return m_shared->running;
+    const std::lock_guard lock(m_mutex);
+    return m_running;
 }
 
 void PoolHandOff::wait() {
-    std::unique_lock lock(m_shared->mutex);
-    m_shared->ended.wait(lock, [this] { return !m_shared->running; });
+    std::unique_lock lock(m_mutex);
+    m_ended.wait(lock, [this] { return !m_running; });
 }
 
 } // namespace fovea

@@ -4,39 +4,41 @@
 
 #include <condition_variable>
 #include <functional>
-#include <memory>
 #include <mutex>
+#include <thread>
 
 namespace fovea {
 
-// One job at a time on the global QThreadPool, its end reported on the
-// owner's thread. The work and its results cross threads through a
-// std::mutex of this class (not only through Qt's queues), so that
-// ThreadSanitizer sees every hand-off. `work` runs on the pool and must not
-// throw (the callers turn exceptions into results); `done` runs on the
-// owner's thread after `work`, unless the owner is gone.
-class PoolHandOff {
+// One job at a time on a worker thread of its own, its end reported on the
+// owner's (GUI) thread. Every hand-off is visible to ThreadSanitizer: the
+// job and its results cross through this class's std::mutex and
+// std::condition_variable, never through a functor that Qt copies between
+// threads (Qt is not instrumented, so such a copy looks unordered); the end
+// is signalled with a queued call by name that carries no data. `work` runs
+// on the worker and must not throw (callers turn exceptions into results);
+// `done` runs on the owner's thread after `work`, unless this is destroyed
+// first. The CPU pass's rows still run on the render pool (ParallelRows).
+class PoolHandOff : public QObject {
+    Q_OBJECT
   public:
-    explicit PoolHandOff(QObject* owner) : m_owner(owner), m_shared(std::make_shared<Shared>()) {}
-    ~PoolHandOff() { wait(); }
-    PoolHandOff(const PoolHandOff&) = delete;
-    PoolHandOff& operator=(const PoolHandOff&) = delete;
+    explicit PoolHandOff(QObject* parent = nullptr) : QObject(parent) {}
+    ~PoolHandOff() override;
 
-    // Waits for the job before (its `done` still comes, queued).
+    // Waits for the job before (its `done` is then dropped if still queued).
     void start(std::function<void()> work, std::function<void()> done);
     bool running() const;
     // Blocks until the job's work has ended.
     void wait();
 
   private:
-    struct Shared {
-        mutable std::mutex mutex;
-        std::condition_variable ended;
-        bool running = false;
-        std::function<void()> work;
-    };
-    QObject* m_owner;
-    std::shared_ptr<Shared> m_shared;
+    Q_INVOKABLE void deliver();
+    void serve();
+
+    mutable std::mutex m_mutex;
+    std::condition_variable m_wake, m_ended;
+    std::function<void()> m_work, m_done;
+    bool m_running = false, m_finished = false, m_stop = false;
+    std::thread m_worker;
 };
 
 } // namespace fovea

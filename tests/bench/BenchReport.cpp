@@ -308,7 +308,7 @@ bool writeCurvePlot(const QString& path, const QString& title, const QString& xL
         for (size_t k = 1; k < points.size(); ++k)
             p.drawLine(at(points[k - 1].first, points[k - 1].second), at(points[k].first, points[k].second));
         const double end = points.empty() ? 0 : points.back().first;
-        p.drawText(QRect(area.left + 10, area.top + area.h - 24 - 16 * i, 500, 16), Qt::AlignLeft,
+        p.drawText(QRect(area.left + area.w - 290, area.top + area.h - 24 - 16 * i, 280, 16), Qt::AlignRight,
                    QStringLiteral("%1: all of it after %2 ms").arg(name).arg(end, 0, 'f', 0));
         ++i;
     }

@@ -4,13 +4,13 @@ find_package(DCMTK CONFIG REQUIRED)
 fovea_add_test(NAME tst_volumefilereader SOURCES tst_volumefilereader.cpp
   LIBS fovea_dicom ${ITK_LIBRARIES} LABELS unit)
 fovea_add_test(NAME tst_dicomroundtrip SOURCES tst_dicomroundtrip.cpp DicomTestUtil.h
-  LIBS fovea_dicom ${ITK_LIBRARIES} LABELS unit)
+  LIBS fovea_dicom ${ITK_LIBRARIES} LABELS unit tsan)
 fovea_add_test(NAME tst_dicommr SOURCES tst_dicommr.cpp DicomTestUtil.h
   LIBS fovea_dicom ${ITK_LIBRARIES} DCMTK::dcmdata LABELS unit)
 fovea_add_test(NAME tst_dicomgeometry SOURCES tst_dicomgeometry.cpp
   LIBS fovea_dicom LABELS unit)
 fovea_add_test(NAME tst_dicombadinput SOURCES tst_dicombadinput.cpp DicomBytes.h DicomTestUtil.h
-  LIBS fovea_dicom LABELS unit)
+  LIBS fovea_dicom LABELS unit tsan)
 fovea_add_test(NAME tst_info SOURCES tst_info.cpp DicomTestUtil.h
   LIBS fovea_dicom LABELS unit cli)
 add_dependencies(tst_info fovea)
