@@ -2,6 +2,7 @@
 
 #include "DicomCodecs.h"
 #include "DicomFileChecks.h"
+#include "DicomJpeg2000.h"
 #include "DicomPrefix.h"
 #include "VolumeChecks.h"
 
@@ -10,6 +11,7 @@
 #include <dcmtk/dcmdata/dcmetinf.h>
 #include <dcmtk/dcmdata/dcpixel.h>
 #include <dcmtk/dcmdata/dcpixseq.h>
+#include <dcmtk/dcmdata/dcpxitem.h>
 #include <dcmtk/dcmdata/dcstack.h>
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/dcmdata/dcxfer.h>
@@ -121,17 +123,55 @@ void checkTransferSyntax(const DcmXfer& xfer, PixelLayout& layout) {
     }
 }
 
+// GDCM decodes a code stream into a buffer sized from the DICOM header and
+// writes what the code stream's own SIZ says (a 2080-column stream in a
+// 32-column file overran it: a segfault found by fuzz_dicom_file). Every
+// code stream in the pixel data must have the header's size, one component
+// at full resolution, and no more bits than are allocated.
+void checkJpeg2000CodeStreams(DcmItem& ds, const PixelLayout& layout, E_TransferSyntax syntax) {
+    DcmElement* element = nullptr;
+    DcmPixelSequence* fragments = nullptr;
+    if (ds.findAndGetElement(DCM_PixelData, element).bad() || !element)
+        return; // "no pixel data" is checkPixelData's
+    auto* pixels = dynamic_cast<DcmPixelData*>(element);
+    if (!pixels || pixels->getEncapsulatedRepresentation(syntax, nullptr, fragments).bad() || !fragments)
+        throw Reject{"the JPEG 2000 pixel data is not a sequence of fragments"};
+    for (unsigned long i = 1; i < fragments->card(); ++i) { // item 0 is the offset table
+        DcmPixelItem* item = nullptr;
+        Uint8* bytes = nullptr;
+        if (fragments->getItem(item, i).bad() || !item || item->getUint8Array(bytes).bad() || !bytes)
+            continue;
+        const std::optional<Jpeg2000Size> size = readJpeg2000Size(bytes, item->getLength());
+        if (!size)
+            continue; // a continuation fragment of a frame
+        if (!size->valid)
+            throw Reject{"fragment " + std::to_string(i) + " holds a malformed JPEG 2000 SIZ marker"};
+        if (size->width != layout.columns || size->height != layout.rows)
+            throw Reject{"fragment " + std::to_string(i) + " is a JPEG 2000 image of " + std::to_string(size->width) +
+                         "x" + std::to_string(size->height) + " pixels, but Columns x Rows is " +
+                         std::to_string(layout.columns) + "x" + std::to_string(layout.rows)};
+        if (size->components != 1 || size->subsampled)
+            throw Reject{"fragment " + std::to_string(i) + " is a JPEG 2000 image of " +
+                         std::to_string(size->components) + " components or subsampled; only grey images are supported"};
+        if (size->maxPrecision > layout.bitsAllocated)
+            throw Reject{"fragment " + std::to_string(i) + " holds " + std::to_string(size->maxPrecision) +
+                         "-bit JPEG 2000 samples, more than BitsAllocated " + std::to_string(layout.bitsAllocated)};
+    }
+}
+
 // JPEG 2000 frames are decoded by GDCM, which parses the file again, itself.
 // Where the two parsers could disagree, GDCM is not handed the file: an
 // element of a non-standard VR (DCMTK reads a 2-byte length, GDCM a 4-byte
 // one, then allocates and zero-fills that: a 1 s timeout found by
-// fuzz_dicom_file), or a missing PhotometricInterpretation (GDCM asserts).
+// fuzz_dicom_file), a missing PhotometricInterpretation (GDCM asserts), or
+// a code stream of another size than the header's.
 void checkForGdcm(DcmItem& ds, const PixelLayout& layout, const DcmXfer& xfer) {
     const bool jpeg2000 = xfer.getXfer() == EXS_JPEG2000LosslessOnly || xfer.getXfer() == EXS_JPEG2000;
     if (!layout.encapsulated || !jpeg2000)
         return;
     if (getString(ds, DCM_PhotometricInterpretation).empty())
         throw Reject{"PhotometricInterpretation is missing (JPEG 2000 needs it)"};
+    checkJpeg2000CodeStreams(ds, layout, xfer.getXfer());
     DcmStack stack;
     while (ds.nextObject(stack, OFTrue).good()) {
         const DcmEVR vr = stack.top()->ident();

@@ -9,6 +9,7 @@
 #include <gdcmImageWriter.h>
 #include <gdcmTrace.h>
 
+#include <algorithm>
 #include <mutex>
 
 namespace fovea {
@@ -30,6 +31,43 @@ void quietGdcm() {
 }
 
 } // namespace
+
+std::optional<Jpeg2000Size> readJpeg2000Size(const uint8_t* bytes, size_t size) {
+    // SOC then SIZ open every code stream; a JP2 wrapper puts boxes before them.
+    constexpr size_t SearchBytes = 4096;
+    const size_t limit = std::min(size, SearchBytes);
+    size_t at = 0;
+    while (at + 4 <= limit && !(bytes[at] == 0xFF && bytes[at + 1] == 0x4F && bytes[at + 2] == 0xFF && bytes[at + 3] == 0x51))
+        ++at;
+    if (at + 4 > limit)
+        return std::nullopt;
+    const uint8_t* p = bytes + at + 4;
+    const size_t left = size - at - 4;
+    auto u16 = [&](size_t o) { return uint32_t(p[o]) << 8 | p[o + 1]; };
+    auto u32 = [&](size_t o) { return u16(o) << 16 | u16(o + 2); };
+    Jpeg2000Size s;
+    constexpr size_t FixedBytes = 38; // Lsiz up to Csiz
+    if (left < FixedBytes) {
+        s.valid = false;
+        return s;
+    }
+    const uint32_t length = u16(0), components = u16(36);
+    if (length != FixedBytes + 3 * components || left < length || components == 0) {
+        s.valid = false;
+        return s;
+    }
+    const int64_t xsiz = u32(4), ysiz = u32(8), xo = u32(12), yo = u32(16), xt = u32(20), yt = u32(24);
+    s.width = xsiz - xo;
+    s.height = ysiz - yo;
+    s.components = int(components);
+    s.valid = s.width > 0 && s.height > 0 && xt > 0 && yt > 0;
+    for (uint32_t c = 0; c < components; ++c) {
+        const size_t o = FixedBytes + 3 * c;
+        s.maxPrecision = std::max(s.maxPrecision, (p[o] & 0x7F) + 1);
+        s.subsampled = s.subsampled || p[o + 1] != 1 || p[o + 2] != 1;
+    }
+    return s;
+}
 
 void decodeJpeg2000Frame(const DicomFileHeader& file, int frame, void* buffer) {
     quietGdcm();

@@ -331,6 +331,42 @@ class TestDicomBadInput : public QObject {
         QVERIFY2(contains(error, "JPEG 2000"), error.c_str());
     }
 
+    // A JPEG 2000 code stream's SIZ marker segment (big-endian), for a
+    // width x height image of `components` components of `bits` bits.
+    static QByteArray siz(uint32_t width, uint32_t height, int components, int bits) {
+        QByteArray b("\xFF\x4F\xFF\x51", 4);
+        auto u16 = [&b](uint32_t v) { b.append(char(v >> 8)).append(char(v & 0xff)); };
+        auto u32 = [&](uint32_t v) { u16(v >> 16); u16(v & 0xffff); };
+        u16(38 + 3 * uint32_t(components));
+        u16(0);
+        for (uint32_t v : {width, height, 0u, 0u, width, height, 0u, 0u})
+            u32(v);
+        u16(uint32_t(components));
+        for (int c = 0; c < components; ++c)
+            b.append(char(0x80 | (bits - 1))).append('\x01').append('\x01');
+        return b + QByteArray(64, '\0');
+    }
+
+    // GDCM writes what the code stream's SIZ says into a buffer sized from
+    // the header: a larger stream overran it (a segfault found by
+    // fuzz_dicom_file). The header check refuses the file first.
+    void aJpeg2000StreamOfAnotherSizeIsRefused_data() {
+        QTest::addColumn<QByteArray>("stream");
+        QTest::addColumn<QString>("reason");
+        const ImageSpec spec;
+        QTest::newRow("wider") << siz(2080, uint32_t(spec.rows), 1, 16) << "JPEG 2000 image of 2080x";
+        QTest::newRow("taller") << siz(uint32_t(spec.columns), 999, 1, 16) << "but Columns x Rows is";
+        QTest::newRow("colour") << siz(uint32_t(spec.columns), uint32_t(spec.rows), 3, 8) << "3 components";
+        QTest::newRow("deeper") << siz(uint32_t(spec.columns), uint32_t(spec.rows), 1, 24) << "24-bit JPEG 2000";
+    }
+    void aJpeg2000StreamOfAnotherSizeIsRefused() {
+        QFETCH(QByteArray, stream);
+        QFETCH(QString, reason);
+        const QByteArray file = encapsulated("1.2.840.10008.1.2.4.90", stream);
+        const std::string why = skipReason(file, *this);
+        QVERIFY2(contains(why, reason.toUtf8().constData()), why.c_str());
+    }
+
     void trailingElementAfterPixelDataStillLoads() {
         ImageSpec spec;
         spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15});
