@@ -165,15 +165,9 @@ void checkJpeg2000CodeStreams(DcmItem& ds, const PixelLayout& layout, E_Transfer
 // one, then allocates and zero-fills that: a 1 s timeout found by
 // fuzz_dicom_file), a missing PhotometricInterpretation (GDCM asserts), or
 // a code stream of another size than the header's.
-void checkForGdcm(DcmItem& ds, const PixelLayout& layout, const DcmXfer& xfer) {
-    const bool jpeg2000 = xfer.getXfer() == EXS_JPEG2000LosslessOnly || xfer.getXfer() == EXS_JPEG2000;
-    if (!layout.encapsulated || !jpeg2000)
-        return;
-    if (getString(ds, DCM_PhotometricInterpretation).empty())
-        throw Reject{"PhotometricInterpretation is missing (JPEG 2000 needs it)"};
-    checkJpeg2000CodeStreams(ds, layout, xfer.getXfer());
+void refuseNonStandardVrs(DcmItem& item) {
     DcmStack stack;
-    while (ds.nextObject(stack, OFTrue).good()) {
+    while (item.nextObject(stack, OFTrue).good()) {
         const DcmEVR vr = stack.top()->ident();
         if (vr == EVR_UNKNOWN || vr == EVR_UNKNOWN2B) {
             char tag[16];
@@ -182,6 +176,21 @@ void checkForGdcm(DcmItem& ds, const PixelLayout& layout, const DcmXfer& xfer) {
                          "would read differently"};
         }
     }
+}
+
+void checkForGdcm(DcmFileFormat& file, const PixelLayout& layout, const DcmXfer& xfer) {
+    const bool jpeg2000 = xfer.getXfer() == EXS_JPEG2000LosslessOnly || xfer.getXfer() == EXS_JPEG2000;
+    if (!layout.encapsulated || !jpeg2000)
+        return;
+    DcmDataset& ds = *file.getDataset();
+    if (getString(ds, DCM_PhotometricInterpretation).empty())
+        throw Reject{"PhotometricInterpretation is missing (JPEG 2000 needs it)"};
+    checkJpeg2000CodeStreams(ds, layout, xfer.getXfer());
+    // The meta header too: GDCM reads it with the same rule (a timeout found
+    // by fuzz_dicom_file with a non-standard VR in group 0002).
+    if (DcmMetaInfo* meta = file.getMetaInfo())
+        refuseNonStandardVrs(*meta);
+    refuseNonStandardVrs(ds);
 }
 
 // Never trust the header: the pixel data must be as long as the sizes say.
@@ -366,7 +375,7 @@ DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path, co
     h.transferSyntaxUid = xfer.getXferID();
     h.layout = readLayout(ds);
     checkTransferSyntax(xfer, h.layout);
-    checkForGdcm(ds, h.layout, xfer);
+    checkForGdcm(file, h.layout, xfer);
     if (prefix && h.layout.encapsulated)
         throw Reject{"compressed pixel data with a defined length"};
     if (prefix)

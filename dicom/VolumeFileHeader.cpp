@@ -159,6 +159,10 @@ DataLocation locateMetaImage(const fs::path& header) {
         if (line->text.size() > MaxMetaImageLineBytes)
             throw InputError(header.string() + ": a MetaImage header line is longer than " +
                              std::to_string(MaxMetaImageLineBytes) + " bytes");
+        // MetaIO reads keys as C strings: "NDims\0x = 1e20" is NDims to it
+        // but not to the checks here (a timeout found by fuzz_volume_header).
+        if (line->text.find('\0') != std::string_view::npos)
+            throw InputError(header.string() + ": a MetaImage header line holds a NUL byte");
         const size_t equals = line->text.find('=');
         if (equals == std::string_view::npos)
             continue;

@@ -367,6 +367,19 @@ class TestDicomBadInput : public QObject {
         QVERIFY2(contains(why, reason.toUtf8().constData()), why.c_str());
     }
 
+    // GDCM reads the meta header again with its own rule for non-standard
+    // VRs (a 4-byte length) and zero-filled gigabytes (a fuzz timeout):
+    // such an element there, too, keeps a JPEG 2000 file from GDCM.
+    void aNonStandardVrInTheMetaHeaderKeepsJpeg2000FromGdcm() {
+        QByteArray file = encapsulated("1.2.840.10008.1.2.4.90", siz(4, 4, 1, 16));
+        const qsizetype at = file.indexOf(QByteArray("\x02\x00\x02\x00UI", 6));
+        QVERIFY(at > 0);
+        file[at + 4] = 'd';
+        file[at + 5] = 'r';
+        const std::string why = skipReason(file, *this);
+        QVERIFY2(contains(why, "non-standard VR"), why.c_str());
+    }
+
     void trailingElementAfterPixelDataStillLoads() {
         ImageSpec spec;
         spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15});

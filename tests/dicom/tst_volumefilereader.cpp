@@ -378,6 +378,16 @@ class TestVolumeFileReader : public QObject {
                       "longer than 250 bytes");
     }
 
+    // MetaIO reads keys as C strings: "NDims\0\0f = 1e20" was NDims 1e20 to
+    // it and no NDims to the count check (a fuzz timeout): NUL bytes in a
+    // header line are refused.
+    void metaImageHeaderLinesWithNulAreRefused() {
+        const QByteArray line = QByteArray("NDims\0\0f = 1e20\n", 17);
+        verifyRefused(writeFile("nul.mha", "ObjectType = Image\n" + line + "DimSize = 2 2\n"
+                                           "ElementType = MET_SHORT\nElementDataFile = LOCAL\n" + QByteArray(8, '\0')),
+                      "NUL byte");
+    }
+
     // MetaIO read a huge NDims' worth of values for each array field, one by
     // one past the end of the header (a fuzz timeout): refused first.
     void metaImageCountsAreCheckedBeforeMetaIo() {
