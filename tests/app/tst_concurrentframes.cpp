@@ -2,8 +2,9 @@
 // job of a hybrid frame starts before its GL pass completes and the GL pass
 // completes while the CPU job still runs (instrumented with the job-start
 // hook, not timed; the serial baseline shows the instrument tells them
-// apart), and a camera move stops progressive refinement before another
-// tile of the old view starts.
+// apart), a pass issued in bands equals the one-draw pass, and a camera
+// move stops progressive refinement before another tile of the old view
+// starts.
 #include "CpuSceneRenderer.h"
 #include "Phantom.h"
 #include "RenderController.h"
@@ -128,6 +129,28 @@ class TestConcurrentFrames : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(rotatedShown, Timeout);
         QVERIFY(waitIdle(controller));
         QVERIFY(tilesAtRotate > 0);
+    }
+
+    // A pass issued in bands of rows (scissored, two in flight) gives the
+    // same context image as one draw, the last band a partial one.
+    void aBandedContextPassIsTheOneDrawPass() {
+        OffscreenGlRunner gl;
+        RenderController controller;
+        Scene scene;
+        ready(controller, gl, scene);
+        controller.setContextBandTargetMs(0);
+        const QImage oneDraw = controller.contextImage();
+        QVERIFY(!oneDraw.isNull());
+        Scene other = scene;
+        dolly(*other.camera, 1.6); // another picture in every row of the frame texture
+        QSignalSpy passes(&controller, &RenderController::contextPassFinished);
+        controller.requestFrame(other);
+        QVERIFY(waitIdle(controller));
+        controller.setContextBandTargetMs(1e-3); // every pass takes longer: the most bands
+        controller.requestFrame(scene); // the first camera again, now in bands of 64 rows
+        QVERIFY(waitIdle(controller));
+        QCOMPARE(passes.count(), 2);
+        QCOMPARE(controller.contextImage(), oneDraw);
     }
 
     // With the camera still, refinement ends on the CPU-only frame, bit for bit.
