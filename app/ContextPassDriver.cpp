@@ -170,8 +170,11 @@ bool ContextPassDriver::issue(const Scene& scene, const Volume& volume, const Ra
             error = QString::fromUtf8(e.what());
         }
     });
-    if (!ran && error.isEmpty())
-        error = tr("no OpenGL context for the GPU pass");
+    if (!ran && error.isEmpty()) {
+        const QString why = m_gl ? m_gl->unavailableReason() : QString();
+        error = why.isEmpty() ? tr("no OpenGL context for the GPU pass")
+                              : tr("no OpenGL context for the GPU pass: %1").arg(why);
+    }
     if (!error.isEmpty()) {
         emit renderError(error);
         return false;

@@ -23,6 +23,8 @@ class GlRunner {
     virtual ~GlRunner() = default;
     // False when there is no usable GL context.
     virtual bool runInContext(const std::function<void()>& work) = 0;
+    // Why runInContext returned false, when the runner knows.
+    virtual QString unavailableReason() const { return {}; }
 };
 
 // A GL context of the context pass's own on an offscreen surface, made on
@@ -34,9 +36,9 @@ class OffscreenGlRunner : public GlRunner {
   public:
     OffscreenGlRunner();
     ~OffscreenGlRunner() override;
-    // False when no GL 3.3 core context can be made here (the reason: error()).
+    // False when no GL 3.3 core context can be made here.
     bool runInContext(const std::function<void()>& work) override;
-    const QString& error() const { return m_error; }
+    QString unavailableReason() const override { return m_error; }
 
   private:
     std::unique_ptr<OffscreenGl> m_gl;
@@ -76,7 +78,6 @@ class ContextPassDriver : public QObject {
     // (judged by the last pass), two in flight; 0: one draw.
     void setBandTargetMs(double ms) { m_bandTargetMs = ms; }
     static constexpr double DefaultBandTargetMs = 40;
-    bool inFlight() const { return m_inFlight; }
 
   signals:
     void built(double scale, fovea::Dims dims, const QString& renderer);

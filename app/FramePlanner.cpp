@@ -2,6 +2,7 @@
 
 #include "ContextBudget.h"
 #include "CpuSceneRenderer.h"
+#include "TransferFunctionCache.h"
 
 #include <algorithm>
 #include <cmath>
@@ -52,6 +53,26 @@ int64_t CpuWork::pixels() const {
     for (const PixelRect& r : rects)
         n += r.area();
     return n;
+}
+
+RayCastStats castCpuWork(TransferFunctionCache& tables, const Scene& scene, const CpuWork& work, uint8_t* rgba,
+                         const std::atomic<bool>* cancel) {
+    const PreparedTransferFunction& tf = tables.prepare(work.lens ? *scene.lensTf : scene.tf);
+    const CpuRayCaster caster(tables.volume(), tables.blocks());
+    const Camera camera = sceneCamera(scene, tables.volume());
+    const int w = scene.viewportWidth, h = scene.viewportHeight;
+    RayCastStats total;
+    for (const PixelRect& r : work.rects) {
+        const RayCastStats s = caster.render(camera, w, h, r, tf, work.settings, rgba, int64_t(w) * 4, cancel);
+        total.samples += s.samples;
+        total.skips += s.skips;
+        total.rays += s.rays;
+        if (s.cancelled || (cancel && cancel->load())) {
+            total.cancelled = true;
+            break;
+        }
+    }
+    return total;
 }
 
 RayCastSettings contextSettings(const Scene& scene, const Volume& volume) {

@@ -6,6 +6,8 @@
 
 #include <QImage>
 
+#include <atomic>
+
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -94,8 +96,6 @@ class FramePlanner {
     explicit FramePlanner(std::shared_ptr<const Volume> volume, GlLimits limits = {});
 
     const Volume& volume() const { return *m_volume; }
-    void setGlLimits(const GlLimits& limits) { m_limits = limits; }
-    const GlLimits& glLimits() const { return m_limits; }
 
     // Compares `scene` with the scene shown, drops what it makes stale, and
     // makes it the scene shown.
@@ -138,6 +138,14 @@ class FramePlanner {
     QImage m_context;
     QImage m_coarse; // CPU-only: the last drag frame, never cached
 };
+
+class TransferFunctionCache;
+
+// Casts `work` for `scene` into a view-sized RGBA8 buffer (rows of
+// viewportWidth * 4 bytes), as the workstation's pool job and `fovea
+// render` both do; stops between rows once `cancel` is set (stats.cancelled).
+RayCastStats castCpuWork(TransferFunctionCache& tables, const Scene& scene, const CpuWork& work, uint8_t* rgba,
+                         const std::atomic<bool>* cancel = nullptr);
 
 // The scene's sample distance for the context pass: one ray per pixel and
 // no step factor (oversampling is the CPU pass's, inside the ROI).

@@ -70,15 +70,7 @@ QImage HeadlessRenderer::render(const Scene& scene, bool concurrent, HeadlessTim
     auto cpuPass = [&] {
         cpuStart = msSince(wall);
         try {
-            const PreparedTransferFunction& tf = m_tables.prepare(plan.cpu.lens ? *scene.lensTf : scene.tf);
-            const CpuRayCaster caster(*m_volume, m_tables.blocks());
-            for (const PixelRect& r : plan.cpu.rects) {
-                const RayCastStats s =
-                    caster.render(camera, w, h, r, tf, plan.cpu.settings, rgba.data(), int64_t(w) * 4);
-                t.cpuStats.samples += s.samples;
-                t.cpuStats.skips += s.skips;
-                t.cpuStats.rays += s.rays;
-            }
+            t.cpuStats = castCpuWork(m_tables, scene, plan.cpu, rgba.data());
         } catch (...) { // rethrown on the caller's thread
             cpuError = std::current_exception();
         }

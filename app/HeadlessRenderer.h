@@ -40,7 +40,6 @@ class HeadlessRenderer {
     QImage render(const Scene& scene, bool concurrent = true, HeadlessTimes* times = nullptr);
 
     const ContextPass* contextPass() const { return m_pass ? &*m_pass : nullptr; }
-    FramePlanner& planner() { return m_planner; }
 
   private:
     std::shared_ptr<const Volume> m_volume;

@@ -61,11 +61,6 @@ void PoolHandOff::deliver() {
         done();
 }
 
-bool PoolHandOff::running() const {
-    const std::lock_guard lock(m_mutex);
-    return m_running;
-}
-
 void PoolHandOff::wait() {
     std::unique_lock lock(m_mutex);
     m_ended.wait(lock, [this] { return !m_running; });

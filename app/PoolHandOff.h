@@ -26,7 +26,6 @@ class PoolHandOff : public QObject {
 
     // Waits for the job before (its `done` is then dropped if still queued).
     void start(std::function<void()> work, std::function<void()> done);
-    bool running() const;
     // Blocks until the job's work has ended.
     void wait();
 

@@ -223,20 +223,9 @@ void RenderController::renderCpuJob(TransferFunctionCache& tables, const CpuJob&
     QElapsedTimer timer;
     timer.start();
     const Scene& s = job.scene;
-    const PreparedTransferFunction& tf = tables.prepare(job.work.lens ? *s.lensTf : s.tf);
-    const int w = s.viewportWidth, h = s.viewportHeight;
-    result.rgba.assign(size_t(w) * size_t(h) * 4, 0);
-    const Camera camera = sceneCamera(s, tables.volume());
-    CpuRayCaster caster(tables.volume(), tables.blocks());
-    for (const PixelRect& r : job.work.rects) {
-        const RayCastStats stats =
-            caster.render(camera, w, h, r, tf, job.work.settings, result.rgba.data(), int64_t(w) * 4, &cancel);
-        result.pixels += r.area();
-        if (stats.cancelled || cancel.load()) {
-            result.cancelled = true;
-            break;
-        }
-    }
+    result.rgba.assign(size_t(s.viewportWidth) * size_t(s.viewportHeight) * 4, 0);
+    result.cancelled = castCpuWork(tables, s, job.work, result.rgba.data(), &cancel).cancelled;
+    result.pixels = job.work.pixels();
     result.ms = double(timer.nsecsElapsed()) / 1e6;
     result.endMs = msSince(job.frameWall);
 }

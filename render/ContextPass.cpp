@@ -143,8 +143,6 @@ bool ContextPass::finished(uint64_t timeoutNs) { return !m_gl || m_gl->finished(
 
 int ContextPass::issuesInFlight() const { return m_gl ? m_gl->issuesInFlight() : 0; }
 
-double ContextPass::lastFrameMs() const { return m_gl ? m_gl->lastFrameMs() : 0.0; }
-
 QImage ContextPass::readFrame() { return m_gl ? m_gl->readFrame() : QImage(); }
 
 unsigned ContextPass::frameTexture() const { return m_gl ? m_gl->frameTexture() : 0; }

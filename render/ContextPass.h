@@ -54,11 +54,10 @@ class ContextPass {
     // render() without the wait: issues the frame behind a fence.
     void issue(const Camera& camera, int width, int height, const RayCastSettings& settings,
                std::optional<PixelRect> rows = std::nullopt);
-    // Whether the issued frame is complete (GlRayCaster::finished); true
-    // when nothing is in flight. Its milliseconds are then lastFrameMs().
+    // Whether every issue is complete (GlRayCaster::finished); true when
+    // nothing is in flight.
     bool finished(uint64_t timeoutNs = 0);
     int issuesInFlight() const;
-    double lastFrameMs() const;
     QImage readFrame();
     unsigned frameTexture() const;
     // Drops the GL objects without touching GL (their context is gone).

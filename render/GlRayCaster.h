@@ -57,10 +57,8 @@ class GlRayCaster {
     // cannot tell.
     bool finished(uint64_t timeoutNs = 0);
     int issuesInFlight() const { return int(m_fences.size()); }
-    // Milliseconds from the first issue in flight to the poll that found the
-    // last one complete.
-    double lastFrameMs() const { return m_lastMs; }
-    // issue() and wait for it; returns its milliseconds.
+    // issue() and wait for it; returns the milliseconds from the issue to
+    // the poll that found it complete.
     double render(const Camera& camera, int width, int height, const RayCastSettings& settings);
     // The last frame, RGBA8888, row 0 at the top.
     QImage readFrame();

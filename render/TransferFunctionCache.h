@@ -22,7 +22,6 @@ class TransferFunctionCache {
     explicit TransferFunctionCache(std::shared_ptr<const Volume> volume, size_t capacity = 2);
 
     const Volume& volume() const { return *m_volume; }
-    const std::shared_ptr<const Volume>& sharedVolume() const { return m_volume; }
     const MinMaxBlocks& blocks();
     // The table and empty-space map for `tf`, built when it is not held; the
     // least recently used table goes when the cache is full.
