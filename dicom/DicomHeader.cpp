@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <new>
 
 namespace fovea {
@@ -123,12 +124,50 @@ void checkTransferSyntax(const DcmXfer& xfer, PixelLayout& layout) {
     }
 }
 
+uint32_t littleEndian32(const unsigned char* b) {
+    return uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24;
+}
+
+bool readAt(std::ifstream& in, int64_t offset, unsigned char* bytes, std::streamsize count) {
+    in.seekg(offset);
+    return bool(in.read(reinterpret_cast<char*>(bytes), count));
+}
+
+// GDCM reads the fragments from the file again, up to the sequence
+// delimiter, and asserts that it is there with a zero length (an abort found
+// by fuzz_dicom_file: DCMTK took a delimiter of length 0xFC000000). So the
+// items DCMTK read are walked in the file as GDCM will walk them, from where
+// DCMTK found the PixelData value, and must end with the delimiter exactly.
+void checkFragmentsDelimited(const std::string& path, DcmPixelSequence& fragments) {
+    const std::optional<int64_t> start = pixelDataValueOffset(path);
+    std::ifstream in(path, std::ios::binary);
+    constexpr unsigned char Encapsulated[] = {0xE0, 0x7F, 0x10, 0x00, 'O', 'B', 0, 0, 0xFF, 0xFF, 0xFF, 0xFF};
+    unsigned char header[sizeof Encapsulated];
+    if (!start || *start < int64_t(sizeof header) || !readAt(in, *start - int64_t(sizeof header), header, sizeof header) ||
+        !std::equal(header, header + sizeof header, Encapsulated))
+        throw Reject{"the JPEG 2000 pixel data does not start as an encapsulated OB element"};
+    int64_t offset = *start;
+    for (unsigned long i = 0; i < fragments.card(); ++i) {
+        unsigned char tag[8];
+        if (!readAt(in, offset, tag, 8) || littleEndian32(tag) != 0xE000FFFE)
+            throw Reject{"pixel data item " + std::to_string(i) + " is not where the items before it end"};
+        offset += 8 + int64_t(littleEndian32(tag + 4));
+    }
+    unsigned char delimiter[8];
+    if (!readAt(in, offset, delimiter, 8) || littleEndian32(delimiter) != 0xE0DDFFFE)
+        throw Reject{"the JPEG 2000 pixel data has no sequence delimiter"};
+    if (littleEndian32(delimiter + 4) != 0)
+        throw Reject{"the JPEG 2000 pixel data's sequence delimiter has a length of " +
+                     std::to_string(littleEndian32(delimiter + 4)) + " bytes instead of 0"};
+}
+
 // GDCM decodes a code stream into a buffer sized from the DICOM header and
 // writes what the code stream's own SIZ says (a 2080-column stream in a
 // 32-column file overran it: a segfault found by fuzz_dicom_file). Every
 // code stream in the pixel data must have the header's size, one component
 // at full resolution, and no more bits than are allocated.
-void checkJpeg2000CodeStreams(DcmItem& ds, const PixelLayout& layout, E_TransferSyntax syntax) {
+void checkJpeg2000CodeStreams(DcmItem& ds, const PixelLayout& layout, E_TransferSyntax syntax,
+                              const std::string& path) {
     DcmElement* element = nullptr;
     DcmPixelSequence* fragments = nullptr;
     if (ds.findAndGetElement(DCM_PixelData, element).bad() || !element)
@@ -157,6 +196,7 @@ void checkJpeg2000CodeStreams(DcmItem& ds, const PixelLayout& layout, E_Transfer
             throw Reject{"fragment " + std::to_string(i) + " holds " + std::to_string(size->maxPrecision) +
                          "-bit JPEG 2000 samples, more than BitsAllocated " + std::to_string(layout.bitsAllocated)};
     }
+    checkFragmentsDelimited(path, *fragments);
 }
 
 // JPEG 2000 frames are decoded by GDCM, which parses the file again, itself.
@@ -178,14 +218,14 @@ void refuseNonStandardVrs(DcmItem& item) {
     }
 }
 
-void checkForGdcm(DcmFileFormat& file, const PixelLayout& layout, const DcmXfer& xfer) {
+void checkForGdcm(DcmFileFormat& file, const PixelLayout& layout, const DcmXfer& xfer, const std::string& path) {
     const bool jpeg2000 = xfer.getXfer() == EXS_JPEG2000LosslessOnly || xfer.getXfer() == EXS_JPEG2000;
     if (!layout.encapsulated || !jpeg2000)
         return;
     DcmDataset& ds = *file.getDataset();
     if (getString(ds, DCM_PhotometricInterpretation).empty())
         throw Reject{"PhotometricInterpretation is missing (JPEG 2000 needs it)"};
-    checkJpeg2000CodeStreams(ds, layout, xfer.getXfer());
+    checkJpeg2000CodeStreams(ds, layout, xfer.getXfer(), path);
     // The meta header too: GDCM reads it with the same rule (a timeout found
     // by fuzz_dicom_file with a non-standard VR in group 0002).
     if (DcmMetaInfo* meta = file.getMetaInfo())
@@ -375,7 +415,7 @@ DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path, co
     h.transferSyntaxUid = xfer.getXferID();
     h.layout = readLayout(ds);
     checkTransferSyntax(xfer, h.layout);
-    checkForGdcm(file, h.layout, xfer);
+    checkForGdcm(file, h.layout, xfer, path);
     if (prefix && h.layout.encapsulated)
         throw Reject{"compressed pixel data with a defined length"};
     if (prefix)

@@ -162,4 +162,17 @@ std::optional<PrefixHeader> parseHeaderPrefix(const std::string& path) {
     }
 }
 
+std::optional<int64_t> pixelDataValueOffset(const std::string& path) {
+    DcmInputFileStream stream(OFFilename(path.c_str()));
+    if (stream.status().bad())
+        return std::nullopt;
+    DcmFileFormat file;
+    file.transferInit();
+    const OFCondition status = file.readUntilTag(stream, EXS_Unknown, EGL_noChange, HeaderReadLimit, DCM_PixelData);
+    file.transferEnd();
+    if (status.bad() || file.getDataset()->getOriginalXfer() == EXS_DeflatedLittleEndianExplicit)
+        return std::nullopt;
+    return int64_t(stream.tell());
+}
+
 } // namespace fovea

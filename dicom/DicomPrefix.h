@@ -32,4 +32,10 @@ struct PrefixHeader {
 // doubt): the caller then reads the whole file, which also names the reason.
 std::optional<PrefixHeader> parseHeaderPrefix(const std::string& path);
 
+// Where the value of the top-level PixelData element starts in the file, as
+// DCMTK finds it by parsing every element before it (never by looking for
+// bytes that resemble its tag). Empty for a deflated file, whose stream
+// positions are not file offsets, or when DCMTK cannot get that far.
+std::optional<int64_t> pixelDataValueOffset(const std::string& path);
+
 } // namespace fovea

@@ -380,6 +380,26 @@ class TestDicomBadInput : public QObject {
         QVERIFY2(contains(why, "non-standard VR"), why.c_str());
     }
 
+    // GDCM reads the fragments again up to the sequence delimiter and
+    // asserts that its length is 0 (an abort found by fuzz_dicom_file, where
+    // DCMTK had taken a delimiter of length 0xFC000000): such a file, or one
+    // without its delimiter, never reaches GDCM.
+    void aJpeg2000SequenceDelimiterMustBeExact_data() {
+        QTest::addColumn<QByteArray>("delimiter");
+        QTest::addColumn<QString>("reason");
+        QTest::newRow("length") << QByteArray("\xFE\xFF\xDD\xE0\0\0\0\xFC", 8) << "a length of 4227858432 bytes";
+        QTest::newRow("missing") << QByteArray() << "elimit"; // DCMTK's words or ours
+    }
+    void aJpeg2000SequenceDelimiterMustBeExact() {
+        QFETCH(QByteArray, delimiter);
+        QFETCH(QString, reason);
+        QByteArray file = encapsulated("1.2.840.10008.1.2.4.90", siz(4, 4, 1, 16));
+        QVERIFY(file.endsWith(QByteArray("\xFE\xFF\xDD\xE0\0\0\0\0", 8)));
+        file.chop(8);
+        const std::string why = skipReason(file + delimiter, *this);
+        QVERIFY2(contains(why, reason.toUtf8().constData()), why.c_str());
+    }
+
     void trailingElementAfterPixelDataStillLoads() {
         ImageSpec spec;
         spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15});
