@@ -9,6 +9,7 @@ add_library(fovea_render STATIC
   Camera.h Camera.cpp
   TransferFunction.h TransferFunction.cpp
   OpacityCorrection.h
+  Shading.h Shading.cpp
   ClassificationTable.h ClassificationTable.cpp
   MinMaxBlocks.h MinMaxBlocks.cpp
   EmptySpaceMap.h EmptySpaceMap.cpp

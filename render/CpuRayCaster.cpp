@@ -58,17 +58,7 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
         tf.table.forStep(dt / settings.opacityUnitDistance);
     const int grid = std::max(1, int(std::lround(std::sqrt(double(settings.raysPerPixel)))));
 
-    MarchContext c{};
-    c.voxels = m_volume.data();
-    const Dims d = m_volume.dims();
-    for (int a = 0; a < 3; ++a) {
-        c.n[a] = d[a];
-        c.cellMax[a] = std::max<int64_t>(d[a] - 2, 0);
-        c.upper[a] = float(d[a] - 1);
-    }
-    c.stride[0] = d.x > 1 ? 1 : 0;
-    c.stride[1] = d.y > 1 ? d.x : 0;
-    c.stride[2] = d.z > 1 ? d.x * d.y : 0;
+    MarchContext c = marchGeometry(m_volume);
     const std::vector<ClassifiedPair> pairs = pairTable(stepTable);
     c.table = pairs.data();
     c.tableLast = int(stepTable.size()) - 1;
@@ -81,6 +71,12 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     c.blockCount = bd.x * bd.y * bd.z;
     c.dt = float(dt);
     c.opaque = float(1.0 - settings.earlyTerminationEpsilon);
+    MarchShading shading{};
+    if (settings.shading.enabled) {
+        shading = marchShading(shadingFrame(settings.shading, camera, m_volume,
+                                            double(m_blocks.storedMax()) - double(m_blocks.storedMin())));
+        c.shading = &shading;
+    }
 
     const ViewRays rays(camera, width, height);
     const IndexTransform toIndex(m_volume);

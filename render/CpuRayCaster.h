@@ -4,6 +4,7 @@
 #include "ClassificationTable.h"
 #include "EmptySpaceMap.h"
 #include "MinMaxBlocks.h"
+#include "Shading.h"
 #include "TransferFunction.h"
 #include "Volume.h"
 
@@ -38,6 +39,7 @@ struct RayCastSettings {
     int stepFactor = 1;          // divides the sample distance
     double earlyTerminationEpsilon = 0.005;
     Rgb background;
+    Shading shading; // of the TF this call classifies with (the lens may have its own)
     bool emptySpaceSkipping = true;
     bool allowPacketKernel = true; // the AVX2 8-ray kernel where the CPU has it
     int threads = 0;             // 0: one per core

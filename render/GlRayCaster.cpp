@@ -264,6 +264,17 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1f(location("dt"), float(s.sampleDistance / std::max(s.stepFactor, 1)));
     m_gl->glUniform1f(location("opaque"), float(1.0 - s.earlyTerminationEpsilon));
     vec3("background", {s.background.r, s.background.g, s.background.b});
+    m_gl->glUniform1i(location("shading"), s.shading.enabled ? 1 : 0);
+    if (s.shading.enabled) {
+        const ShadingFrame f = shadingFrame(s.shading, camera, m_direction, m_spacing, double(m_tableLast));
+        m_gl->glUniform1f(location("ambient"), float(f.ambient));
+        m_gl->glUniform1f(location("diffuse"), float(f.diffuse));
+        m_gl->glUniform1f(location("specular"), float(f.specular));
+        m_gl->glUniform1f(location("specularPower"), float(f.specularPower));
+        vec3("lightIndex", f.light);
+        vec3("inverseSpacing", f.inverseSpacing);
+        m_gl->glUniform1f(location("inverseFlat"), float(f.inverseFlat));
+    }
     m_gl->glUniform1i(location("volumeTexture"), 0);
     m_gl->glUniform1i(location("distanceTexture"), 1);
     m_gl->glUniform1i(location("tableTexture"), 2);

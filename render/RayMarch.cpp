@@ -3,6 +3,7 @@
 #include "Camera.h"
 #include "EmptySpaceMap.h"
 #include "MinMaxBlocks.h"
+#include "Shading.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +17,21 @@ std::vector<ClassifiedPair> pairTable(const std::vector<ClassifiedSample>& e) {
         pairs[i] = {e[i].opacity, e[i + 1].opacity, e[i].r, e[i + 1].r,
                     e[i].g,       e[i + 1].g,       e[i].b, e[i + 1].b};
     return pairs;
+}
+
+MarchContext marchGeometry(const Volume& volume) {
+    MarchContext c{};
+    c.voxels = volume.data();
+    const Dims d = volume.dims();
+    for (int a = 0; a < 3; ++a) {
+        c.n[a] = d[a];
+        c.cellMax[a] = std::max<int64_t>(d[a] - 2, 0);
+        c.upper[a] = float(d[a] - 1);
+    }
+    c.stride[0] = d.x > 1 ? 1 : 0;
+    c.stride[1] = d.y > 1 ? d.x : 0;
+    c.stride[2] = d.z > 1 ? d.x * d.y : 0;
+    return c;
 }
 
 IndexTransform::IndexTransform(const Volume& volume) : origin(volume.origin), dims(volume.dims()) {
@@ -141,17 +157,76 @@ bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray,
     const ClassifiedPair& e = c.table[i];
     const float alpha = sampleOpacity(ray, k, e.a0 + w * (e.a1 - e.a0));
     if (alpha > 0.0f) {
+        float r = e.r0 + w * (e.r1 - e.r0), g = e.g0 + w * (e.g1 - e.g0), b = e.b0 + w * (e.b1 - e.b0);
+        if (c.shading) {
+            const SampleShade shade = shadeSample(c, s.cell, s.f);
+            r = std::min(r * shade.diffuseFactor + shade.specular, 1.0f);
+            g = std::min(g * shade.diffuseFactor + shade.specular, 1.0f);
+            b = std::min(b * shade.diffuseFactor + shade.specular, 1.0f);
+        }
         const float weight = (1.0f - acc.a) * alpha;
-        acc.r += weight * (e.r0 + w * (e.r1 - e.r0));
-        acc.g += weight * (e.g0 + w * (e.g1 - e.g0));
-        acc.b += weight * (e.b0 + w * (e.b1 - e.b0));
+        acc.r += weight * r;
+        acc.g += weight * g;
+        acc.b += weight * b;
         acc.a += weight;
         return acc.a >= c.opaque;
     }
     return false;
 }
 
+// The trilinear value at index position q (inside the volume), as composite().
+float valueAt(const MarchContext& c, const float q[3]) {
+    int64_t cell[3];
+    float f[3];
+    for (int a = 0; a < 3; ++a) {
+        cell[a] = std::min(int64_t(q[a]), c.cellMax[a]);
+        f[a] = q[a] - float(cell[a]);
+    }
+    const int16_t* v = c.voxels + cell[0] + c.n[0] * (cell[1] + c.n[1] * cell[2]);
+    const int64_t sx = c.stride[0], sy = c.stride[1], sz = c.stride[2];
+    const float c00 = float(v[0]) + f[0] * float(v[sx] - v[0]);
+    const float c10 = float(v[sy]) + f[0] * float(v[sy + sx] - v[sy]);
+    const float c01 = float(v[sz]) + f[0] * float(v[sz + sx] - v[sz]);
+    const float c11 = float(v[sz + sy]) + f[0] * float(v[sz + sy + sx] - v[sz + sy]);
+    const float c0 = c00 + f[1] * (c10 - c00);
+    const float c1 = c01 + f[1] * (c11 - c01);
+    return c0 + f[2] * (c1 - c0);
+}
+
 } // namespace
+
+MarchShading marchShading(const ShadingFrame& f) {
+    MarchShading m{};
+    m.ambient = float(f.ambient);
+    m.diffuse = float(f.diffuse);
+    m.specular = float(f.specular);
+    m.specularPower = float(f.specularPower);
+    for (int a = 0; a < 3; ++a) {
+        m.light[a] = float(f.light[a]);
+        m.inverseSpacing[a] = float(f.inverseSpacing[a]);
+    }
+    m.inverseFlat = float(f.inverseFlat);
+    return m;
+}
+
+SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const float f[3]) {
+    const MarchShading& m = *c.shading;
+    const float p[3] = {float(cell[0]) + f[0], float(cell[1]) + f[1], float(cell[2]) + f[2]};
+    float g[3];
+    for (int a = 0; a < 3; ++a) {
+        float hi[3] = {p[0], p[1], p[2]}, lo[3] = {p[0], p[1], p[2]};
+        hi[a] = std::min(p[a] + 1.0f, c.upper[a]);
+        lo[a] = std::max(p[a] - 1.0f, 0.0f);
+        const float span = hi[a] - lo[a];
+        g[a] = span > 0.0f ? (valueAt(c, hi) - valueAt(c, lo)) / span * m.inverseSpacing[a] : 0.0f;
+    }
+    const float magnitude = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    const float ramp = std::min(magnitude * m.inverseFlat, 1.0f);
+    const float lit = std::abs(g[0] * m.light[0] + g[1] * m.light[1] + g[2] * m.light[2]);
+    const float cosine = magnitude > 0.0f ? std::min(lit / magnitude, 1.0f) : 0.0f;
+    return {m.ambient + m.diffuse * (ramp * cosine + (1.0f - ramp)),
+            m.specular * ramp * std::pow(cosine, m.specularPower)};
+}
 
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters) {
     Rgba acc;

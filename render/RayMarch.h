@@ -7,6 +7,7 @@
 // or thread computed it.
 
 #include "ClassificationTable.h"
+#include "Shading.h"
 #include "Volume.h"
 
 #include <cstdint>
@@ -80,6 +81,14 @@ struct alignas(32) ClassifiedPair {
 };
 std::vector<ClassifiedPair> pairTable(const std::vector<ClassifiedSample>& entries);
 
+// ShadingFrame in the kernels' floats (RayMarch.cpp's shadeSample).
+struct MarchShading {
+    float ambient, diffuse, specular, specularPower;
+    float light[3], inverseSpacing[3];
+    float inverseFlat;
+};
+MarchShading marchShading(const ShadingFrame& frame);
+
 struct MarchContext {
     const int16_t* voxels;
     int64_t n[3];
@@ -94,7 +103,11 @@ struct MarchContext {
     int64_t blockCount;
     float dt;
     float opaque; // 1 - epsilon
+    const MarchShading* shading; // null: unshaded
 };
+
+// The volume's part of a MarchContext: voxels, sizes, strides, bounds.
+MarchContext marchGeometry(const Volume& volume);
 
 struct Rgba {
     float r = 0, g = 0, b = 0, a = 0;
@@ -110,6 +123,16 @@ int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t c
                      int64_t k);
 
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters);
+
+// What shading does to the sample at `cell` + `f`: colour = min(tf_colour *
+// diffuseFactor + specular, 1). Central differences of the trilinear field
+// one voxel either side (one-sided at the faces), in stored units per mm.
+// One scalar function, which the packet kernel calls lane by lane, so that
+// both kernels shade bit for bit alike.
+struct SampleShade {
+    float diffuseFactor, specular;
+};
+SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const float f[3]);
 
 // The rays through pixel centres (x0 + i + subX, y) for i in 0..7, exactly as
 // toIndexRay(transform, rays.through(...), dt) gives them one by one.

@@ -71,6 +71,38 @@ void transpose8(__m256& r0, __m256& r1, __m256& r2, __m256& r3, __m256& r4, __m2
     r7 = _mm256_permute2f128_ps(s3, s7, 0x31);
 }
 
+// Shades the visible lanes' colours with the scalar kernel's shadeSample,
+// lane by lane, and the same min(colour * diffuse + specular, 1) after it.
+void shadeLanes(const MarchContext& c, __m256 visible, __m256i cx, __m256i cy, __m256i cz, __m256 fx, __m256 fy,
+                __m256 fz, __m256& red, __m256& green, __m256& blue) {
+    const int lanes = _mm256_movemask_ps(visible);
+    if (!lanes)
+        return;
+    alignas(32) int32_t cell[3][8];
+    alignas(32) float frac[3][8], diffuse[8], specular[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(cell[0]), cx);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(cell[1]), cy);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(cell[2]), cz);
+    _mm256_store_ps(frac[0], fx);
+    _mm256_store_ps(frac[1], fy);
+    _mm256_store_ps(frac[2], fz);
+    for (int l = 0; l < 8; ++l) {
+        diffuse[l] = 1.0f;
+        specular[l] = 0.0f;
+        if (!(lanes & (1 << l)))
+            continue;
+        const int64_t laneCell[3] = {cell[0][l], cell[1][l], cell[2][l]};
+        const float laneFrac[3] = {frac[0][l], frac[1][l], frac[2][l]};
+        const SampleShade shade = shadeSample(c, laneCell, laneFrac);
+        diffuse[l] = shade.diffuseFactor;
+        specular[l] = shade.specular;
+    }
+    const __m256 d = _mm256_load_ps(diffuse), sp = _mm256_load_ps(specular), one = _mm256_set1_ps(1.0f);
+    red = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(red, d), sp), one);
+    green = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(green, d), sp), one);
+    blue = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(blue, d), sp), one);
+}
+
 } // namespace
 
 namespace {
@@ -355,10 +387,13 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         }
         const __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(sampled));
         auto channel = [&](__m256 v0, __m256 v1) { return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0))); };
+        __m256 red = channel(t2, t3), green = channel(t4, t5), blue = channel(t6, t7);
+        if (c.shading)
+            shadeLanes(c, visible, cx, cy, cz, fx, fy, fz, red, green, blue);
         const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, accA), alpha);
-        accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, channel(t2, t3))), visible);
-        accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, channel(t4, t5))), visible);
-        accB = _mm256_blendv_ps(accB, _mm256_add_ps(accB, _mm256_mul_ps(weight, channel(t6, t7))), visible);
+        accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, red)), visible);
+        accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, green)), visible);
+        accB = _mm256_blendv_ps(accB, _mm256_add_ps(accB, _mm256_mul_ps(weight, blue)), visible);
         accA = _mm256_blendv_ps(accA, _mm256_add_ps(accA, weight), visible);
         const __m256 stop = _mm256_and_ps(_mm256_cmp_ps(accA, opaque, _CMP_GE_OQ), visible);
         done = _mm256_or_si256(done, _mm256_castps_si256(stop));

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 namespace fovea {
 namespace {
@@ -23,9 +24,10 @@ struct Accumulated {
 class ReferenceRay {
   public:
     ReferenceRay(const Volume& v, const MinMaxBlocks& blocks, const std::vector<bool>& clearBlocks,
-                 const TransferFunction& tf, double dt, double ratio, double cutoff)
+                 const TransferFunction& tf, double dt, double ratio, double cutoff,
+                 std::optional<ShadingFrame> shading)
         : m_v(v), m_blocks(blocks), m_clear(clearBlocks), m_tf(tf), m_dt(dt), m_ratio(ratio),
-          m_cutoff(cutoff) {}
+          m_cutoff(cutoff), m_shading(shading) {}
 
     Accumulated integrate(const Ray& ray) const {
         Accumulated acc;
@@ -57,7 +59,8 @@ class ReferenceRay {
     }
 
   private:
-    void sample(Vec3 p, Accumulated& acc) const {
+    // The trilinear interpolant at p, clamped into the volume; its cell in *cell.
+    double valueAt(Vec3 p, int64_t* cell = nullptr) const {
         const Dims n = m_v.dims();
         int64_t c[3];
         double f[3];
@@ -66,11 +69,8 @@ class ReferenceRay {
             c[a] = std::min(int64_t(std::floor(x)), std::max<int64_t>(n[a] - 2, 0));
             f[a] = x - double(c[a]);
         }
-        const int64_t block = m_blocks.blockIndex(c[0] >> MinMaxBlocks::BlockShift,
-                                                  c[1] >> MinMaxBlocks::BlockShift,
-                                                  c[2] >> MinMaxBlocks::BlockShift);
-        if (m_clear[size_t(block)])
-            return;
+        if (cell)
+            std::copy(c, c + 3, cell);
         double value = 0;
         for (int corner = 0; corner < 8; ++corner) {
             const int64_t i = std::min(c[0] + (corner & 1), n.x - 1);
@@ -80,11 +80,42 @@ class ReferenceRay {
                              (((corner >> 2) & 1) ? f[2] : 1 - f[2]);
             value += w * double(m_v.at(i, j, k));
         }
+        return value;
+    }
+
+    // Central differences one voxel either side, one-sided at the faces.
+    Vec3 gradientAt(Vec3 p) const {
+        const Dims n = m_v.dims();
+        Vec3 g;
+        for (int a = 0; a < 3; ++a) {
+            const double x = std::clamp(p[a], 0.0, double(n[a] - 1));
+            Vec3 hi = p, lo = p;
+            hi[a] = std::min(x + 1.0, double(n[a] - 1));
+            lo[a] = std::max(x - 1.0, 0.0);
+            g[a] = hi[a] > lo[a] ? (valueAt(hi) - valueAt(lo)) / (hi[a] - lo[a]) : 0.0;
+        }
+        return g;
+    }
+
+    void sample(Vec3 p, Accumulated& acc) const {
+        int64_t c[3];
+        const double value = valueAt(p, c);
+        const int64_t block = m_blocks.blockIndex(c[0] >> MinMaxBlocks::BlockShift,
+                                                  c[1] >> MinMaxBlocks::BlockShift,
+                                                  c[2] >> MinMaxBlocks::BlockShift);
+        if (m_clear[size_t(block)])
+            return;
         const double hu = m_v.valueMap.toValue(value);
         const double alpha = correctedOpacity(m_tf.opacityAt(hu), m_ratio);
         if (alpha <= 0)
             return;
-        const Rgb col = m_tf.colorAt(hu);
+        Rgb col = m_tf.colorAt(hu);
+        if (m_shading) {
+            const ShadeFactors shade = shadeFromGradient(*m_shading, gradientAt(p));
+            col = {std::min(col.r * shade.diffuseFactor + shade.specular, 1.0),
+                   std::min(col.g * shade.diffuseFactor + shade.specular, 1.0),
+                   std::min(col.b * shade.diffuseFactor + shade.specular, 1.0)};
+        }
         const double w = acc.transmittance * alpha;
         acc.r += w * col.r;
         acc.g += w * col.g;
@@ -97,6 +128,7 @@ class ReferenceRay {
     const std::vector<bool>& m_clear;
     const TransferFunction& m_tf;
     double m_dt, m_ratio, m_cutoff;
+    std::optional<ShadingFrame> m_shading;
 };
 
 // Largest TF opacity over [lo, hi]: a piecewise-linear function peaks at an
@@ -127,8 +159,11 @@ FloatImage renderReference(const Volume& volume, const MinMaxBlocks& blocks, con
         clear[size_t(b)] = maxOpacityOver(tf, volume.valueMap.toValue(blocks.minAt(b)),
                                           volume.valueMap.toValue(blocks.maxAt(b))) <= 0;
     const double dt = settings.sampleDistance / std::max(settings.stepFactor, 1) / reference.stepDivisor;
+    std::optional<ShadingFrame> shading;
+    if (settings.shading.enabled)
+        shading = shadingFrame(settings.shading, camera, volume, double(blocks.storedMax()) - double(blocks.storedMin()));
     const ReferenceRay integrator(volume, blocks, clear, tf, dt, dt / settings.opacityUnitDistance,
-                                  reference.transmittanceCutoff);
+                                  reference.transmittanceCutoff, shading);
     const ViewRays rays(camera, width, height);
     const int grid = std::max(1, int(std::lround(std::sqrt(double(reference.raysPerPixel)))));
     const Rgb bg = settings.background;
@@ -172,6 +207,11 @@ FloatImage cachedReference(const QString& dir, const QByteArray& sceneKey, const
                               double(reference.stepDivisor), double(reference.raysPerPixel),
                               reference.transmittanceCutoff, double(volume.voxelCount())};
     hash.addData(QByteArrayView(reinterpret_cast<const char*>(numbers), sizeof numbers));
+    if (settings.shading.enabled) { // unshaded keys stay as they were, and so do their cached images
+        const Shading& sh = settings.shading;
+        const double shading[] = {sh.ambient, sh.diffuse, sh.specular, sh.specularPower};
+        hash.addData(QByteArrayView(reinterpret_cast<const char*>(shading), sizeof shading));
+    }
     for (const auto& p : tf.opacityPoints())
         hash.addData(QByteArray::number(p.value, 'g', 17) + ":" + QByteArray::number(p.opacity, 'g', 17) + ";");
     for (const auto& p : tf.colorPoints())

@@ -18,6 +18,13 @@ uniform float dt;
 uniform float opaque;
 uniform vec3 background;
 
+// Gradient shading (render/Shading.h): a headlight, two-sided, VTK's terms.
+uniform bool shading;
+uniform float ambient, diffuse, specular, specularPower;
+uniform vec3 lightIndex;     // the light direction in the volume's axes
+uniform vec3 inverseSpacing; // of the context volume
+uniform float inverseFlat;   // 1 / the flat threshold
+
 // Ray generation, precomputed in double on the CPU.
 uniform bool parallelProjection;
 uniform mat3 worldToIndex;
@@ -118,6 +125,28 @@ float trilinear(vec3 p) {
     return texture(volumeTexture, (p + 0.5) * inverseDims).r * 32767.0;
 }
 
+// As the CPU pass's shadeSample: central differences of the trilinear field
+// one voxel either side (one-sided at the faces), in stored units per mm;
+// a flat sample is blended toward facing the light.
+vec3 shade(vec3 p, vec3 colour) {
+    vec3 upper = vec3(dims - 1);
+    vec3 g = vec3(0.0);
+    for (int a = 0; a < 3; ++a) {
+        vec3 hi = p, lo = p;
+        hi[a] = min(p[a] + 1.0, upper[a]);
+        lo[a] = max(p[a] - 1.0, 0.0);
+        float span = hi[a] - lo[a];
+        if (span > 0.0)
+            g[a] = (trilinear(hi) - trilinear(lo)) / span * inverseSpacing[a];
+    }
+    float magnitude = sqrt(dot(g, g));
+    float ramp = min(magnitude * inverseFlat, 1.0);
+    float cosine = magnitude > 0.0 ? min(abs(dot(g, lightIndex)) / magnitude, 1.0) : 0.0;
+    float diffuseFactor = ambient + diffuse * (ramp * cosine + (1.0 - ramp));
+    float highlight = specular * ramp * pow(cosine, specularPower);
+    return min(colour * diffuseFactor + highlight, vec3(1.0));
+}
+
 vec4 march(IndexRay ray) {
     vec4 acc = vec4(0.0);
     int octant = octantOf(ray.d);
@@ -152,6 +181,8 @@ vec4 march(IndexRay ray) {
         if (length != 1.0)
             e.x = 1.0 - pow(1.0 - e.x, length);
         if (e.x > 0.0) {
+            if (shading)
+                e.yzw = shade(p, e.yzw);
             float weight = (1.0 - acc.a) * e.x;
             acc.rgb += weight * e.yzw;
             acc.a += weight;

@@ -76,12 +76,16 @@ class TestGlRayCaster : public QObject {
         QTest::addColumn<double>("el");
         QTest::addColumn<bool>("parallel");
         QTest::addColumn<double>("dollyFactor");
-        QTest::newRow("window, front") << false << 0.0 << 0.0 << false << 1.0;
-        QTest::newRow("window, oblique") << false << 30.0 << 20.0 << false << 1.3;
-        QTest::newRow("angio, oblique") << true << -40.0 << 25.0 << false << 1.0;
-        QTest::newRow("angio, parallel") << true << 60.0 << -15.0 << true << 1.0;
-        QTest::newRow("angio, camera inside") << true << 10.0 << 5.0 << false << 8.0;
-        QTest::newRow("along an axis") << true << 90.0 << 0.0 << false << 1.0;
+        QTest::addColumn<bool>("shaded");
+        for (const bool shaded : {false, true}) {
+            const char* suffix = shaded ? ", shaded" : "";
+            QTest::addRow("window, front%s", suffix) << false << 0.0 << 0.0 << false << 1.0 << shaded;
+            QTest::addRow("window, oblique%s", suffix) << false << 30.0 << 20.0 << false << 1.3 << shaded;
+            QTest::addRow("angio, oblique%s", suffix) << true << -40.0 << 25.0 << false << 1.0 << shaded;
+            QTest::addRow("angio, parallel%s", suffix) << true << 60.0 << -15.0 << true << 1.0 << shaded;
+            QTest::addRow("angio, camera inside%s", suffix) << true << 10.0 << 5.0 << false << 8.0 << shaded;
+            QTest::addRow("along an axis%s", suffix) << true << 90.0 << 0.0 << false << 1.0 << shaded;
+        }
     }
     void fullScaleMatchesTheCpuPass() {
         QFETCH(bool, angio);
@@ -89,9 +93,11 @@ class TestGlRayCaster : public QObject {
         QFETCH(double, el);
         QFETCH(bool, parallel);
         QFETCH(double, dollyFactor);
+        QFETCH(bool, shaded);
         const TransferFunction tf = angio ? angioTf() : TransferFunction::fromWindowLevel({50, 350});
         const Camera camera = viewOf(*m_tiny, az, el, parallel, dollyFactor);
-        const RayCastSettings s = settingsFor(*m_tiny);
+        RayCastSettings s = settingsFor(*m_tiny);
+        s.shading.enabled = shaded;
         ContextPass pass(m_tiny);
         QVERIFY(pass.build(int64_t(1) << 30, queryGlLimits().maxTexture3D));
         QCOMPARE(pass.scale().factor, 1.0);
@@ -99,14 +105,24 @@ class TestGlRayCaster : public QObject {
         pass.render(camera, Width, Height, s);
         const QImage gpu = pass.readFrame();
         const QImage cpu = cpuFrame(*m_tiny, tf, camera, s);
-        qInfo("GPU vs CPU: %.2f dB", test::psnr(gpu, cpu));
+        RayCastSettings unshaded = s;
+        unshaded.shading.enabled = false;
+        qInfo("GPU vs CPU: %.2f dB (CPU vs unshaded CPU %.2f dB)", test::psnr(gpu, cpu),
+              test::psnr(cpu, cpuFrame(*m_tiny, tf, camera, unshaded)));
         QVERIFY(test::matches(gpu, cpu, MinPsnr, QStringLiteral("gl-full-%1").arg(QTest::currentDataTag()).replace(' ', '_').replace(',', "")));
     }
 
+    void downsampledMatchesTheCpuPassOnTheSameVolume_data() {
+        QTest::addColumn<bool>("shaded");
+        QTest::newRow("unshaded") << false;
+        QTest::newRow("shaded") << true;
+    }
     void downsampledMatchesTheCpuPassOnTheSameVolume() {
+        QFETCH(bool, shaded);
         const TransferFunction tf = angioTf();
         const Camera camera = viewOf(*m_tiny, 30, 20, false);
-        const RayCastSettings s = settingsFor(*m_tiny);
+        RayCastSettings s = settingsFor(*m_tiny);
+        s.shading.enabled = shaded; // from the context volume's own gradients, at its spacing
         ContextPass pass(m_tiny);
         QVERIFY(pass.build(m_tiny->byteCount() / 4, 2048));
         QVERIFY(pass.scale().factor < 0.7);
@@ -117,7 +133,7 @@ class TestGlRayCaster : public QObject {
         qInfo("s = %.3f, context %lld x %lld x %lld: GPU vs CPU on it %.2f dB", pass.scale().factor,
               qlonglong(pass.scale().dims.x), qlonglong(pass.scale().dims.y), qlonglong(pass.scale().dims.z),
               test::psnr(gpu, cpu));
-        QVERIFY(test::matches(gpu, cpu, MinPsnr, "gl-downsampled"));
+        QVERIFY(test::matches(gpu, cpu, MinPsnr, QStringLiteral("gl-downsampled-%1").arg(QTest::currentDataTag())));
     }
 
     void skippingNeverChangesAPixel() {
