@@ -18,6 +18,7 @@ add_library(fovea_app STATIC
   VolumeView.h VolumeView.cpp
   WindowLevelDock.h WindowLevelDock.cpp
   RenderingDock.h RenderingDock.cpp
+  ShadingGroup.h ShadingGroup.cpp
   PerformanceDock.h PerformanceDock.cpp
   LensDock.h LensDock.cpp
   OversamplingDock.h OversamplingDock.cpp

@@ -29,6 +29,7 @@ RayCastSettings sceneSettings(const Scene& scene, const Volume& volume) {
     s.raysPerPixel = scene.raysPerPixel;
     s.stepFactor = scene.stepFactor;
     s.background = scene.background;
+    s.shading = scene.shading;
     return s;
 }
 

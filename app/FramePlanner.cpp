@@ -26,13 +26,13 @@ PixelRect wholeView(const Scene& scene) { return {0, 0, scene.viewportWidth, sce
 FrameKeys FrameKeys::of(const Scene& scene) {
     // Every field of Scene, in order: a new field breaks this line until it
     // is given a key below.
-    const auto& [volume, width, height, camera, tf, lensTf, roi, raysPerPixel, stepFactor, mode, sampleDistance,
-                 opacityUnitDistance, vramBudgetMiB, background] = scene;
+    const auto& [volume, width, height, camera, tf, shading, lensTf, lensShading, roi, raysPerPixel, stepFactor,
+                 mode, sampleDistance, opacityUnitDistance, vramBudgetMiB, background] = scene;
     FrameKeys keys;
-    keys.context = {volume, width, height, camera, tf, mode, sampleDistance, opacityUnitDistance, vramBudgetMiB,
-                    background};
+    keys.context = {volume, width, height, camera, tf, shading, mode, sampleDistance, opacityUnitDistance,
+                    vramBudgetMiB, background};
     keys.sampling = {raysPerPixel, stepFactor};
-    keys.lens = {lensTf};
+    keys.lens = {lensTf, lensShading};
     keys.roi = roi;
     return keys;
 }
@@ -58,12 +58,14 @@ int64_t CpuWork::pixels() const {
 RayCastStats castCpuWork(TransferFunctionCache& tables, const Scene& scene, const CpuWork& work, uint8_t* rgba,
                          const std::atomic<bool>* cancel) {
     const PreparedTransferFunction& tf = tables.prepare(work.lens ? *scene.lensTf : scene.tf);
+    RayCastSettings settings = work.settings;
+    settings.shading = work.lens ? scene.lensShadingOrPrimary() : scene.shading;
     const CpuRayCaster caster(tables.volume(), tables.blocks());
     const Camera camera = sceneCamera(scene, tables.volume());
     const int w = scene.viewportWidth, h = scene.viewportHeight;
     RayCastStats total;
     for (const PixelRect& r : work.rects) {
-        const RayCastStats s = caster.render(camera, w, h, r, tf, work.settings, rgba, int64_t(w) * 4, cancel);
+        const RayCastStats s = caster.render(camera, w, h, r, tf, settings, rgba, int64_t(w) * 4, cancel);
         total.samples += s.samples;
         total.skips += s.skips;
         total.rays += s.rays;

@@ -24,6 +24,7 @@ struct ContextKey { // the context image: the GPU pass over the whole view
     int width = 0, height = 0;
     std::optional<Camera> camera;
     TransferFunction tf;
+    Shading shading;
     RenderMode mode = RenderMode::Hybrid;
     std::optional<double> sampleDistance;
     double opacityUnitDistance = 1;
@@ -37,6 +38,7 @@ struct SamplingKey { // the CPU pass's extra rays and steps
 };
 struct LensKey {
     std::optional<TransferFunction> lensTf;
+    std::optional<Shading> lensShading;
     friend bool operator==(const LensKey&, const LensKey&) = default;
 };
 struct FrameKeys {

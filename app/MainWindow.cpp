@@ -8,6 +8,7 @@
 #include "PerformanceDock.h"
 #include "RecentFiles.h"
 #include "RenderingDock.h"
+#include "ShadingGroup.h"
 #include "VolumeView.h"
 #include "WindowLevelDock.h"
 
@@ -104,6 +105,7 @@ MainWindow::~MainWindow() {
 void MainWindow::buildDocks() {
     m_windowLevel = new WindowLevelDock(this);
     addDockWidget(Qt::RightDockWidgetArea, m_windowLevel);
+    m_scene.shading = savedShading();
     m_rendering = new RenderingDock(this);
     m_rendering->setScene(m_scene);
     addDockWidget(Qt::RightDockWidgetArea, m_rendering);
@@ -209,6 +211,11 @@ void MainWindow::connectDocks() {
     connect(m_rendering, &RenderingDock::progressiveRefinementChanged, this, [this](bool on) {
         QSettings().setValue("render/progressiveRefinement", on);
         m_controller->setProgressiveRefinement(on);
+    });
+    // The dock's shading is the user's: kept across sessions, replaced by a scene file's own.
+    connect(m_rendering, &RenderingDock::shadingChanged, this, [this](const Shading& shading) {
+        saveShading(shading);
+        updateScene([&shading](Scene& s) { s.shading = shading; });
     });
     connect(m_rendering, &RenderingDock::overlayChanged, this, [this](bool show) {
         if (show)

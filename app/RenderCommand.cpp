@@ -72,6 +72,7 @@ struct FrameReport {
                 {"skips", cpuOnly ? QJsonValue(double(stats.skips)) : QJsonValue(QJsonValue::Null)},
                 {"frames", frameCount},
                 {"mode", renderModeName(scene.mode)},
+                {"shading", scene.shading.enabled || (scene.lensTf && scene.lensShadingOrPrimary().enabled)},
                 {"out", QFileInfo(out).absoluteFilePath()}};
     }
 };

@@ -1,5 +1,6 @@
 #include "RenderingDock.h"
 
+#include "ShadingGroup.h"
 #include "WidgetNames.h"
 
 #include <QCheckBox>
@@ -43,6 +44,8 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     form->addRow(m_keepFullResolution);
     form->addRow(m_refine);
     form->addRow(m_overlay);
+    m_shading = new ShadingGroup(body);
+    form->addRow(m_shading);
     setWidget(body);
     clearContextInfo();
     setSampleDistance(std::nullopt);
@@ -103,6 +106,7 @@ void RenderingDock::connectControls() {
     connect(m_overlay, &QCheckBox::toggled, this, &RenderingDock::overlayChanged);
     connect(m_refine, &QCheckBox::toggled, this, &RenderingDock::progressiveRefinementChanged);
     connect(m_keepFullResolution, &QCheckBox::toggled, this, &RenderingDock::updateEnabled);
+    connect(m_shading, &ShadingGroup::shadingChanged, this, &RenderingDock::shadingChanged);
 }
 
 RenderMode RenderingDock::mode() const { return RenderMode(m_mode->currentData().toInt()); }
@@ -122,6 +126,7 @@ std::optional<double> RenderingDock::vramBudgetMiB() const {
 bool RenderingDock::keepFullResolution() const { return m_keepFullResolution->isChecked(); }
 bool RenderingDock::showFullResolutionOverlay() const { return m_overlay->isChecked(); }
 bool RenderingDock::progressiveRefinement() const { return m_refine->isChecked(); }
+Shading RenderingDock::shading() const { return m_shading->shading(); }
 
 void RenderingDock::setMode(RenderMode mode) {
     const QSignalBlocker blocker(m_mode);
@@ -179,6 +184,7 @@ void RenderingDock::setScene(const Scene& scene) {
     setMode(scene.mode);
     setSampleDistance(scene.sampleDistance);
     setVramBudgetMiB(scene.vramBudgetMiB);
+    m_shading->setShading(scene.shading);
 }
 
 void RenderingDock::setContextInfo(double scale, Dims dims, const QString& gpuName) {

@@ -14,6 +14,8 @@ class QLabel;
 
 namespace fovea {
 
+class ShadingGroup;
+
 // How frames are made: the render mode, the ray step, the GPU memory the
 // context volume may take, and what happens to full-resolution pixels.
 // Setters never emit; the signals report what the user changed.
@@ -41,7 +43,8 @@ class RenderingDock : public QDockWidget {
     void setKeepFullResolution(bool keep);
     void setShowFullResolutionOverlay(bool show);
     void setProgressiveRefinement(bool on);
-    // Mode, sample distance and budget from a scene.
+    Shading shading() const;
+    // Mode, sample distance, budget and shading from a scene.
     void setScene(const Scene& scene);
     // The context volume the budget led to; clearContextInfo() when there is none.
     void setContextInfo(double scale, Dims dims, const QString& gpuName);
@@ -54,6 +57,7 @@ class RenderingDock : public QDockWidget {
     void keepFullResolutionChanged(bool keep);
     void overlayChanged(bool show);
     void progressiveRefinementChanged(bool on);
+    void shadingChanged(const fovea::Shading& shading);
 
   private:
     QWidget* buildSampleDistanceRow(QWidget* parent);
@@ -70,6 +74,7 @@ class RenderingDock : public QDockWidget {
     QCheckBox* m_keepFullResolution;
     QCheckBox* m_overlay;
     QCheckBox* m_refine;
+    ShadingGroup* m_shading;
     double m_voxelDiagonal = 1.0;
 };
 

@@ -13,7 +13,7 @@
 namespace fovea {
 namespace {
 
-const QStringList KnownKeys = {"volume", "viewport", "camera", "tf", "lens_tf", "roi", "oversampling",
+const QStringList KnownKeys = {"volume", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "roi", "oversampling",
                                "mode", "sample_distance", "opacity_unit_distance",
                                "vram_budget_mib", "background"};
 
@@ -115,6 +115,40 @@ TransferFunction parseTf(const QJsonValue& v, const QString& key) {
     return *tf;
 }
 
+QJsonObject shadingToJson(const Shading& s) {
+    return {{"enabled", s.enabled},
+            {"ambient", s.ambient},
+            {"diffuse", s.diffuse},
+            {"specular", s.specular},
+            {"specular_power", s.specularPower}};
+}
+
+// A "shading" block: every key optional (VTK's defaults), each in its range.
+Shading parseShading(const QJsonValue& v, const QString& key, QStringList* unknownKeys) {
+    if (!v.isObject())
+        fail(QStringLiteral("\"%1\" must be an object").arg(key));
+    const QJsonObject o = v.toObject();
+    for (const QString& k : o.keys())
+        if (!QStringList{"enabled", "ambient", "diffuse", "specular", "specular_power"}.contains(k) && unknownKeys)
+            unknownKeys->append(key + "." + k);
+    Shading s;
+    if (o.contains("enabled")) {
+        if (!o["enabled"].isBool())
+            fail(QStringLiteral("\"%1.enabled\" must be true or false").arg(key));
+        s.enabled = o["enabled"].toBool();
+    }
+    const auto term = [&](const char* name, double& value) {
+        if (o.contains(name))
+            value = inRange(o[name], key + "." + name, 0, 1);
+    };
+    term("ambient", s.ambient);
+    term("diffuse", s.diffuse);
+    term("specular", s.specular);
+    if (o.contains("specular_power"))
+        s.specularPower = inRange(o["specular_power"], key + ".specular_power", 1, SceneLimits::MaxSpecularPower);
+    return s;
+}
+
 } // namespace
 
 QString renderModeName(RenderMode mode) {
@@ -148,7 +182,9 @@ QJsonObject Scene::toJson() const {
                                   {"parallel", camera->parallel},
                                   {"parallel_scale", camera->parallelScale}};
     o["tf"] = tf.toJson();
+    o["shading"] = shadingToJson(shading);
     o["lens_tf"] = lensTf ? lensTf->toJson() : QJsonValue(QJsonValue::Null);
+    o["lens_shading"] = lensShading ? QJsonValue(shadingToJson(*lensShading)) : QJsonValue(QJsonValue::Null);
     o["roi"] = roi ? QJsonValue(QJsonArray{roi->x, roi->y, roi->width, roi->height})
                    : QJsonValue(QJsonValue::Null);
     o["oversampling"] = QJsonObject{{"rays_per_pixel", raysPerPixel}, {"step_factor", stepFactor}};
@@ -181,8 +217,12 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
         s.camera = parseCamera(o["camera"]);
     if (o.contains("tf"))
         s.tf = parseTf(o["tf"], "tf");
+    if (o.contains("shading"))
+        s.shading = parseShading(o["shading"], "shading", unknownKeys);
     if (o.contains("lens_tf") && !o["lens_tf"].isNull())
         s.lensTf = parseTf(o["lens_tf"], "lens_tf");
+    if (o.contains("lens_shading") && !o["lens_shading"].isNull())
+        s.lensShading = parseShading(o["lens_shading"], "lens_shading", unknownKeys);
     if (o.contains("roi") && !o["roi"].isNull()) {
         if (!o["roi"].isArray() || o["roi"].toArray().size() != 4)
             fail("\"roi\" must be four whole numbers [x, y, width, height]");

@@ -2,6 +2,7 @@
 
 #include "Camera.h"
 #include "CpuRayCaster.h"
+#include "Shading.h"
 #include "TransferFunction.h"
 #include "Volume.h"
 
@@ -36,6 +37,7 @@ inline constexpr double MinVramBudgetMiB = 0.01, MaxVramBudgetMiB = 1024.0 * 102
 // The finest sample distance is this fraction of the finest voxel spacing:
 // below it a ray would take billions of steps and integration gains nothing.
 inline constexpr int SamplesPerFinestVoxel = 16;
+inline constexpr double MaxSpecularPower = 128; // VTK's range
 } // namespace SceneLimits
 
 enum class RenderMode { Hybrid, Cpu, Gpu };
@@ -49,7 +51,10 @@ struct Scene {
     int viewportHeight = 380;
     std::optional<Camera> camera; // none: vtkCamera default + ResetCamera
     TransferFunction tf = TransferFunction::fromWindowLevel({50, 350});
+    Shading shading;
     std::optional<TransferFunction> lensTf;
+    std::optional<Shading> lensShading; // none: the primary's
+
     std::optional<PixelRect> roi;
     int raysPerPixel = 1;
     int stepFactor = 1;
@@ -66,6 +71,9 @@ struct Scene {
     // Reads a scene file; a relative volume path becomes relative to the file.
     static Scene load(const QString& path, QStringList* unknownKeys = nullptr);
     void save(const QString& path) const;
+
+    // The shading the lens TF is cast with.
+    const Shading& lensShadingOrPrimary() const { return lensShading ? *lensShading : shading; }
 
     friend bool operator==(const Scene&, const Scene&) = default;
 };

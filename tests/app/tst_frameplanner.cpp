@@ -42,7 +42,7 @@ class TestFramePlanner : public QObject {
   private slots:
     void everySceneFieldMovesAKey_data() {
         QTest::addColumn<int>("field");
-        for (int i = 0; i < 14; ++i)
+        for (int i = 0; i < 16; ++i)
             QTest::newRow(qPrintable(QString::number(i))) << i;
     }
     void everySceneFieldMovesAKey() {
@@ -64,6 +64,8 @@ class TestFramePlanner : public QObject {
             [](Scene& s) { s.opacityUnitDistance = 2; },
             [](Scene& s) { s.vramBudgetMiB = 64; },
             [](Scene& s) { s.background = {0.1, 0.2, 0.3}; },
+            [](Scene& s) { s.shading.enabled = true; },
+            [](Scene& s) { s.lensShading = Shading{}; },
         };
         change[field](b);
         QVERIFY(!(a == b));
@@ -83,6 +85,10 @@ class TestFramePlanner : public QObject {
         QVERIFY(!rays.context && rays.cache && rays.lens);
         const Staleness lens = stale([](Scene& s) { s.lensTf = TransferFunction::fromWindowLevel({0, 10}); });
         QVERIFY(!lens.context && !lens.cache && lens.lens);
+        const Staleness shading = stale([](Scene& s) { s.shading.specular = 0.5; });
+        QVERIFY(shading.context && shading.cache && shading.lens);
+        const Staleness lensShading = stale([](Scene& s) { s.lensShading = Shading{true}; });
+        QVERIFY(!lensShading.context && !lensShading.cache && lensShading.lens);
         const Staleness camera = stale([](Scene& s) { azimuth(*s.camera, 2); });
         QVERIFY(camera.context && camera.cache && camera.lens);
         QVERIFY(Staleness::between(std::nullopt, base).context);

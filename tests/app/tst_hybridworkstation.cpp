@@ -6,12 +6,14 @@
 // shows no seam beyond the context's own error. Issue 15: the window and
 // `fovea render` give the same bytes for the same scene in every mode,
 // progressive refinement ends on the CPU-only frame, and a context volume
-// that cannot be built is reported in the window.
+// that cannot be built is reported in the window. Issue 14: the Shading
+// group shades both passes, and shaded scenes give the same bytes too.
 #include "CpuSceneRenderer.h"
 #include "FoveaProcess.h"
 #include "ImageCheck.h"
 #include "WorkstationCheck.h"
 #include "MainWindow.h"
+#include "ShadingGroup.h"
 #include "VolumeLoader.h"
 #include "VolumeView.h"
 
@@ -19,6 +21,7 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QGroupBox>
 #include <QMouseEvent>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -211,22 +214,31 @@ class TestHybridWorkstation : public QObject {
         QTest::addColumn<QString>("mode");
         QTest::addColumn<bool>("lens");
         QTest::addColumn<int>("raysPerPixel");
-        QTest::newRow("hybrid") << "hybrid" << false << 1;
-        QTest::newRow("cpu") << "cpu" << false << 1;
-        QTest::newRow("gpu") << "gpu" << false << 1;
-        QTest::newRow("lens") << "hybrid" << true << 1;
-        QTest::newRow("oversampling") << "hybrid" << false << 4;
+        QTest::addColumn<bool>("shaded");
+        QTest::newRow("hybrid") << "hybrid" << false << 1 << false;
+        QTest::newRow("cpu") << "cpu" << false << 1 << false;
+        QTest::newRow("gpu") << "gpu" << false << 1 << false;
+        QTest::newRow("lens") << "hybrid" << true << 1 << false;
+        QTest::newRow("oversampling") << "hybrid" << false << 4 << false;
+        QTest::newRow("shaded") << "hybrid" << false << 1 << true;
+        QTest::newRow("shaded lens") << "hybrid" << true << 1 << true;
     }
     void theWindowAndTheCommandLineGiveTheSameFrame() {
         QFETCH(QString, mode);
         QFETCH(bool, lens);
         QFETCH(int, raysPerPixel);
+        QFETCH(bool, shaded);
         QJsonObject json = window().sceneJson();
         json["mode"] = mode;
         json["vram_budget_mib"] = 0.1;
         json["oversampling"] = QJsonObject{{"rays_per_pixel", raysPerPixel}, {"step_factor", 1}};
         if (lens)
             json["lens_tf"] = TransferFunction::fromWindowLevel({300, 900}).toJson();
+        if (shaded) {
+            json["shading"] = QJsonObject{{"enabled", true}};
+            if (lens) // the lens with its own, stronger highlights
+                json["lens_shading"] = QJsonObject{{"enabled", true}, {"specular", 0.6}, {"specular_power", 40}};
+        }
         window().setSceneJson(json);
         QTRY_VERIFY_WITH_TIMEOUT(mode == "cpu" || (window().controller()->contextScale() &&
                                                    window().controller()->contextScale()->factor < 1),
@@ -243,6 +255,34 @@ class TestHybridWorkstation : public QObject {
         if (rendered != shown) // saves both and their difference
             test::matches(rendered, shown, 1e9, QStringLiteral("gui-vs-cli-%1").arg(QTest::currentDataTag()));
         QVERIFY(rendered == shown);
+    }
+
+    // The Rendering dock's Shading group drives the scene: the frame shades
+    // in both passes (the ROI is still the CPU pass's), and back off it is
+    // the unshaded frame again. The choice is kept for the next session.
+    void theShadingGroupShadesBothPasses() {
+        auto* group = window().findChild<QGroupBox*>("shadingGroup");
+        auto* specular = window().findChild<QDoubleSpinBox*>("shadingSpecularSpinBox");
+        QVERIFY(group && specular && group->isCheckable() && !group->isChecked());
+        QCOMPARE(group->accessibleName(), QStringLiteral("shadingGroup"));
+        const QImage flat = view()->lastFrame();
+        const QImage flatContext = window().controller()->contextImage();
+        group->setChecked(true);
+        QVERIFY(waitIdle());
+        QVERIFY(window().scene().shading.enabled);
+        QVERIFY(window().controller()->contextImage() != flatContext);
+        QVERIFY(view()->lastFrame() != flat);
+        QVERIFY(sameRegion(view()->lastFrame(), cpuFrame(window().scene()), *window().scene().roi));
+        QVERIFY(savedShading().enabled);
+        specular->setValue(0.5);
+        QVERIFY(waitIdle());
+        QCOMPARE(window().scene().shading.specular, 0.5);
+        QCOMPARE(savedShading().specular, 0.5);
+        group->setChecked(false); // the suite's setting: off again, with VTK's terms
+        specular->setValue(0.2);
+        QVERIFY(waitIdle());
+        QCOMPARE(view()->lastFrame(), flat);
+        QVERIFY(!savedShading().enabled);
     }
 
     // Refinement on and the camera still: the whole view becomes full

@@ -25,6 +25,9 @@ class TestScene : public QObject {
         QCOMPARE(s.mode, RenderMode::Hybrid);
         QCOMPARE(s.opacityUnitDistance, 1.0);
         QCOMPARE(s.background, (Rgb{0, 0, 0}));
+        QCOMPARE(s.shading, Shading{}); // off, VTK's 0.1 / 0.7 / 0.2 / 10
+        QVERIFY(!s.shading.enabled && !s.lensShading);
+        QCOMPARE(&s.lensShadingOrPrimary(), &s.shading);
     }
 
     void everyKeyRoundTrips() {
@@ -33,7 +36,9 @@ class TestScene : public QObject {
           "camera": {"position": [1, 2, 300], "focal_point": [1, 2, 3], "view_up": [0, 1, 0],
                      "view_angle": 25, "parallel": true, "parallel_scale": 80},
           "tf": {"opacity": [[0, 0], [500, 0.7]], "color": [[0, 1, 0, 0], [500, 1, 1, 1]]},
+          "shading": {"enabled": true, "ambient": 0.2, "diffuse": 0.6, "specular": 0.4, "specular_power": 32},
           "lens_tf": {"window": {"level": 400, "width": 1000}},
+          "lens_shading": {"enabled": false},
           "roi": [10, 20, 100, 50],
           "oversampling": {"rays_per_pixel": 16, "step_factor": 2},
           "mode": "cpu", "sample_distance": 0.5, "opacity_unit_distance": 2.0,
@@ -45,6 +50,10 @@ class TestScene : public QObject {
         QCOMPARE(s.raysPerPixel, 16);
         QCOMPARE(s.mode, RenderMode::Cpu);
         QCOMPARE(s.vramBudgetMiB, std::optional(256.0));
+        QVERIFY(s.shading.enabled);
+        QCOMPARE(s.shading.specularPower, 32.0);
+        QVERIFY(s.lensShading && !s.lensShading->enabled);
+        QCOMPARE(s.lensShading->diffuse, 0.7); // the keys it leaves out keep VTK's defaults
         QCOMPARE(Scene::fromJson(s.toJson()), s);
     }
 
@@ -52,6 +61,9 @@ class TestScene : public QObject {
         QStringList unknown;
         const Scene s = Scene::fromJson(QJsonDocument::fromJson(R"({"colour": 1, "mode": "gpu"})").object(), &unknown);
         QCOMPARE(unknown, QStringList{"colour"});
+        QStringList inShading;
+        Scene::fromJson(QJsonDocument::fromJson(R"({"shading": {"shininess": 3}})").object(), &inShading);
+        QCOMPARE(inShading, QStringList{"shading.shininess"});
         QCOMPARE(s.mode, RenderMode::Gpu);
     }
 
@@ -91,6 +103,13 @@ class TestScene : public QObject {
         QTest::newRow("tf point huge") << QByteArray(
             R"({"tf": {"opacity": [[1e300, 1]], "color": [[0, 1, 1, 1]]}})");
         QTest::newRow("roi huge") << QByteArray(R"({"roi": [0, 0, 1e9, 5]})");
+        QTest::newRow("shading not an object") << QByteArray(R"({"shading": true})");
+        QTest::newRow("shading enabled not a bool") << QByteArray(R"({"shading": {"enabled": 1}})");
+        QTest::newRow("ambient above 1") << QByteArray(R"({"shading": {"ambient": 1.5}})");
+        QTest::newRow("diffuse negative") << QByteArray(R"({"shading": {"diffuse": -0.1}})");
+        QTest::newRow("specular power 0") << QByteArray(R"({"shading": {"specular_power": 0}})");
+        QTest::newRow("specular power above 128") << QByteArray(R"({"shading": {"specular_power": 129}})");
+        QTest::newRow("lens specular NaN-like") << QByteArray(R"({"lens_shading": {"specular": "x"}})");
     }
     void malformedScenesThrow() {
         QFETCH(QByteArray, json);
@@ -104,6 +123,12 @@ class TestScene : public QObject {
             QFAIL("no error");
         } catch (const SceneError& e) {
             QCOMPARE(QString(e.what()), QString("\"vram_budget_mib\" is 2e+06; it must be from 0.01 to 1.04858e+06 MiB"));
+        }
+        try {
+            Scene::fromJson(QJsonDocument::fromJson(R"({"lens_shading": {"specular_power": 500}})").object());
+            QFAIL("no error");
+        } catch (const SceneError& e) {
+            QCOMPARE(QString(e.what()), QString("\"lens_shading.specular_power\" is 500; it must be from 1 to 128"));
         }
     }
 
