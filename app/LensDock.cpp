@@ -1,5 +1,6 @@
 #include "LensDock.h"
 
+#include "Scene.h"
 #include "WidgetNames.h"
 
 #include <QCheckBox>
@@ -156,8 +157,17 @@ QList<LensPreset> lensPresets() {
     for (const QJsonValue& v : QJsonDocument::fromJson(file.readAll()).array()) {
         const QJsonObject o = v.toObject();
         QString error;
-        if (auto tf = TransferFunction::fromJson(o["tf"], &error))
-            presets.append({o["name"].toString(), *tf});
+        auto tf = TransferFunction::fromJson(o["tf"], &error);
+        std::optional<Shading> shading;
+        try {
+            if (o.contains("shading"))
+                shading = shadingFromJson(o["shading"], "shading");
+        } catch (const SceneError& e) {
+            tf.reset();
+            error = QString::fromUtf8(e.what());
+        }
+        if (tf)
+            presets.append({o["name"].toString(), *tf, shading});
         else
             qWarning("lens preset '%s' skipped: %s", qPrintable(o["name"].toString()), qPrintable(error));
     }
@@ -257,6 +267,7 @@ void LensDock::applyPreset(int index) {
     if (index <= 0 || index > m_presetList.size())
         return; // "Custom" is what the tables hold
     fillTables(m_presetList[index - 1].tf);
+    m_shading = m_presetList[index - 1].shading;
     showError({});
     const QSignalBlocker blocker(m_enabled);
     m_enabled->setChecked(true);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Shading.h"
 #include "TransferFunction.h"
 
 #include <QDockWidget>
@@ -18,6 +19,7 @@ namespace fovea {
 struct LensPreset {
     QString name;
     TransferFunction tf;
+    std::optional<Shading> shading; // none: the lens shades as the primary TF
 };
 
 // The lens presets, read from resources/presets/lens.json; an entry that
@@ -41,6 +43,10 @@ class LensDock : public QDockWidget {
     TransferFunction transferFunction() const { return m_tf; }
     // nullopt turns the lens off and keeps the editor as it is.
     void setLens(std::optional<TransferFunction> tf);
+    // The shading the lens is cast with: the last preset's (none: the
+    // primary's). Edits of the tables keep it.
+    std::optional<Shading> lensShading() const { return m_shading; }
+    void setLensShading(std::optional<Shading> shading) { m_shading = shading; }
     // The message of the last refused edit; empty when the editor is valid.
     QString errorText() const;
 
@@ -70,6 +76,7 @@ class LensDock : public QDockWidget {
     QLabel* m_error;
     QList<LensPreset> m_presetList;
     TransferFunction m_tf;
+    std::optional<Shading> m_shading;
 };
 
 } // namespace fovea

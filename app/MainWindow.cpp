@@ -226,7 +226,12 @@ void MainWindow::connectDocks() {
 
 void MainWindow::connectInspectionTools() {
     connect(m_lens, &LensDock::lensChanged, this,
-            [this](std::optional<TransferFunction> tf) { updateScene([&tf](Scene& s) { s.lensTf = tf; }); });
+            [this](std::optional<TransferFunction> tf) {
+                updateScene([&tf, this](Scene& s) {
+                    s.lensTf = tf;
+                    s.lensShading = m_lens->lensShading();
+                });
+            });
     connect(m_oversampling, &OversamplingDock::oversamplingChanged, this, [this](int rpp, int step) {
         updateScene([rpp, step](Scene& s) {
             s.raysPerPixel = rpp;
@@ -348,6 +353,7 @@ void MainWindow::showSceneInDocks() {
         m_windowLevel->setWindow(*w);
     m_rendering->setScene(m_scene);
     m_lens->setLens(m_scene.lensTf);
+    m_lens->setLensShading(m_scene.lensShading);
     m_oversampling->setOversampling(m_scene.raysPerPixel, m_scene.stepFactor);
     m_gazeRoi->setRoi(m_scene.roi);
     showRoi();

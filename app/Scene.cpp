@@ -115,6 +115,8 @@ TransferFunction parseTf(const QJsonValue& v, const QString& key) {
     return *tf;
 }
 
+} // namespace
+
 QJsonObject shadingToJson(const Shading& s) {
     return {{"enabled", s.enabled},
             {"ambient", s.ambient},
@@ -124,7 +126,7 @@ QJsonObject shadingToJson(const Shading& s) {
 }
 
 // A "shading" block: every key optional (VTK's defaults), each in its range.
-Shading parseShading(const QJsonValue& v, const QString& key, QStringList* unknownKeys) {
+Shading shadingFromJson(const QJsonValue& v, const QString& key, QStringList* unknownKeys) {
     if (!v.isObject())
         fail(QStringLiteral("\"%1\" must be an object").arg(key));
     const QJsonObject o = v.toObject();
@@ -148,8 +150,6 @@ Shading parseShading(const QJsonValue& v, const QString& key, QStringList* unkno
         s.specularPower = inRange(o["specular_power"], key + ".specular_power", 1, SceneLimits::MaxSpecularPower);
     return s;
 }
-
-} // namespace
 
 QString renderModeName(RenderMode mode) {
     switch (mode) {
@@ -218,11 +218,11 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
     if (o.contains("tf"))
         s.tf = parseTf(o["tf"], "tf");
     if (o.contains("shading"))
-        s.shading = parseShading(o["shading"], "shading", unknownKeys);
+        s.shading = shadingFromJson(o["shading"], "shading", unknownKeys);
     if (o.contains("lens_tf") && !o["lens_tf"].isNull())
         s.lensTf = parseTf(o["lens_tf"], "lens_tf");
     if (o.contains("lens_shading") && !o["lens_shading"].isNull())
-        s.lensShading = parseShading(o["lens_shading"], "lens_shading", unknownKeys);
+        s.lensShading = shadingFromJson(o["lens_shading"], "lens_shading", unknownKeys);
     if (o.contains("roi") && !o["roi"].isNull()) {
         if (!o["roi"].isArray() || o["roi"].toArray().size() != 4)
             fail("\"roi\" must be four whole numbers [x, y, width, height]");

@@ -78,6 +78,11 @@ struct Scene {
     friend bool operator==(const Scene&, const Scene&) = default;
 };
 
+// A "shading" block as the scene file holds it; throws SceneError naming
+// `key` for a value out of range. Keys it does not know go to *unknownKeys.
+Shading shadingFromJson(const QJsonValue& json, const QString& key, QStringList* unknownKeys = nullptr);
+QJsonObject shadingToJson(const Shading& shading);
+
 // Whether a scene file could hold this camera (its "camera" rules).
 bool cameraWithinSceneLimits(const Camera& camera);
 

@@ -146,6 +146,22 @@ class TestLensDock : public QObject {
         QVERIFY(child<QCheckBox>(dock, "lensEnabledCheckBox")->isChecked());
     }
 
+    // Bone and vessels read better shaded: their presets carry a shading
+    // block, which the lens is cast with; the others shade as the primary TF.
+    void boneAndVesselPresetsShade() {
+        LensDock dock;
+        auto* combo = child<QComboBox>(dock, "lensPresetCombo");
+        const QList<LensPreset> presets = lensPresets();
+        for (const char* name : {"Bone", "Vessels (CT angio)"}) {
+            const LensPreset* preset = findPreset(presets, name);
+            QVERIFY(preset && preset->shading && preset->shading->enabled);
+            combo->setCurrentIndex(combo->findText(name));
+            QCOMPARE(dock.lensShading(), preset->shading);
+        }
+        combo->setCurrentIndex(combo->findText(SkinBoneVessels));
+        QVERIFY(!dock.lensShading());
+    }
+
     void editingAPointEmitsATfWithThatPoint() {
         LensDock dock;
         dock.setLens(lensPresets().first().tf);

@@ -21,6 +21,11 @@ FloatImage sceneReference(const BenchOptions& options, const QString& sceneName,
                            scene.viewportWidth, scene.viewportHeight, scene.tf, settings, r);
 }
 
+std::vector<uint8_t> bytesOf(const QImage& image) {
+    const QImage rgba = image.convertToFormat(QImage::Format_RGBA8888);
+    return {rgba.constBits(), rgba.constBits() + rgba.sizeInBytes()};
+}
+
 void setTimes(BenchRow& row, const std::vector<double>& ms) {
     row.frames = int(ms.size());
     row.msMedian = median(ms);

@@ -8,6 +8,7 @@
 #include "ReferenceRenderer.h"
 #include "Scene.h"
 
+#include <QImage>
 #include <QSize>
 
 #include <cstdint>
@@ -23,6 +24,9 @@ PixelRect centredRoi(int width, int height, double areaFraction);
 FloatImage sceneReference(const BenchOptions& options, const QString& sceneName, const Scene& scene,
                           const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
                           const RayCastSettings& settings);
+
+// An image's pixels as RGBA8 bytes, rows top first.
+std::vector<uint8_t> bytesOf(const QImage& image);
 
 // Median, min and max of the frame times.
 void setTimes(BenchRow& row, const std::vector<double>& ms);

@@ -5,7 +5,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel
   RenderingCore RenderingOpenGL2 RenderingVolume RenderingVolumeOpenGL2)
 
-add_executable(fovea_bench main.cpp CpuSuite.h CpuSuite.cpp GpuSuite.h GpuSuite.cpp HybridSuite.h HybridSuite.cpp OversamplingSuite.h OversamplingSuite.cpp FrameSuite.h FrameSuite.cpp BenchCommon.h BenchCommon.cpp BenchReport.h BenchReport.cpp
+add_executable(fovea_bench main.cpp CpuSuite.h CpuSuite.cpp GpuSuite.h GpuSuite.cpp HybridSuite.h HybridSuite.cpp OversamplingSuite.h OversamplingSuite.cpp FrameSuite.h FrameSuite.cpp ShadingSuite.h ShadingSuite.cpp BenchCommon.h BenchCommon.cpp BenchReport.h BenchReport.cpp
   VtkBaseline.h VtkBaseline.cpp)
 target_link_libraries(fovea_bench PRIVATE fovea_app ${VTK_LIBRARIES} Qt6::Widgets Qt6::Test fovea_warnings)
 target_compile_definitions(fovea_bench PRIVATE FOVEA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -28,4 +28,9 @@ target_link_libraries(fovea_soak PRIVATE fovea_app Qt6::Widgets Qt6::Test fovea_
 target_include_directories(fovea_soak PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${PROJECT_SOURCE_DIR}/tests/dicom)
 add_test(NAME bench_soak COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24"
   $<TARGET_FILE:fovea_soak> --cycles 30 --slices 64 --check)
-set_tests_properties(bench_soak PROPERTIES LABELS bench TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=xcb")
+# Leak detection off, as for every DISPLAY test (and bench_smoke): under
+# xcb and llvmpipe LeakSanitizer reports 112 bytes from a system library's
+# start-up and 1 KiB from libdbus's failed session-bus connection, none of
+# it Fovea's; what the soak measures is RSS.
+set_tests_properties(bench_soak PROPERTIES LABELS bench TIMEOUT 600
+  ENVIRONMENT "QT_QPA_PLATFORM=xcb;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")

@@ -31,11 +31,6 @@ namespace {
 
 constexpr int WaitMs = 600000;
 
-std::vector<uint8_t> bytesOf(const QImage& image) {
-    const QImage rgba = image.convertToFormat(QImage::Format_RGBA8888);
-    return {rgba.constBits(), rgba.constBits() + rgba.sizeInBytes()};
-}
-
 bool waitFor(RenderController& controller) {
     if (!controller.isBusy())
         return true;

@@ -43,11 +43,6 @@ BenchRow gpuRow(const QString& scene, QSize size, const QString& renderer, doubl
     return r;
 }
 
-std::vector<uint8_t> bytesOf(const QImage& image) {
-    const QImage rgba = image.convertToFormat(QImage::Format_RGBA8888);
-    return {rgba.constBits(), rgba.constBits() + rgba.sizeInBytes()};
-}
-
 class GpuSceneBench {
   public:
     GpuSceneBench(const QString& name, const Scene& scene, std::shared_ptr<const Volume> volume,

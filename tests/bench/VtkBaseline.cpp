@@ -114,6 +114,15 @@ void VtkBaseline::setScene(const Camera& camera, int width, int height, const Tr
     }
 }
 
+void VtkBaseline::setShading(const Shading& shading) {
+    vtkVolumeProperty& property = *m_p->property;
+    property.SetShade(shading.enabled ? 1 : 0);
+    property.SetAmbient(shading.ambient);
+    property.SetDiffuse(shading.diffuse);
+    property.SetSpecular(shading.specular);
+    property.SetSpecularPower(shading.specularPower);
+}
+
 double VtkBaseline::render() {
     Pipeline& p = *m_p;
     const auto start = std::chrono::steady_clock::now();

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "Camera.h"
+#include "Shading.h"
 #include "TransferFunction.h"
 #include "Volume.h"
 
@@ -23,6 +24,8 @@ class VtkBaseline {
 
     void setScene(const Camera& camera, int width, int height, const TransferFunction& tf,
                   double sampleDistance, double opacityUnitDistance, Rgb background);
+    // SetShade(1) and the same four terms, or ShadeOff().
+    void setShading(const Shading& shading);
     // Renders one frame; returns its milliseconds. The pixels land in rgba()
     // (RGBA8, row 0 at the top like Fovea's).
     double render();

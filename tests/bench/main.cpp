@@ -7,6 +7,7 @@
 #include "GpuSuite.h"
 #include "HybridSuite.h"
 #include "OversamplingSuite.h"
+#include "ShadingSuite.h"
 #include "VolumeView.h"
 
 #include <QApplication>
@@ -96,8 +97,9 @@ int main(int argc, char** argv) {
         {"reference-step", "Reference step divisor (dt / N).", "N", QString::number(BenchOptions{}.referenceStepDivisor)},
         {"reference-rays", "Reference rays per pixel.", "N", QString::number(BenchOptions{}.referenceRays)},
         {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7), "
-                   "frame (issue 15).",
-         "names", "cpu,gpu,hybrid,oversampling,frame"},
+                   "frame (issue 15), shading (issue 14).",
+         "names", "cpu,gpu,hybrid,oversampling,frame,shading"},
+        {"shading-scenes", "Scenes for the shading suite.", "names", "paper,angio"},
         {"frame-roi-areas", "ROI areas for the frame suite's serial-vs-concurrent sweep.", "f,...", "0.05,0.1,0.25,0.5"},
         {"drag-seconds", "Length of each rotate drag of the frame suite.", "S", "3"},
         {"drag-only", "Run only the frame suite's drag."},
@@ -161,6 +163,20 @@ int main(int argc, char** argv) {
             for (const auto& [name, group] : groups)
                 if (!writeRoiSweepPlot(QDir(outDir).filePath(name + ".png"), "Serial vs concurrent passes: " + name, group))
                     failures.append("cannot write the plot " + name);
+        }
+        if (suites.contains("shading")) {
+            BenchOptions local = options;
+            if (!smoke) {
+                local.scenes.clear();
+                for (const QString& n : parser.value("shading-scenes").split(',', Qt::SkipEmptyParts))
+                    local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+            }
+            const std::vector<BenchRow> rows = runShadingSuite(local, budgets.front(), failures);
+            if (!writeCsv(QDir(outDir).filePath("shading.csv"), rows))
+                failures.append("cannot write shading.csv");
+            if (!writeTimingPlot(QDir(outDir).filePath("shading-timing.png"),
+                                 "Shading on and off: Fovea against VTK's mappers with SetShade(1)", rows))
+                failures.append("cannot write the shading timing plot");
         }
         if (suites.contains("oversampling")) {
             BenchOptions local = options;
