@@ -170,9 +170,10 @@ std::optional<CpuWork> FramePlanner::nextRefinement() const {
     const double cy = roi ? roi->y + roi->height / 2.0 : h / 2.0;
     // Under an active lens the primary TF's pixels are hidden: those come last.
     const bool lens = lensActive(scene);
+    const PixelRect under = roi.value_or(PixelRect{}); // an active lens has a ROI
     auto hidden = [&](PixelRect t) {
-        return lens && t.x >= roi->x && t.y >= roi->y && t.x + t.width <= roi->x + roi->width &&
-               t.y + t.height <= roi->y + roi->height;
+        return lens && t.x >= under.x && t.y >= under.y && t.x + t.width <= under.x + under.width &&
+               t.y + t.height <= under.y + under.height;
     };
     double best = std::numeric_limits<double>::infinity();
     std::vector<PixelRect> bestRects;

@@ -174,23 +174,42 @@ bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray,
     return false;
 }
 
-// The trilinear value at index position q (inside the volume), as composite().
-float valueAt(const MarchContext& c, const float q[3]) {
-    int64_t cell[3];
-    float f[3];
+// Central differences at the eight voxels of the sample's cell (one-sided
+// on the volume's faces), in stored units per index step, interpolated
+// trilinearly at the sample: the gradient of DESIGN.md's shading.
+void cellGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]) {
+    // Along each axis: the voxel below the cell, its two, the one above
+    // (clamped into the volume), and 1 / the span of each corner's difference.
+    int64_t at[3][4];
+    float inverse[3][2];
     for (int a = 0; a < 3; ++a) {
-        cell[a] = std::min(int64_t(q[a]), c.cellMax[a]);
-        f[a] = q[a] - float(cell[a]);
+        const int64_t last = c.n[a] - 1, i = cell[a];
+        at[a][0] = std::max<int64_t>(i - 1, 0);
+        at[a][1] = i;
+        at[a][2] = std::min(i + 1, last);
+        at[a][3] = std::min(i + 2, last);
+        for (int corner = 0; corner < 2; ++corner) {
+            const int64_t span = at[a][2 + corner] - at[a][corner];
+            inverse[a][corner] = span > 0 ? 1.0f / float(span) : 0.0f;
+        }
     }
-    const int16_t* v = c.voxels + cell[0] + c.n[0] * (cell[1] + c.n[1] * cell[2]);
-    const int64_t sx = c.stride[0], sy = c.stride[1], sz = c.stride[2];
-    const float c00 = float(v[0]) + f[0] * float(v[sx] - v[0]);
-    const float c10 = float(v[sy]) + f[0] * float(v[sy + sx] - v[sy]);
-    const float c01 = float(v[sz]) + f[0] * float(v[sz + sx] - v[sz]);
-    const float c11 = float(v[sz + sy]) + f[0] * float(v[sz + sy + sx] - v[sz + sy]);
-    const float c0 = c00 + f[1] * (c10 - c00);
-    const float c1 = c01 + f[1] * (c11 - c01);
-    return c0 + f[2] * (c1 - c0);
+    const int64_t nx = c.n[0], nxy = c.n[0] * c.n[1];
+    auto v = [&](int64_t x, int64_t y, int64_t z) { return int(c.voxels[x + nx * y + nxy * z]); };
+    float corner[3][8]; // per component, corners in x-fastest order
+    for (int k = 0; k < 8; ++k) {
+        const int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;
+        const int64_t x = at[0][1 + dx], y = at[1][1 + dy], z = at[2][1 + dz];
+        corner[0][k] = float(v(at[0][2 + dx], y, z) - v(at[0][dx], y, z)) * inverse[0][dx];
+        corner[1][k] = float(v(x, at[1][2 + dy], z) - v(x, at[1][dy], z)) * inverse[1][dy];
+        corner[2][k] = float(v(x, y, at[2][2 + dz]) - v(x, y, at[2][dz])) * inverse[2][dz];
+    }
+    for (int a = 0; a < 3; ++a) {
+        const float* q = corner[a];
+        const float c00 = q[0] + f[0] * (q[1] - q[0]), c10 = q[2] + f[0] * (q[3] - q[2]);
+        const float c01 = q[4] + f[0] * (q[5] - q[4]), c11 = q[6] + f[0] * (q[7] - q[6]);
+        const float c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
+        g[a] = c0 + f[2] * (c1 - c0);
+    }
 }
 
 } // namespace
@@ -200,32 +219,32 @@ MarchShading marchShading(const ShadingFrame& f) {
     m.ambient = float(f.ambient);
     m.diffuse = float(f.diffuse);
     m.specular = float(f.specular);
-    m.specularPower = float(f.specularPower);
     for (int a = 0; a < 3; ++a) {
         m.light[a] = float(f.light[a]);
         m.inverseSpacing[a] = float(f.inverseSpacing[a]);
     }
     m.inverseFlat = float(f.inverseFlat);
+    for (int i = 0; i <= MarchShading::PowerSteps; ++i)
+        m.power[size_t(i)] = float(std::pow(double(i) / MarchShading::PowerSteps, f.specularPower));
     return m;
 }
 
 SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const float f[3]) {
     const MarchShading& m = *c.shading;
-    const float p[3] = {float(cell[0]) + f[0], float(cell[1]) + f[1], float(cell[2]) + f[2]};
     float g[3];
-    for (int a = 0; a < 3; ++a) {
-        float hi[3] = {p[0], p[1], p[2]}, lo[3] = {p[0], p[1], p[2]};
-        hi[a] = std::min(p[a] + 1.0f, c.upper[a]);
-        lo[a] = std::max(p[a] - 1.0f, 0.0f);
-        const float span = hi[a] - lo[a];
-        g[a] = span > 0.0f ? (valueAt(c, hi) - valueAt(c, lo)) / span * m.inverseSpacing[a] : 0.0f;
-    }
+    cellGradient(c, cell, f, g);
+    for (int a = 0; a < 3; ++a)
+        g[a] *= m.inverseSpacing[a];
     const float magnitude = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
     const float ramp = std::min(magnitude * m.inverseFlat, 1.0f);
     const float lit = std::abs(g[0] * m.light[0] + g[1] * m.light[1] + g[2] * m.light[2]);
     const float cosine = magnitude > 0.0f ? std::min(lit / magnitude, 1.0f) : 0.0f;
-    return {m.ambient + m.diffuse * (ramp * cosine + (1.0f - ramp)),
-            m.specular * ramp * std::pow(cosine, m.specularPower)};
+    // cosine^power from a table, read with linear interpolation.
+    const float u = cosine * float(MarchShading::PowerSteps);
+    const int i = std::min(int(u), MarchShading::PowerSteps - 1);
+    const float* power = m.power.data();
+    const float highlight = power[i] + (u - float(i)) * (power[i + 1] - power[i]);
+    return {m.ambient + m.diffuse * (ramp * cosine + (1.0f - ramp)), m.specular * ramp * highlight};
 }
 
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters) {

@@ -10,6 +10,7 @@
 #include "Shading.h"
 #include "Volume.h"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -81,11 +82,15 @@ struct alignas(32) ClassifiedPair {
 };
 std::vector<ClassifiedPair> pairTable(const std::vector<ClassifiedSample>& entries);
 
-// ShadingFrame in the kernels' floats (RayMarch.cpp's shadeSample).
+// ShadingFrame in the kernels' floats (RayMarch.cpp's shadeSample), with
+// cosine^power tabulated: read with linear interpolation it is within 1.2e-4
+// of pow() for powers up to 128 (h^2/8 max f'').
 struct MarchShading {
-    float ambient, diffuse, specular, specularPower;
+    static constexpr int PowerSteps = 4096;
+    float ambient, diffuse, specular;
     float light[3], inverseSpacing[3];
     float inverseFlat;
+    std::array<float, PowerSteps + 1> power; // (i / PowerSteps)^specularPower
 };
 MarchShading marchShading(const ShadingFrame& frame);
 
@@ -125,8 +130,9 @@ int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t c
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters);
 
 // What shading does to the sample at `cell` + `f`: colour = min(tf_colour *
-// diffuseFactor + specular, 1). Central differences of the trilinear field
-// one voxel either side (one-sided at the faces), in stored units per mm.
+// diffuseFactor + specular, 1). The gradient: central differences at the
+// cell's eight voxels (one-sided on the faces), trilinearly interpolated, in
+// stored units per mm.
 // One scalar function, which the packet kernel calls lane by lane, so that
 // both kernels shade bit for bit alike.
 struct SampleShade {

@@ -71,33 +71,131 @@ void transpose8(__m256& r0, __m256& r1, __m256& r2, __m256& r3, __m256& r4, __m2
     r7 = _mm256_permute2f128_ps(s3, s7, 0x31);
 }
 
-// Shades the visible lanes' colours with the scalar kernel's shadeSample,
-// lane by lane, and the same min(colour * diffuse + specular, 1) after it.
-void shadeLanes(const MarchContext& c, __m256 visible, __m256i cx, __m256i cy, __m256i cz, __m256 fx, __m256 fy,
-                __m256 fz, __m256& red, __m256& green, __m256& blue) {
-    const int lanes = _mm256_movemask_ps(visible);
-    if (!lanes)
-        return;
-    alignas(32) int32_t cell[3][8];
-    alignas(32) float frac[3][8], diffuse[8], specular[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(cell[0]), cx);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(cell[1]), cy);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(cell[2]), cz);
-    _mm256_store_ps(frac[0], fx);
-    _mm256_store_ps(frac[1], fy);
-    _mm256_store_ps(frac[2], fz);
-    for (int l = 0; l < 8; ++l) {
-        diffuse[l] = 1.0f;
-        specular[l] = 0.0f;
-        if (!(lanes & (1 << l)))
-            continue;
-        const int64_t laneCell[3] = {cell[0][l], cell[1][l], cell[2][l]};
-        const float laneFrac[3] = {frac[0][l], frac[1][l], frac[2][l]};
-        const SampleShade shade = shadeSample(c, laneCell, laneFrac);
-        diffuse[l] = shade.diffuseFactor;
-        specular[l] = shade.specular;
+__m256 lerp(__m256 a, __m256 b, __m256 t) { return _mm256_add_ps(a, _mm256_mul_ps(t, _mm256_sub_ps(b, a))); }
+__m256i low16(__m256i pair) { return _mm256_srai_epi32(_mm256_slli_epi32(pair, 16), 16); }
+__m256i high16(__m256i pair) { return _mm256_srai_epi32(pair, 16); }
+
+// The voxel pairs of the sample's cell, as marchPacket8 gathered them: rows
+// (y, z), (y + 1, z), (y, z + 1), (y + 1, z + 1), each holding x and x + 1.
+struct CellRows {
+    __m256i base; // voxel index of the cell's first corner
+    __m256i rows[4];
+};
+
+// shadeSample's gradient and terms for lanes whose cell has a voxel on
+// each side along every axis, eight at once: the same float operations in
+// the same order (differences of whole voxels, halved, trilinearly
+// interpolated), so the bytes equal the scalar kernel's.
+void shadePacked(const MarchContext& c, __m256i lanes, const CellRows& cell, __m256 fx, __m256 fy, __m256 fz,
+                 __m256& diffuseOut, __m256& specularOut) {
+    const MarchShading& m = *c.shading;
+    const int* voxels = reinterpret_cast<const int*>(c.voxels);
+    const int sy = int(c.stride[1]), sz = int(c.stride[2]);
+    auto gather = [&](int offset) {
+        return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
+                                           _mm256_add_epi32(cell.base, _mm256_set1_epi32(offset)), lanes, 2);
+    };
+    const __m256 half = _mm256_set1_ps(0.5f);
+    auto difference = [&](__m256i hi, __m256i lo) { return _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo)), half); };
+    __m256 q[3][8]; // per component, corners k = dx + 2 dy + 4 dz
+    const int rowOffset[4] = {0, sy, sz, sy + sz};
+    for (int r = 0; r < 4; ++r) { // x: v(x + 1) - v(x - 1) and v(x + 2) - v(x)
+        const __m256i below = gather(rowOffset[r] - 1), above = gather(rowOffset[r] + 1);
+        q[0][2 * r] = difference(high16(cell.rows[r]), low16(below));
+        q[0][2 * r + 1] = difference(high16(above), low16(cell.rows[r]));
     }
-    const __m256 d = _mm256_load_ps(diffuse), sp = _mm256_load_ps(specular), one = _mm256_set1_ps(1.0f);
+    for (int dz = 0; dz < 2; ++dz) { // y: rows y - 1 and y + 2
+        const __m256i below = gather(dz * sz - sy), above = gather(dz * sz + 2 * sy);
+        const __m256i& y0 = cell.rows[2 * dz];
+        const __m256i& y1 = cell.rows[2 * dz + 1];
+        q[1][4 * dz] = difference(low16(y1), low16(below));
+        q[1][4 * dz + 1] = difference(high16(y1), high16(below));
+        q[1][4 * dz + 2] = difference(low16(above), low16(y0));
+        q[1][4 * dz + 3] = difference(high16(above), high16(y0));
+    }
+    for (int dy = 0; dy < 2; ++dy) { // z: rows z - 1 and z + 2
+        const __m256i below = gather(dy * sy - sz), above = gather(dy * sy + 2 * sz);
+        const __m256i& z0 = cell.rows[dy];
+        const __m256i& z1 = cell.rows[dy + 2];
+        q[2][2 * dy] = difference(low16(z1), low16(below));
+        q[2][2 * dy + 1] = difference(high16(z1), high16(below));
+        q[2][2 * dy + 4] = difference(low16(above), low16(z0));
+        q[2][2 * dy + 5] = difference(high16(above), high16(z0));
+    }
+    __m256 g[3];
+    for (int a = 0; a < 3; ++a) {
+        const __m256 c00 = lerp(q[a][0], q[a][1], fx), c10 = lerp(q[a][2], q[a][3], fx);
+        const __m256 c01 = lerp(q[a][4], q[a][5], fx), c11 = lerp(q[a][6], q[a][7], fx);
+        const __m256 c0 = lerp(c00, c10, fy), c1 = lerp(c01, c11, fy);
+        g[a] = _mm256_mul_ps(lerp(c0, c1, fz), _mm256_set1_ps(m.inverseSpacing[a]));
+    }
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    const __m256 magnitude = _mm256_sqrt_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(g[0], g[0]), _mm256_mul_ps(g[1], g[1])), _mm256_mul_ps(g[2], g[2])));
+    const __m256 ramp = _mm256_min_ps(_mm256_mul_ps(magnitude, _mm256_set1_ps(m.inverseFlat)), one);
+    const __m256 dotLight = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(g[0], _mm256_set1_ps(m.light[0])),
+                                                        _mm256_mul_ps(g[1], _mm256_set1_ps(m.light[1]))),
+                                          _mm256_mul_ps(g[2], _mm256_set1_ps(m.light[2])));
+    const __m256 lit = _mm256_andnot_ps(_mm256_set1_ps(-0.0f), dotLight);
+    const __m256 positive = _mm256_cmp_ps(magnitude, zero, _CMP_GT_OQ);
+    const __m256 cosine = _mm256_and_ps(_mm256_min_ps(_mm256_div_ps(lit, _mm256_blendv_ps(one, magnitude, positive)), one), positive);
+    const __m256 u = _mm256_mul_ps(cosine, _mm256_set1_ps(float(MarchShading::PowerSteps)));
+    const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), _mm256_set1_epi32(MarchShading::PowerSteps - 1));
+    const float* power = m.power.data();
+    const __m256 p0 = _mm256_i32gather_ps(power, i, 4), p1 = _mm256_i32gather_ps(power + 1, i, 4);
+    const __m256 highlight = _mm256_add_ps(p0, _mm256_mul_ps(_mm256_sub_ps(u, _mm256_cvtepi32_ps(i)), _mm256_sub_ps(p1, p0)));
+    diffuseOut = _mm256_add_ps(_mm256_set1_ps(m.ambient),
+                               _mm256_mul_ps(_mm256_set1_ps(m.diffuse),
+                                             _mm256_add_ps(_mm256_mul_ps(ramp, cosine), _mm256_sub_ps(one, ramp))));
+    specularOut = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(m.specular), ramp), highlight);
+}
+
+// Lanes whose cell index v has a voxel below it and two above: 1 <= v and v + 2 <= n - 1.
+__m256i inside(__m256i v, int64_t n) {
+    return _mm256_and_si256(_mm256_cmpgt_epi32(v, _mm256_setzero_si256()),
+                            _mm256_cmpgt_epi32(_mm256_set1_epi32(int32_t(n - 2)), v));
+}
+
+// Shades the visible lanes' colours: lanes inside the volume by one voxel
+// eight at once (shadePacked), the rest (next to a face, where differences
+// are one-sided) with the scalar kernel's shadeSample; then the same
+// min(colour * diffuse + specular, 1) as the scalar kernel.
+void shadeLanes(const MarchContext& c, __m256 visible, const CellRows& cell, __m256i cx, __m256i cy, __m256i cz,
+                __m256 fx, __m256 fy, __m256 fz, __m256& red, __m256& green, __m256& blue) {
+    const int visibleLanes = _mm256_movemask_ps(visible);
+    if (!visibleLanes)
+        return;
+    const __m256i packed = _mm256_and_si256(
+        _mm256_and_si256(_mm256_and_si256(inside(cx, c.n[0]), inside(cy, c.n[1])), inside(cz, c.n[2])),
+        _mm256_castps_si256(visible));
+    const int packedLanes = _mm256_movemask_ps(_mm256_castsi256_ps(packed));
+    __m256 d = _mm256_set1_ps(1.0f), sp = _mm256_setzero_ps();
+    if (packedLanes)
+        shadePacked(c, packed, cell, fx, fy, fz, d, sp);
+    if (const int scalarLanes = visibleLanes & ~packedLanes) {
+        alignas(32) int32_t at[3][8];
+        alignas(32) float frac[3][8], diffuse[8], specular[8];
+        _mm256_store_si256(reinterpret_cast<__m256i*>(at[0]), cx);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(at[1]), cy);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(at[2]), cz);
+        _mm256_store_ps(frac[0], fx);
+        _mm256_store_ps(frac[1], fy);
+        _mm256_store_ps(frac[2], fz);
+        _mm256_store_ps(diffuse, d);
+        _mm256_store_ps(specular, sp);
+        for (int l = 0; l < 8; ++l) {
+            if (!(scalarLanes & (1 << l)))
+                continue;
+            const int64_t laneCell[3] = {at[0][l], at[1][l], at[2][l]};
+            const float laneFrac[3] = {frac[0][l], frac[1][l], frac[2][l]};
+            const SampleShade shade = shadeSample(c, laneCell, laneFrac);
+            diffuse[l] = shade.diffuseFactor;
+            specular[l] = shade.specular;
+        }
+        d = _mm256_load_ps(diffuse);
+        sp = _mm256_load_ps(specular);
+    }
+    const __m256 one = _mm256_set1_ps(1.0f);
     red = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(red, d), sp), one);
     green = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(green, d), sp), one);
     blue = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(blue, d), sp), one);
@@ -389,7 +487,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         auto channel = [&](__m256 v0, __m256 v1) { return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0))); };
         __m256 red = channel(t2, t3), green = channel(t4, t5), blue = channel(t6, t7);
         if (c.shading)
-            shadeLanes(c, visible, cx, cy, cz, fx, fy, fz, red, green, blue);
+            shadeLanes(c, visible, CellRows{base, {g00, g10, g01, g11}}, cx, cy, cz, fx, fy, fz, red, green, blue);
         const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, accA), alpha);
         accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, red)), visible);
         accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, green)), visible);

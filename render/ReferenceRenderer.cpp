@@ -83,16 +83,31 @@ class ReferenceRay {
         return value;
     }
 
-    // Central differences one voxel either side, one-sided at the faces.
+    // Central differences at the voxels of p's cell (one-sided on the
+    // faces), trilinearly interpolated: the CPU pass's rule, in doubles.
     Vec3 gradientAt(Vec3 p) const {
         const Dims n = m_v.dims();
-        Vec3 g;
+        int64_t c[3];
+        double f[3];
         for (int a = 0; a < 3; ++a) {
             const double x = std::clamp(p[a], 0.0, double(n[a] - 1));
-            Vec3 hi = p, lo = p;
-            hi[a] = std::min(x + 1.0, double(n[a] - 1));
-            lo[a] = std::max(x - 1.0, 0.0);
-            g[a] = hi[a] > lo[a] ? (valueAt(hi) - valueAt(lo)) / (hi[a] - lo[a]) : 0.0;
+            c[a] = std::min(int64_t(std::floor(x)), std::max<int64_t>(n[a] - 2, 0));
+            f[a] = x - double(c[a]);
+        }
+        Vec3 g;
+        for (int corner = 0; corner < 8; ++corner) {
+            const int64_t at[3] = {std::min(c[0] + (corner & 1), n.x - 1), std::min(c[1] + ((corner >> 1) & 1), n.y - 1),
+                                   std::min(c[2] + ((corner >> 2) & 1), n.z - 1)};
+            const double w = ((corner & 1) ? f[0] : 1 - f[0]) * (((corner >> 1) & 1) ? f[1] : 1 - f[1]) *
+                             (((corner >> 2) & 1) ? f[2] : 1 - f[2]);
+            for (int a = 0; a < 3; ++a) {
+                int64_t hi[3] = {at[0], at[1], at[2]}, lo[3] = {at[0], at[1], at[2]};
+                hi[a] = std::min(at[a] + 1, n[a] - 1);
+                lo[a] = std::max<int64_t>(at[a] - 1, 0);
+                if (hi[a] > lo[a])
+                    g[a] += w * double(m_v.at(hi[0], hi[1], hi[2]) - m_v.at(lo[0], lo[1], lo[2])) /
+                            double(hi[a] - lo[a]);
+            }
         }
         return g;
     }

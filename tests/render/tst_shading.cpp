@@ -219,8 +219,20 @@ class TestShading : public QObject {
         QVERIFY(std::isfinite(shadeFromGradient(frame, {1e-300, 0, 0}).diffuseFactor));
     }
 
+    // Lanes inside the volume are shaded eight at once, lanes next to a face
+    // one by one: both give the scalar kernel's bytes, on the phantom and on
+    // an odd-sized noise volume whose samples are near faces everywhere.
+    void packetKernelShadesAsTheScalarOne_data() {
+        QTest::addColumn<bool>("noise");
+        QTest::newRow("phantom") << false;
+        QTest::newRow("odd-sized noise") << true;
+    }
     void packetKernelShadesAsTheScalarOne() {
-        const Volume v = makePhantom(PhantomSize::Tiny);
+        QFETCH(bool, noise);
+        Volume odd({13, 9, 11});
+        for (int64_t i = 0; i < odd.voxelCount(); ++i)
+            odd.data()[i] = int16_t((i * 7919) % 1400 - 200);
+        const Volume v = noise ? std::move(odd) : makePhantom(PhantomSize::Tiny);
         for (const TransferFunction& tf : {TransferFunction::fromWindowLevel({50, 350}), boneTf()})
             for (double az : {0.0, 33.0, 120.0})
                 for (int rpp : {1, 4}) {
