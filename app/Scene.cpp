@@ -117,12 +117,38 @@ TransferFunction parseTf(const QJsonValue& v, const QString& key) {
 
 } // namespace
 
+// [[magnitude, factor], ...]: 0-64 points, magnitudes 0-1e7 and strictly
+// increasing, factors 0-1.
+std::vector<std::pair<double, double>> gradientOpacityFromJson(const QJsonValue& v, const QString& key) {
+    if (!v.isArray() || v.toArray().size() > SceneLimits::MaxGradientOpacityPoints)
+        fail(QStringLiteral("\"%1\" must be an array of at most %2 [magnitude, factor] pairs")
+                 .arg(key)
+                 .arg(SceneLimits::MaxGradientOpacityPoints));
+    std::vector<std::pair<double, double>> points;
+    for (const QJsonValue& e : v.toArray()) {
+        const auto pair = numbers(e, 2, key + "[]");
+        const double magnitude = pair[0], factor = pair[1];
+        if (magnitude < 0 || magnitude > SceneLimits::MaxCoordinateMm)
+            outOfRange(key + " magnitude", magnitude, QStringLiteral("from 0 to %1 per mm").arg(shown(SceneLimits::MaxCoordinateMm)));
+        if (!points.empty() && !(magnitude > points.back().first))
+            outOfRange(key + " magnitude", magnitude, QStringLiteral("above the one before it (%1)").arg(shown(points.back().first)));
+        if (factor < 0 || factor > 1)
+            outOfRange(key + " factor", factor, "from 0 to 1");
+        points.emplace_back(magnitude, factor);
+    }
+    return points;
+}
+
 QJsonObject shadingToJson(const Shading& s) {
+    QJsonArray points;
+    for (const auto& [magnitude, factor] : s.gradientOpacity)
+        points.append(QJsonArray{magnitude, factor});
     return {{"enabled", s.enabled},
             {"ambient", s.ambient},
             {"diffuse", s.diffuse},
             {"specular", s.specular},
-            {"specular_power", s.specularPower}};
+            {"specular_power", s.specularPower},
+            {"gradient_opacity", points}};
 }
 
 // A "shading" block: every key optional (VTK's defaults), each in its range.
@@ -131,7 +157,8 @@ Shading shadingFromJson(const QJsonValue& v, const QString& key, QStringList* un
         fail(QStringLiteral("\"%1\" must be an object").arg(key));
     const QJsonObject o = v.toObject();
     for (const QString& k : o.keys())
-        if (!QStringList{"enabled", "ambient", "diffuse", "specular", "specular_power"}.contains(k) && unknownKeys)
+        if (!QStringList{"enabled", "ambient", "diffuse", "specular", "specular_power", "gradient_opacity"}.contains(k) &&
+            unknownKeys)
             unknownKeys->append(key + "." + k);
     Shading s;
     if (o.contains("enabled")) {
@@ -148,6 +175,8 @@ Shading shadingFromJson(const QJsonValue& v, const QString& key, QStringList* un
     term("specular", s.specular);
     if (o.contains("specular_power"))
         s.specularPower = inRange(o["specular_power"], key + ".specular_power", 1, SceneLimits::MaxSpecularPower);
+    if (o.contains("gradient_opacity"))
+        s.gradientOpacity = gradientOpacityFromJson(o["gradient_opacity"], key + ".gradient_opacity");
     return s;
 }
 

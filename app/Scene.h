@@ -38,6 +38,7 @@ inline constexpr double MinVramBudgetMiB = 0.01, MaxVramBudgetMiB = 1024.0 * 102
 // below it a ray would take billions of steps and integration gains nothing.
 inline constexpr int SamplesPerFinestVoxel = 16;
 inline constexpr double MaxSpecularPower = 128; // VTK's range
+inline constexpr int MaxGradientOpacityPoints = 64; // raycast.frag's uniform array
 } // namespace SceneLimits
 
 enum class RenderMode { Hybrid, Cpu, Gpu };

@@ -72,7 +72,7 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     c.dt = float(dt);
     c.opaque = float(1.0 - settings.earlyTerminationEpsilon);
     MarchShading shading{};
-    if (settings.shading.enabled) {
+    if (settings.shading.needsGradient()) {
         shading = marchShading(shadingFrame(settings.shading, camera, m_volume,
                                             double(m_blocks.storedMax()) - double(m_blocks.storedMin())));
         c.shading = &shading;

@@ -7,12 +7,16 @@
 #include <QOpenGLVersionFunctionsFactory>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace fovea {
 namespace {
 
 std::atomic<int> injectedFailures{0};
+
+// raycast.frag's MaxGradientOpacityPoints; the scene allows no more.
+constexpr size_t MaxGradientOpacityPoints = 64;
 
 QString builtInShader(const QString& name) {
     QFile file(QStringLiteral(":/fovea/shaders/") + name);
@@ -192,6 +196,7 @@ void GlRayCaster::uploadVolume(const Volume& volume, int64_t slabBytes) {
     m_origin = volume.origin;
     m_spacing = volume.spacing;
     m_direction = volume.direction;
+    m_valueScale = std::abs(volume.valueMap.scale);
 }
 
 void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, double stepRatio) {
@@ -264,9 +269,21 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1f(location("dt"), float(s.sampleDistance / std::max(s.stepFactor, 1)));
     m_gl->glUniform1f(location("opaque"), float(1.0 - s.earlyTerminationEpsilon));
     vec3("background", {s.background.r, s.background.g, s.background.b});
-    m_gl->glUniform1i(location("shading"), s.shading.enabled ? 1 : 0);
-    if (s.shading.enabled) {
-        const ShadingFrame f = shadingFrame(s.shading, camera, m_direction, m_spacing, double(m_tableLast));
+    m_gl->glUniform1i(location("shading"), s.shading.needsGradient() ? 1 : 0);
+    if (s.shading.needsGradient()) {
+        const ShadingFrame f =
+            shadingFrame(s.shading, camera, m_direction, m_spacing, double(m_tableLast), m_valueScale);
+        m_gl->glUniform1i(location("lit"), f.lit ? 1 : 0);
+        std::vector<float> points;
+        for (const auto& [magnitude, factor] : f.gradientOpacity) {
+            points.push_back(float(magnitude));
+            points.push_back(float(factor));
+        }
+        const auto count = GLsizei(std::min<size_t>(f.gradientOpacity.size(), MaxGradientOpacityPoints));
+        m_gl->glUniform1i(location("gradientOpacityCount"), count);
+        if (count > 0)
+            m_gl->glUniform2fv(location("gradientOpacityPoints"), count, points.data());
+        m_gl->glUniform1f(location("valueScale"), float(f.valueScale));
         m_gl->glUniform1f(location("ambient"), float(f.ambient));
         m_gl->glUniform1f(location("diffuse"), float(f.diffuse));
         m_gl->glUniform1f(location("specular"), float(f.specular));

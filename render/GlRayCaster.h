@@ -86,6 +86,7 @@ class GlRayCaster {
     Dims m_dims;
     Vec3 m_origin, m_spacing;
     Mat3 m_direction;
+    double m_valueScale = 1;
     int64_t m_textureBytes = 0;
     std::deque<void*> m_fences; // GLsync of each issue in flight, oldest first
     QElapsedTimer m_issued;

@@ -155,7 +155,7 @@ bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray,
     const int i = std::min(int(u), c.tableLast - 1);
     const float w = u - float(i);
     const ClassifiedPair& e = c.table[i];
-    const float alpha = sampleOpacity(ray, k, e.a0 + w * (e.a1 - e.a0));
+    float alpha = sampleOpacity(ray, k, e.a0 + w * (e.a1 - e.a0));
     if (alpha > 0.0f) {
         float r = e.r0 + w * (e.r1 - e.r0), g = e.g0 + w * (e.g1 - e.g0), b = e.b0 + w * (e.b1 - e.b0);
         if (c.shading) {
@@ -163,6 +163,9 @@ bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray,
             r = std::min(r * shade.diffuseFactor + shade.specular, 1.0f);
             g = std::min(g * shade.diffuseFactor + shade.specular, 1.0f);
             b = std::min(b * shade.diffuseFactor + shade.specular, 1.0f);
+            alpha *= shade.opacityFactor;
+            if (!(alpha > 0.0f))
+                return false;
         }
         const float weight = (1.0f - acc.a) * alpha;
         acc.r += weight * r;
@@ -174,9 +177,13 @@ bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray,
     return false;
 }
 
-// Central differences at the eight voxels of the sample's cell (one-sided
-// on the volume's faces), in stored units per index step, interpolated
-// trilinearly at the sample: the gradient of DESIGN.md's shading.
+} // namespace
+
+// Inside the volume, the difference of the trilinear field one voxel either
+// side is the trilinear interpolation of the central differences at the
+// cell's eight voxels: computed that way, from 32 voxels instead of 48.
+// (On a face the clamped indices give one-sided differences; shadeSample
+// takes fieldGradient there, the GL pass's and the reference's rule.)
 void cellGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]) {
     // Along each axis: the voxel below the cell, its two, the one above
     // (clamped into the volume), and 1 / the span of each corner's difference.
@@ -212,10 +219,19 @@ void cellGradient(const MarchContext& c, const int64_t cell[3], const float f[3]
     }
 }
 
-} // namespace
-
 MarchShading marchShading(const ShadingFrame& f) {
     MarchShading m{};
+    m.lit = f.lit;
+    m.opacityByGradient = !f.gradientOpacity.empty();
+    if (m.opacityByGradient) {
+        // In stored units per mm, the kernel's magnitude: TF units / valueScale.
+        const double top = f.gradientOpacity.back().first / f.valueScale;
+        const double span = top > 0 ? top : 1.0;
+        m.opacityScale = float(MarchShading::OpacitySteps / span);
+        for (int i = 0; i <= MarchShading::OpacitySteps; ++i)
+            m.opacity[size_t(i)] = float(gradientOpacityAt(
+                f.gradientOpacity, span * double(i) / MarchShading::OpacitySteps * f.valueScale));
+    }
     m.ambient = float(f.ambient);
     m.diffuse = float(f.diffuse);
     m.specular = float(f.specular);
@@ -229,10 +245,57 @@ MarchShading marchShading(const ShadingFrame& f) {
     return m;
 }
 
+namespace {
+
+// The trilinear value at index position q (inside the volume), as composite().
+float valueAt(const MarchContext& c, const float q[3]) {
+    int64_t cell[3];
+    float f[3];
+    for (int a = 0; a < 3; ++a) {
+        cell[a] = std::min(int64_t(q[a]), c.cellMax[a]);
+        f[a] = q[a] - float(cell[a]);
+    }
+    const int16_t* v = c.voxels + cell[0] + c.n[0] * (cell[1] + c.n[1] * cell[2]);
+    const int64_t sx = c.stride[0], sy = c.stride[1], sz = c.stride[2];
+    const float c00 = float(v[0]) + f[0] * float(v[sx] - v[0]);
+    const float c10 = float(v[sy]) + f[0] * float(v[sy + sx] - v[sy]);
+    const float c01 = float(v[sz]) + f[0] * float(v[sz + sx] - v[sz]);
+    const float c11 = float(v[sz + sy]) + f[0] * float(v[sz + sy + sx] - v[sz + sy]);
+    const float c0 = c00 + f[1] * (c10 - c00);
+    const float c1 = c01 + f[1] * (c11 - c01);
+    return c0 + f[2] * (c1 - c0);
+}
+
+// Next to a face: the difference of the trilinear field one voxel either
+// side, the far point clamped into the volume and the difference divided by
+// the distance spanned (one-sided), as the GL pass and the reference take it.
+void fieldGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]) {
+    const float p[3] = {float(cell[0]) + f[0], float(cell[1]) + f[1], float(cell[2]) + f[2]};
+    for (int a = 0; a < 3; ++a) {
+        float hi[3] = {p[0], p[1], p[2]}, lo[3] = {p[0], p[1], p[2]};
+        hi[a] = std::min(p[a] + 1.0f, c.upper[a]);
+        lo[a] = std::max(p[a] - 1.0f, 0.0f);
+        const float span = hi[a] - lo[a];
+        g[a] = span > 0.0f ? (valueAt(c, hi) - valueAt(c, lo)) / span : 0.0f;
+    }
+}
+
+} // namespace
+
+bool hasInnerNeighbours(const MarchContext& c, const int64_t cell[3]) {
+    for (int a = 0; a < 3; ++a)
+        if (cell[a] < 1 || cell[a] + 2 > c.n[a] - 1)
+            return false;
+    return true;
+}
+
 SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const float f[3]) {
     const MarchShading& m = *c.shading;
     float g[3];
-    cellGradient(c, cell, f, g);
+    if (hasInnerNeighbours(c, cell))
+        cellGradient(c, cell, f, g);
+    else
+        fieldGradient(c, cell, f, g);
     for (int a = 0; a < 3; ++a)
         g[a] *= m.inverseSpacing[a];
     const float magnitude = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
@@ -244,7 +307,18 @@ SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const floa
     const int i = std::min(int(u), MarchShading::PowerSteps - 1);
     const float* power = m.power.data();
     const float highlight = power[i] + (u - float(i)) * (power[i + 1] - power[i]);
-    return {m.ambient + m.diffuse * (ramp * cosine + (1.0f - ramp)), m.specular * ramp * highlight};
+    SampleShade shade{1.0f, 0.0f, 1.0f};
+    if (m.lit) {
+        shade.diffuseFactor = m.ambient + m.diffuse * (ramp * cosine + (1.0f - ramp));
+        shade.specular = m.specular * ramp * highlight;
+    }
+    if (m.opacityByGradient) {
+        const float* table = m.opacity.data();
+        const float v = std::min(magnitude * m.opacityScale, float(MarchShading::OpacitySteps));
+        const int j = std::min(int(v), MarchShading::OpacitySteps - 1);
+        shade.opacityFactor = table[j] + (v - float(j)) * (table[j + 1] - table[j]);
+    }
+    return shade;
 }
 
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters) {

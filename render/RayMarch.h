@@ -87,6 +87,14 @@ std::vector<ClassifiedPair> pairTable(const std::vector<ClassifiedSample>& entri
 // of pow() for powers up to 128 (h^2/8 max f'').
 struct MarchShading {
     static constexpr int PowerSteps = 4096;
+    // Gradient opacity over magnitudes 0..its last point's, in this many
+    // steps (the points fall between table entries: within a step's linear
+    // error of the reference's exact function).
+    static constexpr int OpacitySteps = 1024;
+    bool lit;               // false: only gradient opacity
+    bool opacityByGradient; // the table below is in use
+    float opacityScale;     // table steps per stored unit per mm
+    std::array<float, OpacitySteps + 1> opacity;
     float ambient, diffuse, specular;
     float light[3], inverseSpacing[3];
     float inverseFlat;
@@ -130,15 +138,20 @@ int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t c
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters);
 
 // What shading does to the sample at `cell` + `f`: colour = min(tf_colour *
-// diffuseFactor + specular, 1). The gradient: central differences at the
-// cell's eight voxels (one-sided on the faces), trilinearly interpolated, in
-// stored units per mm.
-// One scalar function, which the packet kernel calls lane by lane, so that
-// both kernels shade bit for bit alike.
+// diffuseFactor + specular, 1), opacity *= opacityFactor. The gradient is
+// the difference of the trilinear field one voxel either side (one-sided at
+// the faces), in stored units per mm. One scalar function, which the packet
+// kernel matches bit for bit (its interior lanes eight at once, the others
+// by calling it), so that both kernels shade alike.
 struct SampleShade {
-    float diffuseFactor, specular;
+    float diffuseFactor, specular, opacityFactor;
 };
 SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const float f[3]);
+// Whether the cell has a voxel below it and two above along every axis
+// (shadeSample's interior, where the packet kernel shades eight at once).
+bool hasInnerNeighbours(const MarchContext& c, const int64_t cell[3]);
+// The interior gradient shadeSample uses there, in stored units per index step.
+void cellGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]);
 
 // The rays through pixel centres (x0 + i + subX, y) for i in 0..7, exactly as
 // toIndexRay(transform, rays.through(...), dt) gives them one by one.

@@ -86,8 +86,11 @@ struct CellRows {
 // each side along every axis, eight at once: the same float operations in
 // the same order (differences of whole voxels, halved, trilinearly
 // interpolated), so the bytes equal the scalar kernel's.
-void shadePacked(const MarchContext& c, __m256i lanes, const CellRows& cell, __m256 fx, __m256 fy, __m256 fz,
-                 __m256& diffuseOut, __m256& specularOut) {
+struct PackedShade {
+    __m256 diffuse, specular, opacity;
+};
+
+PackedShade shadePacked(const MarchContext& c, __m256i lanes, const CellRows& cell, __m256 fx, __m256 fy, __m256 fz) {
     const MarchShading& m = *c.shading;
     const int* voxels = reinterpret_cast<const int*>(c.voxels);
     const int sy = int(c.stride[1]), sz = int(c.stride[2]);
@@ -144,10 +147,22 @@ void shadePacked(const MarchContext& c, __m256i lanes, const CellRows& cell, __m
     const float* power = m.power.data();
     const __m256 p0 = _mm256_i32gather_ps(power, i, 4), p1 = _mm256_i32gather_ps(power + 1, i, 4);
     const __m256 highlight = _mm256_add_ps(p0, _mm256_mul_ps(_mm256_sub_ps(u, _mm256_cvtepi32_ps(i)), _mm256_sub_ps(p1, p0)));
-    diffuseOut = _mm256_add_ps(_mm256_set1_ps(m.ambient),
-                               _mm256_mul_ps(_mm256_set1_ps(m.diffuse),
-                                             _mm256_add_ps(_mm256_mul_ps(ramp, cosine), _mm256_sub_ps(one, ramp))));
-    specularOut = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(m.specular), ramp), highlight);
+    PackedShade out{one, zero, one};
+    if (m.lit) {
+        out.diffuse = _mm256_add_ps(_mm256_set1_ps(m.ambient),
+                                    _mm256_mul_ps(_mm256_set1_ps(m.diffuse),
+                                                  _mm256_add_ps(_mm256_mul_ps(ramp, cosine), _mm256_sub_ps(one, ramp))));
+        out.specular = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(m.specular), ramp), highlight);
+    }
+    if (m.opacityByGradient) {
+        const __m256 v = _mm256_min_ps(_mm256_mul_ps(magnitude, _mm256_set1_ps(m.opacityScale)),
+                                       _mm256_set1_ps(float(MarchShading::OpacitySteps)));
+        const __m256i j = _mm256_min_epi32(_mm256_cvttps_epi32(v), _mm256_set1_epi32(MarchShading::OpacitySteps - 1));
+        const float* table = m.opacity.data();
+        const __m256 t0 = _mm256_i32gather_ps(table, j, 4), t1 = _mm256_i32gather_ps(table + 1, j, 4);
+        out.opacity = _mm256_add_ps(t0, _mm256_mul_ps(_mm256_sub_ps(v, _mm256_cvtepi32_ps(j)), _mm256_sub_ps(t1, t0)));
+    }
+    return out;
 }
 
 // Lanes whose cell index v has a voxel below it and two above: 1 <= v and v + 2 <= n - 1.
@@ -161,7 +176,7 @@ __m256i inside(__m256i v, int64_t n) {
 // are one-sided) with the scalar kernel's shadeSample; then the same
 // min(colour * diffuse + specular, 1) as the scalar kernel.
 void shadeLanes(const MarchContext& c, __m256 visible, const CellRows& cell, __m256i cx, __m256i cy, __m256i cz,
-                __m256 fx, __m256 fy, __m256 fz, __m256& red, __m256& green, __m256& blue) {
+                __m256 fx, __m256 fy, __m256 fz, __m256& red, __m256& green, __m256& blue, __m256& alpha) {
     const int visibleLanes = _mm256_movemask_ps(visible);
     if (!visibleLanes)
         return;
@@ -169,33 +184,35 @@ void shadeLanes(const MarchContext& c, __m256 visible, const CellRows& cell, __m
         _mm256_and_si256(_mm256_and_si256(inside(cx, c.n[0]), inside(cy, c.n[1])), inside(cz, c.n[2])),
         _mm256_castps_si256(visible));
     const int packedLanes = _mm256_movemask_ps(_mm256_castsi256_ps(packed));
-    __m256 d = _mm256_set1_ps(1.0f), sp = _mm256_setzero_ps();
+    PackedShade shade{_mm256_set1_ps(1.0f), _mm256_setzero_ps(), _mm256_set1_ps(1.0f)};
     if (packedLanes)
-        shadePacked(c, packed, cell, fx, fy, fz, d, sp);
+        shade = shadePacked(c, packed, cell, fx, fy, fz);
     if (const int scalarLanes = visibleLanes & ~packedLanes) {
         alignas(32) int32_t at[3][8];
-        alignas(32) float frac[3][8], diffuse[8], specular[8];
+        alignas(32) float frac[3][8], diffuse[8], specular[8], opacity[8];
         _mm256_store_si256(reinterpret_cast<__m256i*>(at[0]), cx);
         _mm256_store_si256(reinterpret_cast<__m256i*>(at[1]), cy);
         _mm256_store_si256(reinterpret_cast<__m256i*>(at[2]), cz);
         _mm256_store_ps(frac[0], fx);
         _mm256_store_ps(frac[1], fy);
         _mm256_store_ps(frac[2], fz);
-        _mm256_store_ps(diffuse, d);
-        _mm256_store_ps(specular, sp);
+        _mm256_store_ps(diffuse, shade.diffuse);
+        _mm256_store_ps(specular, shade.specular);
+        _mm256_store_ps(opacity, shade.opacity);
         for (int l = 0; l < 8; ++l) {
             if (!(scalarLanes & (1 << l)))
                 continue;
             const int64_t laneCell[3] = {at[0][l], at[1][l], at[2][l]};
             const float laneFrac[3] = {frac[0][l], frac[1][l], frac[2][l]};
-            const SampleShade shade = shadeSample(c, laneCell, laneFrac);
-            diffuse[l] = shade.diffuseFactor;
-            specular[l] = shade.specular;
+            const SampleShade lane = shadeSample(c, laneCell, laneFrac);
+            diffuse[l] = lane.diffuseFactor;
+            specular[l] = lane.specular;
+            opacity[l] = lane.opacityFactor;
         }
-        d = _mm256_load_ps(diffuse);
-        sp = _mm256_load_ps(specular);
+        shade = {_mm256_load_ps(diffuse), _mm256_load_ps(specular), _mm256_load_ps(opacity)};
     }
-    const __m256 one = _mm256_set1_ps(1.0f);
+    const __m256 one = _mm256_set1_ps(1.0f), d = shade.diffuse, sp = shade.specular;
+    alpha = _mm256_blendv_ps(alpha, _mm256_mul_ps(alpha, shade.opacity), visible);
     red = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(red, d), sp), one);
     green = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(green, d), sp), one);
     blue = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(blue, d), sp), one);
@@ -483,11 +500,13 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
                     a[l] = sampleOpacity(rays[l], ks[l], a[l]);
             alpha = _mm256_load_ps(a);
         }
-        const __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(sampled));
+        __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(sampled));
         auto channel = [&](__m256 v0, __m256 v1) { return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0))); };
         __m256 red = channel(t2, t3), green = channel(t4, t5), blue = channel(t6, t7);
-        if (c.shading)
-            shadeLanes(c, visible, CellRows{base, {g00, g10, g01, g11}}, cx, cy, cz, fx, fy, fz, red, green, blue);
+        if (c.shading) {
+            shadeLanes(c, visible, CellRows{base, {g00, g10, g01, g11}}, cx, cy, cz, fx, fy, fz, red, green, blue, alpha);
+            visible = _mm256_and_ps(visible, _mm256_cmp_ps(alpha, zero, _CMP_GT_OQ)); // gradient opacity may clear it
+        }
         const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, accA), alpha);
         accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, red)), visible);
         accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, green)), visible);

@@ -83,31 +83,17 @@ class ReferenceRay {
         return value;
     }
 
-    // Central differences at the voxels of p's cell (one-sided on the
-    // faces), trilinearly interpolated: the CPU pass's rule, in doubles.
+    // The difference of the trilinear field one voxel either side, the far
+    // point clamped into the volume (one-sided at the faces).
     Vec3 gradientAt(Vec3 p) const {
         const Dims n = m_v.dims();
-        int64_t c[3];
-        double f[3];
+        Vec3 g;
         for (int a = 0; a < 3; ++a) {
             const double x = std::clamp(p[a], 0.0, double(n[a] - 1));
-            c[a] = std::min(int64_t(std::floor(x)), std::max<int64_t>(n[a] - 2, 0));
-            f[a] = x - double(c[a]);
-        }
-        Vec3 g;
-        for (int corner = 0; corner < 8; ++corner) {
-            const int64_t at[3] = {std::min(c[0] + (corner & 1), n.x - 1), std::min(c[1] + ((corner >> 1) & 1), n.y - 1),
-                                   std::min(c[2] + ((corner >> 2) & 1), n.z - 1)};
-            const double w = ((corner & 1) ? f[0] : 1 - f[0]) * (((corner >> 1) & 1) ? f[1] : 1 - f[1]) *
-                             (((corner >> 2) & 1) ? f[2] : 1 - f[2]);
-            for (int a = 0; a < 3; ++a) {
-                int64_t hi[3] = {at[0], at[1], at[2]}, lo[3] = {at[0], at[1], at[2]};
-                hi[a] = std::min(at[a] + 1, n[a] - 1);
-                lo[a] = std::max<int64_t>(at[a] - 1, 0);
-                if (hi[a] > lo[a])
-                    g[a] += w * double(m_v.at(hi[0], hi[1], hi[2]) - m_v.at(lo[0], lo[1], lo[2])) /
-                            double(hi[a] - lo[a]);
-            }
+            Vec3 hi = p, lo = p;
+            hi[a] = std::min(x + 1.0, double(n[a] - 1));
+            lo[a] = std::max(x - 1.0, 0.0);
+            g[a] = hi[a] > lo[a] ? (valueAt(hi) - valueAt(lo)) / (hi[a] - lo[a]) : 0.0;
         }
         return g;
     }
@@ -121,12 +107,16 @@ class ReferenceRay {
         if (m_clear[size_t(block)])
             return;
         const double hu = m_v.valueMap.toValue(value);
-        const double alpha = correctedOpacity(m_tf.opacityAt(hu), m_ratio);
-        if (alpha <= 0)
+        const double alphaTf = correctedOpacity(m_tf.opacityAt(hu), m_ratio);
+        if (alphaTf <= 0)
             return;
         Rgb col = m_tf.colorAt(hu);
+        double alpha = alphaTf;
         if (m_shading) {
             const ShadeFactors shade = shadeFromGradient(*m_shading, gradientAt(p));
+            alpha *= shade.opacityFactor;
+            if (alpha <= 0)
+                return;
             col = {std::min(col.r * shade.diffuseFactor + shade.specular, 1.0),
                    std::min(col.g * shade.diffuseFactor + shade.specular, 1.0),
                    std::min(col.b * shade.diffuseFactor + shade.specular, 1.0)};
@@ -175,7 +165,7 @@ FloatImage renderReference(const Volume& volume, const MinMaxBlocks& blocks, con
                                           volume.valueMap.toValue(blocks.maxAt(b))) <= 0;
     const double dt = settings.sampleDistance / std::max(settings.stepFactor, 1) / reference.stepDivisor;
     std::optional<ShadingFrame> shading;
-    if (settings.shading.enabled)
+    if (settings.shading.needsGradient())
         shading = shadingFrame(settings.shading, camera, volume, double(blocks.storedMax()) - double(blocks.storedMin()));
     const ReferenceRay integrator(volume, blocks, clear, tf, dt, dt / settings.opacityUnitDistance,
                                   reference.transmittanceCutoff, shading);
@@ -222,10 +212,12 @@ FloatImage cachedReference(const QString& dir, const QByteArray& sceneKey, const
                               double(reference.stepDivisor), double(reference.raysPerPixel),
                               reference.transmittanceCutoff, double(volume.voxelCount())};
     hash.addData(QByteArrayView(reinterpret_cast<const char*>(numbers), sizeof numbers));
-    if (settings.shading.enabled) { // unshaded keys stay as they were, and so do their cached images
+    if (settings.shading.needsGradient()) { // unshaded keys stay as they were, and so do their cached images
         const Shading& sh = settings.shading;
-        const double shading[] = {sh.ambient, sh.diffuse, sh.specular, sh.specularPower};
+        const double shading[] = {sh.enabled ? 1.0 : 0.0, sh.ambient, sh.diffuse, sh.specular, sh.specularPower};
         hash.addData(QByteArrayView(reinterpret_cast<const char*>(shading), sizeof shading));
+        for (const auto& [magnitude, factor] : sh.gradientOpacity)
+            hash.addData(QByteArray::number(magnitude, 'g', 17) + ":" + QByteArray::number(factor, 'g', 17) + ";");
     }
     for (const auto& p : tf.opacityPoints())
         hash.addData(QByteArray::number(p.value, 'g', 17) + ":" + QByteArray::number(p.opacity, 'g', 17) + ";");

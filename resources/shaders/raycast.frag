@@ -18,9 +18,15 @@ uniform float dt;
 uniform float opaque;
 uniform vec3 background;
 
-// Gradient shading (render/Shading.h): a headlight, two-sided, VTK's terms.
-uniform bool shading;
+// Gradient shading (render/Shading.h): a headlight, two-sided, VTK's terms;
+// gradient opacity, piecewise linear over the magnitude in TF units per mm.
+const int MaxGradientOpacityPoints = 64;
+uniform bool shading;        // the gradient is needed (lit colours or gradient opacity)
+uniform bool lit;            // the colours are lit
 uniform float ambient, diffuse, specular, specularPower;
+uniform int gradientOpacityCount; // 0: off
+uniform vec2 gradientOpacityPoints[MaxGradientOpacityPoints]; // (magnitude, factor)
+uniform float valueScale;    // |the value map's slope|
 uniform vec3 lightIndex;     // the light direction in the volume's axes
 uniform vec3 inverseSpacing; // of the context volume
 uniform float inverseFlat;   // 1 / the flat threshold
@@ -125,10 +131,22 @@ float trilinear(vec3 p) {
     return texture(volumeTexture, (p + 0.5) * inverseDims).r * 32767.0;
 }
 
-// As the CPU pass's shadeSample: central differences of the trilinear field
-// one voxel either side (one-sided at the faces), in stored units per mm;
-// a flat sample is blended toward facing the light.
-vec3 shade(vec3 p, vec3 colour) {
+float gradientOpacity(float magnitude) {
+    if (magnitude <= gradientOpacityPoints[0].x)
+        return gradientOpacityPoints[0].y;
+    for (int i = 1; i < gradientOpacityCount; ++i) {
+        vec2 a = gradientOpacityPoints[i - 1], b = gradientOpacityPoints[i];
+        if (magnitude <= b.x)
+            return a.y + (magnitude - a.x) / (b.x - a.x) * (b.y - a.y);
+    }
+    return gradientOpacityPoints[gradientOpacityCount - 1].y;
+}
+
+// As the CPU pass's shadeSample, from differences of the filtered field one
+// voxel either side (one-sided at the faces), in stored units per mm; a
+// flat sample is blended toward facing the light. Returns the lit colour;
+// the opacity factor of gradient opacity in *opacityFactor.
+vec3 shade(vec3 p, vec3 colour, out float opacityFactor) {
     vec3 upper = vec3(dims - 1);
     vec3 g = vec3(0.0);
     for (int a = 0; a < 3; ++a) {
@@ -140,6 +158,9 @@ vec3 shade(vec3 p, vec3 colour) {
             g[a] = (trilinear(hi) - trilinear(lo)) / span * inverseSpacing[a];
     }
     float magnitude = sqrt(dot(g, g));
+    opacityFactor = gradientOpacityCount > 0 ? gradientOpacity(magnitude * valueScale) : 1.0;
+    if (!lit)
+        return colour;
     float ramp = min(magnitude * inverseFlat, 1.0);
     float cosine = magnitude > 0.0 ? min(abs(dot(g, lightIndex)) / magnitude, 1.0) : 0.0;
     float diffuseFactor = ambient + diffuse * (ramp * cosine + (1.0 - ramp));
@@ -180,9 +201,12 @@ vec4 march(IndexRay ray) {
             length = k > ray.kEnd ? ray.exitLength : ray.lastLength;
         if (length != 1.0)
             e.x = 1.0 - pow(1.0 - e.x, length);
+        if (e.x > 0.0 && shading) {
+            float opacityFactor;
+            e.yzw = shade(p, e.yzw, opacityFactor);
+            e.x *= opacityFactor;
+        }
         if (e.x > 0.0) {
-            if (shading)
-                e.yzw = shade(p, e.yzw);
             float weight = (1.0 - acc.a) * e.x;
             acc.rgb += weight * e.yzw;
             acc.a += weight;

@@ -87,7 +87,10 @@ class TestFramePlanner : public QObject {
         QVERIFY(!lens.context && !lens.cache && lens.lens);
         const Staleness shading = stale([](Scene& s) { s.shading.specular = 0.5; });
         QVERIFY(shading.context && shading.cache && shading.lens);
-        const Staleness lensShading = stale([](Scene& s) { s.lensShading = Shading{true}; });
+        const Staleness lensShading = stale([](Scene& s) {
+            s.lensShading = Shading{};
+            s.lensShading->enabled = true;
+        });
         QVERIFY(!lensShading.context && !lensShading.cache && lensShading.lens);
         const Staleness camera = stale([](Scene& s) { azimuth(*s.camera, 2); });
         QVERIFY(camera.context && camera.cache && camera.lens);

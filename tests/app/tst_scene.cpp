@@ -36,7 +36,8 @@ class TestScene : public QObject {
           "camera": {"position": [1, 2, 300], "focal_point": [1, 2, 3], "view_up": [0, 1, 0],
                      "view_angle": 25, "parallel": true, "parallel_scale": 80},
           "tf": {"opacity": [[0, 0], [500, 0.7]], "color": [[0, 1, 0, 0], [500, 1, 1, 1]]},
-          "shading": {"enabled": true, "ambient": 0.2, "diffuse": 0.6, "specular": 0.4, "specular_power": 32},
+          "shading": {"enabled": true, "ambient": 0.2, "diffuse": 0.6, "specular": 0.4, "specular_power": 32,
+                      "gradient_opacity": [[0, 0], [50, 0.5], [400, 1]]},
           "lens_tf": {"window": {"level": 400, "width": 1000}},
           "lens_shading": {"enabled": false},
           "roi": [10, 20, 100, 50],
@@ -52,6 +53,8 @@ class TestScene : public QObject {
         QCOMPARE(s.vramBudgetMiB, std::optional(256.0));
         QVERIFY(s.shading.enabled);
         QCOMPARE(s.shading.specularPower, 32.0);
+        QCOMPARE(s.shading.gradientOpacity.size(), size_t(3));
+        QCOMPARE(s.shading.gradientOpacity[1], (std::pair<double, double>{50, 0.5}));
         QVERIFY(s.lensShading && !s.lensShading->enabled);
         QCOMPARE(s.lensShading->diffuse, 0.7); // the keys it leaves out keep VTK's defaults
         QCOMPARE(Scene::fromJson(s.toJson()), s);
@@ -110,6 +113,11 @@ class TestScene : public QObject {
         QTest::newRow("specular power 0") << QByteArray(R"({"shading": {"specular_power": 0}})");
         QTest::newRow("specular power above 128") << QByteArray(R"({"shading": {"specular_power": 129}})");
         QTest::newRow("lens specular NaN-like") << QByteArray(R"({"lens_shading": {"specular": "x"}})");
+        QTest::newRow("gradient opacity not pairs") << QByteArray(R"({"shading": {"gradient_opacity": [1, 2]}})");
+        QTest::newRow("gradient opacity unordered") << QByteArray(R"({"shading": {"gradient_opacity": [[5, 0], [5, 1]]}})");
+        QTest::newRow("gradient opacity factor") << QByteArray(R"({"shading": {"gradient_opacity": [[0, 1.5]]}})");
+        QTest::newRow("gradient opacity negative") << QByteArray(R"({"shading": {"gradient_opacity": [[-1, 0]]}})");
+        QTest::newRow("gradient opacity huge") << QByteArray(R"({"shading": {"gradient_opacity": [[1e300, 0]]}})");
     }
     void malformedScenesThrow() {
         QFETCH(QByteArray, json);

@@ -98,6 +98,10 @@ class TestGlRayCaster : public QObject {
         const Camera camera = viewOf(*m_tiny, az, el, parallel, dollyFactor);
         RayCastSettings s = settingsFor(*m_tiny);
         s.shading.enabled = shaded;
+        if (shaded && az < 0) // and gradient opacity: edges more than flat tissue
+            s.shading.gradientOpacity = {{0, 0.2}, {100, 1}};
+        if (shaded && az < 0) // and gradient opacity: edges more than flat tissue
+            s.shading.gradientOpacity = {{0, 0.2}, {100, 1}};
         ContextPass pass(m_tiny);
         QVERIFY(pass.build(int64_t(1) << 30, queryGlLimits().maxTexture3D));
         QCOMPARE(pass.scale().factor, 1.0);

@@ -13,7 +13,9 @@
 
 #include <QTest>
 
+#include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 using namespace fovea;
@@ -147,6 +149,81 @@ class TestShading : public QObject {
         }
     }
 
+    // Inside the volume the gradient at the cell's voxels, interpolated,
+    // equals the difference of the trilinear field one voxel either side
+    // (what the GL pass computes), on noise where any mix-up would show.
+    void theInteriorGradientIsTheTrilinearFieldsDifference() {
+        Volume v({9, 8, 7});
+        for (int64_t i = 0; i < v.voxelCount(); ++i)
+            v.data()[i] = int16_t((i * 7919) % 1400 - 200);
+        const MarchContext c = marchGeometry(v);
+        auto field = [&](double x, double y, double z) {
+            const int64_t i = int64_t(x), j = int64_t(y), k = int64_t(z);
+            const double fx = x - double(i), fy = y - double(j), fz = z - double(k);
+            double sum = 0;
+            for (int corner = 0; corner < 8; ++corner) {
+                const int dx = corner & 1, dy = (corner >> 1) & 1, dz = corner >> 2;
+                sum += (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy) * (dz ? fz : 1 - fz) * double(v.at(i + dx, j + dy, k + dz));
+            }
+            return sum;
+        };
+        for (const auto& [cell, f] : std::vector<std::pair<std::array<int64_t, 3>, std::array<float, 3>>>{
+                 {{1, 1, 1}, {0.25f, 0.5f, 0.75f}}, {{3, 2, 1}, {0.9f, 0.1f, 0.4f}}, {{5, 5, 4}, {0, 0, 0}},
+                 {{2, 4, 3}, {0.5f, 0.5f, 0.5f}}}) {
+            float g[3];
+            cellGradient(c, cell.data(), f.data(), g);
+            const double p[3] = {double(cell[0]) + double(f[0]), double(cell[1]) + double(f[1]), double(cell[2]) + double(f[2])};
+            const double expected[3] = {(field(p[0] + 1, p[1], p[2]) - field(p[0] - 1, p[1], p[2])) / 2,
+                                        (field(p[0], p[1] + 1, p[2]) - field(p[0], p[1] - 1, p[2])) / 2,
+                                        (field(p[0], p[1], p[2] + 1) - field(p[0], p[1], p[2] - 1)) / 2};
+            for (int a = 0; a < 3; ++a)
+                QVERIFY2(std::abs(double(g[a]) - expected[a]) < 1e-3,
+                         qPrintable(QString("axis %1: %2 vs %3").arg(a).arg(g[a]).arg(expected[a])));
+        }
+    }
+
+    // Gradient opacity: the factor follows the piecewise-linear function of
+    // the magnitude in TF units per mm (here the value map doubles stored
+    // units), exactly at the plane's one magnitude, lit or not.
+    void gradientOpacityFollowsTheMagnitude() {
+        const Vec3 spacing{0.7, 1.3, 2.1};
+        Volume v = linearVolume({9, 8, 7}, {12, -25, 31}, spacing, rotation({1, 2, 3}, 37));
+        v.valueMap.scale = 2;
+        const MinMaxBlocks blocks(v);
+        const double magnitude = 2 * norm(Vec3{12 / 0.7, -25 / 1.3, 31 / 2.1}); // HU per mm
+        for (const bool lit : {true, false}) {
+            Shading shading = vtkDefaults();
+            shading.enabled = lit;
+            shading.gradientOpacity = {{0, 0.1}, {magnitude * 0.5, 0.3}, {magnitude * 2, 0.9}};
+            const double expected = 0.3 + (0.9 - 0.3) * (magnitude - magnitude * 0.5) / (magnitude * 1.5);
+            const ShadingFrame frame = shadingFrame(shading, lookingAlong({0, 0, 1}, {3, 3, 3}, 50), v,
+                                                    double(blocks.storedMax()) - double(blocks.storedMin()));
+            const MarchShading floats = marchShading(frame);
+            MarchContext c = marchGeometry(v);
+            c.shading = &floats;
+            const int64_t cell[3] = {3, 3, 3};
+            const float f[3] = {0.25f, 0.5f, 0.75f};
+            const SampleShade s = shadeSample(c, cell, f);
+            QVERIFY2(std::abs(double(s.opacityFactor) - expected) < 1e-3,
+                     qPrintable(QString("%1 vs %2").arg(s.opacityFactor).arg(expected)));
+            QCOMPARE(shadeFromGradient(frame, {12, -25, 31}).opacityFactor, expected);
+            if (!lit)
+                QVERIFY(s.diffuseFactor == 1.0f && s.specular == 0.0f);
+        }
+        // A factor of 0 everywhere hides everything: only the background is left.
+        Shading hidden;
+        hidden.gradientOpacity = {{0, 0}};
+        RayCastSettings settings;
+        settings.sampleDistance = 0.5;
+        settings.shading = hidden;
+        settings.background = {0, 0.5, 0};
+        const Image img = render(v, TransferFunction({{0, 1}}, {{0, {1, 1, 1}}}), phantomCamera(v, 30, 20, 1), 16, 16,
+                                 settings);
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x)
+                QVERIFY(img.at(x, y, 0) == 0 && img.at(x, y, 1) == 128);
+    }
+
     // An opaque sphere seen head-on: each pixel shows (ambient + diffuse cos
     // + specular cos^p) of its white surface, cos = sqrt(1 - (rho / R)^2),
     // rho the pixel's distance from the sphere's centre in the image plane.
@@ -224,11 +301,15 @@ class TestShading : public QObject {
     // an odd-sized noise volume whose samples are near faces everywhere.
     void packetKernelShadesAsTheScalarOne_data() {
         QTest::addColumn<bool>("noise");
-        QTest::newRow("phantom") << false;
-        QTest::newRow("odd-sized noise") << true;
+        QTest::addColumn<bool>("gradientOpacity");
+        QTest::newRow("phantom") << false << false;
+        QTest::newRow("odd-sized noise") << true << false;
+        QTest::newRow("phantom, gradient opacity") << false << true;
+        QTest::newRow("odd-sized noise, gradient opacity") << true << true;
     }
     void packetKernelShadesAsTheScalarOne() {
         QFETCH(bool, noise);
+        QFETCH(bool, gradientOpacity);
         Volume odd({13, 9, 11});
         for (int64_t i = 0; i < odd.voxelCount(); ++i)
             odd.data()[i] = int16_t((i * 7919) % 1400 - 200);
@@ -240,12 +321,14 @@ class TestShading : public QObject {
                     s.sampleDistance = 1.3;
                     s.raysPerPixel = rpp;
                     s.shading = vtkDefaults();
+                    if (gradientOpacity)
+                        s.shading.gradientOpacity = {{0, 0}, {20, 0.2}, {200, 1}};
                     const Camera c = phantomCamera(v, az, 25, 1.5);
                     const Image packet = render(v, tf, c, 61, 40, s);
                     s.allowPacketKernel = false;
                     const Image scalar = render(v, tf, c, 61, 40, s);
                     QVERIFY(packet.rgba == scalar.rgba);
-                    s.shading.enabled = false;
+                    s.shading = Shading{};
                     QVERIFY(render(v, tf, c, 61, 40, s).rgba != scalar.rgba); // shading shows
                 }
     }
