@@ -199,22 +199,48 @@ void checkJpeg2000CodeStreams(DcmItem& ds, const PixelLayout& layout, E_Transfer
     checkFragmentsDelimited(path, *fragments);
 }
 
+// Whether GDCM takes an element read with VR `read` for its dictionary's
+// `dictionary` VR: the same VR, or one of the VRs a multi-VR entry allows.
+// Entries without a rule (unknown, internal) are left alone.
+bool sameVrForGdcm(DcmEVR read, DcmEVR dictionary) {
+    if (read == dictionary)
+        return true;
+    switch (dictionary) {
+    case EVR_xs: return read == EVR_US || read == EVR_SS;
+    case EVR_ox: case EVR_px: return read == EVR_OB || read == EVR_OW;
+    case EVR_lt: return read == EVR_US || read == EVR_SS || read == EVR_OW;
+    default: return !DcmVR(dictionary).isStandard();
+    }
+}
+
 // JPEG 2000 frames are decoded by GDCM, which parses the file again, itself.
 // Where the two parsers could disagree, GDCM is not handed the file: an
 // element of a non-standard VR (DCMTK reads a 2-byte length, GDCM a 4-byte
 // one, then allocates and zero-fills that: a 1 s timeout found by
-// fuzz_dicom_file), a missing PhotometricInterpretation (GDCM asserts), or
-// a code stream of another size than the header's.
+// fuzz_dicom_file), a public element whose VR is not its dictionary's (GDCM
+// asserts on BitsStored read as UI: an abort found by fuzz_dicom_file), a
+// missing PhotometricInterpretation (GDCM asserts), or a code stream of
+// another size than the header's.
 void refuseNonStandardVrs(DcmItem& item) {
     DcmStack stack;
     while (item.nextObject(stack, OFTrue).good()) {
-        const DcmEVR vr = stack.top()->ident();
-        if (vr == EVR_UNKNOWN || vr == EVR_UNKNOWN2B) {
-            char tag[16];
-            std::snprintf(tag, sizeof tag, "(%04X,%04X)", stack.top()->getGTag(), stack.top()->getETag());
+        DcmObject* object = stack.top();
+        const DcmEVR vr = object->ident();
+        char tag[16];
+        std::snprintf(tag, sizeof tag, "(%04X,%04X)", object->getGTag(), object->getETag());
+        if (vr == EVR_UNKNOWN || vr == EVR_UNKNOWN2B)
             throw Reject{std::string("element ") + tag + " has a non-standard VR, which the JPEG 2000 decoder " +
                          "would read differently"};
-        }
+        // Pixel data (checked with its code streams) and DCMTK's internal
+        // classes for it carry no VR of the file's.
+        const bool pixels = vr == EVR_PixelData || vr == EVR_OverlayData || vr == EVR_pixelSQ || vr == EVR_pixelItem;
+        const DcmEVR read = DcmVR(vr).getValidEVR();
+        if (pixels || object->getTag().isPrivate() || read == EVR_UN || !DcmVR(read).isStandard())
+            continue;
+        const DcmEVR dictionary = DcmTag(object->getTag().getXTag()).getEVR();
+        if (!sameVrForGdcm(read, dictionary))
+            throw Reject{std::string("element ") + tag + " has VR " + DcmVR(read).getVRName() + " instead of " +
+                         DcmVR(dictionary).getVRName() + ", which the JPEG 2000 decoder cannot read"};
     }
 }
 

@@ -400,6 +400,18 @@ class TestDicomBadInput : public QObject {
         QVERIFY2(contains(why, reason.toUtf8().constData()), why.c_str());
     }
 
+    // GDCM asserts when an attribute it reads has another VR than its
+    // dictionary's (BitsStored as UI: an abort found by fuzz_dicom_file).
+    void aJpeg2000FileWithAPublicElementOfTheWrongVrIsRefused() {
+        QByteArray file = encapsulated("1.2.840.10008.1.2.4.90", siz(4, 4, 1, 16));
+        const qsizetype at = file.indexOf(QByteArray("\x28\x00\x01\x01US", 6));
+        QVERIFY(at > 0);
+        file[at + 4] = 'U';
+        file[at + 5] = 'I';
+        const std::string why = skipReason(file, *this);
+        QVERIFY2(contains(why, "(0028,0101) has VR UI instead of US"), why.c_str());
+    }
+
     void trailingElementAfterPixelDataStillLoads() {
         ImageSpec spec;
         spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15});
