@@ -139,17 +139,21 @@ int64_t blockOf(const MarchContext& c, const int64_t cell[3]) {
 
 // Classifies sample k of `ray`, at `s`, and composites it; true when the ray
 // has become opaque.
-bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray, int64_t k, Rgba& acc) {
-    const int16_t* v = c.voxels + s.cell[0] + c.n[0] * (s.cell[1] + c.n[1] * s.cell[2]);
+// The trilinear value in `cell` at fractions `f`, in the packet kernel's order.
+float trilinear(const MarchContext& c, const int64_t cell[3], const float f[3]) {
+    const int16_t* v = c.voxels + cell[0] + c.n[0] * (cell[1] + c.n[1] * cell[2]);
     const int64_t sx = c.stride[0], sy = c.stride[1], sz = c.stride[2];
-    const float* f = s.f;
     const float c00 = float(v[0]) + f[0] * float(v[sx] - v[0]);
     const float c10 = float(v[sy]) + f[0] * float(v[sy + sx] - v[sy]);
     const float c01 = float(v[sz]) + f[0] * float(v[sz + sx] - v[sz]);
     const float c11 = float(v[sz + sy]) + f[0] * float(v[sz + sy + sx] - v[sz + sy]);
     const float c0 = c00 + f[1] * (c10 - c00);
     const float c1 = c01 + f[1] * (c11 - c01);
-    const float value = c0 + f[2] * (c1 - c0);
+    return c0 + f[2] * (c1 - c0);
+}
+
+bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray, int64_t k, Rgba& acc) {
+    const float value = trilinear(c, s.cell, s.f);
 
     const float u = std::max(value - c.storedMin, 0.0f);
     const int i = std::min(int(u), c.tableLast - 1);
@@ -247,7 +251,7 @@ MarchShading marchShading(const ShadingFrame& f) {
 
 namespace {
 
-// The trilinear value at index position q (inside the volume), as composite().
+// The trilinear value at index position q (inside the volume).
 float valueAt(const MarchContext& c, const float q[3]) {
     int64_t cell[3];
     float f[3];
@@ -255,15 +259,7 @@ float valueAt(const MarchContext& c, const float q[3]) {
         cell[a] = std::min(int64_t(q[a]), c.cellMax[a]);
         f[a] = q[a] - float(cell[a]);
     }
-    const int16_t* v = c.voxels + cell[0] + c.n[0] * (cell[1] + c.n[1] * cell[2]);
-    const int64_t sx = c.stride[0], sy = c.stride[1], sz = c.stride[2];
-    const float c00 = float(v[0]) + f[0] * float(v[sx] - v[0]);
-    const float c10 = float(v[sy]) + f[0] * float(v[sy + sx] - v[sy]);
-    const float c01 = float(v[sz]) + f[0] * float(v[sz + sx] - v[sz]);
-    const float c11 = float(v[sz + sy]) + f[0] * float(v[sz + sy + sx] - v[sz + sy]);
-    const float c0 = c00 + f[1] * (c10 - c00);
-    const float c1 = c01 + f[1] * (c11 - c01);
-    return c0 + f[2] * (c1 - c0);
+    return trilinear(c, cell, f);
 }
 
 // Next to a face: the difference of the trilinear field one voxel either

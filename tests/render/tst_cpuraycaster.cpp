@@ -1,5 +1,6 @@
 #include "CpuRayCaster.h"
 #include "Phantom.h"
+#include "RenderCheck.h"
 
 #include <QTest>
 
@@ -11,11 +12,8 @@ using namespace fovea;
 
 namespace {
 
-struct Image {
-    int width = 0, height = 0;
-    std::vector<uint8_t> rgba;
-    uint8_t at(int x, int y, int c) const { return rgba[size_t((y * width + x) * 4 + c)]; }
-};
+using test::Image;
+using test::phantomCamera;
 
 Volume constantVolume(Dims dims, int16_t value) {
     Volume v(dims);
@@ -28,15 +26,8 @@ TransferFunction constantTf(double opacity) {
 }
 
 Image render(const Volume& volume, const TransferFunction& tf, const Camera& camera, int w, int h,
-             RayCastSettings settings, RayCastStats* stats = nullptr) {
-    const MinMaxBlocks blocks(volume);
-    const PreparedTransferFunction prepared(tf, volume, blocks);
-    Image img{w, h, std::vector<uint8_t>(size_t(w * h * 4), 7)};
-    const RayCastStats s = CpuRayCaster(volume, blocks)
-                               .render(camera, w, h, {0, 0, w, h}, prepared, settings, img.rgba.data(), w * 4);
-    if (stats)
-        *stats = s;
-    return img;
+             const RayCastSettings& settings, RayCastStats* stats = nullptr) {
+    return test::renderCpu(volume, tf, camera, w, h, settings, stats);
 }
 
 // A parallel camera looking down -z at the centre of a slab [0, 1]^2 x [0, L],
@@ -51,15 +42,6 @@ Camera slabCamera(double length, double dt, double phase = 0.5) {
     return c;
 }
 
-Camera phantomCamera(const Volume& v, double az, double el, double aspect) {
-    double b[6];
-    v.bounds(b);
-    Camera c = resetCamera(b, aspect);
-    azimuth(c, az);
-    elevation(c, el);
-    orthogonalizeViewUp(c);
-    return c;
-}
 
 } // namespace
 

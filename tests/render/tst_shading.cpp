@@ -8,6 +8,7 @@
 #include "CpuRayCaster.h"
 #include "Phantom.h"
 #include "RayMarch.h"
+#include "RenderCheck.h"
 #include "ReferenceRenderer.h"
 #include "Shading.h"
 
@@ -67,30 +68,14 @@ Camera lookingAlong(Vec3 fromDirection, Vec3 centre, double distance) {
     return c;
 }
 
-struct Image {
-    int width = 0, height = 0;
-    std::vector<uint8_t> rgba;
-    uint8_t at(int x, int y, int c) const { return rgba[size_t((y * width + x) * 4 + c)]; }
-};
+using test::Image;
+using test::phantomCamera;
 
 Image render(const Volume& v, const TransferFunction& tf, const Camera& camera, int w, int h,
              const RayCastSettings& s) {
-    const MinMaxBlocks blocks(v);
-    const PreparedTransferFunction prepared(tf, v, blocks);
-    Image img{w, h, std::vector<uint8_t>(size_t(w * h * 4), 0)};
-    CpuRayCaster(v, blocks).render(camera, w, h, {0, 0, w, h}, prepared, s, img.rgba.data(), w * 4);
-    return img;
+    return test::renderCpu(v, tf, camera, w, h, s);
 }
 
-Camera phantomCamera(const Volume& v, double az, double el, double aspect) {
-    double b[6];
-    v.bounds(b);
-    Camera c = resetCamera(b, aspect);
-    azimuth(c, az);
-    elevation(c, el);
-    orthogonalizeViewUp(c);
-    return c;
-}
 
 TransferFunction boneTf() {
     return TransferFunction({{150, 0}, {400, 0.6}, {1000, 0.9}}, {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
