@@ -272,7 +272,12 @@ class TestHybridWorkstation : public QObject {
         QVERIFY(window().scene().shading.enabled);
         QVERIFY(window().controller()->contextImage() != flatContext);
         QVERIFY(view()->lastFrame() != flat);
-        QVERIFY(sameRegion(view()->lastFrame(), cpuFrame(window().scene()), *window().scene().roi));
+        const PixelRect roi = *window().scene().roi;
+        const QImage frame = view()->lastFrame();
+        QVERIFY(sameRegion(frame, cpuFrame(window().scene()), roi)); // ROI = the CPU pass
+        const QImage context = window().controller()->contextImage();
+        QVERIFY(sameRegion(frame, context, {0, 0, frame.width(), roi.y})); // context = the GPU pass
+        QVERIFY(sameRegion(frame, context, {0, roi.y + roi.height, frame.width(), frame.height() - roi.y - roi.height}));
         QVERIFY(savedShading().enabled);
         specular->setValue(0.5);
         QVERIFY(waitIdle());
