@@ -140,9 +140,10 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
 // What shading does to the sample at `cell` + `f`: colour = min(tf_colour *
 // diffuseFactor + specular, 1), opacity *= opacityFactor. The gradient is
 // the difference of the trilinear field one voxel either side (one-sided at
-// the faces), in stored units per mm. One scalar function, which the packet
-// kernel matches bit for bit (its interior lanes eight at once, the others
-// by calling it), so that both kernels shade alike.
+// the faces), in stored units per mm. The packet kernel shades all its lanes
+// eight at once with the same float operations in the same order (the
+// interior and the face forms chosen lane by lane), so both kernels shade
+// bit for bit alike.
 struct SampleShade {
     float diffuseFactor, specular, opacityFactor;
 };

@@ -90,8 +90,9 @@ struct PackedShade {
     __m256 diffuse, specular, opacity;
 };
 
-PackedShade shadePacked(const MarchContext& c, __m256i lanes, const CellRows& cell, __m256 fx, __m256 fy, __m256 fz) {
-    const MarchShading& m = *c.shading;
+// The interior gradient (shadeSample's cellGradient), in stored units per index step.
+void interiorGradient(const MarchContext& c, __m256i lanes, const CellRows& cell, __m256 fx, __m256 fy, __m256 fz,
+                      __m256 g[3]) {
     const int* voxels = reinterpret_cast<const int*>(c.voxels);
     const int sy = int(c.stride[1]), sz = int(c.stride[2]);
     auto gather = [&](int offset) {
@@ -125,13 +126,62 @@ PackedShade shadePacked(const MarchContext& c, __m256i lanes, const CellRows& ce
         q[2][2 * dy + 4] = difference(low16(above), low16(z0));
         q[2][2 * dy + 5] = difference(high16(above), high16(z0));
     }
-    __m256 g[3];
     for (int a = 0; a < 3; ++a) {
         const __m256 c00 = lerp(q[a][0], q[a][1], fx), c10 = lerp(q[a][2], q[a][3], fx);
         const __m256 c01 = lerp(q[a][4], q[a][5], fx), c11 = lerp(q[a][6], q[a][7], fx);
         const __m256 c0 = lerp(c00, c10, fy), c1 = lerp(c01, c11, fy);
-        g[a] = _mm256_mul_ps(lerp(c0, c1, fz), _mm256_set1_ps(m.inverseSpacing[a]));
+        g[a] = lerp(c0, c1, fz);
     }
+}
+
+// The trilinear value at index positions (x, y, z) inside the volume, as
+// RayMarch.cpp's valueAt: cell, fractions, four voxel-pair gathers.
+__m256 valueAtPacked(const MarchContext& c, __m256i lanes, __m256 x, __m256 y, __m256 z) {
+    const __m256 q[3] = {x, y, z};
+    __m256i cell[3];
+    __m256 f[3];
+    for (int a = 0; a < 3; ++a) {
+        cell[a] = _mm256_min_epi32(_mm256_cvttps_epi32(q[a]), _mm256_set1_epi32(int32_t(c.cellMax[a])));
+        f[a] = _mm256_sub_ps(q[a], _mm256_cvtepi32_ps(cell[a]));
+    }
+    const __m256i nx = _mm256_set1_epi32(int32_t(c.n[0])), ny = _mm256_set1_epi32(int32_t(c.n[1]));
+    const __m256i base = _mm256_add_epi32(cell[0], _mm256_mullo_epi32(nx, _mm256_add_epi32(cell[1], _mm256_mullo_epi32(ny, cell[2]))));
+    const int* voxels = reinterpret_cast<const int*>(c.voxels);
+    const int sy = int(c.stride[1]), sz = int(c.stride[2]);
+    auto row = [&](int offset) {
+        const __m256i pair = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
+                                                         _mm256_add_epi32(base, _mm256_set1_epi32(offset)), lanes, 2);
+        const __m256i lo = low16(pair);
+        return _mm256_add_ps(_mm256_cvtepi32_ps(lo), _mm256_mul_ps(f[0], _mm256_cvtepi32_ps(_mm256_sub_epi32(high16(pair), lo))));
+    };
+    const __m256 c00 = row(0), c10 = row(sy), c01 = row(sz), c11 = row(sy + sz);
+    return lerp(lerp(c00, c10, f[1]), lerp(c01, c11, f[1]), f[2]);
+}
+
+// The gradient next to a face (shadeSample's fieldGradient): the field's
+// difference one voxel either side, clamped into the volume, over the span.
+void faceGradient(const MarchContext& c, __m256i lanes, __m256i cx, __m256i cy, __m256i cz, __m256 fx, __m256 fy,
+                  __m256 fz, __m256 g[3]) {
+    const __m256 p[3] = {_mm256_add_ps(_mm256_cvtepi32_ps(cx), fx), _mm256_add_ps(_mm256_cvtepi32_ps(cy), fy),
+                         _mm256_add_ps(_mm256_cvtepi32_ps(cz), fz)};
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    for (int a = 0; a < 3; ++a) {
+        __m256 hi[3] = {p[0], p[1], p[2]}, lo[3] = {p[0], p[1], p[2]};
+        hi[a] = _mm256_min_ps(_mm256_add_ps(p[a], one), _mm256_set1_ps(c.upper[a]));
+        lo[a] = _mm256_max_ps(_mm256_sub_ps(p[a], one), zero);
+        const __m256 span = _mm256_sub_ps(hi[a], lo[a]);
+        const __m256 spanned = _mm256_cmp_ps(span, zero, _CMP_GT_OQ);
+        const __m256 difference = _mm256_sub_ps(valueAtPacked(c, lanes, hi[0], hi[1], hi[2]),
+                                                valueAtPacked(c, lanes, lo[0], lo[1], lo[2]));
+        g[a] = _mm256_and_ps(_mm256_div_ps(difference, _mm256_blendv_ps(one, span, spanned)), spanned);
+    }
+}
+
+// shadeSample's terms from a gradient in stored units per index step.
+PackedShade shadeTerms(const MarchContext& c, __m256 g[3]) {
+    const MarchShading& m = *c.shading;
+    for (int a = 0; a < 3; ++a)
+        g[a] = _mm256_mul_ps(g[a], _mm256_set1_ps(m.inverseSpacing[a]));
     const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
     const __m256 magnitude = _mm256_sqrt_ps(
         _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(g[0], g[0]), _mm256_mul_ps(g[1], g[1])), _mm256_mul_ps(g[2], g[2])));
@@ -171,46 +221,28 @@ __m256i inside(__m256i v, int64_t n) {
                             _mm256_cmpgt_epi32(_mm256_set1_epi32(int32_t(n - 2)), v));
 }
 
-// Shades the visible lanes' colours: lanes inside the volume by one voxel
-// eight at once (shadePacked), the rest (next to a face, where differences
-// are one-sided) with the scalar kernel's shadeSample; then the same
-// min(colour * diffuse + specular, 1) as the scalar kernel.
+// Shades the visible lanes' colours, eight at once: lanes inside the volume
+// with the interior gradient, lanes next to a face with the face gradient
+// (shadeSample's choice, lane by lane); then the same min(colour * diffuse
+// + specular, 1) and opacity factor as the scalar kernel.
 void shadeLanes(const MarchContext& c, __m256 visible, const CellRows& cell, __m256i cx, __m256i cy, __m256i cz,
                 __m256 fx, __m256 fy, __m256 fz, __m256& red, __m256& green, __m256& blue, __m256& alpha) {
-    const int visibleLanes = _mm256_movemask_ps(visible);
-    if (!visibleLanes)
+    const __m256i shaded = _mm256_castps_si256(visible);
+    if (_mm256_testz_si256(shaded, shaded))
         return;
-    const __m256i packed = _mm256_and_si256(
-        _mm256_and_si256(_mm256_and_si256(inside(cx, c.n[0]), inside(cy, c.n[1])), inside(cz, c.n[2])),
-        _mm256_castps_si256(visible));
-    const int packedLanes = _mm256_movemask_ps(_mm256_castsi256_ps(packed));
-    PackedShade shade{_mm256_set1_ps(1.0f), _mm256_setzero_ps(), _mm256_set1_ps(1.0f)};
-    if (packedLanes)
-        shade = shadePacked(c, packed, cell, fx, fy, fz);
-    if (const int scalarLanes = visibleLanes & ~packedLanes) {
-        alignas(32) int32_t at[3][8];
-        alignas(32) float frac[3][8], diffuse[8], specular[8], opacity[8];
-        _mm256_store_si256(reinterpret_cast<__m256i*>(at[0]), cx);
-        _mm256_store_si256(reinterpret_cast<__m256i*>(at[1]), cy);
-        _mm256_store_si256(reinterpret_cast<__m256i*>(at[2]), cz);
-        _mm256_store_ps(frac[0], fx);
-        _mm256_store_ps(frac[1], fy);
-        _mm256_store_ps(frac[2], fz);
-        _mm256_store_ps(diffuse, shade.diffuse);
-        _mm256_store_ps(specular, shade.specular);
-        _mm256_store_ps(opacity, shade.opacity);
-        for (int l = 0; l < 8; ++l) {
-            if (!(scalarLanes & (1 << l)))
-                continue;
-            const int64_t laneCell[3] = {at[0][l], at[1][l], at[2][l]};
-            const float laneFrac[3] = {frac[0][l], frac[1][l], frac[2][l]};
-            const SampleShade lane = shadeSample(c, laneCell, laneFrac);
-            diffuse[l] = lane.diffuseFactor;
-            specular[l] = lane.specular;
-            opacity[l] = lane.opacityFactor;
-        }
-        shade = {_mm256_load_ps(diffuse), _mm256_load_ps(specular), _mm256_load_ps(opacity)};
+    const __m256i interior = _mm256_and_si256(
+        _mm256_and_si256(_mm256_and_si256(inside(cx, c.n[0]), inside(cy, c.n[1])), inside(cz, c.n[2])), shaded);
+    const __m256i face = _mm256_andnot_si256(interior, shaded);
+    __m256 g[3] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
+    if (!_mm256_testz_si256(interior, interior))
+        interiorGradient(c, interior, cell, fx, fy, fz, g);
+    if (!_mm256_testz_si256(face, face)) {
+        __m256 atFace[3];
+        faceGradient(c, face, cx, cy, cz, fx, fy, fz, atFace);
+        for (int a = 0; a < 3; ++a)
+            g[a] = _mm256_blendv_ps(g[a], atFace[a], _mm256_castsi256_ps(face));
     }
+    const PackedShade shade = shadeTerms(c, g);
     const __m256 one = _mm256_set1_ps(1.0f), d = shade.diffuse, sp = shade.specular;
     alpha = _mm256_blendv_ps(alpha, _mm256_mul_ps(alpha, shade.opacity), visible);
     red = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(red, d), sp), one);
