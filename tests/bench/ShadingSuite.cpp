@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 
 namespace fovea::bench {
@@ -109,50 +110,74 @@ void report(const char* pass, ShadingBench& bench, const BenchRow rows[4], doubl
     std::fflush(stdout);
 }
 
+// VTK's mapper twice on the same scene, shaded and not.
+struct VtkPair {
+    VtkBaseline on, off;
+    VtkPair(const Volume& volume, VtkBaseline::Mapper mapper, const ShadingBench& bench, int threads)
+        : on(volume, mapper, threads), off(volume, mapper, threads) {
+        const RayCastSettings s = bench.settings(false);
+        for (VtkBaseline* v : {&on, &off})
+            v->setScene(bench.camera(), bench.size().width(), bench.size().height(), bench.scene().tf,
+                        s.sampleDistance, s.opacityUnitDistance, bench.scene().background);
+        on.setShading(bench.shading());
+        off.setShading(Shading{});
+    }
+};
+
+struct Measured {
+    Frames on, off, vtkOn, vtkOff;
+};
+
+// A warm-up frame of Fovea's each way (VTK's are the caller's), then Fovea
+// and VTK interleaved, shaded and not, frame for frame.
+Measured interleave(int frames, const std::function<void(bool, Frames&)>& fovea, VtkPair& vtk) {
+    Measured m;
+    fovea(true, m.on);
+    fovea(false, m.off);
+    m.on.ms.clear();
+    m.off.ms.clear();
+    for (int i = 0; i < frames; ++i) {
+        fovea(true, m.on);
+        m.vtkOn.ms.push_back(vtk.on.render());
+        fovea(false, m.off);
+        m.vtkOff.ms.push_back(vtk.off.render());
+    }
+    m.vtkOn.rgba = vtk.on.rgba();
+    m.vtkOff.rgba = vtk.off.rgba();
+    return m;
+}
+
+void addRows(const char* pass, ShadingBench& bench, const char* fovea, const char* vtk, const Measured& m,
+             double vtkGradientMiB, double budgetMiB, double scale, std::vector<BenchRow>& rows) {
+    const QSize size = bench.size();
+    const QString name = bench.name();
+    const BenchRow measured[4] = {
+        shadingRow(name, size, fovea, true, m.on, bench.reference(true), m.vtkOn.rgba, budgetMiB, scale),
+        shadingRow(name, size, vtk, true, m.vtkOn, bench.reference(true), m.vtkOn.rgba, budgetMiB, scale),
+        shadingRow(name, size, fovea, false, m.off, bench.reference(false), m.vtkOff.rgba, budgetMiB, scale),
+        shadingRow(name, size, vtk, false, m.vtkOff, bench.reference(false), m.vtkOff.rgba, budgetMiB, scale)};
+    rows.insert(rows.end(), std::begin(measured), std::end(measured));
+    report(pass, bench, measured, vtkGradientMiB);
+}
+
 void runCpu(ShadingBench& bench, const Volume& volume, const BenchOptions& options, std::vector<BenchRow>& rows) {
     const PreparedTransferFunction tf(bench.scene().tf, volume, bench.blocks());
-    const QSize size = bench.size();
-    const int w = size.width(), h = size.height();
-    VtkBaseline vtkOn(volume, VtkBaseline::Mapper::FixedPoint, options.threads);
-    VtkBaseline vtkOff(volume, VtkBaseline::Mapper::FixedPoint, options.threads);
-    for (VtkBaseline* v : {&vtkOn, &vtkOff})
-        v->setScene(bench.camera(), w, h, bench.scene().tf, bench.settings(false).sampleDistance,
-                    bench.settings(false).opacityUnitDistance, bench.scene().background);
-    vtkOn.setShading(bench.shading());
-    vtkOff.setShading(Shading{});
-    auto fovea = [&](bool shaded, Frames& out) {
+    const int w = bench.size().width(), h = bench.size().height();
+    VtkPair vtk(volume, VtkBaseline::Mapper::FixedPoint, bench, options.threads);
+    // VTK encodes its normals on its first shaded frame: what that adds is its gradients' memory.
+    vtk.off.render();
+    const int64_t before = residentBytes();
+    vtk.on.render();
+    const double vtkGradientMiB = mib(residentBytes() - before);
+    const Measured m = interleave(options.frames, [&](bool shaded, Frames& out) {
         out.rgba.assign(size_t(w) * size_t(h) * 4, 0);
         QElapsedTimer t;
         t.start();
         CpuRayCaster(volume, bench.blocks())
             .render(bench.camera(), w, h, {0, 0, w, h}, tf, bench.settings(shaded), out.rgba.data(), w * 4);
         out.ms.push_back(double(t.nsecsElapsed()) / 1e6);
-    };
-    Frames on, off, vOn, vOff;
-    // Warm-up frames (VTK encodes its normals on the first shaded one), then interleaved.
-    vtkOff.render();
-    const int64_t before = residentBytes();
-    vtkOn.render();
-    const double vtkGradientMiB = mib(residentBytes() - before);
-    fovea(true, on);
-    fovea(false, off);
-    on.ms.clear();
-    off.ms.clear();
-    for (int i = 0; i < options.frames; ++i) {
-        fovea(true, on);
-        vOn.ms.push_back(vtkOn.render());
-        fovea(false, off);
-        vOff.ms.push_back(vtkOff.render());
-    }
-    vOn.rgba = vtkOn.rgba();
-    vOff.rgba = vtkOff.rgba();
-    const BenchRow measured[4] = {
-        shadingRow(bench.name(), size, "fovea-cpu", true, on, bench.reference(true), vOn.rgba),
-        shadingRow(bench.name(), size, "vtk-fixed-point", true, vOn, bench.reference(true), vOn.rgba),
-        shadingRow(bench.name(), size, "fovea-cpu", false, off, bench.reference(false), vOff.rgba),
-        shadingRow(bench.name(), size, "vtk-fixed-point", false, vOff, bench.reference(false), vOff.rgba)};
-    rows.insert(rows.end(), std::begin(measured), std::end(measured));
-    report("cpu", bench, measured, vtkGradientMiB);
+    }, vtk);
+    addRows("cpu", bench, "fovea-cpu", "vtk-fixed-point", m, vtkGradientMiB, 0, 1, rows);
 }
 
 // The GL pass and VTK's GPU mapper on the same context volume.
@@ -162,45 +187,18 @@ void runGpu(ShadingBench& bench, std::shared_ptr<const Volume> volume, Offscreen
     ContextPass pass(volume);
     pass.build(int64_t(budgetMiB * double(1 << 20)), queryGlLimits().maxTexture3D);
     pass.setTransferFunction(bench.scene().tf);
-    const QSize size = bench.size();
-    const int w = size.width(), h = size.height();
+    const int w = bench.size().width(), h = bench.size().height();
     {
-        VtkBaseline vtkOn(pass.contextVolume(), VtkBaseline::Mapper::Gpu, options.threads);
-        VtkBaseline vtkOff(pass.contextVolume(), VtkBaseline::Mapper::Gpu, options.threads);
-        for (VtkBaseline* v : {&vtkOn, &vtkOff})
-            v->setScene(bench.camera(), w, h, bench.scene().tf, bench.settings(false).sampleDistance,
-                        bench.settings(false).opacityUnitDistance, bench.scene().background);
-        vtkOn.setShading(bench.shading());
-        vtkOff.setShading(Shading{});
-        Frames on, off, vOn, vOff;
-        auto fovea = [&](bool shaded, Frames& out) {
+        VtkPair vtk(pass.contextVolume(), VtkBaseline::Mapper::Gpu, bench, options.threads);
+        vtk.on.render();
+        vtk.off.render();
+        const Measured m = interleave(options.frames, [&](bool shaded, Frames& out) {
             gl.makeCurrent(); // VTK makes its own context current behind Qt's back
             out.ms.push_back(pass.render(bench.camera(), w, h, bench.settings(shaded)));
             out.rgba = bytesOf(pass.readFrame());
-        };
-        fovea(true, on);
-        fovea(false, off);
-        vtkOn.render();
-        vtkOff.render();
-        on.ms.clear();
-        off.ms.clear();
-        for (int i = 0; i < options.frames; ++i) {
-            fovea(true, on);
-            vOn.ms.push_back(vtkOn.render());
-            fovea(false, off);
-            vOff.ms.push_back(vtkOff.render());
-        }
-        vOn.rgba = vtkOn.rgba();
-        vOff.rgba = vtkOff.rgba();
-        const double s = pass.scale().factor;
-        const BenchRow measured[4] = {
-            shadingRow(bench.name(), size, "fovea-gpu", true, on, bench.reference(true), vOn.rgba, budgetMiB, s),
-            shadingRow(bench.name(), size, "vtk-gpu", true, vOn, bench.reference(true), vOn.rgba, budgetMiB, s),
-            shadingRow(bench.name(), size, "fovea-gpu", false, off, bench.reference(false), vOff.rgba, budgetMiB, s),
-            shadingRow(bench.name(), size, "vtk-gpu", false, vOff, bench.reference(false), vOff.rgba, budgetMiB, s)};
-        rows.insert(rows.end(), std::begin(measured), std::end(measured));
-        std::printf("  context volume s = %.3f at %g MiB\n", s, budgetMiB);
-        report("gpu", bench, measured, 0);
+        }, vtk);
+        std::printf("  context volume s = %.3f at %g MiB\n", pass.scale().factor, budgetMiB);
+        addRows("gpu", bench, "fovea-gpu", "vtk-gpu", m, 0, budgetMiB, pass.scale().factor, rows);
     }
     gl.makeCurrent(); // the pass frees its textures in its own context
 }
