@@ -277,6 +277,42 @@ void checkUncompressedLength(const PixelLayout& l, int64_t length) {
 // by parsing up to it, may hand out a file offset to read them directly.
 // Bytes that merely look like a PixelData header (say, at the end of a
 // trailing element's value) are never trusted for that.
+// DCMTK's RLE decoder follows the segment offsets of each frame's RLE
+// header without checking them against the fragment: an offset of 3.6e9 in
+// a 1248-byte fragment read wild memory (a segfault found by
+// fuzz_dicom_file). PS3.5 Annex G: one fragment per frame, starting with a
+// 64-byte header of the segment count (one segment per byte of a sample)
+// and the segments' offsets, the first 64, in order, inside the fragment.
+void checkRleFragments(DcmPixelSequence& fragments, const PixelLayout& l) {
+    const int64_t frames = int64_t(fragments.card()) - 1;
+    if (frames != l.frameCount)
+        throw Reject{"RLE pixel data holds " + std::to_string(frames) + " fragments for " +
+                     std::to_string(l.frameCount) + " frames (RLE has one fragment per frame)"};
+    const uint32_t segments = uint32_t((l.bitsAllocated + 7) / 8);
+    for (unsigned long i = 1; i < fragments.card(); ++i) {
+        DcmPixelItem* item = nullptr;
+        Uint8* bytes = nullptr;
+        const std::string which = "RLE fragment " + std::to_string(i);
+        if (fragments.getItem(item, i).bad() || !item || item->getUint8Array(bytes).bad() || !bytes ||
+            item->getLength() < 64)
+            throw Reject{which + " is shorter than its 64-byte header"};
+        const uint32_t length = item->getLength();
+        if (littleEndian32(bytes) != segments)
+            throw Reject{which + " holds " + std::to_string(littleEndian32(bytes)) + " segments; " +
+                         std::to_string(segments) + " are needed for " + std::to_string(l.bitsAllocated) +
+                         "-bit samples"};
+        uint32_t previous = 0;
+        for (uint32_t k = 0; k < segments; ++k) {
+            const uint32_t offset = littleEndian32(bytes + 4 * (k + 1));
+            if ((k == 0 && offset != 64) || offset <= previous || offset >= length)
+                throw Reject{which + ": segment " + std::to_string(k + 1) + " starts at byte " +
+                             std::to_string(offset) + ", outside its " + std::to_string(length) +
+                             "-byte fragment or out of order"};
+            previous = offset;
+        }
+    }
+}
+
 void checkPixelData(DcmDataset& ds, const DcmXfer& xfer, const PixelLayout& l, const std::string& path) {
     DcmElement* element = nullptr;
     if (ds.findAndGetElement(DCM_PixelData, element).bad() || !element)
@@ -303,6 +339,8 @@ void checkPixelData(DcmDataset& ds, const DcmXfer& xfer, const PixelLayout& l, c
     if (fragments < l.frameCount)
         throw Reject{"compressed pixel data holds " + std::to_string(std::max<int64_t>(fragments, 0)) +
                      " fragments for " + std::to_string(l.frameCount) + " frames"};
+    if (xfer.getXfer() == EXS_RLELossless)
+        checkRleFragments(*sequence, l);
 }
 
 // The first item of a functional-group macro sequence, per-frame before shared.

@@ -412,6 +412,35 @@ class TestDicomBadInput : public QObject {
         QVERIFY2(contains(why, "(0028,0101) has VR UI instead of US"), why.c_str());
     }
 
+    // DCMTK's RLE decoder follows the header's segment offsets unchecked
+    // (an offset of 3.6e9 in a small fragment: a segfault found by
+    // fuzz_dicom_file). The header must fit the fragment and the samples.
+    static QByteArray rleHeader(std::initializer_list<uint32_t> words, int payload) {
+        QByteArray b(64, '\0');
+        int i = 0;
+        for (uint32_t w : words) {
+            for (int k = 0; k < 4; ++k)
+                b[4 * i + k] = char((w >> (8 * k)) & 0xff);
+            ++i;
+        }
+        return b + QByteArray(payload, '\x01');
+    }
+    void rleSegmentsMustLieInsideTheirFragment_data() {
+        QTest::addColumn<QByteArray>("fragment");
+        QTest::addColumn<QString>("reason");
+        QTest::newRow("offset past the fragment") << rleHeader({2, 64, 3590324416u}, 64) << "segment 2 starts at byte 3590324416";
+        QTest::newRow("first not at 64") << rleHeader({2, 60, 80}, 64) << "segment 1 starts at byte 60";
+        QTest::newRow("out of order") << rleHeader({2, 64, 64}, 64) << "segment 2 starts at byte 64";
+        QTest::newRow("segment count") << rleHeader({3, 64, 80, 96}, 64) << "holds 3 segments; 2 are needed";
+        QTest::newRow("no header") << QByteArray(20, '\0') << "shorter than its 64-byte header";
+    }
+    void rleSegmentsMustLieInsideTheirFragment() {
+        QFETCH(QByteArray, fragment);
+        QFETCH(QString, reason);
+        const std::string why = skipReason(encapsulated("1.2.840.10008.1.2.5", fragment), *this);
+        QVERIFY2(contains(why, reason.toUtf8().constData()), why.c_str());
+    }
+
     void trailingElementAfterPixelDataStillLoads() {
         ImageSpec spec;
         spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15});
@@ -458,7 +487,9 @@ class TestDicomBadInput : public QObject {
             QByteArray bad = whole;
             for (int i = 4; i < 64; ++i)
                 bad[fragment + i] = char(0xF0);
-            QVERIFY(contains(loadError(save(bad, "corrupt.dcm")), "could not be decoded"));
+            // Segment offsets past the fragment: refused at the header, before DCMTK decodes.
+            const std::string error = loadError(save(bad, "corrupt.dcm"));
+            QVERIFY2(contains(error, "outside its"), error.c_str());
         }
         qInfo("%d corrupted variants were refused", failures);
     }
