@@ -22,6 +22,8 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QGroupBox>
+#include <QJsonArray>
+#include <QJsonObject>
 #include <QMouseEvent>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -279,9 +281,21 @@ class TestHybridWorkstation : public QObject {
         QVERIFY(sameRegion(frame, context, {0, 0, frame.width(), roi.y})); // context = the GPU pass
         QVERIFY(sameRegion(frame, context, {0, roi.y + roi.height, frame.width(), frame.height() - roi.y - roi.height}));
         QVERIFY(savedShading().enabled);
+        QJsonObject json = window().sceneJson(); // a scene's gradient opacity survives the dock's edits
+        QJsonObject block = json["shading"].toObject();
+        block["gradient_opacity"] = QJsonArray{QJsonArray{0, 0.5}, QJsonArray{100, 1}};
+        json["shading"] = block;
+        window().setSceneJson(json);
+        QVERIFY(waitIdle());
         specular->setValue(0.5);
         QVERIFY(waitIdle());
         QCOMPARE(window().scene().shading.specular, 0.5);
+        QCOMPARE(window().scene().shading.gradientOpacity.size(), size_t(2));
+        block["gradient_opacity"] = QJsonArray{};
+        block["specular"] = 0.5;
+        json["shading"] = block;
+        window().setSceneJson(json);
+        QVERIFY(waitIdle());
         QCOMPARE(savedShading().specular, 0.5);
         group->setChecked(false); // the suite's setting: off again, with VTK's terms
         specular->setValue(0.2);
