@@ -13,6 +13,8 @@ add_library(fovea_render STATIC
   ClassificationTable.h ClassificationTable.cpp
   MinMaxBlocks.h MinMaxBlocks.cpp
   EmptySpaceMap.h EmptySpaceMap.cpp
+  Preintegration.h Preintegration.cpp
+  PreparedTransferFunction.h PreparedTransferFunction.cpp
   ParallelRows.h ParallelRows.cpp
   RayMarch.h RayMarch.cpp RayMarchAvx2.cpp
   CpuRayCaster.h CpuRayCaster.cpp

@@ -63,8 +63,16 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     c.table = pairs.data();
     c.tableLast = int(stepTable.size()) - 1;
     c.storedMin = float(tf.table.storedMin());
-    c.distance = settings.emptySpaceSkipping ? tf.emptySpace.distances() : nullptr;
-    const Dims bd = tf.emptySpace.blockDims();
+    std::shared_ptr<const PreintegrationTable> segments;
+    if (settings.classification == Classification::Preintegrated) {
+        segments = tf.preintegrated(dt / settings.opacityUnitDistance);
+        c.segments = segments->pairs().data();
+        c.segmentPoints = segments->gridPoints();
+        c.segmentInverseBin = 1.0f / float(segments->binWidth());
+    }
+    const EmptySpaceMap& emptySpace = segments ? tf.preintegratedSpace() : tf.emptySpace;
+    c.distance = settings.emptySpaceSkipping ? emptySpace.distances() : nullptr;
+    const Dims bd = emptySpace.blockDims();
     c.blockDims[0] = bd.x;
     c.blockDims[1] = bd.y;
     c.blockDims[2] = bd.z;

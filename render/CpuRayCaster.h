@@ -3,6 +3,7 @@
 #include "Camera.h"
 #include "ClassificationTable.h"
 #include "EmptySpaceMap.h"
+#include "PreparedTransferFunction.h"
 #include "MinMaxBlocks.h"
 #include "Shading.h"
 #include "TransferFunction.h"
@@ -20,18 +21,6 @@ struct PixelRect {
     friend bool operator==(PixelRect, PixelRect) = default;
 };
 
-// The per-TF state both passes need: the classification table and the
-// empty-space map derived from it.
-struct PreparedTransferFunction {
-    PreparedTransferFunction(const TransferFunction& tf, const Volume& volume,
-                             const MinMaxBlocks& blocks)
-        : table(tf, volume.valueMap, blocks.storedMin(), blocks.storedMax()),
-          emptySpace(blocks, table) {}
-
-    ClassificationTable table;
-    EmptySpaceMap emptySpace;
-};
-
 struct RayCastSettings {
     double sampleDistance = 1.0; // mm, before the step factor
     double opacityUnitDistance = 1.0;
@@ -40,6 +29,7 @@ struct RayCastSettings {
     double earlyTerminationEpsilon = 0.005;
     Rgb background;
     Shading shading; // of the TF this call classifies with (the lens may have its own)
+    Classification classification = Classification::Post;
     bool emptySpaceSkipping = true;
     bool allowPacketKernel = true; // the AVX2 8-ray kernel where the CPU has it
     int threads = 0;             // 0: one per core

@@ -24,7 +24,9 @@ class EmptySpaceMap {
     }
 
     EmptySpaceMap() = default;
-    EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table);
+    // `widen`: a block counts as visible when the TF is visible within this
+    // many stored units of its values (pre-integrated tables read that far).
+    EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table, int widen = 0);
 
     Dims blockDims() const { return m_blockDims; }
     uint8_t distanceAt(int64_t block, int octant) const { return m_distance[size_t(octant * m_blockCount + block)]; }

@@ -317,7 +317,100 @@ SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const floa
     return shade;
 }
 
+float segmentLength(const IndexRay& ray, int64_t k) {
+    if (k == ray.kBegin && ray.enterLength > 0.0f)
+        return 2.0f * ray.enterLength;
+    if (k > ray.kEnd)
+        return 2.0f * ray.exitLength;
+    return 1.0f;
+}
+
+ClassifiedSample segmentAt(const MarchContext& c, float front, float back) {
+    const float uf = std::max(front - c.storedMin, 0.0f) * c.segmentInverseBin;
+    const float ub = std::max(back - c.storedMin, 0.0f) * c.segmentInverseBin;
+    const int last = c.segmentPoints - 2;
+    const int i = std::min(int(uf), last), j = std::min(int(ub), last);
+    const float wf = uf - float(i), wb = ub - float(j);
+    const PreintegratedPair& p0 = c.segments[int64_t(i) * (last + 1) + j];
+    const PreintegratedPair& p1 = c.segments[int64_t(i + 1) * (last + 1) + j];
+    auto bilinear = [&](float x00, float x01, float x10, float x11) {
+        const float x0 = x00 + wb * (x01 - x00), x1 = x10 + wb * (x11 - x10);
+        return x0 + wf * (x1 - x0);
+    };
+    return {bilinear(p0.a0, p0.a1, p1.a0, p1.a1), bilinear(p0.r0, p0.r1, p1.r0, p1.r1),
+            bilinear(p0.g0, p0.g1, p1.g0, p1.g1), bilinear(p0.b0, p0.b1, p1.b0, p1.b1)};
+}
+
+namespace {
+
+// Composites the segment front -> back of `length` steps ending at sample
+// point `s`; true when the ray has become opaque.
+bool compositeSegment(const MarchContext& c, const SamplePoint& s, float front, float back, float length, Rgba& acc) {
+    ClassifiedSample e = segmentAt(c, front, back);
+    if (length != 1.0f) {
+        const float a = segmentOpacity(e.opacity, length);
+        const float scale = e.opacity > 0.0f ? a / e.opacity : 0.0f;
+        e = {a, e.r * scale, e.g * scale, e.b * scale};
+    }
+    if (!(e.opacity > 0.0f))
+        return false;
+    if (c.shading) {
+        const SampleShade shade = shadeSample(c, s.cell, s.f);
+        e.r = std::min(e.r * shade.diffuseFactor + shade.specular * e.opacity, e.opacity) * shade.opacityFactor;
+        e.g = std::min(e.g * shade.diffuseFactor + shade.specular * e.opacity, e.opacity) * shade.opacityFactor;
+        e.b = std::min(e.b * shade.diffuseFactor + shade.specular * e.opacity, e.opacity) * shade.opacityFactor;
+        e.opacity *= shade.opacityFactor;
+        if (!(e.opacity > 0.0f))
+            return false;
+    }
+    const float rest = 1.0f - acc.a;
+    acc.r += rest * e.r;
+    acc.g += rest * e.g;
+    acc.b += rest * e.b;
+    acc.a += rest * e.opacity;
+    return acc.a >= c.opaque;
+}
+
+Rgba marchSegments(const MarchContext& c, const IndexRay& ray, MarchCounters& counters) {
+    Rgba acc;
+    const int octant = EmptySpaceMap::octantOf(ray.d[0], ray.d[1], ray.d[2]);
+    const int64_t first = firstSample(ray), last = lastSample(ray);
+    float previous = 0.0f;
+    bool known = false; // previous holds the value of sample k - 1
+    for (int64_t k = first; k <= last;) {
+        const SamplePoint s = samplePoint(c, ray, sampleT(ray, k, c.dt));
+        if (!known && k > first) {
+            const SamplePoint p = samplePoint(c, ray, sampleT(ray, k - 1, c.dt));
+            previous = trilinear(c, p.cell, p.f);
+        }
+        const float value = trilinear(c, s.cell, s.f);
+        ++counters.samples;
+        if (k > first || first == last) {
+            const float front = k > first ? previous : value;
+            if (compositeSegment(c, s, front, value, first == last ? 1.0f : segmentLength(ray, k), acc))
+                break;
+        }
+        previous = value;
+        known = true;
+        int64_t next = k + 1;
+        if (c.distance) {
+            const int dist = c.distance[octant * c.blockCount + blockOf(c, s.cell)];
+            if (dist > 0) {
+                ++counters.skips;
+                next = skipEmptyBox(c, ray, s.cell, dist, k);
+                known = next == k + 1;
+            }
+        }
+        k = next;
+    }
+    return acc;
+}
+
+} // namespace
+
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters) {
+    if (c.segments)
+        return marchSegments(c, ray, counters);
     Rgba acc;
     const int octant = EmptySpaceMap::octantOf(ray.d[0], ray.d[1], ray.d[2]);
     const int64_t last = lastSample(ray);

@@ -7,6 +7,7 @@
 // or thread computed it.
 
 #include "ClassificationTable.h"
+#include "Preintegration.h"
 #include "Shading.h"
 #include "Volume.h"
 
@@ -117,6 +118,11 @@ struct MarchContext {
     float dt;
     float opaque; // 1 - epsilon
     const MarchShading* shading; // null: unshaded
+    // Pre-integrated classification (null: post-classified samples): the
+    // segment table, its grid points per axis and 1 / its bin width.
+    const PreintegratedPair* segments;
+    int segmentPoints;
+    float segmentInverseBin;
 };
 
 // The volume's part of a MarchContext: voxels, sizes, strides, bounds.
@@ -136,6 +142,18 @@ int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t c
                      int64_t k);
 
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters);
+
+// Pre-integrated marching (c.segments set): the segment from sample k - 1
+// to sample k is composited at k, from the table at (value k - 1, value k),
+// shaded with sample k's gradient. Its length in steps: 1, or the gap to a
+// face for the segments from and to the face samples (opacity 1 - (1 - a)^L,
+// colour scaled with it). A ray of one sample composites (v, v) for one
+// step. Empty-space skipping skips only the segments between samples inside
+// one clear box; a sample reached by a jump looks up the value one sample
+// back, so the segment into it is composited as without skipping.
+float segmentLength(const IndexRay& ray, int64_t k);
+// The table's (opacity, premultiplied colour) of the segment front -> back.
+ClassifiedSample segmentAt(const MarchContext& c, float front, float back);
 
 // What shading does to the sample at `cell` + `f`: colour = min(tf_colour *
 // diffuseFactor + specular, 1), opacity *= opacityFactor. The gradient is

@@ -221,15 +221,14 @@ __m256i inside(__m256i v, int64_t n) {
                             _mm256_cmpgt_epi32(_mm256_set1_epi32(int32_t(n - 2)), v));
 }
 
-// Shades the visible lanes' colours, eight at once: lanes inside the volume
-// with the interior gradient, lanes next to a face with the face gradient
-// (shadeSample's choice, lane by lane); then the same min(colour * diffuse
-// + specular, 1) and opacity factor as the scalar kernel.
-void shadeLanes(const MarchContext& c, __m256 visible, const CellRows& cell, __m256i cx, __m256i cy, __m256i cz,
-                __m256 fx, __m256 fy, __m256 fz, __m256& red, __m256& green, __m256& blue, __m256& alpha) {
+// shadeSample's terms for the visible lanes, eight at once: lanes inside
+// the volume with the interior gradient, lanes next to a face with the face
+// gradient (shadeSample's choice, lane by lane). False when no lane is visible.
+bool shadeVisible(const MarchContext& c, __m256 visible, const CellRows& cell, __m256i cx, __m256i cy, __m256i cz,
+                  __m256 fx, __m256 fy, __m256 fz, PackedShade& shade) {
     const __m256i shaded = _mm256_castps_si256(visible);
     if (_mm256_testz_si256(shaded, shaded))
-        return;
+        return false;
     const __m256i interior = _mm256_and_si256(
         _mm256_and_si256(_mm256_and_si256(inside(cx, c.n[0]), inside(cy, c.n[1])), inside(cz, c.n[2])), shaded);
     const __m256i face = _mm256_andnot_si256(interior, shaded);
@@ -242,7 +241,17 @@ void shadeLanes(const MarchContext& c, __m256 visible, const CellRows& cell, __m
         for (int a = 0; a < 3; ++a)
             g[a] = _mm256_blendv_ps(g[a], atFace[a], _mm256_castsi256_ps(face));
     }
-    const PackedShade shade = shadeTerms(c, g);
+    shade = shadeTerms(c, g);
+    return true;
+}
+
+// Shades the visible lanes' colours, then the same min(colour * diffuse +
+// specular, 1) and opacity factor as the scalar kernel.
+void shadeLanes(const MarchContext& c, __m256 visible, const CellRows& cell, __m256i cx, __m256i cy, __m256i cz,
+                __m256 fx, __m256 fy, __m256 fz, __m256& red, __m256& green, __m256& blue, __m256& alpha) {
+    PackedShade shade;
+    if (!shadeVisible(c, visible, cell, cx, cy, cz, fx, fy, fz, shade))
+        return;
     const __m256 one = _mm256_set1_ps(1.0f), d = shade.diffuse, sp = shade.specular;
     alpha = _mm256_blendv_ps(alpha, _mm256_mul_ps(alpha, shade.opacity), visible);
     red = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(red, d), sp), one);
@@ -357,154 +366,231 @@ void indexRays8(const IndexTransform& transform, const ViewRays& rays, double x0
     indexRays4(transform, rays, _mm256_add_pd(_mm256_add_pd(base, _mm256_setr_pd(4, 5, 6, 7)), sub), y, dt, out + 4);
 }
 
-void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
-    alignas(32) float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];
-    alignas(32) int32_t kBegin[8], kEnd[8], kFirst[8], kLast[8];
-    alignas(32) float enterT[8], exitT[8];
-    for (int l = 0; l < 8; ++l) {
-        ox[l] = rays[l].o[0];
-        oy[l] = rays[l].o[1];
-        oz[l] = rays[l].o[2];
-        dx[l] = rays[l].d[0];
-        dy[l] = rays[l].d[1];
-        dz[l] = rays[l].d[2];
-        const bool empty = rays[l].kBegin > rays[l].kEnd;
-        kBegin[l] = empty ? 1 : int32_t(rays[l].kBegin); // the caller keeps k inside +-2^30
-        kEnd[l] = empty ? 0 : int32_t(rays[l].kEnd);
-        kFirst[l] = empty ? 1 : int32_t(firstSample(rays[l]));
-        kLast[l] = empty ? 0 : int32_t(lastSample(rays[l]));
-        enterT[l] = rays[l].enterT;
-        exitT[l] = rays[l].exitT;
+namespace {
+
+// What both packet marchers share: the eight rays in registers, where each
+// lane's sample k lies, its cell and voxel pairs, the trilinear value, the
+// prefetch, and the jump out of a clear box.
+struct Packet {
+    const MarchContext& c;
+    const IndexRay* rays;
+    __m256 ox, oy, oz, dx, dy, dz, invX, invY, invZ, enterT, exitT;
+    __m256i kBegin, kEnd, kFirst, kLast, octantBase;
+    __m256 dt, perStep, upX, upY, upZ;
+    __m256i cellMaxX, cellMaxY, cellMaxZ, nx, ny;
+    const int* voxels;
+    int sy, sz;
+
+    Packet(const MarchContext& context, const IndexRay r[8]) : c(context), rays(r) {
+        alignas(32) float o[3][8], d[3][8], enter[8], exit[8];
+        alignas(32) int32_t begin[8], end[8], first[8], last[8];
+        for (int l = 0; l < 8; ++l) {
+            for (int a = 0; a < 3; ++a) {
+                o[a][l] = r[l].o[a];
+                d[a][l] = r[l].d[a];
+            }
+            const bool empty = r[l].kBegin > r[l].kEnd;
+            begin[l] = empty ? 1 : int32_t(r[l].kBegin); // the caller keeps k inside +-2^30
+            end[l] = empty ? 0 : int32_t(r[l].kEnd);
+            first[l] = empty ? 1 : int32_t(firstSample(r[l]));
+            last[l] = empty ? 0 : int32_t(lastSample(r[l]));
+            enter[l] = r[l].enterT;
+            exit[l] = r[l].exitT;
+        }
+        ox = _mm256_load_ps(o[0]);
+        oy = _mm256_load_ps(o[1]);
+        oz = _mm256_load_ps(o[2]);
+        dx = _mm256_load_ps(d[0]);
+        dy = _mm256_load_ps(d[1]);
+        dz = _mm256_load_ps(d[2]);
+        kBegin = _mm256_load_si256(reinterpret_cast<const __m256i*>(begin));
+        kEnd = _mm256_load_si256(reinterpret_cast<const __m256i*>(end));
+        kFirst = _mm256_load_si256(reinterpret_cast<const __m256i*>(first));
+        kLast = _mm256_load_si256(reinterpret_cast<const __m256i*>(last));
+        enterT = _mm256_load_ps(enter);
+        exitT = _mm256_load_ps(exit);
+        const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+        const __m256i oneI = _mm256_set1_epi32(1);
+        // Each lane's direction octant (bit 0: +x, 1: +y, 2: +z), as EmptySpaceMap::octantOf.
+        const __m256i octant = _mm256_or_si256(
+            _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(dx, zero, _CMP_GT_OQ)), oneI),
+                            _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(dy, zero, _CMP_GT_OQ)), _mm256_set1_epi32(2))),
+            _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(dz, zero, _CMP_GT_OQ)), _mm256_set1_epi32(4)));
+        octantBase = _mm256_mullo_epi32(octant, _mm256_set1_epi32(int32_t(c.blockCount)));
+        invX = _mm256_div_ps(one, dx);
+        invY = _mm256_div_ps(one, dy);
+        invZ = _mm256_div_ps(one, dz);
+        dt = _mm256_set1_ps(c.dt);
+        perStep = _mm256_set1_ps(1.0f / c.dt);
+        upX = _mm256_set1_ps(c.upper[0]);
+        upY = _mm256_set1_ps(c.upper[1]);
+        upZ = _mm256_set1_ps(c.upper[2]);
+        cellMaxX = _mm256_set1_epi32(int32_t(c.cellMax[0]));
+        cellMaxY = _mm256_set1_epi32(int32_t(c.cellMax[1]));
+        cellMaxZ = _mm256_set1_epi32(int32_t(c.cellMax[2]));
+        nx = _mm256_set1_epi32(int32_t(c.n[0]));
+        ny = _mm256_set1_epi32(int32_t(c.n[1]));
+        voxels = reinterpret_cast<const int*>(c.voxels);
+        sy = int(c.stride[1]);
+        sz = int(c.stride[2]);
     }
-    const __m256 vox = _mm256_load_ps(ox), voy = _mm256_load_ps(oy), voz = _mm256_load_ps(oz);
-    const __m256 vdx = _mm256_load_ps(dx), vdy = _mm256_load_ps(dy), vdz = _mm256_load_ps(dz);
-    const __m256i vkEnd = _mm256_load_si256(reinterpret_cast<const __m256i*>(kEnd));
-    const __m256i vkBegin = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBegin));
-    const __m256i vkLast = _mm256_load_si256(reinterpret_cast<const __m256i*>(kLast));
-    const __m256 vEnterT = _mm256_load_ps(enterT), vExitT = _mm256_load_ps(exitT);
-    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
-    const __m256i oneI = _mm256_set1_epi32(1);
-    // Each lane's direction octant (bit 0: +x, 1: +y, 2: +z), as EmptySpaceMap::octantOf.
-    const __m256i octant = _mm256_or_si256(
-        _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdx, zero, _CMP_GT_OQ)), oneI),
-                        _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdy, zero, _CMP_GT_OQ)), _mm256_set1_epi32(2))),
-        _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(vdz, zero, _CMP_GT_OQ)), _mm256_set1_epi32(4)));
-    const __m256i octantBase = _mm256_mullo_epi32(octant, _mm256_set1_epi32(int32_t(c.blockCount)));
-    const __m256 invX = _mm256_div_ps(one, vdx), invY = _mm256_div_ps(one, vdy), invZ = _mm256_div_ps(one, vdz);
-    const __m256 dt = _mm256_set1_ps(c.dt), perStep = _mm256_set1_ps(1.0f / c.dt), kCap = _mm256_set1_ps(1e9f);
-    const __m256 upX = _mm256_set1_ps(c.upper[0]), upY = _mm256_set1_ps(c.upper[1]), upZ = _mm256_set1_ps(c.upper[2]);
-    const __m256i cellMaxX = _mm256_set1_epi32(int32_t(c.cellMax[0]));
-    const __m256i cellMaxY = _mm256_set1_epi32(int32_t(c.cellMax[1]));
-    const __m256i cellMaxZ = _mm256_set1_epi32(int32_t(c.cellMax[2]));
-    const __m256i nx = _mm256_set1_epi32(int32_t(c.n[0])), ny = _mm256_set1_epi32(int32_t(c.n[1]));
-    const __m256i bdx = _mm256_set1_epi32(int32_t(c.blockDims[0])), bdy = _mm256_set1_epi32(int32_t(c.blockDims[1]));
-    const __m256 storedMin = _mm256_set1_ps(c.storedMin), opaque = _mm256_set1_ps(c.opaque);
-    const __m256i tableLastM1 = _mm256_set1_epi32(c.tableLast - 1);
-    const int* voxels = reinterpret_cast<const int*>(c.voxels);
-    const int sy = int(c.stride[1]), sz = int(c.stride[2]);
+
     // Where each lane's sample at ray parameter t lies, clamped into the
     // volume, its cell, and the index of the cell's first voxel.
-    auto position = [&](__m256 t, __m256 o, __m256 d, __m256 up) {
-        return _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(o, _mm256_mul_ps(t, d)), zero), up);
-    };
-    auto cellOf = [&](__m256 p, __m256i cellMax) { return _mm256_min_epi32(_mm256_cvttps_epi32(p), cellMax); };
-    auto voxelIndex = [&](__m256i cx, __m256i cy, __m256i cz) {
+    static __m256 position(__m256 t, __m256 o, __m256 d, __m256 up) {
+        return _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(o, _mm256_mul_ps(t, d)), _mm256_setzero_ps()), up);
+    }
+    static __m256i cellOf(__m256 p, __m256i cellMax) { return _mm256_min_epi32(_mm256_cvttps_epi32(p), cellMax); }
+    __m256i voxelIndex(__m256i cx, __m256i cy, __m256i cz) const {
         return _mm256_add_epi32(cx, _mm256_mullo_epi32(nx, _mm256_add_epi32(cy, _mm256_mullo_epi32(ny, cz))));
-    };
+    }
+    // sampleT: the face samples sit just before kBegin and after kEnd.
+    __m256 sampleT(__m256i k) const {
+        const __m256i beforeBegin = _mm256_cmpgt_epi32(kBegin, k), afterEnd = _mm256_cmpgt_epi32(k, kEnd);
+        return _mm256_blendv_ps(
+            _mm256_blendv_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(k), dt), enterT, _mm256_castsi256_ps(beforeBegin)),
+            exitT, _mm256_castsi256_ps(afterEnd));
+    }
+
     // About half the marching time went into waiting on the first voxel
     // gather. Fetching the lines of the sample two steps on while this one is
     // worked on made paper and angio 720x380 about 10 % faster side by side;
     // one or four steps bought less, and so did also fetching the y + 1 lines
     // or the distance entries.
-    constexpr int PrefetchSteps = 2;
-    auto prefetchAhead = [&](__m256i kNow, __m256i lanes) {
+    static constexpr int PrefetchSteps = 2;
+    void prefetchAhead(__m256i kNow, __m256i lanes) const {
         const __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(kNow, _mm256_set1_epi32(PrefetchSteps))), dt);
         alignas(32) int32_t index[8];
         _mm256_store_si256(reinterpret_cast<__m256i*>(index),
-                           voxelIndex(cellOf(position(t, vox, vdx, upX), cellMaxX), cellOf(position(t, voy, vdy, upY), cellMaxY),
-                                      cellOf(position(t, voz, vdz, upZ), cellMaxZ)));
+                           voxelIndex(cellOf(position(t, ox, dx, upX), cellMaxX), cellOf(position(t, oy, dy, upY), cellMaxY),
+                                      cellOf(position(t, oz, dz, upZ), cellMaxZ)));
         const int mask = _mm256_movemask_ps(_mm256_castsi256_ps(lanes));
         for (int l = 0; l < 8; ++l)
             if (mask & (1 << l)) {
                 _mm_prefetch(reinterpret_cast<const char*>(c.voxels + index[l]), _MM_HINT_T0);
                 _mm_prefetch(reinterpret_cast<const char*>(c.voxels + index[l] + sz), _MM_HINT_T0);
             }
-    };
+    }
 
+    // One sample per lane of `lanes`: where it lies and its voxel pairs.
+    struct Sample {
+        __m256 px, py, pz, fx, fy, fz;
+        __m256i cx, cy, cz;
+        CellRows rows;
+    };
+    Sample locate(__m256 t) const {
+        Sample p;
+        p.px = position(t, ox, dx, upX);
+        p.py = position(t, oy, dy, upY);
+        p.pz = position(t, oz, dz, upZ);
+        p.cx = cellOf(p.px, cellMaxX);
+        p.cy = cellOf(p.py, cellMaxY);
+        p.cz = cellOf(p.pz, cellMaxZ);
+        return p;
+    }
+    // Each 32-bit gather brings a voxel and its +x neighbour; other lanes
+    // read nothing. Returns the trilinear value.
+    __m256 value(Sample& p, __m256i lanes) const {
+        p.rows.base = voxelIndex(p.cx, p.cy, p.cz);
+        auto gather = [&](int offset) {
+            return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
+                                               _mm256_add_epi32(p.rows.base, _mm256_set1_epi32(offset)), lanes, 2);
+        };
+        p.rows.rows[0] = gather(0);
+        p.rows.rows[1] = gather(sy);
+        p.rows.rows[2] = gather(sz);
+        p.rows.rows[3] = gather(sy + sz);
+        p.fx = _mm256_sub_ps(p.px, _mm256_cvtepi32_ps(p.cx));
+        p.fy = _mm256_sub_ps(p.py, _mm256_cvtepi32_ps(p.cy));
+        p.fz = _mm256_sub_ps(p.pz, _mm256_cvtepi32_ps(p.cz));
+        auto lerpX = [&](__m256i g) {
+            const __m256i lo = low16(g), hi = high16(g);
+            return _mm256_add_ps(_mm256_cvtepi32_ps(lo), _mm256_mul_ps(p.fx, _mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo))));
+        };
+        const __m256 c00 = lerpX(p.rows.rows[0]), c10 = lerpX(p.rows.rows[1]);
+        const __m256 c01 = lerpX(p.rows.rows[2]), c11 = lerpX(p.rows.rows[3]);
+        const __m256 c0 = _mm256_add_ps(c00, _mm256_mul_ps(p.fy, _mm256_sub_ps(c10, c00)));
+        const __m256 c1 = _mm256_add_ps(c01, _mm256_mul_ps(p.fy, _mm256_sub_ps(c11, c01)));
+        return _mm256_add_ps(c0, _mm256_mul_ps(p.fz, _mm256_sub_ps(c1, c0)));
+    }
+
+    // For `live` lanes in a clear block: the next sample index past their
+    // clear cube (in `next`, others keep theirs); returns the clear lanes.
+    __m256i clearJump(const Sample& p, __m256i live, __m256i& next, MarchCounters& counters) const {
+        const __m256i bdx = _mm256_set1_epi32(int32_t(c.blockDims[0])), bdy = _mm256_set1_epi32(int32_t(c.blockDims[1]));
+        const __m256i block = _mm256_add_epi32(
+            _mm256_srai_epi32(p.cx, MinMaxBlocks::BlockShift),
+            _mm256_mullo_epi32(bdx, _mm256_add_epi32(_mm256_srai_epi32(p.cy, MinMaxBlocks::BlockShift),
+                                                     _mm256_mullo_epi32(bdy, _mm256_srai_epi32(p.cz, MinMaxBlocks::BlockShift)))));
+        // The distance map is padded, so 4-byte reads of the last entry stay inside.
+        const __m256i dist = _mm256_and_si256(
+            _mm256_i32gather_epi32(reinterpret_cast<const int*>(c.distance), _mm256_add_epi32(octantBase, block), 1),
+            _mm256_set1_epi32(0xff));
+        const __m256i clear = _mm256_and_si256(_mm256_cmpgt_epi32(dist, _mm256_setzero_si256()), live);
+        if (_mm256_testz_si256(clear, clear))
+            return clear;
+        // Clear lanes jump to where they leave their clear cube. Any
+        // conservative jump gives the same pixels (skipped samples are
+        // clear), so this need not match skipEmptyBox bit for bit.
+        const __m256 tExit = _mm256_min_ps(
+            _mm256_min_ps(emptyBoxExit(p.cx, dist, ox, dx, invX), emptyBoxExit(p.cy, dist, oy, dy, invY)),
+            emptyBoxExit(p.cz, dist, oz, dz, invZ));
+        const __m256 kExit = _mm256_min_ps(_mm256_floor_ps(_mm256_mul_ps(tExit, perStep)), _mm256_set1_ps(1e9f));
+        const __m256i oneI = _mm256_set1_epi32(1);
+        __m256i jump = _mm256_add_epi32(_mm256_cvttps_epi32(kExit), oneI);
+        // No further than the exit face sample, which a lane on it passes.
+        jump = _mm256_max_epi32(_mm256_min_epi32(jump, _mm256_add_epi32(kEnd, oneI)), next);
+        next = _mm256_blendv_epi8(next, jump, clear);
+        counters.skips += __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(clear))));
+        return clear;
+    }
+
+    // Lanes that still march: not stopped early and not past their last sample.
+    __m256i liveLanes(__m256i k, __m256i done) const {
+        return _mm256_andnot_si256(_mm256_or_si256(done, _mm256_cmpgt_epi32(k, kLast)), _mm256_set1_epi32(-1));
+    }
+};
+
+int laneCount(__m256i lanes) { return __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(lanes)))); }
+
+void store(const __m256 acc[4], Rgba out[8]) {
+    alignas(32) float v[4][8];
+    for (int ch = 0; ch < 4; ++ch)
+        _mm256_store_ps(v[ch], acc[ch]);
+    for (int l = 0; l < 8; ++l)
+        out[l] = {v[0][l], v[1][l], v[2][l], v[3][l]};
+}
+
+// Post-classified samples (marchScalar's composite).
+void marchSamples8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
+    const Packet p(c, rays);
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    const __m256i oneI = _mm256_set1_epi32(1);
+    const __m256 storedMin = _mm256_set1_ps(c.storedMin), opaque = _mm256_set1_ps(c.opaque);
+    const __m256i tableLastM1 = _mm256_set1_epi32(c.tableLast - 1);
     // Every lane walks its own samples: a lane in a clear block jumps on while
     // the others sample, so a packet takes as many steps as its longest ray
     // needs, not as many as all its rays together.
-    __m256i k = _mm256_load_si256(reinterpret_cast<const __m256i*>(kFirst));
-    __m256 accR = zero, accG = zero, accB = zero, accA = zero;
+    __m256i k = p.kFirst;
+    __m256 acc[4] = {zero, zero, zero, zero};
     __m256i done = _mm256_setzero_si256(); // lanes stopped by early termination
     for (;;) {
-        const __m256i live = _mm256_andnot_si256(_mm256_or_si256(done, _mm256_cmpgt_epi32(k, vkLast)),
-                                                 _mm256_set1_epi32(-1));
+        const __m256i live = p.liveLanes(k, done);
         if (_mm256_testz_si256(live, live))
             break;
-        // sampleT: the face samples sit just before kBegin and after kEnd.
-        const __m256i beforeBegin = _mm256_cmpgt_epi32(vkBegin, k), afterEnd = _mm256_cmpgt_epi32(k, vkEnd);
-        const __m256 t = _mm256_blendv_ps(
-            _mm256_blendv_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(k), dt), vEnterT, _mm256_castsi256_ps(beforeBegin)),
-            vExitT, _mm256_castsi256_ps(afterEnd));
-        const __m256 px = position(t, vox, vdx, upX), py = position(t, voy, vdy, upY), pz = position(t, voz, vdz, upZ);
-        const __m256i cx = cellOf(px, cellMaxX), cy = cellOf(py, cellMaxY), cz = cellOf(pz, cellMaxZ);
-
+        Packet::Sample at = p.locate(p.sampleT(k));
         const __m256i kNow = k;
         // Lanes that take a sample: the live ones outside clear blocks (a
         // sample in a clear block has opacity 0; leaving it out changes nothing).
         __m256i sampled = live, next = _mm256_add_epi32(k, oneI);
-        if (c.distance) {
-            const __m256i block = _mm256_add_epi32(
-                _mm256_srai_epi32(cx, MinMaxBlocks::BlockShift),
-                _mm256_mullo_epi32(bdx, _mm256_add_epi32(_mm256_srai_epi32(cy, MinMaxBlocks::BlockShift),
-                                                         _mm256_mullo_epi32(bdy, _mm256_srai_epi32(cz, MinMaxBlocks::BlockShift)))));
-            // The distance map is padded, so 4-byte reads of the last entry stay inside.
-            const __m256i dist = _mm256_and_si256(
-                _mm256_i32gather_epi32(reinterpret_cast<const int*>(c.distance), _mm256_add_epi32(octantBase, block), 1),
-                _mm256_set1_epi32(0xff));
-            const __m256i clear = _mm256_and_si256(_mm256_cmpgt_epi32(dist, _mm256_setzero_si256()), live);
-            if (!_mm256_testz_si256(clear, clear)) {
-                // Clear lanes jump to where they leave their clear cube. Any
-                // conservative jump gives the same pixels (skipped samples are
-                // clear), so this need not match skipEmptyBox bit for bit.
-                const __m256 tExit = _mm256_min_ps(
-                    _mm256_min_ps(emptyBoxExit(cx, dist, vox, vdx, invX), emptyBoxExit(cy, dist, voy, vdy, invY)),
-                    emptyBoxExit(cz, dist, voz, vdz, invZ));
-                const __m256 kExit = _mm256_min_ps(_mm256_floor_ps(_mm256_mul_ps(tExit, perStep)), kCap);
-                __m256i jump = _mm256_add_epi32(_mm256_cvttps_epi32(kExit), oneI);
-                // No further than the exit face sample, which a lane on it passes.
-                jump = _mm256_max_epi32(_mm256_min_epi32(jump, _mm256_add_epi32(vkEnd, oneI)), next);
-                next = _mm256_blendv_epi8(next, jump, clear);
-                sampled = _mm256_andnot_si256(clear, live);
-                counters.skips += __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(clear))));
-            }
-        }
+        if (c.distance)
+            sampled = _mm256_andnot_si256(p.clearJump(at, live, next, counters), live);
         k = next;
         if (_mm256_testz_si256(sampled, sampled))
             continue;
-
-        const __m256i base = voxelIndex(cx, cy, cz);
-        prefetchAhead(kNow, sampled);
-        // Each 32-bit gather brings a voxel and its +x neighbour; other lanes read nothing.
-        auto gather = [&](int offset) {
-            return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
-                                               _mm256_add_epi32(base, _mm256_set1_epi32(offset)), sampled, 2);
-        };
-        const __m256i g00 = gather(0), g10 = gather(sy), g01 = gather(sz), g11 = gather(sy + sz);
-        const __m256 fx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(cx));
-        const __m256 fy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(cy));
-        const __m256 fz = _mm256_sub_ps(pz, _mm256_cvtepi32_ps(cz));
-        auto lerpX = [&](__m256i g) {
-            const __m256i lo = _mm256_srai_epi32(_mm256_slli_epi32(g, 16), 16);
-            const __m256i hi = _mm256_srai_epi32(g, 16);
-            return _mm256_add_ps(_mm256_cvtepi32_ps(lo), _mm256_mul_ps(fx, _mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo))));
-        };
-        const __m256 c00 = lerpX(g00), c10 = lerpX(g10), c01 = lerpX(g01), c11 = lerpX(g11);
-        const __m256 c0 = _mm256_add_ps(c00, _mm256_mul_ps(fy, _mm256_sub_ps(c10, c00)));
-        const __m256 c1 = _mm256_add_ps(c01, _mm256_mul_ps(fy, _mm256_sub_ps(c11, c01)));
-        const __m256 value = _mm256_add_ps(c0, _mm256_mul_ps(fz, _mm256_sub_ps(c1, c0)));
-        counters.samples += __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(sampled))));
+        p.prefetchAhead(kNow, sampled);
+        const __m256 value = p.value(at, sampled);
+        counters.samples += laneCount(sampled);
 
         const __m256 u = _mm256_max_ps(_mm256_sub_ps(value, storedMin), zero);
         const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), tableLastM1);
@@ -520,7 +606,7 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         __m256 alpha = _mm256_add_ps(t0, _mm256_mul_ps(w, _mm256_sub_ps(t1, t0)));
         // Face samples and the first and last t_k: the few lanes there take
         // sampleOpacity's scalar path.
-        const __m256i inner = _mm256_and_si256(_mm256_cmpgt_epi32(kNow, vkBegin), _mm256_cmpgt_epi32(vkEnd, kNow));
+        const __m256i inner = _mm256_and_si256(_mm256_cmpgt_epi32(kNow, p.kBegin), _mm256_cmpgt_epi32(p.kEnd, kNow));
         const __m256i atFace = _mm256_andnot_si256(inner, sampled);
         if (const int faceLanes = _mm256_movemask_ps(_mm256_castsi256_ps(atFace))) {
             alignas(32) float a[8];
@@ -536,24 +622,137 @@ void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], Ma
         auto channel = [&](__m256 v0, __m256 v1) { return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0))); };
         __m256 red = channel(t2, t3), green = channel(t4, t5), blue = channel(t6, t7);
         if (c.shading) {
-            shadeLanes(c, visible, CellRows{base, {g00, g10, g01, g11}}, cx, cy, cz, fx, fy, fz, red, green, blue, alpha);
+            shadeLanes(c, visible, at.rows, at.cx, at.cy, at.cz, at.fx, at.fy, at.fz, red, green, blue, alpha);
             visible = _mm256_and_ps(visible, _mm256_cmp_ps(alpha, zero, _CMP_GT_OQ)); // gradient opacity may clear it
         }
-        const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, accA), alpha);
-        accR = _mm256_blendv_ps(accR, _mm256_add_ps(accR, _mm256_mul_ps(weight, red)), visible);
-        accG = _mm256_blendv_ps(accG, _mm256_add_ps(accG, _mm256_mul_ps(weight, green)), visible);
-        accB = _mm256_blendv_ps(accB, _mm256_add_ps(accB, _mm256_mul_ps(weight, blue)), visible);
-        accA = _mm256_blendv_ps(accA, _mm256_add_ps(accA, weight), visible);
-        const __m256 stop = _mm256_and_ps(_mm256_cmp_ps(accA, opaque, _CMP_GE_OQ), visible);
+        const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, acc[3]), alpha);
+        acc[0] = _mm256_blendv_ps(acc[0], _mm256_add_ps(acc[0], _mm256_mul_ps(weight, red)), visible);
+        acc[1] = _mm256_blendv_ps(acc[1], _mm256_add_ps(acc[1], _mm256_mul_ps(weight, green)), visible);
+        acc[2] = _mm256_blendv_ps(acc[2], _mm256_add_ps(acc[2], _mm256_mul_ps(weight, blue)), visible);
+        acc[3] = _mm256_blendv_ps(acc[3], _mm256_add_ps(acc[3], weight), visible);
+        const __m256 stop = _mm256_and_ps(_mm256_cmp_ps(acc[3], opaque, _CMP_GE_OQ), visible);
         done = _mm256_or_si256(done, _mm256_castps_si256(stop));
     }
-    alignas(32) float r[8], g[8], b[8], a[8];
-    _mm256_store_ps(r, accR);
-    _mm256_store_ps(g, accG);
-    _mm256_store_ps(b, accB);
-    _mm256_store_ps(a, accA);
-    for (int l = 0; l < 8; ++l)
-        out[l] = {r[l], g[l], b[l], a[l]};
+    store(acc, out);
+}
+
+// The segment table's bilinear read for (front, back) of every lane, as
+// segmentAt: out = opacity, red, green, blue (premultiplied).
+void segmentsAt(const MarchContext& c, __m256 front, __m256 back, __m256 out[4]) {
+    const __m256 zero = _mm256_setzero_ps(), lowest = _mm256_set1_ps(c.storedMin);
+    const __m256 inverseBin = _mm256_set1_ps(c.segmentInverseBin);
+    const __m256i last = _mm256_set1_epi32(c.segmentPoints - 2);
+    const __m256 uf = _mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(front, lowest), zero), inverseBin);
+    const __m256 ub = _mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(back, lowest), zero), inverseBin);
+    const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(uf), last), j = _mm256_min_epi32(_mm256_cvttps_epi32(ub), last);
+    const __m256 wf = _mm256_sub_ps(uf, _mm256_cvtepi32_ps(i)), wb = _mm256_sub_ps(ub, _mm256_cvtepi32_ps(j));
+    alignas(32) int32_t rows[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(rows),
+                       _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(c.segmentPoints - 1)), j));
+    const int64_t rowStride = c.segmentPoints - 1;
+    __m256 f[8], b[8]; // the rows of grid values i (front) and i + 1, then transposed
+    for (int l = 0; l < 8; ++l) {
+        f[l] = _mm256_load_ps(&c.segments[rows[l]].a0);
+        b[l] = _mm256_load_ps(&c.segments[rows[l] + rowStride].a0);
+    }
+    transpose8(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7]);
+    transpose8(b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]);
+    for (int ch = 0; ch < 4; ++ch) {
+        const __m256 x0 = lerp(f[2 * ch], f[2 * ch + 1], wb), x1 = lerp(b[2 * ch], b[2 * ch + 1], wb);
+        out[ch] = lerp(x0, x1, wf);
+    }
+}
+
+// Pre-integrated segments (marchScalar's marchSegments), lane by lane.
+void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
+    const Packet p(c, rays);
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    const __m256i oneI = _mm256_set1_epi32(1);
+    const __m256 opaque = _mm256_set1_ps(c.opaque);
+    // A ray of one sample composites (v, v) for one step.
+    const __m256i single = _mm256_cmpeq_epi32(p.kFirst, p.kLast);
+    __m256i k = p.kFirst;
+    __m256 acc[4] = {zero, zero, zero, zero}, previous = zero;
+    __m256i done = _mm256_setzero_si256(), known = _mm256_setzero_si256(); // previous holds sample k - 1
+    for (;;) {
+        const __m256i live = p.liveLanes(k, done);
+        if (_mm256_testz_si256(live, live))
+            break;
+        const __m256i pastFirst = _mm256_cmpgt_epi32(k, p.kFirst);
+        const __m256i back = _mm256_andnot_si256(known, _mm256_and_si256(live, pastFirst));
+        if (!_mm256_testz_si256(back, back)) { // reached by a jump: the value one sample back
+            Packet::Sample before = p.locate(p.sampleT(_mm256_sub_epi32(k, oneI)));
+            previous = _mm256_blendv_ps(previous, p.value(before, back), _mm256_castsi256_ps(back));
+        }
+        Packet::Sample at = p.locate(p.sampleT(k));
+        p.prefetchAhead(k, live);
+        const __m256 value = p.value(at, live);
+        counters.samples += laneCount(live);
+
+        const __m256i segment = _mm256_and_si256(live, _mm256_or_si256(pastFirst, single));
+        __m256 e[4];
+        segmentsAt(c, _mm256_blendv_ps(value, previous, _mm256_castsi256_ps(pastFirst)), value, e);
+        // Segments from and to a face sample: the few lanes there scale by
+        // segmentLength's scalar path.
+        const __m256i inner = _mm256_and_si256(_mm256_cmpgt_epi32(k, p.kBegin), _mm256_cmpgt_epi32(_mm256_add_epi32(p.kEnd, oneI), k));
+        const __m256i atFace = _mm256_andnot_si256(_mm256_or_si256(inner, single), segment);
+        if (const int faceLanes = _mm256_movemask_ps(_mm256_castsi256_ps(atFace))) {
+            alignas(32) float a[8], scale[8];
+            alignas(32) int32_t ks[8];
+            _mm256_store_ps(a, e[0]);
+            _mm256_store_si256(reinterpret_cast<__m256i*>(ks), k);
+            for (int l = 0; l < 8; ++l) {
+                scale[l] = 1.0f;
+                const float length = (faceLanes & (1 << l)) ? segmentLength(rays[l], ks[l]) : 1.0f;
+                if (length != 1.0f) {
+                    const float opacity = segmentOpacity(a[l], length);
+                    scale[l] = a[l] > 0.0f ? opacity / a[l] : 0.0f;
+                    a[l] = opacity;
+                }
+            }
+            e[0] = _mm256_load_ps(a);
+            const __m256 s = _mm256_load_ps(scale);
+            for (int ch = 1; ch < 4; ++ch)
+                e[ch] = _mm256_mul_ps(e[ch], s);
+        }
+        __m256 visible = _mm256_and_ps(_mm256_cmp_ps(e[0], zero, _CMP_GT_OQ), _mm256_castsi256_ps(segment));
+        PackedShade shade;
+        if (c.shading && shadeVisible(c, visible, at.rows, at.cx, at.cy, at.cz, at.fx, at.fy, at.fz, shade)) {
+            for (int ch = 1; ch < 4; ++ch)
+                e[ch] = _mm256_mul_ps(_mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(e[ch], shade.diffuse),
+                                                                  _mm256_mul_ps(shade.specular, e[0])),
+                                                    e[0]),
+                                      shade.opacity);
+            e[0] = _mm256_mul_ps(e[0], shade.opacity);
+            visible = _mm256_and_ps(visible, _mm256_cmp_ps(e[0], zero, _CMP_GT_OQ)); // gradient opacity may clear it
+        }
+        const __m256 rest = _mm256_sub_ps(one, acc[3]);
+        for (int ch = 0; ch < 4; ++ch) {
+            const __m256 x = ch == 3 ? e[0] : e[ch + 1];
+            acc[ch] = _mm256_blendv_ps(acc[ch], _mm256_add_ps(acc[ch], _mm256_mul_ps(rest, x)), visible);
+        }
+        done = _mm256_or_si256(done, _mm256_castps_si256(_mm256_and_ps(_mm256_cmp_ps(acc[3], opaque, _CMP_GE_OQ), visible)));
+        previous = _mm256_blendv_ps(previous, value, _mm256_castsi256_ps(live));
+        known = _mm256_or_si256(known, live);
+        __m256i next = _mm256_add_epi32(k, oneI);
+        if (c.distance) {
+            const __m256i running = _mm256_andnot_si256(done, live);
+            const __m256i clear = p.clearJump(at, running, next, counters);
+            // A lane that jumped past sample k + 1 no longer knows its previous value.
+            known = _mm256_andnot_si256(_mm256_and_si256(clear, _mm256_cmpgt_epi32(next, _mm256_add_epi32(k, oneI))), known);
+        }
+        k = next;
+    }
+    store(acc, out);
+}
+
+} // namespace
+
+void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
+    if (c.segments)
+        marchSegments8(c, rays, out, counters);
+    else
+        marchSamples8(c, rays, out, counters);
 }
 
 #if defined(__clang__)

@@ -4,6 +4,7 @@ fovea_add_test(NAME tst_transferfunction SOURCES tst_transferfunction.cpp LIBS f
 fovea_add_test(NAME tst_camera SOURCES tst_camera.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_cpuraycaster SOURCES tst_cpuraycaster.cpp LIBS fovea_render LABELS unit tsan)
 fovea_add_test(NAME tst_shading SOURCES tst_shading.cpp LIBS fovea_render LABELS unit tsan)
+fovea_add_test(NAME tst_preintegration SOURCES tst_preintegration.cpp LIBS fovea_render LABELS unit tsan)
 fovea_add_test(NAME tst_referencerenderer SOURCES tst_referencerenderer.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_contextvolume SOURCES tst_contextvolume.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_glraycaster SOURCES tst_glraycaster.cpp LIBS fovea_render LABELS gl DISPLAY)

@@ -1,0 +1,150 @@
+#include "Preintegration.h"
+
+#include "OpacityCorrection.h"
+#include "ParallelRows.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fovea {
+namespace {
+
+// A segment's (or a part's) opacity and premultiplied colour, in doubles.
+struct Part {
+    double a = 0, r = 0, g = 0, b = 0;
+};
+
+// `front` seen in front of `back`.
+Part over(const Part& front, const Part& back) {
+    const double rest = 1.0 - front.a;
+    return {front.a + rest * back.a, front.r + rest * back.r, front.g + rest * back.g, front.b + rest * back.b};
+}
+
+// The optical depth, per opacity unit distance, of a stored-value step over
+// which the TF opacity a runs linearly from a0 to a1: the integral of
+// -ln(1 - a) over the step, exact (with u = 1 - a: (f(u1) - f(u0)) / (u0 - u1),
+// f(u) = u ln u - u), infinite only when a is 1 at both ends.
+double stepDepth(double a0, double a1) {
+    const double u0 = 1.0 - std::clamp(a0, 0.0, 1.0), u1 = 1.0 - std::clamp(a1, 0.0, 1.0);
+    auto f = [](double u) { return u > 0.0 ? u * std::log(u) - u : 0.0; };
+    if (std::abs(u0 - u1) < 1e-9) {
+        const double u = 0.5 * (u0 + u1);
+        return u > 0.0 ? -std::log(u) : std::numeric_limits<double>::infinity();
+    }
+    return (f(u1) - f(u0)) / (u0 - u1);
+}
+
+} // namespace
+
+int PreintegrationTable::binWidthFor(int values, int maxBins) {
+    const int steps = std::max(values, 2) - 1, bins = std::clamp(maxBins, 1, steps);
+    return (steps + bins - 1) / bins;
+}
+
+PreintegrationTable::PreintegrationTable(const ClassificationTable& table, double ratio, int maxBins,
+                                         int threads)
+    : m_ratio(ratio), m_storedMin(table.storedMin()) {
+    const std::vector<ClassifiedSample>& fine = table.entries();
+    const int values = std::max(table.size(), 2);
+    m_bin = binWidthFor(values, maxBins);
+    m_points = (values - 1 + m_bin - 1) / m_bin + 1;
+    const int n = m_points, steps = (n - 1) * m_bin;
+    // Per stored-value step: depth per unit distance, mean colour. Values
+    // past the table (the last bin may overhang) keep its last entry.
+    auto at = [&](int s) { return fine[size_t(std::min(s, int(fine.size()) - 1))]; };
+    const auto count = static_cast<size_t>(steps);
+    std::vector<double> depth(count), red(count), green(count), blue(count);
+    for (int s = 0; s < steps; ++s) {
+        const ClassifiedSample e0 = at(s), e1 = at(s + 1);
+        depth[size_t(s)] = stepDepth(double(e0.opacity), double(e1.opacity));
+        red[size_t(s)] = 0.5 * (double(e0.r) + double(e1.r));
+        green[size_t(s)] = 0.5 * (double(e0.g) + double(e1.g));
+        blue[size_t(s)] = 0.5 * (double(e0.b) + double(e1.b));
+    }
+    m_entries.assign(size_t(n) * size_t(n), {});
+    auto put = [&](int front, int back, const Part& p) {
+        m_entries[size_t(front) * size_t(n) + size_t(back)] = {float(p.a), float(p.r), float(p.g), float(p.b)};
+    };
+    for (int i = 0; i < n; ++i) { // a segment of one value: the post-classified sample
+        const ClassifiedSample e = at(i * m_bin);
+        const double a = correctedOpacity(double(e.opacity), ratio);
+        put(i, i, {a, a * double(e.r), a * double(e.g), a * double(e.b)});
+    }
+    // Segments spanning `span` bins: every stored-value step in them is
+    // crossed at depth ratio / (span * bin), so each bin is a fixed part,
+    // composited in either direction; the segments are sliding windows of
+    // `span` parts, read from prefix and suffix composites of blocks of
+    // `span` bins (two parts per window, O(n) per span).
+    runInterleavedRows(
+        n - 1, threads,
+        [&](int row) {
+            const int span = row + 1, bins = n - 1;
+            const double density = ratio / (double(span) * m_bin);
+            const auto binCount = static_cast<size_t>(bins);
+            std::vector<Part> parts(count), up(binCount), down(binCount);
+            for (int step = 0; step < steps; ++step) {
+                const double a = -std::expm1(-density * depth[size_t(step)]);
+                parts[size_t(step)] = {a, a * red[size_t(step)], a * green[size_t(step)], a * blue[size_t(step)]};
+            }
+            for (int b = 0; b < bins; ++b) {
+                const Part* first = &parts[size_t(b) * size_t(m_bin)];
+                Part ascending = first[0], descending = first[m_bin - 1];
+                for (int s = 1; s < m_bin; ++s) {
+                    ascending = over(ascending, first[s]);
+                    descending = over(descending, first[m_bin - 1 - s]);
+                }
+                up[size_t(b)] = ascending;
+                down[size_t(b)] = descending;
+            }
+            // Within each block of `span` bins: composites from its start to b
+            // and from b to its end, in each direction.
+            std::vector<Part> upToB(binCount), upFromB(binCount), downToB(binCount), downFromB(binCount);
+            for (int start = 0; start < bins; start += span) {
+                const int end = std::min(start + span, bins) - 1;
+                for (int b = start; b <= end; ++b) {
+                    upToB[size_t(b)] = b == start ? up[size_t(b)] : over(upToB[size_t(b - 1)], up[size_t(b)]);
+                    downToB[size_t(b)] = b == start ? down[size_t(b)] : over(down[size_t(b)], downToB[size_t(b - 1)]);
+                }
+                for (int b = end; b >= start; --b) {
+                    upFromB[size_t(b)] = b == end ? up[size_t(b)] : over(up[size_t(b)], upFromB[size_t(b + 1)]);
+                    downFromB[size_t(b)] = b == end ? down[size_t(b)] : over(downFromB[size_t(b + 1)], down[size_t(b)]);
+                }
+            }
+            for (int i = 0; i + span <= bins; ++i) {
+                const int last = i + span - 1;
+                const bool whole = i % span == 0;
+                put(i, i + span, whole ? upFromB[size_t(i)] : over(upFromB[size_t(i)], upToB[size_t(last)]));
+                put(i + span, i, whole ? downToB[size_t(last)] : over(downToB[size_t(last)], downFromB[size_t(i)]));
+            }
+        },
+        nullptr, 1);
+    m_pairs.resize(size_t(n) * size_t(n - 1));
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j + 1 < n; ++j) {
+            const ClassifiedSample e0 = entry(i, j), e1 = entry(i, j + 1);
+            m_pairs[size_t(i) * size_t(n - 1) + size_t(j)] = {e0.opacity, e1.opacity, e0.r, e1.r,
+                                                              e0.g,       e1.g,       e0.b, e1.b};
+        }
+}
+
+ClassifiedSample PreintegrationTable::entry(int front, int back) const {
+    return m_entries[size_t(front) * size_t(m_points) + size_t(back)];
+}
+
+ClassifiedSample PreintegrationTable::lookup(float front, float back) const {
+    const float inverseBin = 1.0f / float(m_bin), lowest = float(m_storedMin);
+    const float uf = std::max(front - lowest, 0.0f) * inverseBin, ub = std::max(back - lowest, 0.0f) * inverseBin;
+    const int i = std::min(int(uf), m_points - 2), j = std::min(int(ub), m_points - 2);
+    const float wf = uf - float(i), wb = ub - float(j);
+    const PreintegratedPair& p0 = m_pairs[size_t(i) * size_t(m_points - 1) + size_t(j)];
+    const PreintegratedPair& p1 = m_pairs[size_t(i + 1) * size_t(m_points - 1) + size_t(j)];
+    auto bilinear = [&](float x00, float x01, float x10, float x11) {
+        const float x0 = x00 + wb * (x01 - x00), x1 = x10 + wb * (x11 - x10);
+        return x0 + wf * (x1 - x0);
+    };
+    return {bilinear(p0.a0, p0.a1, p1.a0, p1.a1), bilinear(p0.r0, p0.r1, p1.r0, p1.r1),
+            bilinear(p0.g0, p0.g1, p1.g0, p1.g1), bilinear(p0.b0, p0.b1, p1.b0, p1.b1)};
+}
+
+} // namespace fovea

@@ -1,0 +1,45 @@
+#pragma once
+
+#include "ClassificationTable.h"
+#include "EmptySpaceMap.h"
+#include "MinMaxBlocks.h"
+#include "Preintegration.h"
+#include "TransferFunction.h"
+#include "Volume.h"
+
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+namespace fovea {
+
+// The per-TF state both passes need: the classification table and the
+// empty-space map derived from it; for pre-integrated classification, the
+// segment tables of the last few step ratios and an empty-space map whose
+// blocks count as visible when the TF is visible within one grid bin of
+// their values (a table read interpolates from grid points up to a bin
+// away, so only then is a skipped segment's contribution exactly zero).
+// Those are built on first use, by whichever thread asks first.
+class PreparedTransferFunction {
+  public:
+    PreparedTransferFunction(const TransferFunction& tf, const Volume& volume, const MinMaxBlocks& blocks);
+
+    ClassificationTable table;
+    EmptySpaceMap emptySpace;
+
+    std::shared_ptr<const PreintegrationTable> preintegrated(double ratio) const;
+    const EmptySpaceMap& preintegratedSpace() const;
+    // How many segment tables were built (tests: what a step change cost).
+    int preintegratedBuilt() const;
+
+  private:
+    static constexpr size_t KeptTables = 3; // fine step, coarse drag step, a step factor
+    const MinMaxBlocks& m_blocks;
+    mutable std::mutex m_mutex;
+    mutable std::deque<std::shared_ptr<const PreintegrationTable>> m_tables; // newest first
+    mutable std::optional<EmptySpaceMap> m_widened;
+    mutable int m_built = 0;
+};
+
+} // namespace fovea

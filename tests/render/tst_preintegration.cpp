@@ -1,0 +1,201 @@
+// Pre-integrated classification (docs/DESIGN.md, "Pre-integrated
+// classification"): the table holds the closed-form segment integral of a
+// step TF at every phase, a spike between two samples is seen wherever it
+// falls, a gentle ramp renders as post-classification does, and the CPU pass
+// stays bitwise the same for either kernel, any thread count and with or
+// without empty-space skipping.
+
+#include "CpuRayCaster.h"
+#include "Phantom.h"
+#include "Preintegration.h"
+#include "RayMarch.h"
+#include "ReferenceRenderer.h"
+#include "RenderCheck.h"
+
+#include <QTest>
+
+#include <cmath>
+#include <vector>
+
+using namespace fovea;
+using test::Image;
+
+namespace {
+
+// The segment integral of a TF over a value that runs linearly from `front`
+// to `back` across `ratio` opacity unit distances, by a fine midpoint rule
+// in doubles: (opacity, premultiplied red).
+std::pair<double, double> segmentIntegral(const TransferFunction& tf, double front, double back, double ratio) {
+    constexpr int Steps = 20000;
+    double transmittance = 1.0, red = 0.0;
+    for (int s = 0; s < Steps; ++s) {
+        const double v = front + (back - front) * (s + 0.5) / Steps;
+        const double a = std::min(tf.opacityAt(v), 1.0 - 1e-12);
+        const double step = -std::expm1(std::log1p(-a) * ratio / Steps);
+        red += transmittance * step * tf.colorAt(v).r;
+        transmittance *= 1.0 - step;
+    }
+    return {1.0 - transmittance, red};
+}
+
+// v(i, j, k) = slope * i: the value runs linearly along every ray parallel to x.
+Volume rampAlongX(int64_t nx, int slope, double originX) {
+    Volume v({nx, 4, 4});
+    v.origin = {originX, 0, 0};
+    for (int64_t k = 0; k < 4; ++k)
+        for (int64_t j = 0; j < 4; ++j)
+            for (int64_t i = 0; i < nx; ++i)
+                v.data()[i + nx * (j + 4 * k)] = int16_t(slope * i);
+    return v;
+}
+
+// A parallel view straight down +x through the middle of the volume.
+Camera alongX(const Volume& v) {
+    Camera c;
+    c.parallel = true;
+    c.parallelScale = 1.0;
+    c.focalPoint = v.origin + Vec3{double(v.dims().x - 1) / 2, 1.5, 1.5};
+    c.position = c.focalPoint - Vec3{500, 0, 0};
+    c.viewUp = {0, 0, 1};
+    return c;
+}
+
+// A thin shell: opaque-ish only for values 300..305 (a sixth of a step of 30).
+TransferFunction spike() {
+    return TransferFunction({{299, 0}, {300, 0.7}, {305, 0.7}, {306, 0}}, {{0, {1, 1, 1}}});
+}
+
+RayCastSettings preintegrated() {
+    RayCastSettings s;
+    s.classification = Classification::Preintegrated;
+    return s;
+}
+
+} // namespace
+
+class TestPreintegration : public QObject {
+    Q_OBJECT
+  private slots:
+    // A step between two adjacent grid values, crossed by segments of every
+    // phase, in both directions: the table holds the closed form.
+    void aStepGivesTheClosedFormSegmentIntegral() {
+        const TransferFunction tf({{100, 0}, {101, 0.8}}, {{100, {1, 0.2, 0.2}}, {101, {1, 0.2, 0.2}}});
+        const ClassificationTable fine(tf, ValueMap{}, 0, 255);
+        for (double ratio : {0.05, 0.5, 2.0}) {
+            const PreintegrationTable table(fine, ratio);
+            QCOMPARE(table.binWidth(), 1);
+            for (int front = 90; front <= 100; front += 2)
+                for (int back = 101; back <= 131; back += 3) {
+                    // Closed form: depth ratio / (back - front) * (the step's
+                    // exact ramp integral + -ln(0.2) per unit value above it).
+                    const double ramp = (0.2 * std::log(0.2) - 0.2 + 1.0) / 0.8;
+                    const double depth = ratio / double(back - front) * (ramp + -std::log(0.2) * (back - 101));
+                    const double opacity = -std::expm1(-depth);
+                    for (const ClassifiedSample e : {table.entry(front, back), table.entry(back, front)}) {
+                        QVERIFY2(std::abs(double(e.opacity) - opacity) < 2e-6,
+                                 qPrintable(QString::number(double(e.opacity) - opacity)));
+                        QVERIFY(std::abs(double(e.r) - opacity) < 2e-6); // red is 1 throughout
+                    }
+                }
+        }
+    }
+
+    // Off the grid points (a 4096-value range: several stored values per
+    // bin), the bilinear read stays within the stated error of the integral.
+    void lookupsBetweenGridPointsStayCloseToTheIntegral() {
+        const TransferFunction tf({{-1000, 0}, {200, 0}, {260, 0.9}, {3000, 0.95}},
+                                  {{-1000, {0, 0, 0}}, {200, {1, 0.3, 0.2}}, {3000, {1, 1, 1}}});
+        const ClassificationTable fine(tf, ValueMap{}, -1024, 3071);
+        const PreintegrationTable table(fine, 0.5);
+        QCOMPARE(table.gridPoints(), 513); // 512 bins
+        QCOMPARE(table.binWidth(), 8);
+        double worst = 0;
+        for (double front = -300; front < 700; front += 37.3)
+            for (double back = front - 400; back < front + 400; back += 29.1) {
+                const auto [opacity, red] = segmentIntegral(tf, front, back, 0.5);
+                const ClassifiedSample e = table.lookup(float(front), float(back));
+                worst = std::max({worst, std::abs(double(e.opacity) - opacity), std::abs(double(e.r) - red)});
+            }
+        QVERIFY2(worst < 0.03, qPrintable(QString::number(worst)));
+    }
+
+    // A shell a sixth of a step thick: post-classification sees it only when a
+    // sample lands on it; pre-integration at every phase, as the integral says.
+    void aSpikeBetweenSamplesIsSeenAtEveryPhase() {
+        const TransferFunction tf = spike();
+        const int slope = 30; // stored units per mm: the shell is 5/30 mm thick
+        const auto [opacity, red] = segmentIntegral(tf, 0, 900, 30);
+        const int expected = int(std::lround(red * 255));
+        int postSeen = 0;
+        const Camera camera = alongX(rampAlongX(31, slope, 0)); // fixed while the volume moves
+        for (int phase = 0; phase < 10; ++phase) {
+            const Volume v = rampAlongX(31, slope, 0.1 * phase);
+            RayCastSettings s = preintegrated();
+            const Image pre = test::renderCpu(v, tf, camera, 4, 4, s);
+            QVERIFY2(std::abs(pre.at(2, 2, 0) - expected) <= 3,
+                     qPrintable(QString("phase %1: %2, the integral %3").arg(phase).arg(pre.at(2, 2, 0)).arg(expected)));
+            s.classification = Classification::Post;
+            postSeen += test::renderCpu(v, tf, camera, 4, 4, s).at(2, 2, 0) > expected / 2 ? 1 : 0;
+        }
+        QVERIFY(postSeen < 10); // the case this exists for: post misses the shell at some phases
+    }
+
+    // A TF gentle on the scale of a step: pre-integration renders what
+    // post-classification does, within the table's error.
+    void aGentleRampMatchesPostClassification() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const TransferFunction tf = TransferFunction::fromWindowLevel({400, 1200});
+        const Camera c = test::phantomCamera(v, 30, 20, 1.5);
+        RayCastSettings s = preintegrated();
+        const Image pre = test::renderCpu(v, tf, c, 60, 40, s);
+        s.classification = Classification::Post;
+        const Image post = test::renderCpu(v, tf, c, 60, 40, s);
+        const double db = compareImages(pre.rgba.data(), 60 * 4, post.rgba.data(), 60 * 4, {0, 0, 60, 40}).psnr;
+        QVERIFY2(db > 45, qPrintable(QString::number(db)));
+    }
+
+    // The same bytes from both kernels, 1 to 8 threads, with and without
+    // skipping, shaded or not, with a step factor (face segments included).
+    void kernelsThreadsAndSkippingGiveTheSameBytes() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const TransferFunction tf({{150, 0}, {170, 0.9}, {1000, 1}}, {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
+        for (bool shaded : {false, true})
+            for (double az : {0.0, 37.0}) {
+                const Camera c = test::phantomCamera(v, az, 15, 1.5);
+                RayCastSettings s = preintegrated();
+                s.shading.enabled = shaded;
+                s.stepFactor = az > 0 ? 2 : 1;
+                s.allowPacketKernel = false;
+                s.threads = 1;
+                s.emptySpaceSkipping = false;
+                const Image reference = test::renderCpu(v, tf, c, 53, 37, s);
+                s.emptySpaceSkipping = true;
+                QVERIFY(test::renderCpu(v, tf, c, 53, 37, s).rgba == reference.rgba);
+                s.allowPacketKernel = true;
+                for (int threads : {1, 3, 8}) {
+                    s.threads = threads;
+                    QVERIFY2(test::renderCpu(v, tf, c, 53, 37, s).rgba == reference.rgba,
+                             qPrintable(QString("shaded %1 az %2 threads %3").arg(shaded).arg(az).arg(threads)));
+                }
+                s.raysPerPixel = 4;
+                s.threads = 2;
+                const Image four = test::renderCpu(v, tf, c, 53, 37, s);
+                s.allowPacketKernel = false;
+                QVERIFY(test::renderCpu(v, tf, c, 53, 37, s).rgba == four.rgba);
+            }
+    }
+
+    // The tables are kept per step ratio: a second frame builds nothing.
+    void tablesAreBuiltOncePerStep() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const MinMaxBlocks blocks(v);
+        const PreparedTransferFunction prepared(TransferFunction::fromWindowLevel({400, 1200}), v, blocks);
+        prepared.preintegrated(0.5);
+        prepared.preintegrated(0.25);
+        prepared.preintegrated(0.5);
+        QCOMPARE(prepared.preintegratedBuilt(), 2);
+    }
+};
+
+QTEST_APPLESS_MAIN(TestPreintegration)
+#include "tst_preintegration.moc"
