@@ -30,6 +30,7 @@ RayCastSettings sceneSettings(const Scene& scene, const Volume& volume) {
     s.stepFactor = scene.stepFactor;
     s.background = scene.background;
     s.shading = scene.shading;
+    s.classification = scene.classification;
     return s;
 }
 

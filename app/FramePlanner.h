@@ -25,6 +25,7 @@ struct ContextKey { // the context image: the GPU pass over the whole view
     std::optional<Camera> camera;
     TransferFunction tf;
     Shading shading;
+    Classification classification = Classification::Preintegrated;
     RenderMode mode = RenderMode::Hybrid;
     std::optional<double> sampleDistance;
     double opacityUnitDistance = 1;

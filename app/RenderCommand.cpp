@@ -73,6 +73,7 @@ struct FrameReport {
                 {"frames", frameCount},
                 {"mode", renderModeName(scene.mode)},
                 {"shading", scene.shading.enabled || (scene.lensTf && scene.lensShadingOrPrimary().enabled)},
+                {"classification", classificationName(scene.classification)},
                 {"out", QFileInfo(out).absoluteFilePath()}};
     }
 };

@@ -13,7 +13,7 @@
 namespace fovea {
 namespace {
 
-const QStringList KnownKeys = {"volume", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "roi", "oversampling",
+const QStringList KnownKeys = {"volume", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "classification", "roi", "oversampling",
                                "mode", "sample_distance", "opacity_unit_distance",
                                "vram_budget_mib", "background"};
 
@@ -199,6 +199,17 @@ std::optional<RenderMode> renderModeFromName(const QString& name) {
     return std::nullopt;
 }
 
+QString classificationName(Classification c) {
+    return c == Classification::Preintegrated ? QStringLiteral("preintegrated") : QStringLiteral("post");
+}
+
+std::optional<Classification> classificationFromName(const QString& name) {
+    for (Classification c : {Classification::Preintegrated, Classification::Post})
+        if (classificationName(c) == name)
+            return c;
+    return std::nullopt;
+}
+
 QJsonObject Scene::toJson() const {
     QJsonObject o;
     o["volume"] = volume;
@@ -214,6 +225,7 @@ QJsonObject Scene::toJson() const {
     o["shading"] = shadingToJson(shading);
     o["lens_tf"] = lensTf ? lensTf->toJson() : QJsonValue(QJsonValue::Null);
     o["lens_shading"] = lensShading ? QJsonValue(shadingToJson(*lensShading)) : QJsonValue(QJsonValue::Null);
+    o["classification"] = classificationName(classification);
     o["roi"] = roi ? QJsonValue(QJsonArray{roi->x, roi->y, roi->width, roi->height})
                    : QJsonValue(QJsonValue::Null);
     o["oversampling"] = QJsonObject{{"rays_per_pixel", raysPerPixel}, {"step_factor", stepFactor}};
@@ -252,6 +264,12 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
         s.lensTf = parseTf(o["lens_tf"], "lens_tf");
     if (o.contains("lens_shading") && !o["lens_shading"].isNull())
         s.lensShading = shadingFromJson(o["lens_shading"], "lens_shading", unknownKeys);
+    if (o.contains("classification")) {
+        const auto c = classificationFromName(o["classification"].toString());
+        if (!c)
+            fail("\"classification\" must be \"preintegrated\" or \"post\"");
+        s.classification = *c;
+    }
     if (o.contains("roi") && !o["roi"].isNull()) {
         if (!o["roi"].isArray() || o["roi"].toArray().size() != 4)
             fail("\"roi\" must be four whole numbers [x, y, width, height]");

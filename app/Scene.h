@@ -2,6 +2,7 @@
 
 #include "Camera.h"
 #include "CpuRayCaster.h"
+#include "Preintegration.h"
 #include "Shading.h"
 #include "TransferFunction.h"
 #include "Volume.h"
@@ -42,6 +43,9 @@ inline constexpr int MaxGradientOpacityPoints = 64; // raycast.frag's uniform ar
 } // namespace SceneLimits
 
 enum class RenderMode { Hybrid, Cpu, Gpu };
+QString classificationName(Classification c);
+std::optional<Classification> classificationFromName(const QString& name);
+
 QString renderModeName(RenderMode mode);
 std::optional<RenderMode> renderModeFromName(const QString& name);
 
@@ -55,6 +59,7 @@ struct Scene {
     Shading shading;
     std::optional<TransferFunction> lensTf;
     std::optional<Shading> lensShading; // none: the primary's
+    Classification classification = Classification::Preintegrated; // both TFs, both passes
 
     std::optional<PixelRect> roi;
     int raysPerPixel = 1;

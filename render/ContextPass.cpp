@@ -121,9 +121,10 @@ void ContextPass::upload(const RayCastSettings& settings) {
     if (!m_volumeUploaded)
         uploadVolumeWithRetry();
     const double ratio = settings.sampleDistance / std::max(settings.stepFactor, 1) / settings.opacityUnitDistance;
-    if (!m_tfUploaded || ratio != m_uploadedRatio) {
-        m_gl->uploadClassification(*m_prepared, ratio);
+    if (!m_tfUploaded || ratio != m_uploadedRatio || settings.classification != m_uploadedClassification) {
+        m_gl->uploadClassification(*m_prepared, ratio, settings.classification);
         m_uploadedRatio = ratio;
+        m_uploadedClassification = settings.classification;
         m_tfUploaded = true;
     }
 }

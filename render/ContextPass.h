@@ -90,6 +90,7 @@ class ContextPass {
     QMetaObject::Connection m_lostConnection;
     bool m_volumeUploaded = false, m_tfUploaded = false;
     double m_uploadedRatio = -1;
+    Classification m_uploadedClassification = Classification::Post;
     int m_uploads = 0;
 };
 

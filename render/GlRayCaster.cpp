@@ -89,7 +89,7 @@ GlRayCaster::~GlRayCaster() {
 void GlRayCaster::abandon() {
     m_fences.clear();
     m_program = m_vao = m_volumeTexture = m_distanceTexture = 0;
-    m_tableBuffer = m_tableTexture = m_framebuffer = m_frameTexture = 0;
+    m_tableBuffer = m_tableTexture = m_segmentTexture = m_framebuffer = m_frameTexture = 0;
     m_frameWidth = m_frameHeight = 0;
     m_textureBytes = 0;
     m_gl = nullptr;
@@ -101,6 +101,7 @@ void GlRayCaster::release() {
     m_gl->glDeleteTextures(1, &m_volumeTexture);
     m_gl->glDeleteTextures(1, &m_distanceTexture);
     m_gl->glDeleteTextures(1, &m_tableTexture);
+    m_gl->glDeleteTextures(1, &m_segmentTexture);
     m_gl->glDeleteBuffers(1, &m_tableBuffer);
     m_gl->glDeleteTextures(1, &m_frameTexture);
     m_gl->glDeleteFramebuffers(1, &m_framebuffer);
@@ -199,7 +200,8 @@ void GlRayCaster::uploadVolume(const Volume& volume, int64_t slabBytes) {
     m_valueScale = std::abs(volume.valueMap.scale);
 }
 
-void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, double stepRatio) {
+void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, double stepRatio,
+                                       Classification classification) {
     const std::vector<ClassifiedSample> entries = tf.table.forStep(stepRatio);
     if (!m_tableBuffer) {
         m_gl->glGenBuffers(1, &m_tableBuffer);
@@ -213,12 +215,35 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
     m_tableLast = int(entries.size()) - 1;
     m_storedMin = float(tf.table.storedMin());
 
-    const Dims bd = tf.emptySpace.blockDims();
-    const std::vector<uint32_t> packed = packDistances(tf.emptySpace);
+    m_preintegrated = classification == Classification::Preintegrated;
+    if (m_preintegrated)
+        uploadSegments(*tf.preintegrated(stepRatio));
+    const EmptySpaceMap& emptySpace = m_preintegrated ? tf.preintegratedSpace() : tf.emptySpace;
+    const Dims bd = emptySpace.blockDims();
+    const std::vector<uint32_t> packed = packDistances(emptySpace);
     allocate3D(m_distanceTexture, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, int(bd.x), int(bd.y), int(bd.z), false);
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, GLsizei(bd.x), GLsizei(bd.y), GLsizei(bd.z),
                           GL_RG_INTEGER, GL_UNSIGNED_INT, packed.data());
+}
+
+void GlRayCaster::uploadSegments(const PreintegrationTable& table) {
+    const int n = table.gridPoints();
+    std::vector<ClassifiedSample> texels(size_t(n) * size_t(n));
+    for (int front = 0; front < n; ++front)
+        for (int back = 0; back < n; ++back)
+            texels[size_t(front) * size_t(n) + size_t(back)] = table.entry(front, back);
+    if (!m_segmentTexture)
+        m_gl->glGenTextures(1, &m_segmentTexture);
+    m_gl->glBindTexture(GL_TEXTURE_2D, m_segmentTexture);
+    m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    m_gl->glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, n, n, 0, GL_RGBA, GL_FLOAT, texels.data());
+    for (GLenum p : {GLenum(GL_TEXTURE_MIN_FILTER), GLenum(GL_TEXTURE_MAG_FILTER)})
+        m_gl->glTexParameteri(GL_TEXTURE_2D, p, GL_NEAREST);
+    if (m_gl->glGetError() == GL_OUT_OF_MEMORY)
+        throw GlOutOfMemory("the GPU ran out of memory for the pre-integration table");
+    m_segmentPoints = n;
+    m_segmentInverseBin = 1.0f / float(table.binWidth());
 }
 
 void GlRayCaster::ensureFrame(int width, int height) {
@@ -295,6 +320,10 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("volumeTexture"), 0);
     m_gl->glUniform1i(location("distanceTexture"), 1);
     m_gl->glUniform1i(location("tableTexture"), 2);
+    m_gl->glUniform1i(location("segmentTexture"), 3);
+    m_gl->glUniform1i(location("preintegrated"), m_preintegrated ? 1 : 0);
+    m_gl->glUniform1i(location("segmentPoints"), m_segmentPoints);
+    m_gl->glUniform1f(location("segmentInverseBin"), m_segmentInverseBin);
 }
 
 void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCastSettings& settings,
@@ -313,6 +342,8 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glBindTexture(GL_TEXTURE_3D, m_distanceTexture);
     m_gl->glActiveTexture(GL_TEXTURE2);
     m_gl->glBindTexture(GL_TEXTURE_BUFFER, m_tableTexture);
+    m_gl->glActiveTexture(GL_TEXTURE3);
+    m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_segmentTexture : 0);
     setUniforms(camera, width, height, settings);
     if (rows) { // framebuffer row r is image row r (readFrame does not flip)
         m_gl->glEnable(GL_SCISSOR_TEST);

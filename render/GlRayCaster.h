@@ -40,9 +40,11 @@ class GlRayCaster {
     // Uploads in z slabs of about `slabBytes`. GlOutOfMemory when the
     // driver cannot hold it (the caller picks a smaller volume).
     void uploadVolume(const Volume& volume, int64_t slabBytes = int64_t(16) << 20);
-    // The table for steps of dt / opacity unit distance and the empty-space
-    // map, both derived from the TF for this volume's min/max blocks.
-    void uploadClassification(const PreparedTransferFunction& tf, double stepRatio);
+    // The table for steps of dt / opacity unit distance (the 1-D table, or
+    // the pre-integrated segment table as a 2-D texture) and the empty-space
+    // map, all derived from the TF for this volume's min/max blocks.
+    void uploadClassification(const PreparedTransferFunction& tf, double stepRatio,
+                              Classification classification = Classification::Post);
     bool hasVolume() const { return m_volumeTexture != 0; }
 
     // Issues the whole width x height view into the frame texture, with a
@@ -72,13 +74,17 @@ class GlRayCaster {
     void compile(const QString& fragmentSource);
     void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d, bool linear);
     void ensureFrame(int width, int height);
+    void uploadSegments(const PreintegrationTable& table);
     void setUniforms(const Camera& camera, int width, int height, const RayCastSettings& settings);
     void release();
 
     QOpenGLFunctions_3_3_Core* m_gl = nullptr;
     unsigned m_program = 0, m_vao = 0;
     unsigned m_volumeTexture = 0, m_distanceTexture = 0;
-    unsigned m_tableBuffer = 0, m_tableTexture = 0;
+    unsigned m_tableBuffer = 0, m_tableTexture = 0, m_segmentTexture = 0;
+    bool m_preintegrated = false;
+    int m_segmentPoints = 0;
+    float m_segmentInverseBin = 1;
     unsigned m_framebuffer = 0, m_frameTexture = 0;
     int m_frameWidth = 0, m_frameHeight = 0;
     int m_tableLast = 0;

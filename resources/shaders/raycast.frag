@@ -10,6 +10,12 @@ uniform sampler3D volumeTexture;    // stored values / 32767, R16_SNORM, linear
 uniform usampler3D distanceTexture; // per block: 8 octant distances, RG32UI
 uniform samplerBuffer tableTexture; // per stored value: opacity, r, g, b
 uniform int tableLast;
+// Pre-integrated classification (render/Preintegration.h): per (front, back)
+// grid value pair, the segment's opacity and premultiplied colour.
+uniform bool preintegrated;
+uniform sampler2D segmentTexture; // texel (back, front), RGBA32F, read with texelFetch
+uniform int segmentPoints;
+uniform float segmentInverseBin;
 uniform float storedMin;
 uniform ivec3 dims;
 uniform vec3 inverseDims;
@@ -144,9 +150,11 @@ float gradientOpacity(float magnitude) {
 
 // As the CPU pass's shadeSample, from differences of the filtered field one
 // voxel either side (one-sided at the faces), in stored units per mm; a
-// flat sample is blended toward facing the light. Returns the lit colour;
-// the opacity factor of gradient opacity in *opacityFactor.
-vec3 shade(vec3 p, vec3 colour, out float opacityFactor) {
+// flat sample is blended toward facing the light. The colour becomes
+// min(colour * diffuseFactor + highlight, 1) (premultiplied: min(C *
+// diffuseFactor + highlight * opacity, opacity)); opacity is multiplied by
+// opacityFactor (gradient opacity).
+void shadeTerms(vec3 p, out float diffuseFactor, out float highlight, out float opacityFactor) {
     vec3 upper = vec3(dims - 1);
     vec3 g = vec3(0.0);
     for (int a = 0; a < 3; ++a) {
@@ -159,13 +167,92 @@ vec3 shade(vec3 p, vec3 colour, out float opacityFactor) {
     }
     float magnitude = sqrt(dot(g, g));
     opacityFactor = gradientOpacityCount > 0 ? gradientOpacity(magnitude * valueScale) : 1.0;
+    diffuseFactor = 1.0;
+    highlight = 0.0;
     if (!lit)
-        return colour;
+        return;
     float ramp = min(magnitude * inverseFlat, 1.0);
     float cosine = magnitude > 0.0 ? min(abs(dot(g, lightIndex)) / magnitude, 1.0) : 0.0;
-    float diffuseFactor = ambient + diffuse * (ramp * cosine + (1.0 - ramp));
-    float highlight = specular * ramp * pow(cosine, specularPower);
-    return min(colour * diffuseFactor + highlight, vec3(1.0));
+    diffuseFactor = ambient + diffuse * (ramp * cosine + (1.0 - ramp));
+    highlight = specular * ramp * pow(cosine, specularPower);
+}
+
+float sampleTOf(IndexRay ray, int k) {
+    return k < ray.kBegin ? ray.enterT : (k > ray.kEnd ? ray.exitT : float(k) * dt);
+}
+
+// The segment table's bilinear read, as the CPU pass's segmentAt.
+vec4 segmentAt(float front, float back) {
+    float uf = max(front - storedMin, 0.0) * segmentInverseBin, ub = max(back - storedMin, 0.0) * segmentInverseBin;
+    int last = segmentPoints - 2;
+    int i = min(int(uf), last), j = min(int(ub), last);
+    float wf = uf - float(i), wb = ub - float(j);
+    vec4 x0 = mix(texelFetch(segmentTexture, ivec2(j, i), 0), texelFetch(segmentTexture, ivec2(j + 1, i), 0), wb);
+    vec4 x1 = mix(texelFetch(segmentTexture, ivec2(j, i + 1), 0), texelFetch(segmentTexture, ivec2(j + 1, i + 1), 0), wb);
+    return mix(x0, x1, wf);
+}
+
+// As the CPU pass's marchSegments: the segment into sample k at k, its
+// length 1 or the gap to a face, shaded with sample k's gradient; a sample
+// reached by a jump reads the value one sample back.
+vec4 marchSegments(IndexRay ray) {
+    vec4 acc = vec4(0.0);
+    int octant = octantOf(ray.d);
+    vec3 upper = vec3(dims - 1);
+    ivec3 cellMax = max(dims - 2, ivec3(0));
+    ivec3 visibleBlock = ivec3(-1);
+    int first = ray.kBegin - (ray.enterLength > 0.0 ? 1 : 0);
+    int last = ray.kEnd + (ray.exitLength > 0.0 ? 1 : 0);
+    float previous = 0.0;
+    bool known = false;
+    for (int k = first; k <= last;) {
+        vec3 p = clamp(ray.o + sampleTOf(ray, k) * ray.d, vec3(0.0), upper);
+        if (!known && k > first)
+            previous = trilinear(clamp(ray.o + sampleTOf(ray, k - 1) * ray.d, vec3(0.0), upper));
+        float value = trilinear(p);
+        if (k > first || first == last) {
+            vec4 e = segmentAt(k > first ? previous : value, value);
+            float length = 1.0;
+            if (first != last && k == ray.kBegin && ray.enterLength > 0.0)
+                length = 2.0 * ray.enterLength;
+            else if (first != last && k > ray.kEnd)
+                length = 2.0 * ray.exitLength;
+            if (length != 1.0 && e.x > 0.0) {
+                float a = 1.0 - pow(1.0 - e.x, length);
+                e.yzw *= a / e.x;
+                e.x = a;
+            }
+            if (e.x > 0.0 && shading) {
+                float diffuseFactor, highlight, opacityFactor;
+                shadeTerms(p, diffuseFactor, highlight, opacityFactor);
+                e.yzw = min(e.yzw * diffuseFactor + highlight * e.x, vec3(e.x)) * opacityFactor;
+                e.x *= opacityFactor;
+            }
+            if (e.x > 0.0) {
+                float rest = 1.0 - acc.a;
+                acc.rgb += rest * e.yzw;
+                acc.a += rest * e.x;
+                if (acc.a >= opaque)
+                    break;
+            }
+        }
+        previous = value;
+        known = true;
+        int next = k + 1;
+        ivec3 cell = min(ivec3(p), cellMax);
+        ivec3 block = cell >> BlockShift;
+        if (skipping && block != visibleBlock) {
+            int dist = clearDistance(cell, octant);
+            if (dist > 0) {
+                next = skipEmptyBox(ray, cell, dist, k);
+                known = next == k + 1;
+            } else {
+                visibleBlock = block;
+            }
+        }
+        k = next;
+    }
+    return acc;
 }
 
 vec4 march(IndexRay ray) {
@@ -202,8 +289,9 @@ vec4 march(IndexRay ray) {
         if (length != 1.0)
             e.x = 1.0 - pow(1.0 - e.x, length);
         if (e.x > 0.0 && shading) {
-            float opacityFactor;
-            e.yzw = shade(p, e.yzw, opacityFactor);
+            float diffuseFactor, highlight, opacityFactor;
+            shadeTerms(p, diffuseFactor, highlight, opacityFactor);
+            e.yzw = min(e.yzw * diffuseFactor + highlight, vec3(1.0));
             e.x *= opacityFactor;
         }
         if (e.x > 0.0) {
@@ -222,6 +310,7 @@ void main() {
     // Image row 0 is the first row in memory, so glReadPixels returns the
     // frame top row first, as the CPU pass writes it.
     vec2 pixel = vec2(gl_FragCoord.x, gl_FragCoord.y);
-    vec4 acc = march(rayThrough(pixel));
+    IndexRay ray = rayThrough(pixel);
+    vec4 acc = preintegrated ? marchSegments(ray) : march(ray);
     fragColor = vec4(acc.rgb + (1.0 - acc.a) * background, 1.0);
 }

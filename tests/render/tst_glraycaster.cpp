@@ -77,15 +77,18 @@ class TestGlRayCaster : public QObject {
         QTest::addColumn<bool>("parallel");
         QTest::addColumn<double>("dollyFactor");
         QTest::addColumn<bool>("shaded");
-        for (const bool shaded : {false, true}) {
-            const char* suffix = shaded ? ", shaded" : "";
-            QTest::addRow("window, front%s", suffix) << false << 0.0 << 0.0 << false << 1.0 << shaded;
-            QTest::addRow("window, oblique%s", suffix) << false << 30.0 << 20.0 << false << 1.3 << shaded;
-            QTest::addRow("angio, oblique%s", suffix) << true << -40.0 << 25.0 << false << 1.0 << shaded;
-            QTest::addRow("angio, parallel%s", suffix) << true << 60.0 << -15.0 << true << 1.0 << shaded;
-            QTest::addRow("angio, camera inside%s", suffix) << true << 10.0 << 5.0 << false << 8.0 << shaded;
-            QTest::addRow("along an axis%s", suffix) << true << 90.0 << 0.0 << false << 1.0 << shaded;
-        }
+        QTest::addColumn<bool>("preintegrated");
+        for (const bool pre : {false, true})
+            for (const bool shaded : {false, true}) {
+                const QString suffix = QString(shaded ? ", shaded" : "") + (pre ? ", preintegrated" : "");
+                auto row = [&](const char* name) -> QTestData& { return QTest::newRow(qPrintable(name + suffix)); };
+                row("window, front") << false << 0.0 << 0.0 << false << 1.0 << shaded << pre;
+                row("window, oblique") << false << 30.0 << 20.0 << false << 1.3 << shaded << pre;
+                row("angio, oblique") << true << -40.0 << 25.0 << false << 1.0 << shaded << pre;
+                row("angio, parallel") << true << 60.0 << -15.0 << true << 1.0 << shaded << pre;
+                row("angio, camera inside") << true << 10.0 << 5.0 << false << 8.0 << shaded << pre;
+                row("along an axis") << true << 90.0 << 0.0 << false << 1.0 << shaded << pre;
+            }
     }
     void fullScaleMatchesTheCpuPass() {
         QFETCH(bool, angio);
@@ -94,14 +97,17 @@ class TestGlRayCaster : public QObject {
         QFETCH(bool, parallel);
         QFETCH(double, dollyFactor);
         QFETCH(bool, shaded);
+        QFETCH(bool, preintegrated);
         const TransferFunction tf = angio ? angioTf() : TransferFunction::fromWindowLevel({50, 350});
         const Camera camera = viewOf(*m_tiny, az, el, parallel, dollyFactor);
         RayCastSettings s = settingsFor(*m_tiny);
         s.shading.enabled = shaded;
         if (shaded && az < 0) // and gradient opacity: edges more than flat tissue
             s.shading.gradientOpacity = {{0, 0.2}, {100, 1}};
-        if (shaded && az < 0) // and gradient opacity: edges more than flat tissue
-            s.shading.gradientOpacity = {{0, 0.2}, {100, 1}};
+        if (preintegrated) { // near-opaque: the steep case pre-integration is for
+            s.classification = Classification::Preintegrated;
+            s.opacityUnitDistance = angio ? 0.05 : 1.0;
+        }
         ContextPass pass(m_tiny);
         QVERIFY(pass.build(int64_t(1) << 30, queryGlLimits().maxTexture3D));
         QCOMPARE(pass.scale().factor, 1.0);
@@ -111,22 +117,29 @@ class TestGlRayCaster : public QObject {
         const QImage cpu = cpuFrame(*m_tiny, tf, camera, s);
         RayCastSettings unshaded = s;
         unshaded.shading.enabled = false;
-        qInfo("GPU vs CPU: %.2f dB (CPU vs unshaded CPU %.2f dB)", test::psnr(gpu, cpu),
-              test::psnr(cpu, cpuFrame(*m_tiny, tf, camera, unshaded)));
+        RayCastSettings post = s;
+        post.classification = Classification::Post;
+        qInfo("GPU vs CPU: %.2f dB (CPU vs unshaded CPU %.2f dB, vs post-classified CPU %.2f dB)", test::psnr(gpu, cpu),
+              test::psnr(cpu, cpuFrame(*m_tiny, tf, camera, unshaded)), test::psnr(gpu, cpuFrame(*m_tiny, tf, camera, post)));
         QVERIFY(test::matches(gpu, cpu, MinPsnr, QStringLiteral("gl-full-%1").arg(QTest::currentDataTag()).replace(' ', '_').replace(',', "")));
     }
 
     void downsampledMatchesTheCpuPassOnTheSameVolume_data() {
         QTest::addColumn<bool>("shaded");
-        QTest::newRow("unshaded") << false;
-        QTest::newRow("shaded") << true;
+        QTest::addColumn<bool>("preintegrated");
+        QTest::newRow("unshaded") << false << false;
+        QTest::newRow("shaded") << true << false;
+        QTest::newRow("preintegrated") << false << true;
+        QTest::newRow("shaded, preintegrated") << true << true;
     }
     void downsampledMatchesTheCpuPassOnTheSameVolume() {
         QFETCH(bool, shaded);
+        QFETCH(bool, preintegrated);
         const TransferFunction tf = angioTf();
         const Camera camera = viewOf(*m_tiny, 30, 20, false);
         RayCastSettings s = settingsFor(*m_tiny);
         s.shading.enabled = shaded; // from the context volume's own gradients, at its spacing
+        s.classification = preintegrated ? Classification::Preintegrated : Classification::Post;
         ContextPass pass(m_tiny);
         QVERIFY(pass.build(m_tiny->byteCount() / 4, 2048));
         QVERIFY(pass.scale().factor < 0.7);
@@ -140,11 +153,18 @@ class TestGlRayCaster : public QObject {
         QVERIFY(test::matches(gpu, cpu, MinPsnr, QStringLiteral("gl-downsampled-%1").arg(QTest::currentDataTag())));
     }
 
+    void skippingNeverChangesAPixel_data() {
+        QTest::addColumn<bool>("preintegrated");
+        QTest::newRow("post") << false;
+        QTest::newRow("preintegrated") << true;
+    }
     void skippingNeverChangesAPixel() {
+        QFETCH(bool, preintegrated);
         ContextPass pass(m_tiny);
         QVERIFY(pass.build(int64_t(1) << 30, 2048));
         pass.setTransferFunction(angioTf());
         RayCastSettings s = settingsFor(*m_tiny);
+        s.classification = preintegrated ? Classification::Preintegrated : Classification::Post;
         const Camera camera = viewOf(*m_tiny, 25, 35, false);
         pass.render(camera, Width, Height, s);
         const QImage skipped = pass.readFrame();
