@@ -198,6 +198,8 @@ void MainWindow::connectDocks() {
         showRoi();
         m_performance->clear();
     });
+    connect(m_rendering, &RenderingDock::classificationChanged, this,
+            [this](Classification c) { updateScene([c](Scene& s) { s.classification = c; }); });
     connect(m_rendering, &RenderingDock::sampleDistanceChanged, this,
             [this](std::optional<double> mm) { updateScene([mm](Scene& s) { s.sampleDistance = mm; }); });
     connect(m_rendering, &RenderingDock::vramBudgetChanged, this,

@@ -26,6 +26,11 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     m_mode->addItem(tr("Hybrid"), int(RenderMode::Hybrid));
     m_mode->addItem(tr("CPU only"), int(RenderMode::Cpu));
     m_mode->addItem(tr("GPU only"), int(RenderMode::Gpu));
+    // Pre-integrated: each segment between two samples classified by both
+    // its values (docs/DESIGN.md), so steep TFs are right at the normal step.
+    m_classification = named(new QComboBox(body), "classificationCombo");
+    m_classification->addItem(tr("Pre-integrated"), int(Classification::Preintegrated));
+    m_classification->addItem(tr("Post-classified"), int(Classification::Post));
     m_contextScale = named(new QLabel(body), "contextScaleLabel");
     m_contextScale->setTextInteractionFlags(Qt::TextSelectableByMouse);
     m_contextScale->setWordWrap(true);
@@ -38,6 +43,7 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     m_overlay = named(new QCheckBox(tr("Show which pixels are full resolution"), body),
                       "showFullResolutionOverlayCheckBox");
     form->addRow(tr("Mode"), m_mode);
+    form->addRow(tr("Classification"), m_classification);
     form->addRow(tr("Sample distance"), buildSampleDistanceRow(body));
     form->addRow(tr("VRAM budget"), buildVramBudgetRow(body));
     form->addRow(tr("Context"), m_contextScale);
@@ -91,6 +97,8 @@ void RenderingDock::connectControls() {
     });
     // editingFinished would lose arrow-key steps; valueChanged fires per keystroke,
     // which is what the other docks do too (a new frame per change).
+    connect(m_classification, &QComboBox::currentIndexChanged, this,
+            [this] { emit classificationChanged(classification()); });
     connect(m_sampleDistance, &QDoubleSpinBox::valueChanged, this,
             [this] { emit sampleDistanceChanged(sampleDistance()); });
     connect(m_sampleDistanceAuto, &QCheckBox::toggled, this, [this](bool useDiagonal) {
@@ -110,6 +118,15 @@ void RenderingDock::connectControls() {
 }
 
 RenderMode RenderingDock::mode() const { return RenderMode(m_mode->currentData().toInt()); }
+
+Classification RenderingDock::classification() const {
+    return Classification(m_classification->currentData().toInt());
+}
+
+void RenderingDock::setClassification(Classification c) {
+    const QSignalBlocker blocker(m_classification);
+    m_classification->setCurrentIndex(m_classification->findData(int(c)));
+}
 
 std::optional<double> RenderingDock::sampleDistance() const {
     if (m_sampleDistanceAuto->isChecked())
@@ -182,6 +199,7 @@ void RenderingDock::setShowFullResolutionOverlay(bool show) {
 
 void RenderingDock::setScene(const Scene& scene) {
     setMode(scene.mode);
+    setClassification(scene.classification);
     setSampleDistance(scene.sampleDistance);
     setVramBudgetMiB(scene.vramBudgetMiB);
     m_shading->setShading(scene.shading);

@@ -31,7 +31,9 @@ class RenderingDock : public QDockWidget {
     bool showFullResolutionOverlay() const;
     bool progressiveRefinement() const;
 
+    Classification classification() const;
     void setMode(RenderMode mode);
+    void setClassification(Classification c);
     void setSampleDistance(std::optional<double> mm);
     // What "voxel diagonal" means for the volume shown (the spin box shows it
     // while the default is in use).
@@ -52,6 +54,7 @@ class RenderingDock : public QDockWidget {
 
   signals:
     void modeChanged(fovea::RenderMode mode);
+    void classificationChanged(fovea::Classification classification);
     void sampleDistanceChanged(std::optional<double> mm);
     void vramBudgetChanged(std::optional<double> mib);
     void keepFullResolutionChanged(bool keep);
@@ -66,6 +69,7 @@ class RenderingDock : public QDockWidget {
     void updateEnabled();
 
     QComboBox* m_mode;
+    QComboBox* m_classification;
     QDoubleSpinBox* m_sampleDistance;
     QCheckBox* m_sampleDistanceAuto;
     QDoubleSpinBox* m_vramBudget;

@@ -65,12 +65,14 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     c.storedMin = float(tf.table.storedMin());
     std::shared_ptr<const PreintegrationTable> segments;
     if (settings.classification == Classification::Preintegrated) {
-        segments = tf.preintegrated(dt / settings.opacityUnitDistance);
+        segments = tf.preintegrated(dt / settings.opacityUnitDistance, settings.preintegrationBins);
         c.segments = segments->pairs().data();
         c.segmentPoints = segments->gridPoints();
         c.segmentInverseBin = 1.0f / float(segments->binWidth());
     }
-    const EmptySpaceMap& emptySpace = segments ? tf.preintegratedSpace() : tf.emptySpace;
+    const std::shared_ptr<const EmptySpaceMap> widened =
+        segments ? tf.preintegratedSpace(settings.preintegrationBins) : nullptr;
+    const EmptySpaceMap& emptySpace = widened ? *widened : tf.emptySpace;
     c.distance = settings.emptySpaceSkipping ? emptySpace.distances() : nullptr;
     const Dims bd = emptySpace.blockDims();
     c.blockDims[0] = bd.x;

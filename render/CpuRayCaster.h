@@ -30,6 +30,7 @@ struct RayCastSettings {
     Rgb background;
     Shading shading; // of the TF this call classifies with (the lens may have its own)
     Classification classification = Classification::Post;
+    int preintegrationBins = PreintegrationTable::DefaultBins; // the bench measures others
     bool emptySpaceSkipping = true;
     bool allowPacketKernel = true; // the AVX2 8-ray kernel where the CPU has it
     int threads = 0;             // 0: one per core

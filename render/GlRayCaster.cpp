@@ -218,7 +218,8 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
     m_preintegrated = classification == Classification::Preintegrated;
     if (m_preintegrated)
         uploadSegments(*tf.preintegrated(stepRatio));
-    const EmptySpaceMap& emptySpace = m_preintegrated ? tf.preintegratedSpace() : tf.emptySpace;
+    const std::shared_ptr<const EmptySpaceMap> widened = m_preintegrated ? tf.preintegratedSpace() : nullptr;
+    const EmptySpaceMap& emptySpace = widened ? *widened : tf.emptySpace;
     const Dims bd = emptySpace.blockDims();
     const std::vector<uint32_t> packed = packDistances(emptySpace);
     allocate3D(m_distanceTexture, GL_RG32UI, GL_RG_INTEGER, GL_UNSIGNED_INT, int(bd.x), int(bd.y), int(bd.z), false);

@@ -9,27 +9,31 @@ PreparedTransferFunction::PreparedTransferFunction(const TransferFunction& tf, c
     : table(tf, volume.valueMap, blocks.storedMin(), blocks.storedMax()), emptySpace(blocks, table),
       m_blocks(blocks) {}
 
-std::shared_ptr<const PreintegrationTable> PreparedTransferFunction::preintegrated(double ratio) const {
+std::shared_ptr<const PreintegrationTable> PreparedTransferFunction::preintegrated(double ratio, int maxBins) const {
     const std::lock_guard lock(m_mutex);
-    const auto held = std::find_if(m_tables.begin(), m_tables.end(), [&](const auto& t) { return t->ratio() == ratio; });
+    const int bin = PreintegrationTable::binWidthFor(table.size(), maxBins);
+    const auto held = std::find_if(m_tables.begin(), m_tables.end(),
+                                   [&](const auto& t) { return t->ratio() == ratio && t->binWidth() == bin; });
     if (held != m_tables.end()) {
         std::rotate(m_tables.begin(), held, held + 1);
         return m_tables.front();
     }
-    m_tables.push_front(std::make_shared<const PreintegrationTable>(table, ratio));
+    m_tables.push_front(std::make_shared<const PreintegrationTable>(table, ratio, maxBins));
     ++m_built;
     while (m_tables.size() > KeptTables)
         m_tables.pop_back();
     return m_tables.front();
 }
 
-const EmptySpaceMap& PreparedTransferFunction::preintegratedSpace() const {
+std::shared_ptr<const EmptySpaceMap> PreparedTransferFunction::preintegratedSpace(int maxBins) const {
     const std::lock_guard lock(m_mutex);
-    if (!m_widened) {
-        // The bin width depends only on the stored range, not on the ratio.
-        m_widened.emplace(m_blocks, table, PreintegrationTable::binWidthFor(table.size()));
+    // The bin width depends only on the stored range, not on the ratio.
+    const int bin = PreintegrationTable::binWidthFor(table.size(), maxBins);
+    if (!m_widened || m_widenedBy != bin) {
+        m_widened = std::make_shared<const EmptySpaceMap>(m_blocks, table, bin);
+        m_widenedBy = bin;
     }
-    return *m_widened;
+    return m_widened;
 }
 
 int PreparedTransferFunction::preintegratedBuilt() const {

@@ -28,8 +28,9 @@ class PreparedTransferFunction {
     ClassificationTable table;
     EmptySpaceMap emptySpace;
 
-    std::shared_ptr<const PreintegrationTable> preintegrated(double ratio) const;
-    const EmptySpaceMap& preintegratedSpace() const;
+    std::shared_ptr<const PreintegrationTable> preintegrated(double ratio,
+                                                             int maxBins = PreintegrationTable::DefaultBins) const;
+    std::shared_ptr<const EmptySpaceMap> preintegratedSpace(int maxBins = PreintegrationTable::DefaultBins) const;
     // How many segment tables were built (tests: what a step change cost).
     int preintegratedBuilt() const;
 
@@ -38,7 +39,8 @@ class PreparedTransferFunction {
     const MinMaxBlocks& m_blocks;
     mutable std::mutex m_mutex;
     mutable std::deque<std::shared_ptr<const PreintegrationTable>> m_tables; // newest first
-    mutable std::optional<EmptySpaceMap> m_widened;
+    mutable std::shared_ptr<const EmptySpaceMap> m_widened;
+    mutable int m_widenedBy = 0;
     mutable int m_built = 0;
 };
 

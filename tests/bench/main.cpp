@@ -8,6 +8,7 @@
 #include "HybridSuite.h"
 #include "OversamplingSuite.h"
 #include "ShadingSuite.h"
+#include "ClassificationSuite.h"
 #include "VolumeView.h"
 
 #include <QApplication>
@@ -97,9 +98,10 @@ int main(int argc, char** argv) {
         {"reference-step", "Reference step divisor (dt / N).", "N", QString::number(BenchOptions{}.referenceStepDivisor)},
         {"reference-rays", "Reference rays per pixel.", "N", QString::number(BenchOptions{}.referenceRays)},
         {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7), "
-                   "frame (issue 15), shading (issue 14).",
-         "names", "cpu,gpu,hybrid,oversampling,frame,shading"},
+                   "frame (issue 15), shading (issue 14), classification (issue 19).",
+         "names", "cpu,gpu,hybrid,oversampling,frame,shading,classification"},
         {"shading-scenes", "Scenes for the shading suite.", "names", "paper,angio"},
+        {"classification-scenes", "Scenes for the classification suite.", "names", "steep,paper,angio"},
         {"frame-roi-areas", "ROI areas for the frame suite's serial-vs-concurrent sweep.", "f,...", "0.05,0.1,0.25,0.5"},
         {"drag-seconds", "Length of each rotate drag of the frame suite.", "S", "3"},
         {"drag-only", "Run only the frame suite's drag."},
@@ -177,6 +179,25 @@ int main(int argc, char** argv) {
             if (!writeTimingPlot(QDir(outDir).filePath("shading-timing.png"),
                                  "Shading on and off: Fovea against VTK's mappers with SetShade(1)", rows))
                 failures.append("cannot write the shading timing plot");
+        }
+        if (suites.contains("classification")) {
+            BenchOptions local = options;
+            if (!smoke) {
+                local.scenes.clear();
+                for (const QString& n : parser.value("classification-scenes").split(',', Qt::SkipEmptyParts))
+                    local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+            }
+            const std::vector<BenchRow> rows = runClassificationSuite(local, budgets.front(), failures);
+            if (!writeCsv(QDir(outDir).filePath("classification.csv"), rows))
+                failures.append("cannot write classification.csv");
+            std::map<QString, std::vector<BenchRow>> perScene; // the CPU pass's sweep, a plot per scene
+            for (const BenchRow& r : rows)
+                if (r.renderer == "fovea-cpu" && (r.variant == "post" || r.variant == "preintegrated"))
+                    perScene[r.scene].push_back(r);
+            for (const auto& [scene, group] : perScene)
+                if (!writeQualityPlot(QDir(outDir).filePath("classification-" + scene + ".png"),
+                                      "Pre-integrated and post-classified CPU pass: " + scene, group))
+                    failures.append("cannot write the classification plot of " + scene);
         }
         if (suites.contains("oversampling")) {
             BenchOptions local = options;
