@@ -25,7 +25,7 @@ struct ContextKey { // the context image: the GPU pass over the whole view
     std::optional<Camera> camera;
     TransferFunction tf;
     Shading shading;
-    Classification classification = Classification::Preintegrated;
+    Classification classification = Classification::Post;
     RenderMode mode = RenderMode::Hybrid;
     std::optional<double> sampleDistance;
     double opacityUnitDistance = 1;

@@ -29,8 +29,8 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     // Pre-integrated: each segment between two samples classified by both
     // its values (docs/DESIGN.md), so steep TFs are right at the normal step.
     m_classification = named(new QComboBox(body), "classificationCombo");
-    m_classification->addItem(tr("Pre-integrated"), int(Classification::Preintegrated));
     m_classification->addItem(tr("Post-classified"), int(Classification::Post));
+    m_classification->addItem(tr("Pre-integrated"), int(Classification::Preintegrated));
     m_contextScale = named(new QLabel(body), "contextScaleLabel");
     m_contextScale->setTextInteractionFlags(Qt::TextSelectableByMouse);
     m_contextScale->setWordWrap(true);

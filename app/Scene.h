@@ -59,7 +59,7 @@ struct Scene {
     Shading shading;
     std::optional<TransferFunction> lensTf;
     std::optional<Shading> lensShading; // none: the primary's
-    Classification classification = Classification::Preintegrated; // both TFs, both passes
+    Classification classification = Classification::Post; // both TFs, both passes (DESIGN.md: why post)
 
     std::optional<PixelRect> roi;
     int raysPerPixel = 1;

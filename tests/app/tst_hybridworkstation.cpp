@@ -304,28 +304,28 @@ class TestHybridWorkstation : public QObject {
         QVERIFY(!savedShading().enabled);
     }
 
-    // The Rendering dock's classification combo drives the scene: post-
-    // classified frames differ, the seam contract holds, and back to
-    // pre-integrated (the default) the frame is the one it was.
+    // The Rendering dock's classification combo drives the scene:
+    // pre-integrated frames differ, the seam contract holds, and back to
+    // post-classified (the default) the frame is the one it was.
     void theClassificationComboDrivesBothPasses() {
         auto* combo = window().findChild<QComboBox*>("classificationCombo");
         QVERIFY(combo);
         QCOMPARE(combo->accessibleName(), QStringLiteral("classificationCombo"));
-        QCOMPARE(window().scene().classification, Classification::Preintegrated);
-        const QImage pre = view()->lastFrame();
-        const QImage preContext = window().controller()->contextImage();
-        combo->setCurrentIndex(combo->findData(int(Classification::Post)));
-        QVERIFY(waitIdle());
         QCOMPARE(window().scene().classification, Classification::Post);
-        QCOMPARE(window().sceneJson()["classification"].toString(), QStringLiteral("post"));
-        QVERIFY(window().controller()->contextImage() != preContext);
+        const QImage post = view()->lastFrame();
+        const QImage postContext = window().controller()->contextImage();
+        combo->setCurrentIndex(combo->findData(int(Classification::Preintegrated)));
+        QVERIFY(waitIdle());
+        QCOMPARE(window().scene().classification, Classification::Preintegrated);
+        QCOMPARE(window().sceneJson()["classification"].toString(), QStringLiteral("preintegrated"));
+        QVERIFY(window().controller()->contextImage() != postContext);
         const PixelRect roi = *window().scene().roi;
         const QImage frame = view()->lastFrame();
         QVERIFY(sameRegion(frame, cpuFrame(window().scene()), roi)); // ROI = the CPU pass
         QVERIFY(sameRegion(frame, window().controller()->contextImage(), {0, 0, frame.width(), roi.y}));
-        combo->setCurrentIndex(combo->findData(int(Classification::Preintegrated)));
+        combo->setCurrentIndex(combo->findData(int(Classification::Post)));
         QVERIFY(waitIdle());
-        QCOMPARE(view()->lastFrame(), pre);
+        QCOMPARE(view()->lastFrame(), post);
     }
 
     // Refinement on and the camera still: the whole view becomes full

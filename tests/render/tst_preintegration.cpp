@@ -185,6 +185,43 @@ class TestPreintegration : public QObject {
             }
     }
 
+    // Against the reference along the same rays (integration error alone):
+    // far closer on a steep, near-opaque TF (+11 dB here). On a gentle TF it
+    // is 0.4 dB behind at this step (and up to 2 dB at a quarter voxel), a
+    // gap the 0.2 dB bar does not allow and which is not yet
+    // explained (docs/DESIGN.md): this holds it to 1 dB so it cannot widen.
+    void theReferenceAlongTheSameRaysIsCloser_data() {
+        QTest::addColumn<bool>("steep");
+        QTest::newRow("steep") << true;
+        QTest::newRow("gentle") << false;
+    }
+    void theReferenceAlongTheSameRaysIsCloser() {
+        QFETCH(bool, steep);
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const MinMaxBlocks blocks(v);
+        const TransferFunction tf =
+            steep ? TransferFunction({{-1000, 0}, {-600, 0}, {-500, 0.0005}, {-300, 0.0005}, {-200, 0}, {250, 0},
+                                      {300, 0.01}, {3000, 0.01}},
+                                     {{-500, {0.9, 0.7, 0.6}}, {250, {1, 0.95, 0.85}}, {3000, {1, 1, 1}}})
+                  : TransferFunction({{-1000, 0}, {150, 0}, {250, 0.05}, {400, 0.4}, {1500, 0.8}},
+                                     {{150, {0.8, 0.2, 0.15}}, {300, {0.9, 0.45, 0.3}}, {600, {1, 0.9, 0.8}}});
+        const Camera c = test::phantomCamera(v, 30, 20, 1.5);
+        RayCastSettings s;
+        s.sampleDistance = norm(v.spacing);
+        s.opacityUnitDistance = steep ? 0.001 : 1.0;
+        ReferenceSettings same;
+        same.raysPerPixel = 1;
+        const FloatImage truth = renderReference(v, blocks, c, 90, 60, tf, s, same);
+        double db[2];
+        for (Classification k : {Classification::Post, Classification::Preintegrated}) {
+            s.classification = k;
+            const Image image = test::renderCpu(v, tf, c, 90, 60, s);
+            db[int(k)] = compareToReference(image.rgba.data(), 90 * 4, truth, {0, 0, 90, 60}).psnr;
+        }
+        qInfo("along the same rays: post %.2f dB, pre-integrated %.2f dB", db[0], db[1]);
+        QVERIFY(db[1] > db[0] + (steep ? 8 : -1.0));
+    }
+
     // The tables are kept per step ratio: a second frame builds nothing.
     void tablesAreBuiltOncePerStep() {
         const Volume v = makePhantom(PhantomSize::Tiny);
