@@ -69,6 +69,9 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
         c.segments = segments->pairs().data();
         c.segmentPoints = segments->gridPoints();
         c.segmentInverseBin = 1.0f / float(segments->binWidth());
+        c.blockRanges = m_blocks.packedRanges();
+        c.visiblePrefix = tf.table.visiblePrefix();
+        c.segmentWiden = segments->binWidth();
     }
     const std::shared_ptr<const EmptySpaceMap> widened =
         segments ? tf.preintegratedSpace(settings.preintegrationBins) : nullptr;

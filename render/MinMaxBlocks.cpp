@@ -43,6 +43,9 @@ MinMaxBlocks::MinMaxBlocks(const Volume& volume) {
             }
         }
     });
+    m_ranges.resize(m_min.size());
+    for (size_t b = 0; b < m_min.size(); ++b)
+        m_ranges[b] = int32_t(uint32_t(uint16_t(m_min[b])) | (uint32_t(uint16_t(m_max[b])) << 16));
     m_storedMin = *std::min_element(m_min.begin(), m_min.end());
     m_storedMax = *std::max_element(m_max.begin(), m_max.end());
 }

@@ -25,6 +25,9 @@ class MinMaxBlocks {
     }
     int16_t minAt(int64_t block) const { return m_min[size_t(block)]; }
     int16_t maxAt(int64_t block) const { return m_max[size_t(block)]; }
+    // Per block, min in the low and max in the high 16 bits (the packet
+    // kernel gathers both at once).
+    const int32_t* packedRanges() const { return m_ranges.data(); }
     // Stored range of the whole volume.
     int storedMin() const { return m_storedMin; }
     int storedMax() const { return m_storedMax; }
@@ -32,6 +35,7 @@ class MinMaxBlocks {
   private:
     Dims m_blockDims;
     std::vector<int16_t> m_min, m_max;
+    std::vector<int32_t> m_ranges;
     int m_storedMin = 0, m_storedMax = 0;
 };
 

@@ -341,6 +341,15 @@ ClassifiedSample segmentAt(const MarchContext& c, float front, float back) {
             bilinear(p0.g0, p0.g1, p1.g0, p1.g1), bilinear(p0.b0, p0.b1, p1.b0, p1.b1)};
 }
 
+bool segmentMayShow(const MarchContext& c, const int64_t front[3], const int64_t back[3]) {
+    const int32_t a = c.blockRanges[blockOf(c, front)], b = c.blockRanges[blockOf(c, back)];
+    const int lowest = int(c.storedMin), last = c.tableLast;
+    const int lo = std::min(int(int16_t(a & 0xffff)), int(int16_t(b & 0xffff))) - c.segmentWiden - lowest;
+    const int hi = std::max(a >> 16, b >> 16) + c.segmentWiden - lowest;
+    const int from = std::clamp(lo, 0, last), to = std::clamp(hi, 0, last);
+    return c.visiblePrefix[to + 1] - c.visiblePrefix[from] > 0;
+}
+
 namespace {
 
 // Composites the segment front -> back of `length` steps ending at sample
@@ -379,6 +388,22 @@ Rgba marchSegments(const MarchContext& c, const IndexRay& ray, MarchCounters& co
     bool known = false; // previous holds the value of sample k - 1
     for (int64_t k = first; k <= last;) {
         const SamplePoint s = samplePoint(c, ray, sampleT(ray, k, c.dt));
+        const int dist = c.distance ? c.distance[octant * c.blockCount + blockOf(c, s.cell)] : 0;
+        if (dist > 0) {
+            // A clear sample whose incoming segment is zero for certain: on
+            // without reading a voxel, as the post-classified kernel does.
+            bool quiet = k == first && first != last;
+            if (!quiet) {
+                const SamplePoint p = k > first ? samplePoint(c, ray, sampleT(ray, k - 1, c.dt)) : s;
+                quiet = !segmentMayShow(c, p.cell, s.cell);
+            }
+            if (quiet) {
+                ++counters.skips;
+                k = skipEmptyBox(c, ray, s.cell, dist, k);
+                known = false;
+                continue;
+            }
+        }
         if (!known && k > first) {
             const SamplePoint p = samplePoint(c, ray, sampleT(ray, k - 1, c.dt));
             previous = trilinear(c, p.cell, p.f);
@@ -393,13 +418,10 @@ Rgba marchSegments(const MarchContext& c, const IndexRay& ray, MarchCounters& co
         previous = value;
         known = true;
         int64_t next = k + 1;
-        if (c.distance) {
-            const int dist = c.distance[octant * c.blockCount + blockOf(c, s.cell)];
-            if (dist > 0) {
-                ++counters.skips;
-                next = skipEmptyBox(c, ray, s.cell, dist, k);
-                known = next == k + 1;
-            }
+        if (dist > 0) {
+            ++counters.skips;
+            next = skipEmptyBox(c, ray, s.cell, dist, k);
+            known = next == k + 1;
         }
         k = next;
     }

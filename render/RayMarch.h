@@ -123,6 +123,13 @@ struct MarchContext {
     const PreintegratedPair* segments;
     int segmentPoints;
     float segmentInverseBin;
+    // For skipping segments between clear blocks without reading a voxel:
+    // per block min | max << 16 (MinMaxBlocks), the TF's visible-entry
+    // prefix counts (tableLast + 2 of them) and the bin width that the
+    // table's reads reach beyond a value.
+    const int32_t* blockRanges;
+    const int* visiblePrefix;
+    int segmentWiden;
 };
 
 // The volume's part of a MarchContext: voxels, sizes, strides, bounds.
@@ -152,6 +159,12 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
 // one clear box; a sample reached by a jump looks up the value one sample
 // back, so the segment into it is composited as without skipping.
 float segmentLength(const IndexRay& ray, int64_t k);
+// Whether a segment from a sample in the block of `front` to one in the
+// block of `back` may contribute: the TF (widened by a bin) is visible
+// somewhere in the two blocks' combined value range. A segment between
+// samples of two clear blocks can still cross a visible value, so the
+// test takes both ranges: when it fails, the segment is zero for certain.
+bool segmentMayShow(const MarchContext& c, const int64_t front[3], const int64_t back[3]);
 // The table's (opacity, premultiplied colour) of the segment front -> back.
 ClassifiedSample segmentAt(const MarchContext& c, float front, float back);
 

@@ -368,6 +368,8 @@ void indexRays8(const IndexTransform& transform, const ViewRays& rays, double x0
 
 namespace {
 
+int laneCount(__m256i lanes) { return __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(lanes)))); }
+
 // What both packet marchers share: the eight rays in registers, where each
 // lane's sample k lies, its cell and voxel pairs, the trilinear value, the
 // prefetch, and the jump out of a clear box.
@@ -514,14 +516,37 @@ struct Packet {
         return _mm256_add_ps(c0, _mm256_mul_ps(p.fz, _mm256_sub_ps(c1, c0)));
     }
 
+    __m256i blockOf(__m256i cx, __m256i cy, __m256i cz) const {
+        const __m256i bdx = _mm256_set1_epi32(int32_t(c.blockDims[0])), bdy = _mm256_set1_epi32(int32_t(c.blockDims[1]));
+        return _mm256_add_epi32(
+            _mm256_srai_epi32(cx, MinMaxBlocks::BlockShift),
+            _mm256_mullo_epi32(bdx, _mm256_add_epi32(_mm256_srai_epi32(cy, MinMaxBlocks::BlockShift),
+                                                     _mm256_mullo_epi32(bdy, _mm256_srai_epi32(cz, MinMaxBlocks::BlockShift)))));
+    }
+
+    // segmentMayShow for the lanes of `lanes`, from the cells of the
+    // segment's two samples.
+    __m256i segmentsMayShow(const Sample& front, const Sample& back, __m256i lanes) const {
+        const int* ranges = reinterpret_cast<const int*>(c.blockRanges);
+        const __m256i zeroI = _mm256_setzero_si256();
+        const __m256i a = _mm256_mask_i32gather_epi32(zeroI, ranges, blockOf(front.cx, front.cy, front.cz), lanes, 4);
+        const __m256i b = _mm256_mask_i32gather_epi32(zeroI, ranges, blockOf(back.cx, back.cy, back.cz), lanes, 4);
+        const __m256i offset = _mm256_set1_epi32(c.segmentWiden + int(c.storedMin));
+        const __m256i widen = _mm256_set1_epi32(c.segmentWiden - int(c.storedMin));
+        const __m256i lo = _mm256_sub_epi32(_mm256_min_epi32(low16(a), low16(b)), offset);
+        const __m256i hi = _mm256_add_epi32(_mm256_max_epi32(high16(a), high16(b)), widen);
+        const __m256i last = _mm256_set1_epi32(c.tableLast);
+        const __m256i from = _mm256_min_epi32(_mm256_max_epi32(lo, zeroI), last);
+        const __m256i to = _mm256_min_epi32(_mm256_max_epi32(hi, zeroI), last);
+        const __m256i p0 = _mm256_mask_i32gather_epi32(zeroI, c.visiblePrefix, from, lanes, 4);
+        const __m256i p1 = _mm256_mask_i32gather_epi32(zeroI, c.visiblePrefix + 1, to, lanes, 4);
+        return _mm256_and_si256(_mm256_cmpgt_epi32(_mm256_sub_epi32(p1, p0), zeroI), lanes);
+    }
+
     // For `live` lanes in a clear block: the next sample index past their
     // clear cube (in `next`, others keep theirs); returns the clear lanes.
-    __m256i clearJump(const Sample& p, __m256i live, __m256i& next, MarchCounters& counters) const {
-        const __m256i bdx = _mm256_set1_epi32(int32_t(c.blockDims[0])), bdy = _mm256_set1_epi32(int32_t(c.blockDims[1]));
-        const __m256i block = _mm256_add_epi32(
-            _mm256_srai_epi32(p.cx, MinMaxBlocks::BlockShift),
-            _mm256_mullo_epi32(bdx, _mm256_add_epi32(_mm256_srai_epi32(p.cy, MinMaxBlocks::BlockShift),
-                                                     _mm256_mullo_epi32(bdy, _mm256_srai_epi32(p.cz, MinMaxBlocks::BlockShift)))));
+    __m256i clearJump(const Sample& p, __m256i live, __m256i& next) const {
+        const __m256i block = blockOf(p.cx, p.cy, p.cz);
         // The distance map is padded, so 4-byte reads of the last entry stay inside.
         const __m256i dist = _mm256_and_si256(
             _mm256_i32gather_epi32(reinterpret_cast<const int*>(c.distance), _mm256_add_epi32(octantBase, block), 1),
@@ -541,7 +566,6 @@ struct Packet {
         // No further than the exit face sample, which a lane on it passes.
         jump = _mm256_max_epi32(_mm256_min_epi32(jump, _mm256_add_epi32(kEnd, oneI)), next);
         next = _mm256_blendv_epi8(next, jump, clear);
-        counters.skips += __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(clear))));
         return clear;
     }
 
@@ -550,8 +574,6 @@ struct Packet {
         return _mm256_andnot_si256(_mm256_or_si256(done, _mm256_cmpgt_epi32(k, kLast)), _mm256_set1_epi32(-1));
     }
 };
-
-int laneCount(__m256i lanes) { return __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(lanes)))); }
 
 void store(const __m256 acc[4], Rgba out[8]) {
     alignas(32) float v[4][8];
@@ -583,8 +605,11 @@ void marchSamples8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], M
         // Lanes that take a sample: the live ones outside clear blocks (a
         // sample in a clear block has opacity 0; leaving it out changes nothing).
         __m256i sampled = live, next = _mm256_add_epi32(k, oneI);
-        if (c.distance)
-            sampled = _mm256_andnot_si256(p.clearJump(at, live, next, counters), live);
+        if (c.distance) {
+            const __m256i clear = p.clearJump(at, live, next);
+            counters.skips += laneCount(clear);
+            sampled = _mm256_andnot_si256(clear, live);
+        }
         k = next;
         if (_mm256_testz_si256(sampled, sampled))
             continue;
@@ -679,17 +704,39 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
         if (_mm256_testz_si256(live, live))
             break;
         const __m256i pastFirst = _mm256_cmpgt_epi32(k, p.kFirst);
-        const __m256i back = _mm256_andnot_si256(known, _mm256_and_si256(live, pastFirst));
+        Packet::Sample at = p.locate(p.sampleT(k));
+        __m256i next = _mm256_add_epi32(k, oneI), clear = _mm256_setzero_si256(), quiet = clear;
+        if (c.distance) {
+            clear = p.clearJump(at, live, next);
+            if (!_mm256_testz_si256(clear, clear)) {
+                // Clear lanes whose incoming segment is zero for certain go on
+                // without reading a voxel (marchSegments' quiet samples).
+                Packet::Sample before = p.locate(p.sampleT(_mm256_sub_epi32(k, oneI)));
+                const __m256 pf = _mm256_castsi256_ps(pastFirst);
+                before.cx = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(at.cx), _mm256_castsi256_ps(before.cx), pf));
+                before.cy = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(at.cy), _mm256_castsi256_ps(before.cy), pf));
+                before.cz = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(at.cz), _mm256_castsi256_ps(before.cz), pf));
+                const __m256i firstOnly = _mm256_andnot_si256(_mm256_or_si256(pastFirst, single), clear);
+                quiet = _mm256_or_si256(firstOnly, _mm256_andnot_si256(p.segmentsMayShow(before, at, clear), clear));
+                counters.skips += laneCount(quiet);
+                known = _mm256_andnot_si256(quiet, known);
+            }
+        }
+        const __m256i process = _mm256_andnot_si256(quiet, live);
+        if (_mm256_testz_si256(process, process)) {
+            k = next;
+            continue;
+        }
+        const __m256i back = _mm256_andnot_si256(known, _mm256_and_si256(process, pastFirst));
         if (!_mm256_testz_si256(back, back)) { // reached by a jump: the value one sample back
             Packet::Sample before = p.locate(p.sampleT(_mm256_sub_epi32(k, oneI)));
             previous = _mm256_blendv_ps(previous, p.value(before, back), _mm256_castsi256_ps(back));
         }
-        Packet::Sample at = p.locate(p.sampleT(k));
-        p.prefetchAhead(k, live);
-        const __m256 value = p.value(at, live);
-        counters.samples += laneCount(live);
+        p.prefetchAhead(k, process);
+        const __m256 value = p.value(at, process);
+        counters.samples += laneCount(process);
 
-        const __m256i segment = _mm256_and_si256(live, _mm256_or_si256(pastFirst, single));
+        const __m256i segment = _mm256_and_si256(process, _mm256_or_si256(pastFirst, single));
         __m256 e[4];
         segmentsAt(c, _mm256_blendv_ps(value, previous, _mm256_castsi256_ps(pastFirst)), value, e);
         // Segments from and to a face sample: the few lanes there scale by
@@ -732,15 +779,13 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
             acc[ch] = _mm256_blendv_ps(acc[ch], _mm256_add_ps(acc[ch], _mm256_mul_ps(rest, x)), visible);
         }
         done = _mm256_or_si256(done, _mm256_castps_si256(_mm256_and_ps(_mm256_cmp_ps(acc[3], opaque, _CMP_GE_OQ), visible)));
-        previous = _mm256_blendv_ps(previous, value, _mm256_castsi256_ps(live));
-        known = _mm256_or_si256(known, live);
-        __m256i next = _mm256_add_epi32(k, oneI);
-        if (c.distance) {
-            const __m256i running = _mm256_andnot_si256(done, live);
-            const __m256i clear = p.clearJump(at, running, next, counters);
-            // A lane that jumped past sample k + 1 no longer knows its previous value.
-            known = _mm256_andnot_si256(_mm256_and_si256(clear, _mm256_cmpgt_epi32(next, _mm256_add_epi32(k, oneI))), known);
-        }
+        previous = _mm256_blendv_ps(previous, value, _mm256_castsi256_ps(process));
+        known = _mm256_or_si256(known, process);
+        // Processed clear lanes jump now, unless they just stopped.
+        const __m256i jumping = _mm256_andnot_si256(done, _mm256_and_si256(process, clear));
+        counters.skips += laneCount(jumping);
+        // A lane that jumped past sample k + 1 no longer knows its previous value.
+        known = _mm256_andnot_si256(_mm256_and_si256(jumping, _mm256_cmpgt_epi32(next, _mm256_add_epi32(k, oneI))), known);
         k = next;
     }
     store(acc, out);
