@@ -50,6 +50,16 @@ class ClassificationBench {
         }
         return *m_reference;
     }
+    // One ray per pixel at dt/8: the error of integration along each ray
+    // alone, for rows cast with one ray per pixel.
+    const FloatImage& sameRaysReference() {
+        if (!m_sameRays) {
+            BenchOptions one = m_options;
+            one.referenceRays = 1;
+            m_sameRays = sceneReference(one, m_name, m_scene, m_volume, m_blocks, camera(), settings(Classification::Post));
+        }
+        return *m_sameRays;
+    }
     void cpuFrame(const RayCastSettings& s, Frames& out) const {
         const int w = m_scene.viewportWidth, h = m_scene.viewportHeight;
         out.rgba.assign(size_t(w) * size_t(h) * 4, 0);
@@ -71,6 +81,10 @@ class ClassificationBench {
         r.threads = m_options.threads;
         setTimes(r, f.ms);
         setErrors(r, f.rgba, size(), reference(), {});
+        if (s.raysPerPixel == 1)
+            r.psnrRefSameRays = compareToReference(f.rgba.data(), int64_t(size().width()) * 4, sameRaysReference(),
+                                                   {0, 0, size().width(), size().height()})
+                                    .psnr;
         return r;
     }
     const QString& name() const { return m_name; }
@@ -84,7 +98,7 @@ class ClassificationBench {
     MinMaxBlocks m_blocks;
     PreparedTransferFunction m_tf;
     const BenchOptions& m_options;
-    std::optional<FloatImage> m_reference;
+    std::optional<FloatImage> m_reference, m_sameRays;
 };
 
 // Post and pre-integrated frames of one setting, interleaved after a warm-up each.
@@ -101,9 +115,10 @@ void interleave(int frames, const std::function<void(Classification, Frames&)>& 
 
 void print(const char* pass, const ClassificationBench& b, const BenchRow& post, const BenchRow& pre) {
     std::printf("classification %s %-6s %dx%d rpp %2d step %d: post %7.1f ms %5.1f dB | pre-integrated %7.1f ms "
-                "%5.1f dB | gain %+5.2f dB for %.2fx the time\n",
+                "%5.1f dB | gain %+5.2f dB for %.2fx the time | along the same rays: post %5.1f dB, pre %5.1f dB\n",
                 pass, qPrintable(b.name()), post.width, post.height, post.raysPerPixel, post.stepFactor, post.msMedian,
-                post.psnrRef, pre.msMedian, pre.psnrRef, pre.psnrRef - post.psnrRef, pre.msMedian / post.msMedian);
+                post.psnrRef, pre.msMedian, pre.psnrRef, pre.psnrRef - post.psnrRef, pre.msMedian / post.msMedian,
+                post.psnrRefSameRays, pre.psnrRefSameRays);
     std::fflush(stdout);
 }
 
