@@ -28,6 +28,7 @@ class TestScene : public QObject {
         QCOMPARE(s.shading, Shading{}); // off, VTK's 0.1 / 0.7 / 0.2 / 10
         QVERIFY(!s.shading.enabled && !s.lensShading);
         QCOMPARE(&s.lensShadingOrPrimary(), &s.shading);
+        QCOMPARE(s.classification, Classification::Post);
     }
 
     void everyKeyRoundTrips() {
@@ -40,6 +41,7 @@ class TestScene : public QObject {
                       "gradient_opacity": [[0, 0], [50, 0.5], [400, 1]]},
           "lens_tf": {"window": {"level": 400, "width": 1000}},
           "lens_shading": {"enabled": false},
+          "classification": "preintegrated",
           "roi": [10, 20, 100, 50],
           "oversampling": {"rays_per_pixel": 16, "step_factor": 2},
           "mode": "cpu", "sample_distance": 0.5, "opacity_unit_distance": 2.0,
@@ -57,6 +59,7 @@ class TestScene : public QObject {
         QCOMPARE(s.shading.gradientOpacity[1], (std::pair<double, double>{50, 0.5}));
         QVERIFY(s.lensShading && !s.lensShading->enabled);
         QCOMPARE(s.lensShading->diffuse, 0.7); // the keys it leaves out keep VTK's defaults
+        QCOMPARE(s.classification, Classification::Preintegrated);
         QCOMPARE(Scene::fromJson(s.toJson()), s);
     }
 
@@ -75,6 +78,8 @@ class TestScene : public QObject {
         QTest::newRow("viewport") << QByteArray(R"({"viewport": [0, 10]})");
         QTest::newRow("viewport huge") << QByteArray(R"({"viewport": [100000, 100000]})");
         QTest::newRow("mode") << QByteArray(R"({"mode": "fast"})");
+        QTest::newRow("classification") << QByteArray(R"({"classification": "pre"})");
+        QTest::newRow("classification type") << QByteArray(R"({"classification": 1})");
         QTest::newRow("rays") << QByteArray(R"({"oversampling": {"rays_per_pixel": 3}})");
         QTest::newRow("camera") << QByteArray(R"({"camera": {"position": [0, 0, 1]}})");
         QTest::newRow("camera same") << QByteArray(R"({"camera": {"position": [1,1,1], "focal_point": [1,1,1], "view_up": [0,1,0]}})");
