@@ -1,9 +1,21 @@
 #include "BenchCommon.h"
 
+#include "VolumeLoader.h"
+
+#include <QFileInfo>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace fovea::bench {
+
+BenchScene loadBenchScene(const QString& file) {
+    BenchScene s{QFileInfo(file).completeBaseName(), Scene::load(file), nullptr};
+    std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(s.name), qPrintable(s.scene.volume));
+    s.volume = loadVolume(s.scene.volume).volume;
+    return s;
+}
 
 PixelRect centredRoi(int w, int h, double areaFraction) {
     const double s = std::sqrt(areaFraction);

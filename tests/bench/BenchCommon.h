@@ -12,9 +12,19 @@
 #include <QSize>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace fovea::bench {
+
+// A scene file of the suites, its name (the file's base name) and its volume,
+// loaded with a line on stderr.
+struct BenchScene {
+    QString name;
+    Scene scene;
+    std::shared_ptr<const Volume> volume;
+};
+BenchScene loadBenchScene(const QString& file);
 
 // A centred rectangle of the view's aspect covering `areaFraction` of it.
 PixelRect centredRoi(int width, int height, double areaFraction);

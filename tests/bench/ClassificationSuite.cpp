@@ -219,10 +219,7 @@ std::vector<BenchRow> runClassificationSuite(const BenchOptions& options, double
     std::vector<BenchRow> rows;
     OffscreenGl gl;
     for (const QString& file : options.scenes) {
-        const QString name = QFileInfo(file).completeBaseName();
-        const Scene scene = Scene::load(file);
-        std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(name), qPrintable(scene.volume));
-        const std::shared_ptr<const Volume> volume = loadVolume(scene.volume).volume;
+        const auto [name, scene, volume] = loadBenchScene(file);
         ClassificationBench bench(name, scene, *volume, options);
         runCpu(bench, options, rows);
         runVtk(bench, *volume, options, rows);

@@ -278,10 +278,7 @@ std::vector<BenchRow> runFrameSuite(const BenchOptions& options, double budgetMi
     if (!dragOnly) {
         OffscreenGl gl;
         for (const QString& file : options.scenes) {
-            const QString name = QFileInfo(file).completeBaseName();
-            const Scene scene = Scene::load(file);
-            std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(name), qPrintable(scene.volume));
-            const std::shared_ptr<const Volume> volume = loadVolume(scene.volume).volume;
+            const auto [name, scene, volume] = loadBenchScene(file);
             serialAgainstConcurrent(name, scene, volume, options, budgetMiB, roiFractions, rows, failures);
             timeToFullResolution(name, scene, volume, options, budgetMiB, rows, curves, failures);
             gl.makeCurrent();

@@ -121,10 +121,8 @@ std::vector<BenchRow> runGpuSuite(const BenchOptions& options, const std::vector
     OffscreenGl gl;
     std::fprintf(stderr, "GL renderer: %s\n", qPrintable(queryGlLimits().renderer));
     for (const QString& file : options.scenes) {
-        const QString name = QFileInfo(file).completeBaseName();
-        const Scene scene = Scene::load(file);
-        std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(name), qPrintable(scene.volume));
-        GpuSceneBench bench(name, scene, loadVolume(scene.volume).volume, options);
+        const auto [name, scene, volume] = loadBenchScene(file);
+        GpuSceneBench bench(name, scene, volume, options);
         for (double budget : budgetsMiB)
             bench.run(gl, budget, rows, failures);
     }

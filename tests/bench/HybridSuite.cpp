@@ -232,10 +232,8 @@ std::vector<BenchRow> runHybridSuite(const BenchOptions& options, const std::vec
     std::vector<BenchRow> rows;
     OffscreenGl gl;
     for (const QString& file : options.scenes) {
-        const QString name = QFileInfo(file).completeBaseName();
-        const Scene scene = Scene::load(file);
-        std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(name), qPrintable(scene.volume));
-        HybridSceneBench bench(name, scene, loadVolume(scene.volume).volume, options);
+        const auto [name, scene, volume] = loadBenchScene(file);
+        HybridSceneBench bench(name, scene, volume, options);
         for (double budget : budgetsMiB)
             bench.run(gl, budget, roiFractions, rows);
     }

@@ -209,10 +209,7 @@ std::vector<BenchRow> runShadingSuite(const BenchOptions& options, double budget
     std::vector<BenchRow> rows;
     OffscreenGl gl;
     for (const QString& file : options.scenes) {
-        const QString name = QFileInfo(file).completeBaseName();
-        Scene scene = Scene::load(file);
-        std::fprintf(stderr, "scene %s: loading %s\n", qPrintable(name), qPrintable(scene.volume));
-        const std::shared_ptr<const Volume> volume = loadVolume(scene.volume).volume;
+        auto [name, scene, volume] = loadBenchScene(file);
         for (QSize size : options.sizes) {
             scene.viewportWidth = size.width();
             scene.viewportHeight = size.height();
