@@ -172,12 +172,19 @@ class TestHybridWorkstation : public QObject {
         QCOMPARE(view()->lastFrame(), saved);
     }
 
+    void theRoiBorderShowsNoSeamBeyondTheContextError_data() {
+        QTest::addColumn<QString>("classification");
+        QTest::newRow("post") << QStringLiteral("post");
+        QTest::newRow("preintegrated") << QStringLiteral("preintegrated");
+    }
     void theRoiBorderShowsNoSeamBeyondTheContextError() {
+        QFETCH(QString, classification);
         // A context at half resolution or less: its own error is real.
         auto* budget = window().findChild<QDoubleSpinBox*>("vramBudgetSpinBox");
         auto* automatic = window().findChild<QWidget*>("vramBudgetAutoCheckBox");
         QVERIFY(budget && automatic);
         QJsonObject json = window().sceneJson();
+        json["classification"] = classification;
         json["vram_budget_mib"] = 0.1;
         window().setSceneJson(json);
         QTRY_VERIFY_WITH_TIMEOUT(window().controller()->contextScale() &&
@@ -207,6 +214,9 @@ class TestHybridWorkstation : public QObject {
               natural, contextError);
         QVERIFY(contextError > 0.1); // the context really differs
         QVERIFY(seam <= natural + contextError + 0.5);
+        json["classification"] = QStringLiteral("post"); // the suite's setting
+        window().setSceneJson(json);
+        QVERIFY(waitIdle());
     }
 
     // The same scene, from the window and from `fovea render`: the same
