@@ -234,5 +234,5 @@ class TestPreintegration : public QObject {
     }
 };
 
-QTEST_APPLESS_MAIN(TestPreintegration)
+QTEST_GUILESS_MAIN(TestPreintegration)
 #include "tst_preintegration.moc"
