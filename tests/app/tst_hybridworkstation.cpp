@@ -227,21 +227,25 @@ class TestHybridWorkstation : public QObject {
         QTest::addColumn<bool>("lens");
         QTest::addColumn<int>("raysPerPixel");
         QTest::addColumn<bool>("shaded");
-        QTest::newRow("hybrid") << "hybrid" << false << 1 << false;
-        QTest::newRow("cpu") << "cpu" << false << 1 << false;
-        QTest::newRow("gpu") << "gpu" << false << 1 << false;
-        QTest::newRow("lens") << "hybrid" << true << 1 << false;
-        QTest::newRow("oversampling") << "hybrid" << false << 4 << false;
-        QTest::newRow("shaded") << "hybrid" << false << 1 << true;
-        QTest::newRow("shaded lens") << "hybrid" << true << 1 << true;
+        QTest::addColumn<bool>("preintegrated");
+        QTest::newRow("hybrid") << "hybrid" << false << 1 << false << false;
+        QTest::newRow("cpu") << "cpu" << false << 1 << false << false;
+        QTest::newRow("gpu") << "gpu" << false << 1 << false << false;
+        QTest::newRow("lens") << "hybrid" << true << 1 << false << false;
+        QTest::newRow("oversampling") << "hybrid" << false << 4 << false << false;
+        QTest::newRow("shaded") << "hybrid" << false << 1 << true << false;
+        QTest::newRow("shaded lens") << "hybrid" << true << 1 << true << false;
+        QTest::newRow("preintegrated shaded lens") << "hybrid" << true << 1 << true << true;
     }
     void theWindowAndTheCommandLineGiveTheSameFrame() {
         QFETCH(QString, mode);
         QFETCH(bool, lens);
         QFETCH(int, raysPerPixel);
         QFETCH(bool, shaded);
+        QFETCH(bool, preintegrated);
         QJsonObject json = window().sceneJson();
         json["mode"] = mode;
+        json["classification"] = preintegrated ? "preintegrated" : "post";
         json["vram_budget_mib"] = 0.1;
         json["oversampling"] = QJsonObject{{"rays_per_pixel", raysPerPixel}, {"step_factor", 1}};
         if (lens)
@@ -267,6 +271,11 @@ class TestHybridWorkstation : public QObject {
         if (rendered != shown) // saves both and their difference
             test::matches(rendered, shown, 1e9, QStringLiteral("gui-vs-cli-%1").arg(QTest::currentDataTag()));
         QVERIFY(rendered == shown);
+        if (preintegrated) { // the suite's setting again
+            json["classification"] = "post";
+            window().setSceneJson(json);
+            QVERIFY(waitIdle());
+        }
     }
 
     // The Rendering dock's Shading group drives the scene: the frame shades
