@@ -146,12 +146,27 @@ void checkMetaImageCount(const fs::path& header, const std::string& key, std::st
                          (dims ? "2 or 3" : "1") + ")");
 }
 
+// Without CompressedDataSize, MetaIO sizes its read of compressed data from
+// the stream itself and, after a failed inflate, asked for 2^63 - 1 bytes
+// (finding 16 of fuzz_volume_header). Every writer Fovea knows (ITK's
+// MetaImageIO, MetaIO) writes the size, so it is required, and must be
+// what follows the header.
+void checkCompressedSize(const fs::path& header, const DataLocation& where, std::optional<int64_t> size) {
+    if (!size)
+        throw InputError(header.string() + ": compressed MetaImage data without CompressedDataSize");
+    const int64_t onDisk = std::max<int64_t>(fileSize(where.file) - where.offset, 0);
+    if (*size < 1 || *size > onDisk)
+        throw InputError(header.string() + ": MetaImage CompressedDataSize " + std::to_string(*size) +
+                         " does not fit the " + std::to_string(onDisk) + " bytes that follow the header");
+}
+
 // MetaImage: "Key = Value" lines up to ElementDataFile, which must be last.
 DataLocation locateMetaImage(const fs::path& header) {
     const std::string text = headText(header);
     bool compressed = false;
     bool binary = true; // every writer says BinaryData; only an explicit False is text
     int64_t headerSize = 0;
+    std::optional<int64_t> compressedSize;
     for (auto line = nextLine(text, 0); line; line = nextLine(text, line->end)) {
         // MetaIO copies keys and values into fixed 255-byte buffers with
         // strcpy (an overflow, found by fuzz_volume_header): longer lines are
@@ -174,12 +189,18 @@ DataLocation locateMetaImage(const fs::path& header) {
             binary = isTrue(value);
         else if (key == "headersize")
             headerSize = std::max<int64_t>(parseInteger(value).value_or(0), 0);
+        else if (key == "compresseddatasize")
+            compressedSize = parseInteger(value);
         else if (key == "ndims" || key == "elementnumberofchannels")
             checkMetaImageCount(header, key, value);
-        else if (key == "elementdatafile")
-            return metaImageData(header, value, int64_t(line->end), headerSize,
-                                 compressed ? DataEncoding::Gzip
-                                            : (binary ? DataEncoding::Raw : DataEncoding::Text));
+        else if (key == "elementdatafile") {
+            const DataLocation where = metaImageData(header, value, int64_t(line->end), headerSize,
+                                                     compressed ? DataEncoding::Gzip
+                                                                : (binary ? DataEncoding::Raw : DataEncoding::Text));
+            if (compressed)
+                checkCompressedSize(header, where, compressedSize);
+            return where;
+        }
     }
     throw InputError(header.string() + ": no ElementDataFile line in the first " +
                      formatBytes(HeaderScanBytes) + " of the MetaImage header");

@@ -356,8 +356,19 @@ class TestVolumeFileReader : public QObject {
         // 1 GiB of shorts cannot come out of 100 bytes of zlib data.
         const std::string file =
             writeFile("zip.mha",
-                      mhaHeader("CompressedData = True\n", "1024 1024 512") + QByteArray(100, 'x'));
+                      mhaHeader("CompressedData = True\nCompressedDataSize = 100\n", "1024 1024 512") +
+                          QByteArray(100, 'x'));
         verifyRefused(file, "cannot expand to more than");
+    }
+
+    // Finding 16: without CompressedDataSize MetaIO sized its read from the
+    // stream and asked for 2^63 - 1 bytes; the size is required, and must fit.
+    void compressedDataNeedsItsSize() {
+        verifyRefused(writeFile("nosize.mha", mhaHeader("CompressedData = True\n", "2 2 1") + QByteArray(8, 'x')),
+                      "without CompressedDataSize");
+        verifyRefused(writeFile("big.mha", mhaHeader("CompressedData = True\nCompressedDataSize = 9\n", "2 2 1") +
+                                               QByteArray(8, 'x')),
+                      "does not fit the 8 bytes");
     }
 
     void niftiWithTooLittleDataIsRefused() {
