@@ -167,6 +167,10 @@ DataLocation locateMetaImage(const fs::path& header) {
     bool binary = true; // every writer says BinaryData; only an explicit False is text
     int64_t headerSize = 0;
     std::optional<int64_t> compressedSize;
+    // MetaIO reads on past ElementDataFile, into the data, while a field it
+    // requires is missing, where the line checks below do not reach (a
+    // fortify abort from a 260-byte line there: fuzz finding 17).
+    bool hasNDims = false, hasDimSize = false, hasElementType = false;
     for (auto line = nextLine(text, 0); line; line = nextLine(text, line->end)) {
         // MetaIO copies keys and values into fixed 255-byte buffers with
         // strcpy (an overflow, found by fuzz_volume_header): longer lines are
@@ -183,6 +187,9 @@ DataLocation locateMetaImage(const fs::path& header) {
             continue;
         const std::string key = lower(trim(line->text.substr(0, equals)));
         const std::string_view value = trim(line->text.substr(equals + 1));
+        hasNDims = hasNDims || key == "ndims";
+        hasDimSize = hasDimSize || key == "dimsize";
+        hasElementType = hasElementType || key == "elementtype";
         if (key == "compresseddata")
             compressed = isTrue(value);
         else if (key == "binarydata")
@@ -194,6 +201,10 @@ DataLocation locateMetaImage(const fs::path& header) {
         else if (key == "ndims" || key == "elementnumberofchannels")
             checkMetaImageCount(header, key, value);
         else if (key == "elementdatafile") {
+            if (!hasNDims || !hasDimSize || !hasElementType)
+                throw InputError(header.string() + ": the MetaImage header has no " +
+                                 (!hasNDims ? "NDims" : (!hasDimSize ? "DimSize" : "ElementType")) +
+                                 " before ElementDataFile");
             const DataLocation where = metaImageData(header, value, int64_t(line->end), headerSize,
                                                      compressed ? DataEncoding::Gzip
                                                                 : (binary ? DataEncoding::Raw : DataEncoding::Text));

@@ -361,6 +361,19 @@ class TestVolumeFileReader : public QObject {
         verifyRefused(file, "cannot expand to more than");
     }
 
+    // Finding 17: without a field it requires, MetaIO read on past
+    // ElementDataFile into the data, where a 260-byte "line" overflowed its
+    // strcpy; NDims, DimSize and ElementType must come before it.
+    void metaImageEssentialsComeFirst() {
+        const QByteArray tail = "ElementDataFile = LOCAL\n" + QByteArray(260, 'E') + "\n" + shorts(40);
+        verifyRefused(writeFile("notype.mha", "ObjectType = Image\nNDims = 3\nDimSize = 5 4 2\n" + tail),
+                      "no ElementType before ElementDataFile");
+        verifyRefused(writeFile("nosize.mha", "ObjectType = Image\nNDims = 3\nElementType = MET_SHORT\n" + tail),
+                      "no DimSize before ElementDataFile");
+        verifyRefused(writeFile("nodims.mha", "ObjectType = Image\nDimSize = 5 4 2\nElementType = MET_SHORT\n" + tail),
+                      "no NDims before ElementDataFile");
+    }
+
     // Finding 16: without CompressedDataSize MetaIO sized its read from the
     // stream and asked for 2^63 - 1 bytes; the size is required, and must fit.
     void compressedDataNeedsItsSize() {
