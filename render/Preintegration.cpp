@@ -132,19 +132,24 @@ ClassifiedSample PreintegrationTable::entry(int front, int back) const {
     return m_entries[size_t(front) * size_t(m_points) + size_t(back)];
 }
 
-ClassifiedSample PreintegrationTable::lookup(float front, float back) const {
-    const float inverseBin = 1.0f / float(m_bin), lowest = float(m_storedMin);
-    const float uf = std::max(front - lowest, 0.0f) * inverseBin, ub = std::max(back - lowest, 0.0f) * inverseBin;
-    const int i = std::min(int(uf), m_points - 2), j = std::min(int(ub), m_points - 2);
+ClassifiedSample readSegment(const PreintegratedPair* pairs, int points, float inverseBin, float storedMin,
+                             float front, float back) {
+    const float uf = std::max(front - storedMin, 0.0f) * inverseBin, ub = std::max(back - storedMin, 0.0f) * inverseBin;
+    const int last = points - 2;
+    const int i = std::min(int(uf), last), j = std::min(int(ub), last);
     const float wf = uf - float(i), wb = ub - float(j);
-    const PreintegratedPair& p0 = m_pairs[size_t(i) * size_t(m_points - 1) + size_t(j)];
-    const PreintegratedPair& p1 = m_pairs[size_t(i + 1) * size_t(m_points - 1) + size_t(j)];
+    const PreintegratedPair& p0 = pairs[int64_t(i) * (last + 1) + j];
+    const PreintegratedPair& p1 = pairs[int64_t(i + 1) * (last + 1) + j];
     auto bilinear = [&](float x00, float x01, float x10, float x11) {
         const float x0 = x00 + wb * (x01 - x00), x1 = x10 + wb * (x11 - x10);
         return x0 + wf * (x1 - x0);
     };
     return {bilinear(p0.a0, p0.a1, p1.a0, p1.a1), bilinear(p0.r0, p0.r1, p1.r0, p1.r1),
             bilinear(p0.g0, p0.g1, p1.g0, p1.g1), bilinear(p0.b0, p0.b1, p1.b0, p1.b1)};
+}
+
+ClassifiedSample PreintegrationTable::lookup(float front, float back) const {
+    return readSegment(m_pairs.data(), m_points, 1.0f / float(m_bin), float(m_storedMin), front, back);
 }
 
 } // namespace fovea

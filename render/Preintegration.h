@@ -26,6 +26,11 @@ struct alignas(32) PreintegratedPair {
     float a0, a1, r0, r1, g0, g1, b0, b1;
 };
 
+// The bilinear read of a segment table's pairs (rows of points - 1) for
+// stored values front -> back: the float operations both CPU kernels use.
+ClassifiedSample readSegment(const PreintegratedPair* pairs, int points, float inverseBin, float storedMin,
+                             float front, float back);
+
 class PreintegrationTable {
   public:
     // Bins (grid steps) per axis at most; a smaller stored range gets one per

@@ -326,19 +326,7 @@ float segmentLength(const IndexRay& ray, int64_t k) {
 }
 
 ClassifiedSample segmentAt(const MarchContext& c, float front, float back) {
-    const float uf = std::max(front - c.storedMin, 0.0f) * c.segmentInverseBin;
-    const float ub = std::max(back - c.storedMin, 0.0f) * c.segmentInverseBin;
-    const int last = c.segmentPoints - 2;
-    const int i = std::min(int(uf), last), j = std::min(int(ub), last);
-    const float wf = uf - float(i), wb = ub - float(j);
-    const PreintegratedPair& p0 = c.segments[int64_t(i) * (last + 1) + j];
-    const PreintegratedPair& p1 = c.segments[int64_t(i + 1) * (last + 1) + j];
-    auto bilinear = [&](float x00, float x01, float x10, float x11) {
-        const float x0 = x00 + wb * (x01 - x00), x1 = x10 + wb * (x11 - x10);
-        return x0 + wf * (x1 - x0);
-    };
-    return {bilinear(p0.a0, p0.a1, p1.a0, p1.a1), bilinear(p0.r0, p0.r1, p1.r0, p1.r1),
-            bilinear(p0.g0, p0.g1, p1.g0, p1.g1), bilinear(p0.b0, p0.b1, p1.b0, p1.b1)};
+    return readSegment(c.segments, c.segmentPoints, c.segmentInverseBin, c.storedMin, front, back);
 }
 
 bool segmentMayShow(const MarchContext& c, const int64_t front[3], const int64_t back[3]) {
