@@ -15,6 +15,8 @@ constexpr uint64_t OneSecondNs = 1'000'000'000;
 constexpr int DefaultMaxTexture3D = 2048;
 constexpr int MaxBands = 16;
 constexpr int BandRowMultiple = 64;
+// How far the context build may run ahead of its upload.
+constexpr int64_t QueuedSlabBytes = int64_t(32) << 20;
 
 } // namespace
 
@@ -52,6 +54,8 @@ ContextPassDriver::~ContextPassDriver() {
 void ContextPassDriver::stop() {
     if (m_cancel)
         m_cancel->store(true);
+    if (m_pass)
+        m_pass->abortQueuedUploads(); // a build waiting for the upload must not wait for us
     m_pool.wait();
     ++m_generation; // a queued end of that build is ignored
     m_building = false;
@@ -93,8 +97,13 @@ bool ContextPassDriver::readyFor(int64_t budgetBytes) {
     stop();
     if (m_pass && m_gl)
         m_gl->runInContext([this] { m_pass->contextLost(); }); // its GL copy is about to change
-    if (!m_pass)
+    if (!m_pass) {
         m_pass = std::make_unique<ContextPass>(m_volume);
+        // Slabs cross by a queued call by name; stop() aborts the queue and
+        // waits for the build, so `this` outlives every call.
+        m_pass->setUploadWaker([this] { QMetaObject::invokeMethod(this, "uploadSlabs", Qt::QueuedConnection); },
+                               QueuedSlabBytes);
+    }
     m_built = false;
     m_budget = budgetBytes;
     m_building = true;
@@ -136,6 +145,24 @@ bool ContextPassDriver::readyFor(int64_t budgetBytes) {
 }
 
 void ContextPassDriver::publishProgress() { emit progress(m_progress.load()); }
+
+void ContextPassDriver::uploadSlabs() {
+    if (!m_pass || !m_gl || !m_building)
+        return;
+    QString error;
+    m_gl->runInContext([&] {
+        try {
+            m_pass->uploadPending();
+        } catch (const std::exception& e) {
+            error = QString::fromUtf8(e.what());
+        }
+    });
+    if (!error.isEmpty()) {
+        // The build goes on; the pass uploads it again at its first frame and
+        // reports there what still fails.
+        m_pass->abortQueuedUploads();
+    }
+}
 
 void ContextPassDriver::onBuilt(bool built, const QString& error) {
     m_building = false;

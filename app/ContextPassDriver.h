@@ -48,7 +48,7 @@ class OffscreenGlRunner : public GlRunner {
 
 // The GPU half of the workstation's frame, for RenderController: builds the
 // context volume on the render pool (cancellable, its progress and failures
-// reported), and runs the context pass in the view's GL context behind a
+// reported) while the GUI thread uploads its slabs as they come, and runs the context pass in the view's GL context behind a
 // fence that the event loop polls, so the GUI thread never waits for the GPU.
 class ContextPassDriver : public QObject {
     Q_OBJECT
@@ -88,6 +88,7 @@ class ContextPassDriver : public QObject {
 
   private:
     Q_INVOKABLE void publishProgress();
+    Q_INVOKABLE void uploadSlabs();
     void stop();
     bool poll(uint64_t timeoutNs);
     void issueBand();

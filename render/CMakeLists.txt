@@ -19,7 +19,9 @@ add_library(fovea_render STATIC
   RayMarch.h RayMarch.cpp RayMarchAvx2.cpp
   CpuRayCaster.h CpuRayCaster.cpp
   ReferenceRenderer.h ReferenceRenderer.cpp
+  ContextFilter.h ContextFilter.cpp
   ContextVolume.h ContextVolume.cpp
+  ContextSlabQueue.h ContextSlabQueue.cpp
   GlContext.h GlContext.cpp
   GlRayCaster.h GlRayCaster.cpp
   ContextPass.h ContextPass.cpp
@@ -28,9 +30,6 @@ add_library(fovea_render STATIC
   Median.h
 )
 target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# ITK resamples the context volume; its headers stay private to render/.
-find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKSmoothing ITKImageGrid)
 # The GL context pass needs Qt's GL classes; its shaders live in resources/.
-target_link_libraries(fovea_render PUBLIC Qt6::Core Qt6::Gui Qt6::OpenGL PRIVATE fovea_resources ${ITK_LIBRARIES} fovea_warnings)
-target_include_directories(fovea_render SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(fovea_render PUBLIC Qt6::Core Qt6::Gui Qt6::OpenGL PRIVATE fovea_resources fovea_warnings)
 set_target_properties(fovea_render PROPERTIES AUTOMOC OFF)

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "Camera.h"
+#include "ContextSlabQueue.h"
 #include "ContextVolume.h"
 #include "CpuRayCaster.h"
 #include "GlContext.h"
@@ -30,9 +31,11 @@ int64_t contextBudgetBytes(std::optional<int64_t> overrideBytes, const GlLimits&
                            int64_t fallbackBytes);
 
 // The GPU pass of the hybrid frame: the context volume downsampled to the
-// budget, kept in RAM so a lost GL context can be rebuilt, uploaded to the
-// GL context current at render time, and ray-cast over the whole view with
-// the CPU pass's optical model.
+// budget and ray-cast over the whole view with the CPU pass's optical model.
+// The context volume has no CPU copy: it is streamed to the GPU slab by slab
+// as it is built (the volume itself is uploaded where s = 1), and streamed
+// again from the volume after a lost GL context (DESIGN.md, "Building the
+// context volume").
 class ContextPass {
   public:
     explicit ContextPass(std::shared_ptr<const Volume> volume);
@@ -40,11 +43,22 @@ class ContextPass {
     ContextPass(const ContextPass&) = delete;
     ContextPass& operator=(const ContextPass&) = delete;
 
-    // CPU work, safe off the GL thread: downsamples to fit `budgetBytes`
-    // (texture and distance map together) and the 3-D texture limit.
-    // Returns false when cancelled.
+    // Downsamples to fit `budgetBytes` (texture and distance map together)
+    // and the 3-D texture limit, with the context's min/max blocks from the
+    // same slabs. With a GL context current on the calling thread, each slab
+    // goes straight into its texture; otherwise (a pool thread) the slabs
+    // queue for uploadPending() on the GL thread. Returns false when
+    // cancelled.
     bool build(int64_t budgetBytes, int maxTexture3D, const std::atomic<bool>* cancel = nullptr,
                const std::function<void(double)>& progress = {});
+    // Bounds the queue of a build off the GL thread: `wake` (called on the
+    // building thread) should have the GL thread call uploadPending().
+    void setUploadWaker(std::function<void()> wake, int64_t capBytes);
+    // GL work: uploads what a build has queued so far.
+    void uploadPending();
+    // Lets a build waiting on a full queue go on, dropping its slabs (its
+    // consumer is about to wait for it).
+    void abortQueuedUploads();
     void setTransferFunction(const TransferFunction& tf);
 
     // GL work, in the current context. Uploads what the context lacks (all
@@ -67,17 +81,26 @@ class ContextPass {
     void upload(const RayCastSettings& settings);
 
     const ContextScale& scale() const { return m_scale; }
-    const Volume& contextVolume() const { return *m_context; }
+    // The volume at full resolution (the context is derived from it).
+    const Volume& volume() const { return *m_volume; }
     QStringList warnings() const { return m_warnings; }
     int uploads() const { return m_uploads; } // volume uploads so far (tests: rebuilds after loss)
 
   private:
+    void chooseScale(int64_t budgetBytes);
+    bool stream(const std::atomic<bool>* cancel, const std::function<void(double)>& progress, bool toTexture);
+    void uploadVolume();
+    // Runs `work`; on GlOutOfMemory picks the scale for half of what failed
+    // (with a warning) and runs it again, a few times at most.
+    void retryingOutOfMemory(const std::function<void()>& work);
     void attach(QOpenGLContext* context);
-    void uploadVolumeWithRetry();
 
     std::shared_ptr<const Volume> m_volume;
-    std::shared_ptr<const Volume> m_context;
+    VolumeGeometry m_geometry; // of the context volume
     std::unique_ptr<MinMaxBlocks> m_blocks;
+    ContextSlabQueue m_slabs;
+    int64_t m_slicesUploaded = 0; // into the texture begun for this context (GL thread)
+    bool m_textureBegun = false;
     std::optional<TransferFunction> m_tf;
     std::unique_ptr<PreparedTransferFunction> m_prepared;
     ContextScale m_scale;

@@ -24,13 +24,10 @@ struct ContextScale {
 // smallest grid exceeds the budget, or the texture limit is below 2.
 ContextScale contextScale(const Volume& volume, int64_t budgetBytes, int maxTexture3D);
 
-// Smooths with ITK's discrete Gaussian (sigma = half the context spacing along
-// each axis that shrinks, so frequencies the context cannot hold are
-// attenuated rather than aliased), then resamples linearly onto the context
-// grid, streamed in slabs so the extra memory stays a small fraction of the
-// volume. Keeps the value map and geometry. Returns the volume itself, copied,
-// when s = 1. Returns an empty volume when cancelled. `progress` gets the
-// fraction done after each slab.
+// The context volume whole, in RAM, from the streamed filter
+// (ContextFilter.h): for tests and the bench, which compare its voxels; the
+// context pass streams it to the GPU instead. A copy of the volume when
+// s = 1. Empty when cancelled. `progress` gets the fraction done.
 Volume makeContextVolume(const Volume& volume, const ContextScale& scale,
                          const std::atomic<bool>* cancel = nullptr,
                          const std::function<void(double)>& progress = {});

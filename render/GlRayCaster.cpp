@@ -167,10 +167,19 @@ void GlRayCaster::allocate3D(unsigned& texture, int internalFormat, int format, 
 }
 
 void GlRayCaster::uploadVolume(const Volume& volume, int64_t slabBytes) {
+    beginVolume(volume.geometry());
     const Dims d = volume.dims();
+    const int64_t slab = std::clamp<int64_t>(slabBytes / (d.x * d.y * 2), 1, d.z);
+    for (int64_t z = 0; z < d.z; z += slab)
+        uploadSlices(z, std::min(slab, d.z - z), volume.data() + z * d.x * d.y);
+    endVolume();
+}
+
+void GlRayCaster::beginVolume(const VolumeGeometry& geometry) {
+    const Dims d = geometry.dims;
     GLint maxTexture = 0;
     m_gl->glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxTexture);
-    if (d.x > maxTexture || d.y > maxTexture || d.z > maxTexture || volume.isEmpty())
+    if (d.x > maxTexture || d.y > maxTexture || d.z > maxTexture || d.x * d.y * d.z == 0)
         throw GlError(QStringLiteral("a %1 x %2 x %3 volume does not fit the GPU's 3-D texture limit of %4")
                           .arg(d.x)
                           .arg(d.y)
@@ -179,25 +188,29 @@ void GlRayCaster::uploadVolume(const Volume& volume, int64_t slabBytes) {
                           .toStdString());
     m_textureBytes = 0;
     allocate3D(m_volumeTexture, GL_R16_SNORM, GL_RED, GL_SHORT, int(d.x), int(d.y), int(d.z), true);
+    m_dims = d;
+    m_origin = geometry.origin;
+    m_spacing = geometry.spacing;
+    m_direction = geometry.direction;
+    m_valueScale = std::abs(geometry.valueMap.scale);
+}
+
+void GlRayCaster::uploadSlices(int64_t z0, int64_t depth, const int16_t* voxels) {
+    if (!m_volumeTexture || z0 < 0 || depth < 1 || z0 + depth > m_dims.z)
+        throw GlError("slices outside the volume texture being uploaded");
+    m_gl->glBindTexture(GL_TEXTURE_3D, m_volumeTexture);
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
-    const int64_t sliceBytes = d.x * d.y * 2;
-    const int64_t slab = std::clamp<int64_t>(slabBytes / sliceBytes, 1, d.z);
-    for (int64_t z = 0; z < d.z; z += slab) {
-        const int64_t depth = std::min(slab, d.z - z);
-        m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, GLint(z), GLsizei(d.x), GLsizei(d.y), GLsizei(depth),
-                              GL_RED, GL_SHORT, volume.data() + z * d.x * d.y);
-    }
+    m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, GLint(z0), GLsizei(m_dims.x), GLsizei(m_dims.y), GLsizei(depth),
+                          GL_RED, GL_SHORT, voxels);
+}
+
+void GlRayCaster::endVolume() {
     if (m_gl->glGetError() == GL_OUT_OF_MEMORY) {
         m_gl->glDeleteTextures(1, &m_volumeTexture);
         m_volumeTexture = 0;
         throw GlOutOfMemory("the GPU ran out of memory while the volume was uploaded");
     }
-    m_textureBytes = d.x * d.y * d.z * 2;
-    m_dims = d;
-    m_origin = volume.origin;
-    m_spacing = volume.spacing;
-    m_direction = volume.direction;
-    m_valueScale = std::abs(volume.valueMap.scale);
+    m_textureBytes = m_dims.x * m_dims.y * m_dims.z * 2;
 }
 
 void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, double stepRatio,

@@ -40,6 +40,13 @@ class GlRayCaster {
     // Uploads in z slabs of about `slabBytes`. GlOutOfMemory when the
     // driver cannot hold it (the caller picks a smaller volume).
     void uploadVolume(const Volume& volume, int64_t slabBytes = int64_t(16) << 20);
+    // The same in steps, for a volume that arrives slab by slab (the
+    // context volume, streamed as it is built): allocates the texture for
+    // `geometry` (GlOutOfMemory when it cannot), takes whole slices in any
+    // order, and checks for a late out-of-memory at the end.
+    void beginVolume(const VolumeGeometry& geometry);
+    void uploadSlices(int64_t z0, int64_t depth, const int16_t* voxels);
+    void endVolume();
     // The table for steps of dt / opacity unit distance (the 1-D table, or
     // the pre-integrated segment table as a 2-D texture) and the empty-space
     // map, all derived from the TF for this volume's min/max blocks.

@@ -14,35 +14,48 @@ int64_t blocksAlong(int64_t voxels) {
 
 } // namespace
 
-MinMaxBlocks::MinMaxBlocks(const Volume& volume) {
-    const Dims d = volume.dims();
-    m_blockDims = {blocksAlong(d.x), blocksAlong(d.y), blocksAlong(d.z)};
-    m_min.assign(size_t(blockCount()), 0);
-    m_max.assign(size_t(blockCount()), 0);
-    const int16_t* voxels = volume.data();
-    const VoxelGrid& grid = volume.grid();
+MinMaxBlocks::MinMaxBlocks(const Volume& volume) : MinMaxBlocks(volume.dims()) {
+    addSlices(0, volume.dims().z, volume.data());
+    finish();
+}
 
-    runInterleavedRows(int(m_blockDims.z), 0, [&](int bz) {
-        const int64_t k0 = int64_t(bz) * BlockCells, k1 = std::min(k0 + BlockCells, d.z - 1);
-        for (int64_t by = 0; by < m_blockDims.y; ++by) {
-            const int64_t j0 = by * BlockCells, j1 = std::min(j0 + BlockCells, d.y - 1);
+MinMaxBlocks::MinMaxBlocks(Dims dims) : m_dims(dims) {
+    m_blockDims = {blocksAlong(dims.x), blocksAlong(dims.y), blocksAlong(dims.z)};
+    m_min.assign(size_t(blockCount()), INT16_MAX);
+    m_max.assign(size_t(blockCount()), INT16_MIN);
+}
+
+// Slice z belongs to block z / 4 and, on a block border, to the block below
+// too (the apron); threads split the block rows, so no two touch one block.
+void MinMaxBlocks::addSlices(int64_t z0, int64_t depth, const int16_t* voxels) {
+    const Dims d = m_dims;
+    runInterleavedRows(int(m_blockDims.y), 0, [&](int by) {
+        const int64_t j0 = int64_t(by) * BlockCells, j1 = std::min(j0 + BlockCells, d.y - 1);
+        for (int64_t z = z0; z < z0 + depth; ++z) {
+            const int16_t* slice = voxels + (z - z0) * d.x * d.y;
+            const int64_t upper = z / BlockCells;
+            const int64_t lower = z % BlockCells == 0 ? upper - 1 : upper;
             for (int64_t bx = 0; bx < m_blockDims.x; ++bx) {
                 const int64_t i0 = bx * BlockCells, i1 = std::min(i0 + BlockCells, d.x - 1);
                 int16_t lo = INT16_MAX, hi = INT16_MIN;
-                for (int64_t k = k0; k <= k1; ++k)
-                    for (int64_t j = j0; j <= j1; ++j) {
-                        const int16_t* row = voxels + grid.index(0, j, k);
-                        for (int64_t i = i0; i <= i1; ++i) {
-                            lo = std::min(lo, row[i]);
-                            hi = std::max(hi, row[i]);
-                        }
+                for (int64_t j = j0; j <= j1; ++j) {
+                    const int16_t* row = slice + j * d.x;
+                    for (int64_t i = i0; i <= i1; ++i) {
+                        lo = std::min(lo, row[i]);
+                        hi = std::max(hi, row[i]);
                     }
-                const size_t b = size_t(blockIndex(bx, by, bz));
-                m_min[b] = lo;
-                m_max[b] = hi;
+                }
+                for (int64_t bz = std::max<int64_t>(lower, 0); bz <= std::min(upper, m_blockDims.z - 1); ++bz) {
+                    const size_t b = size_t(blockIndex(bx, by, bz));
+                    m_min[b] = std::min(m_min[b], lo);
+                    m_max[b] = std::max(m_max[b], hi);
+                }
             }
         }
     });
+}
+
+void MinMaxBlocks::finish() {
     m_ranges.resize(m_min.size());
     for (size_t b = 0; b < m_min.size(); ++b)
         m_ranges[b] = int32_t(uint32_t(uint16_t(m_min[b])) | (uint32_t(uint16_t(m_max[b])) << 16));

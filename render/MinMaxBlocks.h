@@ -17,6 +17,12 @@ class MinMaxBlocks {
 
     MinMaxBlocks() = default;
     explicit MinMaxBlocks(const Volume& volume);
+    // Built from slices as they come (a context volume streamed to the GPU
+    // has no whole CPU copy): every slice of `dims` once, in any order and
+    // from one thread at a time, then finish().
+    explicit MinMaxBlocks(Dims dims);
+    void addSlices(int64_t z0, int64_t depth, const int16_t* voxels);
+    void finish();
 
     Dims blockDims() const { return m_blockDims; }
     int64_t blockCount() const { return m_blockDims.x * m_blockDims.y * m_blockDims.z; }
@@ -33,7 +39,7 @@ class MinMaxBlocks {
     int storedMax() const { return m_storedMax; }
 
   private:
-    Dims m_blockDims;
+    Dims m_dims, m_blockDims;
     std::vector<int16_t> m_min, m_max;
     std::vector<int32_t> m_ranges;
     int m_storedMin = 0, m_storedMax = 0;

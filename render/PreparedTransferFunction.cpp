@@ -4,9 +4,9 @@
 
 namespace fovea {
 
-PreparedTransferFunction::PreparedTransferFunction(const TransferFunction& tf, const Volume& volume,
+PreparedTransferFunction::PreparedTransferFunction(const TransferFunction& tf, ValueMap valueMap,
                                                    const MinMaxBlocks& blocks)
-    : table(tf, volume.valueMap, blocks.storedMin(), blocks.storedMax()), emptySpace(blocks, table),
+    : table(tf, valueMap, blocks.storedMin(), blocks.storedMax()), emptySpace(blocks, table),
       m_blocks(blocks) {}
 
 std::shared_ptr<const PreintegrationTable> PreparedTransferFunction::preintegrated(double ratio, int maxBins) const {

@@ -22,7 +22,9 @@ namespace fovea {
 // Those are built on first use, by whichever thread asks first.
 class PreparedTransferFunction {
   public:
-    PreparedTransferFunction(const TransferFunction& tf, const Volume& volume, const MinMaxBlocks& blocks);
+    PreparedTransferFunction(const TransferFunction& tf, ValueMap valueMap, const MinMaxBlocks& blocks);
+    PreparedTransferFunction(const TransferFunction& tf, const Volume& volume, const MinMaxBlocks& blocks)
+        : PreparedTransferFunction(tf, volume.valueMap, blocks) {}
 
     ClassificationTable table;
     EmptySpaceMap emptySpace;

@@ -75,6 +75,16 @@ class MemoryPlan {
     int64_t m_total = 0;
 };
 
+// Where a grid of voxels lies and what its stored values mean, without the
+// voxels (a context volume streamed to the GPU has no CPU copy).
+struct VolumeGeometry {
+    Dims dims;
+    Vec3 spacing{1, 1, 1};
+    Vec3 origin{0, 0, 0};
+    Mat3 direction;
+    ValueMap valueMap;
+};
+
 // The one full-resolution copy of the voxels: int16, x fastest, with geometry
 // in DICOM LPS millimetres (voxel (i,j,k) at origin + D * (i*sx, j*sy, k*sz)).
 class Volume {
@@ -98,6 +108,8 @@ class Volume {
     Vec3 origin{0, 0, 0};
     Mat3 direction;
     ValueMap valueMap;
+
+    VolumeGeometry geometry() const { return {dims(), spacing, origin, direction, valueMap}; }
 
     // Patient-space point of a (continuous) voxel index.
     Vec3 indexToWorld(Vec3 ijk) const;

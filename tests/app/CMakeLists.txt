@@ -3,6 +3,11 @@ fovea_add_test(NAME tst_rendercontroller SOURCES tst_rendercontroller.cpp LIBS f
 fovea_add_test(NAME tst_frameplanner SOURCES tst_frameplanner.cpp LIBS fovea_app LABELS unit tsan)
 fovea_add_test(NAME tst_cli SOURCES tst_cli.cpp LIBS Qt6::Gui LABELS unit)
 add_dependencies(tst_cli fovea)
+# Peak RSS of a hybrid frame of the vhf phantom: optimised builds only (label rss).
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  fovea_add_test(NAME tst_contextrss SOURCES tst_contextrss.cpp LIBS Qt6::Core LABELS rss DISPLAY)
+  add_dependencies(tst_contextrss fovea)
+endif()
 fovea_add_test(NAME tst_mainwindow SOURCES tst_mainwindow.cpp LIBS fovea_app LABELS gui DISPLAY)
 fovea_add_test(NAME tst_rendergpu SOURCES tst_rendergpu.cpp LIBS fovea_render LABELS gl DISPLAY)
 add_dependencies(tst_rendergpu fovea)

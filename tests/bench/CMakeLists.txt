@@ -5,9 +5,13 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel
   RenderingCore RenderingOpenGL2 RenderingVolume RenderingVolumeOpenGL2)
 
-add_executable(fovea_bench main.cpp CpuSuite.h CpuSuite.cpp GpuSuite.h GpuSuite.cpp HybridSuite.h HybridSuite.cpp OversamplingSuite.h OversamplingSuite.cpp FrameSuite.h FrameSuite.cpp ShadingSuite.h ShadingSuite.cpp ClassificationSuite.h ClassificationSuite.cpp BenchCommon.h BenchCommon.cpp BenchReport.h BenchReport.cpp
+add_executable(fovea_bench main.cpp CpuSuite.h CpuSuite.cpp GpuSuite.h GpuSuite.cpp HybridSuite.h HybridSuite.cpp OversamplingSuite.h OversamplingSuite.cpp FrameSuite.h FrameSuite.cpp ShadingSuite.h ShadingSuite.cpp ClassificationSuite.h ClassificationSuite.cpp ContextSuite.h ContextSuite.cpp ${PROJECT_SOURCE_DIR}/tests/support/ContextBaselines.cpp BenchCommon.h BenchCommon.cpp BenchReport.h BenchReport.cpp
   VtkBaseline.h VtkBaseline.cpp)
-target_link_libraries(fovea_bench PRIVATE fovea_app ${VTK_LIBRARIES} Qt6::Widgets Qt6::Test fovea_warnings)
+# ITK's filters are the context suite's baselines.
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKSmoothing ITKImageGrid)
+target_link_libraries(fovea_bench PRIVATE fovea_app ${VTK_LIBRARIES} ${ITK_LIBRARIES} Qt6::Widgets Qt6::Test fovea_warnings)
+target_include_directories(fovea_bench SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_include_directories(fovea_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(fovea_bench PRIVATE FOVEA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vtk_module_autoinit(TARGETS fovea_bench MODULES ${VTK_LIBRARIES})
 

@@ -60,7 +60,8 @@ class GpuSceneBench {
         const ContextScale& s = pass.scale();
         std::fprintf(stderr, " budget %g MiB: s = %.3f, context %lld x %lld x %lld\n", budgetMiB, s.factor,
                      qlonglong(s.dims.x), qlonglong(s.dims.y), qlonglong(s.dims.z));
-        auto vtkMapper = std::make_unique<VtkBaseline>(pass.contextVolume(), VtkBaseline::Mapper::Gpu, m_options.threads);
+        const Volume context = makeContextVolume(*m_volume, s); // VTK gets the same voxels
+        auto vtkMapper = std::make_unique<VtkBaseline>(context, VtkBaseline::Mapper::Gpu, m_options.threads);
         VtkBaseline& vtk = *vtkMapper;
         for (QSize size : m_options.sizes) {
             m_scene.viewportWidth = size.width();

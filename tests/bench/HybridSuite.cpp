@@ -158,7 +158,8 @@ class HybridSceneBench {
         Measured cpuOnly, gpuOnly, vtkFixed, vtkGpu;
         auto fixedMapper = std::make_unique<VtkBaseline>(*m_volume, VtkBaseline::Mapper::FixedPoint, m_options.threads);
         VtkBaseline& fixed = *fixedMapper;
-        auto gpuMapper = std::make_unique<VtkBaseline>(pass.contextVolume(), VtkBaseline::Mapper::Gpu, m_options.threads);
+        const Volume contextVolume = makeContextVolume(*m_volume, pass.scale());
+        auto gpuMapper = std::make_unique<VtkBaseline>(contextVolume, VtkBaseline::Mapper::Gpu, m_options.threads);
         for (VtkBaseline* v : {&fixed, gpuMapper.get()}) {
             v->setScene(camera, w, h, m_scene.tf, s.sampleDistance, s.opacityUnitDistance, m_scene.background);
             v->render();

@@ -189,7 +189,8 @@ void runGpu(ShadingBench& bench, std::shared_ptr<const Volume> volume, Offscreen
     pass.setTransferFunction(bench.scene().tf);
     const int w = bench.size().width(), h = bench.size().height();
     {
-        VtkPair vtk(pass.contextVolume(), VtkBaseline::Mapper::Gpu, bench, options.threads);
+        const Volume context = makeContextVolume(*volume, pass.scale());
+        VtkPair vtk(context, VtkBaseline::Mapper::Gpu, bench, options.threads);
         vtk.on.render();
         vtk.off.render();
         const Measured m = interleave(options.frames, [&](bool shaded, Frames& out) {

@@ -9,6 +9,7 @@
 #include "OversamplingSuite.h"
 #include "ShadingSuite.h"
 #include "ClassificationSuite.h"
+#include "ContextSuite.h"
 #include "VolumeView.h"
 
 #include <QApplication>
@@ -98,8 +99,9 @@ int main(int argc, char** argv) {
         {"reference-step", "Reference step divisor (dt / N).", "N", QString::number(BenchOptions{}.referenceStepDivisor)},
         {"reference-rays", "Reference rays per pixel.", "N", QString::number(BenchOptions{}.referenceRays)},
         {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7), "
-                   "frame (issue 15), shading (issue 14), classification (issue 19).",
-         "names", "cpu,gpu,hybrid,oversampling,frame,shading,classification"},
+                   "frame (issue 15), shading (issue 14), classification (issue 19), context (issue 18).",
+         "names", "cpu,gpu,hybrid,oversampling,frame,shading,classification,context"},
+        {"context-scenes", "Scenes for the context suite.", "names", "paper-vhf,paper"},
         {"shading-scenes", "Scenes for the shading suite.", "names", "paper,angio"},
         {"classification-scenes", "Scenes for the classification suite.", "names", "steep,paper,angio"},
         {"frame-roi-areas", "ROI areas for the frame suite's serial-vs-concurrent sweep.", "f,...", "0.05,0.1,0.25,0.5"},
@@ -198,6 +200,20 @@ int main(int argc, char** argv) {
                 if (!writeQualityPlot(QDir(outDir).filePath("classification-" + scene + ".png"),
                                       "Pre-integrated and post-classified CPU pass: " + scene, group))
                     failures.append("cannot write the classification plot of " + scene);
+        }
+        if (suites.contains("context")) {
+            BenchOptions local = options;
+            if (!smoke) {
+                local.scenes.clear();
+                for (const QString& n : parser.value("context-scenes").split(',', Qt::SkipEmptyParts))
+                    local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+            }
+            const std::vector<BenchRow> rows = runContextSuite(local, budgets.front(), failures);
+            if (!writeCsv(QDir(outDir).filePath("context.csv"), rows))
+                failures.append("cannot write context.csv");
+            if (!writeTimingPlot(QDir(outDir).filePath("context-build.png"),
+                                 "Building the context volume: Fovea's streamed filter against ITK's", rows))
+                failures.append("cannot write the context plot");
         }
         if (suites.contains("oversampling")) {
             BenchOptions local = options;

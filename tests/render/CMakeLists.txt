@@ -6,7 +6,12 @@ fovea_add_test(NAME tst_cpuraycaster SOURCES tst_cpuraycaster.cpp LIBS fovea_ren
 fovea_add_test(NAME tst_shading SOURCES tst_shading.cpp LIBS fovea_render LABELS unit tsan)
 fovea_add_test(NAME tst_preintegration SOURCES tst_preintegration.cpp LIBS fovea_render LABELS unit tsan)
 fovea_add_test(NAME tst_referencerenderer SOURCES tst_referencerenderer.cpp LIBS fovea_render LABELS unit)
-fovea_add_test(NAME tst_contextvolume SOURCES tst_contextvolume.cpp LIBS fovea_render LABELS unit)
+# ITK's discrete Gaussian is the reference the streamed context filter is held to.
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKSmoothing ITKImageGrid)
+fovea_add_test(NAME tst_contextvolume SOURCES tst_contextvolume.cpp ${PROJECT_SOURCE_DIR}/tests/support/ContextBaselines.cpp
+  LIBS fovea_render ${ITK_LIBRARIES} LABELS unit)
+target_include_directories(tst_contextvolume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+fovea_add_test(NAME tst_contextslabqueue SOURCES tst_contextslabqueue.cpp LIBS fovea_render LABELS unit tsan)
 fovea_add_test(NAME tst_glraycaster SOURCES tst_glraycaster.cpp LIBS fovea_render LABELS gl DISPLAY)
 fovea_add_test(NAME tst_fullresolutioncache SOURCES tst_fullresolutioncache.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_volumechecks SOURCES tst_volumechecks.cpp LIBS fovea_render LABELS unit)

@@ -1,9 +1,14 @@
+#include "ContextBaselines.h"
+#include "ContextFilter.h"
 #include "ContextVolume.h"
+#include "MinMaxBlocks.h"
 
 #include <QTest>
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <random>
 #include <vector>
 
 using namespace fovea;
@@ -21,7 +26,22 @@ Volume filled(Dims d, const std::function<int16_t(int64_t, int64_t, int64_t)>& v
     return v;
 }
 
+// Tissue-like: smooth blobs, a sharp edge and noise, so every tap matters.
+Volume textured(Dims d, Vec3 spacing) {
+    std::mt19937 random(7);
+    std::uniform_int_distribution<int> noise(-40, 40);
+    Volume v = filled(d, [&](int64_t i, int64_t j, int64_t k) {
+        const double blob = 600 * std::sin(0.31 * double(i)) * std::cos(0.17 * double(j) + 0.23 * double(k));
+        const double edge = i + j > d.x ? 900 : -200;
+        return int16_t(blob + edge + noise(random));
+    });
+    v.spacing = spacing;
+    return v;
+}
+
 } // namespace
+
+Q_DECLARE_METATYPE(fovea::Vec3)
 
 class TestContextVolume : public QObject {
     Q_OBJECT
@@ -106,6 +126,92 @@ class TestContextVolume : public QObject {
             QVERIFY2(std::abs(c.at(c.dims().x / 2, c.dims().y / 2, k) - expected) <= 1.0,
                      qPrintable(QStringLiteral("k %1: %2 vs %3").arg(k).arg(c.at(c.dims().x / 2, c.dims().y / 2, k)).arg(expected)));
         }
+    }
+
+    // The streamed filter is ITK's discrete Gaussian and linear resampling
+    // in one pass: the voxels agree to rounding, at unit and anisotropic
+    // spacings.
+    void matchesItksDiscreteGaussian_data() {
+        QTest::addColumn<Vec3>("spacing");
+        QTest::newRow("1 mm") << Vec3{1, 1, 1};
+        QTest::newRow("0.56 x 0.56 x 1.25 mm") << Vec3{0.5625, 0.5625, 1.25};
+    }
+    void matchesItksDiscreteGaussian() {
+        QFETCH(Vec3, spacing);
+        const Volume v = textured({61, 47, 53}, spacing);
+        for (double share : {0.5, 0.2, 0.05}) {
+            const ContextScale s = contextScale(v, int64_t(double(v.byteCount()) * share), 2048);
+            const Volume ours = makeContextVolume(v, s);
+            const Volume itk = bench::itkDiscreteGaussianContext(v, s);
+            int worst = 0;
+            for (int64_t i = 0; i < ours.voxelCount(); ++i)
+                worst = std::max(worst, std::abs(int(ours.data()[i]) - int(itk.data()[i])));
+            qInfo("s = %.3f (%lld x %lld x %lld): largest difference from ITK %d", s.factor, qlonglong(s.dims.x),
+                  qlonglong(s.dims.y), qlonglong(s.dims.z), worst);
+            QVERIFY2(worst <= 1, qPrintable(QString::number(worst)));
+        }
+    }
+
+    // Each output sample's weights are a partition of unity (a constant
+    // stays itself at every phase and at the faces), and an axis that keeps
+    // its count is the identity.
+    void axisWeightsSumToOne() {
+        for (auto [n, m] : {std::pair<int64_t, int64_t>{100, 37}, {1734, 1131}, {9, 2}, {512, 51}}) {
+            const ContextAxisWeights w = contextAxisWeights(n, m);
+            QCOMPARE(int64_t(w.first.size()), m);
+            for (int64_t o = 0; o < m; ++o) {
+                const auto begin = w.weights.begin() + o * w.taps;
+                QVERIFY(std::abs(std::accumulate(begin, begin + w.taps, 0.0) - 1.0) < 1e-5);
+                QVERIFY(w.first[size_t(o)] >= 0 && w.first[size_t(o)] + w.taps <= n);
+            }
+        }
+        const ContextAxisWeights same = contextAxisWeights(40, 40);
+        QCOMPARE(same.taps, 1);
+        for (int64_t o = 0; o < 40; ++o)
+            QCOMPARE(same.first[size_t(o)], o);
+    }
+
+    // The sink sees every output slice once, in z order, and the bytes do
+    // not depend on the thread count or the slab size.
+    void slabsAndThreadsNeverChangeAVoxel() {
+        const Volume v = textured({70, 66, 90}, {0.7, 0.7, 1.25});
+        const ContextScale s = contextScale(v, v.byteCount() / 6, 2048);
+        const int64_t slice = s.dims.x * s.dims.y;
+        const Volume whole = makeContextVolume(v, s);
+        for (int threads : {1, 2, 3})
+            for (int64_t slabBytes : {int64_t(1), slice * 2 * 5, int64_t(1) << 30}) {
+                std::vector<int16_t> streamed;
+                int64_t next = 0;
+                QVERIFY(streamContextVolume(
+                    v, s,
+                    [&](int64_t z0, int64_t depth, const int16_t* voxels) {
+                        QCOMPARE(z0, next);
+                        next += depth;
+                        streamed.insert(streamed.end(), voxels, voxels + depth * slice);
+                    },
+                    nullptr, {}, threads, slabBytes));
+                QCOMPARE(next, s.dims.z);
+                QVERIFY(std::equal(streamed.begin(), streamed.end(), whole.data()));
+            }
+    }
+
+    // The context's min/max blocks, accumulated from its slabs as they are
+    // streamed (in any order), are those of the whole context volume.
+    void blocksFromSlabsEqualBlocksOfTheWhole() {
+        const Volume v = textured({45, 38, 41}, {1, 1, 1});
+        const MinMaxBlocks whole(v);
+        MinMaxBlocks slabs(v.dims());
+        const int64_t slice = v.dims().x * v.dims().y;
+        for (int64_t z0 : {int64_t(36), int64_t(0), int64_t(12), int64_t(24)}) // out of order, borders on block edges
+            slabs.addSlices(z0, std::min<int64_t>(12, v.dims().z - z0), v.data() + z0 * slice);
+        slabs.finish();
+        QCOMPARE(slabs.blockCount(), whole.blockCount());
+        for (int64_t b = 0; b < whole.blockCount(); ++b) {
+            QCOMPARE(slabs.minAt(b), whole.minAt(b));
+            QCOMPARE(slabs.maxAt(b), whole.maxAt(b));
+        }
+        QCOMPARE(slabs.storedMin(), whole.storedMin());
+        QCOMPARE(slabs.storedMax(), whole.storedMax());
     }
 
     void cancelReturnsEmpty() {

@@ -11,6 +11,9 @@
 
 #include <QTest>
 
+#include <atomic>
+#include <thread>
+
 #include <memory>
 
 using namespace fovea;
@@ -146,7 +149,7 @@ class TestGlRayCaster : public QObject {
         pass.setTransferFunction(tf);
         pass.render(camera, Width, Height, s);
         const QImage gpu = pass.readFrame();
-        const QImage cpu = cpuFrame(pass.contextVolume(), tf, camera, s);
+        const QImage cpu = cpuFrame(makeContextVolume(*m_tiny, pass.scale()), tf, camera, s);
         qInfo("s = %.3f, context %lld x %lld x %lld: GPU vs CPU on it %.2f dB", pass.scale().factor,
               qlonglong(pass.scale().dims.x), qlonglong(pass.scale().dims.y), qlonglong(pass.scale().dims.z),
               test::psnr(gpu, cpu));
@@ -214,6 +217,63 @@ class TestGlRayCaster : public QObject {
         pass.render(camera, Width, Height, settingsFor(*m_tiny));
         QCOMPARE(pass.uploads(), 3);
         QCOMPARE(pass.readFrame(), before);
+    }
+
+    // The context volume has no CPU copy: built with the GL context current
+    // its slabs go straight into the texture; built on another thread they
+    // queue (bounded, the GL thread taking them as the waker says) or wait
+    // for the first frame. The frame is the same every way, and the same
+    // after a lost context streams it again.
+    void aStreamedContextIsTheSameEveryWay() {
+        const int64_t budget = m_tiny->byteCount() / 4;
+        const Camera camera = viewOf(*m_tiny, 30, 20, false);
+        const RayCastSettings s = settingsFor(*m_tiny);
+        ContextPass direct(m_tiny);
+        QVERIFY(direct.build(budget, 2048));
+        QVERIFY(direct.scale().factor < 0.7);
+        QCOMPARE(direct.uploads(), 1); // uploaded by the build itself
+        direct.setTransferFunction(angioTf());
+        direct.render(camera, Width, Height, s);
+        const QImage expected = direct.readFrame();
+
+        ContextPass waiting(m_tiny);
+        bool waitingBuilt = false;
+        std::thread([&] { waitingBuilt = waiting.build(budget, 2048); }).join();
+        QVERIFY(waitingBuilt);
+        QCOMPARE(waiting.uploads(), 0);
+        waiting.setTransferFunction(angioTf());
+        waiting.render(camera, Width, Height, s);
+        QCOMPARE(waiting.uploads(), 1);
+        QCOMPARE(waiting.readFrame(), expected);
+
+        ContextPass bounded(m_tiny);
+        std::atomic<int> wakes{0};
+        bounded.setUploadWaker([&] { ++wakes; }, 1); // at most one slab ahead
+        std::atomic<bool> built{false};
+        std::thread builder([&] {
+            bounded.build(budget, 2048);
+            built = true;
+        });
+        while (!built) {
+            if (wakes.exchange(0) > 0)
+                bounded.uploadPending();
+            std::this_thread::yield();
+        }
+        builder.join();
+        bounded.uploadPending();
+        QCOMPARE(bounded.uploads(), 1);
+        bounded.setTransferFunction(angioTf());
+        bounded.render(camera, Width, Height, s);
+        QCOMPARE(bounded.uploads(), 1);
+        QCOMPARE(bounded.readFrame(), expected);
+
+        {
+            auto other = std::make_unique<OffscreenGl>();
+            direct.render(camera, Width, Height, s);
+            QCOMPARE(direct.uploads(), 2); // streamed again from the volume
+            QCOMPARE(direct.readFrame(), expected);
+        }
+        m_gl->makeCurrent();
     }
 
     void aShaderThatDoesNotCompileReportsItsLog() {
