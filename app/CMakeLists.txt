@@ -1,6 +1,12 @@
 # The Qt Widgets application: MainWindow, VolumeView, RenderController, dock
 # panels, the scene model and the command line.
 find_package(Qt6 REQUIRED COMPONENTS Concurrent)
+# VTK is the benchmark's baseline, not linked here: Help → About names the
+# version the build was measured against.
+find_package(VTK 9.1 QUIET COMPONENTS CommonCore)
+if(NOT VTK_VERSION)
+  set(VTK_VERSION "not found")
+endif()
 configure_file(Version.h.in ${CMAKE_CURRENT_BINARY_DIR}/Version.h @ONLY)
 
 add_library(fovea_app STATIC
@@ -16,6 +22,7 @@ add_library(fovea_app STATIC
   GazeRoiDriver.h GazeRoiDriver.cpp
   WidgetNames.h
   VolumeView.h VolumeView.cpp
+  OrientationOverlay.h OrientationOverlay.cpp
   WindowLevelDock.h WindowLevelDock.cpp
   RenderingDock.h RenderingDock.cpp
   ShadingGroup.h ShadingGroup.cpp
@@ -28,6 +35,7 @@ add_library(fovea_app STATIC
   OpenVolumeFlow.h OpenVolumeFlow.cpp
   RecentFiles.h RecentFiles.cpp
   MainWindow.h MainWindow.cpp
+  HelpDialogs.h HelpDialogs.cpp
   GuardedApplication.h GuardedApplication.cpp
   Commands.h CommandLine.h CommandLine.cpp
   RenderCommand.cpp InfoCommand.cpp GazeCommand.cpp

@@ -1,5 +1,7 @@
 #include "CpuSceneRenderer.h"
 
+#include "PatientOrientation.h"
+
 #include <algorithm>
 
 namespace fovea {
@@ -10,7 +12,7 @@ CpuSceneRenderer::CpuSceneRenderer(std::shared_ptr<const Volume> volume)
 Camera defaultCamera(const Scene& scene, const Volume& volume) {
     double bounds[6];
     volume.bounds(bounds);
-    return resetCamera(bounds, double(scene.viewportWidth) / double(scene.viewportHeight));
+    return standardView(StandardView::Anterior, bounds, double(scene.viewportWidth) / double(scene.viewportHeight));
 }
 
 Camera sceneCamera(const Scene& scene, const Volume& volume) {

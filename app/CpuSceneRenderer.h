@@ -13,8 +13,9 @@
 
 namespace fovea {
 
-// The scene's camera when it has one, else a fresh vtkCamera reset on the
-// volume's bounds for the scene's viewport (DESIGN.md, "Coordinates").
+// The scene's camera when it has one, else the anterior standard view (the
+// patient seen from the front, head up) fitted to the volume's bounds for
+// the scene's viewport (DESIGN.md, "Coordinates").
 Camera sceneCamera(const Scene& scene, const Volume& volume);
 Camera defaultCamera(const Scene& scene, const Volume& volume);
 // The ray-casting settings a scene asks for (sample distance defaults to the

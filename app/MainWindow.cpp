@@ -2,6 +2,7 @@
 
 #include "EyeTrackerDock.h"
 #include "GazeRoiDriver.h"
+#include "HelpDialogs.h"
 #include "LensDock.h"
 #include "OpenVolumeFlow.h"
 #include "OversamplingDock.h"
@@ -10,6 +11,7 @@
 #include "RenderingDock.h"
 #include "ShadingGroup.h"
 #include "VolumeView.h"
+#include "WidgetNames.h"
 #include "WindowLevelDock.h"
 
 #include <QAction>
@@ -17,17 +19,23 @@
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
+#include <QGuiApplication>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QScreen>
 #include <QSettings>
 #include <QStatusBar>
+#include <QToolBar>
 
 #include <cmath>
 
 namespace fovea {
 namespace {
+
+constexpr int DockColumnWidth = 330;
+constexpr double DefaultScreenShare = 0.8;
 
 // The lens a freshly opened volume starts with: centred, 10 % of the view.
 PixelRect defaultRoi(QSize view) {
@@ -90,7 +98,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_recent, &RecentFiles::openRequested, this, &MainWindow::openVolume);
 
     QSettings settings;
-    restoreGeometry(settings.value("mainWindow/geometry").toByteArray());
+    m_geometryRestored = restoreGeometry(settings.value("mainWindow/geometry").toByteArray());
     restoreState(settings.value("mainWindow/state").toByteArray());
 }
 
@@ -102,25 +110,56 @@ MainWindow::~MainWindow() {
     m_controller = nullptr;
 }
 
+// One column to the right of the view, so the view keeps most of the
+// window: the picture's controls tabbed above, the inspection tools below.
 void MainWindow::buildDocks() {
     m_windowLevel = new WindowLevelDock(this);
-    addDockWidget(Qt::RightDockWidgetArea, m_windowLevel);
     m_scene.shading = savedShading();
     m_rendering = new RenderingDock(this);
     m_rendering->setScene(m_scene);
-    addDockWidget(Qt::RightDockWidgetArea, m_rendering);
     m_performance = new PerformanceDock(this);
-    addDockWidget(Qt::RightDockWidgetArea, m_performance);
     m_lens = new LensDock(this);
-    addDockWidget(Qt::LeftDockWidgetArea, m_lens);
     m_oversampling = new OversamplingDock(this);
-    addDockWidget(Qt::LeftDockWidgetArea, m_oversampling);
     m_eyeTracker = new EyeTrackerDock(this);
-    addDockWidget(Qt::LeftDockWidgetArea, m_eyeTracker);
-    // Start with the inspection tools tabbed together, out of the view's way.
+    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_rendering, m_performance, m_lens,
+                                                                  m_oversampling, m_eyeTracker})
+        addDockWidget(Qt::RightDockWidgetArea, dock);
+    tabifyDockWidget(m_windowLevel, m_rendering);
+    tabifyDockWidget(m_rendering, m_performance);
     tabifyDockWidget(m_lens, m_oversampling);
     tabifyDockWidget(m_oversampling, m_eyeTracker);
+    m_windowLevel->raise();
     m_lens->raise();
+    resizeDocks({m_windowLevel}, {DockColumnWidth}, Qt::Horizontal);
+    m_defaultState = saveState();
+}
+
+void MainWindow::placeOnScreen() {
+    if (m_geometryRestored)
+        return;
+    const QRect available = (screen() ? screen() : QGuiApplication::primaryScreen())->availableGeometry();
+    resize(available.size() * DefaultScreenShare);
+    move(available.center() - QPoint(width() / 2, height() / 2));
+}
+
+void MainWindow::resetLayout() {
+    restoreState(m_defaultState);
+    for (QDockWidget* dock : findChildren<QDockWidget*>())
+        dock->show();
+    m_windowLevel->raise();
+    m_lens->raise();
+    m_geometryRestored = false;
+    placeOnScreen();
+}
+
+void MainWindow::showStandardView(StandardView view) {
+    if (!m_controller->hasVolume())
+        return;
+    double bounds[6];
+    m_controller->volume()->bounds(bounds);
+    const double aspect = double(m_scene.viewportWidth) / double(std::max(m_scene.viewportHeight, 1));
+    const Camera projection = m_scene.camera.value_or(Camera{});
+    updateScene([&](Scene& s) { s.camera = standardView(view, bounds, aspect, projection); });
 }
 
 void MainWindow::buildMenus() {
@@ -155,6 +194,41 @@ void MainWindow::buildMenus() {
     for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_rendering, m_performance, m_lens,
                                                                   m_oversampling, m_eyeTracker})
         view->addAction(dock->toggleViewAction());
+    view->addSeparator();
+    view->addAction(tr("Reset &Layout"), this, &MainWindow::resetLayout)->setObjectName("resetLayoutAction");
+    buildViewActions(view);
+    buildHelpMenu();
+}
+
+// The standard views, in the View menu and on a toolbar above the view.
+void MainWindow::buildViewActions(QMenu* viewMenu) {
+    QMenu* standard = named(viewMenu->addMenu(tr("&Standard Views")), "standardViewsMenu");
+    QToolBar* bar = named(addToolBar(tr("Standard Views")), "viewsToolBar");
+    const char* labels[] = {"A", "P", "L", "R", "S", "I"};
+    int key = Qt::Key_1;
+    for (StandardView v : AllStandardViews) {
+        const QString name = QString::fromLatin1(standardViewName(v));
+        const QString title = name.left(1).toUpper() + name.mid(1);
+        auto* action = new QAction(labels[int(v)], this);
+        action->setObjectName(name + "ViewAction");
+        action->setToolTip(tr("%1 view (Ctrl+%2)").arg(title).arg(int(v) + 1));
+        action->setShortcut(QKeySequence(Qt::CTRL | Qt::Key(key++)));
+        connect(action, &QAction::triggered, this, [this, v] { showStandardView(v); });
+        bar->addAction(action);
+        QAction* item = standard->addAction(tr("%1 View").arg(title));
+        item->setObjectName(name + "ViewMenuAction");
+        connect(item, &QAction::triggered, action, &QAction::trigger);
+    }
+}
+
+void MainWindow::buildHelpMenu() {
+    QMenu* help = named(menuBar()->addMenu(tr("&Help")), "helpMenu");
+    help->addAction(tr("&Keyboard and Mouse…"), this, [this] {
+            showHelpDialog(this, "bindingsDialog", tr("Keyboard and Mouse"), bindingsText());
+        })->setObjectName("bindingsAction");
+    help->addAction(tr("&About Fovea…"), this, [this] {
+            showHelpDialog(this, "aboutDialog", tr("About Fovea"), aboutText(m_controller->glRenderer()));
+        })->setObjectName("aboutAction");
 }
 
 void MainWindow::connectView() {
@@ -306,7 +380,7 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     m_oversampling->clearMeasurements();
     showRoi();
     emit volumeLoaded();
-    m_controller->requestFrame(m_scene);
+    requestFrame();
 }
 
 void MainWindow::onLoadFailed(const QString& message) {
@@ -349,7 +423,7 @@ bool MainWindow::restoreFallback() {
     m_scene = *m_fallback;
     m_fallback.reset();
     showSceneInDocks();
-    m_controller->requestFrame(m_scene);
+    requestFrame();
     return true;
 }
 
@@ -385,7 +459,7 @@ void MainWindow::setScene(Scene next) {
         startLoad(m_scene.volume);
     } else {
         fitSceneToVolume(*m_controller->volume());
-        m_controller->requestFrame(m_scene);
+        requestFrame();
     }
 }
 
@@ -437,6 +511,11 @@ void MainWindow::moveCamera(const std::function<void(Camera&)>& move) {
 
 void MainWindow::updateScene(const std::function<void(Scene&)>& change) {
     change(m_scene);
+    requestFrame();
+}
+
+void MainWindow::requestFrame() {
+    m_view->setOrientation(m_scene.camera);
     m_controller->requestFrame(m_scene);
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "PatientOrientation.h"
 #include "RenderController.h"
 #include "Scene.h"
 #include "VolumeLoader.h"
@@ -10,6 +11,7 @@
 #include <functional>
 
 class QLabel;
+class QMenu;
 
 namespace fovea {
 
@@ -48,6 +50,14 @@ class MainWindow : public QMainWindow {
     // reason in the status bar) when the file cannot be used.
     bool loadScene(const QString& path);
     bool saveScene(const QString& path);
+    // Where the window opens: the saved geometry, else about 80 % of the
+    // screen's available area, centred.
+    void placeOnScreen();
+    // View → Reset Layout: the docks in one tabbed column beside the view,
+    // all shown, and the default size.
+    void resetLayout();
+    // The camera of a standard view of the volume (the toolbar's A P L R S I).
+    void showStandardView(StandardView view);
     // A failure in plain words, in the status bar; what is shown stays.
     void showError(const QString& message);
     QString lastError() const { return m_lastError; }
@@ -77,6 +87,9 @@ class MainWindow : public QMainWindow {
     void showSceneInDocks();
     void buildDocks();
     void buildMenus();
+    void buildViewActions(QMenu* viewMenu);
+    void buildHelpMenu();
+    void requestFrame();
     void connectView();
     void connectDocks();
     void connectInspectionTools();
@@ -106,6 +119,8 @@ class MainWindow : public QMainWindow {
     RecentFiles* m_recent;
     QLabel* m_volumeLabel;
     QLabel* m_frameLabel;
+    QByteArray m_defaultState; // the docks as buildDocks() lays them out
+    bool m_geometryRestored = false;
     bool m_wantDefaultRoi = false;
     bool m_loadedOnce = false;
 };

@@ -73,6 +73,8 @@ class RenderController : public QObject {
     // The GPU's picture of the view shown (null until its pass is done).
     QImage contextImage() const { return m_planner ? m_planner->contextImage() : QImage(); }
     std::optional<ContextScale> contextScale() const { return m_context.scale(); }
+    // The GPU the context pass runs on (empty before a volume is set).
+    QString glRenderer() const { return m_context.glLimits().renderer; }
     const std::deque<FrameTimes>& history() const { return m_history; }
     // Tests: runs on the pool thread as each CPU job begins.
     void setCpuJobStartHook(std::function<void()> hook) { m_cpuStartHook = std::move(hook); }

@@ -1,5 +1,7 @@
 #include "VolumeView.h"
 
+#include "OrientationOverlay.h"
+
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPainter>
@@ -66,6 +68,18 @@ void VolumeView::setOverlayVisible(bool visible) {
     update();
 }
 
+void VolumeView::setOrientation(std::optional<Camera> camera) {
+    if (camera == m_orientation)
+        return;
+    m_orientation = camera;
+    update();
+}
+
+EdgeLetters VolumeView::edgeLetters() const {
+    return m_orientation && !m_frame.isNull() && m_message.isEmpty() ? fovea::edgeLetters(*m_orientation)
+                                                                       : EdgeLetters{};
+}
+
 QPointF VolumeView::toPixels(QPointF p) const { return p * devicePixelRatioF(); }
 
 QRectF VolumeView::toWidget(PixelRect r) const {
@@ -96,6 +110,8 @@ void VolumeView::paintGL() {
         painter.setBrush(Qt::NoBrush);
         painter.drawRect(toWidget(*m_roi));
     }
+    if (m_orientation && !m_frame.isNull() && m_message.isEmpty())
+        drawOrientation(painter, QRectF(rect()), *m_orientation);
     if (!m_message.isEmpty()) {
         painter.setPen(Qt::white);
         painter.drawText(rect(), Qt::AlignCenter | Qt::TextWordWrap, m_message);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "CpuRayCaster.h"
+#include "PatientOrientation.h"
 #include "RenderController.h"
 
 #include <QImage>
@@ -41,6 +42,11 @@ class VolumeView : public QOpenGLWidget {
     void setFullResolutionMask(const QImage& mask);
     void setOverlayVisible(bool visible);
     bool overlayVisible() const { return m_overlay; }
+    // The camera the patient orientation (edge letters, corner marker) is
+    // drawn for; none hides it.
+    void setOrientation(std::optional<Camera> camera);
+    // The letters at the edges as drawn (empty when hidden), for tests.
+    EdgeLetters edgeLetters() const;
 
   signals:
     void rotateRequested(double azimuthDegrees, double elevationDegrees);
@@ -78,6 +84,7 @@ class VolumeView : public QOpenGLWidget {
     std::optional<PixelRect> m_roi;
     std::optional<PixelRect> m_lastRoi; // what L brings back
     bool m_overlay = false;
+    std::optional<Camera> m_orientation;
     QPointF m_lastPos;
     QPointF m_roiDragRest; // sub-pixel remainder of ROI drags
     Qt::MouseButton m_dragButton = Qt::NoButton;

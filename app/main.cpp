@@ -86,7 +86,7 @@ int runWorkstation(int argc, char** argv, const GuiOptions& options) {
     GuardedApplication app(argc, argv);
     MainWindow window;
     QObject::connect(&app, &GuardedApplication::uncaughtError, &window, &MainWindow::showError);
-    window.resize(1100, 640);
+    window.placeOnScreen();
     window.show();
     int exitCode = ExitOk;
     if (!options.screenshot.isEmpty()) {

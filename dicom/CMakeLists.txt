@@ -11,6 +11,7 @@ add_library(fovea_dicom STATIC
   VolumeFileReader.h VolumeFileReader.cpp
   VolumeFileHeader.h VolumeFileHeader.cpp
   DicomCodecs.h DicomCodecs.cpp
+  LibraryVersions.h LibraryVersions.cpp
   DicomHeader.h DicomHeader.cpp
   DicomPrefix.h DicomPrefix.cpp
   DicomFileChecks.h DicomFileChecks.cpp

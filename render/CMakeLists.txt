@@ -7,6 +7,7 @@ add_library(fovea_render STATIC
   VolumeChecks.h VolumeChecks.cpp
   Phantom.h Phantom.cpp
   Camera.h Camera.cpp
+  PatientOrientation.h PatientOrientation.cpp
   TransferFunction.h TransferFunction.cpp
   OpacityCorrection.h
   Shading.h Shading.cpp

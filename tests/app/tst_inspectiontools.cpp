@@ -169,10 +169,14 @@ class TestInspectionTools : public QObject {
                 qWarning("step %zu: %d,%d %dx%d vs %d,%d %dx%d", i, first[i].x, first[i].y, first[i].width,
                          first[i].height, second[i].x, second[i].y, second[i].width, second[i].height);
         QVERIFY(second == first);
-        // The ROI came to rest under the end of the path.
+        // The ROI came to rest under the end of the path: within 1 % of the
+        // view's diagonal (the 1€ filter's lag after the rest grows with the
+        // path's length in pixels, so with the view).
         const QPointF centre = centreOf(*window().scene().roi);
-        QVERIFY2(std::hypot(centre.x() - to.x(), centre.y() - to.y()) < 6,
-                 qPrintable(QStringLiteral("%1,%2 vs %3,%4").arg(centre.x()).arg(centre.y()).arg(to.x()).arg(to.y())));
+        const double tolerance = 0.01 * std::hypot(size.width(), size.height());
+        QVERIFY2(std::hypot(centre.x() - to.x(), centre.y() - to.y()) < tolerance,
+                 qPrintable(QStringLiteral("%1,%2 vs %3,%4 (%5 px)")
+                                .arg(centre.x()).arg(centre.y()).arg(to.x()).arg(to.y()).arg(tolerance)));
         QCOMPARE(view()->roi(), window().scene().roi);
     }
 

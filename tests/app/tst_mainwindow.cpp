@@ -7,10 +7,12 @@
 #include "VolumeLoader.h"
 #include "VolumeView.h"
 
+#include <QAction>
 #include <QApplication>
 #include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QMessageBox>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -148,6 +150,93 @@ class TestMainWindow : public QObject {
         QVERIFY(window.lastError().contains("deliberate failure"));
         QCOMPARE(window.sceneJson(), before);
         QVERIFY(window.isVisible());
+    }
+
+    // First open, with nothing saved: the window takes about 80 % of the
+    // screen, the docks one tabbed column, the 3-D view most of it; Reset
+    // Layout brings that back after the docks were moved and closed.
+    void opensWithTheViewTakingMostOfTheWindow() {
+        QSettings().remove("mainWindow");
+        MainWindow window;
+        window.placeOnScreen();
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        const QRect screen = window.screen()->availableGeometry();
+        QVERIFY2(window.width() >= screen.width() * 0.75 && window.height() >= screen.height() * 0.75,
+                 qPrintable(QString("%1 x %2").arg(window.width()).arg(window.height())));
+        auto viewShare = [&] {
+            return double(window.view()->width() * window.view()->height()) / double(window.width() * window.height());
+        };
+        QTRY_VERIFY2_WITH_TIMEOUT(viewShare() >= 0.55, qPrintable(QString::number(viewShare())), 5000);
+        qInfo("window %d x %d, view %d x %d: %.0f %% of the window", window.width(), window.height(),
+              window.view()->width(), window.view()->height(), 100 * viewShare());
+
+        auto* lens = window.findChild<QDockWidget*>("lensDock");
+        auto* windowLevel = window.findChild<QDockWidget*>("windowLevelDock");
+        QVERIFY(lens && windowLevel);
+        lens->close();
+        window.removeDockWidget(windowLevel);
+        window.addDockWidget(Qt::LeftDockWidgetArea, windowLevel);
+        windowLevel->show();
+        auto* reset = window.findChild<QAction*>("resetLayoutAction");
+        QVERIFY(reset);
+        reset->trigger();
+        QTRY_VERIFY_WITH_TIMEOUT(lens->isVisible(), 5000);
+        QCOMPARE(window.dockWidgetArea(windowLevel), Qt::RightDockWidgetArea);
+        QTRY_VERIFY_WITH_TIMEOUT(viewShare() >= 0.55, 5000);
+    }
+
+    // The toolbar's standard views set LPS cameras and the letters at the
+    // view's edges follow; a volume opens on the anterior view, head up.
+    void standardViewsAndEdgeLetters() {
+        MainWindow window;
+        window.resize(900, 600);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QSignalSpy shown(&window, &MainWindow::frameShown);
+        window.openVolume("phantom:tiny");
+        QVERIFY(shown.wait(60000));
+        auto direction = [&] { return window.scene().camera->directionOfProjection(); };
+        QVERIFY(norm(direction() - Vec3{0, 1, 0}) < 1e-9);
+        QVERIFY(norm(normalized(window.scene().camera->viewUp) - Vec3{0, 0, 1}) < 1e-9);
+        QTRY_COMPARE_WITH_TIMEOUT(window.view()->edgeLetters(), (EdgeLetters{"R", "L", "S", "I"}), 10000);
+        const struct {
+            const char* action;
+            Vec3 direction, up;
+            EdgeLetters letters;
+        } views[] = {
+            {"posteriorViewAction", {0, -1, 0}, {0, 0, 1}, {"L", "R", "S", "I"}},
+            {"leftViewAction", {-1, 0, 0}, {0, 0, 1}, {"A", "P", "S", "I"}},
+            {"rightViewAction", {1, 0, 0}, {0, 0, 1}, {"P", "A", "S", "I"}},
+            {"superiorViewAction", {0, 0, -1}, {0, -1, 0}, {"L", "R", "A", "P"}},
+            {"inferiorViewAction", {0, 0, 1}, {0, -1, 0}, {"R", "L", "A", "P"}},
+            {"anteriorViewAction", {0, 1, 0}, {0, 0, 1}, {"R", "L", "S", "I"}},
+        };
+        for (const auto& v : views) {
+            auto* action = window.findChild<QAction*>(v.action);
+            QVERIFY2(action, v.action);
+            action->trigger();
+            QVERIFY2(norm(direction() - v.direction) < 1e-9, v.action);
+            QVERIFY2(norm(normalized(window.scene().camera->viewUp) - v.up) < 1e-9, v.action);
+            QTRY_COMPARE_WITH_TIMEOUT(window.view()->edgeLetters(), v.letters, 10000);
+        }
+    }
+
+    void helpNamesTheBindingsAndTheLibraries() {
+        MainWindow window;
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        window.findChild<QAction*>("aboutAction")->trigger();
+        auto* about = window.findChild<QMessageBox*>("aboutDialog");
+        QVERIFY(about);
+        for (const char* part : {"Fovea", "Qt", "DCMTK", "ITK", "VTK", "OpenGL renderer"})
+            QVERIFY2(about->text().contains(part), part);
+        about->close();
+        window.findChild<QAction*>("bindingsAction")->trigger();
+        auto* bindings = window.findChild<QMessageBox*>("bindingsDialog");
+        QVERIFY(bindings);
+        QVERIFY(bindings->text().contains("Rotate") && bindings->text().contains("Ctrl+1"));
+        bindings->close();
     }
 };
 

@@ -1,4 +1,5 @@
 #include "Camera.h"
+#include "PatientOrientation.h"
 
 #include <QTest>
 
@@ -66,6 +67,48 @@ class TestCamera : public QObject {
         QVERIFY(std::abs(dot(c.viewUp, c.directionOfProjection())) < 1e-12);
         dolly(c, 2);
         QVERIFY(std::abs(norm(c.position) - 5) < 1e-9);
+    }
+
+    // LPS letters, strongest axis first, every axis within half of it.
+    void patientDirectionsNameTheStrongAxes() {
+        QCOMPARE(patientDirection({1, 0, 0}), std::string("L"));
+        QCOMPARE(patientDirection({-1, 0, 0}), std::string("R"));
+        QCOMPARE(patientDirection({0, -2, 0}), std::string("A"));
+        QCOMPARE(patientDirection({0, 0, 3}), std::string("S"));
+        QCOMPARE(patientDirection({0.3, 0.9, 0}), std::string("P")); // 0.3 < half of 0.9
+        QCOMPARE(patientDirection({0.6, 0.9, 0}), std::string("PL"));
+        QCOMPARE(patientDirection({-1, -1, -1}), std::string("RAI"));
+        QCOMPARE(patientDirection({0, 0, 0}), std::string());
+    }
+
+    // Each standard view looks along its LPS axis with its up, is fitted to
+    // the bounds as resetCamera fits, and reads the letters a radiologist
+    // expects at its edges.
+    void standardViewsFollowLps() {
+        const double bounds[6] = {-100, 100, -80, 120, 0, 400};
+        struct Expected {
+            StandardView view;
+            Vec3 direction, up;
+            EdgeLetters letters; // left, right, top, bottom
+        };
+        const Expected all[] = {
+            {StandardView::Anterior, {0, 1, 0}, {0, 0, 1}, {"R", "L", "S", "I"}},
+            {StandardView::Posterior, {0, -1, 0}, {0, 0, 1}, {"L", "R", "S", "I"}},
+            {StandardView::Left, {-1, 0, 0}, {0, 0, 1}, {"A", "P", "S", "I"}},
+            {StandardView::Right, {1, 0, 0}, {0, 0, 1}, {"P", "A", "S", "I"}},
+            {StandardView::Superior, {0, 0, -1}, {0, -1, 0}, {"L", "R", "A", "P"}},
+            {StandardView::Inferior, {0, 0, 1}, {0, -1, 0}, {"R", "L", "A", "P"}},
+        };
+        for (const Expected& e : all) {
+            const Camera c = standardView(e.view, bounds, 1.5);
+            const Vec3 d = c.directionOfProjection();
+            QVERIFY2(norm(d - e.direction) < 1e-12, standardViewName(e.view));
+            QVERIFY2(norm(normalized(c.viewUp) - e.up) < 1e-12, standardViewName(e.view));
+            QVERIFY(norm(c.focalPoint - Vec3{0, 20, 200}) < 1e-9);
+            const Camera fitted = resetCamera(bounds, 1.5, c);
+            QVERIFY(norm(fitted.position - c.position) < 1e-9);
+            QCOMPARE(edgeLetters(c), e.letters);
+        }
     }
 };
 

@@ -1,0 +1,17 @@
+#pragma once
+
+#include "PatientOrientation.h"
+
+#include <QRectF>
+
+class QPainter;
+
+namespace fovea {
+
+// The patient's orientation over the 3-D view, as a radiologist expects it:
+// the letters of the patient directions at the view's four edges, and a
+// marker in the lower left corner (the L, P and S axes as the camera sees
+// them; an axis pointing away from the viewer is drawn dimmer).
+void drawOrientation(QPainter& painter, const QRectF& area, const Camera& camera);
+
+} // namespace fovea
