@@ -31,6 +31,17 @@ class TestMainWindow : public QObject {
         return renderer.render(scene).image;
     }
 
+    // Shows the window at 900 x 600 with phantom:tiny's first frame.
+    static bool showTinyPhantom(MainWindow& window) {
+        window.resize(900, 600);
+        window.show();
+        if (!QTest::qWaitForWindowExposed(&window))
+            return false;
+        QSignalSpy shown(&window, &MainWindow::frameShown);
+        window.openVolume("phantom:tiny");
+        return shown.wait(60000);
+    }
+
   private slots:
     void initTestCase() {
         QCoreApplication::setOrganizationName("FoveaTests");
@@ -47,12 +58,7 @@ class TestMainWindow : public QObject {
 
     void opensThePhantomAndShowsTheCpuRender() {
         MainWindow window;
-        window.resize(900, 600);
-        window.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&window));
-        QSignalSpy shown(&window, &MainWindow::frameShown);
-        window.openVolume("phantom:tiny");
-        QVERIFY(shown.wait(60000));
+        QVERIFY(showTinyPhantom(window));
         auto* mode = window.findChild<QComboBox*>("renderModeCombo");
         QVERIFY(mode);
         mode->setCurrentIndex(mode->findData(int(RenderMode::Cpu)));
@@ -190,12 +196,7 @@ class TestMainWindow : public QObject {
     // view's edges follow; a volume opens on the anterior view, head up.
     void standardViewsAndEdgeLetters() {
         MainWindow window;
-        window.resize(900, 600);
-        window.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&window));
-        QSignalSpy shown(&window, &MainWindow::frameShown);
-        window.openVolume("phantom:tiny");
-        QVERIFY(shown.wait(60000));
+        QVERIFY(showTinyPhantom(window));
         auto direction = [&] { return window.scene().camera->directionOfProjection(); };
         QVERIFY(norm(direction() - Vec3{0, 1, 0}) < 1e-9);
         QVERIFY(norm(normalized(window.scene().camera->viewUp) - Vec3{0, 0, 1}) < 1e-9);
