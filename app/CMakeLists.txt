@@ -28,6 +28,8 @@ add_library(fovea_app STATIC
   ShadingGroup.h ShadingGroup.cpp
   PerformanceDock.h PerformanceDock.cpp
   LensDock.h LensDock.cpp
+  TransferFunctionEditor.h TransferFunctionEditor.cpp
+  TransferFunctionDock.h TransferFunctionDock.cpp
   OversamplingDock.h OversamplingDock.cpp
   EyeTrackerDock.h EyeTrackerDock.cpp
   GazeRecorder.h GazeRecorder.cpp

@@ -246,6 +246,14 @@ void LensDock::setLens(std::optional<TransferFunction> tf) {
     showMatchingPreset();
 }
 
+void LensDock::offerStartingTransferFunction(const TransferFunction& tf) {
+    if (m_enabled->isChecked())
+        return;
+    fillTables(tf);
+    showError({});
+    showMatchingPreset();
+}
+
 QString LensDock::errorText() const { return m_error->text(); }
 
 void LensDock::fillTables(const TransferFunction& tf) {

@@ -43,6 +43,9 @@ class LensDock : public QDockWidget {
     TransferFunction transferFunction() const { return m_tf; }
     // nullopt turns the lens off and keeps the editor as it is.
     void setLens(std::optional<TransferFunction> tf);
+    // A starting point for the editor while the lens is off (a primary
+    // preset); the lens, when on, keeps its own TF. Does not emit.
+    void offerStartingTransferFunction(const TransferFunction& tf);
     // The shading the lens is cast with: the last preset's (none: the
     // primary's). Edits of the tables keep it.
     std::optional<Shading> lensShading() const { return m_shading; }

@@ -10,6 +10,7 @@
 #include "RecentFiles.h"
 #include "RenderingDock.h"
 #include "ShadingGroup.h"
+#include "TransferFunctionDock.h"
 #include "VolumeView.h"
 #include "WidgetNames.h"
 #include "WindowLevelDock.h"
@@ -28,6 +29,7 @@
 #include <QSettings>
 #include <QStatusBar>
 #include <QToolBar>
+#include <QtConcurrent/QtConcurrentRun>
 
 #include <cmath>
 
@@ -63,7 +65,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_controller->setGlRunner(&m_glRunner);
     m_flow = new OpenVolumeFlow(this);
     m_recent = new RecentFiles(this);
+    m_histogram = new QFutureWatcher<VolumeHistogram>(this);
     buildDocks();
+    connect(m_histogram, &QFutureWatcher<VolumeHistogram>::finished, this, [this] {
+        if (m_histogram->future().isValid() && m_histogram->future().resultCount() > 0 &&
+            !(m_histogramCancel && m_histogramCancel->load()))
+            m_transferFunction->setHistogram(m_histogram->result());
+    });
 
     m_volumeLabel = new QLabel(this);
     m_volumeLabel->setObjectName("volumeStatusLabel");
@@ -103,6 +111,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 }
 
 MainWindow::~MainWindow() {
+    if (m_histogramCancel)
+        m_histogramCancel->store(true);
+    m_histogram->waitForFinished();
     delete m_flow; // cancels and waits for a load in flight
     m_flow = nullptr;
     // The controller's GPU pass releases its GL objects in m_glRunner's context.
@@ -114,6 +125,8 @@ MainWindow::~MainWindow() {
 // window: the picture's controls tabbed above, the inspection tools below.
 void MainWindow::buildDocks() {
     m_windowLevel = new WindowLevelDock(this);
+    m_transferFunction = new TransferFunctionDock(this);
+    m_transferFunction->setTransferFunction(m_scene.tf);
     m_scene.shading = savedShading();
     m_rendering = new RenderingDock(this);
     m_rendering->setScene(m_scene);
@@ -121,10 +134,11 @@ void MainWindow::buildDocks() {
     m_lens = new LensDock(this);
     m_oversampling = new OversamplingDock(this);
     m_eyeTracker = new EyeTrackerDock(this);
-    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_rendering, m_performance, m_lens,
-                                                                  m_oversampling, m_eyeTracker})
+    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_transferFunction, m_rendering,
+                                                                  m_performance, m_lens, m_oversampling, m_eyeTracker})
         addDockWidget(Qt::RightDockWidgetArea, dock);
-    tabifyDockWidget(m_windowLevel, m_rendering);
+    tabifyDockWidget(m_windowLevel, m_transferFunction);
+    tabifyDockWidget(m_transferFunction, m_rendering);
     tabifyDockWidget(m_rendering, m_performance);
     tabifyDockWidget(m_lens, m_oversampling);
     tabifyDockWidget(m_oversampling, m_eyeTracker);
@@ -191,8 +205,8 @@ void MainWindow::buildMenus() {
     quit->setShortcut(QKeySequence::Quit);
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->setObjectName("viewMenu");
-    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_rendering, m_performance, m_lens,
-                                                                  m_oversampling, m_eyeTracker})
+    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_transferFunction, m_rendering,
+                                                                  m_performance, m_lens, m_oversampling, m_eyeTracker})
         view->addAction(dock->toggleViewAction());
     view->addSeparator();
     view->addAction(tr("Reset &Layout"), this, &MainWindow::resetLayout)->setObjectName("resetLayoutAction");
@@ -266,7 +280,11 @@ void MainWindow::connectView() {
 void MainWindow::connectDocks() {
     connect(m_windowLevel, &WindowLevelDock::windowChanged, this, [this](WindowLevel w) {
         updateScene([w](Scene& s) { s.tf = TransferFunction::fromWindowLevel(w); });
+        m_transferFunction->setTransferFunction(m_scene.tf);
     });
+    connect(m_transferFunction, &TransferFunctionDock::transferFunctionChanged, this,
+            [this](const TransferFunction& tf) { updateScene([&tf](Scene& s) { s.tf = tf; }); });
+    connect(m_transferFunction, &TransferFunctionDock::presetChosen, m_lens, &LensDock::offerStartingTransferFunction);
     connect(m_rendering, &RenderingDock::modeChanged, this, [this](RenderMode mode) {
         updateScene([mode](Scene& s) { s.mode = mode; });
         showRoi();
@@ -352,6 +370,7 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     m_loadedOnce = true;
     m_scene.volume = path;
     m_controller->setVolume(loaded.volume);
+    computeHistogram(loaded.volume);
     m_recent->add(path);
     const Volume& v = *loaded.volume;
     const Dims d = v.dims();
@@ -381,6 +400,21 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     showRoi();
     emit volumeLoaded();
     requestFrame();
+}
+
+void MainWindow::computeHistogram(std::shared_ptr<const Volume> volume) {
+    if (m_histogramCancel)
+        m_histogramCancel->store(true);
+    m_histogram->waitForFinished();
+    m_histogramCancel = std::make_shared<std::atomic<bool>>(false);
+    m_transferFunction->setHistogram({});
+    m_histogram->setFuture(QtConcurrent::run([volume, cancel = m_histogramCancel] {
+        try {
+            return volumeHistogram(*volume, 256, cancel.get());
+        } catch (const std::exception&) { // a histogram is a help, not a need: none on failure
+            return VolumeHistogram{};
+        }
+    }));
 }
 
 void MainWindow::onLoadFailed(const QString& message) {
@@ -431,6 +465,7 @@ bool MainWindow::restoreFallback() {
 void MainWindow::showSceneInDocks() {
     if (const auto w = m_scene.tf.windowLevel())
         m_windowLevel->setWindow(*w);
+    m_transferFunction->setTransferFunction(m_scene.tf);
     m_rendering->setScene(m_scene);
     m_lens->setLens(m_scene.lensTf);
     m_lens->setLensShading(m_scene.lensShading);

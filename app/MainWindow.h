@@ -2,13 +2,17 @@
 
 #include "PatientOrientation.h"
 #include "RenderController.h"
+#include "VolumeHistogram.h"
 #include "Scene.h"
 #include "VolumeLoader.h"
 
+#include <QFutureWatcher>
 #include <QJsonObject>
 #include <QMainWindow>
 
+#include <atomic>
 #include <functional>
+#include <memory>
 
 class QLabel;
 class QMenu;
@@ -23,6 +27,7 @@ class OversamplingDock;
 class PerformanceDock;
 class RecentFiles;
 class RenderingDock;
+class TransferFunctionDock;
 class VolumeView;
 class WindowLevelDock;
 
@@ -90,6 +95,7 @@ class MainWindow : public QMainWindow {
     void buildViewActions(QMenu* viewMenu);
     void buildHelpMenu();
     void requestFrame();
+    void computeHistogram(std::shared_ptr<const Volume> volume);
     void connectView();
     void connectDocks();
     void connectInspectionTools();
@@ -107,6 +113,7 @@ class MainWindow : public QMainWindow {
     Scene m_scene;
     VolumeView* m_view;
     WindowLevelDock* m_windowLevel = nullptr;
+    TransferFunctionDock* m_transferFunction = nullptr;
     RenderingDock* m_rendering = nullptr;
     PerformanceDock* m_performance = nullptr;
     LensDock* m_lens = nullptr;
@@ -119,6 +126,9 @@ class MainWindow : public QMainWindow {
     RecentFiles* m_recent;
     QLabel* m_volumeLabel;
     QLabel* m_frameLabel;
+    // The histogram of the volume shown, counted on a pool thread.
+    QFutureWatcher<VolumeHistogram>* m_histogram;
+    std::shared_ptr<std::atomic<bool>> m_histogramCancel;
     QByteArray m_defaultState; // the docks as buildDocks() lays them out
     bool m_geometryRestored = false;
     bool m_wantDefaultRoi = false;

@@ -13,6 +13,7 @@ add_library(fovea_render STATIC
   Shading.h Shading.cpp
   ClassificationTable.h ClassificationTable.cpp
   MinMaxBlocks.h MinMaxBlocks.cpp
+  VolumeHistogram.h VolumeHistogram.cpp
   EmptySpaceMap.h EmptySpaceMap.cpp
   Preintegration.h Preintegration.cpp
   PreparedTransferFunction.h PreparedTransferFunction.cpp

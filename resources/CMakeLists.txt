@@ -1,7 +1,7 @@
 # Shaders, presets (JSON), icons and the desktop entry.
 add_library(fovea_resources STATIC)
 qt_add_resources(fovea_resources fovea_presets PREFIX "/fovea"
-  FILES presets/windows.json presets/lens.json icons/fovea.svg shaders/raycast.vert shaders/raycast.frag)
+  FILES presets/windows.json presets/lens.json presets/volume-rendering.json icons/fovea.svg shaders/raycast.vert shaders/raycast.frag)
 target_link_libraries(fovea_resources PUBLIC Qt6::Core)
 
 install(FILES fovea.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)

@@ -17,6 +17,7 @@ fovea_add_test(NAME tst_performancedock SOURCES tst_performancedock.cpp LIBS fov
 fovea_add_test(NAME tst_openvolumeflow SOURCES tst_openvolumeflow.cpp LIBS fovea_app LABELS gui tsan)
 fovea_add_test(NAME tst_recentfiles SOURCES tst_recentfiles.cpp LIBS fovea_app LABELS gui DISPLAY)
 fovea_add_test(NAME tst_hybridworkstation SOURCES tst_hybridworkstation.cpp LIBS fovea_app LABELS gui DISPLAY)
+fovea_add_test(NAME tst_transferfunctiondock SOURCES tst_transferfunctiondock.cpp LIBS fovea_app LABELS gui DISPLAY)
 add_dependencies(tst_hybridworkstation fovea)
 fovea_add_test(NAME tst_lensdock SOURCES tst_lensdock.cpp LIBS fovea_app LABELS gui)
 fovea_add_test(NAME tst_oversamplingdock SOURCES tst_oversamplingdock.cpp LIBS fovea_app LABELS gui)

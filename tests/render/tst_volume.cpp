@@ -1,6 +1,9 @@
 #include "Volume.h"
+#include "VolumeHistogram.h"
 
 #include <QTest>
+
+#include <numeric>
 
 using namespace fovea;
 
@@ -57,6 +60,26 @@ class TestVolume : public QObject {
     void formatBytesNamesUnits() {
         QCOMPARE(QString::fromStdString(formatBytes(512)), QString("512 B"));
         QCOMPARE(QString::fromStdString(formatBytes(int64_t(3) << 30)), QString("3.0 GiB"));
+    }
+
+    // Every voxel in one bin, the bins spanning the stored range in data
+    // values (the value map applied), no more bins than stored values.
+    void histogramCountsEveryVoxelOnce() {
+        Volume v({20, 10, 7});
+        for (int64_t i = 0; i < v.voxelCount(); ++i)
+            v.data()[i] = int16_t(i % 2 ? 1000 : -1000 + int(i % 100));
+        v.valueMap = {1.0, -24.0};
+        const VolumeHistogram h = volumeHistogram(v, 64);
+        QCOMPARE(int(h.counts.size()), 64);
+        QCOMPARE(std::accumulate(h.counts.begin(), h.counts.end(), int64_t(0)), v.voxelCount());
+        QCOMPARE(h.minValue, -1024.0);
+        QCOMPARE(h.maxValue, 1000.0 + 1 - 24.0);
+        QCOMPARE(h.counts.back(), v.voxelCount() / 2); // the 1000s, all in the last bin
+        Volume flat({4, 4, 4});
+        std::fill_n(flat.data(), flat.voxelCount(), int16_t(7));
+        const VolumeHistogram one = volumeHistogram(flat, 256);
+        QCOMPARE(int(one.counts.size()), 1);
+        QCOMPARE(one.counts[0], flat.voxelCount());
     }
 };
 

@@ -1,0 +1,82 @@
+#include "TransferFunctionDock.h"
+
+#include "TransferFunctionEditor.h"
+#include "WidgetNames.h"
+
+#include <QComboBox>
+#include <QFile>
+#include <QFormLayout>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QSignalBlocker>
+
+namespace fovea {
+
+QList<VolumeRenderingPreset> volumeRenderingPresets() {
+    QFile file(":/fovea/presets/volume-rendering.json");
+    QList<VolumeRenderingPreset> presets;
+    if (!file.open(QIODevice::ReadOnly)) {
+        qWarning("volume-rendering presets: cannot read %s", qPrintable(file.fileName()));
+        return presets;
+    }
+    for (const QJsonValue& v : QJsonDocument::fromJson(file.readAll()).array()) {
+        const QJsonObject o = v.toObject();
+        QString error;
+        QJsonObject points;
+        points["opacity"] = o["opacity"];
+        points["color"] = o["color"];
+        if (auto tf = TransferFunction::fromJson(points, &error))
+            presets.append({o["name"].toString(), o["modality"].toString(), *tf});
+        else
+            qWarning("volume-rendering preset '%s' skipped: %s", qPrintable(o["name"].toString()), qPrintable(error));
+    }
+    return presets;
+}
+
+TransferFunctionDock::TransferFunctionDock(QWidget* parent)
+    : QDockWidget(tr("Transfer Function"), parent), m_presets(volumeRenderingPresets()) {
+    named(this, "transferFunctionDock");
+    auto* body = new QWidget(this);
+    auto* form = new QFormLayout(body);
+    m_presetBox = named(new QComboBox(body), "vrPresetCombo");
+    m_presetBox->addItem(tr("Custom"));
+    for (const VolumeRenderingPreset& p : m_presets)
+        m_presetBox->addItem(QStringLiteral("%1 (%2)").arg(p.name, p.modality));
+    m_editor = named(new TransferFunctionEditor(body), "tfEditor");
+    form->addRow(tr("Preset"), m_presetBox);
+    form->addRow(m_editor);
+    setWidget(body);
+    connect(m_presetBox, &QComboBox::activated, this, [this](int index) {
+        if (index < 1 || index > m_presets.size())
+            return;
+        const TransferFunction& tf = m_presets[index - 1].tf;
+        m_editor->setTransferFunction(tf);
+        emit transferFunctionChanged(tf);
+        emit presetChosen(tf);
+    });
+    connect(m_editor, &TransferFunctionEditor::edited, this, [this](const TransferFunction& tf) {
+        showMatchingPreset();
+        emit transferFunctionChanged(tf);
+    });
+}
+
+void TransferFunctionDock::setTransferFunction(const TransferFunction& tf) {
+    m_editor->setTransferFunction(tf);
+    showMatchingPreset();
+}
+
+TransferFunction TransferFunctionDock::transferFunction() const { return m_editor->transferFunction(); }
+
+void TransferFunctionDock::setHistogram(VolumeHistogram histogram) { m_editor->setHistogram(std::move(histogram)); }
+
+void TransferFunctionDock::showMatchingPreset() {
+    const QSignalBlocker block(m_presetBox);
+    int index = 0;
+    for (int i = 0; i < m_presets.size(); ++i)
+        if (m_presets[i].tf == m_editor->transferFunction())
+            index = i + 1;
+    m_presetBox->setCurrentIndex(index);
+}
+
+} // namespace fovea

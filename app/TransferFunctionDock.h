@@ -1,0 +1,52 @@
+#pragma once
+
+#include "TransferFunction.h"
+#include "VolumeHistogram.h"
+
+#include <QDockWidget>
+
+class QComboBox;
+
+namespace fovea {
+
+class TransferFunctionEditor;
+
+struct VolumeRenderingPreset {
+    QString name;
+    QString modality; // "CT", "MR"
+    TransferFunction tf;
+};
+
+// The volume-rendering presets, read from
+// resources/presets/volume-rendering.json (numbers from 3D Slicer's
+// presets.xml); an entry that does not parse is skipped with a warning.
+QList<VolumeRenderingPreset> volumeRenderingPresets();
+
+// The primary transfer function (DESIGN.md, "Transfer-function editor"): a
+// preset box and the point editor over the volume's histogram. The
+// Window/Level dock stays the quick ramp: its window shows here as the
+// ramp's points. Setters never emit.
+class TransferFunctionDock : public QDockWidget {
+    Q_OBJECT
+  public:
+    explicit TransferFunctionDock(QWidget* parent = nullptr);
+
+    void setTransferFunction(const TransferFunction& tf);
+    TransferFunction transferFunction() const;
+    void setHistogram(VolumeHistogram histogram);
+    const QList<VolumeRenderingPreset>& presets() const { return m_presets; }
+
+  signals:
+    // The user edited the points or chose a preset.
+    void transferFunctionChanged(const fovea::TransferFunction& tf);
+    void presetChosen(const fovea::TransferFunction& tf);
+
+  private:
+    void showMatchingPreset();
+
+    QComboBox* m_presetBox;
+    TransferFunctionEditor* m_editor;
+    QList<VolumeRenderingPreset> m_presets;
+};
+
+} // namespace fovea
