@@ -20,7 +20,7 @@ add_library(fovea_app STATIC
   PoolHandOff.h PoolHandOff.cpp
   RenderController.h RenderController.cpp
   GazeRoiDriver.h GazeRoiDriver.cpp
-  WidgetNames.h
+  WidgetNames.h PresetFile.h
   VolumeView.h VolumeView.cpp
   OrientationOverlay.h OrientationOverlay.cpp
   WindowLevelDock.h WindowLevelDock.cpp

@@ -1,6 +1,7 @@
 #include "LensDock.h"
 
 #include "Scene.h"
+#include "PresetFile.h"
 #include "WidgetNames.h"
 
 #include <QCheckBox>
@@ -148,13 +149,8 @@ double valueForNewPoint(const QTableWidget& table, const std::vector<double>& so
 } // namespace
 
 QList<LensPreset> lensPresets() {
-    QFile file(":/fovea/presets/lens.json");
     QList<LensPreset> presets;
-    if (!file.open(QIODevice::ReadOnly)) {
-        qWarning("lens presets: cannot read %s", qPrintable(file.fileName()));
-        return presets;
-    }
-    for (const QJsonValue& v : QJsonDocument::fromJson(file.readAll()).array()) {
+    for (const QJsonValue& v : readPresetFile("lens")) {
         const QJsonObject o = v.toObject();
         QString error;
         auto tf = TransferFunction::fromJson(o["tf"], &error);

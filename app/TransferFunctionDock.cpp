@@ -1,6 +1,7 @@
 #include "TransferFunctionDock.h"
 
 #include "TransferFunctionEditor.h"
+#include "PresetFile.h"
 #include "WidgetNames.h"
 
 #include <QComboBox>
@@ -14,13 +15,8 @@
 namespace fovea {
 
 QList<VolumeRenderingPreset> volumeRenderingPresets() {
-    QFile file(":/fovea/presets/volume-rendering.json");
     QList<VolumeRenderingPreset> presets;
-    if (!file.open(QIODevice::ReadOnly)) {
-        qWarning("volume-rendering presets: cannot read %s", qPrintable(file.fileName()));
-        return presets;
-    }
-    for (const QJsonValue& v : QJsonDocument::fromJson(file.readAll()).array()) {
+    for (const QJsonValue& v : readPresetFile("volume-rendering")) {
         const QJsonObject o = v.toObject();
         QString error;
         QJsonObject points;

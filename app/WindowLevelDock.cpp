@@ -1,5 +1,6 @@
 #include "WindowLevelDock.h"
 
+#include "PresetFile.h"
 #include "WidgetNames.h"
 
 #include <QComboBox>
@@ -14,11 +15,8 @@
 namespace fovea {
 
 QList<WindowPreset> windowPresets() {
-    QFile file(":/fovea/presets/windows.json");
     QList<WindowPreset> presets;
-    if (!file.open(QIODevice::ReadOnly))
-        return presets;
-    for (const QJsonValue& v : QJsonDocument::fromJson(file.readAll()).array()) {
+    for (const QJsonValue& v : readPresetFile("windows")) {
         const QJsonObject o = v.toObject();
         presets.append({o["name"].toString(), {o["level"].toDouble(), o["width"].toDouble()}});
     }
