@@ -514,7 +514,7 @@ bool MainWindow::loadScene(const QString& path) {
         setScene(Scene::load(path));
         return true;
     } catch (const SceneError& e) {
-        statusBar()->showMessage(QString::fromUtf8(e.what()), 15000);
+        showError(QString::fromUtf8(e.what()));
         return false;
     }
 }

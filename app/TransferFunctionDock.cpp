@@ -11,6 +11,7 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QSignalBlocker>
+#include <QVBoxLayout>
 
 namespace fovea {
 
@@ -34,14 +35,17 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent)
     : QDockWidget(tr("Transfer Function"), parent), m_presets(volumeRenderingPresets()) {
     named(this, "transferFunctionDock");
     auto* body = new QWidget(this);
-    auto* form = new QFormLayout(body);
+    auto* layout = new QVBoxLayout(body);
+    auto* form = new QFormLayout;
+    layout->addLayout(form);
     m_presetBox = named(new QComboBox(body), "vrPresetCombo");
     m_presetBox->addItem(tr("Custom"));
     for (const VolumeRenderingPreset& p : m_presets)
         m_presetBox->addItem(QStringLiteral("%1 (%2)").arg(p.name, p.modality));
     m_editor = named(new TransferFunctionEditor(body), "tfEditor");
     form->addRow(tr("Preset"), m_presetBox);
-    form->addRow(m_editor);
+    m_editor->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
+    layout->addWidget(m_editor, 1); // the editor takes the dock's height
     setWidget(body);
     connect(m_presetBox, &QComboBox::activated, this, [this](int index) {
         if (index < 1 || index > m_presets.size())

@@ -7,6 +7,7 @@
 #include <QApplication>
 #include <QGuiApplication>
 #include <QCommandLineParser>
+#include <QDockWidget>
 #include <QFileInfo>
 #include <QTimer>
 
@@ -14,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <utility>
 
 namespace {
@@ -23,7 +25,16 @@ using namespace fovea;
 struct GuiOptions {
     QString path = QStringLiteral("phantom:cenovix");
     QString screenshot;
+    std::optional<StandardView> view;
+    QString dock; // objectName of a dock to bring to the front
 };
+
+std::optional<StandardView> standardViewNamed(const QString& name) {
+    for (StandardView v : AllStandardViews)
+        if (name == QLatin1String(standardViewName(v)))
+            return v;
+    return std::nullopt;
+}
 
 // Parses the workstation's own options; returns an exit code when done.
 int parseGuiOptions(int argc, char** argv, GuiOptions& options) {
@@ -38,12 +49,19 @@ int parseGuiOptions(int argc, char** argv, GuiOptions& options) {
     parser.addHelpOption();
     parser.addVersionOption();
     parser.addPositionalArgument("path", "Volume to open: a DICOM folder/file, DICOMDIR, NRRD, "
-                                         "MHA, NIfTI or phantom:NAME (default phantom:cenovix).",
+                                         "MHA, NIfTI or phantom:NAME (default phantom:cenovix), or a "
+                                         "scene file (.json) to open whole.",
                                  "[PATH]");
     const QCommandLineOption screenshot(
         "screenshot", "Open the workstation, write its window to FILE once the first frame shows, and quit.",
         "FILE");
     parser.addOption(screenshot);
+    const QCommandLineOption view("view", "Show this standard view once the volume is open: anterior, posterior, "
+                                          "left, right, superior or inferior.", "NAME");
+    parser.addOption(view);
+    const QCommandLineOption dock("dock", "Bring this dock to the front (its objectName, e.g. transferFunctionDock).",
+                                  "NAME");
+    parser.addOption(dock);
     if (!parser.parse(app.arguments())) {
         std::fprintf(stderr, "fovea: %s\n", qPrintable(parser.errorText()));
         return ExitUsage;
@@ -64,6 +82,14 @@ int parseGuiOptions(int argc, char** argv, GuiOptions& options) {
     if (!positional.isEmpty())
         options.path = positional.first();
     options.screenshot = parser.value(screenshot);
+    if (parser.isSet(view)) {
+        options.view = standardViewNamed(parser.value(view));
+        if (!options.view) {
+            std::fprintf(stderr, "fovea: --view: no standard view '%s'\n", qPrintable(parser.value(view)));
+            return ExitUsage;
+        }
+    }
+    options.dock = parser.value(dock);
     return -1;
 }
 
@@ -111,7 +137,27 @@ int runWorkstation(int argc, char** argv, const GuiOptions& options) {
             });
         });
     }
-    window.openVolume(options.path);
+    if (options.view)
+        QObject::connect(&window, &MainWindow::volumeLoaded, &window,
+                         [&window, v = *options.view] { window.showStandardView(v); });
+    if (!options.dock.isEmpty()) {
+        auto* dock = window.findChild<QDockWidget*>(options.dock);
+        if (!dock) {
+            std::fprintf(stderr, "fovea: --dock: no dock '%s'\n", qPrintable(options.dock));
+            return ExitUsage;
+        }
+        dock->show();
+        dock->raise();
+    }
+    // A scene file opens as a whole scene (its volume, TF, camera, ...).
+    if (options.path.endsWith(QLatin1String(".json"), Qt::CaseInsensitive)) {
+        if (!window.loadScene(options.path)) {
+            std::fprintf(stderr, "fovea: %s\n", qPrintable(window.lastError()));
+            return ExitBadInput;
+        }
+    } else {
+        window.openVolume(options.path);
+    }
     const int rc = app.exec();
     return exitCode != ExitOk ? exitCode : rc;
 }
