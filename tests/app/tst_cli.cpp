@@ -38,6 +38,7 @@ class TestCli : public QObject {
         QTest::addColumn<QStringList>("args");
         QTest::newRow("unknown option") << QStringList{"--no-such-option"};
         QTest::newRow("two paths") << QStringList{"a", "b"};
+        QTest::newRow("unknown standard view") << QStringList{"--view", "sideways", "phantom:tiny"};
         QTest::newRow("info without path") << QStringList{"info"};
         QTest::newRow("info unknown option") << QStringList{"info", "x", "--frobnicate"};
         QTest::newRow("render without out") << QStringList{"render", "scene.json"};
