@@ -392,6 +392,14 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     m_scene.viewportHeight = size.height();
     if (!m_scene.camera)
         m_scene.camera = m_controller->defaultCamera(m_scene);
+    // A study the user opens starts on its modality's volume-rendering
+    // preset (a scene keeps its own TF; phantoms keep the paper's ramp).
+    if (m_wantDefaultRoi)
+        if (const auto preset = m_transferFunction->defaultFor(loaded.modality)) {
+            m_scene.tf = *preset;
+            m_transferFunction->setTransferFunction(*preset);
+            m_lens->offerStartingTransferFunction(*preset);
+        }
     if (m_wantDefaultRoi && m_scene.mode == RenderMode::Hybrid && !m_scene.roi)
         m_scene.roi = defaultRoi(size);
     m_wantDefaultRoi = false;

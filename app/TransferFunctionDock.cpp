@@ -24,7 +24,7 @@ QList<VolumeRenderingPreset> volumeRenderingPresets() {
         points["opacity"] = o["opacity"];
         points["color"] = o["color"];
         if (auto tf = TransferFunction::fromJson(points, &error))
-            presets.append({o["name"].toString(), o["modality"].toString(), *tf});
+            presets.append({o["name"].toString(), o["modality"].toString(), *tf, o["default"].toBool()});
         else
             qWarning("volume-rendering preset '%s' skipped: %s", qPrintable(o["name"].toString()), qPrintable(error));
     }
@@ -64,6 +64,13 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent)
 void TransferFunctionDock::setTransferFunction(const TransferFunction& tf) {
     m_editor->setTransferFunction(tf);
     showMatchingPreset();
+}
+
+std::optional<TransferFunction> TransferFunctionDock::defaultFor(const QString& modality) const {
+    for (const VolumeRenderingPreset& p : m_presets)
+        if (p.isDefault && p.modality == modality)
+            return p.tf;
+    return std::nullopt;
 }
 
 TransferFunction TransferFunctionDock::transferFunction() const { return m_editor->transferFunction(); }

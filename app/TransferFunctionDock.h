@@ -5,6 +5,8 @@
 
 #include <QDockWidget>
 
+#include <optional>
+
 class QComboBox;
 
 namespace fovea {
@@ -15,6 +17,7 @@ struct VolumeRenderingPreset {
     QString name;
     QString modality; // "CT", "MR"
     TransferFunction tf;
+    bool isDefault = false; // what a study of its modality opens with
 };
 
 // The volume-rendering presets, read from
@@ -35,6 +38,8 @@ class TransferFunctionDock : public QDockWidget {
     TransferFunction transferFunction() const;
     void setHistogram(VolumeHistogram histogram);
     const QList<VolumeRenderingPreset>& presets() const { return m_presets; }
+    // The preset a study of `modality` opens with; none for other modalities.
+    std::optional<TransferFunction> defaultFor(const QString& modality) const;
 
   signals:
     // The user edited the points or chose a preset.

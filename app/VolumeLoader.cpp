@@ -27,6 +27,7 @@ LoadedVolume fromDicom(DicomVolume dicom) {
     for (const auto& w : dicom.warnings)
         loaded.warnings.append(QString::fromStdString(w));
     loaded.seriesUid = QString::fromStdString(dicom.seriesUid);
+    loaded.modality = QString::fromStdString(dicom.modality);
     return loaded;
 }
 

@@ -15,6 +15,7 @@ struct LoadedVolume {
     std::shared_ptr<const Volume> volume;
     QStringList warnings;
     QString seriesUid; // the DICOM series loaded; empty for phantoms and volume files
+    QString modality;  // the DICOM series' modality ("CT", "MR", ...); empty for phantoms and volume files
 };
 
 struct LoadOptions {

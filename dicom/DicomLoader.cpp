@@ -367,6 +367,7 @@ DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progr
     const StackGeometry& g = series.geometry;
     DicomVolume result;
     result.seriesUid = series.uid;
+    result.modality = series.modality;
     result.warnings = series.warnings;
     const double paddingTarget =
         series.modality == "CT" ? CtAir : headerRange(series, 0.0).lo; // lowest representable value

@@ -15,6 +15,7 @@ struct DicomVolume {
     Volume volume;
     std::vector<std::string> warnings;
     std::string seriesUid;
+    std::string modality; // the series' Modality (0008,0060): "CT", "MR", ...
 };
 
 // Called from decoding threads (so it must be thread-safe) after each slice.

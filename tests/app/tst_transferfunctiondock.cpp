@@ -2,6 +2,7 @@
 // presets change both passes and offer the lens a start, a point dragged on
 // the histogram changes the frame and the scene file, and the histogram
 // arrives from the background.
+#include "DicomWriter.h"
 #include "LensDock.h"
 #include "MainWindow.h"
 #include "TransferFunctionDock.h"
@@ -12,7 +13,10 @@
 #include <QApplication>
 #include <QComboBox>
 #include <QDockWidget>
+#include <QDir>
 #include <QJsonArray>
+#include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QTest>
 
 using namespace fovea;
@@ -100,6 +104,30 @@ class TestTransferFunctionDock : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(window().view()->lastFrame() != before, test::WorkstationTimeout);
         QVERIFY(waitIdle());
         QVERIFY(test::sameRegion(window().view()->lastFrame(), test::cpuFrame(window().scene()), *window().scene().roi));
+    }
+
+    // A CT or MR study the user opens starts on its modality's preset; the
+    // phantom keeps the paper's window/level ramp.
+    void aStudyOpensOnItsModalitysPreset() {
+        QTemporaryDir dir;
+        auto* dock = window().findChild<TransferFunctionDock*>("transferFunctionDock");
+        QVERIFY(window().scene().tf.windowLevel()); // phantom:tiny
+        const std::shared_ptr<const Volume> tiny = window().controller()->volume();
+        for (auto [modality, name] : {std::pair{DicomModality::CT, "CT"}, std::pair{DicomModality::MR, "MR"}}) {
+            DicomWriteOptions options;
+            options.modality = modality;
+            const QString folder = dir.filePath(name);
+            QVERIFY(QDir().mkpath(folder));
+            writeDicomSeries(*tiny, folder.toStdString(), options);
+            QSignalSpy loaded(&window(), &MainWindow::volumeLoaded);
+            window().openVolume(folder);
+            QVERIFY(loaded.wait(test::WorkstationTimeout));
+            const std::optional<TransferFunction> preset = dock->defaultFor(name);
+            QVERIFY2(preset, name);
+            QCOMPARE(window().scene().tf, *preset);
+            QCOMPARE(editor()->transferFunction(), *preset);
+            QVERIFY(waitIdle());
+        }
     }
 };
 
