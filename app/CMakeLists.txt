@@ -26,6 +26,7 @@ add_library(fovea_app STATIC
   WindowLevelDock.h WindowLevelDock.cpp
   RenderingDock.h RenderingDock.cpp
   ShadingGroup.h ShadingGroup.cpp
+  GradientOpacityEditor.h GradientOpacityEditor.cpp
   PerformanceDock.h PerformanceDock.cpp
   LensDock.h LensDock.cpp
   TransferFunctionEditor.h TransferFunctionEditor.cpp

@@ -309,11 +309,7 @@ void MainWindow::connectDocks() {
     // The dock's shading is the user's: kept across sessions, replaced by a scene file's own.
     connect(m_rendering, &RenderingDock::shadingChanged, this, [this](const Shading& shading) {
         saveShading(shading);
-        updateScene([&shading](Scene& s) {
-            auto points = std::move(s.shading.gradientOpacity); // the dock has no editor for them: kept
-            s.shading = shading;
-            s.shading.gradientOpacity = std::move(points);
-        });
+        updateScene([&shading](Scene& s) { s.shading = shading; });
     });
     connect(m_rendering, &RenderingDock::overlayChanged, this, [this](bool show) {
         if (show)

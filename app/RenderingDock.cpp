@@ -1,5 +1,6 @@
 #include "RenderingDock.h"
 
+#include "GradientOpacityEditor.h"
 #include "ShadingGroup.h"
 #include "WidgetNames.h"
 
@@ -52,6 +53,8 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     form->addRow(m_overlay);
     m_shading = new ShadingGroup(body);
     form->addRow(m_shading);
+    m_gradientOpacity = new GradientOpacityEditor(body);
+    form->addRow(m_gradientOpacity);
     setWidget(body);
     clearContextInfo();
     setSampleDistance(std::nullopt);
@@ -114,7 +117,8 @@ void RenderingDock::connectControls() {
     connect(m_overlay, &QCheckBox::toggled, this, &RenderingDock::overlayChanged);
     connect(m_refine, &QCheckBox::toggled, this, &RenderingDock::progressiveRefinementChanged);
     connect(m_keepFullResolution, &QCheckBox::toggled, this, &RenderingDock::updateEnabled);
-    connect(m_shading, &ShadingGroup::shadingChanged, this, &RenderingDock::shadingChanged);
+    connect(m_shading, &ShadingGroup::shadingChanged, this, [this] { emit shadingChanged(shading()); });
+    connect(m_gradientOpacity, &GradientOpacityEditor::pointsChanged, this, [this] { emit shadingChanged(shading()); });
 }
 
 RenderMode RenderingDock::mode() const { return RenderMode(m_mode->currentData().toInt()); }
@@ -143,7 +147,11 @@ std::optional<double> RenderingDock::vramBudgetMiB() const {
 bool RenderingDock::keepFullResolution() const { return m_keepFullResolution->isChecked(); }
 bool RenderingDock::showFullResolutionOverlay() const { return m_overlay->isChecked(); }
 bool RenderingDock::progressiveRefinement() const { return m_refine->isChecked(); }
-Shading RenderingDock::shading() const { return m_shading->shading(); }
+Shading RenderingDock::shading() const {
+    Shading s = m_shading->shading();
+    s.gradientOpacity = m_gradientOpacity->points();
+    return s;
+}
 
 void RenderingDock::setMode(RenderMode mode) {
     const QSignalBlocker blocker(m_mode);
@@ -203,6 +211,7 @@ void RenderingDock::setScene(const Scene& scene) {
     setSampleDistance(scene.sampleDistance);
     setVramBudgetMiB(scene.vramBudgetMiB);
     m_shading->setShading(scene.shading);
+    m_gradientOpacity->setPoints(scene.shading.gradientOpacity);
 }
 
 void RenderingDock::setContextInfo(double scale, Dims dims, const QString& gpuName) {

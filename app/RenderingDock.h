@@ -14,6 +14,7 @@ class QLabel;
 
 namespace fovea {
 
+class GradientOpacityEditor;
 class ShadingGroup;
 
 // How frames are made: the render mode, the ray step, the GPU memory the
@@ -79,6 +80,7 @@ class RenderingDock : public QDockWidget {
     QCheckBox* m_overlay;
     QCheckBox* m_refine;
     ShadingGroup* m_shading;
+    GradientOpacityEditor* m_gradientOpacity;
     double m_voxelDiagonal = 1.0;
 };
 

@@ -87,6 +87,9 @@ struct Scene {
 // A "shading" block as the scene file holds it; throws SceneError naming
 // `key` for a value out of range. Keys it does not know go to *unknownKeys.
 Shading shadingFromJson(const QJsonValue& json, const QString& key, QStringList* unknownKeys = nullptr);
+// A "gradient_opacity" list ([[magnitude, factor], ...], checked as the
+// scene table says); throws SceneError naming `key`.
+std::vector<std::pair<double, double>> gradientOpacityFromJson(const QJsonValue& v, const QString& key);
 QJsonObject shadingToJson(const Shading& shading);
 
 // Whether a scene file could hold this camera (its "camera" rules).

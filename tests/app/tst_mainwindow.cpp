@@ -12,7 +12,9 @@
 #include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QJsonArray>
 #include <QMessageBox>
+#include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -238,6 +240,20 @@ class TestMainWindow : public QObject {
         QVERIFY(bindings);
         QVERIFY(bindings->text().contains("Rotate") && bindings->text().contains("Ctrl+1"));
         bindings->close();
+    }
+
+    // The Rendering dock's gradient-opacity points reach the scene file.
+    void gradientOpacityPointsReachTheScene() {
+        MainWindow window;
+        QVERIFY(showTinyPhantom(window));
+        auto* add = window.findChild<QPushButton*>("gradientOpacityAddButton");
+        QVERIFY(add);
+        add->click();
+        add->click();
+        const QJsonArray points = window.sceneJson()["shading"].toObject()["gradient_opacity"].toArray();
+        QCOMPARE(points.size(), 2);
+        QCOMPARE(points[1].toArray()[0].toDouble(), 100.0);
+        QCOMPARE(window.scene().shading.gradientOpacity.size(), size_t(2));
     }
 };
 

@@ -7,6 +7,8 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QLabel>
+#include <QPushButton>
+#include <QTableWidget>
 #include <QSignalSpy>
 #include <QTest>
 
@@ -192,6 +194,54 @@ class TestRenderingDock : public QObject {
         dock.show();
         QVERIFY(QTest::qWaitForWindowExposed(&dock));
         QVERIFY(!dock.grab().isNull());
+    }
+
+    // The gradient-opacity table: added and edited points reach the scene's
+    // shading; a table that breaks the scene file's rules is refused with a
+    // message, nothing emitted; setShading fills it silently.
+    void gradientOpacityPointsAreEditedAndChecked() {
+        RenderingDock dock;
+        auto* table = child<QTableWidget>(dock, "gradientOpacityTable");
+        auto* add = child<QPushButton>(dock, "gradientOpacityAddButton");
+        auto* remove = child<QPushButton>(dock, "gradientOpacityRemoveButton");
+        auto* error = child<QLabel>(dock, "gradientOpacityErrorLabel");
+        QVERIFY(table && add && remove && error);
+        for (QWidget* w : std::initializer_list<QWidget*>{table, add, remove, error})
+            QCOMPARE(w->accessibleName(), w->objectName());
+        QSignalSpy changed(&dock, &RenderingDock::shadingChanged);
+        add->click();
+        add->click();
+        QCOMPARE(changed.size(), 2);
+        QCOMPARE(dock.shading().gradientOpacity, (std::vector<std::pair<double, double>>{{0, 1}, {100, 1}}));
+        table->item(0, 1)->setText("0"); // flat regions clear, edges kept: VTK's usual ramp
+        QCOMPARE(changed.size(), 3);
+        QCOMPARE(changed.last().first().value<Shading>().gradientOpacity,
+                 (std::vector<std::pair<double, double>>{{0, 0}, {100, 1}}));
+        QVERIFY(error->isHidden());
+
+        table->item(1, 0)->setText("-5"); // not above the point before it
+        QCOMPARE(changed.size(), 3);
+        QVERIFY(!error->isHidden());
+        QVERIFY2(error->text().contains("gradient_opacity"), qPrintable(error->text()));
+        QCOMPARE(dock.shading().gradientOpacity, (std::vector<std::pair<double, double>>{{0, 0}, {100, 1}}));
+        table->item(1, 0)->setText("lots");
+        QCOMPARE(changed.size(), 3);
+        table->item(1, 0)->setText("250");
+        QCOMPARE(changed.size(), 4);
+        QVERIFY(error->isHidden());
+
+        table->setCurrentCell(0, 0);
+        remove->click();
+        QCOMPARE(dock.shading().gradientOpacity, (std::vector<std::pair<double, double>>{{250, 1}}));
+        QCOMPARE(changed.size(), 5);
+
+        Scene scene;
+        scene.shading.gradientOpacity = {{10, 0.2}, {80, 0.9}};
+        dock.setScene(scene);
+        QCOMPARE(changed.size(), 5);
+        QCOMPARE(table->rowCount(), 2);
+        QCOMPARE(table->item(1, 1)->text(), QString("0.9"));
+        QCOMPARE(dock.shading().gradientOpacity, scene.shading.gradientOpacity);
     }
 };
 
