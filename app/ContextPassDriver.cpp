@@ -104,6 +104,7 @@ bool ContextPassDriver::readyFor(int64_t budgetBytes) {
         m_pass->setUploadWaker([this] { QMetaObject::invokeMethod(this, "uploadSlabs", Qt::QueuedConnection); },
                                QueuedSlabBytes);
     }
+    m_pass->resetQueuedUploads(); // stop() waited for the last build: none pushes now
     m_built = false;
     m_budget = budgetBytes;
     m_building = true;

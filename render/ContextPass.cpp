@@ -77,18 +77,15 @@ bool ContextPass::stream(const std::atomic<bool>* cancel, const std::function<vo
                          bool toTexture) {
     std::optional<MinMaxBlocks> blocks;
     if (!m_blocks) {
-        const int64_t cells = MinMaxBlocks::BlockCells;
-        const int64_t blockCount = (m_scale.dims.x + cells - 1) / cells * ((m_scale.dims.y + cells - 1) / cells) *
-                                   ((m_scale.dims.z + cells - 1) / cells);
-        MemoryPlan("the context volume's min/max blocks").add(blockCount, 2 * 2 + 4, "blocks").check();
+        MemoryPlan("the context volume's min/max blocks")
+            .add(MinMaxBlocks::blockCountFor(m_scale.dims), MinMaxBlocks::BytesPerBlock, "blocks")
+            .check();
         blocks.emplace(m_scale.dims);
     }
     if (toTexture) {
         m_gl->beginVolume(m_geometry);
         m_textureBegun = true;
         m_slicesUploaded = 0;
-    } else {
-        m_slabs.reset();
     }
     const int64_t slice = m_scale.dims.x * m_scale.dims.y;
     const bool streamed = streamContextVolume(
@@ -124,6 +121,8 @@ void ContextPass::setUploadWaker(std::function<void()> wake, int64_t capBytes) {
 
 void ContextPass::abortQueuedUploads() { m_slabs.abort(); }
 
+void ContextPass::resetQueuedUploads() { m_slabs.reset(); }
+
 void ContextPass::uploadPending() {
     std::vector<ContextSlabQueue::Slab> slabs = m_slabs.takeAll();
     if (slabs.empty() || m_volumeUploaded)
@@ -148,9 +147,9 @@ void ContextPass::uploadPending() {
             m_volumeUploaded = true;
         }
     } catch (const GlOutOfMemory&) {
+        // The slices so far are lost with the texture, so it cannot complete:
         // upload() streams again and takes the smaller budget from there.
         m_textureBegun = false;
-        m_slicesUploaded = -m_scale.dims.z; // never complete until then
     }
 }
 

@@ -59,6 +59,10 @@ class ContextPass {
     // Lets a build waiting on a full queue go on, dropping its slabs (its
     // consumer is about to wait for it).
     void abortQueuedUploads();
+    // Empties the queue and lifts an abort, before the next build off the
+    // GL thread starts (never while one runs: that one could then wait on a
+    // full queue for a consumer that waits for it).
+    void resetQueuedUploads();
     void setTransferFunction(const TransferFunction& tf);
 
     // GL work, in the current context. Uploads what the context lacks (all
@@ -81,8 +85,6 @@ class ContextPass {
     void upload(const RayCastSettings& settings);
 
     const ContextScale& scale() const { return m_scale; }
-    // The volume at full resolution (the context is derived from it).
-    const Volume& volume() const { return *m_volume; }
     QStringList warnings() const { return m_warnings; }
     int uploads() const { return m_uploads; } // volume uploads so far (tests: rebuilds after loss)
 

@@ -14,6 +14,10 @@ int64_t blocksAlong(int64_t voxels) {
 
 } // namespace
 
+int64_t MinMaxBlocks::blockCountFor(Dims dims) {
+    return blocksAlong(dims.x) * blocksAlong(dims.y) * blocksAlong(dims.z);
+}
+
 MinMaxBlocks::MinMaxBlocks(const Volume& volume) : MinMaxBlocks(volume.dims()) {
     addSlices(0, volume.dims().z, volume.data());
     finish();

@@ -24,6 +24,10 @@ class MinMaxBlocks {
     void addSlices(int64_t z0, int64_t depth, const int16_t* voxels);
     void finish();
 
+    // Blocks a grid of `dims` voxels has, and the bytes each takes here.
+    static int64_t blockCountFor(Dims dims);
+    static constexpr int64_t BytesPerBlock = 2 * sizeof(int16_t) + sizeof(int32_t);
+
     Dims blockDims() const { return m_blockDims; }
     int64_t blockCount() const { return m_blockDims.x * m_blockDims.y * m_blockDims.z; }
     int64_t blockIndex(int64_t bx, int64_t by, int64_t bz) const {
