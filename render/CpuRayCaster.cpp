@@ -38,6 +38,55 @@ uint8_t toByte(float v) { return uint8_t(std::floor(std::clamp(v, 0.0f, 1.0f) * 
 
 } // namespace
 
+// Everything a march reads besides the voxels, for one camera, TF and set
+// of settings; it holds what the context points into, so it stays in place.
+struct CpuRayCaster::MarchSetup {
+    double dt;
+    std::vector<ClassifiedPair> pairs;
+    std::shared_ptr<const PreintegrationTable> segments;
+    std::shared_ptr<const EmptySpaceMap> widened;
+    MarchShading shading{};
+    MarchContext context;
+
+    MarchSetup(const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
+               const PreparedTransferFunction& tf, const RayCastSettings& settings)
+        : dt(settings.sampleDistance / std::max(settings.stepFactor, 1)), context(marchGeometry(volume)) {
+        checkInputs(volume, camera, settings, dt);
+        const std::vector<ClassifiedSample> stepTable = tf.table.forStep(dt / settings.opacityUnitDistance);
+        MarchContext& c = context;
+        pairs = pairTable(stepTable);
+        c.table = pairs.data();
+        c.tableLast = int(stepTable.size()) - 1;
+        c.storedMin = float(tf.table.storedMin());
+        if (settings.classification == Classification::Preintegrated) {
+            segments = tf.preintegrated(dt / settings.opacityUnitDistance, settings.preintegrationBins);
+            c.segments = segments->pairs().data();
+            c.segmentPoints = segments->gridPoints();
+            c.segmentInverseBin = 1.0f / float(segments->binWidth());
+            c.blockRanges = blocks.packedRanges();
+            c.visiblePrefix = tf.table.visiblePrefix();
+            c.segmentWiden = segments->binWidth();
+            widened = tf.preintegratedSpace(settings.preintegrationBins);
+        }
+        const EmptySpaceMap& emptySpace = widened ? *widened : tf.emptySpace;
+        c.distance = settings.emptySpaceSkipping ? emptySpace.distances() : nullptr;
+        const Dims bd = emptySpace.blockDims();
+        c.blockDims[0] = bd.x;
+        c.blockDims[1] = bd.y;
+        c.blockDims[2] = bd.z;
+        c.blockCount = bd.x * bd.y * bd.z;
+        c.dt = float(dt);
+        c.opaque = float(1.0 - settings.earlyTerminationEpsilon);
+        if (settings.shading.needsGradient()) {
+            shading = marchShading(shadingFrame(settings.shading, camera, volume,
+                                                double(blocks.storedMax()) - double(blocks.storedMin())));
+            c.shading = &shading;
+        }
+    }
+    MarchSetup(const MarchSetup&) = delete;
+    MarchSetup& operator=(const MarchSetup&) = delete;
+};
+
 CpuRayCaster::CpuRayCaster(const Volume& volume, const MinMaxBlocks& blocks)
     : m_volume(volume), m_blocks(blocks) {}
 
@@ -52,44 +101,10 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     if (x1 <= x0 || y1 <= y0 || m_volume.isEmpty())
         return stats;
 
-    const double dt = settings.sampleDistance / std::max(settings.stepFactor, 1);
-    checkInputs(m_volume, camera, settings, dt);
-    const std::vector<ClassifiedSample> stepTable =
-        tf.table.forStep(dt / settings.opacityUnitDistance);
+    const MarchSetup setup(m_volume, m_blocks, camera, tf, settings);
+    const MarchContext& c = setup.context;
+    const double dt = setup.dt;
     const int grid = std::max(1, int(std::lround(std::sqrt(double(settings.raysPerPixel)))));
-
-    MarchContext c = marchGeometry(m_volume);
-    const std::vector<ClassifiedPair> pairs = pairTable(stepTable);
-    c.table = pairs.data();
-    c.tableLast = int(stepTable.size()) - 1;
-    c.storedMin = float(tf.table.storedMin());
-    std::shared_ptr<const PreintegrationTable> segments;
-    if (settings.classification == Classification::Preintegrated) {
-        segments = tf.preintegrated(dt / settings.opacityUnitDistance, settings.preintegrationBins);
-        c.segments = segments->pairs().data();
-        c.segmentPoints = segments->gridPoints();
-        c.segmentInverseBin = 1.0f / float(segments->binWidth());
-        c.blockRanges = m_blocks.packedRanges();
-        c.visiblePrefix = tf.table.visiblePrefix();
-        c.segmentWiden = segments->binWidth();
-    }
-    const std::shared_ptr<const EmptySpaceMap> widened =
-        segments ? tf.preintegratedSpace(settings.preintegrationBins) : nullptr;
-    const EmptySpaceMap& emptySpace = widened ? *widened : tf.emptySpace;
-    c.distance = settings.emptySpaceSkipping ? emptySpace.distances() : nullptr;
-    const Dims bd = emptySpace.blockDims();
-    c.blockDims[0] = bd.x;
-    c.blockDims[1] = bd.y;
-    c.blockDims[2] = bd.z;
-    c.blockCount = bd.x * bd.y * bd.z;
-    c.dt = float(dt);
-    c.opaque = float(1.0 - settings.earlyTerminationEpsilon);
-    MarchShading shading{};
-    if (settings.shading.needsGradient()) {
-        shading = marchShading(shadingFrame(settings.shading, camera, m_volume,
-                                            double(m_blocks.storedMax()) - double(m_blocks.storedMin())));
-        c.shading = &shading;
-    }
 
     const ViewRays rays(camera, width, height);
     const IndexTransform toIndex(m_volume);
@@ -155,6 +170,23 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     stats.rays = int64_t(x1 - x0) * (y1 - y0) * grid * grid;
     stats.cancelled = cancel && cancel->load();
     return stats;
+}
+
+std::optional<PickedSample> CpuRayCaster::pick(const Camera& camera, int width, int height, double px, double py,
+                                               const PreparedTransferFunction& tf, const RayCastSettings& settings,
+                                               double opacity) const {
+    if (m_volume.isEmpty() || width < 1 || height < 1 || !(opacity > 0.0 && opacity < 1.0))
+        return std::nullopt;
+    MarchSetup setup(m_volume, m_blocks, camera, tf, settings);
+    setup.context.opaque = float(opacity);
+    const Ray ray = ViewRays(camera, width, height).through(px, py);
+    const IndexRay indexRay = toIndexRay(IndexTransform(m_volume), ray, setup.dt);
+    MarchCounters counters;
+    marchScalar(setup.context, indexRay, counters);
+    if (counters.stoppedAt < 0)
+        return std::nullopt;
+    const double t = double(sampleT(indexRay, counters.stoppedAt, float(setup.dt)));
+    return PickedSample{t, ray.origin + t * ray.direction};
 }
 
 } // namespace fovea

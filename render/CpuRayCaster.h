@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 
 namespace fovea {
 
@@ -47,6 +48,13 @@ struct RayCastStats {
     bool cancelled = false;
 };
 
+// Where a pick ray met what the user sees: its parameter (mm from the
+// camera ray's origin) and the patient-space point.
+struct PickedSample {
+    double t = 0;
+    Vec3 point;
+};
+
 // Full-resolution CPU ray caster of DESIGN.md's optical model: samples at
 // t_k = k * dt from the ray origin, trilinear in index space, one shared
 // classification table, opacity correction, front-to-back compositing, early
@@ -63,7 +71,17 @@ class CpuRayCaster {
                         uint8_t* rgba, int64_t strideBytes,
                         const std::atomic<bool>* cancel = nullptr) const;
 
+    // The first sample of the ray through view point (px, py) (pixel
+    // centres at + 0.5) at which the ray's accumulated opacity reaches
+    // `opacity`: the marcher's own samples, classification and compositing,
+    // with early termination at `opacity` instead of 1 - epsilon. None when
+    // the ray never gets that opaque.
+    std::optional<PickedSample> pick(const Camera& camera, int width, int height, double px, double py,
+                                     const PreparedTransferFunction& tf, const RayCastSettings& settings,
+                                     double opacity = 0.5) const;
+
   private:
+    struct MarchSetup;
     const Volume& m_volume;
     const MinMaxBlocks& m_blocks;
 };

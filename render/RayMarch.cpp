@@ -400,8 +400,10 @@ Rgba marchSegments(const MarchContext& c, const IndexRay& ray, MarchCounters& co
         ++counters.samples;
         if (k > first || first == last) {
             const float front = k > first ? previous : value;
-            if (compositeSegment(c, s, front, value, first == last ? 1.0f : segmentLength(ray, k), acc))
+            if (compositeSegment(c, s, front, value, first == last ? 1.0f : segmentLength(ray, k), acc)) {
+                counters.stoppedAt = k;
                 break;
+            }
         }
         previous = value;
         known = true;
@@ -435,8 +437,10 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
             }
         }
         ++counters.samples;
-        if (composite(c, s, ray, k, acc))
+        if (composite(c, s, ray, k, acc)) {
+            counters.stoppedAt = k;
             break;
+        }
         ++k;
     }
     return acc;

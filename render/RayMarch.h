@@ -141,6 +141,9 @@ struct Rgba {
 
 struct MarchCounters {
     int64_t samples = 0, skips = 0;
+    // The sample at which marchScalar's ray reached c.opaque (-1: it did
+    // not), which picking reads with c.opaque set to its threshold.
+    int64_t stoppedAt = -1;
 };
 
 // First sample index past the clear cube of `dist` blocks that starts at the

@@ -19,6 +19,7 @@ namespace {
 
 struct Accumulated {
     double r = 0, g = 0, b = 0, transmittance = 1;
+    double stopT = -1; // the ray parameter where transmittance fell below the cut-off
 };
 
 class ReferenceRay {
@@ -52,8 +53,10 @@ class ReferenceRay {
         for (int64_t k = int64_t(std::ceil(t0 / m_dt)); double(k) * m_dt <= t1; ++k) {
             const double t = double(k) * m_dt;
             sample(o + t * d, acc);
-            if (acc.transmittance < m_cutoff)
+            if (acc.transmittance < m_cutoff) {
+                acc.stopT = t;
                 break;
+            }
         }
         return acc;
     }
@@ -152,23 +155,50 @@ double psnrOf(double sumSq, int64_t count) {
     return 10.0 * std::log10(255.0 * 255.0 / (sumSq / double(count)));
 }
 
+std::vector<bool> clearBlocks(const Volume& volume, const MinMaxBlocks& blocks, const TransferFunction& tf) {
+    std::vector<bool> clear(size_t(blocks.blockCount()));
+    for (int64_t b = 0; b < blocks.blockCount(); ++b)
+        clear[size_t(b)] = maxOpacityOver(tf, volume.valueMap.toValue(blocks.minAt(b)),
+                                          volume.valueMap.toValue(blocks.maxAt(b))) <= 0;
+    return clear;
+}
+
+double referenceStep(const RayCastSettings& settings, const ReferenceSettings& reference) {
+    return settings.sampleDistance / std::max(settings.stepFactor, 1) / reference.stepDivisor;
+}
+
+std::optional<ShadingFrame> referenceShading(const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
+                                             const RayCastSettings& settings) {
+    if (!settings.shading.needsGradient())
+        return std::nullopt;
+    return shadingFrame(settings.shading, camera, volume, double(blocks.storedMax()) - double(blocks.storedMin()));
+}
+
 } // namespace
+
+std::optional<double> referencePick(const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
+                                    int width, int height, double px, double py, const TransferFunction& tf,
+                                    const RayCastSettings& settings, const ReferenceSettings& reference,
+                                    double opacity) {
+    const std::vector<bool> clear = clearBlocks(volume, blocks, tf);
+    const double dt = referenceStep(settings, reference);
+    const ReferenceRay integrator(volume, blocks, clear, tf, dt, dt / settings.opacityUnitDistance, 1.0 - opacity,
+                                  referenceShading(volume, blocks, camera, settings));
+    const Accumulated a = integrator.integrate(ViewRays(camera, width, height).through(px, py));
+    if (a.stopT < 0)
+        return std::nullopt;
+    return a.stopT;
+}
 
 FloatImage renderReference(const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
                            int width, int height, const TransferFunction& tf,
                            const RayCastSettings& settings, const ReferenceSettings& reference,
                            const std::atomic<bool>* cancel) {
     FloatImage out{width, height, std::vector<float>(size_t(int64_t(width) * height * 3), 0.0f)};
-    std::vector<bool> clear(size_t(blocks.blockCount()));
-    for (int64_t b = 0; b < blocks.blockCount(); ++b)
-        clear[size_t(b)] = maxOpacityOver(tf, volume.valueMap.toValue(blocks.minAt(b)),
-                                          volume.valueMap.toValue(blocks.maxAt(b))) <= 0;
-    const double dt = settings.sampleDistance / std::max(settings.stepFactor, 1) / reference.stepDivisor;
-    std::optional<ShadingFrame> shading;
-    if (settings.shading.needsGradient())
-        shading = shadingFrame(settings.shading, camera, volume, double(blocks.storedMax()) - double(blocks.storedMin()));
+    const std::vector<bool> clear = clearBlocks(volume, blocks, tf);
+    const double dt = referenceStep(settings, reference);
     const ReferenceRay integrator(volume, blocks, clear, tf, dt, dt / settings.opacityUnitDistance,
-                                  reference.transmittanceCutoff, shading);
+                                  reference.transmittanceCutoff, referenceShading(volume, blocks, camera, settings));
     const ViewRays rays(camera, width, height);
     const int grid = std::max(1, int(std::lround(std::sqrt(double(reference.raysPerPixel)))));
     const Rgb bg = settings.background;

@@ -10,6 +10,7 @@
 #include <QString>
 
 #include <atomic>
+#include <optional>
 #include <vector>
 
 namespace fovea {
@@ -37,6 +38,14 @@ FloatImage renderReference(const Volume& volume, const MinMaxBlocks& blocks, con
                            int width, int height, const TransferFunction& tf,
                            const RayCastSettings& settings, const ReferenceSettings& reference,
                            const std::atomic<bool>* cancel = nullptr);
+
+// The reference's answer to CpuRayCaster::pick: the ray parameter (mm) of
+// the first of its fine samples at which the ray's accumulated opacity
+// reaches `opacity`, or none.
+std::optional<double> referencePick(const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
+                                    int width, int height, double px, double py, const TransferFunction& tf,
+                                    const RayCastSettings& settings, const ReferenceSettings& reference,
+                                    double opacity = 0.5);
 
 // Reference images cached on disk under `dir`, keyed by a hash of everything
 // that determines them (`sceneKey` must name the volume and scene).

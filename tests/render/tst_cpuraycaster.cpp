@@ -1,5 +1,6 @@
 #include "CpuRayCaster.h"
 #include "Phantom.h"
+#include "ReferenceRenderer.h"
 #include "RenderCheck.h"
 
 #include <QTest>
@@ -278,6 +279,54 @@ class TestCpuRayCaster : public QObject {
                 QVERIFY(with.samples <= without.samples);
             }
         }
+    }
+
+    // A pick is where the marcher's own accumulated opacity reaches the
+    // threshold, and both agree on which rays never get that opaque. A
+    // post-classified sample stands for the half steps either side of it,
+    // so it is within a step of where the reference's finely integrated
+    // opacity crosses; a pre-integrated sample closes the segment behind
+    // it, so it is up to a step late. The marcher's integration error moves
+    // the crossing by a further fraction of a step (measured: at most 0.63
+    // of a step post-classified, 1.12 pre-integrated).
+    void pickIsWithinAStepOfTheReference() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const MinMaxBlocks blocks(v);
+        const TransferFunction bone({{150, 0}, {400, 0.6}, {1000, 0.9}},
+                                    {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
+        const TransferFunction ramp = TransferFunction::fromWindowLevel({50, 350});
+        int hits = 0, misses = 0;
+        for (const TransferFunction* tf : {&ramp, &bone}) {
+            const PreparedTransferFunction prepared(*tf, v, blocks);
+            for (Classification classification : {Classification::Post, Classification::Preintegrated}) {
+                RayCastSettings s;
+                s.sampleDistance = 1.3;
+                s.classification = classification;
+                const bool post = classification == Classification::Post;
+                const double lowest = post ? -1.0 : -0.5, highest = post ? 1.0 : 1.25;
+                for (double az : {0.0, 70.0}) {
+                    const Camera c = phantomCamera(v, az, 20, 1.5);
+                    for (int y = 2; y < 40; y += 6)
+                        for (int x = 2; x < 60; x += 6) {
+                            const auto cpu = CpuRayCaster(v, blocks).pick(c, 60, 40, x + 0.5, y + 0.5, prepared, s);
+                            const auto ref = referencePick(v, blocks, c, 60, 40, x + 0.5, y + 0.5, *tf, s, {});
+                            if (!ref) {
+                                QVERIFY2(!cpu, qPrintable(QString("pixel %1,%2: a pick the reference has not").arg(x).arg(y)));
+                                ++misses;
+                                continue;
+                            }
+                            QVERIFY2(cpu, qPrintable(QString("pixel %1,%2: no pick, the reference's at %3").arg(x).arg(y).arg(*ref)));
+                            const double late = (cpu->t - *ref) / s.sampleDistance;
+                            QVERIFY2(late >= lowest && late <= highest,
+                                     qPrintable(QString("pixel %1,%2: %3 vs %4 mm").arg(x).arg(y).arg(cpu->t).arg(*ref)));
+                            const Ray ray = ViewRays(c, 60, 40).through(x + 0.5, y + 0.5);
+                            QVERIFY(norm(cpu->point - (ray.origin + cpu->t * ray.direction)) < 1e-9);
+                            ++hits;
+                        }
+                }
+            }
+        }
+        QVERIFY2(hits >= 60 && misses >= 60, qPrintable(QString("%1 hits, %2 misses").arg(hits).arg(misses)));
     }
 
     // The AVX2 packet kernel and the scalar kernel agree bit for bit, so a
