@@ -14,6 +14,7 @@ add_library(fovea_render STATIC
   ClassificationTable.h ClassificationTable.cpp
   MinMaxBlocks.h MinMaxBlocks.cpp
   VolumeHistogram.h VolumeHistogram.cpp
+  SliceImage.h SliceImage.cpp
   EmptySpaceMap.h EmptySpaceMap.cpp
   Preintegration.h Preintegration.cpp
   PreparedTransferFunction.h PreparedTransferFunction.cpp

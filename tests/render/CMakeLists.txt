@@ -15,3 +15,4 @@ fovea_add_test(NAME tst_contextslabqueue SOURCES tst_contextslabqueue.cpp LIBS f
 fovea_add_test(NAME tst_glraycaster SOURCES tst_glraycaster.cpp LIBS fovea_render LABELS gl DISPLAY)
 fovea_add_test(NAME tst_fullresolutioncache SOURCES tst_fullresolutioncache.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_volumechecks SOURCES tst_volumechecks.cpp LIBS fovea_render LABELS unit)
+fovea_add_test(NAME tst_sliceimage SOURCES tst_sliceimage.cpp LIBS fovea_render LABELS unit)

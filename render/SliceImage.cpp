@@ -1,0 +1,242 @@
+#include "SliceImage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+namespace fovea {
+namespace {
+
+struct Convention {
+    int patientNormal;
+    Vec3 right, down; // patient directions toward the screen's right and bottom
+};
+
+Convention conventionOf(SliceOrientation orientation) {
+    switch (orientation) {
+    case SliceOrientation::Axial:
+        return {2, {1, 0, 0}, {0, 1, 0}};
+    case SliceOrientation::Coronal:
+        return {1, {1, 0, 0}, {0, 0, -1}};
+    case SliceOrientation::Sagittal:
+        break;
+    }
+    return {0, {0, 1, 0}, {0, 0, -1}};
+}
+
+double spacingOf(const VolumeGeometry& g, int axis) { return g.spacing[axis]; }
+
+// Index coordinate along `axis` of the in-plane position `mm` (from the
+// voxel centre at the screen's left or top edge of the slice).
+double indexOfMm(const VolumeGeometry& g, int axis, bool flipped, double mm) {
+    const double i = mm / spacingOf(g, axis);
+    return flipped ? double(g.dims[axis] - 1) - i : i;
+}
+
+double mmOfIndex(const VolumeGeometry& g, int axis, bool flipped, double index) {
+    return (flipped ? double(g.dims[axis] - 1) - index : index) * spacingOf(g, axis);
+}
+
+// Per screen column (or row): the continuous index of the pixel centre.
+std::vector<double> pixelIndices(const VolumeGeometry& g, int axis, bool flipped, double startMm, double mmPerPixel,
+                                 int count) {
+    std::vector<double> out(size_t(std::max(count, 0)));
+    for (int x = 0; x < count; ++x)
+        out[size_t(x)] = indexOfMm(g, axis, flipped, startMm + (x + 0.5) * mmPerPixel);
+    return out;
+}
+
+bool insideAxis(double index, int64_t n) { return index >= -0.5 && index < double(n) - 0.5; }
+
+struct GreyRamp {
+    float a, b; // grey = stored * a + b, before clamping to 0..255
+    GreyRamp(ValueMap map, WindowLevel window) {
+        const double width = std::max(window.width, 1e-9);
+        const double lo = window.level - width / 2;
+        a = float(255.0 * map.scale / width);
+        b = float(255.0 * (map.offset - lo) / width);
+    }
+    uint8_t operator()(float stored) const { return uint8_t(std::clamp(stored * a + b, 0.0f, 255.0f) + 0.5f); }
+};
+
+int64_t strideOf(Dims d, int axis) { return axis == 0 ? 1 : (axis == 1 ? d.x : d.x * d.y); }
+
+void renderNearest(const Volume& v, const SliceAxes& axes, int64_t slice, const std::vector<double>& columns,
+                   const std::vector<double>& rows, GreyRamp ramp, uint8_t* grey, int64_t stride) {
+    const Dims d = v.dims();
+    std::vector<int64_t> columnOffset(columns.size(), -1);
+    for (size_t x = 0; x < columns.size(); ++x)
+        if (insideAxis(columns[x], d[axes.right]))
+            columnOffset[x] = int64_t(std::lround(columns[x])) * strideOf(d, axes.right);
+    const int16_t* plane = v.data() + slice * strideOf(d, axes.normal);
+    for (size_t y = 0; y < rows.size(); ++y) {
+        uint8_t* out = grey + int64_t(y) * stride;
+        if (!insideAxis(rows[y], d[axes.down])) {
+            std::fill(out, out + columns.size(), uint8_t(0));
+            continue;
+        }
+        const int16_t* line = plane + int64_t(std::lround(rows[y])) * strideOf(d, axes.down);
+        for (size_t x = 0; x < columns.size(); ++x)
+            out[x] = columnOffset[x] < 0 ? 0 : ramp(float(line[columnOffset[x]]));
+    }
+}
+
+struct LinearTap {
+    int64_t offset = -1, next = 0; // first voxel's offset (-1: outside), step to the second
+    float f = 0;
+};
+
+std::vector<LinearTap> linearTaps(const std::vector<double>& indices, int64_t n, int64_t axisStride) {
+    std::vector<LinearTap> taps(indices.size());
+    for (size_t x = 0; x < indices.size(); ++x) {
+        if (!insideAxis(indices[x], n))
+            continue;
+        const double i = std::clamp(indices[x], 0.0, double(n - 1));
+        const int64_t i0 = std::min(int64_t(i), std::max<int64_t>(n - 2, 0));
+        taps[x] = {i0 * axisStride, n > 1 ? axisStride : 0, float(i - double(i0))};
+    }
+    return taps;
+}
+
+void renderLinear(const Volume& v, const SliceAxes& axes, int64_t slice, const std::vector<double>& columns,
+                  const std::vector<double>& rows, GreyRamp ramp, uint8_t* grey, int64_t stride) {
+    const Dims d = v.dims();
+    const std::vector<LinearTap> across = linearTaps(columns, d[axes.right], strideOf(d, axes.right));
+    const std::vector<LinearTap> downwards = linearTaps(rows, d[axes.down], strideOf(d, axes.down));
+    const int16_t* plane = v.data() + slice * strideOf(d, axes.normal);
+    for (size_t y = 0; y < rows.size(); ++y) {
+        uint8_t* out = grey + int64_t(y) * stride;
+        const LinearTap row = downwards[y];
+        if (row.offset < 0) {
+            std::fill(out, out + columns.size(), uint8_t(0));
+            continue;
+        }
+        const int16_t* top = plane + row.offset;
+        const int16_t* bottom = top + row.next;
+        for (size_t x = 0; x < columns.size(); ++x) {
+            const LinearTap c = across[x];
+            if (c.offset < 0) {
+                out[x] = 0;
+                continue;
+            }
+            const float t = float(top[c.offset]) + c.f * float(top[c.offset + c.next] - top[c.offset]);
+            const float b = float(bottom[c.offset]) + c.f * float(bottom[c.offset + c.next] - bottom[c.offset]);
+            out[x] = ramp(t + row.f * (b - t));
+        }
+    }
+}
+
+} // namespace
+
+const char* sliceOrientationName(SliceOrientation orientation) {
+    switch (orientation) {
+    case SliceOrientation::Axial:
+        return "axial";
+    case SliceOrientation::Coronal:
+        return "coronal";
+    case SliceOrientation::Sagittal:
+        break;
+    }
+    return "sagittal";
+}
+
+SliceAxes sliceAxes(const Mat3& direction, SliceOrientation orientation) {
+    const Convention want = conventionOf(orientation);
+    SliceAxes axes;
+    double best = -1;
+    for (int a = 0; a < 3; ++a) {
+        const double along = std::abs(direction.column(a)[want.patientNormal]);
+        if (along > best) {
+            best = along;
+            axes.normal = a;
+        }
+    }
+    const int p = axes.normal == 0 ? 1 : 0, q = axes.normal == 2 ? 1 : 2;
+    const bool pRight = std::abs(dot(direction.column(p), want.right)) >= std::abs(dot(direction.column(q), want.right));
+    axes.right = pRight ? p : q;
+    axes.down = pRight ? q : p;
+    axes.rightFlipped = dot(direction.column(axes.right), want.right) < 0;
+    axes.downFlipped = dot(direction.column(axes.down), want.down) < 0;
+    return axes;
+}
+
+Vec3 screenRight(const VolumeGeometry& geometry, const SliceAxes& axes) {
+    const Vec3 c = geometry.direction.column(axes.right);
+    return axes.rightFlipped ? -c : c;
+}
+
+Vec3 screenDown(const VolumeGeometry& geometry, const SliceAxes& axes) {
+    const Vec3 c = geometry.direction.column(axes.down);
+    return axes.downFlipped ? -c : c;
+}
+
+SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, int width, int height) {
+    const double wideMm = double(geometry.dims[axes.right]) * spacingOf(geometry, axes.right);
+    const double tallMm = double(geometry.dims[axes.down]) * spacingOf(geometry, axes.down);
+    SliceViewport vp;
+    vp.mmPerPixel = std::max(wideMm / std::max(width, 1), tallMm / std::max(height, 1));
+    vp.leftMm = -0.5 * spacingOf(geometry, axes.right) - 0.5 * (width * vp.mmPerPixel - wideMm);
+    vp.topMm = -0.5 * spacingOf(geometry, axes.down) - 0.5 * (height * vp.mmPerPixel - tallMm);
+    return vp;
+}
+
+Vec3 sliceIndexAt(const VolumeGeometry& geometry, const SliceAxes& axes, const SliceViewport& viewport,
+                  double slice, double x, double y) {
+    Vec3 ijk;
+    ijk[axes.normal] = slice;
+    ijk[axes.right] = indexOfMm(geometry, axes.right, axes.rightFlipped, viewport.leftMm + x * viewport.mmPerPixel);
+    ijk[axes.down] = indexOfMm(geometry, axes.down, axes.downFlipped, viewport.topMm + y * viewport.mmPerPixel);
+    return ijk;
+}
+
+std::array<double, 2> sliceScreenOf(const VolumeGeometry& geometry, const SliceAxes& axes,
+                                    const SliceViewport& viewport, Vec3 ijk) {
+    const double u = mmOfIndex(geometry, axes.right, axes.rightFlipped, ijk[axes.right]);
+    const double v = mmOfIndex(geometry, axes.down, axes.downFlipped, ijk[axes.down]);
+    return {(u - viewport.leftMm) / viewport.mmPerPixel, (v - viewport.topMm) / viewport.mmPerPixel};
+}
+
+void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice, const SliceViewport& viewport,
+                 WindowLevel window, SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
+                 int height) {
+    if (width < 1 || height < 1)
+        return;
+    const VolumeGeometry g = volume.geometry();
+    if (volume.isEmpty() || slice < 0 || slice >= g.dims[axes.normal] || !(viewport.mmPerPixel > 0)) {
+        for (int y = 0; y < height; ++y)
+            std::fill(grey + int64_t(y) * stride, grey + int64_t(y) * stride + width, uint8_t(0));
+        return;
+    }
+    const std::vector<double> columns =
+        pixelIndices(g, axes.right, axes.rightFlipped, viewport.leftMm, viewport.mmPerPixel, width);
+    const std::vector<double> rows = pixelIndices(g, axes.down, axes.downFlipped, viewport.topMm, viewport.mmPerPixel, height);
+    const GreyRamp ramp(g.valueMap, window);
+    if (interpolation == SliceInterpolation::Nearest)
+        renderNearest(volume, axes, slice, columns, rows, ramp, grey, stride);
+    else
+        renderLinear(volume, axes, slice, columns, rows, ramp, grey, stride);
+}
+
+double scaleBarMm(double maxMm) {
+    if (!(maxMm > 0) || !std::isfinite(maxMm))
+        return 0;
+    const double decade = std::pow(10.0, std::floor(std::log10(maxMm)));
+    for (double m : {5.0, 2.0, 1.0})
+        if (m * decade <= maxMm)
+            return m * decade;
+    return decade;
+}
+
+std::string scaleBarLabel(double mm) {
+    auto number = [](double v) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%g", v);
+        return std::string(text);
+    };
+    if (mm >= 10 && std::fmod(mm, 10.0) == 0)
+        return number(mm / 10) + " cm";
+    return number(mm) + " mm";
+}
+
+} // namespace fovea

@@ -1,0 +1,73 @@
+#pragma once
+
+// The slice views' pictures: one index plane of the volume at a time, laid
+// out on the screen in the radiological convention, through the W/L window.
+// docs/DESIGN.md, "Slice views", says why index planes and not oblique ones.
+
+#include "TransferFunction.h"
+#include "Volume.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace fovea {
+
+enum class SliceOrientation { Axial, Coronal, Sagittal };
+inline constexpr SliceOrientation AllSliceOrientations[] = {SliceOrientation::Axial, SliceOrientation::Coronal,
+                                                            SliceOrientation::Sagittal};
+// "axial", "coronal", "sagittal"
+const char* sliceOrientationName(SliceOrientation orientation);
+
+// Which index axes a slice view shows: `normal` across the slices (the one
+// closest to the patient axis of the orientation), `right` and `down` along
+// the screen's x and y, each running toward the patient direction the
+// radiological convention puts there (axial: patient's left on the right,
+// anterior at the top; coronal: left on the right, superior at the top;
+// sagittal: posterior on the right, superior at the top), flipped where the
+// index runs the other way.
+struct SliceAxes {
+    int normal = 2, right = 0, down = 1;
+    bool rightFlipped = false, downFlipped = false;
+};
+SliceAxes sliceAxes(const Mat3& direction, SliceOrientation orientation);
+
+// Patient-space unit vectors of the screen's +x and +y for these axes (for
+// the edge letters: an oblique acquisition gets letters like "LA").
+Vec3 screenRight(const VolumeGeometry& geometry, const SliceAxes& axes);
+Vec3 screenDown(const VolumeGeometry& geometry, const SliceAxes& axes);
+
+// Where a slice lies on the screen: square pixels of mmPerPixel, and the
+// in-plane position, in mm from the first voxel centre along screen right
+// and down, of the screen's top-left corner.
+struct SliceViewport {
+    double mmPerPixel = 1;
+    double leftMm = 0, topMm = 0;
+};
+// The whole slice, centred, as large as fits width x height pixels.
+SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, int width, int height);
+
+// Continuous voxel index (ijk) under screen point (x, y) (pixel centres at
+// + 0.5) on the slice at index coordinate `slice`, and back.
+Vec3 sliceIndexAt(const VolumeGeometry& geometry, const SliceAxes& axes, const SliceViewport& viewport,
+                  double slice, double x, double y);
+std::array<double, 2> sliceScreenOf(const VolumeGeometry& geometry, const SliceAxes& axes,
+                                    const SliceViewport& viewport, Vec3 ijk);
+
+enum class SliceInterpolation { Nearest, Linear };
+
+// Draws slice `slice` (0 .. dims[axes.normal] - 1) into `grey` (width x
+// height, rows of `stride` bytes): data value through the window's ramp to
+// 0..255, 0 outside the slice (a pixel is inside within half a voxel of a
+// voxel centre). Linear interpolation is bilinear within the slice, clamped
+// at its edges. A slice outside the volume draws black.
+void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice, const SliceViewport& viewport,
+                 WindowLevel window, SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
+                 int height);
+
+// A round length for a scale bar no longer than `maxMm` (1, 2 or 5 times a
+// power of ten), and its label ("5 cm", "20 mm").
+double scaleBarMm(double maxMm);
+std::string scaleBarLabel(double mm);
+
+} // namespace fovea
