@@ -55,6 +55,22 @@ Ray ViewRays::through(double px, double py) const {
     return {m_camera.position, normalized(m_forward + offset)};
 }
 
+std::optional<std::array<double, 2>> ViewRays::project(Vec3 point) const {
+    const Vec3 q = point - m_camera.position;
+    const double depth = dot(q, m_forward);
+    Vec3 offset;
+    if (m_camera.parallel) {
+        offset = q - depth * m_forward;
+    } else {
+        if (!(depth > 0))
+            return std::nullopt;
+        offset = (1.0 / depth) * q - m_forward;
+    }
+    const Vec3 fromCorner = offset - m_corner;
+    return std::array<double, 2>{dot(fromCorner, m_xStep) / dot(m_xStep, m_xStep),
+                                 -dot(fromCorner, m_yStep) / dot(m_yStep, m_yStep)};
+}
+
 } // namespace fovea
 
 namespace fovea {

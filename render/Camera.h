@@ -2,6 +2,9 @@
 
 #include "Vec3.h"
 
+#include <array>
+#include <optional>
+
 namespace fovea {
 
 // vtkCamera semantics: position, focal point, view-up, vertical view angle in
@@ -34,6 +37,9 @@ class ViewRays {
   public:
     ViewRays(const Camera& camera, int width, int height);
     Ray through(double px, double py) const;
+    // The view position (px, py) whose ray passes through `point`; none for
+    // a point behind a perspective camera.
+    std::optional<std::array<double, 2>> project(Vec3 point) const;
 
     // What through() computes from, for kernels that build many rays at once
     // with the same operations.

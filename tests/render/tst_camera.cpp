@@ -55,6 +55,27 @@ class TestCamera : public QObject {
         QVERIFY(near(corner.origin, {-10, 5, 10}));
     }
 
+    // project() inverts through(): a point on the ray through a view
+    // position projects back to it, for both projections.
+    void projectInvertsThrough() {
+        for (bool parallel : {false, true}) {
+            Camera c;
+            c.position = {10, -200, 30};
+            c.focalPoint = {5, 0, 20};
+            c.viewUp = {0, 0, 1};
+            c.parallel = parallel;
+            c.parallelScale = 80;
+            const ViewRays rays(c, 320, 200);
+            for (auto [px, py] : {std::pair{0.5, 0.5}, {160.0, 100.0}, {301.25, 17.75}}) {
+                const Ray r = rays.through(px, py);
+                const auto back = rays.project(r.origin + 150.0 * r.direction);
+                QVERIFY(back);
+                QVERIFY(std::abs((*back)[0] - px) < 1e-9 && std::abs((*back)[1] - py) < 1e-9);
+            }
+            QCOMPARE(bool(rays.project(c.position - 10.0 * c.directionOfProjection())), parallel);
+        }
+    }
+
     void motionsKeepDistance() {
         Camera c;
         c.position = {0, 0, 10};
