@@ -23,6 +23,9 @@ add_library(fovea_app STATIC
   WidgetNames.h PresetFile.h
   VolumeView.h VolumeView.cpp
   OrientationOverlay.h OrientationOverlay.cpp
+  SliceView.h SliceView.cpp
+  ViewArea.h ViewArea.cpp
+  VolumePicker.h VolumePicker.cpp
   WindowLevelDock.h WindowLevelDock.cpp
   RenderingDock.h RenderingDock.cpp
   ShadingGroup.h ShadingGroup.cpp

@@ -1,5 +1,6 @@
 #include "MainWindow.h"
 
+#include "CpuSceneRenderer.h"
 #include "EyeTrackerDock.h"
 #include "GazeRoiDriver.h"
 #include "HelpDialogs.h"
@@ -11,6 +12,8 @@
 #include "RenderingDock.h"
 #include "ShadingGroup.h"
 #include "TransferFunctionDock.h"
+#include "ViewArea.h"
+#include "VolumePicker.h"
 #include "VolumeView.h"
 #include "WidgetNames.h"
 #include "WindowLevelDock.h"
@@ -60,7 +63,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     setWindowTitle("Fovea");
     setAcceptDrops(true);
     m_view = new VolumeView(this);
-    setCentralWidget(m_view);
+    m_area = new ViewArea(m_view, this);
+    setCentralWidget(m_area);
+    m_picker = new VolumePicker(this);
     m_controller = new RenderController(this);
     m_controller->setGlRunner(&m_glRunner);
     m_flow = new OpenVolumeFlow(this);
@@ -211,6 +216,7 @@ void MainWindow::buildMenus() {
     view->addSeparator();
     view->addAction(tr("Reset &Layout"), this, &MainWindow::resetLayout)->setObjectName("resetLayoutAction");
     buildViewActions(view);
+    buildSliceActions(view);
     buildHelpMenu();
 }
 
@@ -233,6 +239,35 @@ void MainWindow::buildViewActions(QMenu* viewMenu) {
         item->setObjectName(name + "ViewMenuAction");
         connect(item, &QAction::triggered, action, &QAction::trigger);
     }
+}
+
+// The slice layout and its options, kept across sessions.
+void MainWindow::buildSliceActions(QMenu* viewMenu) {
+    viewMenu->addSeparator();
+    auto toggle = [this, viewMenu](const QString& text, const char* name, const char* key, bool byDefault) {
+        QAction* action = viewMenu->addAction(text);
+        action->setObjectName(QString::fromLatin1(name));
+        action->setCheckable(true);
+        action->setChecked(QSettings().value(key, byDefault).toBool());
+        connect(action, &QAction::toggled, this, [key](bool on) { QSettings().setValue(key, on); });
+        return action;
+    };
+    QAction* layout = toggle(tr("3D + &Slices"), "sliceLayoutAction", "view/sliceLayout", false);
+    layout->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_L));
+    connect(layout, &QAction::toggled, this, [this](bool on) {
+        m_area->setSliceLayout(on);
+        showCrosshairMarker();
+    });
+    m_area->setSliceLayout(layout->isChecked());
+    QAction* smooth = toggle(tr("Smooth Slices"), "linearSlicesAction", "view/linearSlices", true);
+    auto interpolation = [](bool on) { return on ? SliceInterpolation::Linear : SliceInterpolation::Nearest; };
+    connect(smooth, &QAction::toggled, this, [this, interpolation](bool on) { m_area->setInterpolation(interpolation(on)); });
+    m_area->setInterpolation(interpolation(smooth->isChecked()));
+    m_roiFollowsCrosshair = toggle(tr("ROI Follows Crosshair"), "roiFollowsCrosshairAction", "view/roiFollowsCrosshair", false);
+    connect(m_roiFollowsCrosshair, &QAction::toggled, this, [this](bool on) {
+        if (on)
+            onCrosshairChanged();
+    });
 }
 
 void MainWindow::buildHelpMenu() {
@@ -275,10 +310,50 @@ void MainWindow::connectView() {
         });
     });
     connect(m_view, &VolumeView::frameShown, this, &MainWindow::frameShown);
+    // In the slice layout a click in the 3-D view puts the crosshair on what it shows there.
+    connect(m_view, &VolumeView::clicked, this, [this](QPointF pixel) {
+        if (m_area->sliceLayout() && m_controller->hasVolume())
+            m_picker->pick(m_scene, pixel);
+    });
+    connect(m_picker, &VolumePicker::picked, this, [this](std::optional<Vec3> point) {
+        if (point)
+            m_area->setCrosshair(*point);
+        else
+            statusBar()->showMessage(tr("Nothing visible there to place the crosshair on"), 5000);
+    });
+    connect(m_area, &ViewArea::crosshairChanged, this, &MainWindow::onCrosshairChanged);
+}
+
+// The 3-D view marks where the crosshair projects, and the ROI follows it
+// when asked to (its size kept, its centre on the crosshair).
+void MainWindow::onCrosshairChanged() {
+    showCrosshairMarker();
+    if (!m_roiFollowsCrosshair || !m_roiFollowsCrosshair->isChecked() || !m_area->sliceLayout() ||
+        m_scene.mode != RenderMode::Hybrid || !m_controller->hasVolume())
+        return;
+    const auto at = ViewRays(sceneCamera(m_scene, *m_controller->volume()), m_scene.viewportWidth,
+                             m_scene.viewportHeight)
+                        .project(m_area->crosshair());
+    if (!at)
+        return;
+    PixelRect roi = m_scene.roi.value_or(defaultRoi({m_scene.viewportWidth, m_scene.viewportHeight}));
+    roi.x = int(std::lround((*at)[0] - 0.5 * roi.width));
+    roi.y = int(std::lround((*at)[1] - 0.5 * roi.height));
+    setRoi(roi);
+}
+
+void MainWindow::showCrosshairMarker() {
+    if (!m_area->sliceLayout() || !m_controller->hasVolume() || !m_scene.camera) {
+        m_view->setCrosshairMarker(std::nullopt);
+        return;
+    }
+    const auto at = ViewRays(*m_scene.camera, m_scene.viewportWidth, m_scene.viewportHeight).project(m_area->crosshair());
+    m_view->setCrosshairMarker(at ? std::optional<QPointF>(QPointF((*at)[0], (*at)[1])) : std::nullopt);
 }
 
 void MainWindow::connectDocks() {
     connect(m_windowLevel, &WindowLevelDock::windowChanged, this, [this](WindowLevel w) {
+        m_area->setWindow(w);
         updateScene([w](Scene& s) { s.tf = TransferFunction::fromWindowLevel(w); });
         m_transferFunction->setTransferFunction(m_scene.tf);
     });
@@ -366,6 +441,9 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     m_loadedOnce = true;
     m_scene.volume = path;
     m_controller->setVolume(loaded.volume);
+    m_picker->setVolume(loaded.volume);
+    m_area->setVolume(loaded.volume);
+    m_area->setWindow(m_windowLevel->window());
     computeHistogram(loaded.volume);
     m_recent->add(path);
     const Volume& v = *loaded.volume;
@@ -469,6 +547,7 @@ bool MainWindow::restoreFallback() {
 void MainWindow::showSceneInDocks() {
     if (const auto w = m_scene.tf.windowLevel())
         m_windowLevel->setWindow(*w);
+    m_area->setWindow(m_windowLevel->window());
     m_transferFunction->setTransferFunction(m_scene.tf);
     m_rendering->setScene(m_scene);
     m_lens->setLens(m_scene.lensTf);
@@ -555,6 +634,7 @@ void MainWindow::updateScene(const std::function<void(Scene&)>& change) {
 
 void MainWindow::requestFrame() {
     m_view->setOrientation(m_scene.camera);
+    showCrosshairMarker();
     m_controller->requestFrame(m_scene);
 }
 

@@ -28,6 +28,8 @@ class PerformanceDock;
 class RecentFiles;
 class RenderingDock;
 class TransferFunctionDock;
+class ViewArea;
+class VolumePicker;
 class VolumeView;
 class WindowLevelDock;
 
@@ -43,6 +45,9 @@ class MainWindow : public QMainWindow {
     // volumeLoaded or loadFailed follow. Camera and ROI start afresh.
     void openVolume(const QString& spec);
     VolumeView* view() const { return m_view; }
+    // The centre: the 3-D view, or it and the slice views (View → 3D + Slices).
+    ViewArea* viewArea() const { return m_area; }
+    VolumePicker* picker() const { return m_picker; }
     RenderController* controller() const { return m_controller; }
     OpenVolumeFlow* openFlow() const { return m_flow; }
     const Scene& scene() const { return m_scene; }
@@ -94,6 +99,9 @@ class MainWindow : public QMainWindow {
     void buildMenus();
     void buildViewActions(QMenu* viewMenu);
     void buildHelpMenu();
+    void buildSliceActions(QMenu* viewMenu);
+    void onCrosshairChanged();
+    void showCrosshairMarker();
     void requestFrame();
     void computeHistogram(std::shared_ptr<const Volume> volume);
     void connectView();
@@ -112,6 +120,9 @@ class MainWindow : public QMainWindow {
 
     Scene m_scene;
     VolumeView* m_view;
+    ViewArea* m_area;
+    VolumePicker* m_picker;
+    QAction* m_roiFollowsCrosshair = nullptr;
     WindowLevelDock* m_windowLevel = nullptr;
     TransferFunctionDock* m_transferFunction = nullptr;
     RenderingDock* m_rendering = nullptr;

@@ -11,7 +11,9 @@ namespace {
 constexpr double Margin = 6;
 constexpr double MarkerRadius = 28;
 
-void drawLetters(QPainter& painter, const QRectF& area, const EdgeLetters& letters) {
+} // namespace
+
+void drawEdgeLetters(QPainter& painter, const QRectF& area, const EdgeLetters& letters) {
     QFont font = painter.font();
     font.setBold(true);
     font.setPointSizeF(std::max(9.0, font.pointSizeF() + 2));
@@ -29,6 +31,8 @@ void drawLetters(QPainter& painter, const QRectF& area, const EdgeLetters& lette
     text(Qt::AlignTop | Qt::AlignHCenter, letters.top);
     text(Qt::AlignBottom | Qt::AlignHCenter, letters.bottom);
 }
+
+namespace {
 
 void drawMarker(QPainter& painter, const QRectF& area, const Camera& camera) {
     const ScreenAxes screen = screenAxes(camera);
@@ -59,7 +63,7 @@ void drawMarker(QPainter& painter, const QRectF& area, const Camera& camera) {
 void drawOrientation(QPainter& painter, const QRectF& area, const Camera& camera) {
     painter.save();
     painter.setRenderHint(QPainter::Antialiasing);
-    drawLetters(painter, area, edgeLetters(camera));
+    drawEdgeLetters(painter, area, edgeLetters(camera));
     drawMarker(painter, area, camera);
     painter.restore();
 }

@@ -12,6 +12,8 @@ namespace fovea {
 // the letters of the patient directions at the view's four edges, and a
 // marker in the lower left corner (the L, P and S axes as the camera sees
 // them; an axis pointing away from the viewer is drawn dimmer).
+// The letters alone, as drawOrientation and the slice views draw them.
+void drawEdgeLetters(QPainter& painter, const QRectF& area, const EdgeLetters& letters);
 void drawOrientation(QPainter& painter, const QRectF& area, const Camera& camera);
 
 } // namespace fovea

@@ -15,6 +15,7 @@ namespace {
 
 constexpr double EdgeGrab = 6.0;  // pixels either side of an ROI edge
 constexpr int MinRoiSide = 16;
+constexpr double ClickSlop = 4.0; // pixels of travel a click may have and still not be a drag
 
 } // namespace
 
@@ -110,6 +111,15 @@ void VolumeView::paintGL() {
         painter.setBrush(Qt::NoBrush);
         painter.drawRect(toWidget(*m_roi));
     }
+    if (m_marker && !m_frame.isNull() && m_message.isEmpty()) {
+        const double scale = double(width()) / std::max(pixelSize().width(), 1);
+        const QPointF c = *m_marker * scale;
+        painter.setPen(QPen(QColor(0, 220, 255), 1.5));
+        painter.drawLine(c - QPointF(8, 0), c - QPointF(3, 0));
+        painter.drawLine(c + QPointF(3, 0), c + QPointF(8, 0));
+        painter.drawLine(c - QPointF(0, 8), c - QPointF(0, 3));
+        painter.drawLine(c + QPointF(0, 3), c + QPointF(0, 8));
+    }
     if (m_orientation && !m_frame.isNull() && m_message.isEmpty())
         drawOrientation(painter, QRectF(rect()), *m_orientation);
     if (!m_message.isEmpty()) {
@@ -121,6 +131,13 @@ void VolumeView::paintGL() {
         m_frameDirty = false;
         emit frameShown();
     }
+}
+
+void VolumeView::setCrosshairMarker(std::optional<QPointF> pixel) {
+    if (pixel == m_marker)
+        return;
+    m_marker = pixel;
+    update();
 }
 
 void VolumeView::resizeGL(int, int) { emit pixelSizeChanged(pixelSize()); }
@@ -163,6 +180,7 @@ void VolumeView::updateCursor(QPointF pixel) {
 
 void VolumeView::mousePressEvent(QMouseEvent* event) {
     m_lastPos = event->position();
+    m_pressPos = event->position();
     m_dragButton = event->button();
     m_roiDragRest = {};
     m_roiDrag = event->button() == Qt::LeftButton && !(event->modifiers() & Qt::ShiftModifier)
@@ -220,7 +238,11 @@ void VolumeView::mouseMoveEvent(QMouseEvent* event) {
     }
 }
 
-void VolumeView::mouseReleaseEvent(QMouseEvent*) {
+void VolumeView::mouseReleaseEvent(QMouseEvent* event) {
+    const QPointF travel = event->position() - m_pressPos;
+    if (m_dragButton == Qt::LeftButton && event->button() == Qt::LeftButton && !m_panning &&
+        std::abs(travel.x()) + std::abs(travel.y()) < ClickSlop)
+        emit clicked(toPixels(event->position()));
     const bool camera = m_roiDrag == None && m_dragButton != Qt::NoButton;
     m_dragButton = Qt::NoButton;
     m_roiDrag = None;

@@ -47,6 +47,10 @@ class VolumeView : public QOpenGLWidget {
     void setOrientation(std::optional<Camera> camera);
     // The letters at the edges as drawn (empty when hidden), for tests.
     EdgeLetters edgeLetters() const;
+    // Where the slice views' crosshair projects, in view pixels; none hides
+    // its marker.
+    void setCrosshairMarker(std::optional<QPointF> pixel);
+    std::optional<QPointF> crosshairMarker() const { return m_marker; }
 
   signals:
     void rotateRequested(double azimuthDegrees, double elevationDegrees);
@@ -57,6 +61,9 @@ class VolumeView : public QOpenGLWidget {
     void interactionStarted();
     void interactionFinished();
     void pixelSizeChanged(QSize size);
+    // A left click that did not drag (under ClickSlop pixels of travel), at
+    // this view position in pixels (the slice layout picks there).
+    void clicked(QPointF pixel);
     void frameShown();
 
   protected:
@@ -86,6 +93,8 @@ class VolumeView : public QOpenGLWidget {
     bool m_overlay = false;
     std::optional<Camera> m_orientation;
     QPointF m_lastPos;
+    QPointF m_pressPos;
+    std::optional<QPointF> m_marker;
     QPointF m_roiDragRest; // sub-pixel remainder of ROI drags
     Qt::MouseButton m_dragButton = Qt::NoButton;
     bool m_panning = false;

@@ -7,6 +7,7 @@
 #include <QApplication>
 #include <QGuiApplication>
 #include <QCommandLineParser>
+#include <QAction>
 #include <QDockWidget>
 #include <QFileInfo>
 #include <QTimer>
@@ -27,6 +28,7 @@ struct GuiOptions {
     QString screenshot;
     std::optional<StandardView> view;
     QString dock; // objectName of a dock to bring to the front
+    std::optional<bool> sliceLayout; // --layout: slices or 3d; none keeps the saved one
 };
 
 std::optional<StandardView> standardViewNamed(const QString& name) {
@@ -62,6 +64,9 @@ int parseGuiOptions(int argc, char** argv, GuiOptions& options) {
     const QCommandLineOption dock("dock", "Bring this dock to the front (its objectName, e.g. transferFunctionDock).",
                                   "NAME");
     parser.addOption(dock);
+    const QCommandLineOption layout("layout", "Open on this layout: 3d (the 3-D view alone) or slices (3-D with "
+                                              "axial, coronal and sagittal slice views).", "NAME");
+    parser.addOption(layout);
     if (!parser.parse(app.arguments())) {
         std::fprintf(stderr, "fovea: %s\n", qPrintable(parser.errorText()));
         return ExitUsage;
@@ -90,6 +95,14 @@ int parseGuiOptions(int argc, char** argv, GuiOptions& options) {
         }
     }
     options.dock = parser.value(dock);
+    if (parser.isSet(layout)) {
+        const QString name = parser.value(layout);
+        if (name != "3d" && name != "slices") {
+            std::fprintf(stderr, "fovea: --layout: no layout '%s' (3d or slices)\n", qPrintable(name));
+            return ExitUsage;
+        }
+        options.sliceLayout = name == "slices";
+    }
     return -1;
 }
 
@@ -140,6 +153,9 @@ int runWorkstation(int argc, char** argv, const GuiOptions& options) {
     if (options.view)
         QObject::connect(&window, &MainWindow::volumeLoaded, &window,
                          [&window, v = *options.view] { window.showStandardView(v); });
+    if (options.sliceLayout)
+        if (auto* action = window.findChild<QAction*>("sliceLayoutAction"))
+            action->setChecked(*options.sliceLayout);
     if (!options.dock.isEmpty()) {
         auto* dock = window.findChild<QDockWidget*>(options.dock);
         if (!dock) {

@@ -171,6 +171,11 @@ Vec3 screenDown(const VolumeGeometry& geometry, const SliceAxes& axes) {
     return axes.downFlipped ? -c : c;
 }
 
+EdgeLetters edgeLetters(const VolumeGeometry& geometry, const SliceAxes& axes) {
+    const Vec3 right = screenRight(geometry, axes), down = screenDown(geometry, axes);
+    return {patientDirection(-right), patientDirection(right), patientDirection(-down), patientDirection(down)};
+}
+
 SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, int width, int height) {
     const double wideMm = double(geometry.dims[axes.right]) * spacingOf(geometry, axes.right);
     const double tallMm = double(geometry.dims[axes.down]) * spacingOf(geometry, axes.down);

@@ -4,6 +4,7 @@
 // out on the screen in the radiological convention, through the W/L window.
 // docs/DESIGN.md, "Slice views", says why index planes and not oblique ones.
 
+#include "PatientOrientation.h"
 #include "TransferFunction.h"
 #include "Volume.h"
 
@@ -36,6 +37,7 @@ SliceAxes sliceAxes(const Mat3& direction, SliceOrientation orientation);
 // the edge letters: an oblique acquisition gets letters like "LA").
 Vec3 screenRight(const VolumeGeometry& geometry, const SliceAxes& axes);
 Vec3 screenDown(const VolumeGeometry& geometry, const SliceAxes& axes);
+EdgeLetters edgeLetters(const VolumeGeometry& geometry, const SliceAxes& axes);
 
 // Where a slice lies on the screen: square pixels of mmPerPixel, and the
 // in-plane position, in mm from the first voxel centre along screen right

@@ -60,6 +60,10 @@ class TestSliceImage : public QObject {
         QCOMPARE(sagittal.right, 1);
         QCOMPARE(sagittal.down, 2);
         QVERIFY(!sagittal.rightFlipped && sagittal.downFlipped);
+        const VolumeGeometry g;
+        QCOMPARE(edgeLetters(g, axial), (EdgeLetters{"R", "L", "A", "P"}));
+        QCOMPARE(edgeLetters(g, coronal), (EdgeLetters{"R", "L", "S", "I"}));
+        QCOMPARE(edgeLetters(g, sagittal), (EdgeLetters{"A", "P", "S", "I"}));
     }
 
     // A sagittal acquisition (i toward posterior, j toward inferior, k

@@ -1,0 +1,289 @@
+#include "SliceView.h"
+
+#include "OrientationOverlay.h"
+#include "WidgetNames.h"
+
+#include <QKeyEvent>
+#include <QMouseEvent>
+#include <QPainter>
+#include <QWheelEvent>
+
+#include <algorithm>
+#include <cmath>
+
+namespace fovea {
+namespace {
+
+constexpr double Margin = 6;
+constexpr double ScaleBarShare = 0.25; // the scale bar is at most this much of the width
+const QColor CrosshairColour(60, 220, 120, 200);
+const QColor RulerColour(255, 170, 40);
+
+QString viewName(SliceOrientation o) { return QString::fromLatin1(sliceOrientationName(o)) + "SliceView"; }
+
+QString title(SliceOrientation o) {
+    const QString name = QString::fromLatin1(sliceOrientationName(o));
+    return name.left(1).toUpper() + name.mid(1);
+}
+
+} // namespace
+
+SliceView::SliceView(SliceOrientation orientation, QWidget* parent) : QWidget(parent), m_orientation(orientation) {
+    named(this, viewName(orientation));
+    setMinimumSize(120, 120);
+    setFocusPolicy(Qt::StrongFocus);
+    setMouseTracking(false);
+    setAttribute(Qt::WA_OpaquePaintEvent);
+}
+
+void SliceView::setVolume(std::shared_ptr<const Volume> volume) {
+    m_volume = std::move(volume);
+    m_geometry = m_volume ? m_volume->geometry() : VolumeGeometry{};
+    m_axes = sliceAxes(m_geometry.direction, m_orientation);
+    clearRuler();
+    refit();
+}
+
+void SliceView::setWindow(WindowLevel window) {
+    if (window == m_window)
+        return;
+    m_window = window;
+    m_imageDirty = true;
+    update();
+}
+
+void SliceView::setInterpolation(SliceInterpolation interpolation) {
+    if (interpolation == m_interpolation)
+        return;
+    m_interpolation = interpolation;
+    m_imageDirty = true;
+    update();
+}
+
+void SliceView::setCrosshair(Vec3 point) {
+    const int64_t before = sliceIndex();
+    m_crosshair = point;
+    if (sliceIndex() != before)
+        clearRuler();
+    update();
+}
+
+int64_t SliceView::sliceCount() const { return m_volume ? m_geometry.dims[m_axes.normal] : 0; }
+
+int64_t SliceView::sliceIndex() const {
+    if (!m_volume)
+        return -1;
+    const double k = m_volume->worldToIndex(m_crosshair)[m_axes.normal];
+    if (!std::isfinite(k))
+        return 0;
+    return std::clamp<int64_t>(std::llround(std::clamp(k, -1.0, double(sliceCount()))), 0, sliceCount() - 1);
+}
+
+SliceViewport SliceView::logicalViewport() const {
+    const double dpr = devicePixelRatioF();
+    return {m_viewport.mmPerPixel * dpr, m_viewport.leftMm, m_viewport.topMm};
+}
+
+QPointF SliceView::widgetPosition(Vec3 point) const {
+    if (!m_volume)
+        return {};
+    const auto xy = sliceScreenOf(m_geometry, m_axes, logicalViewport(), m_volume->worldToIndex(point));
+    return {xy[0], xy[1]};
+}
+
+Vec3 SliceView::pointAt(QPointF widgetPos) const {
+    if (!m_volume)
+        return m_crosshair;
+    const double normal = m_volume->worldToIndex(m_crosshair)[m_axes.normal];
+    return m_volume->indexToWorld(
+        sliceIndexAt(m_geometry, m_axes, logicalViewport(), normal, widgetPos.x(), widgetPos.y()));
+}
+
+std::optional<double> SliceView::rulerMm() const {
+    if (!m_rulerFrom || !m_rulerTo)
+        return std::nullopt;
+    return norm(*m_rulerTo - *m_rulerFrom);
+}
+
+QString SliceView::rulerText() const {
+    const auto mm = rulerMm();
+    return mm ? tr("%1 mm").arg(*mm, 0, 'f', 1) : QString();
+}
+
+void SliceView::clearRuler() {
+    if (!m_rulerFrom && !m_rulerTo)
+        return;
+    m_rulerFrom.reset();
+    m_rulerTo.reset();
+    m_measuring = false;
+    emit rulerChanged();
+    update();
+}
+
+QString SliceView::edgeLetter(Qt::Edge edge) const {
+    if (!m_volume)
+        return {};
+    const EdgeLetters letters = edgeLetters(m_geometry, m_axes);
+    switch (edge) {
+    case Qt::LeftEdge:
+        return QString::fromStdString(letters.left);
+    case Qt::RightEdge:
+        return QString::fromStdString(letters.right);
+    case Qt::TopEdge:
+        return QString::fromStdString(letters.top);
+    case Qt::BottomEdge:
+        break;
+    }
+    return QString::fromStdString(letters.bottom);
+}
+
+void SliceView::refit() {
+    const double dpr = devicePixelRatioF();
+    const int w = std::max(1, int(std::lround(width() * dpr))), h = std::max(1, int(std::lround(height() * dpr)));
+    m_viewport = fitSlice(m_geometry, m_axes, w, h);
+    m_imageDirty = true;
+    update();
+}
+
+void SliceView::renderImage() {
+    const double dpr = devicePixelRatioF();
+    const QSize size(std::max(1, int(std::lround(width() * dpr))), std::max(1, int(std::lround(height() * dpr))));
+    if (m_image.size() != size)
+        m_image = QImage(size, QImage::Format_Grayscale8);
+    m_image.setDevicePixelRatio(dpr);
+    m_imageSlice = sliceIndex();
+    if (m_volume)
+        renderSlice(*m_volume, m_axes, m_imageSlice, m_viewport, m_window, m_interpolation, m_image.bits(),
+                    m_image.bytesPerLine(), size.width(), size.height());
+    else
+        m_image.fill(0);
+    m_imageDirty = false;
+}
+
+void SliceView::paintEvent(QPaintEvent*) {
+    if (m_imageDirty || m_imageSlice != sliceIndex())
+        renderImage();
+    QPainter painter(this);
+    painter.drawImage(QPointF(0, 0), m_image);
+    if (!m_volume)
+        return;
+    painter.setRenderHint(QPainter::Antialiasing);
+    drawCrosshair(painter);
+    drawRuler(painter);
+    drawEdgeLetters(painter, QRectF(rect()), edgeLetters(m_geometry, m_axes));
+    drawCaption(painter);
+    drawScaleBar(painter);
+}
+
+void SliceView::drawCrosshair(QPainter& painter) const {
+    const QPointF c = widgetPosition(m_crosshair);
+    painter.setPen(QPen(CrosshairColour, 1.0));
+    painter.drawLine(QPointF(0, c.y()), QPointF(width(), c.y()));
+    painter.drawLine(QPointF(c.x(), 0), QPointF(c.x(), height()));
+}
+
+void SliceView::drawRuler(QPainter& painter) const {
+    if (!m_rulerFrom || !m_rulerTo)
+        return;
+    const QPointF a = widgetPosition(*m_rulerFrom), b = widgetPosition(*m_rulerTo);
+    painter.setPen(QPen(RulerColour, 1.5));
+    painter.drawLine(a, b);
+    for (QPointF end : {a, b})
+        painter.drawEllipse(end, 2.5, 2.5);
+    painter.drawText(b + QPointF(6, -6), rulerText());
+}
+
+void SliceView::drawCaption(QPainter& painter) const {
+    painter.setPen(QColor(220, 220, 220));
+    const QString text = tr("%1 %2/%3").arg(title(m_orientation)).arg(sliceIndex() + 1).arg(sliceCount());
+    painter.drawText(QRectF(rect()).adjusted(Margin, Margin, -Margin, -Margin), Qt::AlignLeft | Qt::AlignTop, text);
+}
+
+void SliceView::drawScaleBar(QPainter& painter) const {
+    const double mmPerPixel = logicalViewport().mmPerPixel;
+    const double mm = scaleBarMm(ScaleBarShare * width() * mmPerPixel);
+    if (!(mm > 0))
+        return;
+    const double length = mm / mmPerPixel;
+    const QPointF right(width() - Margin - 8, height() - Margin - 18);
+    const QPointF left = right - QPointF(length, 0);
+    painter.setPen(QPen(Qt::white, 2.0));
+    painter.drawLine(left, right);
+    painter.drawLine(left, left - QPointF(0, 4));
+    painter.drawLine(right, right - QPointF(0, 4));
+    painter.drawText(QRectF(left.x(), right.y() + 2, length, 16), Qt::AlignHCenter | Qt::AlignTop,
+                     QString::fromStdString(scaleBarLabel(mm)));
+}
+
+void SliceView::resizeEvent(QResizeEvent*) { refit(); }
+
+void SliceView::moveCrosshairTo(QPointF widgetPos) {
+    if (!m_volume)
+        return;
+    m_crosshair = pointAt(widgetPos);
+    update();
+    emit crosshairMoved(m_crosshair);
+}
+
+void SliceView::mousePressEvent(QMouseEvent* event) {
+    if (event->button() != Qt::LeftButton || !m_volume)
+        return;
+    if (event->modifiers() & Qt::ShiftModifier) {
+        m_rulerFrom = m_rulerTo = pointAt(event->position());
+        m_measuring = true;
+        update();
+        return;
+    }
+    m_dragging = true;
+    moveCrosshairTo(event->position());
+}
+
+void SliceView::mouseMoveEvent(QMouseEvent* event) {
+    if (m_measuring) {
+        m_rulerTo = pointAt(event->position());
+        update();
+    } else if (m_dragging) {
+        moveCrosshairTo(event->position());
+    }
+}
+
+void SliceView::mouseReleaseEvent(QMouseEvent* event) {
+    if (m_measuring) {
+        m_rulerTo = pointAt(event->position());
+        m_measuring = false;
+        update();
+        emit rulerChanged();
+    }
+    m_dragging = false;
+}
+
+void SliceView::wheelEvent(QWheelEvent* event) { pageBy(event->angleDelta().y() / 120); }
+
+void SliceView::pageBy(int steps) {
+    if (steps == 0 || !m_volume)
+        return;
+    Vec3 ijk = m_volume->worldToIndex(m_crosshair);
+    ijk[m_axes.normal] = double(std::clamp<int64_t>(sliceIndex() + steps, 0, sliceCount() - 1));
+    setCrosshair(m_volume->indexToWorld(ijk));
+    emit crosshairMoved(m_crosshair);
+}
+
+void SliceView::keyPressEvent(QKeyEvent* event) {
+    switch (event->key()) {
+    case Qt::Key_Escape:
+        clearRuler();
+        return;
+    case Qt::Key_PageUp:
+    case Qt::Key_Up:
+        pageBy(1);
+        return;
+    case Qt::Key_PageDown:
+    case Qt::Key_Down:
+        pageBy(-1);
+        return;
+    default:
+        QWidget::keyPressEvent(event);
+    }
+}
+
+} // namespace fovea

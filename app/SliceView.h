@@ -1,0 +1,92 @@
+#pragma once
+
+#include "SliceImage.h"
+#include "Volume.h"
+
+#include <QImage>
+#include <QWidget>
+
+#include <memory>
+#include <optional>
+
+namespace fovea {
+
+// One slice view of the "3D + slices" layout: the index plane through the
+// crosshair, fitted to the widget in the radiological layout, through the
+// W/L window; the crosshair's lines, the patient directions at the edges,
+// the slice number and a millimetre scale bar over it. Left click or drag
+// moves the crosshair in the plane, the wheel pages slices, Shift + left
+// drag measures a distance in mm (Esc clears it).
+class SliceView : public QWidget {
+    Q_OBJECT
+  public:
+    SliceView(SliceOrientation orientation, QWidget* parent = nullptr);
+
+    SliceOrientation orientation() const { return m_orientation; }
+    void setVolume(std::shared_ptr<const Volume> volume);
+    void setWindow(WindowLevel window);
+    void setInterpolation(SliceInterpolation interpolation);
+    // The crosshair in patient space (LPS mm): the slice shown is the one
+    // nearest to it, its lines cross there.
+    void setCrosshair(Vec3 point);
+
+    SliceAxes axes() const { return m_axes; }
+    // The slice shown (index along axes().normal, nearest to the
+    // crosshair), -1 without a volume.
+    int64_t sliceIndex() const;
+    int64_t sliceCount() const;
+    // Widget position (logical pixels) of a patient-space point in this
+    // view's plane, and the patient-space point under a widget position.
+    QPointF widgetPosition(Vec3 point) const;
+    Vec3 pointAt(QPointF widgetPos) const;
+    // What was drawn last: the slice through the window (Grayscale8, device pixels).
+    QImage sliceImage() const { return m_image; }
+    // The ruler's ends and length in mm (none when there is no ruler).
+    std::optional<double> rulerMm() const;
+    void clearRuler();
+    QString edgeLetter(Qt::Edge edge) const;
+    // The ruler's length as drawn ("36.0 mm"), for tests and automation.
+    QString rulerText() const;
+
+  signals:
+    void crosshairMoved(fovea::Vec3 point);
+    void rulerChanged();
+
+  protected:
+    void paintEvent(QPaintEvent* event) override;
+    void resizeEvent(QResizeEvent* event) override;
+    void mousePressEvent(QMouseEvent* event) override;
+    void mouseMoveEvent(QMouseEvent* event) override;
+    void mouseReleaseEvent(QMouseEvent* event) override;
+    void wheelEvent(QWheelEvent* event) override;
+    void keyPressEvent(QKeyEvent* event) override;
+
+  private:
+    SliceViewport logicalViewport() const;
+    void refit();
+    void renderImage();
+    void moveCrosshairTo(QPointF widgetPos);
+    void pageBy(int steps);
+    void drawCrosshair(QPainter& painter) const;
+    void drawLetters(QPainter& painter) const;
+    void drawScaleBar(QPainter& painter) const;
+    void drawRuler(QPainter& painter) const;
+    void drawCaption(QPainter& painter) const;
+
+    SliceOrientation m_orientation;
+    std::shared_ptr<const Volume> m_volume;
+    VolumeGeometry m_geometry;
+    SliceAxes m_axes;
+    SliceViewport m_viewport; // device pixels
+    WindowLevel m_window;
+    SliceInterpolation m_interpolation = SliceInterpolation::Linear;
+    Vec3 m_crosshair;
+    QImage m_image;
+    bool m_imageDirty = true;
+    int64_t m_imageSlice = -1;
+    std::optional<Vec3> m_rulerFrom, m_rulerTo; // patient space
+    bool m_measuring = false;
+    bool m_dragging = false;
+};
+
+} // namespace fovea

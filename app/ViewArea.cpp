@@ -1,0 +1,62 @@
+#include "ViewArea.h"
+
+#include "VolumeView.h"
+#include "WidgetNames.h"
+
+#include <QGridLayout>
+
+namespace fovea {
+
+ViewArea::ViewArea(VolumeView* view, QWidget* parent) : QWidget(parent), m_grid(new QGridLayout(this)) {
+    named(this, "viewArea");
+    m_grid->setContentsMargins(0, 0, 0, 0);
+    m_grid->setSpacing(2);
+    m_grid->addWidget(view, 0, 0);
+    const int cells[3][2] = {{0, 1}, {1, 0}, {1, 1}};
+    for (SliceOrientation o : AllSliceOrientations) {
+        auto* slice = new SliceView(o, this);
+        m_slices[size_t(o)] = slice;
+        m_grid->addWidget(slice, cells[int(o)][0], cells[int(o)][1]);
+        connect(slice, &SliceView::crosshairMoved, this, &ViewArea::setCrosshair);
+    }
+    setSliceLayout(false);
+}
+
+void ViewArea::setSliceLayout(bool on) {
+    m_sliceLayout = on;
+    for (SliceView* slice : m_slices)
+        slice->setVisible(on);
+    // Stretch on an empty row or column would keep its share of the space.
+    m_grid->setColumnStretch(0, 1);
+    m_grid->setRowStretch(0, 1);
+    m_grid->setColumnStretch(1, on ? 1 : 0);
+    m_grid->setRowStretch(1, on ? 1 : 0);
+}
+
+void ViewArea::setVolume(std::shared_ptr<const Volume> volume) {
+    for (SliceView* slice : m_slices)
+        slice->setVolume(volume);
+    if (volume) {
+        const Dims d = volume->dims();
+        setCrosshair(volume->indexToWorld({0.5 * double(d.x - 1), 0.5 * double(d.y - 1), 0.5 * double(d.z - 1)}));
+    }
+}
+
+void ViewArea::setWindow(WindowLevel window) {
+    for (SliceView* slice : m_slices)
+        slice->setWindow(window);
+}
+
+void ViewArea::setInterpolation(SliceInterpolation interpolation) {
+    for (SliceView* slice : m_slices)
+        slice->setInterpolation(interpolation);
+}
+
+void ViewArea::setCrosshair(Vec3 point) {
+    m_crosshair = point;
+    for (SliceView* slice : m_slices)
+        slice->setCrosshair(point);
+    emit crosshairChanged(point);
+}
+
+} // namespace fovea

@@ -1,0 +1,45 @@
+#pragma once
+
+#include "SliceView.h"
+
+#include <QWidget>
+
+#include <array>
+#include <memory>
+
+class QGridLayout;
+
+namespace fovea {
+
+class VolumeView;
+
+// The window's centre: the 3-D view alone, or the "3D + slices" layout (the
+// 3-D view top left, axial top right, coronal bottom left, sagittal bottom
+// right) with one crosshair point shared by the three slice views.
+class ViewArea : public QWidget {
+    Q_OBJECT
+  public:
+    ViewArea(VolumeView* view, QWidget* parent = nullptr);
+
+    void setSliceLayout(bool on);
+    bool sliceLayout() const { return m_sliceLayout; }
+    SliceView* sliceView(SliceOrientation orientation) const { return m_slices[size_t(orientation)]; }
+
+    // A new volume: the crosshair starts at its centre.
+    void setVolume(std::shared_ptr<const Volume> volume);
+    void setWindow(WindowLevel window);
+    void setInterpolation(SliceInterpolation interpolation);
+    void setCrosshair(Vec3 point);
+    Vec3 crosshair() const { return m_crosshair; }
+
+  signals:
+    void crosshairChanged(fovea::Vec3 point);
+
+  private:
+    QGridLayout* m_grid;
+    std::array<SliceView*, 3> m_slices{};
+    Vec3 m_crosshair;
+    bool m_sliceLayout = false;
+};
+
+} // namespace fovea

@@ -1,0 +1,220 @@
+// The "3D + slices" layout in the real MainWindow under Xvfb, on
+// phantom:cenovix: a click on the spine in the 3-D view puts the crosshair
+// inside it and all three slice views on it, the ruler measures the spine
+// across, the wheel pages, the ROI can follow the crosshair.
+#include "GuardedApplication.h"
+#include "MainWindow.h"
+#include "Phantom.h"
+#include "SliceView.h"
+#include "ViewArea.h"
+#include "VolumePicker.h"
+#include "VolumeView.h"
+#include "WorkstationCheck.h"
+
+#include <QAction>
+#include <QJsonArray>
+#include <QMouseEvent>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QTest>
+
+#include <cmath>
+
+using namespace fovea;
+
+namespace {
+
+constexpr double SpineRadiusMm = 18.0; // DESIGN.md's phantom
+constexpr double SpineZMm = 15.0;      // between two discs, below the ribs
+
+// The phantom's spine axis at height z (mm from the volume's centre).
+Vec3 spineCentre(const Volume& v, double zMm) {
+    const Dims d = v.dims();
+    const Vec3 centre = v.indexToWorld({0.5 * double(d.x - 1), 0.5 * double(d.y - 1), 0.5 * double(d.z - 1)});
+    const double bodyB = 0.35 * double(d.y - 1) * v.spacing.y;
+    return centre + Vec3{0, 0.62 * bodyB, zMm};
+}
+
+double huAt(const Volume& v, Vec3 p) {
+    const Vec3 ijk = v.worldToIndex(p);
+    return v.valueMap.toValue(v.at(std::llround(ijk.x), std::llround(ijk.y), std::llround(ijk.z)));
+}
+
+void sendMouse(QWidget* w, QEvent::Type type, QPointF pos, Qt::KeyboardModifiers modifiers) {
+    const Qt::MouseButtons buttons = type == QEvent::MouseButtonRelease ? Qt::NoButton : Qt::LeftButton;
+    QMouseEvent event(type, pos, w->mapToGlobal(pos), Qt::LeftButton, buttons, modifiers);
+    QCoreApplication::sendEvent(w, &event);
+}
+
+// A left drag at sub-pixel positions (QTest's mouse functions take whole pixels).
+void drag(QWidget* w, QPointF from, QPointF to, Qt::KeyboardModifiers modifiers) {
+    sendMouse(w, QEvent::MouseButtonPress, from, modifiers);
+    sendMouse(w, QEvent::MouseMove, 0.5 * (from + to), modifiers);
+    sendMouse(w, QEvent::MouseMove, to, modifiers);
+    sendMouse(w, QEvent::MouseButtonRelease, to, modifiers);
+}
+
+// Where a row of the slice image crosses `threshold` going out from x0
+// (device pixels), linearly between the two pixels either side.
+double edgeAlongRow(const QImage& grey, int y, double x0, int direction, int threshold) {
+    int x = int(x0);
+    while (x + direction >= 0 && x + direction < grey.width() && grey.constScanLine(y)[x + direction] >= threshold)
+        x += direction;
+    const double inside = grey.constScanLine(y)[x], outside = grey.constScanLine(y)[x + direction];
+    return x + 0.5 + direction * (inside - threshold) / std::max(inside - outside, 1.0);
+}
+
+} // namespace
+
+class TestSliceViews : public QObject {
+    Q_OBJECT
+    std::unique_ptr<MainWindow> m_window;
+
+    MainWindow& window() { return *m_window; }
+    SliceView* slice(SliceOrientation o) { return window().viewArea()->sliceView(o); }
+    const Volume& volume() { return *window().controller()->volume(); }
+
+  private slots:
+    void initTestCase() {
+        QCoreApplication::setOrganizationName("FoveaTests");
+        QSettings().clear();
+        test::setProgressiveRefinement(false);
+        m_window = std::make_unique<MainWindow>();
+        window().resize(1500, 1000);
+        window().findChild<QAction*>("sliceLayoutAction")->setChecked(true);
+        window().show();
+        QVERIFY(QTest::qWaitForWindowExposed(m_window.get()));
+        QSignalSpy loaded(m_window.get(), &MainWindow::volumeLoaded);
+        window().openVolume("phantom:cenovix");
+        QVERIFY(loaded.wait(test::WorkstationTimeout));
+        QVERIFY(test::waitIdle(window()));
+    }
+
+    void theLayoutShowsThreeSliceViewsBesideTheView() {
+        QVERIFY(window().viewArea()->sliceLayout());
+        for (SliceOrientation o : AllSliceOrientations) {
+            QVERIFY(slice(o)->isVisible());
+            QCOMPARE(slice(o)->objectName(), QString::fromLatin1(sliceOrientationName(o)) + "SliceView");
+            QCOMPARE(slice(o)->accessibleName(), slice(o)->objectName());
+        }
+        const QSize view = window().view()->size(), axial = slice(SliceOrientation::Axial)->size();
+        QVERIFY(std::abs(view.width() - axial.width()) <= 4 && std::abs(view.height() - axial.height()) <= 4);
+        QCOMPARE(slice(SliceOrientation::Axial)->edgeLetter(Qt::LeftEdge), QString("R"));
+        QCOMPARE(slice(SliceOrientation::Axial)->edgeLetter(Qt::TopEdge), QString("A"));
+        QCOMPARE(slice(SliceOrientation::Coronal)->edgeLetter(Qt::TopEdge), QString("S"));
+        QCOMPARE(slice(SliceOrientation::Sagittal)->edgeLetter(Qt::RightEdge), QString("P"));
+        // The crosshair starts at the volume's centre, every view on its slice.
+        QCOMPARE(slice(SliceOrientation::Axial)->sliceIndex(), volume().dims().z / 2);
+        QCOMPARE(slice(SliceOrientation::Sagittal)->sliceIndex(), volume().dims().x / 2);
+    }
+
+    // Seen from behind through a bone TF, the first thing a ray through the
+    // spine's axis meets is the spine's cortex: the crosshair goes there,
+    // and each slice view shows it, bright, under its crosshair.
+    void aClickOnTheSpinePutsTheCrosshairInIt() {
+        QJsonObject json = window().sceneJson();
+        QJsonObject bone;
+        bone["opacity"] = QJsonArray{QJsonArray{150, 0}, QJsonArray{400, 0.6}, QJsonArray{1000, 0.9}};
+        bone["color"] = QJsonArray{QJsonArray{150, 0.8, 0.3, 0.2}, QJsonArray{1000, 1, 1, 0.9}};
+        json["tf"] = bone;
+        window().setSceneJson(json);
+        QVERIFY(!window().scene().tf.windowLevel());
+        window().showStandardView(StandardView::Posterior);
+        QVERIFY(test::waitIdle(window()));
+
+        const Scene& scene = window().scene();
+        const Vec3 spine = spineCentre(volume(), SpineZMm);
+        const auto at = ViewRays(*scene.camera, scene.viewportWidth, scene.viewportHeight).project(spine);
+        QVERIFY(at);
+        QSignalSpy picked(window().picker(), &VolumePicker::picked);
+        const double dpr = window().view()->devicePixelRatioF();
+        QTest::mouseClick(window().view(), Qt::LeftButton, {}, QPoint(int((*at)[0] / dpr), int((*at)[1] / dpr)));
+        QVERIFY(picked.wait(test::WorkstationTimeout));
+
+        const Vec3 p = window().viewArea()->crosshair();
+        QVERIFY2(huAt(volume(), p) > 150, qPrintable(QString("%1 HU at the crosshair").arg(huAt(volume(), p))));
+        const double fromAxis = std::hypot(p.x - spine.x, p.y - spine.y);
+        QVERIFY2(fromAxis <= SpineRadiusMm, qPrintable(QString("%1 mm from the spine's axis").arg(fromAxis)));
+        QVERIFY(std::abs(p.z - spine.z) < 2.0);
+        // A posterior ray meets the spine's back: in the cortical shell, behind the axis.
+        QVERIFY(p.y > spine.y);
+
+        for (SliceOrientation o : AllSliceOrientations) {
+            SliceView* view = slice(o);
+            QCOMPARE(view->sliceIndex(), int64_t(std::llround(volume().worldToIndex(p)[view->axes().normal])));
+            const QPointF c = view->widgetPosition(p);
+            QVERIFY(QRectF(view->rect()).contains(c));
+            view->repaint();
+            const QImage image = view->sliceImage();
+            const QPoint px = (c * image.devicePixelRatio()).toPoint();
+            QVERIFY2(qGray(image.pixel(px)) >= 200,
+                     qPrintable(QString("%1: grey %2 under the crosshair").arg(sliceOrientationName(o)).arg(qGray(image.pixel(px)))));
+        }
+        QVERIFY(window().view()->crosshairMarker());
+    }
+
+    // Across the spine through its axis the ruler, dragged between the
+    // edges the axial slice shows, reads 36 mm within a voxel.
+    void theRulerMeasuresTheSpineWithinAVoxel() {
+        SliceView* axial = slice(SliceOrientation::Axial);
+        window().viewArea()->setCrosshair(spineCentre(volume(), SpineZMm));
+        axial->repaint();
+        const QImage image = axial->sliceImage();
+        const double dpr = image.devicePixelRatio();
+        const QPointF centre = axial->widgetPosition(spineCentre(volume(), SpineZMm)) * dpr;
+        // Soft tissue (40 HU) is grey 120 in the 50 / 350 window, bone white: cut halfway.
+        const int threshold = 190;
+        const int row = int(centre.y());
+        const double left = edgeAlongRow(image, row, centre.x(), -1, threshold);
+        const double right = edgeAlongRow(image, row, centre.x(), +1, threshold);
+        QSignalSpy changed(axial, &SliceView::rulerChanged);
+        drag(axial, QPointF(left, row + 0.5) / dpr, QPointF(right, row + 0.5) / dpr, Qt::ShiftModifier);
+        QVERIFY(changed.count() >= 1);
+        const auto mm = axial->rulerMm();
+        QVERIFY(mm);
+        const double voxel = volume().spacing.x;
+        QVERIFY2(std::abs(*mm - 2 * SpineRadiusMm) <= voxel, qPrintable(QString("the ruler reads %1 mm").arg(*mm)));
+        QCOMPARE(axial->rulerText(), QString("%1 mm").arg(*mm, 0, 'f', 1));
+        QTest::keyClick(axial, Qt::Key_Escape);
+        QVERIFY(!axial->rulerMm());
+    }
+
+    // The wheel pages one slice at a time and the other views follow.
+    void theWheelPagesSlices() {
+        SliceView* axial = slice(SliceOrientation::Axial);
+        SliceView* coronal = slice(SliceOrientation::Coronal);
+        const int64_t before = axial->sliceIndex();
+        const double lineBefore = coronal->widgetPosition(window().viewArea()->crosshair()).y();
+        QWheelEvent up(QPointF(20, 20), axial->mapToGlobal(QPointF(20, 20)), {}, QPoint(0, 120), Qt::NoButton,
+                       Qt::NoModifier, Qt::NoScrollPhase, false);
+        QCoreApplication::sendEvent(axial, &up);
+        QCOMPARE(axial->sliceIndex(), before + 1);
+        const double lineAfter = coronal->widgetPosition(window().viewArea()->crosshair()).y();
+        QVERIFY(lineAfter < lineBefore); // superior is up in the coronal view
+        QTest::keyClick(axial, Qt::Key_PageDown);
+        QCOMPARE(axial->sliceIndex(), before);
+    }
+
+    // With "ROI Follows Crosshair" the lens centres on the crosshair's projection.
+    void theRoiFollowsTheCrosshair() {
+        window().findChild<QAction*>("roiFollowsCrosshairAction")->setChecked(true);
+        const Vec3 p = spineCentre(volume(), -40);
+        window().viewArea()->setCrosshair(p);
+        const Scene& scene = window().scene();
+        const auto at = ViewRays(*scene.camera, scene.viewportWidth, scene.viewportHeight).project(p);
+        QVERIFY(at && scene.roi);
+        QVERIFY(std::abs(scene.roi->x + 0.5 * scene.roi->width - (*at)[0]) <= 1.0);
+        QVERIFY(std::abs(scene.roi->y + 0.5 * scene.roi->height - (*at)[1]) <= 1.0);
+        window().findChild<QAction*>("roiFollowsCrosshairAction")->setChecked(false);
+    }
+
+    void cleanupTestCase() { m_window.reset(); }
+};
+
+int main(int argc, char** argv) {
+    setDefaultSurfaceFormat();
+    GuardedApplication app(argc, argv);
+    TestSliceViews test;
+    return QTest::qExec(&test, argc, argv);
+}
+#include "tst_sliceviews.moc"
