@@ -43,6 +43,11 @@ void setTimes(BenchRow& row, const std::vector<double>& ms) {
     row.msMedian = median(ms);
     row.msMin = ms.empty() ? 0 : *std::min_element(ms.begin(), ms.end());
     row.msMax = ms.empty() ? 0 : *std::max_element(ms.begin(), ms.end());
+    if (!ms.empty()) {
+        std::vector<double> sorted = ms;
+        std::sort(sorted.begin(), sorted.end());
+        row.msP95 = sorted[std::min(sorted.size() - 1, size_t(0.95 * double(sorted.size())))];
+    }
 }
 
 void setErrors(BenchRow& row, const std::vector<uint8_t>& rgba, QSize size, const FloatImage& reference,

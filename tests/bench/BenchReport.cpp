@@ -44,14 +44,15 @@ bool writeCsv(const QString& path, const std::vector<BenchRow>& rows) {
     QTextStream out(&f);
     out << "suite,scene,width,height,renderer,variant,rays_per_pixel,step_factor,threads,frames,"
            "ms_median,ms_min,ms_max,cpu_ms_median,msamples_per_s_per_core,psnr_ref,psnr_ref_roi,max_err_ref,"
-           "psnr_vs_vtk,budget_mib,context_scale,roi_fraction,psnr_ref_same_rays\n";
+           "psnr_vs_vtk,budget_mib,context_scale,roi_fraction,psnr_ref_same_rays,ms_p95\n";
     for (const BenchRow& r : rows)
         out << r.suite << ',' << r.scene << ',' << r.width << ',' << r.height << ',' << r.renderer << ','
             << r.variant << ',' << r.raysPerPixel << ',' << r.stepFactor << ',' << r.threads << ','
             << r.frames << ',' << num(r.msMedian) << ',' << num(r.msMin) << ',' << num(r.msMax) << ',' << num(r.cpuMsMedian) << ','
             << num(r.msamplesPerSecondPerCore) << ',' << num(r.psnrRef) << ',' << num(r.psnrRefRoi)
             << ',' << num(r.maxErrRef) << ',' << num(r.psnrVsVtk) << ',' << num(r.budgetMiB) << ','
-            << num(r.contextScale) << ',' << num(r.roiFraction) << ',' << num(r.psnrRefSameRays) << '\n';
+            << num(r.contextScale) << ',' << num(r.roiFraction) << ',' << num(r.psnrRefSameRays) << ','
+            << num(r.msP95) << '\n';
     return true;
 }
 

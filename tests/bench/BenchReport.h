@@ -16,6 +16,7 @@ struct BenchRow {
     QString suite, scene, renderer, variant;
     int width = 0, height = 0, raysPerPixel = 1, stepFactor = 1, threads = 0, frames = 0;
     double msMedian = 0, msMin = 0, msMax = 0;
+    double msP95 = std::numeric_limits<double>::quiet_NaN(); // 95th percentile: what a frame rate "holds"
     double cpuMsMedian = 0; // process CPU time per frame: robust to other load
     double msamplesPerSecondPerCore = 0;
     double psnrRef = 0, psnrRefRoi = 0, maxErrRef = 0, psnrVsVtk = 0;

@@ -10,6 +10,7 @@
 #include "ShadingSuite.h"
 #include "ClassificationSuite.h"
 #include "ContextSuite.h"
+#include "SliceSuite.h"
 #include "VolumeView.h"
 
 #include <QApplication>
@@ -99,8 +100,10 @@ int main(int argc, char** argv) {
         {"reference-step", "Reference step divisor (dt / N).", "N", QString::number(BenchOptions{}.referenceStepDivisor)},
         {"reference-rays", "Reference rays per pixel.", "N", QString::number(BenchOptions{}.referenceRays)},
         {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7), "
-                   "frame (issue 15), shading (issue 14), classification (issue 19), context (issue 18).",
-         "names", "cpu,gpu,hybrid,oversampling,frame,shading,classification,context"},
+                   "frame (issue 15), shading (issue 14), classification (issue 19), context (issue 18), slices (issue 16).",
+         "names", "cpu,gpu,hybrid,oversampling,frame,shading,classification,context,slices"},
+        {"slice-volume", "Volume the slices suite pages through.", "spec", "phantom:vhf"},
+        {"slice-size", "Side of the slices suite's square view, pixels.", "N", "512"},
         {"context-scenes", "Scenes for the context suite.", "names", "paper-vhf,paper"},
         {"shading-scenes", "Scenes for the shading suite.", "names", "paper,angio"},
         {"classification-scenes", "Scenes for the classification suite.", "names", "steep,paper,angio"},
@@ -214,6 +217,13 @@ int main(int argc, char** argv) {
             if (!writeTimingPlot(QDir(outDir).filePath("context-build.png"),
                                  "Building the context volume: Fovea's streamed filter against ITK's", rows))
                 failures.append("cannot write the context plot");
+        }
+        if (suites.contains("slices")) {
+            const QString spec = smoke ? QStringLiteral("phantom:tiny") : parser.value("slice-volume");
+            const int side = smoke ? 96 : std::max(16, parser.value("slice-size").toInt());
+            const std::vector<BenchRow> rows = runSliceSuite(spec, side, 60.0, failures);
+            if (!writeCsv(QDir(outDir).filePath("slices.csv"), rows))
+                failures.append("cannot write slices.csv");
         }
         if (suites.contains("oversampling")) {
             BenchOptions local = options;
