@@ -17,6 +17,11 @@ QString bindingsText() {
         {"L", "ROI on / off"},
         {"R", "Reset the camera (anterior view)"},
         {"Ctrl+1 … Ctrl+6", "Anterior, posterior, left, right, superior, inferior view"},
+        {"Ctrl+Shift+L", "3D + slices layout on / off"},
+        {"Left click in the 3-D view (slice layout)", "Put the crosshair on what the pixel shows"},
+        {"Left click or drag in a slice", "Move the crosshair in that plane"},
+        {"Wheel, Up / Down, PageUp / PageDown in a slice", "Page one slice"},
+        {"Shift+left drag in a slice", "Measure a distance in mm (Esc clears it)"},
     };
     QString html = QStringLiteral("<table cellpadding='3'>");
     for (const auto& row : rows)

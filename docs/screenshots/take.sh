@@ -16,3 +16,4 @@ shot workstation phantom:cenovix
 shot transfer-function "$here/bone.json" --dock transferFunctionDock
 shot left-view "$here/bone.json" --view left --dock transferFunctionDock
 shot superior-view phantom:cenovix --view superior
+shot slices "$here/bone.json" --layout slices
