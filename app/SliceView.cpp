@@ -7,7 +7,6 @@
 #include <QMouseEvent>
 #include <QPainter>
 #include <QWheelEvent>
-
 #include <algorithm>
 #include <cmath>
 
@@ -19,7 +18,9 @@ constexpr double ScaleBarShare = 0.25; // the scale bar is at most this much of 
 const QColor CrosshairColour(60, 220, 120, 200);
 const QColor RulerColour(255, 170, 40);
 
-QString viewName(SliceOrientation o) { return QString::fromLatin1(sliceOrientationName(o)) + "SliceView"; }
+QString viewName(SliceOrientation o) {
+    return QString::fromLatin1(sliceOrientationName(o)) + "SliceView";
+}
 
 QString title(SliceOrientation o) {
     const QString name = QString::fromLatin1(sliceOrientationName(o));
@@ -28,7 +29,8 @@ QString title(SliceOrientation o) {
 
 } // namespace
 
-SliceView::SliceView(SliceOrientation orientation, QWidget* parent) : QWidget(parent), m_orientation(orientation) {
+SliceView::SliceView(SliceOrientation orientation, QWidget* parent)
+    : QWidget(parent), m_orientation(orientation) {
     named(this, viewName(orientation));
     setMinimumSize(120, 120);
     setFocusPolicy(Qt::StrongFocus);
@@ -68,7 +70,9 @@ void SliceView::setCrosshair(Vec3 point) {
     update();
 }
 
-int64_t SliceView::sliceCount() const { return m_volume ? m_geometry.dims[m_axes.normal] : 0; }
+int64_t SliceView::sliceCount() const {
+    return m_volume ? m_geometry.dims[m_axes.normal] : 0;
+}
 
 int64_t SliceView::sliceIndex() const {
     if (!m_volume)
@@ -76,7 +80,8 @@ int64_t SliceView::sliceIndex() const {
     const double k = m_volume->worldToIndex(m_crosshair)[m_axes.normal];
     if (!std::isfinite(k))
         return 0;
-    return std::clamp<int64_t>(std::llround(std::clamp(k, -1.0, double(sliceCount()))), 0, sliceCount() - 1);
+    return std::clamp<int64_t>(std::llround(std::clamp(k, -1.0, double(sliceCount()))), 0,
+                               sliceCount() - 1);
 }
 
 SliceViewport SliceView::logicalViewport() const {
@@ -87,7 +92,8 @@ SliceViewport SliceView::logicalViewport() const {
 QPointF SliceView::widgetPosition(Vec3 point) const {
     if (!m_volume)
         return {};
-    const auto xy = sliceScreenOf(m_geometry, m_axes, logicalViewport(), m_volume->worldToIndex(point));
+    const auto xy =
+        sliceScreenOf(m_geometry, m_axes, logicalViewport(), m_volume->worldToIndex(point));
     return {xy[0], xy[1]};
 }
 
@@ -139,7 +145,8 @@ QString SliceView::edgeLetter(Qt::Edge edge) const {
 
 void SliceView::refit() {
     const double dpr = devicePixelRatioF();
-    const int w = std::max(1, int(std::lround(width() * dpr))), h = std::max(1, int(std::lround(height() * dpr)));
+    const int w = std::max(1, int(std::lround(width() * dpr))),
+              h = std::max(1, int(std::lround(height() * dpr)));
     m_viewport = fitSlice(m_geometry, m_axes, w, h);
     m_imageDirty = true;
     update();
@@ -147,14 +154,15 @@ void SliceView::refit() {
 
 void SliceView::renderImage() {
     const double dpr = devicePixelRatioF();
-    const QSize size(std::max(1, int(std::lround(width() * dpr))), std::max(1, int(std::lround(height() * dpr))));
+    const QSize size(std::max(1, int(std::lround(width() * dpr))),
+                     std::max(1, int(std::lround(height() * dpr))));
     if (m_image.size() != size)
         m_image = QImage(size, QImage::Format_Grayscale8);
     m_image.setDevicePixelRatio(dpr);
     m_imageSlice = sliceIndex();
     if (m_volume)
-        renderSlice(*m_volume, m_axes, m_imageSlice, m_viewport, m_window, m_interpolation, m_image.bits(),
-                    m_image.bytesPerLine(), size.width(), size.height());
+        renderSlice(*m_volume, m_axes, m_imageSlice, m_viewport, m_window, m_interpolation,
+                    m_image.bits(), m_image.bytesPerLine(), size.width(), size.height());
     else
         m_image.fill(0);
     m_imageDirty = false;
@@ -195,8 +203,10 @@ void SliceView::drawRuler(QPainter& painter) const {
 
 void SliceView::drawCaption(QPainter& painter) const {
     painter.setPen(QColor(220, 220, 220));
-    const QString text = tr("%1 %2/%3").arg(title(m_orientation)).arg(sliceIndex() + 1).arg(sliceCount());
-    painter.drawText(QRectF(rect()).adjusted(Margin, Margin, -Margin, -Margin), Qt::AlignLeft | Qt::AlignTop, text);
+    const QString text =
+        tr("%1 %2/%3").arg(title(m_orientation)).arg(sliceIndex() + 1).arg(sliceCount());
+    painter.drawText(QRectF(rect()).adjusted(Margin, Margin, -Margin, -Margin),
+                     Qt::AlignLeft | Qt::AlignTop, text);
 }
 
 void SliceView::drawScaleBar(QPainter& painter) const {
@@ -215,7 +225,9 @@ void SliceView::drawScaleBar(QPainter& painter) const {
                      QString::fromStdString(scaleBarLabel(mm)));
 }
 
-void SliceView::resizeEvent(QResizeEvent*) { refit(); }
+void SliceView::resizeEvent(QResizeEvent*) {
+    refit();
+}
 
 void SliceView::moveCrosshairTo(QPointF widgetPos) {
     if (!m_volume)
@@ -257,7 +269,9 @@ void SliceView::mouseReleaseEvent(QMouseEvent* event) {
     m_dragging = false;
 }
 
-void SliceView::wheelEvent(QWheelEvent* event) { pageBy(event->angleDelta().y() / 120); }
+void SliceView::wheelEvent(QWheelEvent* event) {
+    pageBy(event->angleDelta().y() / 120);
+}
 
 void SliceView::pageBy(int steps) {
     if (steps == 0 || !m_volume)

@@ -5,7 +5,6 @@
 
 #include <QImage>
 #include <QWidget>
-
 #include <memory>
 #include <optional>
 

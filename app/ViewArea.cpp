@@ -7,7 +7,8 @@
 
 namespace fovea {
 
-ViewArea::ViewArea(VolumeView* view, QWidget* parent) : QWidget(parent), m_grid(new QGridLayout(this)) {
+ViewArea::ViewArea(VolumeView* view, QWidget* parent)
+    : QWidget(parent), m_grid(new QGridLayout(this)) {
     named(this, "viewArea");
     m_grid->setContentsMargins(0, 0, 0, 0);
     m_grid->setSpacing(2);
@@ -38,7 +39,8 @@ void ViewArea::setVolume(std::shared_ptr<const Volume> volume) {
         slice->setVolume(volume);
     if (volume) {
         const Dims d = volume->dims();
-        setCrosshair(volume->indexToWorld({0.5 * double(d.x - 1), 0.5 * double(d.y - 1), 0.5 * double(d.z - 1)}));
+        setCrosshair(volume->indexToWorld(
+            {0.5 * double(d.x - 1), 0.5 * double(d.y - 1), 0.5 * double(d.z - 1)}));
     }
 }
 

@@ -3,7 +3,6 @@
 #include "SliceView.h"
 
 #include <QWidget>
-
 #include <array>
 #include <memory>
 
@@ -23,7 +22,9 @@ class ViewArea : public QWidget {
 
     void setSliceLayout(bool on);
     bool sliceLayout() const { return m_sliceLayout; }
-    SliceView* sliceView(SliceOrientation orientation) const { return m_slices[size_t(orientation)]; }
+    SliceView* sliceView(SliceOrientation orientation) const {
+        return m_slices[size_t(orientation)];
+    }
 
     // A new volume: the crosshair starts at its centre.
     void setVolume(std::shared_ptr<const Volume> volume);

@@ -13,7 +13,8 @@ bool insideRoi(const Scene& scene, QPointF pixel) {
     if (!scene.roi)
         return false;
     const PixelRect& r = *scene.roi;
-    return pixel.x() >= r.x && pixel.x() < r.x + r.width && pixel.y() >= r.y && pixel.y() < r.y + r.height;
+    return pixel.x() >= r.x && pixel.x() < r.x + r.width && pixel.y() >= r.y &&
+           pixel.y() < r.y + r.height;
 }
 
 } // namespace
@@ -27,8 +28,9 @@ std::optional<Vec3> pickInScene(TransferFunctionCache& tables, const Scene& scen
     settings.shading = lens ? scene.lensShadingOrPrimary() : scene.shading;
     const PreparedTransferFunction& tf = tables.prepare(lens ? *scene.lensTf : scene.tf);
     const CpuRayCaster caster(volume, tables.blocks());
-    const auto hit = caster.pick(sceneCamera(scene, volume), scene.viewportWidth, scene.viewportHeight, pixel.x(),
-                                 pixel.y(), tf, settings, PickOpacity);
+    const auto hit =
+        caster.pick(sceneCamera(scene, volume), scene.viewportWidth, scene.viewportHeight,
+                    pixel.x(), pixel.y(), tf, settings, PickOpacity);
     if (!hit)
         return std::nullopt;
     return hit->point;
@@ -51,7 +53,9 @@ VolumePicker::VolumePicker(QObject* parent)
     });
 }
 
-VolumePicker::~VolumePicker() { m_watcher->waitForFinished(); }
+VolumePicker::~VolumePicker() {
+    m_watcher->waitForFinished();
+}
 
 void VolumePicker::setVolume(std::shared_ptr<const Volume> volume) {
     m_watcher->waitForFinished();
@@ -72,13 +76,14 @@ void VolumePicker::pick(const Scene& scene, QPointF pixel) {
 
 void VolumePicker::start(const Scene& scene, QPointF pixel) {
     m_runningGeneration = m_generation;
-    m_watcher->setFuture(QtConcurrent::run([tables = m_tables, scene, pixel]() -> std::optional<Vec3> {
-        try {
-            return pickInScene(*tables, scene, pixel);
-        } catch (const std::exception&) { // a scene the caster refuses picks nothing
-            return std::nullopt;
-        }
-    }));
+    m_watcher->setFuture(
+        QtConcurrent::run([tables = m_tables, scene, pixel]() -> std::optional<Vec3> {
+            try {
+                return pickInScene(*tables, scene, pixel);
+            } catch (const std::exception&) { // a scene the caster refuses picks nothing
+                return std::nullopt;
+            }
+        }));
 }
 
 } // namespace fovea

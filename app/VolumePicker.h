@@ -6,7 +6,6 @@
 #include <QFutureWatcher>
 #include <QObject>
 #include <QPointF>
-
 #include <memory>
 #include <optional>
 

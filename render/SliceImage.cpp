@@ -25,7 +25,9 @@ Convention conventionOf(SliceOrientation orientation) {
     return {0, {0, 1, 0}, {0, 0, -1}};
 }
 
-double spacingOf(const VolumeGeometry& g, int axis) { return g.spacing[axis]; }
+double spacingOf(const VolumeGeometry& g, int axis) {
+    return g.spacing[axis];
+}
 
 // Index coordinate along `axis` of the in-plane position `mm` (from the
 // voxel centre at the screen's left or top edge of the slice).
@@ -39,15 +41,17 @@ double mmOfIndex(const VolumeGeometry& g, int axis, bool flipped, double index) 
 }
 
 // Per screen column (or row): the continuous index of the pixel centre.
-std::vector<double> pixelIndices(const VolumeGeometry& g, int axis, bool flipped, double startMm, double mmPerPixel,
-                                 int count) {
+std::vector<double> pixelIndices(const VolumeGeometry& g, int axis, bool flipped, double startMm,
+                                 double mmPerPixel, int count) {
     std::vector<double> out(size_t(std::max(count, 0)));
     for (int x = 0; x < count; ++x)
         out[size_t(x)] = indexOfMm(g, axis, flipped, startMm + (x + 0.5) * mmPerPixel);
     return out;
 }
 
-bool insideAxis(double index, int64_t n) { return index >= -0.5 && index < double(n) - 0.5; }
+bool insideAxis(double index, int64_t n) {
+    return index >= -0.5 && index < double(n) - 0.5;
+}
 
 struct GreyRamp {
     float a, b; // grey = stored * a + b, before clamping to 0..255
@@ -57,13 +61,18 @@ struct GreyRamp {
         a = float(255.0 * map.scale / width);
         b = float(255.0 * (map.offset - lo) / width);
     }
-    uint8_t operator()(float stored) const { return uint8_t(std::clamp(stored * a + b, 0.0f, 255.0f) + 0.5f); }
+    uint8_t operator()(float stored) const {
+        return uint8_t(std::clamp(stored * a + b, 0.0f, 255.0f) + 0.5f);
+    }
 };
 
-int64_t strideOf(Dims d, int axis) { return axis == 0 ? 1 : (axis == 1 ? d.x : d.x * d.y); }
+int64_t strideOf(Dims d, int axis) {
+    return axis == 0 ? 1 : (axis == 1 ? d.x : d.x * d.y);
+}
 
-void renderNearest(const Volume& v, const SliceAxes& axes, int64_t slice, const std::vector<double>& columns,
-                   const std::vector<double>& rows, GreyRamp ramp, uint8_t* grey, int64_t stride) {
+void renderNearest(const Volume& v, const SliceAxes& axes, int64_t slice,
+                   const std::vector<double>& columns, const std::vector<double>& rows,
+                   GreyRamp ramp, uint8_t* grey, int64_t stride) {
     const Dims d = v.dims();
     std::vector<int64_t> columnOffset(columns.size(), -1);
     for (size_t x = 0; x < columns.size(); ++x)
@@ -87,7 +96,8 @@ struct LinearTap {
     float f = 0;
 };
 
-std::vector<LinearTap> linearTaps(const std::vector<double>& indices, int64_t n, int64_t axisStride) {
+std::vector<LinearTap> linearTaps(const std::vector<double>& indices, int64_t n,
+                                  int64_t axisStride) {
     std::vector<LinearTap> taps(indices.size());
     for (size_t x = 0; x < indices.size(); ++x) {
         if (!insideAxis(indices[x], n))
@@ -99,10 +109,12 @@ std::vector<LinearTap> linearTaps(const std::vector<double>& indices, int64_t n,
     return taps;
 }
 
-void renderLinear(const Volume& v, const SliceAxes& axes, int64_t slice, const std::vector<double>& columns,
-                  const std::vector<double>& rows, GreyRamp ramp, uint8_t* grey, int64_t stride) {
+void renderLinear(const Volume& v, const SliceAxes& axes, int64_t slice,
+                  const std::vector<double>& columns, const std::vector<double>& rows,
+                  GreyRamp ramp, uint8_t* grey, int64_t stride) {
     const Dims d = v.dims();
-    const std::vector<LinearTap> across = linearTaps(columns, d[axes.right], strideOf(d, axes.right));
+    const std::vector<LinearTap> across =
+        linearTaps(columns, d[axes.right], strideOf(d, axes.right));
     const std::vector<LinearTap> downwards = linearTaps(rows, d[axes.down], strideOf(d, axes.down));
     const int16_t* plane = v.data() + slice * strideOf(d, axes.normal);
     for (size_t y = 0; y < rows.size(); ++y) {
@@ -120,8 +132,10 @@ void renderLinear(const Volume& v, const SliceAxes& axes, int64_t slice, const s
                 out[x] = 0;
                 continue;
             }
-            const float t = float(top[c.offset]) + c.f * float(top[c.offset + c.next] - top[c.offset]);
-            const float b = float(bottom[c.offset]) + c.f * float(bottom[c.offset + c.next] - bottom[c.offset]);
+            const float t =
+                float(top[c.offset]) + c.f * float(top[c.offset + c.next] - top[c.offset]);
+            const float b =
+                float(bottom[c.offset]) + c.f * float(bottom[c.offset + c.next] - bottom[c.offset]);
             out[x] = ramp(t + row.f * (b - t));
         }
     }
@@ -153,7 +167,8 @@ SliceAxes sliceAxes(const Mat3& direction, SliceOrientation orientation) {
         }
     }
     const int p = axes.normal == 0 ? 1 : 0, q = axes.normal == 2 ? 1 : 2;
-    const bool pRight = std::abs(dot(direction.column(p), want.right)) >= std::abs(dot(direction.column(q), want.right));
+    const bool pRight = std::abs(dot(direction.column(p), want.right)) >=
+                        std::abs(dot(direction.column(q), want.right));
     axes.right = pRight ? p : q;
     axes.down = pRight ? q : p;
     axes.rightFlipped = dot(direction.column(axes.right), want.right) < 0;
@@ -173,10 +188,12 @@ Vec3 screenDown(const VolumeGeometry& geometry, const SliceAxes& axes) {
 
 EdgeLetters edgeLetters(const VolumeGeometry& geometry, const SliceAxes& axes) {
     const Vec3 right = screenRight(geometry, axes), down = screenDown(geometry, axes);
-    return {patientDirection(-right), patientDirection(right), patientDirection(-down), patientDirection(down)};
+    return {patientDirection(-right), patientDirection(right), patientDirection(-down),
+            patientDirection(down)};
 }
 
-SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, int width, int height) {
+SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, int width,
+                       int height) {
     const double wideMm = double(geometry.dims[axes.right]) * spacingOf(geometry, axes.right);
     const double tallMm = double(geometry.dims[axes.down]) * spacingOf(geometry, axes.down);
     SliceViewport vp;
@@ -186,12 +203,14 @@ SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, in
     return vp;
 }
 
-Vec3 sliceIndexAt(const VolumeGeometry& geometry, const SliceAxes& axes, const SliceViewport& viewport,
-                  double slice, double x, double y) {
+Vec3 sliceIndexAt(const VolumeGeometry& geometry, const SliceAxes& axes,
+                  const SliceViewport& viewport, double slice, double x, double y) {
     Vec3 ijk;
     ijk[axes.normal] = slice;
-    ijk[axes.right] = indexOfMm(geometry, axes.right, axes.rightFlipped, viewport.leftMm + x * viewport.mmPerPixel);
-    ijk[axes.down] = indexOfMm(geometry, axes.down, axes.downFlipped, viewport.topMm + y * viewport.mmPerPixel);
+    ijk[axes.right] = indexOfMm(geometry, axes.right, axes.rightFlipped,
+                                viewport.leftMm + x * viewport.mmPerPixel);
+    ijk[axes.down] =
+        indexOfMm(geometry, axes.down, axes.downFlipped, viewport.topMm + y * viewport.mmPerPixel);
     return ijk;
 }
 
@@ -199,23 +218,27 @@ std::array<double, 2> sliceScreenOf(const VolumeGeometry& geometry, const SliceA
                                     const SliceViewport& viewport, Vec3 ijk) {
     const double u = mmOfIndex(geometry, axes.right, axes.rightFlipped, ijk[axes.right]);
     const double v = mmOfIndex(geometry, axes.down, axes.downFlipped, ijk[axes.down]);
-    return {(u - viewport.leftMm) / viewport.mmPerPixel, (v - viewport.topMm) / viewport.mmPerPixel};
+    return {(u - viewport.leftMm) / viewport.mmPerPixel,
+            (v - viewport.topMm) / viewport.mmPerPixel};
 }
 
-void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice, const SliceViewport& viewport,
-                 WindowLevel window, SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
+void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice,
+                 const SliceViewport& viewport, WindowLevel window,
+                 SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
                  int height) {
     if (width < 1 || height < 1)
         return;
     const VolumeGeometry g = volume.geometry();
-    if (volume.isEmpty() || slice < 0 || slice >= g.dims[axes.normal] || !(viewport.mmPerPixel > 0)) {
+    if (volume.isEmpty() || slice < 0 || slice >= g.dims[axes.normal] ||
+        !(viewport.mmPerPixel > 0)) {
         for (int y = 0; y < height; ++y)
             std::fill(grey + int64_t(y) * stride, grey + int64_t(y) * stride + width, uint8_t(0));
         return;
     }
     const std::vector<double> columns =
         pixelIndices(g, axes.right, axes.rightFlipped, viewport.leftMm, viewport.mmPerPixel, width);
-    const std::vector<double> rows = pixelIndices(g, axes.down, axes.downFlipped, viewport.topMm, viewport.mmPerPixel, height);
+    const std::vector<double> rows =
+        pixelIndices(g, axes.down, axes.downFlipped, viewport.topMm, viewport.mmPerPixel, height);
     const GreyRamp ramp(g.valueMap, window);
     if (interpolation == SliceInterpolation::Nearest)
         renderNearest(volume, axes, slice, columns, rows, ramp, grey, stride);

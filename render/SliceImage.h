@@ -15,8 +15,8 @@
 namespace fovea {
 
 enum class SliceOrientation { Axial, Coronal, Sagittal };
-inline constexpr SliceOrientation AllSliceOrientations[] = {SliceOrientation::Axial, SliceOrientation::Coronal,
-                                                            SliceOrientation::Sagittal};
+inline constexpr SliceOrientation AllSliceOrientations[] = {
+    SliceOrientation::Axial, SliceOrientation::Coronal, SliceOrientation::Sagittal};
 // "axial", "coronal", "sagittal"
 const char* sliceOrientationName(SliceOrientation orientation);
 
@@ -47,12 +47,13 @@ struct SliceViewport {
     double leftMm = 0, topMm = 0;
 };
 // The whole slice, centred, as large as fits width x height pixels.
-SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, int width, int height);
+SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, int width,
+                       int height);
 
 // Continuous voxel index (ijk) under screen point (x, y) (pixel centres at
 // + 0.5) on the slice at index coordinate `slice`, and back.
-Vec3 sliceIndexAt(const VolumeGeometry& geometry, const SliceAxes& axes, const SliceViewport& viewport,
-                  double slice, double x, double y);
+Vec3 sliceIndexAt(const VolumeGeometry& geometry, const SliceAxes& axes,
+                  const SliceViewport& viewport, double slice, double x, double y);
 std::array<double, 2> sliceScreenOf(const VolumeGeometry& geometry, const SliceAxes& axes,
                                     const SliceViewport& viewport, Vec3 ijk);
 
@@ -63,8 +64,9 @@ enum class SliceInterpolation { Nearest, Linear };
 // 0..255, 0 outside the slice (a pixel is inside within half a voxel of a
 // voxel centre). Linear interpolation is bilinear within the slice, clamped
 // at its edges. A slice outside the volume draws black.
-void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice, const SliceViewport& viewport,
-                 WindowLevel window, SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
+void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice,
+                 const SliceViewport& viewport, WindowLevel window,
+                 SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
                  int height);
 
 // A round length for a scale bar no longer than `maxMm` (1, 2 or 5 times a

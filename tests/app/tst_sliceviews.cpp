@@ -17,7 +17,6 @@
 #include <QSettings>
 #include <QSignalSpy>
 #include <QTest>
-
 #include <cmath>
 
 using namespace fovea;
@@ -30,7 +29,8 @@ constexpr double SpineZMm = 15.0;      // between two discs, below the ribs
 // The phantom's spine axis at height z (mm from the volume's centre).
 Vec3 spineCentre(const Volume& v, double zMm) {
     const Dims d = v.dims();
-    const Vec3 centre = v.indexToWorld({0.5 * double(d.x - 1), 0.5 * double(d.y - 1), 0.5 * double(d.z - 1)});
+    const Vec3 centre =
+        v.indexToWorld({0.5 * double(d.x - 1), 0.5 * double(d.y - 1), 0.5 * double(d.z - 1)});
     const double bodyB = 0.35 * double(d.y - 1) * v.spacing.y;
     return centre + Vec3{0, 0.62 * bodyB, zMm};
 }
@@ -41,7 +41,8 @@ double huAt(const Volume& v, Vec3 p) {
 }
 
 void sendMouse(QWidget* w, QEvent::Type type, QPointF pos, Qt::KeyboardModifiers modifiers) {
-    const Qt::MouseButtons buttons = type == QEvent::MouseButtonRelease ? Qt::NoButton : Qt::LeftButton;
+    const Qt::MouseButtons buttons =
+        type == QEvent::MouseButtonRelease ? Qt::NoButton : Qt::LeftButton;
     QMouseEvent event(type, pos, w->mapToGlobal(pos), Qt::LeftButton, buttons, modifiers);
     QCoreApplication::sendEvent(w, &event);
 }
@@ -58,7 +59,8 @@ void drag(QWidget* w, QPointF from, QPointF to, Qt::KeyboardModifiers modifiers)
 // (device pixels), linearly between the two pixels either side.
 double edgeAlongRow(const QImage& grey, int y, double x0, int direction, int threshold) {
     int x = int(x0);
-    while (x + direction >= 0 && x + direction < grey.width() && grey.constScanLine(y)[x + direction] >= threshold)
+    while (x + direction >= 0 && x + direction < grey.width() &&
+           grey.constScanLine(y)[x + direction] >= threshold)
         x += direction;
     const double inside = grey.constScanLine(y)[x], outside = grey.constScanLine(y)[x + direction];
     return x + 0.5 + direction * (inside - threshold) / std::max(inside - outside, 1.0);
@@ -94,11 +96,13 @@ class TestSliceViews : public QObject {
         QVERIFY(window().viewArea()->sliceLayout());
         for (SliceOrientation o : AllSliceOrientations) {
             QVERIFY(slice(o)->isVisible());
-            QCOMPARE(slice(o)->objectName(), QString::fromLatin1(sliceOrientationName(o)) + "SliceView");
+            QCOMPARE(slice(o)->objectName(),
+                     QString::fromLatin1(sliceOrientationName(o)) + "SliceView");
             QCOMPARE(slice(o)->accessibleName(), slice(o)->objectName());
         }
         const QSize view = window().view()->size(), axial = slice(SliceOrientation::Axial)->size();
-        QVERIFY(std::abs(view.width() - axial.width()) <= 4 && std::abs(view.height() - axial.height()) <= 4);
+        QVERIFY(std::abs(view.width() - axial.width()) <= 4 &&
+                std::abs(view.height() - axial.height()) <= 4);
         QCOMPARE(slice(SliceOrientation::Axial)->edgeLetter(Qt::LeftEdge), QString("R"));
         QCOMPARE(slice(SliceOrientation::Axial)->edgeLetter(Qt::TopEdge), QString("A"));
         QCOMPARE(slice(SliceOrientation::Coronal)->edgeLetter(Qt::TopEdge), QString("S"));
@@ -114,7 +118,8 @@ class TestSliceViews : public QObject {
     void aClickOnTheSpinePutsTheCrosshairInIt() {
         QJsonObject json = window().sceneJson();
         QJsonObject bone;
-        bone["opacity"] = QJsonArray{QJsonArray{150, 0}, QJsonArray{400, 0.6}, QJsonArray{1000, 0.9}};
+        bone["opacity"] =
+            QJsonArray{QJsonArray{150, 0}, QJsonArray{400, 0.6}, QJsonArray{1000, 0.9}};
         bone["color"] = QJsonArray{QJsonArray{150, 0.8, 0.3, 0.2}, QJsonArray{1000, 1, 1, 0.9}};
         json["tf"] = bone;
         window().setSceneJson(json);
@@ -124,31 +129,38 @@ class TestSliceViews : public QObject {
 
         const Scene& scene = window().scene();
         const Vec3 spine = spineCentre(volume(), SpineZMm);
-        const auto at = ViewRays(*scene.camera, scene.viewportWidth, scene.viewportHeight).project(spine);
+        const auto at =
+            ViewRays(*scene.camera, scene.viewportWidth, scene.viewportHeight).project(spine);
         QVERIFY(at);
         QSignalSpy picked(window().picker(), &VolumePicker::picked);
         const double dpr = window().view()->devicePixelRatioF();
-        QTest::mouseClick(window().view(), Qt::LeftButton, {}, QPoint(int((*at)[0] / dpr), int((*at)[1] / dpr)));
+        QTest::mouseClick(window().view(), Qt::LeftButton, {},
+                          QPoint(int((*at)[0] / dpr), int((*at)[1] / dpr)));
         QVERIFY(picked.wait(test::WorkstationTimeout));
 
         const Vec3 p = window().viewArea()->crosshair();
-        QVERIFY2(huAt(volume(), p) > 150, qPrintable(QString("%1 HU at the crosshair").arg(huAt(volume(), p))));
+        QVERIFY2(huAt(volume(), p) > 150,
+                 qPrintable(QString("%1 HU at the crosshair").arg(huAt(volume(), p))));
         const double fromAxis = std::hypot(p.x - spine.x, p.y - spine.y);
-        QVERIFY2(fromAxis <= SpineRadiusMm, qPrintable(QString("%1 mm from the spine's axis").arg(fromAxis)));
+        QVERIFY2(fromAxis <= SpineRadiusMm,
+                 qPrintable(QString("%1 mm from the spine's axis").arg(fromAxis)));
         QVERIFY(std::abs(p.z - spine.z) < 2.0);
         // A posterior ray meets the spine's back: in the cortical shell, behind the axis.
         QVERIFY(p.y > spine.y);
 
         for (SliceOrientation o : AllSliceOrientations) {
             SliceView* view = slice(o);
-            QCOMPARE(view->sliceIndex(), int64_t(std::llround(volume().worldToIndex(p)[view->axes().normal])));
+            QCOMPARE(view->sliceIndex(),
+                     int64_t(std::llround(volume().worldToIndex(p)[view->axes().normal])));
             const QPointF c = view->widgetPosition(p);
             QVERIFY(QRectF(view->rect()).contains(c));
             view->repaint();
             const QImage image = view->sliceImage();
             const QPoint px = (c * image.devicePixelRatio()).toPoint();
             QVERIFY2(qGray(image.pixel(px)) >= 200,
-                     qPrintable(QString("%1: grey %2 under the crosshair").arg(sliceOrientationName(o)).arg(qGray(image.pixel(px)))));
+                     qPrintable(QString("%1: grey %2 under the crosshair")
+                                    .arg(sliceOrientationName(o))
+                                    .arg(qGray(image.pixel(px)))));
         }
         QVERIFY(window().view()->crosshairMarker());
     }
@@ -168,12 +180,14 @@ class TestSliceViews : public QObject {
         const double left = edgeAlongRow(image, row, centre.x(), -1, threshold);
         const double right = edgeAlongRow(image, row, centre.x(), +1, threshold);
         QSignalSpy changed(axial, &SliceView::rulerChanged);
-        drag(axial, QPointF(left, row + 0.5) / dpr, QPointF(right, row + 0.5) / dpr, Qt::ShiftModifier);
+        drag(axial, QPointF(left, row + 0.5) / dpr, QPointF(right, row + 0.5) / dpr,
+             Qt::ShiftModifier);
         QVERIFY(changed.count() >= 1);
         const auto mm = axial->rulerMm();
         QVERIFY(mm);
         const double voxel = volume().spacing.x;
-        QVERIFY2(std::abs(*mm - 2 * SpineRadiusMm) <= voxel, qPrintable(QString("the ruler reads %1 mm").arg(*mm)));
+        QVERIFY2(std::abs(*mm - 2 * SpineRadiusMm) <= voxel,
+                 qPrintable(QString("the ruler reads %1 mm").arg(*mm)));
         QCOMPARE(axial->rulerText(), QString("%1 mm").arg(*mm, 0, 'f', 1));
         QTest::keyClick(axial, Qt::Key_Escape);
         QVERIFY(!axial->rulerMm());
@@ -185,8 +199,8 @@ class TestSliceViews : public QObject {
         SliceView* coronal = slice(SliceOrientation::Coronal);
         const int64_t before = axial->sliceIndex();
         const double lineBefore = coronal->widgetPosition(window().viewArea()->crosshair()).y();
-        QWheelEvent up(QPointF(20, 20), axial->mapToGlobal(QPointF(20, 20)), {}, QPoint(0, 120), Qt::NoButton,
-                       Qt::NoModifier, Qt::NoScrollPhase, false);
+        QWheelEvent up(QPointF(20, 20), axial->mapToGlobal(QPointF(20, 20)), {}, QPoint(0, 120),
+                       Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
         QCoreApplication::sendEvent(axial, &up);
         QCOMPARE(axial->sliceIndex(), before + 1);
         const double lineAfter = coronal->widgetPosition(window().viewArea()->crosshair()).y();
@@ -201,7 +215,8 @@ class TestSliceViews : public QObject {
         const Vec3 p = spineCentre(volume(), -40);
         window().viewArea()->setCrosshair(p);
         const Scene& scene = window().scene();
-        const auto at = ViewRays(*scene.camera, scene.viewportWidth, scene.viewportHeight).project(p);
+        const auto at =
+            ViewRays(*scene.camera, scene.viewportWidth, scene.viewportHeight).project(p);
         QVERIFY(at && scene.roi);
         QVERIFY(std::abs(scene.roi->x + 0.5 * scene.roi->width - (*at)[0]) <= 1.0);
         QVERIFY(std::abs(scene.roi->y + 0.5 * scene.roi->height - (*at)[1]) <= 1.0);

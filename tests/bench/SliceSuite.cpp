@@ -6,14 +6,14 @@
 
 #include <QElapsedTimer>
 #include <QTest>
-
 #include <cstdio>
 
 namespace fovea::bench {
 namespace {
 
 QString variantOf(SliceOrientation o, SliceInterpolation i) {
-    return QString::fromLatin1(sliceOrientationName(o)) + (i == SliceInterpolation::Linear ? "-linear" : "-nearest");
+    return QString::fromLatin1(sliceOrientationName(o)) +
+           (i == SliceInterpolation::Linear ? "-linear" : "-nearest");
 }
 
 // Every slice of the view's orientation, each painted at once; ms per slice.
@@ -33,7 +33,8 @@ std::vector<double> pageThrough(SliceView& view, const Volume& volume) {
     return ms;
 }
 
-std::vector<double> renderOnly(const Volume& volume, SliceOrientation o, SliceInterpolation interpolation, int side) {
+std::vector<double> renderOnly(const Volume& volume, SliceOrientation o,
+                               SliceInterpolation interpolation, int side) {
     const SliceAxes axes = sliceAxes(volume.direction, o);
     const SliceViewport viewport = fitSlice(volume.geometry(), axes, side, side);
     std::vector<uint8_t> grey(size_t(side) * size_t(side));
@@ -41,7 +42,8 @@ std::vector<double> renderOnly(const Volume& volume, SliceOrientation o, SliceIn
     for (int64_t k = 0; k < volume.dims()[axes.normal]; ++k) {
         QElapsedTimer timer;
         timer.start();
-        renderSlice(volume, axes, k, viewport, {50, 350}, interpolation, grey.data(), side, side, side);
+        renderSlice(volume, axes, k, viewport, {50, 350}, interpolation, grey.data(), side, side,
+                    side);
         ms.push_back(double(timer.nsecsElapsed()) * 1e-6);
     }
     return ms;
@@ -49,13 +51,15 @@ std::vector<double> renderOnly(const Volume& volume, SliceOrientation o, SliceIn
 
 } // namespace
 
-std::vector<BenchRow> runSliceSuite(const QString& volumeSpec, int side, double holdFps, QStringList& failures) {
+std::vector<BenchRow> runSliceSuite(const QString& volumeSpec, int side, double holdFps,
+                                    QStringList& failures) {
     std::vector<BenchRow> rows;
     const LoadedVolume loaded = loadVolume(volumeSpec);
     const std::shared_ptr<const Volume> volume = loaded.volume;
     const QString scene = volumeSpec.section(':', -1);
     for (SliceOrientation o : AllSliceOrientations) {
-        for (SliceInterpolation interpolation : {SliceInterpolation::Nearest, SliceInterpolation::Linear}) {
+        for (SliceInterpolation interpolation :
+             {SliceInterpolation::Nearest, SliceInterpolation::Linear}) {
             SliceView view(o);
             view.resize(side, side);
             view.show();
@@ -74,10 +78,12 @@ std::vector<BenchRow> runSliceSuite(const QString& volumeSpec, int side, double 
                 row.variant = variantOf(o, interpolation);
                 row.width = row.height = side;
                 row.threads = 1;
-                setTimes(row, painted ? pageThrough(view, *volume) : renderOnly(*volume, o, interpolation, side));
-                std::printf("slices %s %s %s: %d slices, median %.2f ms, p95 %.2f ms (%.0f fps held), max %.2f ms\n",
-                            qPrintable(scene), qPrintable(row.renderer), qPrintable(row.variant), row.frames,
-                            row.msMedian, row.msP95, 1000.0 / row.msP95, row.msMax);
+                setTimes(row, painted ? pageThrough(view, *volume)
+                                      : renderOnly(*volume, o, interpolation, side));
+                std::printf("slices %s %s %s: %d slices, median %.2f ms, p95 %.2f ms (%.0f fps "
+                            "held), max %.2f ms\n",
+                            qPrintable(scene), qPrintable(row.renderer), qPrintable(row.variant),
+                            row.frames, row.msMedian, row.msP95, 1000.0 / row.msP95, row.msMax);
                 if (painted && o == SliceOrientation::Axial && row.msP95 > 1000.0 / holdFps)
                     failures.append(QStringLiteral("slices: paging %1 %2 holds %3 fps, not %4")
                                         .arg(scene, row.variant)

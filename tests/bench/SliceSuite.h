@@ -3,7 +3,6 @@
 #include "BenchReport.h"
 
 #include <QStringList>
-
 #include <vector>
 
 namespace fovea::bench {
@@ -14,6 +13,7 @@ namespace fovea::bench {
 // the overlays painted to the window), per orientation and interpolation;
 // and the slice alone (renderSlice into a buffer). A frame rate is held when
 // the 95th percentile frame is within 1 / fps.
-std::vector<BenchRow> runSliceSuite(const QString& volumeSpec, int side, double holdFps, QStringList& failures);
+std::vector<BenchRow> runSliceSuite(const QString& volumeSpec, int side, double holdFps,
+                                    QStringList& failures);
 
 } // namespace fovea::bench

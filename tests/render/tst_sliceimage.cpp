@@ -1,7 +1,6 @@
 #include "SliceImage.h"
 
 #include <QTest>
-
 #include <cmath>
 #include <vector>
 
@@ -30,8 +29,9 @@ Volume codedVolume(Dims d, Vec3 spacing) {
     return v;
 }
 
-std::vector<uint8_t> draw(const Volume& v, const SliceAxes& axes, int64_t slice, const SliceViewport& vp,
-                          WindowLevel w, SliceInterpolation interpolation, int width, int height) {
+std::vector<uint8_t> draw(const Volume& v, const SliceAxes& axes, int64_t slice,
+                          const SliceViewport& vp, WindowLevel w, SliceInterpolation interpolation,
+                          int width, int height) {
     std::vector<uint8_t> grey(size_t(width * height), 7);
     renderSlice(v, axes, slice, vp, w, interpolation, grey.data(), width, width, height);
     return grey;
@@ -120,14 +120,17 @@ class TestSliceImage : public QObject {
         for (SliceOrientation o : AllSliceOrientations) {
             const SliceAxes axes = sliceAxes(g.direction, o);
             const SliceViewport vp = fitSlice(g, axes, 41, 33);
-            const std::vector<uint8_t> grey = draw(v, axes, 1, vp, straight, SliceInterpolation::Nearest, 41, 33);
+            const std::vector<uint8_t> grey =
+                draw(v, axes, 1, vp, straight, SliceInterpolation::Nearest, 41, 33);
             int inside = 0;
             for (int y = 0; y < 33; ++y)
                 for (int x = 0; x < 41; ++x) {
                     const Vec3 p = sliceIndexAt(g, axes, vp, 1, x + 0.5, y + 0.5);
                     int expected = 0;
-                    if (p.x >= -0.5 && p.x < 5.5 && p.y >= -0.5 && p.y < 4.5 && p.z >= -0.5 && p.z < 1.5) {
-                        expected = int(std::lround(p.x) + 10 * std::lround(p.y) + 100 * std::lround(p.z));
+                    if (p.x >= -0.5 && p.x < 5.5 && p.y >= -0.5 && p.y < 4.5 && p.z >= -0.5 &&
+                        p.z < 1.5) {
+                        expected =
+                            int(std::lround(p.x) + 10 * std::lround(p.y) + 100 * std::lround(p.z));
                         ++inside;
                     }
                     QCOMPARE(int(grey[size_t(y * 41 + x)]), expected);
@@ -143,7 +146,8 @@ class TestSliceImage : public QObject {
         const VolumeGeometry g = v.geometry();
         const SliceAxes axes = sliceAxes(g.direction, SliceOrientation::Axial);
         const SliceViewport vp{0.25, 0.0, 0.0};
-        const std::vector<uint8_t> grey = draw(v, axes, 2, vp, {127.5, 255}, SliceInterpolation::Linear, 20, 16);
+        const std::vector<uint8_t> grey =
+            draw(v, axes, 2, vp, {127.5, 255}, SliceInterpolation::Linear, 20, 16);
         for (int y = 0; y < 16; ++y)
             for (int x = 0; x < 20; ++x) {
                 const double i = (x + 0.5) * 0.25, j = (y + 0.5) * 0.25;
@@ -160,11 +164,13 @@ class TestSliceImage : public QObject {
         v.valueMap = {2.0, -1000.0}; // values -1000, -800, -600
         const SliceAxes axes = sliceAxes(v.direction, SliceOrientation::Axial);
         const SliceViewport vp{1.0, -0.5, -0.5};
-        const std::vector<uint8_t> grey = draw(v, axes, 0, vp, {-800, 200}, SliceInterpolation::Nearest, 3, 1);
+        const std::vector<uint8_t> grey =
+            draw(v, axes, 0, vp, {-800, 200}, SliceInterpolation::Nearest, 3, 1);
         QCOMPARE(int(grey[0]), 0);
         QCOMPARE(int(grey[1]), 128);
         QCOMPARE(int(grey[2]), 255);
-        const std::vector<uint8_t> outside = draw(v, axes, 1, vp, {-800, 200}, SliceInterpolation::Nearest, 3, 1);
+        const std::vector<uint8_t> outside =
+            draw(v, axes, 1, vp, {-800, 200}, SliceInterpolation::Nearest, 3, 1);
         QCOMPARE(int(outside[0]) + int(outside[1]) + int(outside[2]), 0);
     }
 
