@@ -46,6 +46,7 @@ add_subdirectory(resources)
 add_subdirectory(render)
 add_subdirectory(tools)
 add_subdirectory(dicom)
+add_subdirectory(pacs)
 add_subdirectory(app)
 
 if(FOVEA_BUILD_TESTS)

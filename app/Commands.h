@@ -15,5 +15,7 @@ int runRenderCommand(const QStringList& args);
 int runInfoCommand(const QStringList& args);
 // `fovea gaze SOURCE [--seconds S]`
 int runGazeCommand(const QStringList& args);
+// `fovea pacs echo|find|get NODE ...`
+int runPacsCommand(const QStringList& args);
 
 } // namespace fovea

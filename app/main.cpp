@@ -47,7 +47,8 @@ int parseGuiOptions(int argc, char** argv, GuiOptions& options) {
         "Subcommands (run 'fovea COMMAND --help'):\n"
         "  info PATH [--series UID]      describe image series as JSON\n"
         "  render SCENE.json --out F.png render one frame headless\n"
-        "  gaze SOURCE [--seconds S]     check an eye tracker");
+        "  gaze SOURCE [--seconds S]     check an eye tracker\n"
+        "  pacs echo|find|get NODE ...   talk to a PACS (NODE: AET@HOST:PORT)");
     parser.addHelpOption();
     parser.addVersionOption();
     parser.addPositionalArgument("path", "Volume to open: a DICOM folder/file, DICOMDIR, NRRD, "
@@ -185,6 +186,10 @@ int run(int argc, char** argv) {
     QCoreApplication::setApplicationVersion(FOVEA_VERSION);
 
     const QString command = argc > 1 ? QString::fromLocal8Bit(argv[1]) : QString();
+    if (command == "pacs") {
+        QCoreApplication app(argc, argv);
+        return runPacsCommand(QCoreApplication::arguments().mid(2));
+    }
     if (command == "info" || command == "render" || command == "gaze") {
         // `fovea gaze mouse` reads the pointer and the gpu and hybrid modes of
         // `render` need a GL context: both take a GUI application, which

@@ -136,9 +136,12 @@ struct SeriesIds {
 void putCommon(DcmDataset& ds, const Volume& v, const DicomWriteOptions& o, const SeriesIds& ids,
                const PixelEncoding& e) {
     ds.putAndInsertString(DCM_SpecificCharacterSet, "ISO_IR 100");
-    ds.putAndInsertString(DCM_PatientName, "Phantom^Fovea");
-    ds.putAndInsertString(DCM_PatientID, "FOVEA-PHANTOM");
+    ds.putAndInsertString(DCM_PatientName, o.patientName.c_str());
+    ds.putAndInsertString(DCM_PatientID, o.patientId.c_str());
+    ds.putAndInsertString(DCM_PatientBirthDate, o.patientBirthDate.c_str());
     ds.putAndInsertString(DCM_StudyInstanceUID, ids.study.c_str());
+    ds.putAndInsertString(DCM_StudyDate, o.studyDate.c_str());
+    ds.putAndInsertString(DCM_StudyDescription, o.studyDescription.c_str());
     ds.putAndInsertString(DCM_SeriesInstanceUID, ids.series.c_str());
     ds.putAndInsertString(DCM_FrameOfReferenceUID, ids.frameOfReference.c_str());
     ds.putAndInsertString(DCM_Modality, isMr(o) ? "MR" : "CT");
@@ -395,7 +398,7 @@ std::vector<std::string> writeDicomSeries(const Volume& volume, const std::strin
         throw InputError("DICOM images are at most 65535 pixels wide");
     std::error_code ec;
     std::filesystem::create_directories(folder, ec);
-    const SeriesIds ids{newUid(SITE_STUDY_UID_ROOT),
+    const SeriesIds ids{options.studyUid.empty() ? newUid(SITE_STUDY_UID_ROOT) : options.studyUid,
                         options.seriesUid.empty() ? newUid(SITE_SERIES_UID_ROOT) : options.seriesUid,
                         newUid(SITE_INSTANCE_UID_ROOT)};
     const PixelEncoding encoding = encodingFor(volume, options);

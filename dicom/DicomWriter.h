@@ -38,6 +38,13 @@ struct DicomWriteOptions {
     DicomPixelStorage storage = DicomPixelStorage::Signed16;
     std::string seriesUid;          // empty: a new UID
     std::string description = "Fovea phantom";
+    // The patient and study the series belongs to (test data only: never a real patient).
+    std::string patientName = "Phantom^Fovea";
+    std::string patientId = "FOVEA-PHANTOM";
+    std::string patientBirthDate;   // YYYYMMDD, or empty
+    std::string studyUid;           // empty: a new UID
+    std::string studyDate;          // YYYYMMDD, or empty
+    std::string studyDescription;
     int seriesNumber = 1;
     std::string fileNamePrefix = "ct"; // lets several series share a folder
     bool shuffleFileNames = false;  // file names in a (seeded) random order, not slice order

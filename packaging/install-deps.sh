@@ -13,16 +13,20 @@ RUNTIME_PACKAGES=(
   qt6-qpa-plugins libgl1-mesa-dri
   xvfb xauth mesa-utils
 )
+# The PACS tests' real peer, started on 127.0.0.1 by the tests themselves.
+TEST_PACKAGES=(
+  orthanc
+)
 
 missing=()
-for pkg in "${BUILD_PACKAGES[@]}" "${RUNTIME_PACKAGES[@]}"; do
+for pkg in "${BUILD_PACKAGES[@]}" "${RUNTIME_PACKAGES[@]}" "${TEST_PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$pkg")
   fi
 done
 
 if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-deps: all ${#BUILD_PACKAGES[@]}+${#RUNTIME_PACKAGES[@]} packages present" >&2
+  echo "install-deps: all ${#BUILD_PACKAGES[@]}+${#RUNTIME_PACKAGES[@]}+${#TEST_PACKAGES[@]} packages present" >&2
   exit 0
 fi
 

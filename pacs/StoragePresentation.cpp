@@ -1,0 +1,43 @@
+#include "StoragePresentation.h"
+
+#include <dcmtk/dcmdata/dcuid.h>
+#include <dcmtk/oflog/oflog.h>
+
+#include <mutex>
+
+namespace fovea {
+
+const std::vector<const char*>& storageSopClasses() {
+    static const std::vector<const char*> classes{
+        UID_CTImageStorage,
+        UID_EnhancedCTImageStorage,
+        UID_LegacyConvertedEnhancedCTImageStorage,
+        UID_MRImageStorage,
+        UID_EnhancedMRImageStorage,
+        UID_LegacyConvertedEnhancedMRImageStorage,
+        UID_PositronEmissionTomographyImageStorage,
+        UID_SecondaryCaptureImageStorage,
+        UID_MultiframeGrayscaleWordSecondaryCaptureImageStorage,
+    };
+    return classes;
+}
+
+OFList<OFString> transferSyntaxes(bool storage) {
+    OFList<OFString> syntaxes;
+    syntaxes.push_back(UID_LittleEndianExplicitTransferSyntax);
+    syntaxes.push_back(UID_LittleEndianImplicitTransferSyntax);
+    if (storage) {
+        syntaxes.push_back(UID_JPEGProcess14SV1TransferSyntax);
+        syntaxes.push_back(UID_JPEGLSLosslessTransferSyntax);
+        syntaxes.push_back(UID_RLELosslessTransferSyntax);
+        syntaxes.push_back(UID_JPEG2000LosslessOnlyTransferSyntax);
+    }
+    return syntaxes;
+}
+
+void silenceDcmtkLog() {
+    static std::once_flag once;
+    std::call_once(once, [] { OFLog::configure(OFLogger::OFF_LOG_LEVEL); });
+}
+
+} // namespace fovea

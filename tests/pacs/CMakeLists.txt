@@ -1,0 +1,6 @@
+# The DICOM network suites, each against a real Orthanc it starts itself on
+# 127.0.0.1 (label pacs; packaging/install-deps.sh installs Debian's orthanc).
+find_package(Qt6 REQUIRED COMPONENTS Network)
+fovea_add_test(NAME tst_pacs SOURCES tst_pacs.cpp LIBS fovea_app fovea_pacs Qt6::Network LABELS pacs)
+target_include_directories(tst_pacs PRIVATE ${PROJECT_SOURCE_DIR}/tests/dicom)
+add_dependencies(tst_pacs fovea)

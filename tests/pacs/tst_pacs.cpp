@@ -1,0 +1,302 @@
+// Fovea's DICOM network client against a real Orthanc on 127.0.0.1:
+// C-ECHO, C-FIND at each level with filters, C-GET and C-MOVE of a CT and
+// an Enhanced MR series (voxel for voxel what the files on disk load as),
+// a cancelled and a cut-off retrieve, refusals; and `fovea pacs` as a
+// script drives it.
+#include "DicomTestUtil.h"
+#include "DicomWriter.h"
+#include "FoveaProcess.h"
+#include "OrthancPeer.h"
+#include "PacsClient.h"
+#include "VolumeLoader.h"
+
+#include <QCoreApplication>
+#include <QDir>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <set>
+
+using namespace fovea;
+
+namespace {
+
+struct StoredSeries {
+    std::string studyUid, seriesUid, folder;
+    size_t files = 0;
+};
+
+std::set<std::string> valuesOf(const std::vector<DicomRecord>& records, const std::string& keyword) {
+    std::set<std::string> out;
+    for (const DicomRecord& r : records)
+        out.insert(r.at(keyword));
+    return out;
+}
+
+// No temporary name is left behind, and every image loads whole.
+void checkOnlyWholeImages(const QString& dir, int expected) {
+    const QStringList parts = QDir(dir).entryList({"*.part"}, QDir::Files);
+    QVERIFY2(parts.isEmpty(), qPrintable(parts.join(", ")));
+    QCOMPARE(int(QDir(dir).entryList({"*.dcm"}, QDir::Files).size()), expected);
+}
+
+void checkSameVolume(const QString& retrieved, const std::string& original) {
+    const LoadedVolume a = loadVolume(retrieved), b = loadVolume(QString::fromStdString(original));
+    QCOMPARE(a.volume->dims(), b.volume->dims());
+    QVERIFY(test::near(a.volume->spacing, b.volume->spacing) && test::near(a.volume->origin, b.volume->origin));
+    QVERIFY(test::nearMatrix(a.volume->direction, b.volume->direction));
+    QCOMPARE(test::mappedDifferences(*a.volume, *b.volume), int64_t(0));
+    QCOMPARE(a.seriesUid, b.seriesUid);
+}
+
+} // namespace
+
+class TestPacs : public QObject {
+    Q_OBJECT
+    QTemporaryDir m_work;
+    const uint16_t m_movePort = test::freePort();
+    std::unique_ptr<test::OrthancPeer> m_peer;
+    PacsNode m_node;
+    PacsSettings m_settings;
+    StoredSeries m_ct, m_arterial, m_mr;
+
+    StoredSeries store(const Volume& v, const DicomWriteOptions& options, const char* name) {
+        StoredSeries s;
+        s.folder = m_work.filePath(name).toStdString();
+        const auto files = writeDicomSeries(v, s.folder, options);
+        for (const std::string& f : files)
+            if (!m_peer->upload(QString::fromStdString(f)))
+                qFatal("Orthanc refused %s", f.c_str());
+        s.files = files.size();
+        s.studyUid = options.studyUid;
+        const std::vector<DicomRecord> series =
+            find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", options.studyUid, "", ""});
+        for (const DicomRecord& r : series)
+            if (r.at("SeriesDescription") == options.description)
+                s.seriesUid = r.at("SeriesInstanceUID");
+        return s;
+    }
+
+    QString freshDir(const char* name) {
+        const QString dir = m_work.filePath(name);
+        QDir(dir).removeRecursively();
+        return dir;
+    }
+
+  private slots:
+    void initTestCase() {
+        QVERIFY(m_work.isValid() && m_movePort != 0);
+        m_peer = std::make_unique<test::OrthancPeer>("FOVEA", m_movePort);
+        QString error;
+        QVERIFY2(m_peer->start(&error), qPrintable(error));
+        m_node = *parsePacsNode(m_peer->node().toStdString());
+
+        DicomWriteOptions ct;
+        ct.patientName = "Doe^Jane";
+        ct.patientId = "P001";
+        ct.patientBirthDate = "19700101";
+        ct.studyUid = "1.2.826.0.1.3680043.10.1000.1";
+        ct.studyDate = "20240315";
+        ct.studyDescription = "CT abdomen";
+        ct.description = "CT venous";
+        m_ct = store(test::smallPhantom(24), ct, "ct");
+        ct.description = "CT arterial";
+        ct.seriesNumber = 2;
+        ct.fileNamePrefix = "art";
+        m_arterial = store(test::smallPhantom(8), ct, "arterial");
+
+        DicomWriteOptions mr;
+        mr.patientName = "Roe^Richard";
+        mr.patientId = "P002";
+        mr.studyUid = "1.2.826.0.1.3680043.10.1000.2";
+        mr.studyDate = "20231102";
+        mr.studyDescription = "MR head";
+        mr.description = "MR enhanced";
+        mr.modality = DicomModality::MR;
+        mr.storage = DicomPixelStorage::Unsigned16;
+        mr.multiFrame = true;
+        m_mr = store(test::mrPhantom(16), mr, "mr");
+        QVERIFY(!m_ct.seriesUid.empty() && !m_arterial.seriesUid.empty() && !m_mr.seriesUid.empty());
+    }
+
+    void echoes() { echo(m_node, m_settings); }
+
+    void aWrongCalledAeTitleIsRefused() {
+        PacsNode wrong = m_node;
+        wrong.aeTitle = "NOT-ORTHANC";
+        try {
+            echo(wrong, m_settings);
+            QFAIL("a wrong AE title was accepted");
+        } catch (const PacsError& e) {
+            QVERIFY2(QString(e.what()).contains("rejected the association"), e.what());
+        }
+    }
+
+    void aClosedPortIsUnreachable() {
+        PacsNode closed = m_node;
+        closed.port = test::freePort();
+        try {
+            echo(closed, m_settings);
+            QFAIL("a closed port answered");
+        } catch (const PacsError& e) {
+            QVERIFY2(QString(e.what()).contains("cannot reach"), e.what());
+        }
+    }
+
+    void findsPatients() {
+        const auto all = find(m_node, m_settings, QueryLevel::Patient, {});
+        QCOMPARE(valuesOf(all, "PatientID"), (std::set<std::string>{"P001", "P002"}));
+        const auto doe = find(m_node, m_settings, QueryLevel::Patient, QueryFilter{"", "Doe*", "", "", ""});
+        QCOMPARE(doe.size(), size_t(1));
+        QCOMPARE(doe[0].at("PatientName"), std::string("Doe^Jane"));
+        QCOMPARE(doe[0].at("PatientBirthDate"), std::string("19700101"));
+        QVERIFY(find(m_node, m_settings, QueryLevel::Patient, QueryFilter{"P00?", "", "", "", ""}).size() == 2);
+        QVERIFY(find(m_node, m_settings, QueryLevel::Patient, QueryFilter{"X*", "", "", "", ""}).empty());
+    }
+
+    void findsStudiesByDateAndModality() {
+        auto studies = [this](const QueryFilter& f) {
+            return valuesOf(find(m_node, m_settings, QueryLevel::Study, f), "StudyInstanceUID");
+        };
+        QCOMPARE(studies({}), (std::set<std::string>{m_ct.studyUid, m_mr.studyUid}));
+        QCOMPARE(studies(QueryFilter{"", "", "", "", "20240101-20241231"}), std::set<std::string>{m_ct.studyUid});
+        QCOMPARE(studies(QueryFilter{"", "", "", "", "-20231231"}), std::set<std::string>{m_mr.studyUid});
+        QCOMPARE(studies(QueryFilter{"", "", "", "", "20231102"}), std::set<std::string>{m_mr.studyUid});
+        QCOMPARE(studies(QueryFilter{"", "", "", "MR", ""}), std::set<std::string>{m_mr.studyUid});
+        QVERIFY(studies(QueryFilter{"", "", "", "", "20250101-"}).empty());
+        const auto ct = find(m_node, m_settings, QueryLevel::Study, QueryFilter{"P001", "", "", "", ""});
+        QCOMPARE(ct.size(), size_t(1));
+        QCOMPARE(ct[0].at("StudyDescription"), std::string("CT abdomen"));
+        QCOMPARE(ct[0].at("NumberOfStudyRelatedSeries"), std::string("2"));
+    }
+
+    void findsSeriesOfAStudy() {
+        const auto ct = find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", m_ct.studyUid, "", ""});
+        QCOMPARE(valuesOf(ct, "SeriesInstanceUID"), (std::set<std::string>{m_ct.seriesUid, m_arterial.seriesUid}));
+        for (const DicomRecord& r : ct) {
+            QCOMPARE(r.at("Modality"), std::string("CT"));
+            const size_t expected = r.at("SeriesInstanceUID") == m_ct.seriesUid ? m_ct.files : m_arterial.files;
+            QCOMPARE(r.at("NumberOfSeriesRelatedInstances"), std::to_string(expected));
+        }
+        QVERIFY(find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", m_ct.studyUid, "MR", ""}).empty());
+        const auto mr = find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", m_mr.studyUid, "", ""});
+        QCOMPARE(mr.size(), size_t(1));
+        QCOMPARE(mr[0].at("SeriesDescription"), std::string("MR enhanced"));
+    }
+
+    void aHostileKeyIsRefusedBeforeTheNetwork() {
+        QVERIFY_THROWS_EXCEPTION(PacsError, find(m_node, m_settings, QueryLevel::Study, QueryFilter{"a\\b", "", "", "", ""}));
+        QVERIFY_THROWS_EXCEPTION(PacsError, find(m_node, m_settings, QueryLevel::Study, QueryFilter{"", "", "", "", "2024-01-01"}));
+    }
+
+    void getRetrievesTheCtAndTheEnhancedMr() {
+        for (const StoredSeries* s : {&m_ct, &m_mr}) {
+            const QString dir = freshDir("get");
+            int calls = 0;
+            const RetrieveResult r = getImages(m_node, m_settings, {s->studyUid, s->seriesUid, dir.toStdString()},
+                                               [&calls](const RetrieveProgress&) { return ++calls > 0; });
+            QCOMPARE(r.received, int(s->files));
+            QCOMPARE(r.failed, 0);
+            QVERIFY(!r.cancelled && calls >= r.received);
+            checkOnlyWholeImages(dir, int(s->files));
+            checkSameVolume(dir, s->folder);
+        }
+    }
+
+    void moveRetrievesToFoveasOwnScp() {
+        for (const StoredSeries* s : {&m_ct, &m_mr}) {
+            const QString dir = freshDir("move");
+            RetrieveResult r;
+            try {
+                r = moveImages(m_node, m_settings, {s->studyUid, s->seriesUid, dir.toStdString()}, m_movePort);
+            } catch (const PacsError& e) {
+                QFAIL(e.what());
+            }
+            QCOMPARE(r.received, int(s->files));
+            QCOMPARE(r.failed, 0);
+            checkOnlyWholeImages(dir, int(s->files));
+            checkSameVolume(dir, s->folder);
+        }
+    }
+
+    void aMoveToAnUnknownDestinationIsRefused() {
+        PacsSettings stranger = m_settings;
+        stranger.callingAeTitle = "STRANGER";
+        try {
+            moveImages(m_node, stranger, {m_ct.studyUid, m_ct.seriesUid, freshDir("stranger").toStdString()},
+                       test::freePort());
+            QFAIL("a C-MOVE to an unknown AE succeeded");
+        } catch (const PacsError& e) {
+            QVERIFY2(QString(e.what()).contains("refused the C-MOVE") || QString(e.what()).contains("rejected"),
+                     e.what());
+        }
+    }
+
+    void aCancelledGetKeepsWhatArrived() {
+        const QString dir = freshDir("cancelled");
+        const RetrieveResult r = getImages(m_node, m_settings, {m_ct.studyUid, m_ct.seriesUid, dir.toStdString()},
+                                           [](const RetrieveProgress& p) { return p.received < 5; });
+        QVERIFY(r.cancelled);
+        QCOMPARE(r.received, 5);
+        checkOnlyWholeImages(dir, 5);
+        echo(m_node, m_settings); // the peer is fine after the abort
+    }
+
+    void theCommandLineDrivesIt() {
+        const QString node = m_peer->node();
+        auto run = [](const QStringList& args) { return test::runFovea(QStringList{"pacs"} + args, false, 120000); };
+        const test::ProcessRun echoed = run({"echo", node});
+        QCOMPARE(echoed.code, 0);
+        QVERIFY(echoed.out.contains("\"echo\":\"ok\""));
+        const test::ProcessRun series = run({"find", node, "--level", "series", "--study-uid",
+                                             QString::fromStdString(m_ct.studyUid)});
+        QCOMPARE(series.code, 0);
+        QCOMPARE(QJsonDocument::fromJson(series.out).array().size(), 2);
+        const test::ProcessRun studies = run({"find", node, "--level", "study", "--date", "20240101-20241231"});
+        QCOMPARE(QJsonDocument::fromJson(studies.out).array().size(), 1);
+        const QString dir = freshDir("cli");
+        const test::ProcessRun moved =
+            run({"get", node, "--study-uid", QString::fromStdString(m_mr.studyUid), "--out", dir, "--move", "--port",
+                 QString::number(test::freePort()), "--aet", "FOVEA"});
+        // Orthanc sends to FOVEA at the port it knows, not at a random one: refused, with the reason.
+        QCOMPARE(moved.code, 2);
+        QVERIFY2(moved.err.contains("C-MOVE"), moved.err.constData());
+        const test::ProcessRun got = run({"get", node, "--study-uid", QString::fromStdString(m_mr.studyUid), "--out", dir});
+        QCOMPARE(got.code, 0);
+        QCOMPARE(QJsonDocument::fromJson(got.out).object()["received"].toInt(), 1);
+        QCOMPARE(run({"echo", "NOPE@127.0.0.1:" + QString::number(m_node.port)}).code, 2);
+        QCOMPARE(run({"echo", "ORTHANC@127.0.0.1:" + QString::number(test::freePort())}).code, 2);
+        QCOMPARE(run({"echo", "not-a-node"}).code, 1);
+        QCOMPARE(run({"find", node, "--level", "image"}).code, 1);
+        QCOMPARE(run({"frobnicate", node}).code, 1);
+    }
+
+    // Last: the peer dies half-way through a C-GET. What arrived stays,
+    // whole, and the error says how far it got.
+    void aPeerKilledMidTransferLeavesWholeImages() {
+        const QString dir = freshDir("killed");
+        int arrived = 0;
+        try {
+            getImages(m_node, m_settings, {m_ct.studyUid, m_ct.seriesUid, dir.toStdString()},
+                      [this, &arrived](const RetrieveProgress& p) {
+                          arrived = p.received;
+                          if (p.received == 6)
+                              m_peer->kill();
+                          return true;
+                      });
+            QFAIL("the retrieve went on without its peer");
+        } catch (const PacsError& e) {
+            QVERIFY2(QString(e.what()).contains("stopped after"), e.what());
+        }
+        QVERIFY(arrived >= 6 && arrived < int(m_ct.files));
+        checkOnlyWholeImages(dir, arrived);
+    }
+
+    void cleanupTestCase() { m_peer.reset(); }
+};
+
+QTEST_GUILESS_MAIN(TestPacs)
+#include "tst_pacs.moc"
