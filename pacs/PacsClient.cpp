@@ -9,9 +9,14 @@
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/dcmnet/scu.h>
 
+#if PACKAGE_VERSION_NUMBER > 367
+#error "check who owns the dataset handleSTORERequest receives in this DCMTK (GetAssociation)"
+#endif
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 namespace fovea {
 namespace {
@@ -154,6 +159,9 @@ class GetAssociation : public Association {
   protected:
     OFCondition handleSTORERequest(const T_ASC_PresentationContextID, DcmDataset* incoming, OFBool& continueSession,
                                    Uint16& status) override {
+        // DCMTK 3.6.7 hands the dataset over (scu.h); later releases delete it
+        // in handleCGETSession, hence the version check at the top.
+        const std::unique_ptr<DcmDataset> owned(incoming);
         const std::string file = incoming ? saveWhole(*incoming, m_dir) : std::string();
         if (file.empty()) {
             ++result.failed;
