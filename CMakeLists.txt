@@ -47,6 +47,7 @@ add_subdirectory(render)
 add_subdirectory(tools)
 add_subdirectory(dicom)
 add_subdirectory(pacs)
+add_subdirectory(studies)
 add_subdirectory(app)
 
 if(FOVEA_BUILD_TESTS)

@@ -48,7 +48,7 @@ add_library(fovea_app STATIC
 )
 target_include_directories(fovea_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(fovea_app
-  PUBLIC fovea_render fovea_tools fovea_dicom fovea_pacs fovea_resources Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
+  PUBLIC fovea_render fovea_tools fovea_dicom fovea_pacs fovea_studies fovea_resources Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
   PRIVATE fovea_warnings)
 
 add_executable(fovea main.cpp)

@@ -425,7 +425,7 @@ void MainWindow::setRoi(std::optional<PixelRect> roi) {
 
 void MainWindow::showRoi() { m_view->setRoi(m_scene.mode == RenderMode::Hybrid ? m_scene.roi : std::nullopt); }
 
-void MainWindow::openVolume(const QString& spec) {
+void MainWindow::openVolume(const QString& spec, const QString& seriesUid) {
     keepFallback();
     m_scene.volume = spec;
     m_scene.camera.reset();
@@ -433,7 +433,7 @@ void MainWindow::openVolume(const QString& spec) {
     m_wantDefaultRoi = true;
     m_volumeLabel->setText(tr("Opening %1…").arg(spec));
     m_view->setMessage(tr("Opening %1…").arg(spec));
-    startLoad(spec);
+    startLoad(spec, seriesUid);
 }
 
 void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path) {
@@ -522,9 +522,9 @@ void MainWindow::fitSceneToVolume(const Volume& volume) {
     }
 }
 
-void MainWindow::startLoad(const QString& spec) {
+void MainWindow::startLoad(const QString& spec, const QString& seriesUid) {
     m_startingLoad = true;
-    m_flow->open(spec);
+    m_flow->open(spec, seriesUid);
     m_startingLoad = false;
 }
 

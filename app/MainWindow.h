@@ -43,7 +43,8 @@ class MainWindow : public QMainWindow {
 
     // Loads in the background (series chooser and progress as needed);
     // volumeLoaded or loadFailed follow. Camera and ROI start afresh.
-    void openVolume(const QString& spec);
+    // A DICOM folder with `seriesUid` opens that series without asking.
+    void openVolume(const QString& spec, const QString& seriesUid = {});
     VolumeView* view() const { return m_view; }
     // The centre: the 3-D view, or it and the slice views (View → 3D + Slices).
     ViewArea* viewArea() const { return m_area; }
@@ -91,7 +92,7 @@ class MainWindow : public QMainWindow {
     bool m_startingLoad = false;
     void keepFallback();
     bool restoreFallback();
-    void startLoad(const QString& spec);
+    void startLoad(const QString& spec, const QString& seriesUid = {});
     void moveCamera(const std::function<void(Camera&)>& move);
     void fitSceneToVolume(const Volume& volume);
     void showSceneInDocks();

@@ -53,6 +53,7 @@ QTreeWidgetItem* seriesItem(const DicomSeries& s, int index) {
 // the results; the GUI thread reads them only after the future finished.
 struct OpenVolumeFlow::Job {
     QString path;
+    QString seriesUid; // the series to load without asking, or empty
     std::atomic<bool> cancel{false};
     std::atomic<int64_t> slicesDone{0}, sliceCount{0};
     bool working = false; // GUI thread: a background part is running
@@ -84,7 +85,7 @@ OpenVolumeFlow::~OpenVolumeFlow() {
 
 QString OpenVolumeFlow::currentPath() const { return m_job ? m_job->path : QString(); }
 
-void OpenVolumeFlow::open(const QString& path) {
+void OpenVolumeFlow::open(const QString& path, const QString& seriesUid) {
     if (m_job) {
         m_job->cancel = true;
         closeDialogs();
@@ -95,6 +96,7 @@ void OpenVolumeFlow::open(const QString& path) {
     }
     m_job = std::make_shared<Job>();
     m_job->path = path;
+    m_job->seriesUid = seriesUid.isEmpty() ? m_autoSeriesUid : seriesUid;
     const std::shared_ptr<Job> job = m_job;
     if (isPhantomOrVolumeFile(path) || !QFileInfo::exists(path)) {
         showProgress(tr("Loading %1…").arg(path));
@@ -150,10 +152,11 @@ void OpenVolumeFlow::onScanned(const std::shared_ptr<Job>& job) {
     }
     const DicomScan& scan = *job->scan;
     const std::string path = job->path.toStdString();
-    if (!m_autoSeriesUid.isEmpty() || scan.series.size() < 2) {
-        const DicomSeries* chosen = fovea::chooseSeries(scan, m_autoSeriesUid.toStdString());
+    const std::string uid = job->seriesUid.toStdString();
+    if (!uid.empty() || scan.series.size() < 2) {
+        const DicomSeries* chosen = fovea::chooseSeries(scan, uid);
         if (!chosen) {
-            const QString message = QString::fromStdString(nothingLoadableMessage(path, scan, m_autoSeriesUid.toStdString()));
+            const QString message = QString::fromStdString(nothingLoadableMessage(path, scan, uid));
             finish([this, message] { emit failed(message); });
             return;
         }

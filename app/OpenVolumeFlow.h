@@ -37,9 +37,10 @@ class OpenVolumeFlow : public QObject {
     // Cancels what is running and waits for it, emitting nothing.
     ~OpenVolumeFlow() override;
 
-    // Starts opening `path`. A load already running is cancelled first (its
+    // Starts opening `path` (a DICOM folder: the series `seriesUid` without
+    // asking, when given). A load already running is cancelled first (its
     // cancelled() comes before anything of this one).
-    void open(const QString& path);
+    void open(const QString& path, const QString& seriesUid = {});
     // Stops what is running; cancelled() follows once the work has stopped.
     void cancel();
     bool isBusy() const { return m_job != nullptr; }

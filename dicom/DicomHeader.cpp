@@ -472,6 +472,9 @@ DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path, co
         throw Reject{"SeriesInstanceUID is missing"};
     h.modality = getString(ds, DCM_Modality);
     h.description = getString(ds, DCM_SeriesDescription);
+    h.study = {getString(ds, DCM_PatientName),    getString(ds, DCM_PatientID),
+               getString(ds, DCM_PatientBirthDate), getString(ds, DCM_StudyInstanceUID),
+               getString(ds, DCM_StudyDate),        getString(ds, DCM_StudyDescription)};
     Sint32 instance = 0;
     if (ds.findAndGetSint32(DCM_InstanceNumber, instance).good())
         h.instanceNumber = instance;

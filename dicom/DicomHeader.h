@@ -27,11 +27,18 @@ struct DicomFrame {
     double slope = 1.0, intercept = 0.0;
 };
 
+// Who and which study an image belongs to (for the study browser).
+struct DicomStudyInfo {
+    std::string patientName, patientId, patientBirthDate;
+    std::string studyUid, studyDate, studyDescription;
+};
+
 // What a header scan learns about one image file; pixels are read later.
 struct DicomFileHeader {
     std::string path;
     std::string sopClassUid, seriesUid, modality, description, transferSyntaxUid;
     int instanceNumber = 0;
+    DicomStudyInfo study;
     PixelLayout layout;
     std::optional<int32_t> paddingValue, paddingLimit; // in stored-value space
     Vec3 rowDirection{1, 0, 0}, columnDirection{0, 1, 0};

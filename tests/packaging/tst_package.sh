@@ -14,7 +14,7 @@ echo "built $deb"
 
 depends=$(dpkg-deb -f "$deb" Depends)
 echo "Depends: $depends"
-for pkg in qt6-qpa-plugins libgl1-mesa-dri libdcmtk17 libqt6widgets6; do
+for pkg in qt6-qpa-plugins libgl1-mesa-dri libdcmtk17 libqt6sql6-sqlite libqt6widgets6; do
   grep -q "$pkg" <<<"$depends" || { echo "FAIL: Depends lacks $pkg"; exit 1; }
 done
 contents=$(dpkg-deb -c "$deb")
