@@ -40,6 +40,7 @@ add_library(fovea_app STATIC
   FrameTimePlot.h FrameTimePlot.cpp
   OpenVolumeFlow.h OpenVolumeFlow.cpp
   RecentFiles.h RecentFiles.cpp
+  StudyBrowserDock.h StudyBrowserDock.cpp
   MainWindow.h MainWindow.cpp
   HelpDialogs.h HelpDialogs.cpp
   GuardedApplication.h GuardedApplication.cpp

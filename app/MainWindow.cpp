@@ -11,6 +11,7 @@
 #include "RecentFiles.h"
 #include "RenderingDock.h"
 #include "ShadingGroup.h"
+#include "StudyBrowserDock.h"
 #include "TransferFunctionDock.h"
 #include "ViewArea.h"
 #include "VolumePicker.h"
@@ -108,7 +109,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         m_volumeLabel->setText(tr("Opening cancelled"));
         m_view->setMessage(m_loadedOnce ? QString() : tr("Open a volume with File → Open"));
     });
-    connect(m_recent, &RecentFiles::openRequested, this, &MainWindow::openVolume);
+    connect(m_recent, &RecentFiles::openRequested, this, [this](const QString& path) { openVolume(path); });
 
     QSettings settings;
     m_geometryRestored = restoreGeometry(settings.value("mainWindow/geometry").toByteArray());
@@ -139,18 +140,24 @@ void MainWindow::buildDocks() {
     m_lens = new LensDock(this);
     m_oversampling = new OversamplingDock(this);
     m_eyeTracker = new EyeTrackerDock(this);
-    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_transferFunction, m_rendering,
-                                                                  m_performance, m_lens, m_oversampling, m_eyeTracker})
+    m_studies = new StudyBrowserDock(this);
+    for (QDockWidget* dock : docks())
         addDockWidget(Qt::RightDockWidgetArea, dock);
     tabifyDockWidget(m_windowLevel, m_transferFunction);
     tabifyDockWidget(m_transferFunction, m_rendering);
     tabifyDockWidget(m_rendering, m_performance);
+    tabifyDockWidget(m_performance, m_studies);
     tabifyDockWidget(m_lens, m_oversampling);
     tabifyDockWidget(m_oversampling, m_eyeTracker);
     m_windowLevel->raise();
     m_lens->raise();
     resizeDocks({m_windowLevel}, {DockColumnWidth}, Qt::Horizontal);
     m_defaultState = saveState();
+}
+
+std::vector<QDockWidget*> MainWindow::docks() const {
+    return {m_windowLevel, m_transferFunction, m_rendering, m_performance,
+            m_studies,     m_lens,             m_oversampling, m_eyeTracker};
 }
 
 void MainWindow::placeOnScreen() {
@@ -210,8 +217,7 @@ void MainWindow::buildMenus() {
     quit->setShortcut(QKeySequence::Quit);
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->setObjectName("viewMenu");
-    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_windowLevel, m_transferFunction, m_rendering,
-                                                                  m_performance, m_lens, m_oversampling, m_eyeTracker})
+    for (QDockWidget* dock : docks())
         view->addAction(dock->toggleViewAction());
     view->addSeparator();
     view->addAction(tr("Reset &Layout"), this, &MainWindow::resetLayout)->setObjectName("resetLayoutAction");
@@ -360,6 +366,8 @@ void MainWindow::connectDocks() {
     connect(m_transferFunction, &TransferFunctionDock::transferFunctionChanged, this,
             [this](const TransferFunction& tf) { updateScene([&tf](Scene& s) { s.tf = tf; }); });
     connect(m_transferFunction, &TransferFunctionDock::presetChosen, m_lens, &LensDock::offerStartingTransferFunction);
+    connect(m_studies, &StudyBrowserDock::openSeriesRequested, this,
+            [this](const QString& folder, const QString& uid) { openVolume(folder, uid); });
     connect(m_rendering, &RenderingDock::modeChanged, this, [this](RenderMode mode) {
         updateScene([mode](Scene& s) { s.mode = mode; });
         showRoi();

@@ -13,7 +13,9 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <vector>
 
+class QDockWidget;
 class QLabel;
 class QMenu;
 
@@ -27,6 +29,7 @@ class OversamplingDock;
 class PerformanceDock;
 class RecentFiles;
 class RenderingDock;
+class StudyBrowserDock;
 class TransferFunctionDock;
 class ViewArea;
 class VolumePicker;
@@ -97,6 +100,7 @@ class MainWindow : public QMainWindow {
     void fitSceneToVolume(const Volume& volume);
     void showSceneInDocks();
     void buildDocks();
+    std::vector<QDockWidget*> docks() const;
     void buildMenus();
     void buildViewActions(QMenu* viewMenu);
     void buildHelpMenu();
@@ -131,6 +135,7 @@ class MainWindow : public QMainWindow {
     LensDock* m_lens = nullptr;
     OversamplingDock* m_oversampling = nullptr;
     EyeTrackerDock* m_eyeTracker = nullptr;
+    StudyBrowserDock* m_studies = nullptr;
     GazeRoiDriver* m_gazeRoi = nullptr;
     OffscreenGlRunner m_glRunner; // the context pass's GL context: outlives the controller
     RenderController* m_controller;

@@ -2,13 +2,11 @@
 // the command line, for scripts and tests (DESIGN.md, "Command line").
 #include "CommandLine.h"
 #include "Commands.h"
-
 #include "PacsClient.h"
 
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
-
 #include <cstdio>
 
 namespace fovea {
@@ -65,7 +63,9 @@ int runGet(const QCommandLineParser& parser, const PacsArgs& a) {
         bool ok = false;
         const uint port = parser.value("port").toUInt(&ok);
         if (!ok || port < 1 || port > 65535) {
-            printError("pacs", "--move needs --port P, the port Fovea's storage SCP listens on (1 to 65535)");
+            printError(
+                "pacs",
+                "--move needs --port P, the port Fovea's storage SCP listens on (1 to 65535)");
             return ExitUsage;
         }
         result = moveImages(a.node, a.settings, request, uint16_t(port));
@@ -82,8 +82,9 @@ int runGet(const QCommandLineParser& parser, const PacsArgs& a) {
 
 int runPacsCommand(const QStringList& args) {
     QCommandLineParser parser;
-    parser.setApplicationDescription("Talk to a PACS: echo (C-ECHO), find (C-FIND) or get (C-GET, or C-MOVE "
-                                     "with --move). NODE is AET@HOST:PORT.");
+    parser.setApplicationDescription(
+        "Talk to a PACS: echo (C-ECHO), find (C-FIND) or get (C-GET, or C-MOVE "
+        "with --move). NODE is AET@HOST:PORT.");
     parser.addPositionalArgument("action", "echo, find or get");
     parser.addPositionalArgument("node", "The PACS: AET@HOST:PORT.");
     parser.addOptions({
@@ -127,7 +128,8 @@ int runPacsCommand(const QStringList& args) {
     try {
         if (a.action == "echo") {
             echo(a.node, a.settings);
-            printJson(QJsonDocument(QJsonObject{{"echo", "ok"}, {"node", QString::fromStdString(nodeName(a.node))}}));
+            printJson(QJsonDocument(
+                QJsonObject{{"echo", "ok"}, {"node", QString::fromStdString(nodeName(a.node))}}));
             return ExitOk;
         }
         if (a.action == "find")

@@ -1,7 +1,7 @@
 #include "PacsClient.h"
 
-#include "StorageReceiver.h"
 #include "StoragePresentation.h"
+#include "StorageReceiver.h"
 
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dcdeftag.h>
@@ -23,7 +23,9 @@ namespace {
 
 constexpr Uint16 StatusPending = 0xFF00, StatusPendingWarning = 0xFF01;
 
-std::string where(const PacsNode& node) { return "'" + node.aeTitle + "' at " + node.host + ":" + std::to_string(node.port); }
+std::string where(const PacsNode& node) {
+    return "'" + node.aeTitle + "' at " + node.host + ":" + std::to_string(node.port);
+}
 
 // One association with the peer, released when it goes out of scope.
 class Association : public DcmSCU {
@@ -47,7 +49,8 @@ class Association : public DcmSCU {
     Association(const Association&) = delete;
     Association& operator=(const Association&) = delete;
 
-    void propose(const char* sopClass, T_ASC_SC_ROLE role = ASC_SC_ROLE_DEFAULT, bool storage = false) {
+    void propose(const char* sopClass, T_ASC_SC_ROLE role = ASC_SC_ROLE_DEFAULT,
+                 bool storage = false) {
         addPresentationContext(sopClass, transferSyntaxes(storage), role);
     }
 
@@ -59,7 +62,8 @@ class Association : public DcmSCU {
             throw PacsError("cannot start DICOM networking: " + std::string(c.text()));
         c = negotiateAssociation();
         if (c == DUL_ASSOCIATIONREJECTED)
-            throw PacsError(where(m_node) + " rejected the association: check its AE title and that it accepts '" +
+            throw PacsError(where(m_node) +
+                            " rejected the association: check its AE title and that it accepts '" +
                             std::string(getAETitle().c_str()) + "'");
         if (c.bad())
             throw PacsError("cannot reach " + where(m_node) + ": " + std::string(c.text()));
@@ -132,7 +136,8 @@ std::string saveWhole(DcmDataset& dataset, const std::string& dir) {
     if (dataset.findAndGetOFString(DCM_SOPInstanceUID, instance).bad() || instance.empty() ||
         OFString(instance).find_first_not_of("0123456789.") != OFString_npos)
         return {};
-    const std::filesystem::path final = std::filesystem::path(dir) / (std::string(instance.c_str()) + ".dcm");
+    const std::filesystem::path final =
+        std::filesystem::path(dir) / (std::string(instance.c_str()) + ".dcm");
     const std::filesystem::path part = final.string() + ".part";
     DcmFileFormat file(&dataset);
     if (file.saveFile(part.c_str(), EXS_Unknown).bad())
@@ -149,16 +154,16 @@ std::string saveWhole(DcmDataset& dataset, const std::string& dir) {
 // C-GET: the peer sends the images back on this association as C-STOREs.
 class GetAssociation : public Association {
   public:
-    GetAssociation(const PacsNode& node, const PacsSettings& settings, const RetrieveRequest& request,
-                   const RetrieveMonitor& monitor)
+    GetAssociation(const PacsNode& node, const PacsSettings& settings,
+                   const RetrieveRequest& request, const RetrieveMonitor& monitor)
         : Association(node, settings), m_dir(request.outDir), m_monitor(monitor) {}
 
     RetrieveResult result;
     RetrieveProgress progress;
 
   protected:
-    OFCondition handleSTORERequest(const T_ASC_PresentationContextID, DcmDataset* incoming, OFBool& continueSession,
-                                   Uint16& status) override {
+    OFCondition handleSTORERequest(const T_ASC_PresentationContextID, DcmDataset* incoming,
+                                   OFBool& continueSession, Uint16& status) override {
         // DCMTK 3.6.7 hands the dataset over (scu.h); later releases delete it
         // in handleCGETSession, hence the version check at the top.
         const std::unique_ptr<DcmDataset> owned(incoming);
@@ -180,8 +185,8 @@ class GetAssociation : public Association {
         return EC_Normal;
     }
 
-    OFCondition handleCGETResponse(const T_ASC_PresentationContextID presID, RetrieveResponse* response,
-                                   OFBool& continueSession) override {
+    OFCondition handleCGETResponse(const T_ASC_PresentationContextID presID,
+                                   RetrieveResponse* response, OFBool& continueSession) override {
         const OFCondition c = DcmSCU::handleCGETResponse(presID, response, continueSession);
         if (response) {
             progress.remaining = response->m_numberOfRemainingSubops;
@@ -211,14 +216,15 @@ class MoveAssociation : public Association {
     int peerFailed = 0;
 
   protected:
-    OFCondition handleMOVEResponse(const T_ASC_PresentationContextID presID, RetrieveResponse* response,
-                                   OFBool& waitForNext) override {
+    OFCondition handleMOVEResponse(const T_ASC_PresentationContextID presID,
+                                   RetrieveResponse* response, OFBool& waitForNext) override {
         const OFCondition c = DcmSCU::handleMOVEResponse(presID, response, waitForNext);
         if (!response)
             return c;
         lastStatus = response->m_status;
         peerFailed = response->m_numberOfFailedSubops;
-        RetrieveProgress p{m_receiver.received(), m_receiver.failed(), int(response->m_numberOfRemainingSubops)};
+        RetrieveProgress p{m_receiver.received(), m_receiver.failed(),
+                           int(response->m_numberOfRemainingSubops)};
         if (waitForNext && m_monitor && !m_monitor(p)) {
             cancelled = true;
             m_receiver.refuseFromNowOn();
@@ -252,7 +258,8 @@ void prepareOutDir(const std::string& dir) {
         throw PacsError("cannot create the folder " + dir + ": " + ec.message());
 }
 
-std::string retrieveFailure(const std::string& how, const PacsNode& node, int received, const OFCondition& c) {
+std::string retrieveFailure(const std::string& how, const PacsNode& node, int received,
+                            const OFCondition& c) {
     return how + " from " + where(node) + " stopped after " + std::to_string(received) +
            " images: " + std::string(c.text());
 }
@@ -270,15 +277,23 @@ std::optional<QueryLevel> queryLevelFromName(const std::string& name) {
 }
 
 const std::vector<std::string>& returnKeys(QueryLevel level) {
-    static const std::vector<std::string> patient{"PatientName", "PatientID", "PatientBirthDate", "PatientSex",
-                                                  "NumberOfPatientRelatedStudies"};
-    static const std::vector<std::string> study{"PatientName",      "PatientID",         "PatientBirthDate",
-                                                "StudyInstanceUID", "StudyDate",         "StudyTime",
-                                                "StudyDescription", "AccessionNumber",   "ModalitiesInStudy",
-                                                "NumberOfStudyRelatedSeries", "NumberOfStudyRelatedInstances"};
-    static const std::vector<std::string> series{"PatientName", "PatientID", "StudyInstanceUID", "StudyDate",
-                                                 "SeriesInstanceUID", "SeriesNumber", "Modality",
-                                                 "SeriesDescription", "NumberOfSeriesRelatedInstances"};
+    static const std::vector<std::string> patient{"PatientName", "PatientID", "PatientBirthDate",
+                                                  "PatientSex", "NumberOfPatientRelatedStudies"};
+    static const std::vector<std::string> study{"PatientName",
+                                                "PatientID",
+                                                "PatientBirthDate",
+                                                "StudyInstanceUID",
+                                                "StudyDate",
+                                                "StudyTime",
+                                                "StudyDescription",
+                                                "AccessionNumber",
+                                                "ModalitiesInStudy",
+                                                "NumberOfStudyRelatedSeries",
+                                                "NumberOfStudyRelatedInstances"};
+    static const std::vector<std::string> series{
+        "PatientName", "PatientID",         "StudyInstanceUID",
+        "StudyDate",   "SeriesInstanceUID", "SeriesNumber",
+        "Modality",    "SeriesDescription", "NumberOfSeriesRelatedInstances"};
     switch (level) {
     case QueryLevel::Patient:
         return patient;
@@ -294,7 +309,8 @@ void echo(const PacsNode& node, const PacsSettings& settings) {
     Association a(node, settings);
     a.propose(UID_VerificationSOPClass);
     a.open();
-    const OFCondition c = a.sendECHORequest(a.context(UID_VerificationSOPClass, "verification (C-ECHO)"));
+    const OFCondition c =
+        a.sendECHORequest(a.context(UID_VerificationSOPClass, "verification (C-ECHO)"));
     if (c.bad())
         throw PacsError("C-ECHO to " + where(node) + " failed: " + std::string(c.text()));
 }
@@ -303,14 +319,17 @@ std::vector<DicomRecord> find(const PacsNode& node, const PacsSettings& settings
                               const QueryFilter& filter) {
     checkFilter(filter);
     // Patient level exists only in the Patient Root model; the others use Study Root.
-    const char* model = level == QueryLevel::Patient ? UID_FINDPatientRootQueryRetrieveInformationModel
-                                                     : UID_FINDStudyRootQueryRetrieveInformationModel;
+    const char* model = level == QueryLevel::Patient
+                            ? UID_FINDPatientRootQueryRetrieveInformationModel
+                            : UID_FINDStudyRootQueryRetrieveInformationModel;
     Association a(node, settings);
     a.propose(model);
     a.open();
     DcmDataset q;
     q.putAndInsertString(DCM_QueryRetrieveLevel,
-                         level == QueryLevel::Patient ? "PATIENT" : (level == QueryLevel::Study ? "STUDY" : "SERIES"));
+                         level == QueryLevel::Patient
+                             ? "PATIENT"
+                             : (level == QueryLevel::Study ? "STUDY" : "SERIES"));
     for (const std::string& keyword : returnKeys(level))
         putKey(q, keyword.c_str(), "");
     auto match = [&q](const char* keyword, const std::string& value) {
@@ -329,7 +348,8 @@ std::vector<DicomRecord> find(const PacsNode& node, const PacsSettings& settings
         match("ModalitiesInStudy", filter.modality);
 
     OFList<QRResponse*> responses;
-    const OFCondition c = a.sendFINDRequest(a.context(model, "C-FIND in this query model"), &q, &responses);
+    const OFCondition c =
+        a.sendFINDRequest(a.context(model, "C-FIND in this query model"), &q, &responses);
     std::vector<DicomRecord> records;
     std::string refused;
     for (QRResponse* r : responses) {
@@ -346,8 +366,8 @@ std::vector<DicomRecord> find(const PacsNode& node, const PacsSettings& settings
     return records;
 }
 
-RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings, const RetrieveRequest& request,
-                         const RetrieveMonitor& monitor) {
+RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings,
+                         const RetrieveRequest& request, const RetrieveMonitor& monitor) {
     DcmDataset keys = retrieveKeys(request);
     prepareOutDir(request.outDir);
     GetAssociation a(node, settings, request, monitor);
@@ -355,8 +375,8 @@ RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings, con
     for (const char* sopClass : storageSopClasses())
         a.propose(sopClass, ASC_SC_ROLE_SCP, true);
     a.open();
-    const OFCondition c =
-        a.sendCGETRequest(a.context(UID_GETStudyRootQueryRetrieveInformationModel, "C-GET"), &keys, nullptr);
+    const OFCondition c = a.sendCGETRequest(
+        a.context(UID_GETStudyRootQueryRetrieveInformationModel, "C-GET"), &keys, nullptr);
     if (a.result.cancelled) {
         a.abortAssociation();
         return a.result;
@@ -368,8 +388,9 @@ RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings, con
     return a.result;
 }
 
-RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings, const RetrieveRequest& request,
-                          uint16_t storagePort, const RetrieveMonitor& monitor) {
+RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings,
+                          const RetrieveRequest& request, uint16_t storagePort,
+                          const RetrieveMonitor& monitor) {
     DcmDataset keys = retrieveKeys(request);
     prepareOutDir(request.outDir);
     StorageReceiver receiver(settings.callingAeTitle, storagePort, request.outDir);
@@ -377,13 +398,15 @@ RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings, co
     MoveAssociation a(node, settings, receiver, monitor);
     a.propose(UID_MOVEStudyRootQueryRetrieveInformationModel);
     a.open();
-    const OFCondition c = a.sendMOVERequest(a.context(UID_MOVEStudyRootQueryRetrieveInformationModel, "C-MOVE"),
-                                            settings.callingAeTitle.c_str(), &keys, nullptr);
+    const OFCondition c =
+        a.sendMOVERequest(a.context(UID_MOVEStudyRootQueryRetrieveInformationModel, "C-MOVE"),
+                          settings.callingAeTitle.c_str(), &keys, nullptr);
     receiver.finish();
     RetrieveResult result{receiver.received(), receiver.failed(), a.cancelled, receiver.files()};
     if (a.cancelled)
         return result;
-    const std::string refused = where(node) + " refused the C-MOVE to '" + settings.callingAeTitle + "' (";
+    const std::string refused =
+        where(node) + " refused the C-MOVE to '" + settings.callingAeTitle + "' (";
     const std::string hint = "): is Fovea known to it under that AE title at this host and port " +
                              std::to_string(storagePort) + "?";
     if (c.bad() && result.received == 0)

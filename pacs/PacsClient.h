@@ -16,7 +16,8 @@
 namespace fovea {
 
 enum class QueryLevel { Patient, Study, Series };
-std::optional<QueryLevel> queryLevelFromName(const std::string& name); // "patient", "study", "series"
+std::optional<QueryLevel>
+queryLevelFromName(const std::string& name); // "patient", "study", "series"
 
 // Matching keys; an empty one matches everything. Names may hold DICOM
 // wildcards (* and ?); the date is a DICOM range ("20240101-20241231",
@@ -58,11 +59,12 @@ struct RetrieveResult {
 // retrieve that stops half-way (cancelled, peer gone, timeout) leaves only
 // whole images under their final names. A lost association after some
 // images throws PacsError naming how many arrived; they stay on disk.
-RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings, const RetrieveRequest& request,
-                         const RetrieveMonitor& monitor = {});
+RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings,
+                         const RetrieveRequest& request, const RetrieveMonitor& monitor = {});
 // C-MOVE to settings.callingAeTitle, which the peer must know at this
 // host and `storagePort`; Fovea's storage SCP listens there meanwhile.
-RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings, const RetrieveRequest& request,
-                          uint16_t storagePort, const RetrieveMonitor& monitor = {});
+RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings,
+                          const RetrieveRequest& request, uint16_t storagePort,
+                          const RetrieveMonitor& monitor = {});
 
 } // namespace fovea

@@ -30,8 +30,10 @@ std::optional<PacsNode> parsePacsNode(const std::string& text, std::string* erro
     node.host = text.substr(at + 1, colon - at - 1);
     const std::string port = text.substr(colon + 1);
     if (!validAeTitle(node.aeTitle))
-        return fail("'" + node.aeTitle + "' is no AE title (1 to 16 printable characters, no backslash)");
-    if (node.host.empty() || node.host.size() > 255 || node.host.find_first_of(" \t\\/") != std::string::npos)
+        return fail("'" + node.aeTitle +
+                    "' is no AE title (1 to 16 printable characters, no backslash)");
+    if (node.host.empty() || node.host.size() > 255 ||
+        node.host.find_first_of(" \t\\/") != std::string::npos)
         return fail("'" + node.host + "' is no host name");
     unsigned value = 0;
     const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);

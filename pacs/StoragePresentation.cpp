@@ -2,7 +2,6 @@
 
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/oflog/oflog.h>
-
 #include <mutex>
 
 namespace fovea {

@@ -7,7 +7,6 @@
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/dcmnet/dstorscp.h>
-
 #include <filesystem>
 #include <mutex>
 
@@ -25,7 +24,8 @@ bool safeUid(const char* uid) {
 
 class StorageScp : public DcmStorageSCP {
   public:
-    StorageScp(const std::string& aeTitle, uint16_t port, std::string outDir) : m_dir(std::move(outDir)) {
+    StorageScp(const std::string& aeTitle, uint16_t port, std::string outDir)
+        : m_dir(std::move(outDir)) {
         silenceDcmtkLog();
         setAETitle(aeTitle.c_str());
         setPort(port);
@@ -34,7 +34,8 @@ class StorageScp : public DcmStorageSCP {
         setDIMSEBlockingMode(DIMSE_NONBLOCKING);
         setDIMSETimeout(30);
         setOutputDirectory(m_dir.c_str());
-        // DcmSCP offers Verification itself: a second context for it would make the profile invalid.
+        // DcmSCP offers Verification itself: a second context for it would make the profile
+        // invalid.
         for (const char* sopClass : storageSopClasses())
             addPresentationContext(sopClass, transferSyntaxes(true));
     }
@@ -56,8 +57,9 @@ class StorageScp : public DcmStorageSCP {
     OFBool stopAfterCurrentAssociation() override { return stop.load(); }
 
     // The peer names the file (its SOP Instance UID): only a UID's characters pass.
-    OFCondition generateDirAndFilename(OFString& filename, OFString& directoryName, OFString& sopClassUID,
-                                       OFString& sopInstanceUID, DcmDataset* dataset) override {
+    OFCondition generateDirAndFilename(OFString& filename, OFString& directoryName,
+                                       OFString& sopClassUID, OFString& sopInstanceUID,
+                                       DcmDataset* dataset) override {
         if (sopInstanceUID.empty() && dataset)
             dataset->findAndGetOFString(DCM_SOPInstanceUID, sopInstanceUID);
         if (sopClassUID.empty() && dataset)
@@ -65,11 +67,14 @@ class StorageScp : public DcmStorageSCP {
         if (!safeUid(sopInstanceUID.c_str()))
             return EC_IllegalParameter;
         directoryName = m_dir.c_str();
-        filename = (std::filesystem::path(m_dir) / (std::string(sopInstanceUID.c_str()) + ".dcm.part")).c_str();
+        filename =
+            (std::filesystem::path(m_dir) / (std::string(sopInstanceUID.c_str()) + ".dcm.part"))
+                .c_str();
         return EC_Normal;
     }
 
-    Uint16 checkAndProcessSTORERequest(const T_DIMSE_C_StoreRQ& request, DcmFileFormat& file) override {
+    Uint16 checkAndProcessSTORERequest(const T_DIMSE_C_StoreRQ& request,
+                                       DcmFileFormat& file) override {
         if (refusing.load()) {
             ++m_failed;
             return STATUS_STORE_Refused_OutOfResources;
@@ -80,7 +85,8 @@ class StorageScp : public DcmStorageSCP {
         return status;
     }
 
-    void notifyInstanceStored(const OFString& filename, const OFString&, const OFString&, DcmDataset*) const override {
+    void notifyInstanceStored(const OFString& filename, const OFString&, const OFString&,
+                              DcmDataset*) const override {
         const std::string part = filename.c_str();
         const std::string whole = part.substr(0, part.size() - std::string(".part").size());
         std::error_code ec;
@@ -104,7 +110,9 @@ class StorageScp : public DcmStorageSCP {
 StorageReceiver::StorageReceiver(std::string aeTitle, uint16_t port, std::string outDir)
     : m_scp(std::make_unique<StorageScp>(aeTitle, port, std::move(outDir))) {}
 
-StorageReceiver::~StorageReceiver() { finish(); }
+StorageReceiver::~StorageReceiver() {
+    finish();
+}
 
 void StorageReceiver::start() {
     const OFCondition c = m_scp->openListenPort();
@@ -120,9 +128,17 @@ void StorageReceiver::finish() {
         m_thread.join();
 }
 
-void StorageReceiver::refuseFromNowOn() { m_scp->refusing.store(true); }
-int StorageReceiver::received() const { return m_scp->received(); }
-int StorageReceiver::failed() const { return m_scp->failed(); }
-std::vector<std::string> StorageReceiver::files() const { return m_scp->files(); }
+void StorageReceiver::refuseFromNowOn() {
+    m_scp->refusing.store(true);
+}
+int StorageReceiver::received() const {
+    return m_scp->received();
+}
+int StorageReceiver::failed() const {
+    return m_scp->failed();
+}
+std::vector<std::string> StorageReceiver::files() const {
+    return m_scp->files();
+}
 
 } // namespace fovea

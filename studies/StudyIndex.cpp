@@ -19,7 +19,6 @@
 #include <QStandardPaths>
 #include <QUuid>
 #include <QVariant>
-
 #include <algorithm>
 #include <optional>
 
@@ -30,20 +29,26 @@ constexpr int SchemaVersion = 1;
 
 const char* const Schema[] = {
     "CREATE TABLE IF NOT EXISTS folders(path TEXT PRIMARY KEY)",
-    "CREATE TABLE IF NOT EXISTS files(path TEXT PRIMARY KEY, folder TEXT NOT NULL, size INTEGER, mtime INTEGER,"
-    " series_uid TEXT, study_uid TEXT, patient_name TEXT, patient_id TEXT, birth_date TEXT, study_date TEXT,"
-    " study_description TEXT, modality TEXT, series_description TEXT, instance INTEGER, reason TEXT)",
+    "CREATE TABLE IF NOT EXISTS files(path TEXT PRIMARY KEY, folder TEXT NOT NULL, size INTEGER, "
+    "mtime INTEGER,"
+    " series_uid TEXT, study_uid TEXT, patient_name TEXT, patient_id TEXT, birth_date TEXT, "
+    "study_date TEXT,"
+    " study_description TEXT, modality TEXT, series_description TEXT, instance INTEGER, reason "
+    "TEXT)",
     "CREATE INDEX IF NOT EXISTS files_series ON files(series_uid)",
     "CREATE INDEX IF NOT EXISTS files_folder ON files(folder)",
     "CREATE TABLE IF NOT EXISTS thumbnails(series_uid TEXT PRIMARY KEY, images INTEGER, png BLOB)",
 };
 
-QSqlDatabase db(const QString& connection) { return QSqlDatabase::database(connection, false); }
+QSqlDatabase db(const QString& connection) {
+    return QSqlDatabase::database(connection, false);
+}
 
 QSqlQuery run(const QString& connection, const QString& sql, const QVariantList& values = {}) {
     QSqlQuery q(db(connection));
     if (!q.prepare(sql))
-        throw StudyIndexError("the study index cannot prepare a query: " + q.lastError().text().toStdString());
+        throw StudyIndexError("the study index cannot prepare a query: " +
+                              q.lastError().text().toStdString());
     for (const QVariant& v : values)
         q.addBindValue(v);
     if (!q.exec())
@@ -51,7 +56,9 @@ QSqlQuery run(const QString& connection, const QString& sql, const QVariantList&
     return q;
 }
 
-QString cleanFolder(const QString& folder) { return QDir::cleanPath(QFileInfo(folder).absoluteFilePath()); }
+QString cleanFolder(const QString& folder) {
+    return QDir::cleanPath(QFileInfo(folder).absoluteFilePath());
+}
 
 struct KnownFile {
     qint64 size = -1, mtime = -1;
@@ -75,7 +82,8 @@ QString likePattern(const QString& wildcard) {
 }
 
 QString commonFolder(const QString& a, const QString& b) {
-    const QStringList x = QFileInfo(a).absolutePath().split('/'), y = QFileInfo(b).absolutePath().split('/');
+    const QStringList x = QFileInfo(a).absolutePath().split('/'),
+                      y = QFileInfo(b).absolutePath().split('/');
     QStringList common;
     for (int i = 0; i < std::min(x.size(), y.size()) && x[i] == y[i]; ++i)
         common.append(x[i]);
@@ -86,36 +94,48 @@ void writeFile(const QString& connection, const QString& folder, const FoundFile
     const DicomHeaderResult& r = *f.header;
     const bool image = r.kind == DicomFileKind::Image;
     const DicomFileHeader& h = r.header;
-    auto text = [image](const std::string& s) { return image ? QVariant(QString::fromStdString(s)) : QVariant(); };
+    auto text = [image](const std::string& s) {
+        return image ? QVariant(QString::fromStdString(s)) : QVariant();
+    };
     run(connection,
-        "INSERT OR REPLACE INTO files(path, folder, size, mtime, series_uid, study_uid, patient_name, patient_id,"
-        " birth_date, study_date, study_description, modality, series_description, instance, reason)"
+        "INSERT OR REPLACE INTO files(path, folder, size, mtime, series_uid, study_uid, "
+        "patient_name, patient_id,"
+        " birth_date, study_date, study_description, modality, series_description, instance, "
+        "reason)"
         " VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-        {f.path, folder, f.size, f.mtime, text(h.seriesUid), text(h.study.studyUid), text(h.study.patientName),
-         text(h.study.patientId), text(h.study.patientBirthDate), text(h.study.studyDate),
-         text(h.study.studyDescription), text(h.modality), text(h.description), image ? h.instanceNumber : 0,
-         image ? QVariant() : QVariant(r.kind == DicomFileKind::DicomDir ? QStringLiteral("DICOMDIR")
-                                                                          : QString::fromStdString(r.skipReason))});
+        {f.path, folder, f.size, f.mtime, text(h.seriesUid), text(h.study.studyUid),
+         text(h.study.patientName), text(h.study.patientId), text(h.study.patientBirthDate),
+         text(h.study.studyDate), text(h.study.studyDescription), text(h.modality),
+         text(h.description), image ? h.instanceNumber : 0,
+         image
+             ? QVariant()
+             : QVariant(r.kind == DicomFileKind::DicomDir ? QStringLiteral("DICOMDIR")
+                                                          : QString::fromStdString(r.skipReason))});
 }
 
 // Thumbnails for series whose image count changed (or that have none).
 void refreshThumbnails(const QString& connection) {
-    QSqlQuery q = run(connection, "SELECT f.series_uid, COUNT(*), t.images FROM files f LEFT JOIN thumbnails t"
-                                  " ON t.series_uid = f.series_uid WHERE f.series_uid IS NOT NULL"
-                                  " GROUP BY f.series_uid");
+    QSqlQuery q = run(connection,
+                      "SELECT f.series_uid, COUNT(*), t.images FROM files f LEFT JOIN thumbnails t"
+                      " ON t.series_uid = f.series_uid WHERE f.series_uid IS NOT NULL"
+                      " GROUP BY f.series_uid");
     std::vector<std::pair<QString, int>> stale;
     while (q.next())
         if (q.value(2).isNull() || q.value(1).toInt() != q.value(2).toInt())
             stale.emplace_back(q.value(0).toString(), q.value(1).toInt());
     for (const auto& [uid, images] : stale) {
-        QSqlQuery files = run(connection, "SELECT path FROM files WHERE series_uid = ? ORDER BY instance, path", {uid});
+        QSqlQuery files =
+            run(connection, "SELECT path FROM files WHERE series_uid = ? ORDER BY instance, path",
+                {uid});
         QStringList paths;
         while (files.next())
             paths.append(files.value(0).toString());
-        run(connection, "INSERT OR REPLACE INTO thumbnails(series_uid, images, png) VALUES(?, ?, ?)",
+        run(connection,
+            "INSERT OR REPLACE INTO thumbnails(series_uid, images, png) VALUES(?, ?, ?)",
             {uid, images, seriesThumbnail(paths)});
     }
-    run(connection, "DELETE FROM thumbnails WHERE series_uid NOT IN (SELECT series_uid FROM files WHERE series_uid IS NOT NULL)");
+    run(connection, "DELETE FROM thumbnails WHERE series_uid NOT IN (SELECT series_uid FROM files "
+                    "WHERE series_uid IS NOT NULL)");
 }
 
 WindowLevel thumbnailWindow(const Volume& v, int64_t slice, bool ct) {
@@ -151,12 +171,16 @@ StudyIndex::StudyIndex(const QString& databaseFile)
 }
 
 StudyIndex::~StudyIndex() {
-    { QSqlDatabase d = db(m_connection); d.close(); }
+    {
+        QSqlDatabase d = db(m_connection);
+        d.close();
+    }
     QSqlDatabase::removeDatabase(m_connection);
 }
 
 QString StudyIndex::defaultDatabaseFile() {
-    return QDir(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation)).filePath("studies.sqlite");
+    return QDir(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation))
+        .filePath("studies.sqlite");
 }
 
 void StudyIndex::addFolder(const QString& folder) {
@@ -185,13 +209,17 @@ RescanReport StudyIndex::rescan(const QString& folderPath, const RescanProgress&
     const QString folder = cleanFolder(folderPath);
     RescanReport report;
     QHash<QString, KnownFile> known;
-    for (QSqlQuery q = run(m_connection, "SELECT path, size, mtime FROM files WHERE folder = ?", {folder}); q.next();)
+    for (QSqlQuery q =
+             run(m_connection, "SELECT path, size, mtime FROM files WHERE folder = ?", {folder});
+         q.next();)
         known.insert(q.value(0).toString(), {q.value(1).toLongLong(), q.value(2).toLongLong()});
 
     std::vector<FoundFile> found;
-    for (QDirIterator it(folder, QDir::Files | QDir::Hidden, QDirIterator::Subdirectories); it.hasNext();) {
+    for (QDirIterator it(folder, QDir::Files | QDir::Hidden, QDirIterator::Subdirectories);
+         it.hasNext();) {
         const QFileInfo info(it.next());
-        found.push_back({info.absoluteFilePath(), info.size(), info.lastModified().toMSecsSinceEpoch(), {}});
+        found.push_back(
+            {info.absoluteFilePath(), info.size(), info.lastModified().toMSecsSinceEpoch(), {}});
     }
     std::vector<size_t> toRead;
     for (size_t i = 0; i < found.size(); ++i) {
@@ -269,14 +297,18 @@ std::vector<IndexedSeries> StudyIndex::series(const StudyFilter& filter) const {
         where += " AND f.modality = ?";
         values << filter.modality;
     }
-    QSqlQuery q = run(m_connection,
-                      "SELECT f.series_uid, f.study_uid, f.patient_name, f.patient_id, f.birth_date, f.study_date,"
-                      " f.study_description, f.modality, f.series_description, COUNT(*), MIN(f.path), MAX(f.path),"
-                      " t.png FROM files f LEFT JOIN thumbnails t ON t.series_uid = f.series_uid WHERE " +
-                          where +
-                          " GROUP BY f.series_uid ORDER BY f.patient_name, f.patient_id, f.study_date, f.study_uid,"
-                          " f.series_description",
-                      values);
+    QSqlQuery q =
+        run(m_connection,
+            "SELECT f.series_uid, f.study_uid, f.patient_name, f.patient_id, f.birth_date, "
+            "f.study_date,"
+            " f.study_description, f.modality, f.series_description, COUNT(*), MIN(f.path), "
+            "MAX(f.path),"
+            " t.png FROM files f LEFT JOIN thumbnails t ON t.series_uid = f.series_uid WHERE " +
+                where +
+                " GROUP BY f.series_uid ORDER BY f.patient_name, f.patient_id, f.study_date, "
+                "f.study_uid,"
+                " f.series_description",
+            values);
     std::vector<IndexedSeries> out;
     while (q.next()) {
         IndexedSeries s;
@@ -310,8 +342,8 @@ QByteArray seriesThumbnail(const QStringList& files, int side) {
         const SliceAxes axes; // the image's own rows and columns
         QImage image(side, side, QImage::Format_Grayscale8);
         renderSlice(v, axes, slice, fitSlice(v.geometry(), axes, side, side),
-                    thumbnailWindow(v, slice, loaded.modality == "CT"), SliceInterpolation::Linear, image.bits(),
-                    image.bytesPerLine(), side, side);
+                    thumbnailWindow(v, slice, loaded.modality == "CT"), SliceInterpolation::Linear,
+                    image.bits(), image.bytesPerLine(), side, side);
         QByteArray png;
         QBuffer buffer(&png);
         buffer.open(QIODevice::WriteOnly);

@@ -9,7 +9,6 @@
 #include <QByteArray>
 #include <QString>
 #include <QStringList>
-
 #include <atomic>
 #include <functional>
 #include <stdexcept>
@@ -27,8 +26,8 @@ struct IndexedSeries {
     QString patientName, patientId, patientBirthDate;
     QString studyDate, studyDescription;
     QString modality, seriesDescription;
-    int images = 0;     // image files of the series
-    QString folder;     // the deepest folder holding all of them (what opens it)
+    int images = 0;       // image files of the series
+    QString folder;       // the deepest folder holding all of them (what opens it)
     QByteArray thumbnail; // PNG of the middle image, or empty
 };
 

@@ -17,7 +17,6 @@
 #include <QJsonObject>
 #include <QTemporaryDir>
 #include <QTest>
-
 #include <set>
 
 using namespace fovea;
@@ -29,7 +28,8 @@ struct StoredSeries {
     size_t files = 0;
 };
 
-std::set<std::string> valuesOf(const std::vector<DicomRecord>& records, const std::string& keyword) {
+std::set<std::string> valuesOf(const std::vector<DicomRecord>& records,
+                               const std::string& keyword) {
     std::set<std::string> out;
     for (const DicomRecord& r : records)
         out.insert(r.at(keyword));
@@ -46,7 +46,8 @@ void checkOnlyWholeImages(const QString& dir, int expected) {
 void checkSameVolume(const QString& retrieved, const std::string& original) {
     const LoadedVolume a = loadVolume(retrieved), b = loadVolume(QString::fromStdString(original));
     QCOMPARE(a.volume->dims(), b.volume->dims());
-    QVERIFY(test::near(a.volume->spacing, b.volume->spacing) && test::near(a.volume->origin, b.volume->origin));
+    QVERIFY(test::near(a.volume->spacing, b.volume->spacing) &&
+            test::near(a.volume->origin, b.volume->origin));
     QVERIFY(test::nearMatrix(a.volume->direction, b.volume->direction));
     QCOMPARE(test::mappedDifferences(*a.volume, *b.volume), int64_t(0));
     QCOMPARE(a.seriesUid, b.seriesUid);
@@ -72,8 +73,8 @@ class TestPacs : public QObject {
                 qFatal("Orthanc refused %s", f.c_str());
         s.files = files.size();
         s.studyUid = options.studyUid;
-        const std::vector<DicomRecord> series =
-            find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", options.studyUid, "", ""});
+        const std::vector<DicomRecord> series = find(m_node, m_settings, QueryLevel::Series,
+                                                     QueryFilter{"", "", options.studyUid, "", ""});
         for (const DicomRecord& r : series)
             if (r.at("SeriesDescription") == options.description)
                 s.seriesUid = r.at("SeriesInstanceUID");
@@ -119,7 +120,8 @@ class TestPacs : public QObject {
         mr.storage = DicomPixelStorage::Unsigned16;
         mr.multiFrame = true;
         m_mr = store(test::mrPhantom(16), mr, "mr");
-        QVERIFY(!m_ct.seriesUid.empty() && !m_arterial.seriesUid.empty() && !m_mr.seriesUid.empty());
+        QVERIFY(!m_ct.seriesUid.empty() && !m_arterial.seriesUid.empty() &&
+                !m_mr.seriesUid.empty());
     }
 
     void echoes() { echo(m_node, m_settings); }
@@ -149,12 +151,15 @@ class TestPacs : public QObject {
     void findsPatients() {
         const auto all = find(m_node, m_settings, QueryLevel::Patient, {});
         QCOMPARE(valuesOf(all, "PatientID"), (std::set<std::string>{"P001", "P002"}));
-        const auto doe = find(m_node, m_settings, QueryLevel::Patient, QueryFilter{"", "Doe*", "", "", ""});
+        const auto doe =
+            find(m_node, m_settings, QueryLevel::Patient, QueryFilter{"", "Doe*", "", "", ""});
         QCOMPARE(doe.size(), size_t(1));
         QCOMPARE(doe[0].at("PatientName"), std::string("Doe^Jane"));
         QCOMPARE(doe[0].at("PatientBirthDate"), std::string("19700101"));
-        QVERIFY(find(m_node, m_settings, QueryLevel::Patient, QueryFilter{"P00?", "", "", "", ""}).size() == 2);
-        QVERIFY(find(m_node, m_settings, QueryLevel::Patient, QueryFilter{"X*", "", "", "", ""}).empty());
+        QVERIFY(find(m_node, m_settings, QueryLevel::Patient, QueryFilter{"P00?", "", "", "", ""})
+                    .size() == 2);
+        QVERIFY(find(m_node, m_settings, QueryLevel::Patient, QueryFilter{"X*", "", "", "", ""})
+                    .empty());
     }
 
     void findsStudiesByDateAndModality() {
@@ -162,42 +167,55 @@ class TestPacs : public QObject {
             return valuesOf(find(m_node, m_settings, QueryLevel::Study, f), "StudyInstanceUID");
         };
         QCOMPARE(studies({}), (std::set<std::string>{m_ct.studyUid, m_mr.studyUid}));
-        QCOMPARE(studies(QueryFilter{"", "", "", "", "20240101-20241231"}), std::set<std::string>{m_ct.studyUid});
-        QCOMPARE(studies(QueryFilter{"", "", "", "", "-20231231"}), std::set<std::string>{m_mr.studyUid});
-        QCOMPARE(studies(QueryFilter{"", "", "", "", "20231102"}), std::set<std::string>{m_mr.studyUid});
+        QCOMPARE(studies(QueryFilter{"", "", "", "", "20240101-20241231"}),
+                 std::set<std::string>{m_ct.studyUid});
+        QCOMPARE(studies(QueryFilter{"", "", "", "", "-20231231"}),
+                 std::set<std::string>{m_mr.studyUid});
+        QCOMPARE(studies(QueryFilter{"", "", "", "", "20231102"}),
+                 std::set<std::string>{m_mr.studyUid});
         QCOMPARE(studies(QueryFilter{"", "", "", "MR", ""}), std::set<std::string>{m_mr.studyUid});
         QVERIFY(studies(QueryFilter{"", "", "", "", "20250101-"}).empty());
-        const auto ct = find(m_node, m_settings, QueryLevel::Study, QueryFilter{"P001", "", "", "", ""});
+        const auto ct =
+            find(m_node, m_settings, QueryLevel::Study, QueryFilter{"P001", "", "", "", ""});
         QCOMPARE(ct.size(), size_t(1));
         QCOMPARE(ct[0].at("StudyDescription"), std::string("CT abdomen"));
         QCOMPARE(ct[0].at("NumberOfStudyRelatedSeries"), std::string("2"));
     }
 
     void findsSeriesOfAStudy() {
-        const auto ct = find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", m_ct.studyUid, "", ""});
-        QCOMPARE(valuesOf(ct, "SeriesInstanceUID"), (std::set<std::string>{m_ct.seriesUid, m_arterial.seriesUid}));
+        const auto ct = find(m_node, m_settings, QueryLevel::Series,
+                             QueryFilter{"", "", m_ct.studyUid, "", ""});
+        QCOMPARE(valuesOf(ct, "SeriesInstanceUID"),
+                 (std::set<std::string>{m_ct.seriesUid, m_arterial.seriesUid}));
         for (const DicomRecord& r : ct) {
             QCOMPARE(r.at("Modality"), std::string("CT"));
-            const size_t expected = r.at("SeriesInstanceUID") == m_ct.seriesUid ? m_ct.files : m_arterial.files;
+            const size_t expected =
+                r.at("SeriesInstanceUID") == m_ct.seriesUid ? m_ct.files : m_arterial.files;
             QCOMPARE(r.at("NumberOfSeriesRelatedInstances"), std::to_string(expected));
         }
-        QVERIFY(find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", m_ct.studyUid, "MR", ""}).empty());
-        const auto mr = find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", m_mr.studyUid, "", ""});
+        QVERIFY(find(m_node, m_settings, QueryLevel::Series,
+                     QueryFilter{"", "", m_ct.studyUid, "MR", ""})
+                    .empty());
+        const auto mr = find(m_node, m_settings, QueryLevel::Series,
+                             QueryFilter{"", "", m_mr.studyUid, "", ""});
         QCOMPARE(mr.size(), size_t(1));
         QCOMPARE(mr[0].at("SeriesDescription"), std::string("MR enhanced"));
     }
 
     void aHostileKeyIsRefusedBeforeTheNetwork() {
-        QVERIFY_THROWS_EXCEPTION(PacsError, find(m_node, m_settings, QueryLevel::Study, QueryFilter{"a\\b", "", "", "", ""}));
-        QVERIFY_THROWS_EXCEPTION(PacsError, find(m_node, m_settings, QueryLevel::Study, QueryFilter{"", "", "", "", "2024-01-01"}));
+        QVERIFY_THROWS_EXCEPTION(PacsError, find(m_node, m_settings, QueryLevel::Study,
+                                                 QueryFilter{"a\\b", "", "", "", ""}));
+        QVERIFY_THROWS_EXCEPTION(PacsError, find(m_node, m_settings, QueryLevel::Study,
+                                                 QueryFilter{"", "", "", "", "2024-01-01"}));
     }
 
     void getRetrievesTheCtAndTheEnhancedMr() {
         for (const StoredSeries* s : {&m_ct, &m_mr}) {
             const QString dir = freshDir("get");
             int calls = 0;
-            const RetrieveResult r = getImages(m_node, m_settings, {s->studyUid, s->seriesUid, dir.toStdString()},
-                                               [&calls](const RetrieveProgress&) { return ++calls > 0; });
+            const RetrieveResult r =
+                getImages(m_node, m_settings, {s->studyUid, s->seriesUid, dir.toStdString()},
+                          [&calls](const RetrieveProgress&) { return ++calls > 0; });
             QCOMPARE(r.received, int(s->files));
             QCOMPARE(r.failed, 0);
             QVERIFY(!r.cancelled && calls >= r.received);
@@ -211,7 +229,8 @@ class TestPacs : public QObject {
             const QString dir = freshDir("move");
             RetrieveResult r;
             try {
-                r = moveImages(m_node, m_settings, {s->studyUid, s->seriesUid, dir.toStdString()}, m_movePort);
+                r = moveImages(m_node, m_settings, {s->studyUid, s->seriesUid, dir.toStdString()},
+                               m_movePort);
             } catch (const PacsError& e) {
                 QFAIL(e.what());
             }
@@ -226,19 +245,22 @@ class TestPacs : public QObject {
         PacsSettings stranger = m_settings;
         stranger.callingAeTitle = "STRANGER";
         try {
-            moveImages(m_node, stranger, {m_ct.studyUid, m_ct.seriesUid, freshDir("stranger").toStdString()},
+            moveImages(m_node, stranger,
+                       {m_ct.studyUid, m_ct.seriesUid, freshDir("stranger").toStdString()},
                        test::freePort());
             QFAIL("a C-MOVE to an unknown AE succeeded");
         } catch (const PacsError& e) {
-            QVERIFY2(QString(e.what()).contains("refused the C-MOVE") || QString(e.what()).contains("rejected"),
+            QVERIFY2(QString(e.what()).contains("refused the C-MOVE") ||
+                         QString(e.what()).contains("rejected"),
                      e.what());
         }
     }
 
     void aCancelledGetKeepsWhatArrived() {
         const QString dir = freshDir("cancelled");
-        const RetrieveResult r = getImages(m_node, m_settings, {m_ct.studyUid, m_ct.seriesUid, dir.toStdString()},
-                                           [](const RetrieveProgress& p) { return p.received < 5; });
+        const RetrieveResult r =
+            getImages(m_node, m_settings, {m_ct.studyUid, m_ct.seriesUid, dir.toStdString()},
+                      [](const RetrieveProgress& p) { return p.received < 5; });
         QVERIFY(r.cancelled);
         QCOMPARE(r.received, 5);
         checkOnlyWholeImages(dir, 5);
@@ -247,7 +269,9 @@ class TestPacs : public QObject {
 
     void theCommandLineDrivesIt() {
         const QString node = m_peer->node();
-        auto run = [](const QStringList& args) { return test::runFovea(QStringList{"pacs"} + args, false, 120000); };
+        auto run = [](const QStringList& args) {
+            return test::runFovea(QStringList{"pacs"} + args, false, 120000);
+        };
         const test::ProcessRun echoed = run({"echo", node});
         QCOMPARE(echoed.code, 0);
         QVERIFY(echoed.out.contains("\"echo\":\"ok\""));
@@ -255,16 +279,19 @@ class TestPacs : public QObject {
                                              QString::fromStdString(m_ct.studyUid)});
         QCOMPARE(series.code, 0);
         QCOMPARE(QJsonDocument::fromJson(series.out).array().size(), 2);
-        const test::ProcessRun studies = run({"find", node, "--level", "study", "--date", "20240101-20241231"});
+        const test::ProcessRun studies =
+            run({"find", node, "--level", "study", "--date", "20240101-20241231"});
         QCOMPARE(QJsonDocument::fromJson(studies.out).array().size(), 1);
         const QString dir = freshDir("cli");
         const test::ProcessRun moved =
-            run({"get", node, "--study-uid", QString::fromStdString(m_mr.studyUid), "--out", dir, "--move", "--port",
-                 QString::number(test::freePort()), "--aet", "FOVEA"});
-        // Orthanc sends to FOVEA at the port it knows, not at a random one: refused, with the reason.
+            run({"get", node, "--study-uid", QString::fromStdString(m_mr.studyUid), "--out", dir,
+                 "--move", "--port", QString::number(test::freePort()), "--aet", "FOVEA"});
+        // Orthanc sends to FOVEA at the port it knows, not at a random one: refused, with the
+        // reason.
         QCOMPARE(moved.code, 2);
         QVERIFY2(moved.err.contains("C-MOVE"), moved.err.constData());
-        const test::ProcessRun got = run({"get", node, "--study-uid", QString::fromStdString(m_mr.studyUid), "--out", dir});
+        const test::ProcessRun got =
+            run({"get", node, "--study-uid", QString::fromStdString(m_mr.studyUid), "--out", dir});
         QCOMPARE(got.code, 0);
         QCOMPARE(QJsonDocument::fromJson(got.out).object()["received"].toInt(), 1);
         QCOMPARE(run({"echo", "NOPE@127.0.0.1:" + QString::number(m_node.port)}).code, 2);

@@ -44,7 +44,8 @@ class TestStudyIndex : public QObject {
         ct.studyDate = "20240315";
         ct.studyDescription = "CT abdomen";
         ct.description = "CT venous";
-        m_ctFiles = writeDicomSeries(test::smallPhantom(12), (m_studies + "/doe/ct").toStdString(), ct);
+        m_ctFiles =
+            writeDicomSeries(test::smallPhantom(12), (m_studies + "/doe/ct").toStdString(), ct);
         DicomWriteOptions mr;
         mr.patientName = "Roe^Richard";
         mr.patientId = "P002";
@@ -110,7 +111,8 @@ class TestStudyIndex : public QObject {
         StudyIndex index(m_database);
         QCOMPARE(index.series({"doe*", {}, {}, {}}).size(), size_t(1));
         QCOMPARE(index.series({"P00?", {}, {}, {}}).size(), size_t(2));
-        QCOMPARE(index.series({"P002", {}, {}, {}}).front().seriesDescription, QString("MR enhanced"));
+        QCOMPARE(index.series({"P002", {}, {}, {}}).front().seriesDescription,
+                 QString("MR enhanced"));
         QCOMPARE(index.series({{}, "20240101", "20241231", {}}).size(), size_t(1));
         QCOMPARE(index.series({{}, {}, "20231231", {}}).front().patientId, QString("P002"));
         QCOMPARE(index.series({{}, {}, {}, "MR"}).size(), size_t(1));
@@ -121,7 +123,8 @@ class TestStudyIndex : public QObject {
         StudyIndex index(m_database);
         QFile touched(QString::fromStdString(m_ctFiles[3]));
         QVERIFY(touched.open(QIODevice::ReadWrite));
-        QVERIFY(touched.setFileTime(QDateTime::currentDateTime().addSecs(5), QFileDevice::FileModificationTime));
+        QVERIFY(touched.setFileTime(QDateTime::currentDateTime().addSecs(5),
+                                    QFileDevice::FileModificationTime));
         touched.close();
         QVERIFY(QFile::remove(QString::fromStdString(m_ctFiles[0])));
         QVERIFY(QFile::remove(QString::fromStdString(m_mrFiles[0])));
@@ -149,7 +152,8 @@ class TestStudyIndex : public QObject {
         index.removeFolder(m_studies);
         QVERIFY(index.folders().isEmpty());
         QVERIFY(index.series().empty());
-        QVERIFY_THROWS_EXCEPTION(StudyIndexError, index.addFolder(m_dir.filePath("no-such-folder")));
+        QVERIFY_THROWS_EXCEPTION(StudyIndexError,
+                                 index.addFolder(m_dir.filePath("no-such-folder")));
     }
 
     void aDatabaseFromANewerFoveaIsRefused() {

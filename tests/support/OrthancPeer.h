@@ -19,7 +19,6 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
-
 #include <cstdint>
 
 namespace fovea::test {
@@ -38,19 +37,22 @@ class OrthancPeer {
 
     // `foveaAeTitle` at `foveaPort` is the C-MOVE destination Orthanc knows.
     OrthancPeer(const QString& foveaAeTitle, uint16_t foveaPort)
-        : m_httpPort(freePort()), m_dicomPort(freePort()), m_foveaAe(foveaAeTitle), m_foveaPort(foveaPort) {}
+        : m_httpPort(freePort()), m_dicomPort(freePort()), m_foveaAe(foveaAeTitle),
+          m_foveaPort(foveaPort) {}
     ~OrthancPeer() { stop(); }
     OrthancPeer(const OrthancPeer&) = delete;
     OrthancPeer& operator=(const OrthancPeer&) = delete;
 
     static QString executable() {
-        return QStandardPaths::findExecutable("Orthanc", {"/usr/sbin", "/usr/bin", "/usr/local/bin"});
+        return QStandardPaths::findExecutable("Orthanc",
+                                              {"/usr/sbin", "/usr/bin", "/usr/local/bin"});
     }
 
     // Starts Orthanc and waits until its REST API answers; the reason in *error when not.
     bool start(QString* error) {
         if (executable().isEmpty()) {
-            *error = "Orthanc is not installed (packaging/install-deps.sh installs Debian's orthanc)";
+            *error =
+                "Orthanc is not installed (packaging/install-deps.sh installs Debian's orthanc)";
             return false;
         }
         if (!m_dir.isValid() || m_httpPort == 0 || m_dicomPort == 0) {
@@ -69,7 +71,8 @@ class OrthancPeer {
             {"AuthenticationEnabled", false},
             {"DicomCheckCalledAet", true},
             {"Plugins", QJsonArray()},
-            {"DicomModalities", QJsonObject{{"fovea", QJsonArray{m_foveaAe, "127.0.0.1", int(m_foveaPort)}}}},
+            {"DicomModalities",
+             QJsonObject{{"fovea", QJsonArray{m_foveaAe, "127.0.0.1", int(m_foveaPort)}}}},
         };
         QFile file(m_dir.filePath("orthanc.json"));
         if (!file.open(QIODevice::WriteOnly) || file.write(QJsonDocument(config).toJson()) < 0) {
@@ -134,7 +137,9 @@ class OrthancPeer {
         QObject::connect(reply, &QNetworkReply::finished, &loop, &QEventLoop::quit);
         QTimer::singleShot(30000, &loop, &QEventLoop::quit);
         loop.exec();
-        const QByteArray out = reply->isFinished() && reply->error() == QNetworkReply::NoError ? reply->readAll() : QByteArray();
+        const QByteArray out = reply->isFinished() && reply->error() == QNetworkReply::NoError
+                                   ? reply->readAll()
+                                   : QByteArray();
         reply->abort();
         reply->deleteLater();
         return out;

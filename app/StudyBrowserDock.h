@@ -1,0 +1,68 @@
+#pragma once
+
+#include "StudyIndex.h"
+
+#include <QDockWidget>
+#include <QFutureWatcher>
+#include <atomic>
+#include <memory>
+
+class QComboBox;
+class QLabel;
+class QLineEdit;
+class QPushButton;
+class QTimer;
+class QTreeWidget;
+class QTreeWidgetItem;
+
+namespace fovea {
+
+// The study browser (objectName studyBrowser): the local folders the user
+// added, as a patient -> study -> series tree with each series' thumbnail,
+// searched by patient name or ID, study date range and modality. Adding a
+// folder or Re-scan indexes in the background (StudyIndex) with progress in
+// the dock; a double-click on a series opens it through the usual load flow.
+class StudyBrowserDock : public QDockWidget {
+    Q_OBJECT
+  public:
+    // `databaseFile` empty: StudyIndex::defaultDatabaseFile().
+    explicit StudyBrowserDock(QWidget* parent = nullptr, const QString& databaseFile = {});
+    ~StudyBrowserDock() override;
+
+    // Adds the folder and indexes it in the background; indexed() follows.
+    void addFolder(const QString& folder);
+    void rescanAll();
+    bool isIndexing() const { return m_watcher->isRunning(); }
+    QTreeWidget* tree() const { return m_tree; }
+    // The series shown, as listed (for tests and automation).
+    const std::vector<IndexedSeries>& shownSeries() const { return m_shown; }
+
+  signals:
+    void openSeriesRequested(const QString& folder, const QString& seriesUid);
+    void indexed();
+
+  private:
+    void buildUi();
+    void startIndexing(const QStringList& folders);
+    void refresh();
+    void showProgress();
+    QTreeWidgetItem* seriesItem(const IndexedSeries& s);
+
+    QString m_databaseFile;
+    std::unique_ptr<StudyIndex> m_index; // the GUI thread's connection: queries
+    QFutureWatcher<QString>* m_watcher;  // a re-scan; its result the error, if any
+    std::shared_ptr<std::atomic<bool>> m_cancel;
+    std::shared_ptr<std::atomic<int>> m_done, m_total;
+    QTimer* m_progressTimer;
+    std::vector<IndexedSeries> m_shown;
+    QLineEdit* m_search;
+    QLineEdit* m_dateFrom;
+    QLineEdit* m_dateTo;
+    QComboBox* m_modality;
+    QPushButton* m_addFolder;
+    QPushButton* m_rescan;
+    QTreeWidget* m_tree;
+    QLabel* m_status;
+};
+
+} // namespace fovea

@@ -1,0 +1,115 @@
+// The study browser in the real MainWindow under Xvfb: a folder added is
+// indexed in the background, the tree shows its patients, studies and
+// series with thumbnails, a search narrows it, and a double-click opens the
+// series through the load flow.
+#include "DicomTestUtil.h"
+#include "DicomWriter.h"
+#include "GuardedApplication.h"
+#include "MainWindow.h"
+#include "StudyBrowserDock.h"
+#include "VolumeView.h"
+#include "WorkstationCheck.h"
+
+#include <QFile>
+#include <QLabel>
+#include <QLineEdit>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTreeWidget>
+
+using namespace fovea;
+
+namespace {
+
+QTreeWidgetItem* findItem(QTreeWidget* tree, const QString& text) {
+    const auto items = tree->findItems(text, Qt::MatchExactly | Qt::MatchRecursive, 0);
+    return items.isEmpty() ? nullptr : items.front();
+}
+
+} // namespace
+
+class TestStudyBrowser : public QObject {
+    Q_OBJECT
+    QTemporaryDir m_dir;
+
+  private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true); // the index goes to the test's own data folder
+        QCoreApplication::setOrganizationName("FoveaTests");
+        QFile::remove(StudyIndex::defaultDatabaseFile());
+        test::setProgressiveRefinement(false);
+        DicomWriteOptions ct;
+        ct.patientName = "Doe^Jane";
+        ct.patientId = "P001";
+        ct.studyDate = "20240315";
+        ct.studyDescription = "CT abdomen";
+        ct.description = "CT venous";
+        writeDicomSeries(test::smallPhantom(12), m_dir.filePath("studies/doe").toStdString(), ct);
+        DicomWriteOptions mr;
+        mr.patientName = "Roe^Richard";
+        mr.patientId = "P002";
+        mr.description = "MR enhanced";
+        mr.modality = DicomModality::MR;
+        mr.storage = DicomPixelStorage::Unsigned16;
+        mr.multiFrame = true;
+        writeDicomSeries(test::mrPhantom(8), m_dir.filePath("studies/roe").toStdString(), mr);
+    }
+
+    void addBrowseAndOpen() {
+        MainWindow window;
+        window.resize(1400, 900);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        auto* dock = window.findChild<StudyBrowserDock*>("studyBrowser");
+        QVERIFY(dock);
+        QCOMPARE(dock->accessibleName(), QString("studyBrowser"));
+        dock->show();
+        dock->raise();
+        QSignalSpy indexed(dock, &StudyBrowserDock::indexed);
+        dock->addFolder(m_dir.filePath("studies"));
+        QVERIFY(indexed.wait(test::WorkstationTimeout));
+
+        QTreeWidget* tree = dock->tree();
+        QCOMPARE(tree->objectName(), QString("studyTree"));
+        QCOMPARE(tree->topLevelItemCount(), 2);
+        QVERIFY(findItem(tree, "Jane Doe") && findItem(tree, "Richard Roe"));
+        QTreeWidgetItem* ct = findItem(tree, "CT venous");
+        QVERIFY(ct && findItem(tree, "CT abdomen"));
+        QCOMPARE(ct->text(3), QString("12"));
+        QCOMPARE(ct->parent()->text(0), QString("CT abdomen"));
+        QCOMPARE(ct->parent()->parent()->text(0), QString("Jane Doe"));
+        for (QTreeWidgetItem* series : {ct, findItem(tree, "MR enhanced")}) {
+            QVERIFY(series);
+            const QPixmap thumb = series->icon(0).pixmap(64, 64);
+            QVERIFY2(!thumb.isNull(), qPrintable(series->text(0)));
+        }
+        QVERIFY(window.findChild<QLabel*>("studyStatusLabel")->text().contains("2 patient"));
+
+        auto* search = window.findChild<QLineEdit*>("studySearchEdit");
+        QTest::keyClicks(search, "roe*");
+        QCOMPARE(tree->topLevelItemCount(), 1);
+        search->clear();
+        QCOMPARE(tree->topLevelItemCount(), 2);
+
+        ct = findItem(tree, "CT venous");
+        tree->scrollToItem(ct);
+        QSignalSpy loaded(&window, &MainWindow::volumeLoaded);
+        const QPoint at = tree->visualItemRect(ct).center();
+        QTest::mouseClick(tree->viewport(), Qt::LeftButton, {}, at);
+        QTest::mouseDClick(tree->viewport(), Qt::LeftButton, {}, at);
+        QVERIFY(loaded.wait(test::WorkstationTimeout));
+        QCOMPARE(window.controller()->volume()->dims().z, int64_t(12));
+        QCOMPARE(window.scene().volume, QDir::cleanPath(m_dir.filePath("studies/doe")));
+        QVERIFY(test::waitIdle(window));
+    }
+};
+
+int main(int argc, char** argv) {
+    setDefaultSurfaceFormat();
+    GuardedApplication app(argc, argv);
+    TestStudyBrowser test;
+    return QTest::qExec(&test, argc, argv);
+}
+#include "tst_studybrowser.moc"
