@@ -40,6 +40,8 @@ add_library(fovea_app STATIC
   FrameTimePlot.h FrameTimePlot.cpp
   OpenVolumeFlow.h OpenVolumeFlow.cpp
   RecentFiles.h RecentFiles.cpp
+  PacsSettings.h PacsSettings.cpp
+  PacsNodesDialog.h PacsNodesDialog.cpp
   StudyBrowserDock.h StudyBrowserDock.cpp
   MainWindow.h MainWindow.cpp
   HelpDialogs.h HelpDialogs.cpp

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "PacsClient.h"
+#include "PacsSettings.h"
 #include "StudyIndex.h"
 
 #include <QDockWidget>
@@ -33,6 +35,22 @@ class StudyBrowserDock : public QDockWidget {
     void addFolder(const QString& folder);
     void rescanAll();
     bool isIndexing() const { return m_watcher->isRunning(); }
+
+    // The source the tree lists: 0 the local folders, i > 0 the PACS node i - 1.
+    void setSource(int index);
+    int source() const;
+    // The PACS preferences changed (the settings page): the source list follows.
+    void reloadPacsNodes();
+    void showPacsNodesDialog();
+    // C-FIND on the chosen node with the search fields; pacsSearched() follows.
+    void searchPacs();
+    // Retrieves a series of the last PACS search into the local index's
+    // retrieved folder, then opens it; retrieveFinished() follows.
+    void retrieveSeries(const QString& seriesUid);
+    void cancelRetrieve();
+    bool isRetrieving() const { return m_retrieveWatcher->isRunning(); }
+    // Where retrieved series land: <data>/retrieved/<study>/<series>.
+    static QString retrievedFolder();
     QTreeWidget* tree() const { return m_tree; }
     // The series shown, as listed (for tests and automation).
     const std::vector<IndexedSeries>& shownSeries() const { return m_shown; }
@@ -40,6 +58,8 @@ class StudyBrowserDock : public QDockWidget {
   signals:
     void openSeriesRequested(const QString& folder, const QString& seriesUid);
     void indexed();
+    void pacsSearched();
+    void retrieveFinished(bool complete);
 
   private:
     void buildUi();
@@ -47,6 +67,16 @@ class StudyBrowserDock : public QDockWidget {
     void refresh();
     void showProgress();
     QTreeWidgetItem* seriesItem(const IndexedSeries& s);
+    void populate(const std::vector<IndexedSeries>& series);
+    StudyFilter currentFilter() const;
+    struct RemoteSearch {
+        std::vector<IndexedSeries> series;
+        QString error;
+    };
+    struct Retrieved {
+        RetrieveResult result;
+        QString folder, seriesUid, error;
+    };
 
     QString m_databaseFile;
     std::unique_ptr<StudyIndex> m_index; // the GUI thread's connection: queries
@@ -63,6 +93,15 @@ class StudyBrowserDock : public QDockWidget {
     QPushButton* m_rescan;
     QTreeWidget* m_tree;
     QLabel* m_status;
+    QComboBox* m_source;
+    QPushButton* m_searchPacs;
+    QPushButton* m_cancelRetrieve;
+    PacsPreferences m_pacs;
+    std::vector<IndexedSeries> m_remote; // the last PACS search
+    QFutureWatcher<RemoteSearch>* m_searchWatcher;
+    QFutureWatcher<Retrieved>* m_retrieveWatcher;
+    std::shared_ptr<std::atomic<int>> m_received, m_remaining;
+    std::shared_ptr<std::atomic<bool>> m_retrieveCancel;
 };
 
 } // namespace fovea

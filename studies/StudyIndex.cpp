@@ -218,6 +218,8 @@ RescanReport StudyIndex::rescan(const QString& folderPath, const RescanProgress&
     for (QDirIterator it(folder, QDir::Files | QDir::Hidden, QDirIterator::Subdirectories);
          it.hasNext();) {
         const QFileInfo info(it.next());
+        if (info.fileName() == QLatin1String(IncompleteMarker))
+            continue;
         found.push_back(
             {info.absoluteFilePath(), info.size(), info.lastModified().toMSecsSinceEpoch(), {}});
     }
@@ -297,18 +299,18 @@ std::vector<IndexedSeries> StudyIndex::series(const StudyFilter& filter) const {
         where += " AND f.modality = ?";
         values << filter.modality;
     }
-    QSqlQuery q =
-        run(m_connection,
-            "SELECT f.series_uid, f.study_uid, f.patient_name, f.patient_id, f.birth_date, "
-            "f.study_date,"
-            " f.study_description, f.modality, f.series_description, COUNT(*), MIN(f.path), "
-            "MAX(f.path),"
-            " t.png FROM files f LEFT JOIN thumbnails t ON t.series_uid = f.series_uid WHERE " +
-                where +
-                " GROUP BY f.series_uid ORDER BY f.patient_name, f.patient_id, f.study_date, "
-                "f.study_uid,"
-                " f.series_description",
-            values);
+    QSqlQuery q = run(
+        m_connection,
+        "SELECT f.series_uid, f.study_uid, f.patient_name, f.patient_id, f.birth_date, "
+        "f.study_date,"
+        " f.study_description, f.modality, f.series_description, COUNT(*), MIN(f.path), "
+        "MAX(f.path),"
+        " t.png FROM files f LEFT JOIN thumbnails t ON t.series_uid = f.series_uid WHERE " +
+            where +
+            " GROUP BY f.series_uid, f.folder ORDER BY f.patient_name, f.patient_id, f.study_date, "
+            "f.study_uid,"
+            " f.series_description",
+        values);
     std::vector<IndexedSeries> out;
     while (q.next()) {
         IndexedSeries s;
@@ -324,6 +326,7 @@ std::vector<IndexedSeries> StudyIndex::series(const StudyFilter& filter) const {
         s.images = q.value(9).toInt();
         s.folder = commonFolder(q.value(10).toString(), q.value(11).toString());
         s.thumbnail = q.value(12).toByteArray();
+        s.complete = !QFileInfo::exists(QDir(s.folder).filePath(IncompleteMarker));
         out.push_back(s);
     }
     return out;

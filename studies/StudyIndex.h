@@ -21,6 +21,8 @@ class StudyIndexError : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+// One series as found under one indexed folder (the same series under two
+// folders the user added is two entries: two copies on disk).
 struct IndexedSeries {
     QString seriesUid, studyUid;
     QString patientName, patientId, patientBirthDate;
@@ -29,7 +31,13 @@ struct IndexedSeries {
     int images = 0;       // image files of the series
     QString folder;       // the deepest folder holding all of them (what opens it)
     QByteArray thumbnail; // PNG of the middle image, or empty
+    // False while its folder holds IncompleteMarker: a retrieve into it was
+    // cancelled, failed or is still running (the marker survives a crash).
+    bool complete = true;
 };
+
+// The file a retrieve leaves in its folder until the series is whole.
+inline constexpr const char* IncompleteMarker = ".fovea-incomplete";
 
 // What to list; empty fields match everything. `patient` matches the name
 // or the ID, case-insensitively, with * and ? wildcards; dates are YYYYMMDD.

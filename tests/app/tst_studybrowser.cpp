@@ -1,18 +1,25 @@
 // The study browser in the real MainWindow under Xvfb: a folder added is
 // indexed in the background, the tree shows its patients, studies and
 // series with thumbnails, a search narrows it, and a double-click opens the
-// series through the load flow.
+// series through the load flow; a PACS node set up in the settings page
+// (a real Orthanc on 127.0.0.1) is searched, a cancelled retrieve leaves an
+// incomplete series, a whole one opens.
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
 #include "GuardedApplication.h"
 #include "MainWindow.h"
+#include "OrthancPeer.h"
+#include "PacsNodesDialog.h"
 #include "StudyBrowserDock.h"
 #include "VolumeView.h"
 #include "WorkstationCheck.h"
 
+#include <QComboBox>
 #include <QFile>
 #include <QLabel>
 #include <QLineEdit>
+#include <QPushButton>
+#include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTemporaryDir>
@@ -38,7 +45,9 @@ class TestStudyBrowser : public QObject {
     void initTestCase() {
         QStandardPaths::setTestModeEnabled(true); // the index goes to the test's own data folder
         QCoreApplication::setOrganizationName("FoveaTests");
-        QFile::remove(StudyIndex::defaultDatabaseFile());
+        QFile::remove(StudyIndex::defaultDatabaseFile()); // nothing from an earlier run
+        QDir(StudyBrowserDock::retrievedFolder()).removeRecursively();
+        QSettings().remove("pacs");
         test::setProgressiveRefinement(false);
         DicomWriteOptions ct;
         ct.patientName = "Doe^Jane";
@@ -102,6 +111,75 @@ class TestStudyBrowser : public QObject {
         QVERIFY(loaded.wait(test::WorkstationTimeout));
         QCOMPARE(window.controller()->volume()->dims().z, int64_t(12));
         QCOMPARE(window.scene().volume, QDir::cleanPath(m_dir.filePath("studies/doe")));
+        QVERIFY(test::waitIdle(window));
+    }
+
+    void pacsSearchRetrieveOpen() {
+        test::OrthancPeer peer("FOVEA", test::freePort());
+        QString error;
+        QVERIFY2(peer.start(&error), qPrintable(error));
+        for (const QString& f : QDir(m_dir.filePath("studies/doe")).entryList(QDir::Files))
+            QVERIFY(peer.upload(m_dir.filePath("studies/doe/" + f)));
+
+        MainWindow window;
+        window.resize(1400, 900);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        auto* dock = window.findChild<StudyBrowserDock*>("studyBrowser");
+        dock->show();
+        dock->raise();
+
+        // The settings page: a node, verified by C-ECHO, kept on OK.
+        QTest::mouseClick(window.findChild<QPushButton*>("pacsNodesButton"), Qt::LeftButton);
+        auto* dialog = window.findChild<PacsNodesDialog*>("pacsNodesDialog");
+        QVERIFY(dialog && QTest::qWaitForWindowExposed(dialog));
+        dialog->addNode({"Test PACS", *parsePacsNode(peer.node().toStdString())});
+        QSignalSpy echoed(dialog, &PacsNodesDialog::echoFinished);
+        dialog->echoRow(0);
+        QVERIFY(echoed.wait(30000));
+        QVERIFY2(echoed.front().front().toString().contains("answered"),
+                 qPrintable(echoed.front().front().toString()));
+        dialog->accept();
+        auto* source = window.findChild<QComboBox*>("studySourceCombo");
+        QCOMPARE(source->count(), 2);
+
+        dock->setSource(1);
+        QSignalSpy searched(dock, &StudyBrowserDock::pacsSearched);
+        QTest::mouseClick(window.findChild<QPushButton*>("studySearchButton"), Qt::LeftButton);
+        QVERIFY(searched.wait(30000));
+        QTreeWidgetItem* remote = findItem(dock->tree(), "CT venous");
+        QVERIFY(remote);
+        QCOMPARE(remote->text(3), QString("12"));
+
+        // Cancelled at once: what arrived stays, marked incomplete in the index.
+        QSignalSpy finished(dock, &StudyBrowserDock::retrieveFinished);
+        dock->retrieveSeries(remote->data(0, Qt::UserRole).toString());
+        dock->cancelRetrieve();
+        QVERIFY(finished.wait(60000));
+        QCOMPARE(finished.takeFirst().front().toBool(), false);
+        dock->setSource(0);
+        QVERIFY(findItem(dock->tree(), "CT venous (incomplete)"));
+
+        // Whole: the series opens, voxel for voxel the files Orthanc was given.
+        dock->setSource(1);
+        QTest::mouseClick(window.findChild<QPushButton*>("studySearchButton"), Qt::LeftButton);
+        QVERIFY(searched.wait(30000));
+        remote = findItem(dock->tree(), "CT venous");
+        QVERIFY(remote);
+        dock->tree()->scrollToItem(remote);
+        QSignalSpy loaded(&window, &MainWindow::volumeLoaded);
+        const QPoint at = dock->tree()->visualItemRect(remote).center();
+        QTest::mouseClick(dock->tree()->viewport(), Qt::LeftButton, {}, at);
+        QTest::mouseDClick(dock->tree()->viewport(), Qt::LeftButton, {}, at);
+        QVERIFY(finished.wait(60000));
+        QCOMPARE(finished.takeFirst().front().toBool(), true);
+        QVERIFY(loaded.wait(test::WorkstationTimeout));
+        const LoadedVolume original = loadVolume(m_dir.filePath("studies/doe"));
+        QCOMPARE(test::mappedDifferences(*window.controller()->volume(), *original.volume),
+                 int64_t(0));
+        QVERIFY(window.scene().volume.startsWith(StudyBrowserDock::retrievedFolder()));
+        dock->setSource(0);
+        QVERIFY(!findItem(dock->tree(), "CT venous (incomplete)"));
         QVERIFY(test::waitIdle(window));
     }
 };

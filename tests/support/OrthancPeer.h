@@ -16,6 +16,7 @@
 #include <QProcess>
 #include <QStandardPaths>
 #include <QTcpServer>
+#include <QTcpSocket>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
@@ -88,8 +89,9 @@ class OrthancPeer {
             *error = "Orthanc did not start: " + m_process.errorString();
             return false;
         }
+        // Its REST API answers before its DICOM server listens: wait for both.
         for (int i = 0; i < 300; ++i) {
-            if (get("/system").contains("DicomAet"))
+            if (get("/system").contains("DicomAet") && dicomListening())
                 return true;
             if (m_process.state() != QProcess::Running)
                 break;
@@ -129,6 +131,14 @@ class OrthancPeer {
     }
 
   private:
+    bool dicomListening() const {
+        QTcpSocket socket;
+        socket.connectToHost(QHostAddress::LocalHost, m_dicomPort);
+        const bool up = socket.waitForConnected(500);
+        socket.abort();
+        return up;
+    }
+
     QByteArray request(const QByteArray& verb, const QString& path, const QByteArray& body) {
         QNetworkRequest r(QUrl(QString("http://127.0.0.1:%1%2").arg(m_httpPort).arg(path)));
         r.setHeader(QNetworkRequest::ContentTypeHeader, "application/dicom");

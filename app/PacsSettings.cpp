@@ -1,0 +1,49 @@
+#include "PacsSettings.h"
+
+#include <QSettings>
+
+namespace fovea {
+
+PacsSettings PacsPreferences::clientSettings() const {
+    PacsSettings s;
+    s.callingAeTitle = ownAeTitle.toStdString();
+    return s;
+}
+
+PacsPreferences loadPacsPreferences() {
+    QSettings settings;
+    PacsPreferences p;
+    const int count = settings.beginReadArray("pacs/nodes");
+    for (int i = 0; i < count; ++i) {
+        settings.setArrayIndex(i);
+        const QString name = settings.value("name").toString();
+        const auto node = parsePacsNode(settings.value("node").toString().toStdString());
+        if (node && !name.trimmed().isEmpty())
+            p.nodes.append({name.trimmed(), *node});
+    }
+    settings.endArray();
+    const QString own = settings.value("pacs/ownAeTitle", p.ownAeTitle).toString();
+    if (validAeTitle(own.toStdString()))
+        p.ownAeTitle = own;
+    const int port = settings.value("pacs/storagePort", p.storagePort).toInt();
+    if (port >= 1 && port <= 65535)
+        p.storagePort = port;
+    p.retrieveByMove = settings.value("pacs/retrieveByMove", false).toBool();
+    return p;
+}
+
+void savePacsPreferences(const PacsPreferences& p) {
+    QSettings settings;
+    settings.beginWriteArray("pacs/nodes", int(p.nodes.size()));
+    for (int i = 0; i < p.nodes.size(); ++i) {
+        settings.setArrayIndex(i);
+        settings.setValue("name", p.nodes[i].name);
+        settings.setValue("node", QString::fromStdString(nodeName(p.nodes[i].node)));
+    }
+    settings.endArray();
+    settings.setValue("pacs/ownAeTitle", p.ownAeTitle);
+    settings.setValue("pacs/storagePort", p.storagePort);
+    settings.setValue("pacs/retrieveByMove", p.retrieveByMove);
+}
+
+} // namespace fovea
