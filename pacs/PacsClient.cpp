@@ -31,7 +31,7 @@ std::string where(const PacsNode& node) {
 class Association : public DcmSCU {
   public:
     Association(const PacsNode& node, const PacsSettings& settings) : m_node(node) {
-        silenceDcmtkLog();
+        prepareDcmtkNetwork();
         setAETitle(settings.callingAeTitle.c_str());
         setPeerHostName(node.host.c_str());
         setPeerPort(node.port);

@@ -1,5 +1,6 @@
 #include "StoragePresentation.h"
 
+#include <cstdlib>
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/oflog/oflog.h>
 #include <mutex>
@@ -34,9 +35,12 @@ OFList<OFString> transferSyntaxes(bool storage) {
     return syntaxes;
 }
 
-void silenceDcmtkLog() {
+void prepareDcmtkNetwork() {
     static std::once_flag once;
-    std::call_once(once, [] { OFLog::configure(OFLogger::OFF_LOG_LEVEL); });
+    std::call_once(once, [] {
+        OFLog::configure(OFLogger::OFF_LOG_LEVEL);
+        setenv("TCP_NODELAY", "1", 0); // read by DCMTK's dul.cc at each connection
+    });
 }
 
 } // namespace fovea

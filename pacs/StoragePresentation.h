@@ -17,8 +17,12 @@ const std::vector<const char*>& storageSopClasses();
 // a PACS need not decompress for us.
 OFList<OFString> transferSyntaxes(bool storage);
 
-// DCMTK's own log off: failures reach the user as one PacsError line, and a
-// command's stdout carries its JSON only.
-void silenceDcmtkLog();
+// Once per process, before the first association: DCMTK's own log off
+// (failures reach the user as one PacsError line, and a command's stdout
+// carries its JSON only), and Nagle's algorithm off on DCMTK's sockets
+// (TCP_NODELAY=1 in the environment, unless the user set it): with it on,
+// every image of a retrieve waited for a delayed ACK, 89 ms per image on
+// loopback (5.7 s against 42 ms for 64 small images, bench_pacs).
+void prepareDcmtkNetwork();
 
 } // namespace fovea

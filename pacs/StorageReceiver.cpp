@@ -26,7 +26,7 @@ class StorageScp : public DcmStorageSCP {
   public:
     StorageScp(const std::string& aeTitle, uint16_t port, std::string outDir)
         : m_dir(std::move(outDir)) {
-        silenceDcmtkLog();
+        prepareDcmtkNetwork();
         setAETitle(aeTitle.c_str());
         setPort(port);
         setConnectionBlockingMode(DUL_NOBLOCK);

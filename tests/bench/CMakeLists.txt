@@ -38,3 +38,10 @@ add_test(NAME bench_soak COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24"
 # it Fovea's; what the soak measures is RSS.
 set_tests_properties(bench_soak PROPERTIES LABELS bench TIMEOUT 600
   ENVIRONMENT "QT_QPA_PLATFORM=xcb;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+
+# Issue 17's benchmark: the local index against the loader's header scan, and
+# retrieval from a real Orthanc against DCMTK's getscu and movescu (by hand).
+find_package(Qt6 REQUIRED COMPONENTS Network)
+add_executable(bench_pacs bench_pacs.cpp)
+target_link_libraries(bench_pacs PRIVATE fovea_pacs fovea_studies fovea_dicom Qt6::Network Qt6::Test fovea_warnings)
+target_include_directories(bench_pacs PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

@@ -72,6 +72,9 @@ class OrthancPeer {
             {"AuthenticationEnabled", false},
             {"DicomCheckCalledAet", true},
             {"Plugins", QJsonArray()},
+            // No database write per image sent (a commit each, tens of ms on a slow disk).
+            {"LogExportedResources", false},
+            {"SaveJobs", false},
             {"DicomModalities",
              QJsonObject{{"fovea", QJsonArray{m_foveaAe, "127.0.0.1", int(m_foveaPort)}}}},
         };
@@ -82,6 +85,10 @@ class OrthancPeer {
         }
         file.close();
         m_process.setWorkingDirectory(m_dir.path());
+        // Orthanc's DICOM sockets are DCMTK's: without Nagle, as a tuned PACS runs (see prepareDcmtkNetwork).
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        env.insert("TCP_NODELAY", "1");
+        m_process.setProcessEnvironment(env);
         m_process.setProcessChannelMode(QProcess::MergedChannels);
         m_process.setStandardOutputFile(m_dir.filePath("orthanc.log"));
         m_process.start(executable(), {file.fileName()});
