@@ -6,6 +6,7 @@
 // incomplete series, a whole one opens.
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
+#include "StudyTestData.h"
 #include "GuardedApplication.h"
 #include "MainWindow.h"
 #include "OrthancPeer.h"
@@ -49,20 +50,9 @@ class TestStudyBrowser : public QObject {
         QDir(StudyBrowserDock::retrievedFolder()).removeRecursively();
         QSettings().remove("pacs");
         test::setProgressiveRefinement(false);
-        DicomWriteOptions ct;
-        ct.patientName = "Doe^Jane";
-        ct.patientId = "P001";
-        ct.studyDate = "20240315";
-        ct.studyDescription = "CT abdomen";
-        ct.description = "CT venous";
+        const DicomWriteOptions ct = test::doeCtOptions();
         writeDicomSeries(test::smallPhantom(12), m_dir.filePath("studies/doe").toStdString(), ct);
-        DicomWriteOptions mr;
-        mr.patientName = "Roe^Richard";
-        mr.patientId = "P002";
-        mr.description = "MR enhanced";
-        mr.modality = DicomModality::MR;
-        mr.storage = DicomPixelStorage::Unsigned16;
-        mr.multiFrame = true;
+        const DicomWriteOptions mr = test::roeMrOptions();
         writeDicomSeries(test::mrPhantom(8), m_dir.filePath("studies/roe").toStdString(), mr);
     }
 

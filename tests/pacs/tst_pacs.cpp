@@ -5,6 +5,7 @@
 // script drives it.
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
+#include "StudyTestData.h"
 #include "FoveaProcess.h"
 #include "OrthancPeer.h"
 #include "PacsClient.h"
@@ -17,6 +18,7 @@
 #include <QJsonObject>
 #include <QTemporaryDir>
 #include <QTest>
+#include <functional>
 #include <set>
 
 using namespace fovea;
@@ -51,6 +53,16 @@ void checkSameVolume(const QString& retrieved, const std::string& original) {
     QVERIFY(test::nearMatrix(a.volume->direction, b.volume->direction));
     QCOMPARE(test::mappedDifferences(*a.volume, *b.volume), int64_t(0));
     QCOMPARE(a.seriesUid, b.seriesUid);
+}
+
+// `call` throws PacsError whose message says `because`.
+void expectPacsError(const std::function<void()>& call, const char* because) {
+    try {
+        call();
+        QFAIL(qPrintable(QString("no error, expected one saying '%1'").arg(because)));
+    } catch (const PacsError& e) {
+        QVERIFY2(QString(e.what()).contains(because), e.what());
+    }
 }
 
 } // namespace
@@ -95,30 +107,14 @@ class TestPacs : public QObject {
         QVERIFY2(m_peer->start(&error), qPrintable(error));
         m_node = *parsePacsNode(m_peer->node().toStdString());
 
-        DicomWriteOptions ct;
-        ct.patientName = "Doe^Jane";
-        ct.patientId = "P001";
-        ct.patientBirthDate = "19700101";
-        ct.studyUid = "1.2.826.0.1.3680043.10.1000.1";
-        ct.studyDate = "20240315";
-        ct.studyDescription = "CT abdomen";
-        ct.description = "CT venous";
+        DicomWriteOptions ct = test::doeCtOptions();
         m_ct = store(test::smallPhantom(24), ct, "ct");
         ct.description = "CT arterial";
         ct.seriesNumber = 2;
         ct.fileNamePrefix = "art";
         m_arterial = store(test::smallPhantom(8), ct, "arterial");
 
-        DicomWriteOptions mr;
-        mr.patientName = "Roe^Richard";
-        mr.patientId = "P002";
-        mr.studyUid = "1.2.826.0.1.3680043.10.1000.2";
-        mr.studyDate = "20231102";
-        mr.studyDescription = "MR head";
-        mr.description = "MR enhanced";
-        mr.modality = DicomModality::MR;
-        mr.storage = DicomPixelStorage::Unsigned16;
-        mr.multiFrame = true;
+        const DicomWriteOptions mr = test::roeMrOptions();
         m_mr = store(test::mrPhantom(16), mr, "mr");
         QVERIFY(!m_ct.seriesUid.empty() && !m_arterial.seriesUid.empty() &&
                 !m_mr.seriesUid.empty());
@@ -129,23 +125,13 @@ class TestPacs : public QObject {
     void aWrongCalledAeTitleIsRefused() {
         PacsNode wrong = m_node;
         wrong.aeTitle = "NOT-ORTHANC";
-        try {
-            echo(wrong, m_settings);
-            QFAIL("a wrong AE title was accepted");
-        } catch (const PacsError& e) {
-            QVERIFY2(QString(e.what()).contains("rejected the association"), e.what());
-        }
+        expectPacsError([&] { echo(wrong, m_settings); }, "rejected the association");
     }
 
     void aClosedPortIsUnreachable() {
         PacsNode closed = m_node;
         closed.port = test::freePort();
-        try {
-            echo(closed, m_settings);
-            QFAIL("a closed port answered");
-        } catch (const PacsError& e) {
-            QVERIFY2(QString(e.what()).contains("cannot reach"), e.what());
-        }
+        expectPacsError([&] { echo(closed, m_settings); }, "cannot reach");
     }
 
     void findsPatients() {

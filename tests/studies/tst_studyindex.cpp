@@ -2,6 +2,7 @@
 // what it lists, what a re-scan reads (nothing unchanged), what it forgets.
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
+#include "StudyTestData.h"
 #include "StudyIndex.h"
 
 #include <QDateTime>
@@ -37,23 +38,10 @@ class TestStudyIndex : public QObject {
         QVERIFY(m_dir.isValid());
         m_studies = m_dir.filePath("studies");
         m_database = m_dir.filePath("index/studies.sqlite");
-        DicomWriteOptions ct;
-        ct.patientName = "Doe^Jane";
-        ct.patientId = "P001";
-        ct.patientBirthDate = "19700101";
-        ct.studyDate = "20240315";
-        ct.studyDescription = "CT abdomen";
-        ct.description = "CT venous";
+        const DicomWriteOptions ct = test::doeCtOptions();
         m_ctFiles =
             writeDicomSeries(test::smallPhantom(12), (m_studies + "/doe/ct").toStdString(), ct);
-        DicomWriteOptions mr;
-        mr.patientName = "Roe^Richard";
-        mr.patientId = "P002";
-        mr.studyDate = "20231102";
-        mr.description = "MR enhanced";
-        mr.modality = DicomModality::MR;
-        mr.storage = DicomPixelStorage::Unsigned16;
-        mr.multiFrame = true;
+        const DicomWriteOptions mr = test::roeMrOptions();
         m_mrFiles = writeDicomSeries(test::mrPhantom(8), (m_studies + "/roe").toStdString(), mr);
         QFile junk(m_studies + "/notes.txt");
         QVERIFY(junk.open(QIODevice::WriteOnly));
