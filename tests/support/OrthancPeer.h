@@ -22,6 +22,9 @@
 #include <QTimer>
 #include <cstdint>
 
+#include <csignal>
+#include <sys/prctl.h>
+
 namespace fovea::test {
 
 // A port nobody listens on right now (the kernel's choice).
@@ -89,6 +92,8 @@ class OrthancPeer {
         QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
         env.insert("TCP_NODELAY", "1");
         m_process.setProcessEnvironment(env);
+        // Orthanc goes with the test, even when the test crashes.
+        m_process.setChildProcessModifier([] { prctl(PR_SET_PDEATHSIG, SIGTERM); });
         m_process.setProcessChannelMode(QProcess::MergedChannels);
         m_process.setStandardOutputFile(m_dir.filePath("orthanc.log"));
         m_process.start(executable(), {file.fileName()});
