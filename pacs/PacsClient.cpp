@@ -129,17 +129,18 @@ void checkFilter(const QueryFilter& f) {
         throw PacsError("the study date is YYYYMMDD or a range YYYYMMDD-YYYYMMDD");
 }
 
-// Saves a received dataset as <SOPInstanceUID>.dcm under `dir`: written to
-// a temporary name first and renamed once whole. Empty on failure.
-std::string saveWhole(DcmDataset& dataset, const std::string& dir) {
+// Saves a received dataset (taken over) as <SOPInstanceUID>.dcm under
+// `dir`: written to a temporary name first and renamed once whole. Empty on
+// failure.
+std::string saveWhole(std::unique_ptr<DcmDataset> dataset, const std::string& dir) {
     OFString instance;
-    if (dataset.findAndGetOFString(DCM_SOPInstanceUID, instance).bad() || instance.empty() ||
-        OFString(instance).find_first_not_of("0123456789.") != OFString_npos)
+    if (!dataset || dataset->findAndGetOFString(DCM_SOPInstanceUID, instance).bad() ||
+        instance.empty() || OFString(instance).find_first_not_of("0123456789.") != OFString_npos)
         return {};
     const std::filesystem::path final =
         std::filesystem::path(dir) / (std::string(instance.c_str()) + ".dcm");
     const std::filesystem::path part = final.string() + ".part";
-    DcmFileFormat file(&dataset);
+    DcmFileFormat file(dataset.release(), OFFalse); // takes the dataset over: no copy of the pixels
     if (file.saveFile(part.c_str(), EXS_Unknown).bad())
         return {};
     std::error_code ec;
@@ -166,8 +167,7 @@ class GetAssociation : public Association {
                                    OFBool& continueSession, Uint16& status) override {
         // DCMTK 3.6.7 hands the dataset over (scu.h); later releases delete it
         // in handleCGETSession, hence the version check at the top.
-        const std::unique_ptr<DcmDataset> owned(incoming);
-        const std::string file = incoming ? saveWhole(*incoming, m_dir) : std::string();
+        const std::string file = saveWhole(std::unique_ptr<DcmDataset>(incoming), m_dir);
         if (file.empty()) {
             ++result.failed;
             status = STATUS_STORE_Refused_OutOfResources;

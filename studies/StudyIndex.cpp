@@ -90,28 +90,55 @@ QString commonFolder(const QString& a, const QString& b) {
     return common.join('/').isEmpty() ? QStringLiteral("/") : common.join('/');
 }
 
-void writeFile(const QString& connection, const QString& folder, const FoundFile& f) {
-    const DicomHeaderResult& r = *f.header;
-    const bool image = r.kind == DicomFileKind::Image;
-    const DicomFileHeader& h = r.header;
-    auto text = [image](const std::string& s) {
-        return image ? QVariant(QString::fromStdString(s)) : QVariant();
-    };
-    run(connection,
-        "INSERT OR REPLACE INTO files(path, folder, size, mtime, series_uid, study_uid, "
-        "patient_name, patient_id,"
-        " birth_date, study_date, study_description, modality, series_description, instance, "
-        "reason)"
-        " VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-        {f.path, folder, f.size, f.mtime, text(h.seriesUid), text(h.study.studyUid),
-         text(h.study.patientName), text(h.study.patientId), text(h.study.patientBirthDate),
-         text(h.study.studyDate), text(h.study.studyDescription), text(h.modality),
-         text(h.description), image ? h.instanceNumber : 0,
-         image
-             ? QVariant()
-             : QVariant(r.kind == DicomFileKind::DicomDir ? QStringLiteral("DICOMDIR")
-                                                          : QString::fromStdString(r.skipReason))});
-}
+// The INSERT of one file's row, prepared once per re-scan.
+class FileWriter {
+  public:
+    explicit FileWriter(const QString& connection) : m_query(db(connection)) {
+        if (!m_query.prepare(
+                "INSERT OR REPLACE INTO files(path, folder, size, mtime, series_uid, study_uid,"
+                " patient_name, patient_id, birth_date, study_date, study_description, modality,"
+                " series_description, instance, reason) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                "?, ?, ?)"))
+            throw StudyIndexError("the study index cannot prepare a query: " +
+                                  m_query.lastError().text().toStdString());
+    }
+
+    void write(const QString& folder, const FoundFile& f) {
+        const DicomHeaderResult& r = *f.header;
+        const bool image = r.kind == DicomFileKind::Image;
+        const DicomFileHeader& h = r.header;
+        auto text = [image](const std::string& s) {
+            return image ? QVariant(QString::fromStdString(s)) : QVariant();
+        };
+        const QVariant reason = image ? QVariant()
+                                      : QVariant(r.kind == DicomFileKind::DicomDir
+                                                     ? QStringLiteral("DICOMDIR")
+                                                     : QString::fromStdString(r.skipReason));
+        const QVariantList values{f.path,
+                                  folder,
+                                  f.size,
+                                  f.mtime,
+                                  text(h.seriesUid),
+                                  text(h.study.studyUid),
+                                  text(h.study.patientName),
+                                  text(h.study.patientId),
+                                  text(h.study.patientBirthDate),
+                                  text(h.study.studyDate),
+                                  text(h.study.studyDescription),
+                                  text(h.modality),
+                                  text(h.description),
+                                  image ? h.instanceNumber : 0,
+                                  reason};
+        for (int i = 0; i < values.size(); ++i)
+            m_query.bindValue(i, values[i]);
+        if (!m_query.exec())
+            throw StudyIndexError("the study index failed: " +
+                                  m_query.lastError().text().toStdString());
+    }
+
+  private:
+    QSqlQuery m_query;
+};
 
 // Thumbnails for series whose image count changed (or that have none).
 void refreshThumbnails(const QString& connection) {
@@ -253,10 +280,11 @@ RescanReport StudyIndex::rescan(const QString& folderPath, const RescanProgress&
     QSqlDatabase d = db(m_connection);
     d.transaction();
     try {
+        FileWriter writer(m_connection);
         for (size_t i : toRead) {
             if (!found[i].header)
                 continue; // not reached before a cancel
-            writeFile(m_connection, folder, found[i]);
+            writer.write(folder, found[i]);
             ++report.headersRead;
             if (found[i].header->kind != DicomFileKind::Image)
                 ++report.skipped;

@@ -27,6 +27,7 @@
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QTextStream>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <map>
@@ -76,7 +77,8 @@ int main(int argc, char** argv) {
     parser.addHelpOption();
     parser.addOptions({{"size", "Phantom: tiny, cenovix or vhf.", "NAME", "vhf"},
                        {"runs", "Runs of each contender (interleaved).", "N", "3"},
-                       {"out", "CSV of every run.", "FILE", "pacs.csv"}});
+                       {"out", "CSV of every run.", "FILE", "pacs.csv"},
+                       {"index-only", "Only the index against the header scan (no Orthanc)."}});
     parser.process(app);
     const auto size = phantomSizeFromName(parser.value("size").toStdString());
     const int runs = std::max(1, parser.value("runs").toInt());
@@ -100,32 +102,37 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_pacs: %zu files, %.0f MB written\n", files.size(),
                  double(bytes) / 1e6);
 
+    const bool indexOnly = parser.isSet("index-only");
     const uint16_t movePort = test::freePort();
     test::OrthancPeer peer("FOVEA", movePort);
     QString error;
-    if (!peer.start(&error)) {
+    if (!indexOnly && !peer.start(&error)) {
         std::fprintf(stderr, "bench_pacs: %s\n", qPrintable(error));
         return 1;
     }
-    for (const std::string& f : files)
-        if (!peer.upload(QString::fromStdString(f))) {
-            std::fprintf(stderr, "bench_pacs: Orthanc refused %s\n", f.c_str());
+    PacsNode node;
+    const PacsSettings settings;
+    QString seriesUid, port;
+    const QString studyUid = QString::fromStdString(options.studyUid);
+    if (!indexOnly) {
+        for (const std::string& f : files)
+            if (!peer.upload(QString::fromStdString(f))) {
+                std::fprintf(stderr, "bench_pacs: Orthanc refused %s\n", f.c_str());
+                return 1;
+            }
+        node = *parsePacsNode(peer.node().toStdString());
+        const auto found =
+            find(node, settings, QueryLevel::Series, QueryFilter{"", "", options.studyUid, "", ""});
+        if (found.size() != 1) {
+            std::fprintf(stderr, "bench_pacs: Orthanc holds %zu series, not 1\n", found.size());
             return 1;
         }
-    const PacsNode node = *parsePacsNode(peer.node().toStdString());
-    const PacsSettings settings;
-    const auto found =
-        find(node, settings, QueryLevel::Series, QueryFilter{"", "", options.studyUid, "", ""});
-    if (found.size() != 1) {
-        std::fprintf(stderr, "bench_pacs: Orthanc holds %zu series, not 1\n", found.size());
-        return 1;
+        seriesUid = QString::fromStdString(found.front().at("SeriesInstanceUID"));
+        port = QString::number(peer.dicomPort());
     }
-    const QString seriesUid = QString::fromStdString(found.front().at("SeriesInstanceUID"));
-    const QString studyUid = QString::fromStdString(options.studyUid);
     const QStringList keys{"-k", "QueryRetrieveLevel=SERIES",
                            "-k", "StudyInstanceUID=" + studyUid,
                            "-k", "SeriesInstanceUID=" + seriesUid};
-    const QString port = QString::number(peer.dicomPort());
 
     std::map<QString, std::vector<double>> ms;
     QFile csv(parser.value("out"));
@@ -157,6 +164,8 @@ int main(int argc, char** argv) {
             const double againMs = timedMs([&] { again = index.rescan(series); });
             record(run, "index-unchanged", againMs, again.unchanged);
         }
+        if (indexOnly)
+            continue;
         auto retrieve = [&](const QString& name, const std::function<bool(const QString&)>& fetch) {
             const QString dir = work.filePath("out-" + name);
             QDir(dir).removeRecursively();
@@ -204,7 +213,7 @@ int main(int argc, char** argv) {
             return ok;
         });
     }
-    auto med = [&](const char* name) { return median(ms[name]); };
+    auto med = [&](const char* name) { return ms[name].empty() ? std::nan("") : median(ms[name]); };
     const double mb = double(bytes) / 1e6;
     const QJsonObject result{
         {"files", int(files.size())},
