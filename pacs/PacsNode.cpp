@@ -32,8 +32,12 @@ std::optional<PacsNode> parsePacsNode(const std::string& text, std::string* erro
     if (!validAeTitle(node.aeTitle))
         return fail("'" + node.aeTitle +
                     "' is no AE title (1 to 16 printable characters, no backslash)");
-    if (node.host.empty() || node.host.size() > 255 ||
-        node.host.find_first_of(" \t\\/") != std::string::npos)
+    // Printable, no space, no separator: DCMTK gets the whole name, nothing else.
+    const bool printableHost = std::all_of(node.host.begin(), node.host.end(), [](char c) {
+        const auto u = static_cast<unsigned char>(c);
+        return u > 0x20 && u < 0x7f && c != '\\' && c != '/';
+    });
+    if (node.host.empty() || node.host.size() > 255 || !printableHost)
         return fail("'" + node.host + "' is no host name");
     unsigned value = 0;
     const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
