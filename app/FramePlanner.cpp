@@ -26,10 +26,10 @@ PixelRect wholeView(const Scene& scene) { return {0, 0, scene.viewportWidth, sce
 FrameKeys FrameKeys::of(const Scene& scene) {
     // Every field of Scene, in order: a new field breaks this line until it
     // is given a key below.
-    const auto& [volume, width, height, camera, tf, shading, lensTf, lensShading, classification, roi, raysPerPixel,
-                 stepFactor, mode, sampleDistance, opacityUnitDistance, vramBudgetMiB, background] = scene;
+    const auto& [volume, series, width, height, camera, tf, shading, lensTf, lensShading, classification, roi,
+                 raysPerPixel, stepFactor, mode, sampleDistance, opacityUnitDistance, vramBudgetMiB, background] = scene;
     FrameKeys keys;
-    keys.context = {volume, width, height, camera, tf, shading, classification, mode, sampleDistance,
+    keys.context = {volume, series, width, height, camera, tf, shading, classification, mode, sampleDistance,
                     opacityUnitDistance, vramBudgetMiB, background};
     keys.sampling = {raysPerPixel, stepFactor};
     keys.lens = {lensTf, lensShading};

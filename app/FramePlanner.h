@@ -20,7 +20,7 @@ namespace fovea {
 // with a structured binding that names every field, so a field added to
 // Scene does not compile until it is given a key.
 struct ContextKey { // the context image: the GPU pass over the whole view
-    QString volume;
+    QString volume, series;
     int width = 0, height = 0;
     std::optional<Camera> camera;
     TransferFunction tf;

@@ -436,6 +436,7 @@ void MainWindow::showRoi() { m_view->setRoi(m_scene.mode == RenderMode::Hybrid ?
 void MainWindow::openVolume(const QString& spec, const QString& seriesUid) {
     keepFallback();
     m_scene.volume = spec;
+    m_scene.series = seriesUid;
     m_scene.camera.reset();
     m_scene.roi.reset();
     m_wantDefaultRoi = true;
@@ -448,6 +449,7 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     m_fallback.reset();
     m_loadedOnce = true;
     m_scene.volume = path;
+    m_scene.series = loaded.seriesUid; // a saved scene opens this series again, no chooser
     m_controller->setVolume(loaded.volume);
     m_picker->setVolume(loaded.volume);
     m_area->setVolume(loaded.volume);
@@ -573,7 +575,10 @@ void MainWindow::showError(const QString& message) {
 void MainWindow::setSceneJson(const QJsonObject& json) { setScene(Scene::fromJson(json)); }
 
 void MainWindow::setScene(Scene next) {
-    const bool newVolume = next.volume != m_scene.volume || !m_controller->hasVolume();
+    // A scene without a series keeps the series shown of the same volume.
+    if (next.series.isEmpty() && next.volume == m_scene.volume)
+        next.series = m_scene.series;
+    const bool newVolume = next.volume != m_scene.volume || next.series != m_scene.series || !m_controller->hasVolume();
     if (newVolume)
         keepFallback();
     next.viewportWidth = m_view->pixelSize().width();
@@ -582,7 +587,7 @@ void MainWindow::setScene(Scene next) {
     showSceneInDocks();
     if (newVolume) {
         m_wantDefaultRoi = false;
-        startLoad(m_scene.volume);
+        startLoad(m_scene.volume, m_scene.series);
     } else {
         fitSceneToVolume(*m_controller->volume());
         requestFrame();

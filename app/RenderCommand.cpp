@@ -172,7 +172,9 @@ int runRenderCommand(const QStringList& args) {
         const Scene scene = Scene::load(parser.positionalArguments().first(), &unknown);
         for (const QString& key : unknown)
             printError("render", QStringLiteral("ignoring unknown scene key \"%1\"").arg(key));
-        const LoadedVolume loaded = loadVolume(scene.volume);
+        LoadOptions load;
+        load.seriesUid = scene.series;
+        const LoadedVolume loaded = loadVolume(scene.volume, load);
         for (const QString& w : loaded.warnings)
             printError("render", w);
         checkSceneForVolume(scene, *loaded.volume);

@@ -7,13 +7,15 @@
 #include <QJsonDocument>
 #include <QSaveFile>
 
+#include <QRegularExpression>
+
 #include <algorithm>
 #include <cmath>
 
 namespace fovea {
 namespace {
 
-const QStringList KnownKeys = {"volume", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "classification", "roi", "oversampling",
+const QStringList KnownKeys = {"volume", "series", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "classification", "roi", "oversampling",
                                "mode", "sample_distance", "opacity_unit_distance",
                                "vram_budget_mib", "background"};
 
@@ -213,6 +215,8 @@ std::optional<Classification> classificationFromName(const QString& name) {
 QJsonObject Scene::toJson() const {
     QJsonObject o;
     o["volume"] = volume;
+    if (!series.isEmpty())
+        o["series"] = series;
     o["viewport"] = QJsonArray{viewportWidth, viewportHeight};
     if (camera)
         o["camera"] = QJsonObject{{"position", toArray(camera->position)},
@@ -247,6 +251,13 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
         if (!o["volume"].isString() || o["volume"].toString().isEmpty())
             fail("\"volume\" must be a non-empty string");
         s.volume = o["volume"].toString();
+    }
+    if (o.contains("series") && !o["series"].isNull()) {
+        // A UID as the loader names series: digits and dots, a ":N" part of a split one.
+        static const QRegularExpression uid(QStringLiteral("^[0-9.]{1,64}(:[0-9]{1,6})?$"));
+        if (!o["series"].isString() || !uid.match(o["series"].toString()).hasMatch())
+            fail("\"series\" must be a DICOM series UID (digits and dots, at most 64, or UID:N)");
+        s.series = o["series"].toString();
     }
     if (o.contains("viewport")) {
         if (!o["viewport"].isArray() || o["viewport"].toArray().size() != 2)

@@ -52,6 +52,9 @@ std::optional<RenderMode> renderModeFromName(const QString& name);
 // The whole model of what is shown: DESIGN.md's scene file, key for key.
 struct Scene {
     QString volume = QStringLiteral("phantom:cenovix");
+    // The DICOM series of `volume` to load (its SeriesInstanceUID, ":N" for a
+    // part of a split series); empty: the one with the most slices.
+    QString series;
     int viewportWidth = 720;
     int viewportHeight = 380;
     std::optional<Camera> camera; // none: vtkCamera default + ResetCamera

@@ -33,7 +33,7 @@ class TestScene : public QObject {
 
     void everyKeyRoundTrips() {
         const QByteArray json = R"({
-          "volume": "phantom:tiny", "viewport": [640, 480],
+          "volume": "phantom:tiny", "series": "1.2.840.99.7:2", "viewport": [640, 480],
           "camera": {"position": [1, 2, 300], "focal_point": [1, 2, 3], "view_up": [0, 1, 0],
                      "view_angle": 25, "parallel": true, "parallel_scale": 80},
           "tf": {"opacity": [[0, 0], [500, 0.7]], "color": [[0, 1, 0, 0], [500, 1, 1, 1]]},
@@ -48,6 +48,7 @@ class TestScene : public QObject {
           "vram_budget_mib": 256, "background": [0.1, 0.2, 0.3]})";
         const Scene s = Scene::fromJson(QJsonDocument::fromJson(json).object());
         QCOMPARE(s.viewportWidth, 640);
+        QCOMPARE(s.series, QString("1.2.840.99.7:2"));
         QVERIFY(s.camera && s.camera->parallel && s.camera->parallelScale == 80);
         QCOMPARE(s.roi, std::optional(PixelRect{10, 20, 100, 50}));
         QCOMPARE(s.raysPerPixel, 16);
@@ -88,6 +89,9 @@ class TestScene : public QObject {
         QTest::newRow("background") << QByteArray(R"({"background": [2, 0, 0]})");
         QTest::newRow("roi") << QByteArray(R"({"roi": [0, 0, -5, 5]})");
         QTest::newRow("volume") << QByteArray(R"({"volume": ""})");
+        QTest::newRow("series not a uid") << QByteArray(R"({"series": "../etc"})");
+        QTest::newRow("series too long") << QByteArray(R"({"series": "1111111111111111111111111111111111111111111111111111111111111111.1"})");
+        QTest::newRow("series type") << QByteArray(R"({"series": 7})");
         // The validation layer's ranges (docs/DESIGN.md, "Scene file").
         QTest::newRow("viewport above 16384") << QByteArray(R"({"viewport": [16385, 10]})");
         QTest::newRow("viewport fraction") << QByteArray(R"({"viewport": [100.5, 10]})");

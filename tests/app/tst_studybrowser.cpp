@@ -101,6 +101,8 @@ class TestStudyBrowser : public QObject {
         QVERIFY(loaded.wait(test::WorkstationTimeout));
         QCOMPARE(window.controller()->volume()->dims().z, int64_t(12));
         QCOMPARE(window.scene().volume, QDir::cleanPath(m_dir.filePath("studies/doe")));
+        // The scene names the series, so a saved scene reopens it without asking.
+        QCOMPARE(window.sceneJson()["series"].toString(), ct->data(0, Qt::UserRole).toString());
         QVERIFY(test::waitIdle(window));
     }
 

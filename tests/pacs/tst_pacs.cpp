@@ -5,10 +5,10 @@
 // script drives it.
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
-#include "StudyTestData.h"
 #include "FoveaProcess.h"
 #include "OrthancPeer.h"
 #include "PacsClient.h"
+#include "StudyTestData.h"
 #include "VolumeLoader.h"
 
 #include <QCoreApplication>
@@ -74,7 +74,7 @@ class TestPacs : public QObject {
     std::unique_ptr<test::OrthancPeer> m_peer;
     PacsNode m_node;
     PacsSettings m_settings;
-    StoredSeries m_ct, m_arterial, m_mr;
+    StoredSeries m_ct, m_arterial, m_mr, m_large;
 
     StoredSeries store(const Volume& v, const DicomWriteOptions& options, const char* name) {
         StoredSeries s;
@@ -287,16 +287,28 @@ class TestPacs : public QObject {
         QCOMPARE(run({"frobnicate", node}).code, 1);
     }
 
-    // Last: the peer dies half-way through a C-GET. What arrived stays,
-    // whole, and the error says how far it got.
+    // Last: the peer dies early in a C-GET of a series too large to sit in
+    // the socket buffers. What arrived stays, whole, and the error says how
+    // far it got.
     void aPeerKilledMidTransferLeavesWholeImages() {
+        // 24 MiB in a study of its own (stored only now, so the queries
+        // above see just their series): more than loopback's socket buffers
+        // hold, so a peer killed early cannot have sent it all already.
+        Volume large(Dims{512, 512, 48});
+        for (int64_t i = 0; i < large.voxelCount(); ++i)
+            large.data()[i] = int16_t(i % 2000 - 1000);
+        DicomWriteOptions big = test::doeCtOptions();
+        big.studyUid = "1.2.826.0.1.3680043.10.1000.3";
+        big.description = "CT large";
+        m_large = store(large, big, "large");
+        QVERIFY(!m_large.seriesUid.empty());
         const QString dir = freshDir("killed");
         int arrived = 0;
         try {
-            getImages(m_node, m_settings, {m_ct.studyUid, m_ct.seriesUid, dir.toStdString()},
+            getImages(m_node, m_settings, {m_large.studyUid, m_large.seriesUid, dir.toStdString()},
                       [this, &arrived](const RetrieveProgress& p) {
                           arrived = p.received;
-                          if (p.received == 6)
+                          if (p.received == 2)
                               m_peer->kill();
                           return true;
                       });
@@ -304,7 +316,8 @@ class TestPacs : public QObject {
         } catch (const PacsError& e) {
             QVERIFY2(QString(e.what()).contains("stopped after"), e.what());
         }
-        QVERIFY(arrived >= 6 && arrived < int(m_ct.files));
+        QVERIFY2(arrived >= 2 && arrived < int(m_large.files),
+                 qPrintable(QString::number(arrived)));
         checkOnlyWholeImages(dir, arrived);
     }
 
