@@ -289,9 +289,8 @@ void StudyBrowserDock::refresh() {
 
 void StudyBrowserDock::populate(const std::vector<IndexedSeries>& series) {
     m_tree->clear();
-    m_shown = series;
     std::map<QString, QTreeWidgetItem*> patients, studies;
-    for (const IndexedSeries& s : m_shown) {
+    for (const IndexedSeries& s : series) {
         const QString patientKey = s.patientId + '\n' + s.patientName;
         QTreeWidgetItem*& patient = patients[patientKey];
         if (!patient) {
@@ -309,7 +308,7 @@ void StudyBrowserDock::populate(const std::vector<IndexedSeries>& series) {
         study->addChild(seriesItem(s));
     }
     m_status->setText(
-        tr("%n patient(s), %1 series", nullptr, int(patients.size())).arg(m_shown.size()));
+        tr("%n patient(s), %1 series", nullptr, int(patients.size())).arg(series.size()));
 }
 
 int StudyBrowserDock::source() const {

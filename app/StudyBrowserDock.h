@@ -34,7 +34,6 @@ class StudyBrowserDock : public QDockWidget {
     // Adds the folder and indexes it in the background; indexed() follows.
     void addFolder(const QString& folder);
     void rescanAll();
-    bool isIndexing() const { return m_watcher->isRunning(); }
 
     // The source the tree lists: 0 the local folders, i > 0 the PACS node i - 1.
     void setSource(int index);
@@ -48,12 +47,9 @@ class StudyBrowserDock : public QDockWidget {
     // retrieved folder, then opens it; retrieveFinished() follows.
     void retrieveSeries(const QString& seriesUid);
     void cancelRetrieve();
-    bool isRetrieving() const { return m_retrieveWatcher->isRunning(); }
     // Where retrieved series land: <data>/retrieved/<study>/<series>.
     static QString retrievedFolder();
     QTreeWidget* tree() const { return m_tree; }
-    // The series shown, as listed (for tests and automation).
-    const std::vector<IndexedSeries>& shownSeries() const { return m_shown; }
 
   signals:
     void openSeriesRequested(const QString& folder, const QString& seriesUid);
@@ -84,7 +80,6 @@ class StudyBrowserDock : public QDockWidget {
     std::shared_ptr<std::atomic<bool>> m_cancel;
     std::shared_ptr<std::atomic<int>> m_done, m_total;
     QTimer* m_progressTimer;
-    std::vector<IndexedSeries> m_shown;
     QLineEdit* m_search;
     QLineEdit* m_dateFrom;
     QLineEdit* m_dateTo;

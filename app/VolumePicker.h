@@ -28,7 +28,6 @@ class VolumePicker : public QObject {
 
     void setVolume(std::shared_ptr<const Volume> volume);
     void pick(const Scene& scene, QPointF pixel);
-    bool isBusy() const { return m_watcher->isRunning() || m_pending.has_value(); }
 
   signals:
     // Emitted on the GUI thread, once per pick that ran.

@@ -135,7 +135,7 @@ void checkFilter(const QueryFilter& f) {
 std::string saveWhole(std::unique_ptr<DcmDataset> dataset, const std::string& dir) {
     OFString instance;
     if (!dataset || dataset->findAndGetOFString(DCM_SOPInstanceUID, instance).bad() ||
-        instance.empty() || OFString(instance).find_first_not_of("0123456789.") != OFString_npos)
+        !isFileSafeUid(instance.c_str()))
         return {};
     const std::filesystem::path final =
         std::filesystem::path(dir) / (std::string(instance.c_str()) + ".dcm");
@@ -151,6 +151,29 @@ std::string saveWhole(std::unique_ptr<DcmDataset> dataset, const std::string& di
     }
     return final.string();
 }
+
+// C-FIND, stopped once the peer has sent more matches than it may, so a
+// peer that answers without end cannot fill the memory.
+class FindAssociation : public Association {
+  public:
+    FindAssociation(const PacsNode& node, const PacsSettings& settings)
+        : Association(node, settings), m_limit(settings.maxFindAnswers) {}
+    bool overflowed = false;
+
+  protected:
+    OFCondition handleFINDResponse(const T_ASC_PresentationContextID presID, QRResponse* response,
+                                   OFBool& waitForNextResponse) override {
+        const OFCondition c = DcmSCU::handleFINDResponse(presID, response, waitForNextResponse);
+        if (response && response->m_dataset && ++m_answers > m_limit) {
+            overflowed = true;
+            waitForNextResponse = OFFalse;
+        }
+        return c;
+    }
+
+  private:
+    int m_limit, m_answers = 0;
+};
 
 // C-GET: the peer sends the images back on this association as C-STOREs.
 class GetAssociation : public Association {
@@ -322,7 +345,7 @@ std::vector<DicomRecord> find(const PacsNode& node, const PacsSettings& settings
     const char* model = level == QueryLevel::Patient
                             ? UID_FINDPatientRootQueryRetrieveInformationModel
                             : UID_FINDStudyRootQueryRetrieveInformationModel;
-    Association a(node, settings);
+    FindAssociation a(node, settings);
     a.propose(model);
     a.open();
     DcmDataset q;
@@ -352,6 +375,13 @@ std::vector<DicomRecord> find(const PacsNode& node, const PacsSettings& settings
         a.sendFINDRequest(a.context(model, "C-FIND in this query model"), &q, &responses);
     std::vector<DicomRecord> records;
     std::string refused;
+    if (a.overflowed) {
+        a.abortAssociation();
+        for (QRResponse* r : responses)
+            delete r;
+        throw PacsError(where(node) + " answered with more than " +
+                        std::to_string(settings.maxFindAnswers) + " matches: narrow the query");
+    }
     for (QRResponse* r : responses) {
         if ((r->m_status == StatusPending || r->m_status == StatusPendingWarning) && r->m_dataset)
             records.push_back(recordOf(*r->m_dataset, level));

@@ -35,6 +35,7 @@ struct PacsSettings {
     std::string callingAeTitle = "FOVEA";
     int connectTimeoutSeconds = 10; // TCP connect and association negotiation
     int dimseTimeoutSeconds = 30;   // each message the peer owes us
+    int maxFindAnswers = 10000;     // a C-FIND with more matches is stopped: narrow the query
 };
 
 } // namespace fovea

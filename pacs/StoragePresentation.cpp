@@ -35,6 +35,11 @@ OFList<OFString> transferSyntaxes(bool storage) {
     return syntaxes;
 }
 
+bool isFileSafeUid(const std::string& uid) {
+    return !uid.empty() && uid.size() <= 64 &&
+           uid.find_first_not_of("0123456789.") == std::string::npos;
+}
+
 void prepareDcmtkNetwork() {
     static std::once_flag once;
     std::call_once(once, [] {

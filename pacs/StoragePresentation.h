@@ -3,6 +3,7 @@
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/ofstd/oflist.h>
 #include <dcmtk/ofstd/ofstring.h>
+#include <string>
 #include <vector>
 
 namespace fovea {
@@ -16,6 +17,11 @@ const std::vector<const char*>& storageSopClasses();
 // for storage also the lossless compressed syntaxes the loader decodes, so
 // a PACS need not decompress for us.
 OFList<OFString> transferSyntaxes(bool storage);
+
+// Whether a peer's SOP Instance UID may name a file: a UID's characters
+// (digits and dots), 1 to 64 of them. Nothing else from the network becomes
+// a path.
+bool isFileSafeUid(const std::string& uid);
 
 // Once per process, before the first association: DCMTK's own log off
 // (failures reach the user as one PacsError line, and a command's stdout

@@ -15,11 +15,6 @@ namespace {
 
 constexpr Uint32 PollSeconds = 1; // how often the idle listener looks whether to stop
 
-bool safeUid(const char* uid) {
-    const std::string s(uid);
-    return !s.empty() && s.size() <= 64 && s.find_first_not_of("0123456789.") == std::string::npos;
-}
-
 } // namespace
 
 class StorageScp : public DcmStorageSCP {
@@ -64,7 +59,7 @@ class StorageScp : public DcmStorageSCP {
             dataset->findAndGetOFString(DCM_SOPInstanceUID, sopInstanceUID);
         if (sopClassUID.empty() && dataset)
             dataset->findAndGetOFString(DCM_SOPClassUID, sopClassUID);
-        if (!safeUid(sopInstanceUID.c_str()))
+        if (!isFileSafeUid(sopInstanceUID.c_str()))
             return EC_IllegalParameter;
         directoryName = m_dir.c_str();
         filename =

@@ -188,6 +188,17 @@ class TestPacs : public QObject {
         QCOMPARE(mr[0].at("SeriesDescription"), std::string("MR enhanced"));
     }
 
+    // A peer's answers are capped: past the limit the query stops with a reason.
+    void tooManyMatchesStopTheQuery() {
+        PacsSettings capped = m_settings;
+        capped.maxFindAnswers = 1;
+        expectPacsError([&] { find(m_node, capped, QueryLevel::Patient, {}); },
+                        "more than 1 matches");
+        capped.maxFindAnswers = 2;
+        QCOMPARE(find(m_node, capped, QueryLevel::Patient, {}).size(), size_t(2));
+        echo(m_node, m_settings); // the peer is fine after the abort
+    }
+
     void aHostileKeyIsRefusedBeforeTheNetwork() {
         QVERIFY_THROWS_EXCEPTION(PacsError, find(m_node, m_settings, QueryLevel::Study,
                                                  QueryFilter{"a\\b", "", "", "", ""}));
