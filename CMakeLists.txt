@@ -19,6 +19,8 @@ option(FOVEA_TSAN "Build with ThreadSanitizer (the tsan preset)" OFF)
 
 find_package(Qt6 6.2 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test)
 find_package(OpenGL REQUIRED)
+# CRC-32 of the brick cache (render/BrickFile).
+find_package(ZLIB REQUIRED)
 
 add_library(fovea_warnings INTERFACE)
 target_compile_options(fovea_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow

@@ -12,7 +12,7 @@ LoadedVolume loadPhantom(const QString& name, const std::atomic<bool>* cancel) {
     const auto size = phantomSizeFromName(name.toStdString());
     if (!size)
         throw InputError(
-            QStringLiteral("unknown phantom \"%1\" (known: tiny, cenovix, vhf)").arg(name).toStdString());
+            QStringLiteral("unknown phantom \"%1\" (known: tiny, cenovix, vhf, giant)").arg(name).toStdString());
     Volume v = makePhantom(*size, cancel);
     if (v.isEmpty())
         throw InputError("loading was cancelled");

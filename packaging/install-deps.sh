@@ -7,7 +7,7 @@ BUILD_PACKAGES=(
   build-essential cmake ninja-build pkg-config file
   qt6-base-dev libqt6opengl6-dev libgl-dev
   libvtk9-dev libinsighttoolkit5-dev libgdcm-tools
-  libdcmtk-dev dcmtk libgdcm-dev
+  libdcmtk-dev dcmtk libgdcm-dev zlib1g-dev
 )
 RUNTIME_PACKAGES=(
   qt6-qpa-plugins libgl1-mesa-dri libqt6sql6-sqlite

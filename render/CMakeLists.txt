@@ -20,6 +20,9 @@ add_library(fovea_render STATIC
   PreparedTransferFunction.h PreparedTransferFunction.cpp
   ParallelRows.h ParallelRows.cpp
   RayMarch.h RayMarch.cpp RayMarchAvx2.cpp
+  VoxelWindow.h
+  BrickFile.h BrickFile.cpp
+  RayFootprint.h RayFootprint.cpp
   CpuRayCaster.h CpuRayCaster.cpp
   ReferenceRenderer.h ReferenceRenderer.cpp
   ContextFilter.h ContextFilter.cpp
@@ -34,5 +37,5 @@ add_library(fovea_render STATIC
 )
 target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The GL context pass needs Qt's GL classes; its shaders live in resources/.
-target_link_libraries(fovea_render PUBLIC Qt6::Core Qt6::Gui Qt6::OpenGL PRIVATE fovea_resources fovea_warnings)
+target_link_libraries(fovea_render PUBLIC Qt6::Core Qt6::Gui Qt6::OpenGL PRIVATE fovea_resources fovea_warnings ZLIB::ZLIB)
 set_target_properties(fovea_render PROPERTIES AUTOMOC OFF)

@@ -1,6 +1,7 @@
 #include "CpuRayCaster.h"
 
 #include "ParallelRows.h"
+#include "RayFootprint.h"
 #include "RayMarch.h"
 
 #include <algorithm>
@@ -19,12 +20,14 @@ int bandRows(const RayCastSettings& settings, int rows) {
     return std::clamp(rows / (4 * threads), 1, 32);
 }
 
+bool noVoxels(Dims d) { return d.x < 1 || d.y < 1 || d.z < 1; }
+
 bool finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // The caster's own preconditions. The doors (scene checks, volume geometry
 // checks) refuse such input first; this keeps a NaN that slipped past them
 // from becoming a voxel index far outside the volume.
-void checkInputs(const Volume& volume, const Camera& camera, const RayCastSettings& settings, double dt) {
+void checkInputs(const VolumeGeometry& volume, const Camera& camera, const RayCastSettings& settings, double dt) {
     const bool geometry = finite(volume.spacing) && finite(volume.origin) && finite(volume.direction.column(0)) &&
                           finite(volume.direction.column(1)) && finite(volume.direction.column(2));
     const bool view = finite(camera.position) && finite(camera.focalPoint) && finite(camera.viewUp) &&
@@ -48,9 +51,9 @@ struct CpuRayCaster::MarchSetup {
     MarchShading shading{};
     MarchContext context;
 
-    MarchSetup(const Volume& volume, const MinMaxBlocks& blocks, const Camera& camera,
-               const PreparedTransferFunction& tf, const RayCastSettings& settings)
-        : dt(settings.sampleDistance / std::max(settings.stepFactor, 1)), context(marchGeometry(volume)) {
+    MarchSetup(const VolumeGeometry& volume, const VoxelWindow& window, const MinMaxBlocks& blocks,
+               const Camera& camera, const PreparedTransferFunction& tf, const RayCastSettings& settings)
+        : dt(settings.sampleDistance / std::max(settings.stepFactor, 1)), context(marchGeometry(volume, window)) {
         checkInputs(volume, camera, settings, dt);
         const std::vector<ClassifiedSample> stepTable = tf.table.forStep(dt / settings.opacityUnitDistance);
         MarchContext& c = context;
@@ -78,8 +81,9 @@ struct CpuRayCaster::MarchSetup {
         c.dt = float(dt);
         c.opaque = float(1.0 - settings.earlyTerminationEpsilon);
         if (settings.shading.needsGradient()) {
-            shading = marchShading(shadingFrame(settings.shading, camera, volume,
-                                                double(blocks.storedMax()) - double(blocks.storedMin())));
+            shading = marchShading(shadingFrame(settings.shading, camera, volume.direction, volume.spacing,
+                                                double(blocks.storedMax()) - double(blocks.storedMin()),
+                                                std::abs(volume.valueMap.scale)));
             c.shading = &shading;
         }
     }
@@ -88,7 +92,17 @@ struct CpuRayCaster::MarchSetup {
 };
 
 CpuRayCaster::CpuRayCaster(const Volume& volume, const MinMaxBlocks& blocks)
-    : m_volume(volume), m_blocks(blocks) {}
+    : m_geometry(volume.geometry()), m_window(VoxelWindow::of(volume)), m_blocks(blocks) {}
+
+CpuRayCaster::CpuRayCaster(const VolumeGeometry& geometry, VoxelWindow window, const MinMaxBlocks& blocks)
+    : m_geometry(geometry), m_window(window), m_blocks(blocks) {}
+
+void CpuRayCaster::checkWindow(const Camera& camera, int width, int height, PixelRect pixels) const {
+    if (m_window.box == IndexBox::whole(m_geometry.dims))
+        return;
+    if (!m_window.box.contains(rayFootprint(camera, width, height, pixels, m_geometry)))
+        throw std::invalid_argument("the CPU pass was asked for rays that read voxels outside its window");
+}
 
 RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, PixelRect pixels,
                                   const PreparedTransferFunction& tf,
@@ -98,16 +112,17 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     const int x0 = std::max(pixels.x, 0), y0 = std::max(pixels.y, 0);
     const int x1 = std::min(pixels.x + pixels.width, width);
     const int y1 = std::min(pixels.y + pixels.height, height);
-    if (x1 <= x0 || y1 <= y0 || m_volume.isEmpty())
+    if (x1 <= x0 || y1 <= y0 || noVoxels(m_geometry.dims))
         return stats;
+    checkWindow(camera, width, height, {x0, y0, x1 - x0, y1 - y0});
 
-    const MarchSetup setup(m_volume, m_blocks, camera, tf, settings);
+    const MarchSetup setup(m_geometry, m_window, m_blocks, camera, tf, settings);
     const MarchContext& c = setup.context;
     const double dt = setup.dt;
     const int grid = std::max(1, int(std::lround(std::sqrt(double(settings.raysPerPixel)))));
 
     const ViewRays rays(camera, width, height);
-    const IndexTransform toIndex(m_volume);
+    const IndexTransform toIndex(m_geometry);
     const Rgb bg = settings.background;
     const bool packets = settings.allowPacketKernel && packetKernelAvailable(c);
     std::atomic<int64_t> totalSamples{0}, totalSkips{0};
@@ -175,12 +190,13 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
 std::optional<PickedSample> CpuRayCaster::pick(const Camera& camera, int width, int height, double px, double py,
                                                const PreparedTransferFunction& tf, const RayCastSettings& settings,
                                                double opacity) const {
-    if (m_volume.isEmpty() || width < 1 || height < 1 || !(opacity > 0.0 && opacity < 1.0))
+    if (noVoxels(m_geometry.dims) || width < 1 || height < 1 || !(opacity > 0.0 && opacity < 1.0))
         return std::nullopt;
-    MarchSetup setup(m_volume, m_blocks, camera, tf, settings);
+    checkWindow(camera, width, height, {int(std::floor(px)), int(std::floor(py)), 1, 1});
+    MarchSetup setup(m_geometry, m_window, m_blocks, camera, tf, settings);
     setup.context.opaque = float(opacity);
     const Ray ray = ViewRays(camera, width, height).through(px, py);
-    const IndexRay indexRay = toIndexRay(IndexTransform(m_volume), ray, setup.dt);
+    const IndexRay indexRay = toIndexRay(IndexTransform(m_geometry), ray, setup.dt);
     MarchCounters counters;
     marchScalar(setup.context, indexRay, counters);
     if (counters.stoppedAt < 0)

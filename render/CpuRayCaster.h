@@ -8,6 +8,7 @@
 #include "Shading.h"
 #include "TransferFunction.h"
 #include "Volume.h"
+#include "VoxelWindow.h"
 
 #include <atomic>
 #include <cstdint>
@@ -63,6 +64,10 @@ struct PickedSample {
 class CpuRayCaster {
   public:
     CpuRayCaster(const Volume& volume, const MinMaxBlocks& blocks);
+    // A volume of which only `window` is in memory (out of core): render
+    // and pick refuse, with std::invalid_argument, rays that would read
+    // outside it (rayFootprint says which voxels a rectangle reads).
+    CpuRayCaster(const VolumeGeometry& geometry, VoxelWindow window, const MinMaxBlocks& blocks);
 
     // Renders `pixels` of a width x height view into an RGBA8 buffer holding
     // the whole view (rows of `strideBytes`). Rows are interleaved over threads.
@@ -82,7 +87,9 @@ class CpuRayCaster {
 
   private:
     struct MarchSetup;
-    const Volume& m_volume;
+    void checkWindow(const Camera& camera, int width, int height, PixelRect pixels) const;
+    VolumeGeometry m_geometry;
+    VoxelWindow m_window;
     const MinMaxBlocks& m_blocks;
 };
 

@@ -1,9 +1,12 @@
 #include "Phantom.h"
 
+#include "BrickFile.h"
+
 #include "ParallelRows.h"
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace fovea {
 namespace {
@@ -150,6 +153,8 @@ PhantomSpec phantomSpec(PhantomSize size) {
         return {{512, 512, 361}, {0.5625, 0.5625, 0.5625}};
     case PhantomSize::Vhf:
         return {{512, 512, 1734}, {1.0, 1.0, 1.0}};
+    case PhantomSize::Giant:
+        return {{2048, 2048, 4096}, {0.25, 0.25, 0.25}};
     }
     return {};
 }
@@ -161,6 +166,8 @@ std::optional<PhantomSize> phantomSizeFromName(std::string_view name) {
         return PhantomSize::Cenovix;
     if (name == "vhf")
         return PhantomSize::Vhf;
+    if (name == "giant")
+        return PhantomSize::Giant;
     return std::nullopt;
 }
 
@@ -172,40 +179,77 @@ std::string phantomName(PhantomSize size) {
         return "cenovix";
     case PhantomSize::Vhf:
         return "vhf";
+    case PhantomSize::Giant:
+        return "giant";
     }
     return {};
 }
 
 int phantomTissueAt(Vec3 p, Vec3 extent) { return tissueAt(Anatomy(extent), p); }
 
-Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel) {
+VolumeGeometry phantomGeometry(PhantomSize size) {
     const PhantomSpec spec = phantomSpec(size);
-    Volume volume(spec.dims);
-    volume.spacing = spec.spacing;
+    VolumeGeometry g;
+    g.dims = spec.dims;
+    g.spacing = spec.spacing;
     const Dims d = spec.dims;
     const Vec3 extent{double(d.x - 1) * spec.spacing.x, double(d.y - 1) * spec.spacing.y,
                       double(d.z - 1) * spec.spacing.z};
-    volume.origin = -0.5 * extent;
-    const Anatomy anatomy(extent);
-    int16_t* voxels = volume.data();
-    const VoxelGrid& grid = volume.grid();
+    g.origin = -0.5 * extent;
+    return g;
+}
 
+bool makePhantomSlices(PhantomSize size, int64_t z0, int64_t count, int16_t* out, const std::atomic<bool>* cancel) {
+    const VolumeGeometry g = phantomGeometry(size);
+    const Dims d = g.dims;
+    const Anatomy anatomy(-2.0 * g.origin);
+    const VoxelGrid grid(d);
     runInterleavedRows(
-        int(d.z), 0,
-        [&](int k) {
+        int(count), 0,
+        [&](int slice) {
+            const int64_t k = z0 + slice;
+            int16_t* voxels = out + int64_t(slice) * d.x * d.y;
             for (int64_t j = 0; j < d.y; ++j) {
                 for (int64_t i = 0; i < d.x; ++i) {
-                    const Vec3 p = volume.indexToWorld({double(i), double(j), double(k)});
-                    const int64_t index = grid.index(i, j, k);
-                    const double hu = tissueAt(anatomy, p) + noiseAt(uint64_t(index));
-                    voxels[index] = int16_t(std::clamp(std::floor(hu + 0.5), -32768.0, 32767.0));
+                    const Vec3 p = g.origin + Vec3{double(i) * g.spacing.x, double(j) * g.spacing.y,
+                                                   double(k) * g.spacing.z};
+                    const double hu = tissueAt(anatomy, p) + noiseAt(uint64_t(grid.index(i, j, k)));
+                    voxels[j * d.x + i] = int16_t(std::clamp(std::floor(hu + 0.5), -32768.0, 32767.0));
                 }
             }
         },
         cancel);
-    if (cancel && cancel->load())
+    return !(cancel && cancel->load());
+}
+
+Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel) {
+    const VolumeGeometry g = phantomGeometry(size);
+    Volume volume(g.dims);
+    volume.spacing = g.spacing;
+    volume.origin = g.origin;
+    if (!makePhantomSlices(size, 0, g.dims.z, volume.data(), cancel))
         return {};
     return volume;
+}
+
+bool writePhantomBrickFile(PhantomSize size, const QString& path, const QString& key,
+                           const std::atomic<bool>* cancel,
+                           const std::function<void(int64_t done, int64_t total)>& progress) {
+    const VolumeGeometry g = phantomGeometry(size);
+    const Dims d = g.dims;
+    BrickFileWriter writer(path, g, key);
+    const int64_t slab = BrickFileWriter::BrickSide;
+    std::vector<int16_t> slices(size_t(d.x * d.y * slab));
+    for (int64_t z = 0; z < d.z; z += slab) {
+        const int64_t count = std::min(slab, d.z - z);
+        if (!makePhantomSlices(size, z, count, slices.data(), cancel))
+            return false; // the writer removes its part file
+        writer.addSlices(z, count, slices.data());
+        if (progress)
+            progress(z + count, d.z);
+    }
+    writer.finish();
+    return true;
 }
 
 } // namespace fovea

@@ -2,7 +2,10 @@
 
 #include "Volume.h"
 
+#include <QString>
+
 #include <atomic>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -14,6 +17,7 @@ enum class PhantomSize {
     Tiny,    // 64^3, for tests
     Cenovix, // 512x512x361 at 0.5625 mm, like the paper's renal angio-CT
     Vhf,     // 512x512x1734 at 1 mm, like the Visible Human Female
+    Giant,   // 2048x2048x4096 at 0.25 mm (32 GiB): larger than this machine's RAM, for out of core
 };
 
 struct PhantomSpec {
@@ -45,8 +49,24 @@ inline constexpr double NoiseSigma = 12.0;
 // extent; the generator adds deterministic noise of sigma ~12 HU.
 int phantomTissueAt(Vec3 p, Vec3 extent);
 
-// Builds the phantom deterministically (same bytes on every run and thread
-// count), slices in parallel. Returns an empty volume if cancelled.
+// The phantom's geometry: centred on the origin, identity direction, HU.
+VolumeGeometry phantomGeometry(PhantomSize size);
+
+// Slices z0 .. z0 + count - 1 of the phantom into `out` (x fastest),
+// deterministically (the same bytes on every run and thread count), slices
+// in parallel. False, `out` partly written, when cancelled.
+bool makePhantomSlices(PhantomSize size, int64_t z0, int64_t count, int16_t* out,
+                       const std::atomic<bool>* cancel = nullptr);
+
+// Builds the phantom in memory. Returns an empty volume if cancelled;
+// throws InputError when it does not fit (the giant one).
 Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel = nullptr);
+
+// Generates the phantom straight into a brick cache file, 32 slices at a
+// time (the giant one never exists in memory). False, leaving no file,
+// when cancelled; `progress` (may be null) gets the slices done so far.
+bool writePhantomBrickFile(PhantomSize size, const QString& path, const QString& key,
+                           const std::atomic<bool>* cancel = nullptr,
+                           const std::function<void(int64_t done, int64_t total)>& progress = {});
 
 } // namespace fovea

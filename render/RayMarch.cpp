@@ -19,22 +19,25 @@ std::vector<ClassifiedPair> pairTable(const std::vector<ClassifiedSample>& e) {
     return pairs;
 }
 
-MarchContext marchGeometry(const Volume& volume) {
+MarchContext marchGeometry(const VolumeGeometry& geometry, const VoxelWindow& window) {
     MarchContext c{};
-    c.voxels = volume.data();
-    const Dims d = volume.dims();
+    c.voxels = window.data;
+    const Dims d = geometry.dims;
     for (int a = 0; a < 3; ++a) {
         c.n[a] = d[a];
         c.cellMax[a] = std::max<int64_t>(d[a] - 2, 0);
         c.upper[a] = float(d[a] - 1);
+        c.windowLo[a] = window.box.lo[a];
     }
+    const int64_t wx = window.box.extent(0), wy = window.box.extent(1);
     c.stride[0] = d.x > 1 ? 1 : 0;
-    c.stride[1] = d.y > 1 ? d.x : 0;
-    c.stride[2] = d.z > 1 ? d.x * d.y : 0;
+    c.stride[1] = d.y > 1 ? wx : 0;
+    c.stride[2] = d.z > 1 ? wx * wy : 0;
+    c.windowVoxels = window.box.voxelCount();
     return c;
 }
 
-IndexTransform::IndexTransform(const Volume& volume) : origin(volume.origin), dims(volume.dims()) {
+IndexTransform::IndexTransform(const VolumeGeometry& volume) : origin(volume.origin), dims(volume.dims) {
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
             m[r][c] = volume.direction.m[c][r] / volume.spacing[r];
@@ -141,7 +144,7 @@ int64_t blockOf(const MarchContext& c, const int64_t cell[3]) {
 // has become opaque.
 // The trilinear value in `cell` at fractions `f`, in the packet kernel's order.
 float trilinear(const MarchContext& c, const int64_t cell[3], const float f[3]) {
-    const int16_t* v = c.voxels + cell[0] + c.n[0] * (cell[1] + c.n[1] * cell[2]);
+    const int16_t* v = c.voxels + windowIndex(c, cell[0], cell[1], cell[2]);
     const int64_t sx = c.stride[0], sy = c.stride[1], sz = c.stride[2];
     const float c00 = float(v[0]) + f[0] * float(v[sx] - v[0]);
     const float c10 = float(v[sy]) + f[0] * float(v[sy + sx] - v[sy]);
@@ -204,8 +207,7 @@ void cellGradient(const MarchContext& c, const int64_t cell[3], const float f[3]
             inverse[a][corner] = span > 0 ? 1.0f / float(span) : 0.0f;
         }
     }
-    const int64_t nx = c.n[0], nxy = c.n[0] * c.n[1];
-    auto v = [&](int64_t x, int64_t y, int64_t z) { return int(c.voxels[x + nx * y + nxy * z]); };
+    auto v = [&](int64_t x, int64_t y, int64_t z) { return int(c.voxels[windowIndex(c, x, y, z)]); };
     float corner[3][8]; // per component, corners in x-fastest order
     for (int k = 0; k < 8; ++k) {
         const int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;

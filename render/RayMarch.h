@@ -10,6 +10,7 @@
 #include "Preintegration.h"
 #include "Shading.h"
 #include "Volume.h"
+#include "VoxelWindow.h"
 
 #include <array>
 #include <cstdint>
@@ -66,7 +67,8 @@ struct IndexTransform {
     double m[3][3]; // D^T scaled by 1 / spacing
     Vec3 origin;
     Dims dims;
-    explicit IndexTransform(const Volume& volume);
+    explicit IndexTransform(const Volume& volume) : IndexTransform(volume.geometry()) {}
+    explicit IndexTransform(const VolumeGeometry& geometry);
 };
 
 // The ray in index space and the samples t_k = k * dt inside [0, n-1]^3.
@@ -104,9 +106,14 @@ struct MarchShading {
 MarchShading marchShading(const ShadingFrame& frame);
 
 struct MarchContext {
+    // The voxels of a window (VoxelWindow) of the volume: voxel (x, y, z)
+    // is voxels[(x - windowLo[0]) * stride[0] + (y - windowLo[1]) * stride[1]
+    // + (z - windowLo[2]) * stride[2]]; the whole volume for an in-memory one.
     const int16_t* voxels;
-    int64_t n[3];
-    int64_t stride[3];  // voxel strides, 0 along a dimension of 1
+    int64_t windowLo[3];
+    int64_t windowVoxels; // the window's voxel count
+    int64_t n[3];       // the volume's dimensions
+    int64_t stride[3];  // the window's voxel strides, 0 along a volume dimension of 1
     int64_t cellMax[3]; // largest cell index
     float upper[3];     // n - 1
     const ClassifiedPair* table; // tableLast entries
@@ -133,7 +140,14 @@ struct MarchContext {
 };
 
 // The volume's part of a MarchContext: voxels, sizes, strides, bounds.
-MarchContext marchGeometry(const Volume& volume);
+MarchContext marchGeometry(const VolumeGeometry& geometry, const VoxelWindow& window);
+inline MarchContext marchGeometry(const Volume& volume) {
+    return marchGeometry(volume.geometry(), VoxelWindow::of(volume));
+}
+// Index of voxel (x, y, z) in c.voxels.
+inline int64_t windowIndex(const MarchContext& c, int64_t x, int64_t y, int64_t z) {
+    return (x - c.windowLo[0]) * c.stride[0] + (y - c.windowLo[1]) * c.stride[1] + (z - c.windowLo[2]) * c.stride[2];
+}
 
 struct Rgba {
     float r = 0, g = 0, b = 0, a = 0;

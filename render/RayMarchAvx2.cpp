@@ -14,10 +14,11 @@
 namespace fovea {
 
 bool packetKernelAvailable(const MarchContext& c) {
-    // 32-bit gather offsets, and an x neighbour next to every voxel read.
-    const int64_t voxels = c.n[0] * c.n[1] * c.n[2];
+    // 32-bit gather offsets and cell indices, and an x neighbour next to every voxel read.
+    const int64_t cells = std::max({c.n[0], c.n[1], c.n[2]});
     return __builtin_cpu_supports("avx2") && c.stride[0] == 1 && c.stride[1] > 0 && c.stride[2] > 0 &&
-           voxels < (int64_t(1) << 31) - 1 && c.tableLast < (1 << 27) && 8 * c.blockCount < (int64_t(1) << 31);
+           c.windowVoxels < (int64_t(1) << 31) - 1 && cells < (int64_t(1) << 30) && c.tableLast < (1 << 27) &&
+           8 * c.blockCount < (int64_t(1) << 31);
 }
 
 // GCC takes a target for the rest of the file; clang (the fuzz preset) an
@@ -134,6 +135,15 @@ void interiorGradient(const MarchContext& c, __m256i lanes, const CellRows& cell
     }
 }
 
+// Indices of voxels (x, y, z) in c.voxels (windowIndex), in 32 bits: the
+// window is below 2^31 voxels (packetKernelAvailable).
+__m256i windowIndexPacked(const MarchContext& c, __m256i x, __m256i y, __m256i z) {
+    auto local = [&](__m256i v, int a) { return _mm256_sub_epi32(v, _mm256_set1_epi32(int32_t(c.windowLo[a]))); };
+    return _mm256_add_epi32(
+        local(x, 0), _mm256_add_epi32(_mm256_mullo_epi32(_mm256_set1_epi32(int32_t(c.stride[1])), local(y, 1)),
+                                      _mm256_mullo_epi32(_mm256_set1_epi32(int32_t(c.stride[2])), local(z, 2))));
+}
+
 // The trilinear value at index positions (x, y, z) inside the volume, as
 // RayMarch.cpp's valueAt: cell, fractions, four voxel-pair gathers.
 __m256 valueAtPacked(const MarchContext& c, __m256i lanes, __m256 x, __m256 y, __m256 z) {
@@ -144,10 +154,9 @@ __m256 valueAtPacked(const MarchContext& c, __m256i lanes, __m256 x, __m256 y, _
         cell[a] = _mm256_min_epi32(_mm256_cvttps_epi32(q[a]), _mm256_set1_epi32(int32_t(c.cellMax[a])));
         f[a] = _mm256_sub_ps(q[a], _mm256_cvtepi32_ps(cell[a]));
     }
-    const __m256i nx = _mm256_set1_epi32(int32_t(c.n[0])), ny = _mm256_set1_epi32(int32_t(c.n[1]));
-    const __m256i base = _mm256_add_epi32(cell[0], _mm256_mullo_epi32(nx, _mm256_add_epi32(cell[1], _mm256_mullo_epi32(ny, cell[2]))));
     const int* voxels = reinterpret_cast<const int*>(c.voxels);
     const int sy = int(c.stride[1]), sz = int(c.stride[2]);
+    const __m256i base = windowIndexPacked(c, cell[0], cell[1], cell[2]);
     auto row = [&](int offset) {
         const __m256i pair = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
                                                          _mm256_add_epi32(base, _mm256_set1_epi32(offset)), lanes, 2);
@@ -379,7 +388,7 @@ struct Packet {
     __m256 ox, oy, oz, dx, dy, dz, invX, invY, invZ, enterT, exitT;
     __m256i kBegin, kEnd, kFirst, kLast, octantBase;
     __m256 dt, perStep, upX, upY, upZ;
-    __m256i cellMaxX, cellMaxY, cellMaxZ, nx, ny;
+    __m256i cellMaxX, cellMaxY, cellMaxZ;
     const int* voxels;
     int sy, sz;
 
@@ -430,8 +439,6 @@ struct Packet {
         cellMaxX = _mm256_set1_epi32(int32_t(c.cellMax[0]));
         cellMaxY = _mm256_set1_epi32(int32_t(c.cellMax[1]));
         cellMaxZ = _mm256_set1_epi32(int32_t(c.cellMax[2]));
-        nx = _mm256_set1_epi32(int32_t(c.n[0]));
-        ny = _mm256_set1_epi32(int32_t(c.n[1]));
         voxels = reinterpret_cast<const int*>(c.voxels);
         sy = int(c.stride[1]);
         sz = int(c.stride[2]);
@@ -443,9 +450,7 @@ struct Packet {
         return _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(o, _mm256_mul_ps(t, d)), _mm256_setzero_ps()), up);
     }
     static __m256i cellOf(__m256 p, __m256i cellMax) { return _mm256_min_epi32(_mm256_cvttps_epi32(p), cellMax); }
-    __m256i voxelIndex(__m256i cx, __m256i cy, __m256i cz) const {
-        return _mm256_add_epi32(cx, _mm256_mullo_epi32(nx, _mm256_add_epi32(cy, _mm256_mullo_epi32(ny, cz))));
-    }
+    __m256i voxelIndex(__m256i cx, __m256i cy, __m256i cz) const { return windowIndexPacked(c, cx, cy, cz); }
     // sampleT: the face samples sit just before kBegin and after kEnd.
     __m256 sampleT(__m256i k) const {
         const __m256i beforeBegin = _mm256_cmpgt_epi32(kBegin, k), afterEnd = _mm256_cmpgt_epi32(k, kEnd);
@@ -467,10 +472,14 @@ struct Packet {
                            voxelIndex(cellOf(position(t, ox, dx, upX), cellMaxX), cellOf(position(t, oy, dy, upY), cellMaxY),
                                       cellOf(position(t, oz, dz, upZ), cellMaxZ)));
         const int mask = _mm256_movemask_ps(_mm256_castsi256_ps(lanes));
+        // Two steps on may lie outside a window: a prefetch does not fault,
+        // and the address is formed without pointer arithmetic.
+        const uintptr_t base = reinterpret_cast<uintptr_t>(c.voxels);
         for (int l = 0; l < 8; ++l)
             if (mask & (1 << l)) {
-                _mm_prefetch(reinterpret_cast<const char*>(c.voxels + index[l]), _MM_HINT_T0);
-                _mm_prefetch(reinterpret_cast<const char*>(c.voxels + index[l] + sz), _MM_HINT_T0);
+                const uintptr_t at = base + uintptr_t(2 * intptr_t(index[l]));
+                _mm_prefetch(reinterpret_cast<const char*>(at), _MM_HINT_T0);
+                _mm_prefetch(reinterpret_cast<const char*>(at + uintptr_t(2 * intptr_t(sz))), _MM_HINT_T0);
             }
     }
 

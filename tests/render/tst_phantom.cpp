@@ -34,6 +34,8 @@ class TestPhantom : public QObject {
         QCOMPARE(vhf.dims, (Dims{512, 512, 1734}));
         QCOMPARE(vhf.dims.x * vhf.dims.y * vhf.dims.z, int64_t(454557696));
         QCOMPARE(phantomSizeFromName("vhf"), std::optional(PhantomSize::Vhf));
+        QCOMPARE(phantomSizeFromName("giant"), std::optional(PhantomSize::Giant));
+        QCOMPARE(phantomName(PhantomSize::Giant), std::string("giant"));
         QVERIFY(!phantomSizeFromName("huge"));
     }
 
