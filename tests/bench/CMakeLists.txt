@@ -45,3 +45,8 @@ find_package(Qt6 REQUIRED COMPONENTS Network)
 add_executable(bench_pacs bench_pacs.cpp)
 target_link_libraries(bench_pacs PRIVATE fovea_pacs fovea_studies fovea_dicom Qt6::Network Qt6::Test fovea_warnings)
 target_include_directories(bench_pacs PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# Issue 18's out-of-core measurements: a phantom streamed into the brick
+# cache, and ROIs rendered from the footprint read out of it, cold and warm.
+add_executable(bench_outofcore bench_outofcore.cpp)
+target_link_libraries(bench_outofcore PRIVATE fovea_render Qt6::Core fovea_warnings)
