@@ -62,30 +62,26 @@ std::string errnoText() {
     return std::strerror(errno);
 }
 
-// pwrite / pread of every byte, through interruptions and short transfers.
-bool writeAll(int fd, const void* data, int64_t bytes, int64_t offset) {
-    const auto* p = static_cast<const char*>(data);
+// Every byte through pread or pwrite, across interruptions and short transfers.
+template <typename Bytes, typename Transfer>
+bool transferAll(Bytes* data, int64_t bytes, int64_t offset, Transfer transfer) {
     while (bytes > 0) {
-        const ssize_t n = ::pwrite(fd, p, size_t(bytes), off_t(offset));
+        const ssize_t n = transfer(data, size_t(bytes), off_t(offset));
         if (n < 0 && errno == EINTR)
             continue;
         if (n <= 0)
             return false;
-        p += n, bytes -= n, offset += n;
+        data += n, bytes -= n, offset += n;
     }
     return true;
 }
+bool writeAll(int fd, const void* data, int64_t bytes, int64_t offset) {
+    return transferAll(static_cast<const char*>(data), bytes, offset,
+                       [fd](const char* p, size_t n, off_t at) { return ::pwrite(fd, p, n, at); });
+}
 bool readAll(int fd, void* data, int64_t bytes, int64_t offset) {
-    auto* p = static_cast<char*>(data);
-    while (bytes > 0) {
-        const ssize_t n = ::pread(fd, p, size_t(bytes), off_t(offset));
-        if (n < 0 && errno == EINTR)
-            continue;
-        if (n <= 0)
-            return false;
-        p += n, bytes -= n, offset += n;
-    }
-    return true;
+    return transferAll(static_cast<char*>(data), bytes, offset,
+                       [fd](char* p, size_t n, off_t at) { return ::pread(fd, p, n, at); });
 }
 
 QString partPath(const QString& path) {
@@ -263,6 +259,9 @@ std::shared_ptr<const BrickFile> BrickFile::open(const QString& path, const QStr
     const int64_t bricks = file->m_bricks[0] * file->m_bricks[1] * file->m_bricks[2];
     if (h.brickCount != bricks)
         throw InputError("brick cache " + name + " has a corrupted header");
+    if (bricks > int64_t(st.st_size) / BrickBytes) // before any size below can overflow
+        throw InputError("brick cache " + name + " is truncated (" + std::to_string(st.st_size) +
+                         " bytes for " + std::to_string(bricks) + " bricks)");
     file->m_dataOffset = dataOffsetFor(bricks);
     const int64_t expected = file->m_dataOffset + bricks * BrickBytes;
     if (int64_t(st.st_size) != expected)

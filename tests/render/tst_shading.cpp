@@ -20,6 +20,7 @@
 #include <vector>
 
 using namespace fovea;
+using fovea::test::rotation;
 
 namespace {
 
@@ -27,23 +28,6 @@ Shading vtkDefaults() {
     Shading s;
     s.enabled = true;
     return s;
-}
-
-// A rotation of `degrees` about the unit axis (x, y, z): columns are the axes.
-Mat3 rotation(Vec3 axis, double degrees) {
-    const Vec3 u = normalized(axis);
-    const double a = degrees * M_PI / 180.0, c = std::cos(a), s = std::sin(a), t = 1 - c;
-    Mat3 r;
-    r.m[0][0] = t * u.x * u.x + c;
-    r.m[0][1] = t * u.x * u.y - s * u.z;
-    r.m[0][2] = t * u.x * u.z + s * u.y;
-    r.m[1][0] = t * u.x * u.y + s * u.z;
-    r.m[1][1] = t * u.y * u.y + c;
-    r.m[1][2] = t * u.y * u.z - s * u.x;
-    r.m[2][0] = t * u.x * u.z - s * u.y;
-    r.m[2][1] = t * u.y * u.z + s * u.x;
-    r.m[2][2] = t * u.z * u.z + c;
-    return r;
 }
 
 // v(i, j, k) = 1000 + a i + b j + c k: a plane family, linear in index space.
