@@ -14,6 +14,7 @@ add_library(fovea_app STATIC
   VolumeLoader.h VolumeLoader.cpp
   CpuSceneRenderer.h CpuSceneRenderer.cpp
   ContextBudget.h ContextBudget.cpp
+  MemoryBudget.h MemoryBudget.cpp
   FramePlanner.h FramePlanner.cpp
   ContextPassDriver.h ContextPassDriver.cpp
   HeadlessRenderer.h HeadlessRenderer.cpp

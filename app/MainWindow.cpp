@@ -1,5 +1,7 @@
 #include "MainWindow.h"
 
+#include "MemoryBudget.h"
+
 #include "CpuSceneRenderer.h"
 #include "EyeTrackerDock.h"
 #include "GazeRoiDriver.h"
@@ -587,6 +589,7 @@ void MainWindow::setScene(Scene next) {
     showSceneInDocks();
     if (newVolume) {
         m_wantDefaultRoi = false;
+        applyMemoryBudget(m_scene.memoryBudgetMiB); // where the voxels of this load go
         startLoad(m_scene.volume, m_scene.series);
     } else {
         fitSceneToVolume(*m_controller->volume());

@@ -7,6 +7,7 @@
 #include "HeadlessRenderer.h"
 #include "Median.h"
 #include "Scene.h"
+#include "MemoryBudget.h"
 #include "VolumeLoader.h"
 
 #include <QElapsedTimer>
@@ -42,6 +43,7 @@ struct FrameReport {
     std::vector<HeadlessTimes> frames;
     std::optional<ContextScale> context;
     std::optional<int64_t> roiPixels;
+    bool voxelsOnDisk = false;
 
     // The median of one figure over the frames; null when the mode lacks it.
     QJsonValue median(double HeadlessTimes::*part) const {
@@ -73,6 +75,7 @@ struct FrameReport {
                 {"frames", frameCount},
                 {"mode", renderModeName(scene.mode)},
                 {"shading", scene.shading.enabled || (scene.lensTf && scene.lensShadingOrPrimary().enabled)},
+                {"voxels_on_disk", voxelsOnDisk},
                 {"classification", classificationName(scene.classification)},
                 {"out", QFileInfo(out).absoluteFilePath()}};
     }
@@ -101,6 +104,7 @@ FrameReport renderFrames(const Scene& scene, const LoadedVolume& loaded, const R
     renderer.prepare(scene);
     FrameReport report;
     report.msPrepare = elapsedMs(prepareTimer);
+    report.voxelsOnDisk = loaded.volume->onDisk();
     for (int i = 0; i < options.frames; ++i) {
         HeadlessTimes times;
         report.image = renderer.render(scene, !options.serial, &times);
@@ -174,6 +178,7 @@ int runRenderCommand(const QStringList& args) {
             printError("render", QStringLiteral("ignoring unknown scene key \"%1\"").arg(key));
         LoadOptions load;
         load.seriesUid = scene.series;
+        applyMemoryBudget(scene.memoryBudgetMiB);
         const LoadedVolume loaded = loadVolume(scene.volume, load);
         for (const QString& w : loaded.warnings)
             printError("render", w);

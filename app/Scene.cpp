@@ -17,7 +17,7 @@ namespace {
 
 const QStringList KnownKeys = {"volume", "series", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "classification", "roi", "oversampling",
                                "mode", "sample_distance", "opacity_unit_distance",
-                               "vram_budget_mib", "background"};
+                               "vram_budget_mib", "memory_budget_mib", "background"};
 
 [[noreturn]] void fail(const QString& why) { throw SceneError(why.toStdString()); }
 
@@ -238,6 +238,8 @@ QJsonObject Scene::toJson() const {
         o["sample_distance"] = *sampleDistance;
     o["opacity_unit_distance"] = opacityUnitDistance;
     o["vram_budget_mib"] = vramBudgetMiB ? QJsonValue(*vramBudgetMiB) : QJsonValue(QJsonValue::Null);
+    if (memoryBudgetMiB)
+        o["memory_budget_mib"] = *memoryBudgetMiB;
     o["background"] = QJsonArray{background.r, background.g, background.b};
     return o;
 }
@@ -317,6 +319,9 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
     if (o.contains("vram_budget_mib") && !o["vram_budget_mib"].isNull())
         s.vramBudgetMiB = inRange(o["vram_budget_mib"], "vram_budget_mib", SceneLimits::MinVramBudgetMiB,
                                   SceneLimits::MaxVramBudgetMiB, " MiB");
+    if (o.contains("memory_budget_mib") && !o["memory_budget_mib"].isNull())
+        s.memoryBudgetMiB = inRange(o["memory_budget_mib"], "memory_budget_mib", SceneLimits::MinMemoryBudgetMiB,
+                                    SceneLimits::MaxMemoryBudgetMiB, " MiB");
     if (o.contains("background")) {
         const auto c = numbers(o["background"], 3, "background");
         for (double v : c)

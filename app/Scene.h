@@ -35,6 +35,7 @@ inline constexpr double MinViewAngle = 1e-3, MaxViewAngle = 179; // degrees
 // 2-sample minimum; the test suites replay small cards with 0.05-0.25 MiB
 // on the 64^3 phantom, which a 1 MiB floor would forbid.
 inline constexpr double MinVramBudgetMiB = 0.01, MaxVramBudgetMiB = 1024.0 * 1024.0;
+inline constexpr double MinMemoryBudgetMiB = 0.01, MaxMemoryBudgetMiB = 1024.0 * 1024.0 * 1024.0;
 // The finest sample distance is this fraction of the finest voxel spacing:
 // below it a ray would take billions of steps and integration gains nothing.
 inline constexpr int SamplesPerFinestVoxel = 16;
@@ -71,6 +72,9 @@ struct Scene {
     std::optional<double> sampleDistance; // none: the volume's voxel diagonal
     double opacityUnitDistance = 1.0;
     std::optional<double> vramBudgetMiB; // none: the driver's figure, else 1024
+    // Voxels beyond it go to a scratch file (MemoryBudget.h); none: the
+    // setting, else what leaves a quarter of the RAM free.
+    std::optional<double> memoryBudgetMiB;
     Rgb background;
 
     QJsonObject toJson() const;

@@ -1,6 +1,7 @@
 #include "Commands.h"
 #include "GuardedApplication.h"
 #include "MainWindow.h"
+#include "MemoryBudget.h"
 #include "VolumeView.h"
 #include "Version.h"
 
@@ -124,6 +125,7 @@ bool wantsPointer(int argc, char** argv) {
 int runWorkstation(int argc, char** argv, const GuiOptions& options) {
     setDefaultSurfaceFormat();
     GuardedApplication app(argc, argv);
+    applyMemoryBudget({}); // the setting, else a quarter of the RAM left free
     MainWindow window;
     QObject::connect(&app, &GuardedApplication::uncaughtError, &window, &MainWindow::showError);
     window.placeOnScreen();

@@ -335,7 +335,10 @@ void planLoadMemory(const DicomSeries& series, const SeriesDecoder& decoder) {
     const StackGeometry& g = series.geometry;
     MemoryPlan plan("series " + series.uid + " (" + std::to_string(g.dims.x) + "x" + std::to_string(g.dims.y) + "x" +
                     std::to_string(g.dims.z) + " voxels)");
-    plan.add(VoxelGrid(g.dims).voxelCount(), int64_t(sizeof(int16_t)), "voxels");
+    const int64_t voxels = VoxelGrid(g.dims).voxelCount();
+    // Beyond the memory budget the voxels go to disk (VoxelStoragePolicy).
+    if (!voxelsGoToDisk(voxels))
+        plan.add(voxels, int64_t(sizeof(int16_t)), "voxels");
     decoder.planMemory(plan);
     int64_t largestCompressed = 0;
     for (const DicomFileHeader& f : series.files) {
@@ -388,6 +391,7 @@ DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progr
     volume.valueMap = decodeWithBestMap(series, decoder, volume, progress, cancel, result.warnings, paddingTarget);
     fillMissingSlices(g, volume);
     checkVolumeGeometry(volume, result.warnings);
+    volume.releaseResidentPages(); // a volume on disk: the decoded pages stay in its file
     result.volume = std::move(volume);
     return result;
 }

@@ -180,7 +180,8 @@ void readGeometry(const itk::ImageIOBase& io, Volume& volume) {
 void planMemory(const std::string& path, int64_t voxels, int64_t native, const DataLocation& where,
                 int64_t diskBytesPerVoxel) {
     MemoryPlan plan(path);
-    plan.add(voxels, int64_t(sizeof(int16_t)), "volume");
+    if (!voxelsGoToDisk(voxels)) // beyond the budget it goes to disk
+        plan.add(voxels, int64_t(sizeof(int16_t)), "volume");
     plan.add(voxels, native, "native values");
     if (endsWith(path, ".nii") || endsWith(path, ".nii.gz"))
         plan.add(voxels, diskBytesPerVoxel, "NIfTI copy");

@@ -170,6 +170,7 @@ bool streamContextVolume(const Volume& volume, const ContextScale& scale, const 
                 }
             },
             cancel, 8);
+        volume.releaseResidentPages(j, j + 1); // read once: a volume on disk lets go of it
         if (cancel && cancel->load())
             return false;
         for (; done < opened && wz.first[size_t(done)] + wz.taps - 1 <= j; ++done) {

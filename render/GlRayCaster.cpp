@@ -170,8 +170,10 @@ void GlRayCaster::uploadVolume(const Volume& volume, int64_t slabBytes) {
     beginVolume(volume.geometry());
     const Dims d = volume.dims();
     const int64_t slab = std::clamp<int64_t>(slabBytes / (d.x * d.y * 2), 1, d.z);
-    for (int64_t z = 0; z < d.z; z += slab)
+    for (int64_t z = 0; z < d.z; z += slab) {
         uploadSlices(z, std::min(slab, d.z - z), volume.data() + z * d.x * d.y);
+        volume.releaseResidentPages(z, z + slab); // uploaded: a volume on disk lets go of it
+    }
     endVolume();
 }
 

@@ -19,7 +19,15 @@ int64_t MinMaxBlocks::blockCountFor(Dims dims) {
 }
 
 MinMaxBlocks::MinMaxBlocks(const Volume& volume) : MinMaxBlocks(volume.dims()) {
-    addSlices(0, volume.dims().z, volume.data());
+    // A volume on disk goes by in slabs that are let go of once read, so the
+    // process never holds more of it than a slab.
+    const Dims d = volume.dims();
+    const int64_t slab = volume.onDisk() ? 32 : d.z;
+    for (int64_t z = 0; z < d.z; z += slab) {
+        const int64_t depth = std::min(slab, d.z - z);
+        addSlices(z, depth, volume.data() + z * d.x * d.y);
+        volume.releaseResidentPages(z, z + depth);
+    }
     finish();
 }
 

@@ -227,8 +227,15 @@ Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel) {
     Volume volume(g.dims);
     volume.spacing = g.spacing;
     volume.origin = g.origin;
-    if (!makePhantomSlices(size, 0, g.dims.z, volume.data(), cancel))
-        return {};
+    // On disk, a slab at a time, each let go of once written: the process
+    // never holds more than a slab of a volume beyond its memory budget.
+    const int64_t slab = volume.onDisk() ? BrickFileWriter::BrickSide : g.dims.z;
+    for (int64_t z = 0; z < g.dims.z; z += slab) {
+        const int64_t count = std::min(slab, g.dims.z - z);
+        if (!makePhantomSlices(size, z, count, volume.data() + z * g.dims.x * g.dims.y, cancel))
+            return {};
+        volume.releaseResidentPages(z, z + count);
+    }
     return volume;
 }
 

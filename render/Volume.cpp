@@ -7,7 +7,14 @@
 #include <cstdlib>
 #include <new>
 
+#include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <mutex>
 #include <sstream>
 
 namespace fovea {
@@ -92,11 +99,99 @@ std::string formatBytes(int64_t bytes) {
     return buf;
 }
 
+namespace {
+
+std::mutex policyMutex;
+VoxelStoragePolicy& policyStore() {
+    static VoxelStoragePolicy policy;
+    return policy;
+}
+
+int64_t memTotal() {
+    std::ifstream meminfo("/proc/meminfo");
+    std::string key, unit;
+    int64_t kib = 0;
+    while (meminfo >> key >> kib >> unit)
+        if (key == "MemTotal:")
+            return kib * 1024;
+    return 0;
+}
+
+} // namespace
+
+void setVoxelStoragePolicy(VoxelStoragePolicy policy) {
+    const std::lock_guard lock(policyMutex);
+    policyStore() = std::move(policy);
+}
+
+VoxelStoragePolicy voxelStoragePolicy() {
+    const std::lock_guard lock(policyMutex);
+    return policyStore();
+}
+
+bool voxelsGoToDisk(int64_t voxelCount) {
+    const VoxelStoragePolicy p = voxelStoragePolicy();
+    int64_t bytes = 0;
+    return p.memoryBudgetBytes > 0 && !p.folder.empty() &&
+           !__builtin_mul_overflow(voxelCount, int64_t(sizeof(int16_t)), &bytes) && bytes > p.memoryBudgetBytes;
+}
+
+int64_t defaultMemoryBudgetBytes() {
+    return std::max(availableMemoryBytes() - memTotal() / 4, int64_t(256) << 20);
+}
+
+// A file of the policy's folder, unlinked as soon as it is made (nothing is
+// left behind, whatever ends the process), its blocks reserved up front (a
+// full disk is an error here, not a SIGBUS at the thousandth slice).
+void Volume::mapScratchFile(int64_t bytes) {
+    const std::string folder = voxelStoragePolicy().folder;
+    struct statvfs fs {};
+    if (::statvfs(folder.c_str(), &fs) != 0)
+        throw InputError("the folder for volumes larger than memory, " + folder + ", cannot be used: " +
+                         std::strerror(errno));
+    const int64_t free = int64_t(fs.f_bavail) * int64_t(fs.f_frsize);
+    if (bytes > free)
+        throw InputError("volume of " + formatBytes(bytes) + " exceeds the memory budget and needs that much disk in " +
+                         folder + ", which has " + formatBytes(free) + " free");
+    std::string name = folder + "/fovea-voxels-XXXXXX";
+    const int fd = ::mkstemp(name.data());
+    if (fd < 0)
+        throw InputError("cannot create a file for the volume in " + folder + ": " + std::strerror(errno));
+    ::unlink(name.c_str());
+    const int reserved = ::posix_fallocate(fd, 0, off_t(bytes));
+    void* memory = reserved == 0 ? ::mmap(nullptr, size_t(bytes), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0) : MAP_FAILED;
+    ::close(fd);
+    if (memory == MAP_FAILED)
+        throw InputError("cannot reserve " + formatBytes(bytes) + " in " + folder + " for the volume: " +
+                         std::strerror(reserved != 0 ? reserved : errno));
+    m_voxels = std::unique_ptr<int16_t[], FreeVoxels>(static_cast<int16_t*>(memory), FreeVoxels{size_t(bytes)});
+}
+
+void Volume::releaseResidentPages(int64_t z0, int64_t z1) const {
+    if (!onDisk())
+        return;
+    const int64_t slice = m_grid.dims().x * m_grid.dims().y * int64_t(sizeof(int16_t));
+    z1 = z1 < 0 ? m_grid.dims().z : std::min(z1, m_grid.dims().z);
+    if (z0 >= z1)
+        return;
+    const int64_t page = ::sysconf(_SC_PAGESIZE);
+    const auto base = reinterpret_cast<uintptr_t>(m_voxels.get());
+    // Whole pages inside the slices only: a neighbour's page is left alone.
+    const uintptr_t from = (base + uintptr_t(z0 * slice) + uintptr_t(page) - 1) / uintptr_t(page) * uintptr_t(page);
+    const uintptr_t to = (base + uintptr_t(z1 * slice)) / uintptr_t(page) * uintptr_t(page);
+    if (to > from)
+        ::madvise(reinterpret_cast<void*>(from), to - from, MADV_DONTNEED);
+}
+
 Volume::Volume(Dims dims) : m_grid(dims) {
     int64_t bytes = 0;
     if (__builtin_mul_overflow(m_grid.voxelCount(), int64_t(sizeof(int16_t)), &bytes))
         throw InputError("volume of " + std::to_string(m_grid.voxelCount()) +
                          " voxels overflows a 64-bit byte count");
+    if (voxelsGoToDisk(m_grid.voxelCount())) {
+        mapScratchFile(bytes);
+        return;
+    }
     const int64_t available = availableMemoryBytes();
     if (available > 0 && bytes > available)
         throw InputError("volume of " + std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" +
@@ -117,7 +212,12 @@ Volume::Volume(Dims dims) : m_grid(dims) {
         throw InputError("could not allocate " + formatBytes(bytes) + " for the volume");
 }
 
-void Volume::FreeVoxels::operator()(int16_t* p) const { std::free(p); }
+void VoxelRelease::operator()(int16_t* p) const {
+    if (mappedBytes > 0)
+        ::munmap(p, mappedBytes);
+    else
+        std::free(p);
+}
 
 Vec3 Volume::indexToWorld(Vec3 ijk) const {
     return origin + direction * Vec3{ijk.x * spacing.x, ijk.y * spacing.y, ijk.z * spacing.z};

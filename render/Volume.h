@@ -57,6 +57,23 @@ int64_t availableMemoryBytes();
 // environment sets it at start-up too.
 void setMemoryLimitBytes(int64_t bytes);
 
+// Where voxels beyond the memory budget live (DESIGN.md "Volumes larger
+// than memory"): a volume whose voxels exceed `memoryBudgetBytes` (> 0) is
+// backed by a file in `folder`, created for it, unlinked at once and mapped
+// shared, so the kernel pages it to that file instead of the process holding
+// it; everything that reads voxels reads them as before.
+struct VoxelStoragePolicy {
+    int64_t memoryBudgetBytes = 0; // 0: every volume in memory
+    std::string folder;            // the scratch files' folder
+};
+void setVoxelStoragePolicy(VoxelStoragePolicy policy);
+VoxelStoragePolicy voxelStoragePolicy();
+// Whether a volume of `voxelCount` int16 voxels goes to disk under the policy.
+bool voxelsGoToDisk(int64_t voxelCount);
+// The budget that leaves the machine a quarter of its RAM free: what is
+// available now less 25 % of the total (at least 256 MiB).
+int64_t defaultMemoryBudgetBytes();
+
 // Every buffer a loader will make, added up before the first byte is
 // touched: `what` names the load in the error. Throws InputError when the
 // sum overflows or exceeds availableMemoryBytes().
@@ -85,13 +102,20 @@ struct VolumeGeometry {
     ValueMap valueMap;
 };
 
+// How a Volume lets go of its voxels: free() them, or unmap a file mapping.
+struct VoxelRelease {
+    size_t mappedBytes = 0; // > 0: a file mapping of that length
+    void operator()(int16_t* p) const;
+};
+
 // The one full-resolution copy of the voxels: int16, x fastest, with geometry
 // in DICOM LPS millimetres (voxel (i,j,k) at origin + D * (i*sx, j*sy, k*sz)).
 class Volume {
   public:
     Volume() = default;
-    // Allocates uninitialised voxels. Throws InputError, naming the sizes, when
-    // the size overflows or the voxels cannot fit in the memory available.
+    // Allocates uninitialised voxels (zeros when on disk). Throws InputError,
+    // naming the sizes, when the size overflows or the voxels fit neither in
+    // the memory available nor, beyond the budget, in the policy's folder.
     explicit Volume(Dims dims);
 
     Dims dims() const { return m_grid.dims(); }
@@ -99,6 +123,13 @@ class Volume {
     int64_t voxelCount() const { return m_grid.voxelCount(); }
     int64_t byteCount() const { return m_grid.voxelCount() * int64_t(sizeof(int16_t)); }
     bool isEmpty() const { return m_grid.voxelCount() == 0; }
+
+    // Whether the voxels are a file mapping (VoxelStoragePolicy).
+    bool onDisk() const { return m_voxels.get_deleter().mappedBytes > 0; }
+    // Lets go of the voxels' pages in slices z0 .. z1 - 1 (all by default)
+    // that the process holds, for a volume on disk: they stay in the file and
+    // the page cache, and come back on the next read. No effect in memory.
+    void releaseResidentPages(int64_t z0 = 0, int64_t z1 = -1) const;
 
     int16_t* data() { return m_voxels.get(); }
     const int16_t* data() const { return m_voxels.get(); }
@@ -120,9 +151,8 @@ class Volume {
     double voxelDiagonal() const;
 
   private:
-    struct FreeVoxels {
-        void operator()(int16_t* p) const;
-    };
+    using FreeVoxels = VoxelRelease;
+    void mapScratchFile(int64_t bytes);
     VoxelGrid m_grid;
     std::unique_ptr<int16_t[], FreeVoxels> m_voxels;
 };

@@ -5,6 +5,7 @@
 #include <QJsonObject>
 #include <QProcess>
 #include <QTemporaryDir>
+#include <QDir>
 #include <QTest>
 
 #include "FoveaProcess.h"
@@ -194,6 +195,27 @@ class TestCli : public QObject {
         // The body is in the middle of the view, air at the corners.
         QVERIFY(qGray(png.pixel(48, 32)) > 40);
         QCOMPARE(png.pixel(0, 0), qRgb(0, 0, 0));
+    }
+
+    // memory_budget_mib below the volume's voxels puts them on disk, and the
+    // frame is the same bytes.
+    void renderWithVoxelsOnDisk() {
+        qputenv("XDG_CACHE_HOME", m_dir.filePath("cache").toLocal8Bit());
+        const QByteArray keys = R"("volume": "phantom:tiny", "mode": "cpu", "viewport": [96, 64])";
+        const QString inMemory = writeScene("memory.json", "{" + keys + "}");
+        const QString onDisk = writeScene("disk.json", "{" + keys + R"(, "memory_budget_mib": 0.25})");
+        const Run a = fovea({"render", inMemory, "--out", m_dir.filePath("memory.png"), "--json"}, false);
+        const Run b = fovea({"render", onDisk, "--out", m_dir.filePath("disk.png"), "--json"}, false);
+        QCOMPARE(a.code, 0);
+        QCOMPARE(b.code, 0);
+        QCOMPARE(QJsonDocument::fromJson(a.out).object()["voxels_on_disk"].toBool(), false);
+        QCOMPARE(QJsonDocument::fromJson(b.out).object()["voxels_on_disk"].toBool(), true);
+        QCOMPARE(QImage(m_dir.filePath("disk.png")), QImage(m_dir.filePath("memory.png")));
+        QCOMPARE(QDir(m_dir.filePath("cache/Fovea/fovea/voxels")).entryList(QDir::Files | QDir::Hidden).size(), 0);
+        const QString refused = writeScene("refused.json", "{" + keys + R"(, "memory_budget_mib": 0})");
+        const Run c = fovea({"render", refused, "--out", m_dir.filePath("x.png")}, false);
+        QCOMPARE(c.code, 2);
+        QVERIFY2(c.err.contains("memory_budget_mib"), c.err.constData());
     }
 };
 

@@ -6,6 +6,7 @@
 // llvmpipe the texture itself lives in RAM: that is the one context's worth).
 // Release build only (label rss): an ASan build's shadow memory would
 // measure the sanitizer.
+#include <QDir>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
@@ -52,15 +53,46 @@ class TestContextRss : public QObject {
         return o;
     }
 
-  private slots:
-    void hybridVhfAt256MiBStaysNearTheVoxels() {
+    // `extraKeys`: more scene keys, each followed by a comma.
+    QString vhfScene(const QByteArray& extraKeys) {
         const QString scene = m_dir.filePath("vhf.json");
         QFile f(scene);
-        QVERIFY(f.open(QIODevice::WriteOnly));
+        if (!f.open(QIODevice::WriteOnly))
+            return {};
         f.write(R"({"volume": "phantom:vhf", "viewport": [720, 380], "mode": "hybrid", "vram_budget_mib": 256,
                    "camera": {"position": [0, 0, 1534.0], "focal_point": [0, 0, 0], "view_up": [0, 1, 0]},
-                   "tf": {"window": {"level": 50, "width": 350}}, "sample_distance": 1.73})");
-        f.close();
+                   )" + extraKeys + R"( "tf": {"window": {"level": 50, "width": 350}}, "sample_distance": 1.73})");
+        return scene;
+    }
+
+  private slots:
+    void initTestCase() {
+        // The scratch file of a volume beyond the memory budget goes here, not into the user's cache.
+        qputenv("XDG_CACHE_HOME", m_dir.filePath("cache").toLocal8Bit());
+    }
+
+    // Beyond a 256 MiB memory budget the voxels live in a scratch file: the
+    // peak is then under the budget + 1.1 x the context + 300 MiB, and the
+    // file is gone when the process is.
+    void voxelsBeyondTheMemoryBudgetStayOnDisk() {
+        const Outcome o = render(vhfScene(R"("memory_budget_mib": 256, "roi": [252, 133, 216, 114],)"));
+        QCOMPARE(o.code, 0);
+        const QJsonObject report = QJsonDocument::fromJson(o.json).object();
+        QCOMPARE(report["voxels_on_disk"].toBool(), true);
+        const QJsonArray dims = report["context_dims"].toArray();
+        QCOMPARE(dims.size(), 3);
+        const double mib = 1 << 20;
+        const double context = dims[0].toDouble() * dims[1].toDouble() * dims[2].toDouble() * 2 / mib;
+        const double peak = double(o.peakKib) / 1024, bound = 256 + 1.1 * context + 300;
+        qInfo("on disk: peak RSS %.0f MiB; budget 256 MiB, context %.0f MiB, bound %.0f MiB", peak, context, bound);
+        QVERIFY2(peak <= bound, qPrintable(QString("peak %1 MiB > %2 MiB").arg(peak).arg(bound)));
+        const QDir scratch(m_dir.filePath("cache/Fovea/fovea/voxels"));
+        QVERIFY2(scratch.exists(), qPrintable(scratch.path()));
+        QCOMPARE(scratch.entryList(QDir::Files | QDir::Hidden).size(), 0);
+    }
+
+    void hybridVhfAt256MiBStaysNearTheVoxels() {
+        const QString scene = vhfScene("");
         const Outcome o = render(scene);
         QCOMPARE(o.code, 0);
         const QJsonObject report = QJsonDocument::fromJson(o.json).object();

@@ -45,7 +45,7 @@ class TestScene : public QObject {
           "roi": [10, 20, 100, 50],
           "oversampling": {"rays_per_pixel": 16, "step_factor": 2},
           "mode": "cpu", "sample_distance": 0.5, "opacity_unit_distance": 2.0,
-          "vram_budget_mib": 256, "background": [0.1, 0.2, 0.3]})";
+          "vram_budget_mib": 256, "memory_budget_mib": 2048, "background": [0.1, 0.2, 0.3]})";
         const Scene s = Scene::fromJson(QJsonDocument::fromJson(json).object());
         QCOMPARE(s.viewportWidth, 640);
         QCOMPARE(s.series, QString("1.2.840.99.7:2"));
@@ -54,6 +54,7 @@ class TestScene : public QObject {
         QCOMPARE(s.raysPerPixel, 16);
         QCOMPARE(s.mode, RenderMode::Cpu);
         QCOMPARE(s.vramBudgetMiB, std::optional(256.0));
+        QCOMPARE(s.memoryBudgetMiB, std::optional(2048.0));
         QVERIFY(s.shading.enabled);
         QCOMPARE(s.shading.specularPower, 32.0);
         QCOMPARE(s.shading.gradientOpacity.size(), size_t(3));
@@ -99,6 +100,8 @@ class TestScene : public QObject {
         QTest::newRow("sample distance tiny") << QByteArray(R"({"sample_distance": 1e-300})");
         QTest::newRow("vram budget below 0.01 MiB") << QByteArray(R"({"vram_budget_mib": 0.005})");
         QTest::newRow("vram budget above 1 TiB") << QByteArray(R"({"vram_budget_mib": 2e6})");
+        QTest::newRow("memory budget of nothing") << QByteArray(R"({"memory_budget_mib": 0})");
+        QTest::newRow("memory budget as text") << QByteArray(R"({"memory_budget_mib": "lots"})");
         QTest::newRow("camera far away") << QByteArray(
             R"({"camera": {"position": [1e200, 0, 0], "focal_point": [0, 0, 0], "view_up": [0, 0, 1]}})");
         QTest::newRow("camera points nearly equal") << QByteArray(

@@ -1,7 +1,11 @@
 #include "Volume.h"
 #include "VolumeHistogram.h"
 
+#include <QDir>
+#include <QTemporaryDir>
 #include <QTest>
+
+#include <algorithm>
 
 #include <numeric>
 
@@ -35,6 +39,43 @@ class TestVolume : public QObject {
             QVERIFY2(message.contains("100000x100000x100000") && message.contains("PiB"),
                      qPrintable(message));
         }
+    }
+
+    // Beyond the memory budget the voxels are a mapping of a scratch file
+    // that is unlinked at once: they read back as written, survive letting
+    // go of their pages, and leave nothing in the folder.
+    void voxelsBeyondTheBudgetGoToDisk() {
+        QTemporaryDir dir;
+        setVoxelStoragePolicy({int64_t(1) << 20, dir.path().toStdString()});
+        const Volume small({64, 64, 64}); // 512 KiB: within the budget
+        QVERIFY(!small.onDisk());
+        QVERIFY(!voxelsGoToDisk(small.voxelCount()));
+        {
+            Volume big({128, 128, 100}); // 3.1 MiB
+            QVERIFY(big.onDisk());
+            QVERIFY(voxelsGoToDisk(big.voxelCount()));
+            QVERIFY(std::all_of(big.data(), big.data() + big.voxelCount(), [](int16_t v) { return v == 0; }));
+            std::iota(big.data(), big.data() + big.voxelCount(), int16_t(-500));
+            QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden).size(), 0);
+            big.releaseResidentPages(10, 60);
+            big.releaseResidentPages();
+            int16_t expected = -500;
+            for (int64_t i = 0; i < big.voxelCount(); ++i, ++expected)
+                QCOMPARE(big.data()[i], expected);
+            const Volume moved = std::move(big);
+            QVERIFY(moved.onDisk());
+            QCOMPARE(moved.at(5, 0, 0), int16_t(-495));
+        }
+        setVoxelStoragePolicy({int64_t(1) << 20, dir.filePath("missing").toStdString()});
+        try {
+            Volume v({128, 128, 100});
+            QFAIL("a volume went to a folder that does not exist");
+        } catch (const InputError& e) {
+            QVERIFY2(QString(e.what()).contains("missing"), e.what());
+        }
+        setVoxelStoragePolicy({});
+        QVERIFY(!Volume({128, 128, 100}).onDisk());
+        QVERIFY(defaultMemoryBudgetBytes() >= int64_t(256) << 20);
     }
 
     void geometry() {
