@@ -18,6 +18,7 @@ VolumeHistogram volumeHistogram(const Volume& volume, int bins, const std::atomi
     int lo = INT16_MAX, hi = INT16_MIN;
     runInterleavedRows(int(d.z), 0, [&](int k) {
         const auto [mn, mx] = std::minmax_element(voxels + k * slice, voxels + (k + 1) * slice);
+        volume.releaseResidentPages(k, k + 1);
         const std::lock_guard lock(merge);
         lo = std::min<int>(lo, *mn);
         hi = std::max<int>(hi, *mx);
@@ -32,6 +33,7 @@ VolumeHistogram volumeHistogram(const Volume& volume, int bins, const std::atomi
         std::vector<int64_t> local(size_t(count), 0);
         for (const int16_t* v = voxels + k * slice; v < voxels + (k + 1) * slice; ++v)
             ++local[size_t(std::min(count - 1, int(double(*v - lo) / perBin)))];
+        volume.releaseResidentPages(k, k + 1); // counted: a volume on disk lets go of it
         const std::lock_guard lock(merge);
         for (size_t b = 0; b < local.size(); ++b)
             counts[b] += local[b];
