@@ -3,6 +3,7 @@
 // refused with InputError; one that opens has a sane geometry and reads its
 // first voxels (or names the brick that fails its checksum).
 #include "BrickFile.h"
+#include "FuzzRequire.h"
 #include "FuzzSupport.h"
 
 #include <cstddef>
@@ -11,15 +12,7 @@
 #include <vector>
 
 using namespace fovea;
-
-namespace {
-
-void require(bool condition) {
-    if (!condition)
-        std::abort();
-}
-
-} // namespace
+using fuzz::require;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size > fuzz::MaxInputBytes)

@@ -3,6 +3,7 @@
 // stream is split into reads; every record parses to a kind, and a gaze
 // record has finite coordinates.
 #include "OpenGazeRecord.h"
+#include "FuzzRequire.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,13 +12,9 @@
 #include <cstdlib>
 
 using namespace fovea;
+using fuzz::require;
 
 namespace {
-
-void require(bool condition) {
-    if (!condition)
-        std::abort();
-}
 
 // Small enough that a fuzzer's inputs reach it.
 constexpr qsizetype TightLineBytes = 96;

@@ -2,6 +2,7 @@
 // settings page, QSettings), on arbitrary bytes: it returns, and what it
 // accepts is a valid AE title, a printable host without separators and a
 // port, and prints back to a string it parses again to the same node.
+#include "FuzzRequire.h"
 #include "PacsNode.h"
 
 #include <cstddef>
@@ -10,15 +11,7 @@
 #include <string>
 
 using namespace fovea;
-
-namespace {
-
-void require(bool condition) {
-    if (!condition)
-        std::abort();
-}
-
-} // namespace
+using fuzz::require;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);

@@ -2,6 +2,7 @@
 // returns, stays within its limits and gives only finite, ordered samples,
 // and the smoothed points are finite and on the screen.
 #include "GazeSmoother.h"
+#include "FuzzRequire.h"
 #include "ReplayCsv.h"
 
 #include <QBuffer>
@@ -12,13 +13,9 @@
 #include <cstdlib>
 
 using namespace fovea;
+using fuzz::require;
 
 namespace {
-
-void require(bool condition) {
-    if (!condition)
-        std::abort();
-}
 
 void checkParse(const ReplayCsv& csv, const ReplayCsvLimits& limits) {
     require(csv.errors.size() <= limits.maxErrors);
