@@ -50,7 +50,8 @@ void writerSeeds(const QString& out) {
     for (DicomTransferSyntax syntax : AllDicomTransferSyntaxes) {
         DicomWriteOptions o;
         o.syntax = syntax;
-        o.fileNamePrefix = "s" + std::to_string(++n);
+        // Through QString: "s" + std::to_string(n) trips a GCC 12 -Wrestrict false positive.
+        o.fileNamePrefix = QStringLiteral("s%1").arg(++n).toStdString();
         const auto files = writeDicomSeries(tinyVolume(2), scratch.path().toStdString(), o);
         write(out, QString("writer-%1.dcm").arg(QString::fromStdString(transferSyntaxName(syntax))),
               readAll(files.front()));
