@@ -1,24 +1,24 @@
 #include "MemoryBudget.h"
 
+#include "Scene.h"
 #include "Volume.h"
 
 #include <QDir>
 #include <QSettings>
 #include <QStandardPaths>
+#include <algorithm>
 #include <cmath>
 
 namespace fovea {
 
 long long applyMemoryBudget(std::optional<double> sceneMiB) {
     int64_t bytes = defaultMemoryBudgetBytes();
-    const QVariant setting = QSettings().value(QStringLiteral("memory/budgetMiB"));
-    const double settingMiB = setting.isValid() ? setting.toDouble() : 0.0;
-    if (sceneMiB)
-        bytes = int64_t(std::llround(*sceneMiB * double(1 << 20)));
-    else if (settingMiB > 0 && std::isfinite(settingMiB))
-        bytes =
-            int64_t(std::llround(std::min(settingMiB, 1024.0 * 1024.0 * 1024.0) * double(1 << 20)));
-    bytes = std::max<int64_t>(bytes, 1);
+    // The setting is held to the scene key's range; anything else is ignored.
+    const double settingMiB = QSettings().value(QStringLiteral("memory/budgetMiB"), 0.0).toDouble();
+    const bool settingValid =
+        settingMiB >= SceneLimits::MinMemoryBudgetMiB && settingMiB <= SceneLimits::MaxMemoryBudgetMiB;
+    if (sceneMiB || settingValid)
+        bytes = std::max<int64_t>(int64_t(std::llround((sceneMiB ? *sceneMiB : settingMiB) * double(1 << 20))), 1);
     const QString folder = QDir(QStandardPaths::writableLocation(QStandardPaths::CacheLocation))
                                .filePath(QStringLiteral("voxels"));
     QDir().mkpath(folder);

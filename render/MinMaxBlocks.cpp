@@ -22,7 +22,7 @@ MinMaxBlocks::MinMaxBlocks(const Volume& volume) : MinMaxBlocks(volume.dims()) {
     // A volume on disk goes by in slabs that are let go of once read, so the
     // process never holds more of it than a slab.
     const Dims d = volume.dims();
-    const int64_t slab = volume.onDisk() ? 32 : d.z;
+    const int64_t slab = volume.onDisk() ? Volume::ReleaseSlabSlices : d.z;
     for (int64_t z = 0; z < d.z; z += slab) {
         const int64_t depth = std::min(slab, d.z - z);
         addSlices(z, depth, volume.data() + z * d.x * d.y);

@@ -229,7 +229,7 @@ Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel) {
     volume.origin = g.origin;
     // On disk, a slab at a time, each let go of once written: the process
     // never holds more than a slab of a volume beyond its memory budget.
-    const int64_t slab = volume.onDisk() ? BrickFileWriter::BrickSide : g.dims.z;
+    const int64_t slab = volume.onDisk() ? Volume::ReleaseSlabSlices : g.dims.z;
     for (int64_t z = 0; z < g.dims.z; z += slab) {
         const int64_t count = std::min(slab, g.dims.z - z);
         if (!makePhantomSlices(size, z, count, volume.data() + z * g.dims.x * g.dims.y, cancel))

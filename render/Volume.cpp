@@ -45,13 +45,14 @@ std::atomic<int64_t>& memoryLimit() {
     return limit;
 }
 
-int64_t memAvailable() {
+// A field of /proc/meminfo in bytes (0 when absent).
+int64_t meminfoBytes(const std::string& field) {
     std::ifstream meminfo("/proc/meminfo");
     std::string key;
     int64_t kib = 0;
     std::string unit;
     while (meminfo >> key >> kib >> unit) {
-        if (key == "MemAvailable:")
+        if (key == field)
             return kib * 1024;
     }
     return 0;
@@ -60,7 +61,7 @@ int64_t memAvailable() {
 } // namespace
 
 int64_t availableMemoryBytes() {
-    const int64_t available = memAvailable();
+    const int64_t available = meminfoBytes("MemAvailable:");
     const int64_t limit = memoryLimit().load();
     if (limit <= 0)
         return available;
@@ -107,16 +108,6 @@ VoxelStoragePolicy& policyStore() {
     return policy;
 }
 
-int64_t memTotal() {
-    std::ifstream meminfo("/proc/meminfo");
-    std::string key, unit;
-    int64_t kib = 0;
-    while (meminfo >> key >> kib >> unit)
-        if (key == "MemTotal:")
-            return kib * 1024;
-    return 0;
-}
-
 } // namespace
 
 void setVoxelStoragePolicy(VoxelStoragePolicy policy) {
@@ -137,7 +128,7 @@ bool voxelsGoToDisk(int64_t voxelCount) {
 }
 
 int64_t defaultMemoryBudgetBytes() {
-    return std::max(availableMemoryBytes() - memTotal() / 4, int64_t(256) << 20);
+    return std::max(availableMemoryBytes() - meminfoBytes("MemTotal:") / 4, int64_t(256) << 20);
 }
 
 // A file of the policy's folder, unlinked as soon as it is made (nothing is

@@ -124,6 +124,8 @@ class Volume {
     int64_t byteCount() const { return m_grid.voxelCount() * int64_t(sizeof(int16_t)); }
     bool isEmpty() const { return m_grid.voxelCount() == 0; }
 
+    // The slices a pass over a volume on disk reads before it lets them go.
+    static constexpr int64_t ReleaseSlabSlices = 32;
     // Whether the voxels are a file mapping (VoxelStoragePolicy).
     bool onDisk() const { return m_voxels.get_deleter().mappedBytes > 0; }
     // Lets go of the voxels' pages in slices z0 .. z1 - 1 (all by default)

@@ -46,6 +46,9 @@ class TestVolume : public QObject {
     // go of their pages, and leave nothing in the folder.
     void voxelsBeyondTheBudgetGoToDisk() {
         QTemporaryDir dir;
+        struct PolicyReset { // whatever the outcome, the later tests get memory-only volumes
+            ~PolicyReset() { setVoxelStoragePolicy({}); }
+        } reset;
         setVoxelStoragePolicy({int64_t(1) << 20, dir.path().toStdString()});
         const Volume small({64, 64, 64}); // 512 KiB: within the budget
         QVERIFY(!small.onDisk());
