@@ -1,5 +1,9 @@
 #include "CpuSceneRenderer.h"
+#include "MemoryBudget.h"
 #include "Scene.h"
+
+#include <QFileInfo>
+#include <QSettings>
 
 #include <QJsonDocument>
 #include <QTemporaryDir>
@@ -194,6 +198,29 @@ class TestScene : public QObject {
         bad.close();
         QVERIFY_THROWS_EXCEPTION(SceneError, Scene::load(dir.filePath("bad.json")));
         QVERIFY_THROWS_EXCEPTION(SceneError, Scene::load(dir.filePath("missing.json")));
+    }
+
+    // The scene's memory_budget_mib wins; the setting counts only inside the
+    // scene key's range; otherwise the default applies.
+    void memoryBudgetFromSceneSettingOrDefault() {
+        QTemporaryDir dir;
+        QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, dir.path());
+        qputenv("XDG_CACHE_HOME", dir.filePath("cache").toLocal8Bit());
+        QSettings settings;
+        const long long mib = 1 << 20;
+        settings.setValue("memory/budgetMiB", 512);
+        settings.sync();
+        QCOMPARE(applyMemoryBudget(std::optional(64.0)), 64 * mib);
+        QCOMPARE(applyMemoryBudget({}), 512 * mib);
+        QCOMPARE(voxelStoragePolicy().memoryBudgetBytes, 512 * mib);
+        QVERIFY(QFileInfo(QString::fromStdString(voxelStoragePolicy().folder)).isDir());
+        for (const QVariant& bad : {QVariant(-5), QVariant(0.001), QVariant("lots"), QVariant(1e12)}) {
+            settings.setValue("memory/budgetMiB", bad);
+            settings.sync();
+            const long long budget = applyMemoryBudget({});
+            QVERIFY2(budget != 512 * mib && budget >= 256 * mib, qPrintable(bad.toString()));
+        }
+        setVoxelStoragePolicy({});
     }
 };
 
