@@ -16,6 +16,7 @@
 #include "StudyBrowserDock.h"
 #include "TransferFunctionDock.h"
 #include "ViewArea.h"
+#include "VolumeCache.h"
 #include "VolumePicker.h"
 #include "VolumeView.h"
 #include "WidgetNames.h"
@@ -214,6 +215,8 @@ void MainWindow::buildMenus() {
     QAction* shot = file->addAction(tr("&Export Screenshot…"), this, &MainWindow::exportScreenshot);
     shot->setObjectName("exportScreenshotAction");
     file->addSeparator();
+    buildCacheAction(file);
+    file->addSeparator();
     QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
     quit->setObjectName("quitAction");
     quit->setShortcut(QKeySequence::Quit);
@@ -229,6 +232,33 @@ void MainWindow::buildMenus() {
 }
 
 // The standard views, in the View menu and on a toolbar above the view.
+// Volumes beyond the memory budget stay in the cache folder between runs
+// (VolumeCache.h); this lets the user take that disk back. The text says
+// what it would free each time the menu opens.
+void MainWindow::buildCacheAction(QMenu* file) {
+    QAction* remove = file->addAction(tr("Remove Cached Volumes"));
+    remove->setObjectName("removeCachedVolumesAction");
+    remove->setStatusTip(tr("Deletes the copies of volumes larger than the memory budget kept to open them "
+                            "again quickly; open volumes are not affected"));
+    auto describe = [remove] {
+        const CacheFolderUse use = volumeCacheUse();
+        remove->setEnabled(use.files > 0);
+        remove->setText(use.files > 0 ? tr("Remove Cached Volumes (%n, %1)", "", use.files)
+                                            .arg(QString::fromStdString(formatBytes(use.bytes)))
+                                      : tr("Remove Cached Volumes"));
+    };
+    connect(file, &QMenu::aboutToShow, remove, describe);
+    connect(remove, &QAction::triggered, this, [this, describe] {
+        const CacheFolderUse removed = removeCachedVolumes();
+        statusBar()->showMessage(removed.files > 0 ? tr("Removed %n cached volume(s), %1 freed", "", removed.files)
+                                                         .arg(QString::fromStdString(formatBytes(removed.bytes)))
+                                                   : tr("No cached volumes to remove"),
+                                 10000);
+        describe();
+    });
+    describe();
+}
+
 void MainWindow::buildViewActions(QMenu* viewMenu) {
     QMenu* standard = named(viewMenu->addMenu(tr("&Standard Views")), "standardViewsMenu");
     QToolBar* bar = named(addToolBar(tr("Standard Views")), "viewsToolBar");
@@ -464,6 +494,8 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
                                .arg(path)
                                .arg(d.x).arg(d.y).arg(d.z)
                                .arg(v.spacing.x, 0, 'g', 4).arg(v.spacing.y, 0, 'g', 4).arg(v.spacing.z, 0, 'g', 4));
+    if (loaded.cache == CacheUse::Reused)
+        statusBar()->showMessage(tr("Opened from the volume cache, without decoding again"), 15000);
     for (const QString& w : loaded.warnings)
         statusBar()->showMessage(w, 15000);
     const SampleDistanceRange range = sampleDistanceRange(v);

@@ -102,6 +102,7 @@ class MainWindow : public QMainWindow {
     void buildDocks();
     std::vector<QDockWidget*> docks() const;
     void buildMenus();
+    void buildCacheAction(QMenu* file);
     void buildViewActions(QMenu* viewMenu);
     void buildHelpMenu();
     void buildSliceActions(QMenu* viewMenu);

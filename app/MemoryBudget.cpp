@@ -19,10 +19,13 @@ long long applyMemoryBudget(std::optional<double> sceneMiB) {
         settingMiB >= SceneLimits::MinMemoryBudgetMiB && settingMiB <= SceneLimits::MaxMemoryBudgetMiB;
     if (sceneMiB || settingValid)
         bytes = std::max<int64_t>(int64_t(std::llround((sceneMiB ? *sceneMiB : settingMiB) * double(1 << 20))), 1);
-    const QString folder = QDir(QStandardPaths::writableLocation(QStandardPaths::CacheLocation))
-                               .filePath(QStringLiteral("voxels"));
-    QDir().mkpath(folder);
-    setVoxelStoragePolicy({bytes, QDir::toNativeSeparators(folder).toStdString()});
+    const QDir cache(QStandardPaths::writableLocation(QStandardPaths::CacheLocation));
+    const QString scratch = cache.filePath(QStringLiteral("voxels"));
+    const QString volumes = cache.filePath(QStringLiteral("volumes"));
+    QDir().mkpath(scratch);
+    QDir().mkpath(volumes);
+    setVoxelStoragePolicy({bytes, QDir::toNativeSeparators(scratch).toStdString(),
+                           QDir::toNativeSeparators(volumes).toStdString()});
     return bytes;
 }
 

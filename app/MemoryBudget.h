@@ -10,7 +10,8 @@
 namespace fovea {
 
 // Sets the process's VoxelStoragePolicy before a volume is loaded; returns
-// the budget in bytes. The folder is <cache>/voxels, made if missing.
+// the budget in bytes. Scratch files go to <cache>/voxels, the volume cache
+// to <cache>/volumes, both made if missing.
 long long applyMemoryBudget(std::optional<double> sceneMiB);
 
 } // namespace fovea

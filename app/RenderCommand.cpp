@@ -44,6 +44,7 @@ struct FrameReport {
     std::optional<ContextScale> context;
     std::optional<int64_t> roiPixels;
     bool voxelsOnDisk = false;
+    CacheUse cache = CacheUse::None;
 
     // The median of one figure over the frames; null when the mode lacks it.
     QJsonValue median(double HeadlessTimes::*part) const {
@@ -76,6 +77,7 @@ struct FrameReport {
                 {"mode", renderModeName(scene.mode)},
                 {"shading", scene.shading.enabled || (scene.lensTf && scene.lensShadingOrPrimary().enabled)},
                 {"voxels_on_disk", voxelsOnDisk},
+                {"volume_cache", cacheUseName(cache)},
                 {"classification", classificationName(scene.classification)},
                 {"out", QFileInfo(out).absoluteFilePath()}};
     }
@@ -105,6 +107,7 @@ FrameReport renderFrames(const Scene& scene, const LoadedVolume& loaded, const R
     FrameReport report;
     report.msPrepare = elapsedMs(prepareTimer);
     report.voxelsOnDisk = loaded.volume->onDisk();
+    report.cache = loaded.cache;
     for (int i = 0; i < options.frames; ++i) {
         HeadlessTimes times;
         report.image = renderer.render(scene, !options.serial, &times);

@@ -13,10 +13,10 @@ LoadedVolume loadPhantom(const QString& name, const std::atomic<bool>* cancel) {
     if (!size)
         throw InputError(
             QStringLiteral("unknown phantom \"%1\" (known: tiny, cenovix, vhf, giant)").arg(name).toStdString());
-    Volume v = makePhantom(*size, cancel);
+    LoadedVolume loaded;
+    Volume v = makePhantom(*size, cancel, &loaded.cache);
     if (v.isEmpty())
         throw InputError("loading was cancelled");
-    LoadedVolume loaded;
     loaded.volume = std::make_shared<const Volume>(std::move(v));
     return loaded;
 }
@@ -28,6 +28,7 @@ LoadedVolume fromDicom(DicomVolume dicom) {
         loaded.warnings.append(QString::fromStdString(w));
     loaded.seriesUid = QString::fromStdString(dicom.seriesUid);
     loaded.modality = QString::fromStdString(dicom.modality);
+    loaded.cache = dicom.cache;
     return loaded;
 }
 
@@ -54,6 +55,7 @@ LoadedVolume loadVolume(const QString& spec, const LoadOptions& options) {
         VolumeFile file = readVolumeFile(spec.toStdString());
         LoadedVolume loaded;
         loaded.volume = std::make_shared<const Volume>(std::move(file.volume));
+        loaded.cache = file.cache;
         for (const auto& w : file.warnings)
             loaded.warnings.append(QString::fromStdString(w));
         return loaded;

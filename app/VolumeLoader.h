@@ -16,6 +16,7 @@ struct LoadedVolume {
     QStringList warnings;
     QString seriesUid; // the DICOM series loaded; empty for phantoms and volume files
     QString modality;  // the DICOM series' modality ("CT", "MR", ...); empty for phantoms and volume files
+    CacheUse cache = CacheUse::None; // beyond the memory budget: built into, or reused from, the volume cache
 };
 
 struct LoadOptions {

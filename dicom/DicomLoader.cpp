@@ -384,16 +384,35 @@ DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progr
     }
     SeriesDecoder decoder(series, paddingTarget);
     planLoadMemory(series, decoder);
-    Volume volume(g.dims);
-    volume.spacing = g.spacing;
-    volume.origin = g.origin;
-    volume.direction = g.direction;
+    const bool cacheable = voxelsGoToDisk(VoxelGrid(g.dims).voxelCount());
+    CachedVolume storage(cacheable ? seriesIdentity(series) : std::string(),
+                         {g.dims, g.spacing, g.origin, g.direction, {}}, cancel);
+    result.cache = storage.use();
+    if (storage.reused()) {
+        // The decoder's warnings, as the load that built the cache gave them.
+        result.warnings.insert(result.warnings.end(), storage.notes().begin(), storage.notes().end());
+        result.volume = storage.finish({});
+        if (progress)
+            progress(g.dims.z, g.dims.z);
+        return result;
+    }
+    const size_t scanWarnings = result.warnings.size();
+    Volume& volume = storage.volume();
     volume.valueMap = decodeWithBestMap(series, decoder, volume, progress, cancel, result.warnings, paddingTarget);
     fillMissingSlices(g, volume);
     checkVolumeGeometry(volume, result.warnings);
     volume.releaseResidentPages(); // a volume on disk: the decoded pages stay in its file
-    result.volume = std::move(volume);
+    result.volume = storage.finish({result.warnings.begin() + std::ptrdiff_t(scanWarnings), result.warnings.end()});
+    // Why an earlier cache of the series was not used.
+    result.warnings.insert(result.warnings.end(), storage.notes().begin(), storage.notes().end());
     return result;
+}
+
+std::string seriesIdentity(const DicomSeries& series) {
+    std::string identity = "dicom series " + series.uid + ":";
+    for (const DicomFileHeader& f : series.files)
+        identity += fileIdentity(f.path);
+    return identity;
 }
 
 std::string nothingLoadableMessage(const std::string& path, const DicomScan& scan, const std::string& uid) {

@@ -2,6 +2,7 @@
 
 #include "DicomScan.h"
 #include "Volume.h"
+#include "VolumeCache.h"
 
 #include <atomic>
 #include <cstdint>
@@ -16,13 +17,18 @@ struct DicomVolume {
     std::vector<std::string> warnings;
     std::string seriesUid;
     std::string modality; // the series' Modality (0008,0060): "CT", "MR", ...
+    CacheUse cache = CacheUse::None; // beyond the memory budget: decoded into, or mapped from, the volume cache
 };
 
 // Called from decoding threads (so it must be thread-safe) after each slice.
 using LoadProgress = std::function<void(int64_t slicesDone, int64_t sliceCount)>;
 
+// What names a series in the volume cache: its UID and every file's identity.
+std::string seriesIdentity(const DicomSeries& series);
+
 // Decodes a scanned series slice by slice, in parallel, straight into the
-// Volume's buffer. CT in HU (integral rescale that fits int16) is stored
+// Volume's buffer (beyond the memory budget, into the volume cache, or
+// maps what an earlier load of the same files cached there). CT in HU (integral rescale that fits int16) is stored
 // exactly with the identity map; other data gets the map that preserves its
 // range (exact where 16 bits allow, else quantised with a warning).
 // Throws InputError naming the file on bad pixel data, "loading was

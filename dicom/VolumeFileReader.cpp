@@ -157,20 +157,21 @@ Dims readDims(const itk::ImageIOBase& io, const std::string& path) {
             dimsCount == 3 ? int64_t(io.GetDimensions(2)) : 1};
 }
 
-void readGeometry(const itk::ImageIOBase& io, Volume& volume) {
+VolumeGeometry readGeometry(const itk::ImageIOBase& io, Dims dims) {
+    VolumeGeometry g;
+    g.dims = dims;
     const unsigned dimsCount = io.GetNumberOfDimensions();
-    Mat3 direction;
     for (unsigned axis = 0; axis < 3; ++axis) {
         const bool present = axis < dimsCount;
-        volume.spacing[int(axis)] = present ? io.GetSpacing(axis) : 1.0;
-        volume.origin[int(axis)] = present ? io.GetOrigin(axis) : 0.0;
+        g.spacing[int(axis)] = present ? io.GetSpacing(axis) : 1.0;
+        g.origin[int(axis)] = present ? io.GetOrigin(axis) : 0.0;
         if (present) {
             const std::vector<double> column = io.GetDirection(axis);
             for (unsigned row = 0; row < 3; ++row)
-                direction.m[row][axis] = row < column.size() ? column[row] : (row == axis ? 1 : 0);
+                g.direction.m[row][axis] = row < column.size() ? column[row] : (row == axis ? 1 : 0);
         }
     }
-    volume.direction = direction;
+    return g;
 }
 
 // Every buffer the load makes, checked before the first: the volume, the
@@ -209,8 +210,18 @@ VolumeFile readChecked(const std::string& path) {
     planMemory(path, grid.voxelCount(), native, where, diskBytes);
 
     VolumeFile result;
-    Volume volume(dims);
-    readGeometry(*io, volume);
+    // Beyond the memory budget the voxels live in the volume cache, keyed by
+    // the header and data files as they are now.
+    const bool cacheable = voxelsGoToDisk(grid.voxelCount());
+    CachedVolume storage(cacheable ? "volume file " + fileIdentity(path) + fileIdentity(where.file.string()) : std::string(),
+                         readGeometry(*io, dims));
+    result.cache = storage.use();
+    if (storage.reused()) {
+        result.warnings = storage.notes();
+        result.volume = storage.finish({});
+        return result;
+    }
+    Volume& volume = storage.volume();
     // ImageIO reads the region it is given; ITK's reader normally sets it.
     itk::ImageIORegion region(io->GetNumberOfDimensions());
     for (unsigned axis = 0; axis < io->GetNumberOfDimensions(); ++axis) {
@@ -224,7 +235,9 @@ VolumeFile readChecked(const std::string& path) {
     } catch (const InputError& e) {
         throw InputError(path + ": " + e.what());
     }
-    result.volume = std::move(volume);
+    result.volume = storage.finish(result.warnings);
+    // Why an earlier cache of the file was not used.
+    result.warnings.insert(result.warnings.end(), storage.notes().begin(), storage.notes().end());
     return result;
 }
 

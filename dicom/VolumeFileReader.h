@@ -1,6 +1,7 @@
 #pragma once
 
 #include "Volume.h"
+#include "VolumeCache.h"
 
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@ bool isVolumeFileName(const std::string& path);
 struct VolumeFile {
     Volume volume;
     std::vector<std::string> warnings;
+    CacheUse cache = CacheUse::None; // beyond the memory budget: written to, or mapped from, the volume cache
 };
 
 // Reads straight into the Volume's buffer when the file holds int16;

@@ -1,11 +1,14 @@
 #pragma once
 
 // The bricked cache file of a volume too large for memory (DESIGN.md
-// "Volumes larger than memory"): the voxels in bricks of 32^3 int16, each
-// with its CRC-32, after a header with the geometry and the cache key. It is
-// written once, to NAME.part and renamed when whole, so a killed conversion
-// leaves nothing a later open would trust; a brick that fails its checksum
-// or a file of the wrong length is reported, never rendered.
+// "Volumes larger than memory"): the voxels in bricks of int16, each with
+// its CRC-32, after a header with the geometry and the cache key, and the
+// loader's notes at the end. Bricks are 32^3 (BrickFileWriter) or slabs of
+// whole slices (SlabFileBuilder): a slab file's voxels lie in the order a
+// Volume holds them, so the file maps as the volume itself. It is written
+// once, to a part file renamed when whole, so a killed conversion leaves
+// nothing a later open would trust; a brick that fails its checksum or a
+// file of the wrong length is reported, never rendered.
 
 #include "Volume.h"
 #include "VoxelWindow.h"
@@ -54,6 +57,38 @@ class BrickFileWriter {
     bool m_finished = false;
 };
 
+// Builds a slab file in place: the part file is sized and mapped as the
+// volume a loader fills, then finish() checksums it and moves it into place.
+// Destroying an unfinished builder removes its part file.
+class SlabFileBuilder {
+  public:
+    // Slices per slab for slices of `sliceBytes`: 32, fewer for huge slices.
+    static int64_t slabSlices(int64_t sliceBytes);
+    // Throws InputError when the part file cannot be created or the disk
+    // lacks room (naming the folder and what it has free).
+    SlabFileBuilder(const QString& path, const QString& partPath, const VolumeGeometry& geometry,
+                    const QString& key);
+    ~SlabFileBuilder();
+    SlabFileBuilder(const SlabFileBuilder&) = delete;
+    SlabFileBuilder& operator=(const SlabFileBuilder&) = delete;
+
+    // The voxels to fill (zeros at first), geometry set from the builder's.
+    Volume& volume() { return m_volume; }
+    // Checksums the slabs (the volume's value map is what the header keeps),
+    // writes `notes` after them, syncs and renames the part file into place;
+    // returns the volume, still mapped. False when `cancel` turned true
+    // (the part file is then removed). Throws InputError on a write error.
+    bool finish(const std::vector<std::string>& notes, const std::atomic<bool>* cancel = nullptr);
+    Volume takeVolume() { return std::move(m_volume); }
+
+  private:
+    int m_fd = -1;
+    QString m_path, m_part, m_key;
+    int64_t m_slab = 0, m_dataOffset = 0;
+    Volume m_volume;
+    bool m_finished = false;
+};
+
 // Converts an in-memory volume (the loader's, or a test's), slab by slab.
 // Returns false, leaving nothing, when `cancel` became true.
 bool writeBrickFile(const QString& path, const Volume& volume, const QString& key,
@@ -73,6 +108,19 @@ class BrickFile {
     const VolumeGeometry& geometry() const { return m_geometry; }
     const QString& key() const { return m_key; }
     int64_t brickCount() const { return int64_t(m_checksums.size()); }
+    // Voxels per brick along an axis.
+    int64_t brickSide(int axis) const { return m_brick[axis]; }
+    // What the loader noted when it built the file (its warnings).
+    const std::vector<std::string>& notes() const { return m_notes; }
+    // Whether the bricks are slabs of whole slices (a SlabFileBuilder's).
+    bool isSlabFile() const;
+
+    // A slab file's voxels as a volume: every slab's checksum verified
+    // (a slab at a time, each let go of once read), then the file mapped
+    // private, so nothing written to the volume reaches it. Throws
+    // InputError naming the first corrupted slab, or for a brick file that
+    // is not a slab file; returns an empty volume when `cancel` turned true.
+    Volume mapVolume(const std::atomic<bool>* cancel = nullptr) const;
 
     // The voxels of `box` into `out` (box.voxelCount() of them, x fastest).
     // Throws InputError naming the brick when one fails its checksum or
@@ -84,7 +132,9 @@ class BrickFile {
     int m_fd = -1;
     VolumeGeometry m_geometry;
     QString m_path, m_key;
-    int64_t m_bricks[3] = {0, 0, 0};
+    int64_t m_brick[3] = {0, 0, 0};  // voxels per brick
+    int64_t m_bricks[3] = {0, 0, 0}; // bricks along each axis
+    std::vector<std::string> m_notes;
     int64_t m_dataOffset = 0;
     std::vector<uint32_t> m_checksums;
 };

@@ -22,6 +22,7 @@ add_library(fovea_render STATIC
   RayMarch.h RayMarch.cpp RayMarchAvx2.cpp
   VoxelWindow.h
   BrickFile.h BrickFile.cpp
+  VolumeCache.h VolumeCache.cpp
   RayFootprint.h RayFootprint.cpp
   CpuRayCaster.h CpuRayCaster.cpp
   ReferenceRenderer.h ReferenceRenderer.cpp

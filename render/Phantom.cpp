@@ -5,6 +5,7 @@
 #include "ParallelRows.h"
 
 #include <algorithm>
+#include <zlib.h>
 #include <cmath>
 #include <vector>
 
@@ -222,11 +223,24 @@ bool makePhantomSlices(PhantomSize size, int64_t z0, int64_t count, int16_t* out
     return !(cancel && cancel->load());
 }
 
-Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel) {
+std::string phantomIdentity(PhantomSize size) {
     const VolumeGeometry g = phantomGeometry(size);
-    Volume volume(g.dims);
-    volume.spacing = g.spacing;
-    volume.origin = g.origin;
+    std::vector<int16_t> slice(size_t(g.dims.x * g.dims.y));
+    makePhantomSlices(size, g.dims.z / 2, 1, slice.data());
+    const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(slice.data()),
+                            uInt(slice.size() * sizeof(int16_t)));
+    return "phantom:" + phantomName(size) + " middle slice crc " + std::to_string(crc);
+}
+
+Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel, CacheUse* use) {
+    const VolumeGeometry g = phantomGeometry(size);
+    const bool cached = voxelsGoToDisk(VoxelGrid(g.dims).voxelCount());
+    CachedVolume storage(cached ? phantomIdentity(size) : std::string(), g, cancel);
+    if (use)
+        *use = storage.use();
+    if (storage.reused())
+        return storage.finish({});
+    Volume& volume = storage.volume();
     // On disk, a slab at a time, each let go of once written: the process
     // never holds more than a slab of a volume beyond its memory budget.
     const int64_t slab = volume.onDisk() ? Volume::ReleaseSlabSlices : g.dims.z;
@@ -236,7 +250,7 @@ Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel) {
             return {};
         volume.releaseResidentPages(z, z + count);
     }
-    return volume;
+    return storage.finish({});
 }
 
 bool writePhantomBrickFile(PhantomSize size, const QString& path, const QString& key,

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "Volume.h"
+#include "VolumeCache.h"
 
 #include <QString>
 
@@ -58,9 +59,16 @@ VolumeGeometry phantomGeometry(PhantomSize size);
 bool makePhantomSlices(PhantomSize size, int64_t z0, int64_t count, int16_t* out,
                        const std::atomic<bool>* cancel = nullptr);
 
-// Builds the phantom in memory. Returns an empty volume if cancelled;
-// throws InputError when it does not fit (the giant one).
-Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel = nullptr);
+// What names the phantom's voxels in the volume cache: its name and a
+// checksum of its middle slice, so a changed generator gets another key.
+std::string phantomIdentity(PhantomSize size);
+
+// Builds the phantom: in memory, or beyond the memory budget in the volume
+// cache, reusing what an earlier run cached (`use`, if given, says which).
+// Returns an empty volume if cancelled; throws InputError when it fits
+// neither memory nor disk.
+Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel = nullptr,
+                   CacheUse* use = nullptr);
 
 // Generates the phantom straight into a brick cache file, 32 slices at a
 // time (the giant one never exists in memory). False, leaving no file,

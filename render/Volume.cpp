@@ -203,6 +203,13 @@ Volume::Volume(Dims dims) : m_grid(dims) {
         throw InputError("could not allocate " + formatBytes(bytes) + " for the volume");
 }
 
+Volume Volume::adoptMapping(Dims dims, int16_t* voxels, size_t mappedBytes) {
+    Volume v;
+    v.m_grid = VoxelGrid(dims);
+    v.m_voxels = std::unique_ptr<int16_t[], FreeVoxels>(voxels, FreeVoxels{mappedBytes});
+    return v;
+}
+
 void VoxelRelease::operator()(int16_t* p) const {
     if (mappedBytes > 0)
         ::munmap(p, mappedBytes);

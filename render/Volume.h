@@ -62,9 +62,12 @@ void setMemoryLimitBytes(int64_t bytes);
 // backed by a file in `folder`, created for it, unlinked at once and mapped
 // shared, so the kernel pages it to that file instead of the process holding
 // it; everything that reads voxels reads them as before.
+// A loader that knows where its voxels come from keeps them instead in a
+// cache file of `cacheFolder` (VolumeCache.h), reused on the next open.
 struct VoxelStoragePolicy {
     int64_t memoryBudgetBytes = 0; // 0: every volume in memory
     std::string folder;            // the scratch files' folder
+    std::string cacheFolder;       // the volume cache's folder; empty: none
 };
 void setVoxelStoragePolicy(VoxelStoragePolicy policy);
 VoxelStoragePolicy voxelStoragePolicy();
@@ -117,6 +120,9 @@ class Volume {
     // naming the sizes, when the size overflows or the voxels fit neither in
     // the memory available nor, beyond the budget, in the policy's folder.
     explicit Volume(Dims dims);
+    // Takes over a file mapping (mmap) of `mappedBytes` whose first bytes are
+    // the voxels of `dims`, x fastest; it is unmapped with the volume.
+    static Volume adoptMapping(Dims dims, int16_t* voxels, size_t mappedBytes);
 
     Dims dims() const { return m_grid.dims(); }
     const VoxelGrid& grid() const { return m_grid; }

@@ -10,13 +10,16 @@
 #include <QAction>
 #include <QApplication>
 #include <QComboBox>
+#include <QDir>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QJsonArray>
+#include <QMenu>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
+#include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
@@ -240,6 +243,45 @@ class TestMainWindow : public QObject {
         QVERIFY(bindings);
         QVERIFY(bindings->text().contains("Rotate") && bindings->text().contains("Ctrl+1"));
         bindings->close();
+    }
+
+    // A volume beyond the memory budget is cached: opened again it is mapped
+    // from the cache, and File > Remove Cached Volumes frees that disk
+    // while the open volume keeps rendering.
+    void cachedVolumesCanBeRemovedFromTheFileMenu() {
+        QTemporaryDir home;
+        qputenv("XDG_CACHE_HOME", home.path().toLocal8Bit());
+        struct Restore { // the later tests get the default cache and policy
+            ~Restore() {
+                qunsetenv("XDG_CACHE_HOME");
+                setVoxelStoragePolicy({});
+            }
+        } restore;
+        MainWindow window;
+        window.resize(900, 600);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QSignalSpy shown(&window, &MainWindow::frameShown);
+        window.setSceneJson({{"volume", "phantom:tiny"}, {"mode", "cpu"}, {"memory_budget_mib", 0.25}});
+        QVERIFY(shown.wait(60000));
+        auto* remove = window.findChild<QAction*>("removeCachedVolumesAction");
+        QVERIFY(remove);
+        auto* file = window.findChild<QMenu*>("fileMenu");
+        emit file->aboutToShow();
+        QVERIFY2(remove->isEnabled() && remove->text().contains("(1, "), qPrintable(remove->text()));
+        shown.clear();
+        window.openVolume("phantom:tiny");
+        QVERIFY(shown.wait(60000));
+        QVERIFY2(window.statusBar()->currentMessage().contains("volume cache"),
+                 qPrintable(window.statusBar()->currentMessage()));
+        remove->trigger();
+        QVERIFY2(window.statusBar()->currentMessage().startsWith("Removed 1 cached volume"),
+                 qPrintable(window.statusBar()->currentMessage()));
+        QVERIFY(!remove->isEnabled());
+        QCOMPARE(QDir(home.filePath("FoveaTests/tst_mainwindow/volumes")).entryList(QDir::Files).size(), 0);
+        const QImage before = window.view()->lastFrame();
+        window.findChild<QDoubleSpinBox*>("levelSpinBox")->setValue(400);
+        QTRY_VERIFY_WITH_TIMEOUT(window.view()->lastFrame() != before, 60000);
     }
 
     // The Rendering dock's gradient-opacity points reach the scene file.

@@ -10,6 +10,9 @@
 #include <itkImage.h>
 #include <itkImageSeriesReader.h>
 
+#include <QDateTime>
+#include <QDir>
+#include <QFile>
 #include <QTemporaryDir>
 
 using namespace fovea;
@@ -142,6 +145,39 @@ class TestDicomRoundTrip : public QObject {
         }
         const short* itkVoxels = itkImage->GetBufferPointer();
         QVERIFY(std::equal(itkVoxels, itkVoxels + ours.volume.voxelCount(), ours.volume.data()));
+    }
+
+    // Beyond the memory budget a series is decoded into the volume cache
+    // once; the next open maps it, the same voxels and warnings; a file
+    // rewritten or removed makes another key, so it is decoded again.
+    void aSeriesBeyondTheBudgetIsCachedThenReused() {
+        struct PolicyReset {
+            ~PolicyReset() { setVoxelStoragePolicy({}); }
+        } reset;
+        const QString cache = newFolder();
+        QDir().mkpath(cache);
+        setVoxelStoragePolicy({int64_t(64) << 10, m_dir.path().toStdString(), cache.toStdString()});
+        const Volume phantom = smallPhantom();
+        const QString folder = newFolder();
+        const auto files = writeDicomSeries(phantom, folder.toStdString());
+        const DicomVolume built = openDicom(folder.toStdString());
+        QCOMPARE(built.cache, CacheUse::Built);
+        QVERIFY(built.volume.onDisk());
+        QCOMPARE(mappedDifferences(built.volume, phantom), int64_t(0));
+        const DicomVolume reused = openDicom(folder.toStdString());
+        QCOMPARE(reused.cache, CacheUse::Reused);
+        checkGeometry(reused.volume, phantom);
+        QCOMPARE(reused.volume.valueMap, built.volume.valueMap);
+        QCOMPARE(reused.warnings, built.warnings);
+        QCOMPARE(mappedDifferences(reused.volume, phantom), int64_t(0));
+        QFile touched(QString::fromStdString(files[10]));
+        QVERIFY(touched.open(QIODevice::ReadWrite));
+        QVERIFY(touched.setFileTime(QDateTime::currentDateTime().addSecs(-60), QFileDevice::FileModificationTime));
+        touched.close();
+        QCOMPARE(openDicom(folder.toStdString()).cache, CacheUse::Built);
+        QCOMPARE(openDicom(folder.toStdString()).cache, CacheUse::Reused);
+        QVERIFY(QFile::remove(QString::fromStdString(files.back())));
+        QCOMPARE(openDicom(folder.toStdString()).cache, CacheUse::Built);
     }
 };
 

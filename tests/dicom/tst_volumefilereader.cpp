@@ -1,5 +1,6 @@
 #include "VolumeFileReader.h"
 
+#include <QDateTime>
 #include <QElapsedTimer>
 #include <QFile>
 #include <QTemporaryDir>
@@ -150,6 +151,44 @@ class TestVolumeFileReader : public QObject {
         QCOMPARE(f.warnings.size(), size_t(1));
         QVERIFY(std::abs(f.volume.valueMap.toValue(f.volume.at(4, 0, 0)) - 0.4) < 1e-5);
         QVERIFY(std::abs(f.volume.valueMap.toValue(f.volume.at(0, 0, 0))) < 1e-5);
+    }
+
+    // Beyond the memory budget the voxels go to the volume cache, and the
+    // next read maps them with the value map and warnings the first found;
+    // a rewritten data file is read again.
+    void aFileBeyondTheBudgetIsCachedThenReused() {
+        struct PolicyReset {
+            ~PolicyReset() { setVoxelStoragePolicy({}); }
+        } reset;
+        QTemporaryDir cache;
+        setVoxelStoragePolicy({32, cache.path().toStdString(), cache.path().toStdString()});
+        write(makeImage<float>([](int i, int, int) { return float(i) * 0.1f; }), path("cached.nii.gz"));
+        const VolumeFile built = readVolumeFile(path("cached.nii.gz"));
+        QCOMPARE(built.cache, CacheUse::Built);
+        QVERIFY(built.volume.onDisk());
+        const VolumeFile reused = readVolumeFile(path("cached.nii.gz"));
+        QCOMPARE(reused.cache, CacheUse::Reused);
+        QCOMPARE(reused.warnings, built.warnings);
+        QCOMPARE(reused.warnings.size(), size_t(1));
+        QCOMPARE(reused.volume.valueMap, built.volume.valueMap);
+        QCOMPARE(reused.volume.spacing, built.volume.spacing);
+        QVERIFY(std::equal(built.volume.data(), built.volume.data() + built.volume.voxelCount(), reused.volume.data()));
+        writeFile("c.raw", shorts(32));
+        const QByteArray header = "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 4 2\nendian: little\n"
+                                  "encoding: raw\ndata file: c.raw\n";
+        const std::string nhdr = writeFile("c.nhdr", header);
+        QCOMPARE(readVolumeFile(nhdr).cache, CacheUse::Built);
+        QCOMPARE(readVolumeFile(nhdr).cache, CacheUse::Reused);
+        QByteArray changed = shorts(32);
+        changed[0] = 1; // voxel (0, 0, 0) becomes 1
+        writeFile("c.raw", changed);
+        QFile raw(QString::fromStdString(path("c.raw")));
+        QVERIFY(raw.open(QIODevice::ReadWrite)); // rewritten a minute ago, whatever the clock's grain
+        QVERIFY(raw.setFileTime(QDateTime::currentDateTime().addSecs(-60), QFileDevice::FileModificationTime));
+        raw.close();
+        const VolumeFile again = readVolumeFile(nhdr);
+        QCOMPARE(again.cache, CacheUse::Built);
+        QCOMPARE(again.volume.at(0, 0, 0), int16_t(1));
     }
 
     void badFilesGiveOneLineErrors() {

@@ -1,7 +1,8 @@
 // BrickFile::open and read, the doors of the out-of-core cache, on
 // arbitrary bytes: a file that is not a whole, undamaged brick file is
 // refused with InputError; one that opens has a sane geometry and reads its
-// first voxels (or names the brick that fails its checksum).
+// first voxels (or names the brick that fails its checksum); a slab file
+// maps as a volume only when every slab's checksum holds.
 #include "BrickFile.h"
 #include "FuzzRequire.h"
 #include "FuzzSupport.h"
@@ -27,6 +28,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                               {std::min<int64_t>(d.x, 40) - 1, std::min<int64_t>(d.y, 3) - 1, 0}};
         std::vector<int16_t> voxels(size_t(corner.voxelCount()));
         file->read(corner, voxels.data());
+        if (file->isSlabFile()) { // the volume cache's shape: mapped, every slab checked
+            const Volume volume = file->mapVolume();
+            require(volume.dims() == d && volume.onDisk());
+        }
     } catch (const InputError&) {
     }
     return 0;

@@ -1,10 +1,11 @@
-// Writes the seed corpora of the DICOM, DICOMDIR and scene fuzz targets
+// Writes the seed corpora of the DICOM, DICOMDIR, brick file and scene fuzz targets
 // into tests/fuzz/corpus (run by hand after a change to the writers or to
 // the bad-input shapes; the output is committed, a few KiB a file):
 //   fovea_fuzz_seeds SOURCE_DIR
 // Seeds come from the project's own DICOM writer (every transfer syntax,
 // multi-frame, MR with per-frame rescale) and the bad-input suite's shapes
 // built byte by byte (tests/dicom/DicomBytes.h).
+#include "BrickFile.h"
 #include "DicomBytes.h"
 #include "DicomWriter.h"
 
@@ -130,6 +131,36 @@ void dicomDirSeeds(const QString& out) {
     write(out, "empty", dicomDirBytes({}));
 }
 
+QByteArray fileBytes(const QString& path) { return readAll(path.toStdString()); }
+
+// Brick files of both shapes, whole and cut short.
+void brickSeeds(const QString& out) {
+    QTemporaryDir scratch;
+    Volume v({40, 3, 35}); // two bricks along x and z
+    for (int64_t i = 0; i < v.voxelCount(); ++i)
+        v.data()[i] = int16_t(i % 3001 - 1500);
+    v.valueMap = {1, -1024};
+    const QString bricks = scratch.filePath("bricks.fvb");
+    writeBrickFile(bricks, v, "seed");
+    const QByteArray whole = fileBytes(bricks);
+    write(out, "two-bricks.fvb", whole);
+    write(out, "header-only.fvb", whole.left(4096));
+    write(out, "truncated.fvb", whole.left(whole.size() - 100));
+    Volume small({5, 4, 3});
+    for (int64_t i = 0; i < small.voxelCount(); ++i)
+        small.data()[i] = int16_t(i);
+    const QString one = scratch.filePath("small.fvb");
+    writeBrickFile(one, small, "seed");
+    write(out, "small.fvb", fileBytes(one));
+    const QString slabs = scratch.filePath("slabs.fvb");
+    {
+        SlabFileBuilder builder(slabs, slabs + ".part", v.geometry(), "seed");
+        std::copy_n(v.data(), v.voxelCount(), builder.volume().data());
+        builder.finish({"a note the loader kept", "another"});
+    }
+    write(out, "slabs-with-notes.fvb", fileBytes(slabs));
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -141,5 +172,6 @@ int main(int argc, char** argv) {
     writerSeeds(corpus + "fuzz_dicom_file");
     badInputSeeds(corpus + "fuzz_dicom_file");
     dicomDirSeeds(corpus + "fuzz_dicomdir");
+    brickSeeds(corpus + "fuzz_brick_file");
     return 0;
 }

@@ -49,7 +49,7 @@ class TestVolume : public QObject {
         struct PolicyReset { // whatever the outcome, the later tests get memory-only volumes
             ~PolicyReset() { setVoxelStoragePolicy({}); }
         } reset;
-        setVoxelStoragePolicy({int64_t(1) << 20, dir.path().toStdString()});
+        setVoxelStoragePolicy({int64_t(1) << 20, dir.path().toStdString(), {}});
         const Volume small({64, 64, 64}); // 512 KiB: within the budget
         QVERIFY(!small.onDisk());
         QVERIFY(!voxelsGoToDisk(small.voxelCount()));
@@ -69,7 +69,7 @@ class TestVolume : public QObject {
             QVERIFY(moved.onDisk());
             QCOMPARE(moved.at(5, 0, 0), int16_t(-495));
         }
-        setVoxelStoragePolicy({int64_t(1) << 20, dir.filePath("missing").toStdString()});
+        setVoxelStoragePolicy({int64_t(1) << 20, dir.filePath("missing").toStdString(), {}});
         try {
             Volume v({128, 128, 100});
             QFAIL("a volume went to a folder that does not exist");

@@ -1,0 +1,164 @@
+#include "VolumeCache.h"
+
+#include "BrickFile.h"
+
+#include <QDateTime>
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <cerrno>
+#include <csignal>
+#include <unistd.h>
+
+namespace fovea {
+namespace {
+
+// Part of every identity: raise it when a loader's voxels for the same
+// source change, so caches of the old code are not reused.
+constexpr const char* CacheGeneration = "fovea volume cache 1";
+
+QString cacheFolder() {
+    return QString::fromStdString(voxelStoragePolicy().cacheFolder);
+}
+
+// "<key>.fvb.<pid>.part": the pid tells a live writer's part from a dead one's.
+bool isStalePart(const QFileInfo& part) {
+    const QStringList fields = part.fileName().split('.');
+    bool ok = false;
+    const long pid = fields.size() >= 4 ? fields[fields.size() - 2].toLong(&ok) : 0;
+    return !ok || pid <= 0 || (::kill(pid_t(pid), 0) != 0 && errno == ESRCH);
+}
+
+void removeStaleParts(const QDir& folder, const QString& pattern) {
+    for (const QFileInfo& part : folder.entryInfoList({pattern}, QDir::Files))
+        if (isStalePart(part))
+            QFile::remove(part.filePath());
+}
+
+} // namespace
+
+std::string fileIdentity(const std::string& path) {
+    const QFileInfo info(QString::fromStdString(path));
+    return info.absoluteFilePath().toStdString() + " " + std::to_string(info.size()) + " " +
+           std::to_string(info.lastModified().toMSecsSinceEpoch()) + ";";
+}
+
+const char* cacheUseName(CacheUse use) {
+    switch (use) {
+    case CacheUse::Built:
+        return "built";
+    case CacheUse::Reused:
+        return "reused";
+    case CacheUse::None:
+        break;
+    }
+    return "none";
+}
+
+CachedVolume::CachedVolume(const std::string& identity, const VolumeGeometry& geometry,
+                           const std::atomic<bool>* cancel)
+    : m_cancel(cancel) {
+    const VoxelGrid grid(geometry.dims);
+    const QString folder = cacheFolder();
+    if (folder.isEmpty() || !voxelsGoToDisk(grid.voxelCount())) {
+        m_volume = Volume(geometry.dims);
+        m_volume.spacing = geometry.spacing;
+        m_volume.origin = geometry.origin;
+        m_volume.direction = geometry.direction;
+        m_volume.valueMap = geometry.valueMap;
+        return;
+    }
+    // The value map is the loader's finding, not part of what is asked for.
+    VolumeGeometry placed = geometry;
+    placed.valueMap = {};
+    const QString key =
+        brickCacheKey(QString::fromStdString(CacheGeneration + ("|" + identity)), placed);
+    const QDir dir(folder);
+    const QString path = dir.filePath(key + QStringLiteral(".fvb"));
+    if (QFile::exists(path) && tryReuse(path.toStdString(), placed, key.toStdString()))
+        return;
+    if (m_cancel && m_cancel->load())
+        throw InputError("loading was cancelled");
+    removeStaleParts(dir, key + QStringLiteral(".fvb.*.part"));
+    const QString part = path + QStringLiteral(".%1.part").arg(::getpid());
+    m_builder = std::make_unique<SlabFileBuilder>(path, part, geometry, key);
+    m_use = CacheUse::Built;
+}
+
+CachedVolume::~CachedVolume() = default;
+
+Volume& CachedVolume::volume() {
+    return m_builder ? m_builder->volume() : m_volume;
+}
+
+bool CachedVolume::tryReuse(const std::string& path, const VolumeGeometry& placed,
+                            const std::string& key) {
+    const QString file = QString::fromStdString(path);
+    try {
+        const auto cache = BrickFile::open(file, QString::fromStdString(key));
+        VolumeGeometry found = cache->geometry();
+        found.valueMap = {};
+        const VolumeGeometry& g = placed;
+        if (!(found.dims == g.dims && found.spacing == g.spacing && found.origin == g.origin &&
+              found.direction == g.direction))
+            throw InputError("it holds another geometry");
+        Volume volume = cache->mapVolume(m_cancel);
+        if (volume.isEmpty())
+            throw InputError("loading was cancelled");
+        m_volume = std::move(volume);
+        m_notes = cache->notes();
+        m_use = CacheUse::Reused;
+        return true;
+    } catch (const InputError& e) {
+        if (m_cancel && m_cancel->load())
+            throw InputError("loading was cancelled");
+        QFile::remove(file);
+        m_notes.push_back(
+            std::string("the cached copy of this volume was discarded and is rebuilt: ") +
+            e.what());
+        return false;
+    }
+}
+
+Volume CachedVolume::finish(const std::vector<std::string>& warnings) {
+    if (m_builder) {
+        if (!m_builder->finish(warnings, m_cancel)) {
+            m_builder.reset(); // and its part file
+            throw InputError("loading was cancelled");
+        }
+        m_volume = m_builder->takeVolume();
+        m_builder.reset();
+    }
+    return std::move(m_volume);
+}
+
+CacheFolderUse volumeCacheUse() {
+    CacheFolderUse use;
+    const QString folder = cacheFolder();
+    if (folder.isEmpty())
+        return use;
+    for (const QFileInfo& f : QDir(folder).entryInfoList({QStringLiteral("*.fvb")}, QDir::Files)) {
+        ++use.files;
+        use.bytes += f.size();
+    }
+    return use;
+}
+
+CacheFolderUse removeCachedVolumes() {
+    CacheFolderUse removed;
+    const QString folder = cacheFolder();
+    if (folder.isEmpty())
+        return removed;
+    const QDir dir(folder);
+    for (const QFileInfo& f : dir.entryInfoList({QStringLiteral("*.fvb")}, QDir::Files)) {
+        const int64_t bytes = f.size();
+        if (QFile::remove(f.filePath())) {
+            ++removed.files;
+            removed.bytes += bytes;
+        }
+    }
+    removeStaleParts(dir, QStringLiteral("*.fvb.*.part"));
+    return removed;
+}
+
+} // namespace fovea
