@@ -85,6 +85,15 @@ OpenVolumeFlow::~OpenVolumeFlow() {
 
 QString OpenVolumeFlow::currentPath() const { return m_job ? m_job->path : QString(); }
 
+// The job outlives its load (the worker holds it), so the loader may tell it
+// the slices done from any thread; pollProgress shows them.
+LoadProgress OpenVolumeFlow::progressOf(Job* job) {
+    return [job](int64_t done, int64_t count) {
+        job->slicesDone = done;
+        job->sliceCount = count;
+    };
+}
+
 void OpenVolumeFlow::open(const QString& path, const QString& seriesUid) {
     if (m_job) {
         m_job->cancel = true;
@@ -100,7 +109,10 @@ void OpenVolumeFlow::open(const QString& path, const QString& seriesUid) {
     const std::shared_ptr<Job> job = m_job;
     if (isPhantomOrVolumeFile(path) || !QFileInfo::exists(path)) {
         showProgress(tr("Loading %1…").arg(path));
-        run(job, [job] { job->volume = loadVolume(job->path, &job->cancel); }, &OpenVolumeFlow::onLoaded);
+        LoadOptions options;
+        options.cancel = &job->cancel;
+        options.progress = progressOf(job.get());
+        run(job, [job, options] { job->volume = loadVolume(job->path, options); }, &OpenVolumeFlow::onLoaded);
         return;
     }
     showProgress(tr("Looking for image series in %1…").arg(path));
@@ -214,11 +226,7 @@ void OpenVolumeFlow::startLoad(const std::shared_ptr<Job>& job, int seriesIndex)
     closeDialogs();
     const DicomSeries series = job->scan->series[size_t(seriesIndex)];
     showProgress(tr("Loading %1 from %2…").arg(seriesName(series), job->path));
-    Job* raw = job.get(); // the job outlives the load: the worker holds it
-    const LoadProgress progress = [raw](int64_t done, int64_t count) {
-        raw->slicesDone = done;
-        raw->sliceCount = count;
-    };
+    const LoadProgress progress = progressOf(job.get());
     run(job, [job, series, progress] { job->volume = loadScannedSeries(series, progress, &job->cancel); },
         &OpenVolumeFlow::onLoaded);
 }

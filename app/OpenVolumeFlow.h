@@ -73,6 +73,7 @@ class OpenVolumeFlow : public QObject {
     void finish(const std::function<void()>& emitOutcome);
     void showProgress(const QString& text);
     void pollProgress();
+    static LoadProgress progressOf(Job* job);
     void closeDialogs();
 
     QPointer<QWidget> m_dialogParent;

@@ -8,13 +8,13 @@
 namespace fovea {
 namespace {
 
-LoadedVolume loadPhantom(const QString& name, const std::atomic<bool>* cancel) {
+LoadedVolume loadPhantom(const QString& name, const std::atomic<bool>* cancel, const LoadProgress& progress) {
     const auto size = phantomSizeFromName(name.toStdString());
     if (!size)
         throw InputError(
             QStringLiteral("unknown phantom \"%1\" (known: tiny, cenovix, vhf, giant)").arg(name).toStdString());
     LoadedVolume loaded;
-    Volume v = makePhantom(*size, cancel, &loaded.cache);
+    Volume v = makePhantom(*size, cancel, &loaded.cache, progress);
     if (v.isEmpty())
         throw InputError("loading was cancelled");
     loaded.volume = std::make_shared<const Volume>(std::move(v));
@@ -47,12 +47,12 @@ LoadedVolume loadVolume(const QString& spec, const std::atomic<bool>* cancel) {
 
 LoadedVolume loadVolume(const QString& spec, const LoadOptions& options) {
     if (spec.startsWith("phantom:"))
-        return loadPhantom(spec.mid(8), options.cancel);
+        return loadPhantom(spec.mid(8), options.cancel, options.progress);
     const QFileInfo info(spec);
     if (!info.exists())
         throw InputError(QStringLiteral("%1: no such file or folder").arg(spec).toStdString());
     if (info.isFile() && isVolumeFileName(spec.toStdString())) {
-        VolumeFile file = readVolumeFile(spec.toStdString());
+        VolumeFile file = readVolumeFile(spec.toStdString(), options.progress);
         LoadedVolume loaded;
         loaded.volume = std::make_shared<const Volume>(std::move(file.volume));
         loaded.cache = file.cache;

@@ -21,7 +21,7 @@ struct LoadedVolume {
 
 struct LoadOptions {
     QString seriesUid;                         // DICOM: this series, else the one with the most slices
-    LoadProgress progress;                     // DICOM: slices decoded, from the decoding threads
+    LoadProgress progress;                     // slices decoded, generated or checked, from the loading threads
     const std::atomic<bool>* cancel = nullptr; // phantoms and DICOM stop soon after it turns true
 };
 

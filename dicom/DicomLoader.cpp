@@ -386,14 +386,12 @@ DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progr
     planLoadMemory(series, decoder);
     const bool cacheable = voxelsGoToDisk(VoxelGrid(g.dims).voxelCount());
     CachedVolume storage(cacheable ? seriesIdentity(series) : std::string(),
-                         {g.dims, g.spacing, g.origin, g.direction, {}}, cancel);
+                         {g.dims, g.spacing, g.origin, g.direction, {}}, cancel, progress);
     result.cache = storage.use();
     if (storage.reused()) {
         // The decoder's warnings, as the load that built the cache gave them.
         result.warnings.insert(result.warnings.end(), storage.notes().begin(), storage.notes().end());
         result.volume = storage.finish({});
-        if (progress)
-            progress(g.dims.z, g.dims.z);
         return result;
     }
     const size_t scanWarnings = result.warnings.size();

@@ -21,7 +21,7 @@ struct DicomVolume {
 };
 
 // Called from decoding threads (so it must be thread-safe) after each slice.
-using LoadProgress = std::function<void(int64_t slicesDone, int64_t sliceCount)>;
+using LoadProgress = SliceProgress;
 
 // What names a series in the volume cache: its UID and every file's identity.
 std::string seriesIdentity(const DicomSeries& series);

@@ -193,7 +193,7 @@ void planMemory(const std::string& path, int64_t voxels, int64_t native, const D
 }
 
 // readVolumeFile with everything ITK or the checks throw still raw.
-VolumeFile readChecked(const std::string& path) {
+VolumeFile readChecked(const std::string& path, const SliceProgress& progress) {
     // Before ITK opens anything: it would block on a FIFO named as data file.
     const DataLocation where = locateVolumeData(path);
     auto io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
@@ -214,7 +214,7 @@ VolumeFile readChecked(const std::string& path) {
     // the header and data files as they are now.
     const bool cacheable = voxelsGoToDisk(grid.voxelCount());
     CachedVolume storage(cacheable ? "volume file " + fileIdentity(path) + fileIdentity(where.file.string()) : std::string(),
-                         readGeometry(*io, dims));
+                         readGeometry(*io, dims), nullptr, progress);
     result.cache = storage.use();
     if (storage.reused()) {
         result.warnings = storage.notes();
@@ -250,11 +250,11 @@ bool isVolumeFileName(const std::string& path) {
     return false;
 }
 
-VolumeFile readVolumeFile(const std::string& path) {
+VolumeFile readVolumeFile(const std::string& path, const SliceProgress& progress) {
     if (!std::filesystem::is_regular_file(path))
         throw InputError(path + ": no such file");
     try {
-        return readChecked(path);
+        return readChecked(path, progress);
     } catch (const InputError&) {
         throw;
     } catch (const itk::ExceptionObject& e) {

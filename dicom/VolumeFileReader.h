@@ -24,6 +24,7 @@ struct VolumeFile {
 // that the declared size is on disk and that every buffer fits memory
 // (MemoryPlan); after reading, the geometry rules of VolumeChecks.h.
 // Throws InputError with a one-line reason.
-VolumeFile readVolumeFile(const std::string& path);
+// `progress` hears of the volume cache's checksum pass beyond the budget.
+VolumeFile readVolumeFile(const std::string& path, const SliceProgress& progress = {});
 
 } // namespace fovea

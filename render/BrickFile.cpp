@@ -77,6 +77,23 @@ uint32_t slabCrc(const Volume& volume, int64_t slab, int64_t s) {
     return uint32_t(crcOfZeros(crc, (slab - count) * sliceBytes));
 }
 
+// Slabs checked so far, told as slices to a progress callback.
+class SlabCounter {
+  public:
+    SlabCounter(int64_t slices, int64_t slab, const SliceProgress& progress)
+        : m_slices(slices), m_slab(slab), m_progress(progress) {}
+    void slabDone() {
+        const int64_t done = (m_done += 1) * m_slab;
+        if (m_progress)
+            m_progress(std::min(done, m_slices), m_slices);
+    }
+
+  private:
+    int64_t m_slices, m_slab;
+    const SliceProgress& m_progress;
+    std::atomic<int64_t> m_done{0};
+};
+
 int64_t bricksAlong(int64_t n, int64_t side) {
     return (n + side - 1) / side;
 }
@@ -348,15 +365,18 @@ SlabFileBuilder::~SlabFileBuilder() {
         ::unlink(QFile::encodeName(m_part).constData());
 }
 
-bool SlabFileBuilder::finish(const std::vector<std::string>& notes, const std::atomic<bool>* cancel) {
+bool SlabFileBuilder::finish(const std::vector<std::string>& notes, const std::atomic<bool>* cancel,
+                             const SliceProgress& progress) {
     const Dims d = m_volume.dims();
     const int64_t slabs = bricksAlong(d.z, m_slab);
     std::vector<uint32_t> checksums(size_t(slabs), 0);
+    SlabCounter counted(d.z, m_slab, progress);
     runInterleavedRows(
         int(slabs), 0,
         [&](int s) {
             checksums[size_t(s)] = slabCrc(m_volume, m_slab, s);
             m_volume.releaseResidentPages(int64_t(s) * m_slab, int64_t(s + 1) * m_slab);
+            counted.slabDone();
         },
         cancel);
     if (cancel && cancel->load())
@@ -451,7 +471,7 @@ bool BrickFile::isSlabFile() const {
     return m_brick[0] == d.x && m_brick[1] == d.y;
 }
 
-Volume BrickFile::mapVolume(const std::atomic<bool>* cancel) const {
+Volume BrickFile::mapVolume(const std::atomic<bool>* cancel, const SliceProgress& progress) const {
     if (!isSlabFile())
         throw InputError("brick cache " + nameOf(m_path) + " is not a slab file");
     const Dims d = m_geometry.dims;
@@ -466,12 +486,14 @@ Volume BrickFile::mapVolume(const std::atomic<bool>* cancel) const {
     volume.valueMap = m_geometry.valueMap;
     const int64_t slab = m_brick[2];
     std::atomic<int64_t> corrupted{-1};
+    SlabCounter counted(d.z, slab, progress);
     runInterleavedRows(
         int(m_bricks[2]), 0,
         [&](int s) {
             if (slabCrc(volume, slab, s) != m_checksums[size_t(s)])
                 corrupted = s;
             volume.releaseResidentPages(int64_t(s) * slab, int64_t(s + 1) * slab);
+            counted.slabDone();
         },
         cancel);
     if (corrupted >= 0)

@@ -78,7 +78,8 @@ class SlabFileBuilder {
     // writes `notes` after them, syncs and renames the part file into place;
     // returns the volume, still mapped. False when `cancel` turned true
     // (the part file is then removed). Throws InputError on a write error.
-    bool finish(const std::vector<std::string>& notes, const std::atomic<bool>* cancel = nullptr);
+    bool finish(const std::vector<std::string>& notes, const std::atomic<bool>* cancel = nullptr,
+                const SliceProgress& progress = {});
     Volume takeVolume() { return std::move(m_volume); }
 
   private:
@@ -120,7 +121,7 @@ class BrickFile {
     // private, so nothing written to the volume reaches it. Throws
     // InputError naming the first corrupted slab, or for a brick file that
     // is not a slab file; returns an empty volume when `cancel` turned true.
-    Volume mapVolume(const std::atomic<bool>* cancel = nullptr) const;
+    Volume mapVolume(const std::atomic<bool>* cancel = nullptr, const SliceProgress& progress = {}) const;
 
     // The voxels of `box` into `out` (box.voxelCount() of them, x fastest).
     // Throws InputError naming the brick when one fails its checksum or

@@ -232,10 +232,11 @@ std::string phantomIdentity(PhantomSize size) {
     return "phantom:" + phantomName(size) + " middle slice crc " + std::to_string(crc);
 }
 
-Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel, CacheUse* use) {
+Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel, CacheUse* use,
+                   const SliceProgress& progress) {
     const VolumeGeometry g = phantomGeometry(size);
     const bool cached = voxelsGoToDisk(VoxelGrid(g.dims).voxelCount());
-    CachedVolume storage(cached ? phantomIdentity(size) : std::string(), g, cancel);
+    CachedVolume storage(cached ? phantomIdentity(size) : std::string(), g, cancel, progress);
     if (use)
         *use = storage.use();
     if (storage.reused())
@@ -249,6 +250,8 @@ Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel, CacheUse* 
         if (!makePhantomSlices(size, z, count, volume.data() + z * g.dims.x * g.dims.y, cancel))
             return {};
         volume.releaseResidentPages(z, z + count);
+        if (progress)
+            progress(z + count, g.dims.z);
     }
     return storage.finish({});
 }

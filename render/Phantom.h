@@ -68,7 +68,7 @@ std::string phantomIdentity(PhantomSize size);
 // Returns an empty volume if cancelled; throws InputError when it fits
 // neither memory nor disk.
 Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel = nullptr,
-                   CacheUse* use = nullptr);
+                   CacheUse* use = nullptr, const SliceProgress& progress = {});
 
 // Generates the phantom straight into a brick cache file, 32 slices at a
 // time (the giant one never exists in memory). False, leaving no file,

@@ -3,6 +3,7 @@
 #include "Vec3.h"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -164,6 +165,11 @@ class Volume {
     VoxelGrid m_grid;
     std::unique_ptr<int16_t[], FreeVoxels> m_voxels;
 };
+
+// Slices done of a long pass over a volume (decoding, generating, checking),
+// for a progress bar; called from the pass's threads, so it must be
+// thread-safe.
+using SliceProgress = std::function<void(int64_t slicesDone, int64_t sliceCount)>;
 
 // Human-readable byte count ("1.2 GiB").
 std::string formatBytes(int64_t bytes);

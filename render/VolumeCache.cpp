@@ -56,8 +56,8 @@ const char* cacheUseName(CacheUse use) {
 }
 
 CachedVolume::CachedVolume(const std::string& identity, const VolumeGeometry& geometry,
-                           const std::atomic<bool>* cancel)
-    : m_cancel(cancel) {
+                           const std::atomic<bool>* cancel, SliceProgress progress)
+    : m_cancel(cancel), m_progress(std::move(progress)) {
     const VoxelGrid grid(geometry.dims);
     const QString folder = cacheFolder();
     if (folder.isEmpty() || !voxelsGoToDisk(grid.voxelCount())) {
@@ -102,7 +102,7 @@ bool CachedVolume::tryReuse(const std::string& path, const VolumeGeometry& place
         if (!(found.dims == g.dims && found.spacing == g.spacing && found.origin == g.origin &&
               found.direction == g.direction))
             throw InputError("it holds another geometry");
-        Volume volume = cache->mapVolume(m_cancel);
+        Volume volume = cache->mapVolume(m_cancel, m_progress);
         if (volume.isEmpty())
             throw InputError("loading was cancelled");
         m_volume = std::move(volume);
@@ -122,7 +122,7 @@ bool CachedVolume::tryReuse(const std::string& path, const VolumeGeometry& place
 
 Volume CachedVolume::finish(const std::vector<std::string>& warnings) {
     if (m_builder) {
-        if (!m_builder->finish(warnings, m_cancel)) {
+        if (!m_builder->finish(warnings, m_cancel, m_progress)) {
             m_builder.reset(); // and its part file
             throw InputError("loading was cancelled");
         }

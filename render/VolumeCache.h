@@ -35,8 +35,10 @@ class CachedVolume {
     // budget, or without a cache folder, the volume is an ordinary
     // Volume(geometry.dims). Throws InputError as Volume does, or when the
     // cache file cannot be made, or "loading was cancelled".
+    // `progress` hears of the checksum passes over a file beyond the budget
+    // (checking a reused one here, sealing a built one in finish()).
     CachedVolume(const std::string& identity, const VolumeGeometry& geometry,
-                 const std::atomic<bool>* cancel = nullptr);
+                 const std::atomic<bool>* cancel = nullptr, SliceProgress progress = {});
     ~CachedVolume();
     CachedVolume(const CachedVolume&) = delete;
     CachedVolume& operator=(const CachedVolume&) = delete;
@@ -57,6 +59,7 @@ class CachedVolume {
   private:
     bool tryReuse(const std::string& path, const VolumeGeometry& geometry, const std::string& key);
     const std::atomic<bool>* m_cancel = nullptr;
+    SliceProgress m_progress;
     CacheUse m_use = CacheUse::None;
     Volume m_volume;
     std::vector<std::string> m_notes;

@@ -102,8 +102,16 @@ class TestVolumeCache : public QObject {
         QVERIFY(holdsPattern(built));
         QCOMPARE(filesIn(m_cache).size(), 1);
         QVERIFY(filesIn(m_cache).front().endsWith(".fvb"));
-        CachedVolume again("test:a", oddGeometry());
+        std::atomic<int64_t> checked{0}, wrongTotals{0};
+        CachedVolume again("test:a", oddGeometry(), nullptr, [&](int64_t done, int64_t total) {
+            wrongTotals += total != 70; // from the checking threads
+            int64_t seen = checked;
+            while (done > seen && !checked.compare_exchange_weak(seen, done)) {
+            }
+        });
         QCOMPARE(again.use(), CacheUse::Reused);
+        QCOMPARE(checked.load(), int64_t(70)); // every slab checked, and told
+        QCOMPARE(wrongTotals.load(), int64_t(0));
         QCOMPARE(again.notes(), std::vector<std::string>{"a warning the loader gave"});
         const Volume reused = again.finish({});
         QVERIFY(reused.onDisk());
