@@ -29,6 +29,7 @@ add_library(fovea_app STATIC
   VolumePicker.h VolumePicker.cpp
   WindowLevelDock.h WindowLevelDock.cpp
   RenderingDock.h RenderingDock.cpp
+  MemoryBudgetRow.h MemoryBudgetRow.cpp
   ShadingGroup.h ShadingGroup.cpp
   GradientOpacityEditor.h GradientOpacityEditor.cpp
   PerformanceDock.h PerformanceDock.cpp

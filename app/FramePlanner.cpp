@@ -2,6 +2,7 @@
 
 #include "ContextBudget.h"
 #include "CpuSceneRenderer.h"
+#include "RayFootprint.h"
 #include "TransferFunctionCache.h"
 
 #include <algorithm>
@@ -66,6 +67,14 @@ RayCastStats castCpuWork(TransferFunctionCache& tables, const Scene& scene, cons
     const CpuRayCaster caster(tables.volume(), tables.blocks());
     const Camera camera = sceneCamera(scene, tables.volume());
     const int w = scene.viewportWidth, h = scene.viewportHeight;
+    // A volume on disk: what the rays will read is asked for ahead, and held
+    // to the memory budget afterwards.
+    VoxelResidency& residency = tables.residency();
+    IndexBox footprint;
+    if (tables.volume().onDisk())
+        for (const PixelRect& r : work.rects)
+            footprint = enclosing(footprint, rayFootprint(camera, w, h, r, tables.volume().geometry()));
+    residency.willRead(footprint);
     RayCastStats total;
     for (const PixelRect& r : work.rects) {
         const RayCastStats s = caster.render(camera, w, h, r, tf, settings, rgba, int64_t(w) * 4, cancel);
@@ -77,6 +86,7 @@ RayCastStats castCpuWork(TransferFunctionCache& tables, const Scene& scene, cons
             break;
         }
     }
+    residency.didRead(footprint);
     return total;
 }
 

@@ -567,6 +567,7 @@ void MainWindow::fitSceneToVolume(const Volume& volume) {
 }
 
 void MainWindow::startLoad(const QString& spec, const QString& seriesUid) {
+    applyMemoryBudget(m_scene.memoryBudgetMiB); // where this load's voxels go: the scene's, the setting's
     m_startingLoad = true;
     m_flow->open(spec, seriesUid);
     m_startingLoad = false;
@@ -621,7 +622,6 @@ void MainWindow::setScene(Scene next) {
     showSceneInDocks();
     if (newVolume) {
         m_wantDefaultRoi = false;
-        applyMemoryBudget(m_scene.memoryBudgetMiB); // where the voxels of this load go
         startLoad(m_scene.volume, m_scene.series);
     } else {
         fitSceneToVolume(*m_controller->volume());

@@ -1,6 +1,7 @@
 #include "RenderingDock.h"
 
 #include "GradientOpacityEditor.h"
+#include "MemoryBudgetRow.h"
 #include "ShadingGroup.h"
 #include "WidgetNames.h"
 
@@ -47,6 +48,7 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     form->addRow(tr("Classification"), m_classification);
     form->addRow(tr("Sample distance"), buildSampleDistanceRow(body));
     form->addRow(tr("VRAM budget"), buildVramBudgetRow(body));
+    form->addRow(tr("Memory budget"), new MemoryBudgetRow(body));
     form->addRow(tr("Context"), m_contextScale);
     form->addRow(m_keepFullResolution);
     form->addRow(m_refine);

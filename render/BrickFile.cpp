@@ -476,9 +476,11 @@ Volume BrickFile::mapVolume(const std::atomic<bool>* cancel, const SliceProgress
         throw InputError("brick cache " + nameOf(m_path) + " is not a slab file");
     const Dims d = m_geometry.dims;
     const size_t voxelBytes = size_t(VoxelGrid(d).voxelCount()) * sizeof(int16_t);
-    void* memory = ::mmap(nullptr, voxelBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE, m_fd, off_t(m_dataOffset));
+    // Read-only: a writable private mapping would be charged against the
+    // commit limit in full, and 32 GiB on a 24 GiB machine is refused.
+    void* memory = ::mmap(nullptr, voxelBytes, PROT_READ, MAP_SHARED, m_fd, off_t(m_dataOffset));
     if (memory == MAP_FAILED)
-        throw InputError("cannot map the volume cache " + nameOf(m_path) + ": " + errnoText());
+        throw BrickFileMapError("cannot map the volume cache " + nameOf(m_path) + ": " + errnoText());
     Volume volume = Volume::adoptMapping(d, static_cast<int16_t*>(memory), voxelBytes);
     volume.spacing = m_geometry.spacing;
     volume.origin = m_geometry.origin;

@@ -26,6 +26,13 @@ namespace fovea {
 // changes, or the same voxels with another geometry, get another key.
 QString brickCacheKey(const QString& identity, const VolumeGeometry& geometry);
 
+// A brick file that could not be mapped (address space, memory limits): the
+// file itself may be whole.
+class BrickFileMapError : public InputError {
+  public:
+    using InputError::InputError;
+};
+
 // Writes a brick file from whole z-slices given in order. Nothing is visible
 // under `path` until finish(); destroying an unfinished writer removes its
 // part file.
@@ -116,11 +123,11 @@ class BrickFile {
     // Whether the bricks are slabs of whole slices (a SlabFileBuilder's).
     bool isSlabFile() const;
 
-    // A slab file's voxels as a volume: every slab's checksum verified
-    // (a slab at a time, each let go of once read), then the file mapped
-    // private, so nothing written to the volume reaches it. Throws
-    // InputError naming the first corrupted slab, or for a brick file that
-    // is not a slab file; returns an empty volume when `cancel` turned true.
+    // A slab file's voxels as a volume, mapped read-only (nothing may write
+    // to it), every slab's checksum verified (a slab at a time, each let go
+    // of once read). Throws InputError naming a corrupted slab, or for a
+    // brick file that is not a slab file, BrickFileMapError when it cannot
+    // be mapped; returns an empty volume when `cancel` turned true.
     Volume mapVolume(const std::atomic<bool>* cancel = nullptr, const SliceProgress& progress = {}) const;
 
     // The voxels of `box` into `out` (box.voxelCount() of them, x fastest).

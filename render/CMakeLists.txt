@@ -23,6 +23,7 @@ add_library(fovea_render STATIC
   VoxelWindow.h
   BrickFile.h BrickFile.cpp
   VolumeCache.h VolumeCache.cpp
+  VoxelResidency.h VoxelResidency.cpp
   RayFootprint.h RayFootprint.cpp
   CpuRayCaster.h CpuRayCaster.cpp
   ReferenceRenderer.h ReferenceRenderer.cpp

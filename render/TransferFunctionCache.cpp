@@ -5,7 +5,7 @@
 namespace fovea {
 
 TransferFunctionCache::TransferFunctionCache(std::shared_ptr<const Volume> volume, size_t capacity)
-    : m_volume(std::move(volume)), m_capacity(std::max<size_t>(capacity, 1)) {}
+    : m_volume(std::move(volume)), m_capacity(std::max<size_t>(capacity, 1)), m_residency(*m_volume) {}
 
 const MinMaxBlocks& TransferFunctionCache::blocks() {
     if (!m_blocks)

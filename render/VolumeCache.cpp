@@ -109,6 +109,11 @@ bool CachedVolume::tryReuse(const std::string& path, const VolumeGeometry& place
         m_notes = cache->notes();
         m_use = CacheUse::Reused;
         return true;
+    } catch (const BrickFileMapError& e) {
+        // Not the file's fault: it stays until the new build replaces it.
+        m_notes.push_back(std::string("the cached copy of this volume could not be used and is built again: ") +
+                          e.what());
+        return false;
     } catch (const InputError& e) {
         if (m_cancel && m_cancel->load())
             throw InputError("loading was cancelled");

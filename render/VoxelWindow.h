@@ -31,6 +31,20 @@ struct IndexBox {
     friend bool operator==(const IndexBox&, const IndexBox&) = default;
 };
 
+// The smallest box holding both.
+inline IndexBox enclosing(const IndexBox& a, const IndexBox& b) {
+    if (a.empty())
+        return b;
+    if (b.empty())
+        return a;
+    IndexBox u;
+    for (int axis = 0; axis < 3; ++axis) {
+        u.lo[axis] = std::min(a.lo[axis], b.lo[axis]);
+        u.hi[axis] = std::max(a.hi[axis], b.hi[axis]);
+    }
+    return u;
+}
+
 // The voxels of `box`, x fastest, rows of box.extent(0) voxels.
 struct VoxelWindow {
     const int16_t* data = nullptr;

@@ -9,6 +9,7 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDir>
 #include <QDockWidget>
@@ -282,6 +283,33 @@ class TestMainWindow : public QObject {
         const QImage before = window.view()->lastFrame();
         window.findChild<QDoubleSpinBox*>("levelSpinBox")->setValue(400);
         QTRY_VERIFY_WITH_TIMEOUT(window.view()->lastFrame() != before, 60000);
+    }
+
+    // The Rendering dock's memory budget is the machine's setting, and the
+    // next volume opened goes by it.
+    void theMemoryBudgetFieldIsTheSetting() {
+        struct Restore {
+            ~Restore() {
+                QSettings().remove("memory/budgetMiB");
+                setVoxelStoragePolicy({});
+            }
+        } restore;
+        QSettings().remove("memory/budgetMiB");
+        MainWindow window;
+        auto* budget = window.findChild<QDoubleSpinBox*>("memoryBudgetSpinBox");
+        auto* automatic = window.findChild<QCheckBox*>("memoryBudgetAutoCheckBox");
+        QVERIFY(budget && automatic);
+        QCOMPARE(budget->accessibleName(), QString("memoryBudgetSpinBox"));
+        QVERIFY(automatic->isChecked() && !budget->isEnabled());
+        automatic->setChecked(false);
+        QVERIFY(budget->isEnabled());
+        budget->setValue(3072);
+        QCOMPARE(QSettings().value("memory/budgetMiB").toDouble(), 3072.0);
+        QVERIFY(showTinyPhantom(window));
+        QCOMPARE(voxelStoragePolicy().memoryBudgetBytes, int64_t(3072) << 20);
+        automatic->setChecked(true);
+        QVERIFY(!QSettings().contains("memory/budgetMiB"));
+        QVERIFY(!budget->isEnabled());
     }
 
     // The Rendering dock's gradient-opacity points reach the scene file.

@@ -188,6 +188,39 @@ bool writeQualityPlot(const QString& path, const QString& title, const std::vect
     return img.save(path, "PNG");
 }
 
+bool writeLinePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
+                   const std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>& curves) {
+    double maxX = 1, maxY = 1;
+    for (const auto& [name, points] : curves)
+        for (auto [x, y] : points) {
+            maxX = std::max(maxX, x);
+            maxY = std::max(maxY, y);
+        }
+    maxY *= 1.1;
+    QImage img(760, 480, QImage::Format_RGB32);
+    img.fill(Qt::white);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    const PlotArea area{70, 50, 600, 340};
+    drawAxes(p, img.width(), area, title, xLabel, yLabel, [&](int t) { return QString::number(maxX * t / 4, 'f', 0); },
+             [&](int t) { return QString::number(maxY * t / 4, 'f', 0); });
+    auto at = [&](double x, double y) {
+        return QPointF(area.left + x / maxX * area.w, area.top + area.h - y / maxY * area.h);
+    };
+    int i = 0;
+    for (const auto& [name, points] : curves) {
+        const QColor colour = Palette[i % 6];
+        p.setPen(QPen(colour, 2));
+        for (size_t k = 1; k < points.size(); ++k)
+            p.drawLine(at(points[k - 1].first, points[k - 1].second), at(points[k].first, points[k].second));
+        for (auto [x, y] : points)
+            p.drawEllipse(at(x, y), 3, 3);
+        p.drawText(QRect(area.left + area.w - 290, area.top + 8 + 16 * i, 280, 16), Qt::AlignRight, name);
+        ++i;
+    }
+    return img.save(path, "PNG");
+}
+
 } // namespace fovea::bench
 
 namespace fovea::bench {

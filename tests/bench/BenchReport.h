@@ -46,4 +46,8 @@ bool writeQualityPlot(const QString& path, const QString& title, const std::vect
 bool writeCurvePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
                     const std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>& curves);
 
+// Named polylines of (x, y), both axes linear from 0 to their largest value.
+bool writeLinePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
+                   const std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>& curves);
+
 } // namespace fovea::bench

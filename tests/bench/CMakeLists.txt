@@ -46,7 +46,9 @@ add_executable(bench_pacs bench_pacs.cpp)
 target_link_libraries(bench_pacs PRIVATE fovea_pacs fovea_studies fovea_dicom Qt6::Network Qt6::Test fovea_warnings)
 target_include_directories(bench_pacs PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
-# Issue 18's out-of-core measurements: a phantom streamed into the brick
-# cache, and ROIs rendered from the footprint read out of it, cold and warm.
-add_executable(bench_outofcore bench_outofcore.cpp)
-target_link_libraries(bench_outofcore PRIVATE fovea_render Qt6::Core fovea_warnings)
+# Issue 18's out-of-core measurements through `fovea render` processes: the
+# volume cache cold and warm, ROI frame time against the memory budget.
+add_executable(bench_outofcore bench_outofcore.cpp BenchReport.h BenchReport.cpp)
+target_link_libraries(bench_outofcore PRIVATE fovea_render Qt6::Gui fovea_warnings)
+target_compile_definitions(bench_outofcore PRIVATE FOVEA_BINARY="$<TARGET_FILE:fovea>")
+add_dependencies(bench_outofcore fovea)

@@ -1,63 +1,97 @@
-// Issue 18's out-of-core measurements: a phantom streamed into the brick
-// cache (time, peak RSS against its voxel bytes), then ROIs of paper-vhf's
-// view rendered from the footprint read out of the cache, cold (the file's
-// pages dropped from the page cache) and warm, beside the same ROIs from the
-// volume in memory.
-//   bench_outofcore [--size vhf|cenovix|giant] [--dir DIR] [--runs N] [--out FILE.csv] [--keep]
-#include "BrickFile.h"
-#include "CpuRayCaster.h"
-#include "Median.h"
-#include "MinMaxBlocks.h"
-#include "Phantom.h"
-#include "PreparedTransferFunction.h"
-#include "RayFootprint.h"
+// Issue 18's out-of-core measurements, through `fovea render` as a user runs
+// it: each configuration is a process, its peak RSS from wait4.
+//   - cold: the first open of a phantom beyond the memory budget, which
+//     builds its volume cache file; warm: the next open, which maps it;
+//   - the ROI frame time at 720x380 for a 10 % and a 25 % ROI against the
+//     memory budget, beside the same ROIs with the volume in memory.
+// Run under X (the hybrid mode's GL pass):
+//   xvfb-run -a bench_outofcore [--size vhf|giant] [--budgets 64,128,...]
+//       [--frames N] [--out DIR] [--cache DIR] [--no-memory]
+// Writes DIR/outofcore-SIZE.csv and DIR/outofcore-SIZE.png.
+#include "BenchReport.h"
 
 #include <QCommandLineParser>
 #include <QCoreApplication>
 #include <QDir>
-#include <QElapsedTimer>
 #include <QFile>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QTemporaryDir>
-#include <cmath>
 #include <cstdio>
-#include <fcntl.h>
 #include <optional>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
-using namespace fovea;
+using namespace fovea::bench;
 
 namespace {
 
-double peakRssMiB() {
-    QFile status(QStringLiteral("/proc/self/status"));
-    if (!status.open(QIODevice::ReadOnly))
-        return 0;
-    for (const QByteArray& line : status.readAll().split('\n'))
-        if (line.startsWith("VmHWM:"))
-            return line.mid(6).trimmed().split(' ').front().toDouble() / 1024.0;
-    return 0;
+struct Run {
+    bool ok = false;
+    QJsonObject report;
+    double peakMiB = 0;
+};
+
+// `fovea render SCENE --json`, its report and peak RSS.
+Run render(const QString& scene, const QString& scratch, int frames) {
+    const QString json = scratch + "/report.json";
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        if (!std::freopen(json.toLocal8Bit().constData(), "w", stdout))
+            ::_exit(126);
+        const QByteArray sceneArg = scene.toLocal8Bit(),
+                         png = (scratch + "/frame.png").toLocal8Bit(),
+                         framesArg = QByteArray::number(frames);
+        ::execl(FOVEA_BINARY, FOVEA_BINARY, "render", sceneArg.constData(), "--json", "--frames",
+                framesArg.constData(), "--out", png.constData(), nullptr);
+        ::_exit(127);
+    }
+    int status = 0;
+    rusage usage{};
+    ::wait4(pid, &status, 0, &usage);
+    Run r;
+    QFile f(json);
+    r.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && f.open(QIODevice::ReadOnly);
+    if (r.ok)
+        r.report = QJsonDocument::fromJson(f.readAll()).object();
+    r.peakMiB = double(usage.ru_maxrss) / 1024.0;
+    return r;
 }
 
-// Drops the file's pages from the page cache: the next read comes from disk.
-void dropFromPageCache(const QString& path) {
-    const int fd = ::open(QFile::encodeName(path).constData(), O_RDONLY);
-    if (fd < 0)
-        return;
-    ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
-    ::close(fd);
+// A centred ROI of `fraction` of a 720x380 view, with the view's aspect.
+QString roiOf(double fraction) {
+    const int w = int(std::lround(720 * std::sqrt(fraction))),
+              h = int(std::lround(380 * std::sqrt(fraction)));
+    return QString("[%1, %2, %3, %4]").arg((720 - w) / 2).arg((380 - h) / 2).arg(w).arg(h);
 }
 
-double ms(const QElapsedTimer& t) {
-    return double(t.nsecsElapsed()) / 1e6;
+QString writeScene(const QString& folder, const QString& size, double roi,
+                   std::optional<double> budgetMiB) {
+    // vhf in paper-vhf's view; the giant one in the default view of its box.
+    const QString camera = size == "vhf"
+                               ? R"("camera": {"position": [0, 0, 1534.0], "focal_point": [0, 0, 0],
+        "view_up": [0, 1, 0]}, "sample_distance": 1.73,)"
+                               : QString();
+    const QString budget =
+        budgetMiB ? QString(R"("memory_budget_mib": %1,)").arg(*budgetMiB) : QString();
+    const QString path = folder + "/scene.json";
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly))
+        return {};
+    f.write(QString(R"({"volume": "phantom:%1", "viewport": [720, 380], "mode": "hybrid",
+        "vram_budget_mib": 256, %2 %3 "roi": %4, "tf": {"window": {"level": 50, "width": 350}}})")
+                .arg(size, camera, budget, roiOf(roi))
+                .toUtf8());
+    return path;
 }
 
-// A centred view rectangle of `area` of the view, with the view's aspect.
-PixelRect centredRoi(int w, int h, double area) {
-    const int rw = int(std::lround(w * std::sqrt(area))),
-              rh = int(std::lround(h * std::sqrt(area)));
-    return {(w - rw) / 2, (h - rh) / 2, rw, rh};
-}
+struct Row {
+    QString phase;
+    double budgetMiB = 0, roi = 0;
+    Run run;
+};
 
 } // namespace
 
@@ -65,127 +99,96 @@ int main(int argc, char** argv) {
     QCoreApplication app(argc, argv);
     QCommandLineParser parser;
     parser.addHelpOption();
-    parser.addOptions({{"size", "Phantom: tiny, cenovix, vhf or giant.", "NAME", "vhf"},
-                       {"dir", "Folder for the brick cache (default: a temporary one).", "DIR"},
-                       {"runs", "Frames per configuration (median).", "N", "5"},
-                       {"out", "CSV to write.", "FILE", ""},
-                       {"keep", "Keep the brick file."},
-                       {"no-memory", "Skip the in-memory comparison (a volume larger than RAM)."}});
+    parser.addOptions(
+        {{"size", "Phantom: vhf or giant.", "NAME", "vhf"},
+         {"budgets", "Memory budgets of the sweep, MiB.", "LIST", "64,128,256,512,768,1024"},
+         {"frames", "Frames per process (the report's medians).", "N", "5"},
+         {"out", "Folder for the CSV and the plot.", "DIR", "."},
+         {"cache", "Cache home to keep between runs (default: a temporary one).", "DIR"},
+         {"no-memory", "Skip the in-memory runs (a volume larger than RAM)."}});
     parser.process(app);
-    const std::optional<PhantomSize> size = phantomSizeFromName(parser.value("size").toStdString());
-    if (!size) {
-        std::fprintf(stderr, "bench_outofcore: unknown --size\n");
-        return 1;
-    }
-    QTemporaryDir temp;
-    const QString dir = parser.isSet("dir") ? parser.value("dir") : temp.path();
-    QDir().mkpath(dir);
-    const QString path = QDir(dir).filePath(QString::fromStdString(phantomName(*size)) + ".fvb");
-    const int runs = std::max(1, parser.value("runs").toInt());
-    const VolumeGeometry g = phantomGeometry(*size);
-    const double voxelMiB = double(g.dims.x * g.dims.y * g.dims.z * 2) / double(1 << 20);
-
-    QElapsedTimer t;
-    t.start();
-    if (!writePhantomBrickFile(*size, path, brickCacheKey("phantom", g)))
-        return 1;
-    const double convertMs = ms(t), convertRss = peakRssMiB();
-    std::printf("convert %s: %.0f ms, %.0f MiB of voxels, peak RSS %.0f MiB\n",
-                qPrintable(parser.value("size")), convertMs, voxelMiB, convertRss);
-
-    const auto file = BrickFile::open(path);
-    t.restart();
-    MinMaxBlocks blocks(g.dims);
-    {
-        const int64_t slab = BrickFileWriter::BrickSide;
-        std::vector<int16_t> slices(size_t(g.dims.x * g.dims.y * slab));
-        for (int64_t z = 0; z < g.dims.z; z += slab) {
-            const int64_t count = std::min(slab, g.dims.z - z);
-            file->read({{0, 0, z}, {g.dims.x - 1, g.dims.y - 1, z + count - 1}}, slices.data());
-            blocks.addSlices(z, count, slices.data());
-        }
-        blocks.finish();
-    }
-    std::printf("min/max blocks from the bricks: %.0f ms\n", ms(t));
-
-    Camera camera;
-    camera.position = {0, 0, 1534.0 * double(g.dims.z) / 1734.0 * g.spacing.z};
-    const int w = 720, h = 380;
-    RayCastSettings settings;
-    settings.sampleDistance = 1.73 * g.spacing.z;
-    const PreparedTransferFunction tf(TransferFunction::fromWindowLevel({50, 350}), g.valueMap,
-                                      blocks);
-    std::vector<uint8_t> rgba(size_t(w * h * 4));
-
-    struct Row {
-        double area, windowMiB, coldRead, coldRender, warmRead, warmRender, memoryRender;
-    };
+    const QString size = parser.value("size");
+    const int frames = std::max(1, parser.value("frames").toInt());
+    QTemporaryDir scratch, cacheHome;
+    const QString cache = parser.isSet("cache") ? parser.value("cache") : cacheHome.path();
+    qputenv("XDG_CACHE_HOME", cache.toLocal8Bit()); // the children's volume cache
     std::vector<Row> rows;
-    for (double area : {0.1, 0.25}) {
-        const PixelRect roi = centredRoi(w, h, area);
-        const IndexBox box = rayFootprint(camera, w, h, roi, g);
-        Row r{area, double(box.voxelCount() * 2) / double(1 << 20), 0, 0, 0, 0, 0};
-        std::vector<double> coldRead, coldRender, warmRead, warmRender;
-        for (int i = 0; i < runs; ++i)
-            for (bool cold : {true, false}) {
-                if (cold)
-                    dropFromPageCache(path);
-                t.restart();
-                std::vector<int16_t> window(size_t(box.voxelCount()));
-                file->read(box, window.data());
-                (cold ? coldRead : warmRead).push_back(ms(t));
-                t.restart();
-                CpuRayCaster(g, {window.data(), box}, blocks)
-                    .render(camera, w, h, roi, tf, settings, rgba.data(), w * 4);
-                (cold ? coldRender : warmRender).push_back(ms(t));
-            }
-        r.coldRead = median(coldRead), r.coldRender = median(coldRender);
-        r.warmRead = median(warmRead), r.warmRender = median(warmRender);
-        rows.push_back(r);
-    }
-    const double outOfCoreRss = peakRssMiB();
-    if (!parser.isSet("no-memory")) {
-        const Volume volume = makePhantom(*size);
-        const MinMaxBlocks memoryBlocks(volume);
-        for (Row& r : rows) {
-            const PixelRect roi = centredRoi(w, h, r.area);
-            std::vector<double> times;
-            for (int i = 0; i < runs; ++i) {
-                t.restart();
-                CpuRayCaster(volume, memoryBlocks)
-                    .render(camera, w, h, roi, tf, settings, rgba.data(), w * 4);
-                times.push_back(ms(t));
-            }
-            r.memoryRender = median(times);
+    auto measure = [&](const QString& phase, double roi, std::optional<double> budget) {
+        const Run r = render(writeScene(scratch.path(), size, roi, budget), scratch.path(), frames);
+        rows.push_back({phase, budget.value_or(0), roi, r});
+        std::printf("%-6s budget %6.0f MiB, ROI %2.0f %%: %s, prepare %.0f ms, ROI %.1f ms, "
+                    "context %.1f ms, "
+                    "peak RSS %.0f MiB\n",
+                    qPrintable(phase), budget.value_or(0), roi * 100,
+                    r.ok ? qPrintable(r.report["volume_cache"].toString()) : "FAILED",
+                    r.report["ms_prepare"].toDouble(), r.report["ms_roi"].toDouble(),
+                    r.report["ms_context"].toDouble(), r.peakMiB);
+        std::fflush(stdout);
+    };
+    const std::optional<double> defaultBudget; // the setting, else 25 % of RAM left free
+    const std::optional<double> firstBudget =
+        size == "giant" ? defaultBudget : std::optional<double>(256);
+    measure("cold", 0.10, firstBudget);
+    measure("warm", 0.10, firstBudget);
+    measure("warm", 0.25, firstBudget);
+    if (size != "giant")
+        for (const QString& b : parser.value("budgets").split(','))
+            for (double roi : {0.10, 0.25})
+                measure("sweep", roi, b.toDouble());
+    if (!parser.isSet("no-memory") && size != "giant")
+        for (double roi : {0.10, 0.25})
+            measure("memory", roi, 1e6); // a budget above the voxels: in memory
+
+    const QString out = parser.value("out");
+    QDir().mkpath(out);
+    QFile csv(out + "/outofcore-" + size + ".csv");
+    if (csv.open(QIODevice::WriteOnly)) {
+        csv.write("size,phase,memory_budget_mib,roi_fraction,volume_cache,voxels_on_disk,ms_"
+                  "prepare,ms_roi,"
+                  "ms_context,ms_total,peak_rss_mib\n");
+        for (const Row& r : rows) {
+            const QJsonObject& o = r.run.report;
+            csv.write(QString("%1,%2,%3,%4,%5,%6,%7,%8,%9,%10,%11\n")
+                          .arg(size, r.phase)
+                          .arg(r.budgetMiB, 0, 'f', 0)
+                          .arg(r.roi, 0, 'f', 2)
+                          .arg(r.run.ok ? o["volume_cache"].toString() : "failed")
+                          .arg(o["voxels_on_disk"].toBool() ? 1 : 0)
+                          .arg(o["ms_prepare"].toDouble(), 0, 'f', 0)
+                          .arg(o["ms_roi"].toDouble(), 0, 'f', 2)
+                          .arg(o["ms_context"].toDouble(), 0, 'f', 2)
+                          .arg(o["ms_total"].toDouble(), 0, 'f', 2)
+                          .arg(r.run.peakMiB, 0, 'f', 0)
+                          .toUtf8());
         }
     }
-    FILE* csv =
-        parser.value("out").isEmpty() ? nullptr : std::fopen(qPrintable(parser.value("out")), "w");
-    if (csv)
-        std::fprintf(
-            csv,
-            "size,voxel_mib,convert_ms,convert_peak_rss_mib,roi_fraction,window_mib,cold_read_ms,"
-            "cold_render_ms,warm_read_ms,warm_render_ms,memory_render_ms,out_of_core_peak_rss_"
-            "mib\n");
-    for (const Row& r : rows) {
-        std::printf("ROI %.0f %%: window %.0f MiB | cold: read %.0f ms + render %.1f ms | warm: "
-                    "read %.0f ms + "
-                    "render %.1f ms | in memory: render %.1f ms\n",
-                    100 * r.area, r.windowMiB, r.coldRead, r.coldRender, r.warmRead, r.warmRender,
-                    r.memoryRender);
-        if (csv)
-            std::fprintf(csv, "%s,%.1f,%.0f,%.0f,%.2f,%.1f,%.1f,%.2f,%.1f,%.2f,%.2f,%.0f\n",
-                         qPrintable(parser.value("size")), voxelMiB, convertMs, convertRss, r.area,
-                         r.windowMiB, r.coldRead, r.coldRender, r.warmRead, r.warmRender,
-                         r.memoryRender, outOfCoreRss);
+    std::vector<std::pair<QString, std::vector<std::pair<double, double>>>> curves;
+    double largestBudget = 0;
+    for (const Row& r : rows)
+        if (r.phase == "sweep")
+            largestBudget = std::max(largestBudget, r.budgetMiB);
+    for (double roi : {0.10, 0.25}) {
+        std::vector<std::pair<double, double>> sweep, memory;
+        for (const Row& r : rows) {
+            if (r.roi != roi || !r.run.ok)
+                continue;
+            if (r.phase == "sweep")
+                sweep.emplace_back(r.budgetMiB, r.run.report["ms_roi"].toDouble());
+            else if (r.phase == "memory")
+                memory = {{0, r.run.report["ms_roi"].toDouble()},
+                          {largestBudget, r.run.report["ms_roi"].toDouble()}};
+        }
+        const QString name = QString("%1 % ROI").arg(roi * 100, 0, 'f', 0);
+        if (!sweep.empty())
+            curves.emplace_back(name + ", voxels on disk", sweep);
+        if (!memory.empty())
+            curves.emplace_back(name + ", in memory", memory);
     }
-    std::printf("peak RSS through the out-of-core ROIs: %.0f MiB (voxels %.0f MiB)\n", outOfCoreRss,
-                voxelMiB);
-    if (csv)
-        std::fclose(csv);
-    if (parser.isSet("keep"))
-        std::printf("kept %s\n", qPrintable(path));
-    else
-        QFile::remove(path);
+    if (!curves.empty())
+        writeLinePlot(
+            out + "/outofcore-" + size + ".png",
+            QString("phantom:%1, ROI frame time against the memory budget (720x380, hybrid)")
+                .arg(size),
+            "memory budget, MiB", "ROI ms (median)", curves);
     return 0;
 }

@@ -6,6 +6,7 @@ fovea_add_test(NAME tst_cpuraycaster SOURCES tst_cpuraycaster.cpp LIBS fovea_ren
 fovea_add_test(NAME tst_voxelwindow SOURCES tst_voxelwindow.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_brickfile SOURCES tst_brickfile.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_volumecache SOURCES tst_volumecache.cpp LIBS fovea_render LABELS unit)
+fovea_add_test(NAME tst_voxelresidency SOURCES tst_voxelresidency.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_shading SOURCES tst_shading.cpp LIBS fovea_render LABELS unit tsan)
 fovea_add_test(NAME tst_preintegration SOURCES tst_preintegration.cpp LIBS fovea_render LABELS unit tsan)
 fovea_add_test(NAME tst_referencerenderer SOURCES tst_referencerenderer.cpp LIBS fovea_render LABELS unit)
