@@ -6,7 +6,11 @@
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
+#include <algorithm>
 #include <cerrno>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <csignal>
 #include <unistd.h>
 
@@ -35,7 +39,35 @@ void removeStaleParts(const QDir& folder, const QString& pattern) {
             QFile::remove(part.filePath());
 }
 
+// Least recently used files go until `needed` fits with a tenth of the disk free.
+void makeRoom(const QDir& dir, int64_t needed) {
+    struct statvfs fs {};
+    if (::statvfs(QFile::encodeName(dir.path()).constData(), &fs) != 0)
+        return; // the build's own check names the folder
+    std::vector<CacheFile> files;
+    for (const QFileInfo& f : dir.entryInfoList({QStringLiteral("*.fvb")}, QDir::Files))
+        files.push_back({f.filePath().toStdString(), f.size(), f.lastModified().toMSecsSinceEpoch()});
+    const int64_t block = int64_t(fs.f_frsize);
+    for (const std::string& path :
+         filesToEvict(std::move(files), needed, int64_t(fs.f_bavail) * block, int64_t(fs.f_blocks) * block))
+        QFile::remove(QString::fromStdString(path));
+}
+
 } // namespace
+
+std::vector<std::string> filesToEvict(std::vector<CacheFile> files, int64_t needed, int64_t freeBytes,
+                                      int64_t diskBytes) {
+    std::sort(files.begin(), files.end(),
+              [](const CacheFile& a, const CacheFile& b) { return a.lastUsedMs < b.lastUsedMs; });
+    std::vector<std::string> evicted;
+    for (const CacheFile& f : files) {
+        if (freeBytes - needed >= diskBytes / 10)
+            break;
+        evicted.push_back(f.path);
+        freeBytes += f.bytes;
+    }
+    return evicted;
+}
 
 std::string fileIdentity(const std::string& path) {
     const QFileInfo info(QString::fromStdString(path));
@@ -80,6 +112,7 @@ CachedVolume::CachedVolume(const std::string& identity, const VolumeGeometry& ge
     if (m_cancel && m_cancel->load())
         throw InputError("loading was cancelled");
     removeStaleParts(dir, key + QStringLiteral(".fvb.*.part"));
+    makeRoom(dir, grid.voxelCount() * int64_t(sizeof(int16_t)));
     const QString part = path + QStringLiteral(".%1.part").arg(::getpid());
     m_builder = std::make_unique<SlabFileBuilder>(path, part, geometry, key);
     m_use = CacheUse::Built;
@@ -108,6 +141,7 @@ bool CachedVolume::tryReuse(const std::string& path, const VolumeGeometry& place
         m_volume = std::move(volume);
         m_notes = cache->notes();
         m_use = CacheUse::Reused;
+        ::utimensat(AT_FDCWD, path.c_str(), nullptr, 0); // used now: the last to make room
         return true;
     } catch (const BrickFileMapError& e) {
         // Not the file's fault: it stays until the new build replaces it.

@@ -5,7 +5,8 @@
 // them straight into a slab file of the policy's cache folder, named by the
 // volume's key; the next open of the same volume maps that file instead of
 // decoding again, once every slab's checksum holds. A file that fails is
-// removed, rebuilt, and the loader's warnings say so.
+// removed, rebuilt, and the loader's warnings say so. Before a build, the
+// least recently used files make room, so the cache never fills the disk.
 
 #include "Volume.h"
 
@@ -69,6 +70,18 @@ class CachedVolume {
 // A file's part of an identity: its absolute path, size and modification
 // time, so that a file rewritten in place gets another key.
 std::string fileIdentity(const std::string& path);
+
+// A cache file, as the folder's housekeeping sees it.
+struct CacheFile {
+    std::string path;
+    int64_t bytes = 0;
+    int64_t lastUsedMs = 0; // built or last reused
+};
+// The files to remove, least recently used first, so that `needed` more
+// bytes fit on a disk of `diskBytes` with `freeBytes` free and a tenth of it
+// left free (or every file, when even that is not enough).
+std::vector<std::string> filesToEvict(std::vector<CacheFile> files, int64_t needed, int64_t freeBytes,
+                                      int64_t diskBytes);
 
 // The cache files in the policy's cache folder.
 struct CacheFolderUse {

@@ -188,39 +188,6 @@ bool writeQualityPlot(const QString& path, const QString& title, const std::vect
     return img.save(path, "PNG");
 }
 
-bool writeLinePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
-                   const std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>& curves) {
-    double maxX = 1, maxY = 1;
-    for (const auto& [name, points] : curves)
-        for (auto [x, y] : points) {
-            maxX = std::max(maxX, x);
-            maxY = std::max(maxY, y);
-        }
-    maxY *= 1.1;
-    QImage img(760, 480, QImage::Format_RGB32);
-    img.fill(Qt::white);
-    QPainter p(&img);
-    p.setRenderHint(QPainter::Antialiasing);
-    const PlotArea area{70, 50, 600, 340};
-    drawAxes(p, img.width(), area, title, xLabel, yLabel, [&](int t) { return QString::number(maxX * t / 4, 'f', 0); },
-             [&](int t) { return QString::number(maxY * t / 4, 'f', 0); });
-    auto at = [&](double x, double y) {
-        return QPointF(area.left + x / maxX * area.w, area.top + area.h - y / maxY * area.h);
-    };
-    int i = 0;
-    for (const auto& [name, points] : curves) {
-        const QColor colour = Palette[i % 6];
-        p.setPen(QPen(colour, 2));
-        for (size_t k = 1; k < points.size(); ++k)
-            p.drawLine(at(points[k - 1].first, points[k - 1].second), at(points[k].first, points[k].second));
-        for (auto [x, y] : points)
-            p.drawEllipse(at(x, y), 3, 3);
-        p.drawText(QRect(area.left + area.w - 290, area.top + 8 + 16 * i, 280, 16), Qt::AlignRight, name);
-        ++i;
-    }
-    return img.save(path, "PNG");
-}
-
 } // namespace fovea::bench
 
 namespace fovea::bench {
@@ -319,34 +286,68 @@ bool writeRoiSweepPlot(const QString& path, const QString& title, const std::vec
 
 namespace fovea::bench {
 
-bool writeCurvePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
-                    const std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>& curves) {
-    double maxX = 1;
+namespace {
+
+using Curves = std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>;
+// Names a curve: where its legend goes (the i-th of them) and what it says.
+using Legend = std::function<std::pair<QRect, QString>(const PlotArea&, int i, const QString& name,
+                                                       const std::vector<std::pair<double, double>>& points)>;
+
+// Polylines over linear axes from 0 to the largest x and to maxY (<= 0: the
+// largest y, plus a tenth), with dots on the points when `dots`.
+bool writeCurves(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
+                 const Curves& curves, double maxY, int yDecimals, bool dots, const Legend& legend) {
+    double maxX = 1, largestY = 1;
     for (const auto& [name, points] : curves)
-        for (auto [x, y] : points)
+        for (auto [x, y] : points) {
             maxX = std::max(maxX, x);
+            largestY = std::max(largestY, y);
+        }
+    if (maxY <= 0)
+        maxY = largestY * 1.1;
     QImage img(760, 480, QImage::Format_RGB32);
     img.fill(Qt::white);
     QPainter p(&img);
     p.setRenderHint(QPainter::Antialiasing);
     const PlotArea area{70, 50, 600, 340};
     drawAxes(p, img.width(), area, title, xLabel, yLabel, [&](int t) { return QString::number(maxX * t / 4, 'f', 0); },
-             [](int t) { return QString::number(t * 0.25, 'f', 2); });
+             [&](int t) { return QString::number(maxY * t / 4, 'f', yDecimals); });
     auto at = [&](double x, double y) {
-        return QPointF(area.left + x / maxX * area.w, area.top + area.h - std::clamp(y, 0.0, 1.0) * area.h);
+        return QPointF(area.left + x / maxX * area.w, area.top + area.h - std::clamp(y, 0.0, maxY) / maxY * area.h);
     };
     int i = 0;
     for (const auto& [name, points] : curves) {
-        const QColor colour = Palette[i % 6];
-        p.setPen(QPen(colour, 2));
+        p.setPen(QPen(Palette[i % 6], 2));
         for (size_t k = 1; k < points.size(); ++k)
             p.drawLine(at(points[k - 1].first, points[k - 1].second), at(points[k].first, points[k].second));
-        const double end = points.empty() ? 0 : points.back().first;
-        p.drawText(QRect(area.left + area.w - 290, area.top + area.h - 24 - 16 * i, 280, 16), Qt::AlignRight,
-                   QStringLiteral("%1: all of it after %2 ms").arg(name).arg(end, 0, 'f', 0));
+        if (dots)
+            for (auto [x, y] : points)
+                p.drawEllipse(at(x, y), 3, 3);
+        const auto [where, text] = legend(area, i, name, points);
+        p.drawText(where, Qt::AlignRight, text);
         ++i;
     }
     return img.save(path, "PNG");
+}
+
+} // namespace
+
+bool writeCurvePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
+                    const Curves& curves) {
+    return writeCurves(path, title, xLabel, yLabel, curves, 1.0, 2, false,
+                       [](const PlotArea& a, int i, const QString& name, const auto& points) {
+                           const double end = points.empty() ? 0 : points.back().first;
+                           return std::pair{QRect(a.left + a.w - 290, a.top + a.h - 24 - 16 * i, 280, 16),
+                                            QStringLiteral("%1: all of it after %2 ms").arg(name).arg(end, 0, 'f', 0)};
+                       });
+}
+
+bool writeLinePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
+                   const Curves& curves) {
+    return writeCurves(path, title, xLabel, yLabel, curves, 0.0, 0, true,
+                       [](const PlotArea& a, int i, const QString& name, const auto&) {
+                           return std::pair{QRect(a.left + a.w - 290, a.top + 8 + 16 * i, 280, 16), name};
+                       });
 }
 
 } // namespace fovea::bench

@@ -11,7 +11,7 @@
 #include "BenchReport.h"
 
 #include <QCommandLineParser>
-#include <QCoreApplication>
+#include <QGuiApplication>
 #include <QDir>
 #include <QFile>
 #include <QJsonDocument>
@@ -96,13 +96,13 @@ struct Row {
 } // namespace
 
 int main(int argc, char** argv) {
-    QCoreApplication app(argc, argv);
+    QGuiApplication app(argc, argv); // the plot draws text
     QCommandLineParser parser;
     parser.addHelpOption();
     parser.addOptions(
         {{"size", "Phantom: vhf or giant.", "NAME", "vhf"},
-         {"budgets", "Memory budgets of the sweep, MiB.", "LIST", "64,128,256,512,768,1024"},
-         {"frames", "Frames per process (the report's medians).", "N", "5"},
+         {"budgets", "Memory budgets of the sweep, MiB.", "LIST", "64,128,256,512,768"},
+         {"frames", "Frames per process (the report's medians).", "N", "9"},
          {"out", "Folder for the CSV and the plot.", "DIR", "."},
          {"cache", "Cache home to keep between runs (default: a temporary one).", "DIR"},
          {"no-memory", "Skip the in-memory runs (a volume larger than RAM)."}});

@@ -2,6 +2,7 @@
 // volume, voxel for voxel; a killed, truncated or corrupted file is never
 // read as a volume; its key follows the series and the geometry.
 #include "BrickFile.h"
+#include "FileDamage.h"
 #include "CpuRayCaster.h"
 #include "Phantom.h"
 #include "RayFootprint.h"
@@ -45,15 +46,6 @@ std::vector<int16_t> readBox(const BrickFile& file, const IndexBox& box) {
     return out;
 }
 
-void overwriteByte(const QString& path, qint64 at) {
-    QFile f(path);
-    QVERIFY(f.open(QIODevice::ReadWrite));
-    QVERIFY(f.seek(at));
-    char c = 0;
-    QVERIFY(f.getChar(&c));
-    QVERIFY(f.seek(at));
-    QVERIFY(f.putChar(char(c ^ 0x5a)));
-}
 
 } // namespace
 
@@ -153,13 +145,13 @@ class TestBrickFile : public QObject {
         QVERIFY(QFile::resize(path, size - 100));
         QVERIFY(refusedWith("truncated"));
         fresh();
-        overwriteByte(path, size - 5000); // inside the last brick
+        test::flipByte(path, size - 5000); // inside the last brick
         QVERIFY(refusedWith("is corrupted"));
         fresh();
-        overwriteByte(path, 20); // the header's dimensions
+        test::flipByte(path, 20); // the header's dimensions
         QVERIFY(refusedWith("corrupted header"));
         fresh();
-        overwriteByte(path, 4096 + 2); // the checksum table
+        test::flipByte(path, 4096 + 2); // the checksum table
         QVERIFY(refusedWith("corrupted checksum table"));
         fresh();
         QVERIFY(!refusedWith("")); // an undamaged file reads

@@ -4,6 +4,7 @@
 // (it is rebuilt and the loader is told why); another identity is another
 // file; removing the cache spares the volumes open now.
 #include "BrickFile.h"
+#include "FileDamage.h"
 #include "VolumeCache.h"
 
 #include <QDateTime>
@@ -60,15 +61,6 @@ QStringList filesIn(const QString& folder) {
     return QDir(folder).entryList(QDir::Files | QDir::Hidden);
 }
 
-void flipByte(const QString& path, qint64 at) {
-    QFile f(path);
-    QVERIFY(f.open(QIODevice::ReadWrite));
-    QVERIFY(f.seek(at));
-    char c = 0;
-    QVERIFY(f.getChar(&c));
-    QVERIFY(f.seek(at));
-    QVERIFY(f.putChar(char(c ^ 0x5a)));
-}
 
 bool notesSay(const CachedVolume& cached, const char* words) {
     for (const std::string& n : cached.notes())
@@ -203,13 +195,13 @@ class TestVolumeCache : public QObject {
         const QString path = QDir(m_cache).filePath(filesIn(m_cache).front());
         const qint64 size = QFileInfo(path).size();
         if (damage == "voxel")
-            flipByte(path, 8192 + 61 * 47 * 2 * 40); // slice 40, in the second slab
+            test::flipByte(path, 8192 + 61 * 47 * 2 * 40); // slice 40, in the second slab
         else if (damage == "truncate")
             QVERIFY(QFile::resize(path, size - 4096));
         else if (damage == "header")
-            flipByte(path, 30);
+            test::flipByte(path, 30);
         else if (damage == "notes")
-            flipByte(path, size - 3);
+            test::flipByte(path, size - 3);
         else {
             QFile junk(path);
             QVERIFY(junk.open(QIODevice::WriteOnly | QIODevice::Truncate));
@@ -238,6 +230,24 @@ class TestVolumeCache : public QObject {
         a.releaseResidentPages();
         QVERIFY(holdsPattern(a));
         QCOMPARE(CachedVolume("test:a", oddGeometry()).use(), CacheUse::Built);
+    }
+
+    // Before a build the least recently used files go, until the new one
+    // fits with a tenth of the disk free; a reuse counts as a use.
+    void theLeastRecentlyUsedFilesMakeRoom() {
+        const std::vector<CacheFile> files{{"new", 30, 3000}, {"old", 10, 1000}, {"mid", 20, 2000}};
+        QCOMPARE(filesToEvict(files, 50, 120, 1000), (std::vector<std::string>{"old", "mid"}));
+        QCOMPARE(filesToEvict(files, 50, 400, 1000), std::vector<std::string>{});
+        QCOMPARE(filesToEvict(files, 500, 120, 1000), (std::vector<std::string>{"old", "mid", "new"}));
+        build("test:a");
+        const QString path = QDir(m_cache).filePath(filesIn(m_cache).front());
+        {
+            QFile f(path);
+            QVERIFY(f.open(QIODevice::ReadWrite));
+            QVERIFY(f.setFileTime(QDateTime::currentDateTime().addDays(-30), QFileDevice::FileModificationTime));
+        }
+        QCOMPARE(CachedVolume("test:a", oddGeometry()).use(), CacheUse::Reused);
+        QVERIFY(QFileInfo(path).lastModified() > QDateTime::currentDateTime().addSecs(-60));
     }
 
     void aFileIdentityFollowsItsFile() {
