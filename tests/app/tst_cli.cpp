@@ -217,40 +217,6 @@ class TestCli : public QObject {
         QCOMPARE(c.code, 2);
         QVERIFY2(c.err.contains("memory_budget_mib"), c.err.constData());
     }
-
-    // A volume beyond the budget is built into the volume cache by the first
-    // render and mapped from it by the second; every mode draws the same
-    // bytes as from memory. On the GL modes the display is Xvfb's.
-    void renderThroughTheVolumeCache_data() {
-        QTest::addColumn<QByteArray>("keys");
-        QTest::newRow("cpu") << QByteArray(R"("mode": "cpu")");
-        QTest::newRow("gpu") << QByteArray(R"("mode": "gpu")");
-        QTest::newRow("hybrid") << QByteArray(R"("mode": "hybrid", "vram_budget_mib": 0.1, "roi": [30, 20, 40, 24])");
-        QTest::newRow("lens") << QByteArray(R"("mode": "hybrid", "vram_budget_mib": 0.1, "roi": [30, 20, 40, 24],
-            "lens_tf": {"window": {"level": 300, "width": 900}})");
-        QTest::newRow("oversampling") << QByteArray(R"("mode": "hybrid", "vram_budget_mib": 0.1,
-            "roi": [30, 20, 40, 24], "oversampling": {"rays_per_pixel": 4, "step_factor": 1})");
-    }
-    void renderThroughTheVolumeCache() {
-        QFETCH(QByteArray, keys);
-        const QString cacheHome = m_dir.filePath(QString("cache-%1").arg(QTest::currentDataTag()));
-        qputenv("XDG_CACHE_HOME", cacheHome.toLocal8Bit());
-        keys = R"("volume": "phantom:tiny", "viewport": [96, 64], )" + keys;
-        const QString inMemory = writeScene("memory.json", "{" + keys + "}");
-        const QString cached = writeScene("cached.json", "{" + keys + R"(, "memory_budget_mib": 0.25})");
-        const QString reference = m_dir.filePath("memory.png");
-        QCOMPARE(fovea({"render", inMemory, "--out", reference}).code, 0);
-        for (const char* use : {"built", "reused"}) {
-            const QString png = m_dir.filePath(QString("%1.png").arg(use));
-            const Run r = fovea({"render", cached, "--out", png, "--json"});
-            QVERIFY2(r.code == 0, r.err.constData());
-            const QJsonObject o = QJsonDocument::fromJson(r.out).object();
-            QCOMPARE(o["voxels_on_disk"].toBool(), true);
-            QCOMPARE(o["volume_cache"].toString(), QString(use));
-            QCOMPARE(QImage(png), QImage(reference));
-        }
-        QCOMPARE(QDir(cacheHome + "/Fovea/fovea/volumes").entryList({"*.fvb"}, QDir::Files).size(), 1);
-    }
 };
 
 QTEST_GUILESS_MAIN(TestCli)

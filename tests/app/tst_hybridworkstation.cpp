@@ -8,6 +8,7 @@
 // progressive refinement ends on the CPU-only frame, and a context volume
 // that cannot be built is reported in the window. Issue 14: the Shading
 // group shades both passes, and shaded scenes give the same bytes too.
+// Issue 18: `fovea render` through the volume cache gives the in-memory frame.
 #include "CpuSceneRenderer.h"
 #include "FoveaProcess.h"
 #include "ImageCheck.h"
@@ -20,9 +21,11 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDir>
 #include <QDoubleSpinBox>
 #include <QGroupBox>
 #include <QJsonArray>
+#include <QJsonDocument>
 #include <QJsonObject>
 #include <QMouseEvent>
 #include <QSignalSpy>
@@ -377,6 +380,52 @@ class TestHybridWorkstation : public QObject {
         json["vram_budget_mib"] = 0.2; // a new budget builds again
         window().setSceneJson(json);
         QTRY_VERIFY_WITH_TIMEOUT(window().controller()->contextScale().has_value(), Timeout);
+    }
+
+    // A volume beyond the budget is built into the volume cache by the first
+    // `fovea render` and mapped from it by the second; every mode draws the
+    // same bytes as from memory.
+    void theVolumeCacheGivesTheInMemoryFrame_data() {
+        QTest::addColumn<QByteArray>("keys");
+        QTest::newRow("cpu") << QByteArray(R"("mode": "cpu")");
+        QTest::newRow("gpu") << QByteArray(R"("mode": "gpu")");
+        QTest::newRow("hybrid") << QByteArray(R"("mode": "hybrid", "vram_budget_mib": 0.1, "roi": [30, 20, 40, 24])");
+        QTest::newRow("lens") << QByteArray(R"("mode": "hybrid", "vram_budget_mib": 0.1, "roi": [30, 20, 40, 24],
+            "lens_tf": {"window": {"level": 300, "width": 900}})");
+        QTest::newRow("oversampling") << QByteArray(R"("mode": "hybrid", "vram_budget_mib": 0.1,
+            "roi": [30, 20, 40, 24], "oversampling": {"rays_per_pixel": 4, "step_factor": 1})");
+    }
+    void theVolumeCacheGivesTheInMemoryFrame() {
+        QFETCH(QByteArray, keys);
+        QTemporaryDir dir;
+        const QByteArray cacheHome = qgetenv("XDG_CACHE_HOME");
+        qputenv("XDG_CACHE_HOME", dir.filePath("cache").toLocal8Bit()); // the children's cache
+        struct Restore {
+            QByteArray value;
+            ~Restore() {
+                if (value.isEmpty())
+                    qunsetenv("XDG_CACHE_HOME");
+                else
+                    qputenv("XDG_CACHE_HOME", value);
+            }
+        } restore{cacheHome};
+        keys = R"("volume": "phantom:tiny", "viewport": [96, 64], )" + keys;
+        const QString inMemory = test::writeFile(QDir(dir.path()), "memory.json", "{" + keys + "}");
+        const QString cached =
+            test::writeFile(QDir(dir.path()), "cached.json", "{" + keys + R"(, "memory_budget_mib": 0.25})");
+        const QString reference = dir.filePath("memory.png");
+        const test::ProcessRun first = test::runFovea({"render", inMemory, "--out", reference});
+        QVERIFY2(first.code == 0, first.err.constData());
+        for (const char* use : {"built", "reused"}) {
+            const QString png = dir.filePath(QString("%1.png").arg(use));
+            const test::ProcessRun r = test::runFovea({"render", cached, "--out", png, "--json"});
+            QVERIFY2(r.code == 0, r.err.constData());
+            const QJsonObject o = QJsonDocument::fromJson(r.out).object();
+            QCOMPARE(o["voxels_on_disk"].toBool(), true);
+            QCOMPARE(o["volume_cache"].toString(), QString(use));
+            QCOMPARE(QImage(png), QImage(reference));
+        }
+        QCOMPARE(QDir(dir.filePath("cache/Fovea/fovea/volumes")).entryList({"*.fvb"}, QDir::Files).size(), 1);
     }
 };
 
