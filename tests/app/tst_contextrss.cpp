@@ -71,24 +71,28 @@ class TestContextRss : public QObject {
         qputenv("XDG_CACHE_HOME", m_dir.filePath("cache").toLocal8Bit());
     }
 
-    // Beyond a 256 MiB memory budget the voxels live in a scratch file: the
-    // peak is then under the budget + 1.1 x the context + 300 MiB, and the
-    // file is gone when the process is.
+    // Beyond a 256 MiB memory budget the voxels live in the volume cache:
+    // whether this open builds the cache file or maps the one the last open
+    // left, the peak is under the budget + 1.1 x the context + 300 MiB.
     void voxelsBeyondTheMemoryBudgetStayOnDisk() {
-        const Outcome o = render(vhfScene(R"("memory_budget_mib": 256, "roi": [252, 133, 216, 114],)"));
-        QCOMPARE(o.code, 0);
-        const QJsonObject report = QJsonDocument::fromJson(o.json).object();
-        QCOMPARE(report["voxels_on_disk"].toBool(), true);
-        const QJsonArray dims = report["context_dims"].toArray();
-        QCOMPARE(dims.size(), 3);
-        const double mib = 1 << 20;
-        const double context = dims[0].toDouble() * dims[1].toDouble() * dims[2].toDouble() * 2 / mib;
-        const double peak = double(o.peakKib) / 1024, bound = 256 + 1.1 * context + 300;
-        qInfo("on disk: peak RSS %.0f MiB; budget 256 MiB, context %.0f MiB, bound %.0f MiB", peak, context, bound);
-        QVERIFY2(peak <= bound, qPrintable(QString("peak %1 MiB > %2 MiB").arg(peak).arg(bound)));
-        const QDir scratch(m_dir.filePath("cache/Fovea/fovea/voxels"));
-        QVERIFY2(scratch.exists(), qPrintable(scratch.path()));
-        QCOMPARE(scratch.entryList(QDir::Files | QDir::Hidden).size(), 0);
+        const QString scene = vhfScene(R"("memory_budget_mib": 256, "roi": [252, 133, 216, 114],)");
+        for (const char* use : {"built", "reused"}) {
+            const Outcome o = render(scene);
+            QCOMPARE(o.code, 0);
+            const QJsonObject report = QJsonDocument::fromJson(o.json).object();
+            QCOMPARE(report["voxels_on_disk"].toBool(), true);
+            QCOMPARE(report["volume_cache"].toString(), QString(use));
+            const QJsonArray dims = report["context_dims"].toArray();
+            QCOMPARE(dims.size(), 3);
+            const double mib = 1 << 20;
+            const double context = dims[0].toDouble() * dims[1].toDouble() * dims[2].toDouble() * 2 / mib;
+            const double peak = double(o.peakKib) / 1024, bound = 256 + 1.1 * context + 300;
+            qInfo("on disk, %s: peak RSS %.0f MiB; budget 256 MiB, context %.0f MiB, bound %.0f MiB", use, peak,
+                  context, bound);
+            QVERIFY2(peak <= bound, qPrintable(QString("peak %1 MiB > %2 MiB").arg(peak).arg(bound)));
+        }
+        const QDir volumes(m_dir.filePath("cache/Fovea/fovea/volumes"));
+        QCOMPARE(volumes.entryList({"*.fvb"}, QDir::Files).size(), 1);
     }
 
     void hybridVhfAt256MiBStaysNearTheVoxels() {
