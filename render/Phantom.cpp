@@ -1,6 +1,5 @@
 #include "Phantom.h"
 
-#include "BrickFile.h"
 
 #include "ParallelRows.h"
 
@@ -235,6 +234,8 @@ std::string phantomIdentity(PhantomSize size) {
 Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel, CacheUse* use,
                    const SliceProgress& progress) {
     const VolumeGeometry g = phantomGeometry(size);
+    if (cancel && cancel->load())
+        return {};
     const bool cached = voxelsGoToDisk(VoxelGrid(g.dims).voxelCount());
     CachedVolume storage(cached ? phantomIdentity(size) : std::string(), g, cancel, progress);
     if (use)
@@ -254,26 +255,6 @@ Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel, CacheUse* 
             progress(z + count, g.dims.z);
     }
     return storage.finish({});
-}
-
-bool writePhantomBrickFile(PhantomSize size, const QString& path, const QString& key,
-                           const std::atomic<bool>* cancel,
-                           const std::function<void(int64_t done, int64_t total)>& progress) {
-    const VolumeGeometry g = phantomGeometry(size);
-    const Dims d = g.dims;
-    BrickFileWriter writer(path, g, key);
-    const int64_t slab = BrickFileWriter::BrickSide;
-    std::vector<int16_t> slices(size_t(d.x * d.y * slab));
-    for (int64_t z = 0; z < d.z; z += slab) {
-        const int64_t count = std::min(slab, d.z - z);
-        if (!makePhantomSlices(size, z, count, slices.data(), cancel))
-            return false; // the writer removes its part file
-        writer.addSlices(z, count, slices.data());
-        if (progress)
-            progress(z + count, d.z);
-    }
-    writer.finish();
-    return true;
 }
 
 } // namespace fovea

@@ -3,10 +3,7 @@
 #include "Volume.h"
 #include "VolumeCache.h"
 
-#include <QString>
-
 #include <atomic>
-#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -69,12 +66,5 @@ std::string phantomIdentity(PhantomSize size);
 // neither memory nor disk.
 Volume makePhantom(PhantomSize size, const std::atomic<bool>* cancel = nullptr,
                    CacheUse* use = nullptr, const SliceProgress& progress = {});
-
-// Generates the phantom straight into a brick cache file, 32 slices at a
-// time (the giant one never exists in memory). False, leaving no file,
-// when cancelled; `progress` (may be null) gets the slices done so far.
-bool writePhantomBrickFile(PhantomSize size, const QString& path, const QString& key,
-                           const std::atomic<bool>* cancel = nullptr,
-                           const std::function<void(int64_t done, int64_t total)>& progress = {});
 
 } // namespace fovea

@@ -162,33 +162,6 @@ class TestBrickFile : public QObject {
         QVERIFY_THROWS_EXCEPTION(InputError, BrickFile::open(junk.fileName()));
     }
 
-    // The phantom generated slab by slab into the file is makePhantom's volume.
-    void aPhantomStreamedIntoTheFileIsThePhantom() {
-        QTemporaryDir dir;
-        const QString path = dir.filePath("tiny.fvb");
-        int64_t lastDone = 0, calls = 0;
-        QVERIFY(writePhantomBrickFile(PhantomSize::Tiny, path, "phantom:tiny", nullptr,
-                                      [&](int64_t done, int64_t total) {
-                                          QVERIFY(done > lastDone && done <= total);
-                                          lastDone = done;
-                                          ++calls;
-                                      }));
-        QCOMPARE(lastDone, int64_t(64));
-        QCOMPARE(calls, int64_t(2));
-        const Volume v = makePhantom(PhantomSize::Tiny);
-        const auto file = BrickFile::open(path, "phantom:tiny");
-        QCOMPARE(file->geometry().origin, v.origin);
-        QCOMPARE(file->geometry().spacing, v.spacing);
-        QVERIFY(readBox(*file, IndexBox::whole(v.dims())) == boxOf(v, IndexBox::whole(v.dims())));
-        std::atomic<bool> cancel{true};
-        QFile::remove(path);
-        QVERIFY(!writePhantomBrickFile(PhantomSize::Tiny, path, "phantom:tiny", &cancel));
-        QVERIFY(!QFile::exists(path) && !QFile::exists(path + ".part"));
-        // The giant phantom is 32 GiB: more than this kind of machine's memory.
-        const PhantomSpec giant = phantomSpec(PhantomSize::Giant);
-        QCOMPARE(giant.dims.x * giant.dims.y * giant.dims.z * 2, int64_t(32) << 30);
-    }
-
     void theKeyFollowsTheSeriesAndTheGeometry() {
         const Volume v = oddVolume();
         const VolumeGeometry g = v.geometry();

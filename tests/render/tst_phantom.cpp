@@ -1,8 +1,12 @@
 #include "Phantom.h"
 
 #include <QCryptographicHash>
+#include <QDir>
+#include <QTemporaryDir>
 #include <QTest>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 
@@ -127,6 +131,39 @@ class TestPhantom : public QObject {
     void cancelReturnsEmpty() {
         std::atomic<bool> cancel{true};
         QVERIFY(makePhantom(PhantomSize::Tiny, &cancel).isEmpty());
+    }
+
+    // Beyond the memory budget the phantom is generated straight into the
+    // volume cache (the giant one, 32 GiB, never exists in memory), with
+    // progress, and the next one is mapped from it; a cancelled one leaves
+    // no file.
+    void beyondTheBudgetThePhantomGoesToTheVolumeCache() {
+        const PhantomSpec giant = phantomSpec(PhantomSize::Giant);
+        QCOMPARE(giant.dims.x * giant.dims.y * giant.dims.z * 2, int64_t(32) << 30);
+        const Volume inMemory = makePhantom(PhantomSize::Tiny);
+        QTemporaryDir dir;
+        struct PolicyReset {
+            ~PolicyReset() { setVoxelStoragePolicy({}); }
+        } reset;
+        setVoxelStoragePolicy({int64_t(64) << 10, dir.path().toStdString(), dir.path().toStdString()});
+        std::atomic<bool> cancel{true};
+        QVERIFY(makePhantom(PhantomSize::Tiny, &cancel).isEmpty());
+        QVERIFY(QDir(dir.path()).entryList(QDir::Files).isEmpty());
+        int64_t lastDone = 0;
+        CacheUse use = CacheUse::None;
+        const Volume built = makePhantom(PhantomSize::Tiny, nullptr, &use, [&](int64_t done, int64_t total) {
+            if (total == inMemory.dims().z)
+                lastDone = std::max(lastDone, done);
+        });
+        QCOMPARE(use, CacheUse::Built);
+        QCOMPARE(lastDone, inMemory.dims().z);
+        QVERIFY(built.onDisk());
+        QVERIFY(std::equal(built.data(), built.data() + built.voxelCount(), inMemory.data()));
+        const Volume reused = makePhantom(PhantomSize::Tiny, nullptr, &use);
+        QCOMPARE(use, CacheUse::Reused);
+        QVERIFY(std::equal(reused.data(), reused.data() + reused.voxelCount(), inMemory.data()));
+        QCOMPARE(reused.origin, inMemory.origin);
+        QCOMPARE(reused.spacing, inMemory.spacing);
     }
 };
 
