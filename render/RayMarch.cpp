@@ -246,8 +246,12 @@ MarchShading marchShading(const ShadingFrame& f) {
         m.inverseSpacing[a] = float(f.inverseSpacing[a]);
     }
     m.inverseFlat = float(f.inverseFlat);
-    for (int i = 0; i <= MarchShading::PowerSteps; ++i)
-        m.power[size_t(i)] = float(std::pow(double(i) / MarchShading::PowerSteps, f.specularPower));
+    m.wholePower = f.specularPower >= 1 && f.specularPower <= 128 && f.specularPower == std::floor(f.specularPower)
+                       ? int(f.specularPower)
+                       : 0;
+    if (!m.wholePower)
+        for (int i = 0; i <= MarchShading::PowerSteps; ++i)
+            m.power[size_t(i)] = float(std::pow(double(i) / MarchShading::PowerSteps, f.specularPower));
     return m;
 }
 
@@ -278,6 +282,17 @@ void fieldGradient(const MarchContext& c, const int64_t cell[3], const float f[3
     }
 }
 
+// cosine^power: by squaring for a whole power, else from the table, read
+// with linear interpolation.
+float specularHighlight(const MarchShading& m, float cosine) {
+    if (m.wholePower)
+        return raiseWhole(cosine, m.wholePower);
+    const float u = cosine * float(MarchShading::PowerSteps);
+    const int i = std::min(int(u), MarchShading::PowerSteps - 1);
+    const float* power = m.power.data();
+    return power[i] + (u - float(i)) * (power[i + 1] - power[i]);
+}
+
 } // namespace
 
 bool hasInnerNeighbours(const MarchContext& c, const int64_t cell[3]) {
@@ -300,11 +315,7 @@ SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const floa
     const float ramp = std::min(magnitude * m.inverseFlat, 1.0f);
     const float lit = std::abs(g[0] * m.light[0] + g[1] * m.light[1] + g[2] * m.light[2]);
     const float cosine = magnitude > 0.0f ? std::min(lit / magnitude, 1.0f) : 0.0f;
-    // cosine^power from a table, read with linear interpolation.
-    const float u = cosine * float(MarchShading::PowerSteps);
-    const int i = std::min(int(u), MarchShading::PowerSteps - 1);
-    const float* power = m.power.data();
-    const float highlight = power[i] + (u - float(i)) * (power[i + 1] - power[i]);
+    const float highlight = specularHighlight(m, cosine);
     SampleShade shade{1.0f, 0.0f, 1.0f};
     if (m.lit) {
         shade.diffuseFactor = m.ambient + m.diffuse * (ramp * cosine + (1.0f - ramp));

@@ -85,9 +85,12 @@ struct alignas(32) ClassifiedPair {
 };
 std::vector<ClassifiedPair> pairTable(const std::vector<ClassifiedSample>& entries);
 
-// ShadingFrame in the kernels' floats (RayMarch.cpp's shadeSample), with
-// cosine^power tabulated: read with linear interpolation it is within 1.2e-4
-// of pow() for powers up to 128 (h^2/8 max f'').
+// ShadingFrame in the kernels' floats (RayMarch.cpp's shadeSample). A whole
+// specular power (VTK's default 10, every preset's) is raised by repeated
+// squaring: four multiplies for 10, closer to pow() than the table and no
+// memory read per sample. Any other power is tabulated: read with linear
+// interpolation it is within 1.2e-4 of pow() for powers up to 128 (h^2/8
+// max f'').
 struct MarchShading {
     static constexpr int PowerSteps = 4096;
     // Gradient opacity over magnitudes 0..its last point's, in this many
@@ -101,8 +104,21 @@ struct MarchShading {
     float ambient, diffuse, specular;
     float light[3], inverseSpacing[3];
     float inverseFlat;
+    int wholePower; // the specular power when it is a whole number, else 0 (the table)
     std::array<float, PowerSteps + 1> power; // (i / PowerSteps)^specularPower
 };
+// x^n by squaring, from n's highest bit down (n >= 1): the multiplies the
+// packet kernel repeats lane by lane, in the same order.
+inline float raiseWhole(float x, int n) {
+    int bit = 31 - __builtin_clz(unsigned(n));
+    float r = x;
+    while (--bit >= 0) {
+        r *= r;
+        if (n & (1 << bit))
+            r *= x;
+    }
+    return r;
+}
 MarchShading marchShading(const ShadingFrame& frame);
 
 struct MarchContext {

@@ -81,6 +81,11 @@ __m256i high16(__m256i pair) { return _mm256_srai_epi32(pair, 16); }
 struct CellRows {
     __m256i base; // voxel index of the cell's first corner
     __m256i rows[4];
+    // Shaded scenes read each row four voxels wide (Packet::wideRows): then
+    // below and above hold v(x - 1) and v(x + 2) of each row for the lanes
+    // in `wide`, the x differences' neighbours, without another gather.
+    __m256i wide;
+    __m256i below[4], above[4];
 };
 
 // shadeSample's gradient and terms for lanes whose cell has a voxel on
@@ -104,10 +109,18 @@ void interiorGradient(const MarchContext& c, __m256i lanes, const CellRows& cell
     auto difference = [&](__m256i hi, __m256i lo) { return _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo)), half); };
     __m256 q[3][8]; // per component, corners k = dx + 2 dy + 4 dz
     const int rowOffset[4] = {0, sy, sz, sy + sz};
-    for (int r = 0; r < 4; ++r) { // x: v(x + 1) - v(x - 1) and v(x + 2) - v(x)
-        const __m256i below = gather(rowOffset[r] - 1), above = gather(rowOffset[r] + 1);
-        q[0][2 * r] = difference(high16(cell.rows[r]), low16(below));
-        q[0][2 * r + 1] = difference(high16(above), low16(cell.rows[r]));
+    // x: v(x + 1) - v(x - 1) and v(x + 2) - v(x); a wide read brought the
+    // neighbours (an interior lane of a shaded scene is always wide).
+    const __m256i narrow = _mm256_andnot_si256(cell.wide, lanes);
+    const bool gatherX = !_mm256_testz_si256(narrow, narrow);
+    for (int r = 0; r < 4; ++r) {
+        __m256i below = cell.below[r], above = cell.above[r];
+        if (gatherX) {
+            below = _mm256_blendv_epi8(below, low16(gather(rowOffset[r] - 1)), narrow);
+            above = _mm256_blendv_epi8(above, high16(gather(rowOffset[r] + 1)), narrow);
+        }
+        q[0][2 * r] = difference(high16(cell.rows[r]), below);
+        q[0][2 * r + 1] = difference(above, low16(cell.rows[r]));
     }
     for (int dz = 0; dz < 2; ++dz) { // y: rows y - 1 and y + 2
         const __m256i below = gather(dz * sz - sy), above = gather(dz * sz + 2 * sy);
@@ -186,6 +199,25 @@ void faceGradient(const MarchContext& c, __m256i lanes, __m256i cx, __m256i cy, 
     }
 }
 
+// shadeSample's specularHighlight, eight at once.
+__m256 specularHighlight(const MarchShading& m, __m256 cosine) {
+    if (const int n = m.wholePower) { // raiseWhole's multiplies
+        int bit = 31 - __builtin_clz(unsigned(n));
+        __m256 r = cosine;
+        while (--bit >= 0) {
+            r = _mm256_mul_ps(r, r);
+            if (n & (1 << bit))
+                r = _mm256_mul_ps(r, cosine);
+        }
+        return r;
+    }
+    const __m256 u = _mm256_mul_ps(cosine, _mm256_set1_ps(float(MarchShading::PowerSteps)));
+    const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), _mm256_set1_epi32(MarchShading::PowerSteps - 1));
+    const float* power = m.power.data();
+    const __m256 p0 = _mm256_i32gather_ps(power, i, 4), p1 = _mm256_i32gather_ps(power + 1, i, 4);
+    return _mm256_add_ps(p0, _mm256_mul_ps(_mm256_sub_ps(u, _mm256_cvtepi32_ps(i)), _mm256_sub_ps(p1, p0)));
+}
+
 // shadeSample's terms from a gradient in stored units per index step.
 PackedShade shadeTerms(const MarchContext& c, __m256 g[3]) {
     const MarchShading& m = *c.shading;
@@ -201,11 +233,7 @@ PackedShade shadeTerms(const MarchContext& c, __m256 g[3]) {
     const __m256 lit = _mm256_andnot_ps(_mm256_set1_ps(-0.0f), dotLight);
     const __m256 positive = _mm256_cmp_ps(magnitude, zero, _CMP_GT_OQ);
     const __m256 cosine = _mm256_and_ps(_mm256_min_ps(_mm256_div_ps(lit, _mm256_blendv_ps(one, magnitude, positive)), one), positive);
-    const __m256 u = _mm256_mul_ps(cosine, _mm256_set1_ps(float(MarchShading::PowerSteps)));
-    const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), _mm256_set1_epi32(MarchShading::PowerSteps - 1));
-    const float* power = m.power.data();
-    const __m256 p0 = _mm256_i32gather_ps(power, i, 4), p1 = _mm256_i32gather_ps(power + 1, i, 4);
-    const __m256 highlight = _mm256_add_ps(p0, _mm256_mul_ps(_mm256_sub_ps(u, _mm256_cvtepi32_ps(i)), _mm256_sub_ps(p1, p0)));
+    const __m256 highlight = specularHighlight(m, cosine);
     PackedShade out{one, zero, one};
     if (m.lit) {
         out.diffuse = _mm256_add_ps(_mm256_set1_ps(m.ambient),
@@ -464,6 +492,12 @@ struct Packet {
     // worked on made paper and angio 720x380 about 10 % faster side by side;
     // one or four steps bought less, and so did also fetching the y + 1 lines
     // or the distance entries.
+    // A shaded sample also reads the rows around its cell. Walking an axial
+    // view down the image, the row at y - 1 is the one no earlier ray has
+    // touched: its gather alone took a third of the shading time. Fetching
+    // it for every lane, and the cell's other neighbour rows for the packet's
+    // two end lanes (the lanes between share their lines), made paper's
+    // shaded frame about 10 % faster single-threaded, side by side.
     static constexpr int PrefetchSteps = 2;
     void prefetchAhead(__m256i kNow, __m256i lanes) const {
         const __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(kNow, _mm256_set1_epi32(PrefetchSteps))), dt);
@@ -480,7 +514,57 @@ struct Packet {
                 const uintptr_t at = base + uintptr_t(2 * intptr_t(index[l]));
                 _mm_prefetch(reinterpret_cast<const char*>(at), _MM_HINT_T0);
                 _mm_prefetch(reinterpret_cast<const char*>(at + uintptr_t(2 * intptr_t(sz))), _MM_HINT_T0);
+                if (c.shading)
+                    prefetchNeighbourRows(at, l == 0 || l == 7);
             }
+    }
+
+    // Each 32-bit gather brings a voxel and its +x neighbour.
+    void pairRows(CellRows& rows, __m256i lanes) const {
+        const int offset[4] = {0, sy, sz, sy + sz};
+        for (int r = 0; r < 4; ++r)
+            rows.rows[r] = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
+                                                       _mm256_add_epi32(rows.base, _mm256_set1_epi32(offset[r])), lanes, 2);
+        rows.wide = _mm256_setzero_si256();
+    }
+    // Each 64-bit gather brings v(x - 1) ... v(x + 2), for the lanes with a
+    // voxel on either side along x; the others read the pair as pairRows. A
+    // shaded sample then needs no gather for its x differences, 8 of the 16
+    // its gradient took.
+    void wideRows(CellRows& rows, __m256i cx, __m256i lanes) const {
+        const __m256i wide = _mm256_and_si256(
+            lanes, _mm256_and_si256(_mm256_cmpgt_epi32(cx, _mm256_setzero_si256()),
+                                    _mm256_cmpgt_epi32(_mm256_set1_epi32(int32_t(c.n[0] - 2)), cx)));
+        const __m256i narrow = _mm256_andnot_si256(wide, lanes);
+        const bool anyNarrow = !_mm256_testz_si256(narrow, narrow);
+        const __m256i maskLo = _mm256_cvtepi32_epi64(_mm256_castsi256_si128(wide));
+        const __m256i maskHi = _mm256_cvtepi32_epi64(_mm256_extracti128_si256(wide, 1));
+        const __m256i split = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7); // even dwords low, odd high
+        const auto* quads = reinterpret_cast<const long long*>(voxels);
+        const int offset[4] = {0, sy, sz, sy + sz};
+        for (int r = 0; r < 4; ++r) {
+            const __m256i at = _mm256_add_epi32(rows.base, _mm256_set1_epi32(offset[r] - 1));
+            const __m256i lo = _mm256_permutevar8x32_epi32(
+                _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), quads, _mm256_castsi256_si128(at), maskLo, 2), split);
+            const __m256i hi = _mm256_permutevar8x32_epi32(
+                _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), quads, _mm256_extracti128_si256(at, 1), maskHi, 2),
+                split);
+            const __m256i even = _mm256_permute2x128_si256(lo, hi, 0x20); // v(x - 1) | v(x) << 16
+            const __m256i odd = _mm256_permute2x128_si256(lo, hi, 0x31);  // v(x + 1) | v(x + 2) << 16
+            rows.rows[r] = _mm256_or_si256(_mm256_srli_epi32(even, 16), _mm256_slli_epi32(odd, 16));
+            rows.below[r] = low16(even);
+            rows.above[r] = high16(odd);
+            if (anyNarrow)
+                rows.rows[r] = _mm256_mask_i32gather_epi32(
+                    rows.rows[r], voxels, _mm256_add_epi32(rows.base, _mm256_set1_epi32(offset[r])), narrow, 2);
+        }
+        rows.wide = wide;
+    }
+
+    void prefetchNeighbourRows(uintptr_t at, bool allRows) const {
+        const intptr_t rows[] = {-sy, sz - sy, sy, sy + sz, 2 * sy, 2 * sy + sz, -sz, sy - sz, 2 * sz, sy + 2 * sz};
+        for (int r = 0; r < (allRows ? 10 : 2); ++r)
+            _mm_prefetch(reinterpret_cast<const char*>(at + uintptr_t(2 * rows[r])), _MM_HINT_T0);
     }
 
     // One sample per lane of `lanes`: where it lies and its voxel pairs.
@@ -503,14 +587,10 @@ struct Packet {
     // read nothing. Returns the trilinear value.
     __m256 value(Sample& p, __m256i lanes) const {
         p.rows.base = voxelIndex(p.cx, p.cy, p.cz);
-        auto gather = [&](int offset) {
-            return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
-                                               _mm256_add_epi32(p.rows.base, _mm256_set1_epi32(offset)), lanes, 2);
-        };
-        p.rows.rows[0] = gather(0);
-        p.rows.rows[1] = gather(sy);
-        p.rows.rows[2] = gather(sz);
-        p.rows.rows[3] = gather(sy + sz);
+        if (c.shading)
+            wideRows(p.rows, p.cx, lanes);
+        else
+            pairRows(p.rows, lanes);
         p.fx = _mm256_sub_ps(p.px, _mm256_cvtepi32_ps(p.cx));
         p.fy = _mm256_sub_ps(p.py, _mm256_cvtepi32_ps(p.cy));
         p.fz = _mm256_sub_ps(p.pz, _mm256_cvtepi32_ps(p.cz));

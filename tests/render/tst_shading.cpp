@@ -118,6 +118,22 @@ class TestShading : public QObject {
         }
     }
 
+    // A whole specular power is raised by squaring, within 2e-5 of pow()
+    // for every power a scene allows (the table it replaces: 1.2e-4).
+    void aWholePowerIsRaisedBySquaring() {
+        for (int n = 1; n <= 128; ++n)
+            for (int i = 0; i <= 1000; ++i) {
+                const float x = float(i) / 1000.0f;
+                const double exact = std::pow(double(x), n);
+                QVERIFY2(std::abs(double(raiseWhole(x, n)) - exact) < 2e-5, qPrintable(QString("%1^%2").arg(x).arg(n)));
+            }
+        Shading shading = vtkDefaults();
+        const Camera camera = lookingAlong({0, 0, 1}, {0, 0, 0}, 50);
+        QCOMPARE(marchShading(shadingFrame(shading, camera, Mat3{}, {1, 1, 1}, 100)).wholePower, 10);
+        shading.specularPower = 12.5;
+        QCOMPARE(marchShading(shadingFrame(shading, camera, Mat3{}, {1, 1, 1}, 100)).wholePower, 0);
+    }
+
     // Inside the volume the gradient at the cell's voxels, interpolated,
     // equals the difference of the trilinear field one voxel either side
     // (what the GL pass computes), on noise where any mix-up would show.
@@ -271,14 +287,18 @@ class TestShading : public QObject {
     void packetKernelShadesAsTheScalarOne_data() {
         QTest::addColumn<bool>("noise");
         QTest::addColumn<bool>("gradientOpacity");
-        QTest::newRow("phantom") << false << false;
-        QTest::newRow("odd-sized noise") << true << false;
-        QTest::newRow("phantom, gradient opacity") << false << true;
-        QTest::newRow("odd-sized noise, gradient opacity") << true << true;
+        QTest::addColumn<double>("specularPower"); // whole: raised by squaring; else: the table
+        QTest::newRow("phantom") << false << false << 10.0;
+        QTest::newRow("odd-sized noise") << true << false << 10.0;
+        QTest::newRow("phantom, gradient opacity") << false << true << 10.0;
+        QTest::newRow("odd-sized noise, gradient opacity") << true << true << 10.0;
+        QTest::newRow("phantom, tabulated power") << false << false << 12.5;
+        QTest::newRow("odd-sized noise, tabulated power") << true << false << 12.5;
     }
     void packetKernelShadesAsTheScalarOne() {
         QFETCH(bool, noise);
         QFETCH(bool, gradientOpacity);
+        QFETCH(double, specularPower);
         Volume odd({13, 9, 11});
         for (int64_t i = 0; i < odd.voxelCount(); ++i)
             odd.data()[i] = int16_t((i * 7919) % 1400 - 200);
@@ -290,6 +310,7 @@ class TestShading : public QObject {
                     s.sampleDistance = 1.3;
                     s.raysPerPixel = rpp;
                     s.shading = vtkDefaults();
+                    s.shading.specularPower = specularPower;
                     if (gradientOpacity)
                         s.shading.gradientOpacity = {{0, 0}, {20, 0.2}, {200, 1}};
                     const Camera c = phantomCamera(v, az, 25, 1.5);
