@@ -184,46 +184,34 @@ bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray,
     return false;
 }
 
-} // namespace
-
-// Inside the volume, the difference of the trilinear field one voxel either
-// side is the trilinear interpolation of the central differences at the
-// cell's eight voxels: computed that way, from 32 voxels instead of 48.
-// (On a face the clamped indices give one-sided differences; shadeSample
-// takes fieldGradient there, the GL pass's and the reference's rule.)
-void cellGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]) {
-    // Along each axis: the voxel below the cell, its two, the one above
-    // (clamped into the volume), and 1 / the span of each corner's difference.
-    int64_t at[3][4];
-    float inverse[3][2];
-    for (int a = 0; a < 3; ++a) {
-        const int64_t last = c.n[a] - 1, i = cell[a];
-        at[a][0] = std::max<int64_t>(i - 1, 0);
-        at[a][1] = i;
-        at[a][2] = std::min(i + 1, last);
-        at[a][3] = std::min(i + 2, last);
-        for (int corner = 0; corner < 2; ++corner) {
-            const int64_t span = at[a][2 + corner] - at[a][corner];
-            inverse[a][corner] = span > 0 ? 1.0f / float(span) : 0.0f;
-        }
-    }
-    auto v = [&](int64_t x, int64_t y, int64_t z) { return int(c.voxels[windowIndex(c, x, y, z)]); };
-    float corner[3][8]; // per component, corners in x-fastest order
-    for (int k = 0; k < 8; ++k) {
-        const int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;
-        const int64_t x = at[0][1 + dx], y = at[1][1 + dy], z = at[2][1 + dz];
-        corner[0][k] = float(v(at[0][2 + dx], y, z) - v(at[0][dx], y, z)) * inverse[0][dx];
-        corner[1][k] = float(v(x, at[1][2 + dy], z) - v(x, at[1][dy], z)) * inverse[1][dy];
-        corner[2][k] = float(v(x, y, at[2][2 + dz]) - v(x, y, at[2][dz])) * inverse[2][dz];
-    }
-    for (int a = 0; a < 3; ++a) {
-        const float* q = corner[a];
-        const float c00 = q[0] + f[0] * (q[1] - q[0]), c10 = q[2] + f[0] * (q[3] - q[2]);
-        const float c01 = q[4] + f[0] * (q[5] - q[4]), c11 = q[6] + f[0] * (q[7] - q[6]);
-        const float c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
-        g[a] = c0 + f[2] * (c1 - c0);
-    }
+// Whether the cell has a voxel below it and two above along axis a.
+bool insideAlong(const MarchContext& c, const int64_t cell[3], int a) {
+    return cell[a] >= 1 && cell[a] + 2 <= c.n[a] - 1;
 }
+
+// Where the cell has a voxel on either side along axis a, the difference of
+// the trilinear field one voxel either side along a is the trilinear
+// interpolation of the central differences at the cell's eight voxels:
+// computed that way, the cell's own voxels (read for the sample's value) and
+// the eight beyond them along a suffice.
+float cellComponent(const MarchContext& c, const int64_t cell[3], const float f[3], int a) {
+    float q[8]; // corners in x-fastest order
+    for (int k = 0; k < 8; ++k) {
+        int64_t hi[3] = {cell[0] + (k & 1), cell[1] + ((k >> 1) & 1), cell[2] + (k >> 2)};
+        int64_t lo[3] = {hi[0], hi[1], hi[2]};
+        ++hi[a];
+        --lo[a];
+        q[k] = float(int(c.voxels[windowIndex(c, hi[0], hi[1], hi[2])]) -
+                     int(c.voxels[windowIndex(c, lo[0], lo[1], lo[2])])) *
+               0.5f;
+    }
+    const float c00 = q[0] + f[0] * (q[1] - q[0]), c10 = q[2] + f[0] * (q[3] - q[2]);
+    const float c01 = q[4] + f[0] * (q[5] - q[4]), c11 = q[6] + f[0] * (q[7] - q[6]);
+    const float c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
+    return c0 + f[2] * (c1 - c0);
+}
+
+} // namespace
 
 MarchShading marchShading(const ShadingFrame& f) {
     MarchShading m{};
@@ -268,18 +256,17 @@ float valueAt(const MarchContext& c, const float q[3]) {
     return trilinear(c, cell, f);
 }
 
-// Next to a face: the difference of the trilinear field one voxel either
-// side, the far point clamped into the volume and the difference divided by
-// the distance spanned (one-sided), as the GL pass and the reference take it.
-void fieldGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]) {
+// Next to a face along axis a: the difference of the trilinear field one
+// voxel either side along a, the far point clamped into the volume and the
+// difference divided by the distance spanned (one-sided), as the GL pass and
+// the reference take it.
+float fieldComponent(const MarchContext& c, const int64_t cell[3], const float f[3], int a) {
     const float p[3] = {float(cell[0]) + f[0], float(cell[1]) + f[1], float(cell[2]) + f[2]};
-    for (int a = 0; a < 3; ++a) {
-        float hi[3] = {p[0], p[1], p[2]}, lo[3] = {p[0], p[1], p[2]};
-        hi[a] = std::min(p[a] + 1.0f, c.upper[a]);
-        lo[a] = std::max(p[a] - 1.0f, 0.0f);
-        const float span = hi[a] - lo[a];
-        g[a] = span > 0.0f ? (valueAt(c, hi) - valueAt(c, lo)) / span : 0.0f;
-    }
+    float hi[3] = {p[0], p[1], p[2]}, lo[3] = {p[0], p[1], p[2]};
+    hi[a] = std::min(p[a] + 1.0f, c.upper[a]);
+    lo[a] = std::max(p[a] - 1.0f, 0.0f);
+    const float span = hi[a] - lo[a];
+    return span > 0.0f ? (valueAt(c, hi) - valueAt(c, lo)) / span : 0.0f;
 }
 
 // cosine^power: by squaring for a whole power, else from the table, read
@@ -295,20 +282,15 @@ float specularHighlight(const MarchShading& m, float cosine) {
 
 } // namespace
 
-bool hasInnerNeighbours(const MarchContext& c, const int64_t cell[3]) {
+void shadingGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]) {
     for (int a = 0; a < 3; ++a)
-        if (cell[a] < 1 || cell[a] + 2 > c.n[a] - 1)
-            return false;
-    return true;
+        g[a] = insideAlong(c, cell, a) ? cellComponent(c, cell, f, a) : fieldComponent(c, cell, f, a);
 }
 
 SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const float f[3]) {
     const MarchShading& m = *c.shading;
     float g[3];
-    if (hasInnerNeighbours(c, cell))
-        cellGradient(c, cell, f, g);
-    else
-        fieldGradient(c, cell, f, g);
+    shadingGradient(c, cell, f, g);
     for (int a = 0; a < 3; ++a)
         g[a] *= m.inverseSpacing[a];
     const float magnitude = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);

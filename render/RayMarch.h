@@ -212,11 +212,13 @@ struct SampleShade {
     float diffuseFactor, specular, opacityFactor;
 };
 SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const float f[3]);
-// Whether the cell has a voxel below it and two above along every axis
-// (shadeSample's interior, where the packet kernel shades eight at once).
-bool hasInnerNeighbours(const MarchContext& c, const int64_t cell[3]);
-// The interior gradient shadeSample uses there, in stored units per index step.
-void cellGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]);
+// The gradient shadeSample uses, in stored units per index step: along each
+// axis the difference of the trilinear field one voxel either side, clamped
+// into the volume and divided by the distance spanned. Along an axis where
+// the cell has a voxel below it and two above it is computed from the
+// voxels' central differences (the same value, in fewer reads); next to a
+// face along that axis, from the two trilinear values.
+void shadingGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]);
 
 // The rays through pixel centres (x0 + i + subX, y) for i in 0..7, exactly as
 // toIndexRay(transform, rays.through(...), dt) gives them one by one.

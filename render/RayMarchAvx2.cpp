@@ -96,34 +96,37 @@ struct PackedShade {
     __m256 diffuse, specular, opacity;
 };
 
-// The interior gradient (shadeSample's cellGradient), in stored units per index step.
-void interiorGradient(const MarchContext& c, __m256i lanes, const CellRows& cell, __m256 fx, __m256 fy, __m256 fz,
-                      __m256 g[3]) {
+// shadingGradient's cell components (RayMarch.cpp's cellComponent), in
+// stored units per index step: component a for the lanes of along[a].
+void cellComponents(const MarchContext& c, const __m256i along[3], const CellRows& cell, __m256 fx, __m256 fy,
+                    __m256 fz, __m256 g[3]) {
     const int* voxels = reinterpret_cast<const int*>(c.voxels);
     const int sy = int(c.stride[1]), sz = int(c.stride[2]);
-    auto gather = [&](int offset) {
+    auto gather = [&](int offset, __m256i lanes) {
         return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
                                            _mm256_add_epi32(cell.base, _mm256_set1_epi32(offset)), lanes, 2);
     };
+    auto any = [](__m256i lanes) { return !_mm256_testz_si256(lanes, lanes); };
     const __m256 half = _mm256_set1_ps(0.5f);
     auto difference = [&](__m256i hi, __m256i lo) { return _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo)), half); };
     __m256 q[3][8]; // per component, corners k = dx + 2 dy + 4 dz
     const int rowOffset[4] = {0, sy, sz, sy + sz};
     // x: v(x + 1) - v(x - 1) and v(x + 2) - v(x); a wide read brought the
-    // neighbours (an interior lane of a shaded scene is always wide).
-    const __m256i narrow = _mm256_andnot_si256(cell.wide, lanes);
-    const bool gatherX = !_mm256_testz_si256(narrow, narrow);
+    // neighbours (a lane inside along x of a shaded scene is always wide).
+    const __m256i narrow = _mm256_andnot_si256(cell.wide, along[0]);
+    const bool gatherX = any(narrow);
     for (int r = 0; r < 4; ++r) {
         __m256i below = cell.below[r], above = cell.above[r];
         if (gatherX) {
-            below = _mm256_blendv_epi8(below, low16(gather(rowOffset[r] - 1)), narrow);
-            above = _mm256_blendv_epi8(above, high16(gather(rowOffset[r] + 1)), narrow);
+            below = _mm256_blendv_epi8(below, low16(gather(rowOffset[r] - 1, narrow)), narrow);
+            above = _mm256_blendv_epi8(above, high16(gather(rowOffset[r] + 1, narrow)), narrow);
         }
         q[0][2 * r] = difference(high16(cell.rows[r]), below);
         q[0][2 * r + 1] = difference(above, low16(cell.rows[r]));
     }
-    for (int dz = 0; dz < 2; ++dz) { // y: rows y - 1 and y + 2
-        const __m256i below = gather(dz * sz - sy), above = gather(dz * sz + 2 * sy);
+    const bool alongY = any(along[1]), alongZ = any(along[2]);
+    for (int dz = 0; dz < 2 && alongY; ++dz) { // y: rows y - 1 and y + 2
+        const __m256i below = gather(dz * sz - sy, along[1]), above = gather(dz * sz + 2 * sy, along[1]);
         const __m256i& y0 = cell.rows[2 * dz];
         const __m256i& y1 = cell.rows[2 * dz + 1];
         q[1][4 * dz] = difference(low16(y1), low16(below));
@@ -131,8 +134,8 @@ void interiorGradient(const MarchContext& c, __m256i lanes, const CellRows& cell
         q[1][4 * dz + 2] = difference(low16(above), low16(y0));
         q[1][4 * dz + 3] = difference(high16(above), high16(y0));
     }
-    for (int dy = 0; dy < 2; ++dy) { // z: rows z - 1 and z + 2
-        const __m256i below = gather(dy * sy - sz), above = gather(dy * sy + 2 * sz);
+    for (int dy = 0; dy < 2 && alongZ; ++dy) { // z: rows z - 1 and z + 2
+        const __m256i below = gather(dy * sy - sz, along[2]), above = gather(dy * sy + 2 * sz, along[2]);
         const __m256i& z0 = cell.rows[dy];
         const __m256i& z1 = cell.rows[dy + 2];
         q[2][2 * dy] = difference(low16(z1), low16(below));
@@ -140,7 +143,12 @@ void interiorGradient(const MarchContext& c, __m256i lanes, const CellRows& cell
         q[2][2 * dy + 4] = difference(low16(above), low16(z0));
         q[2][2 * dy + 5] = difference(high16(above), high16(z0));
     }
+    const bool computed[3] = {any(along[0]), alongY, alongZ};
     for (int a = 0; a < 3; ++a) {
+        if (!computed[a]) {
+            g[a] = _mm256_setzero_ps();
+            continue;
+        }
         const __m256 c00 = lerp(q[a][0], q[a][1], fx), c10 = lerp(q[a][2], q[a][3], fx);
         const __m256 c01 = lerp(q[a][4], q[a][5], fx), c11 = lerp(q[a][6], q[a][7], fx);
         const __m256 c0 = lerp(c00, c10, fy), c1 = lerp(c01, c11, fy);
@@ -180,23 +188,19 @@ __m256 valueAtPacked(const MarchContext& c, __m256i lanes, __m256 x, __m256 y, _
     return lerp(lerp(c00, c10, f[1]), lerp(c01, c11, f[1]), f[2]);
 }
 
-// The gradient next to a face (shadeSample's fieldGradient): the field's
-// difference one voxel either side, clamped into the volume, over the span.
-void faceGradient(const MarchContext& c, __m256i lanes, __m256i cx, __m256i cy, __m256i cz, __m256 fx, __m256 fy,
-                  __m256 fz, __m256 g[3]) {
-    const __m256 p[3] = {_mm256_add_ps(_mm256_cvtepi32_ps(cx), fx), _mm256_add_ps(_mm256_cvtepi32_ps(cy), fy),
-                         _mm256_add_ps(_mm256_cvtepi32_ps(cz), fz)};
+// shadingGradient's component a next to a face (RayMarch.cpp's
+// fieldComponent): the field's difference one voxel either side along a,
+// clamped into the volume, over the span; p is the sample's index position.
+__m256 fieldComponent(const MarchContext& c, __m256i lanes, const __m256 p[3], int a) {
     const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
-    for (int a = 0; a < 3; ++a) {
-        __m256 hi[3] = {p[0], p[1], p[2]}, lo[3] = {p[0], p[1], p[2]};
-        hi[a] = _mm256_min_ps(_mm256_add_ps(p[a], one), _mm256_set1_ps(c.upper[a]));
-        lo[a] = _mm256_max_ps(_mm256_sub_ps(p[a], one), zero);
-        const __m256 span = _mm256_sub_ps(hi[a], lo[a]);
-        const __m256 spanned = _mm256_cmp_ps(span, zero, _CMP_GT_OQ);
-        const __m256 difference = _mm256_sub_ps(valueAtPacked(c, lanes, hi[0], hi[1], hi[2]),
-                                                valueAtPacked(c, lanes, lo[0], lo[1], lo[2]));
-        g[a] = _mm256_and_ps(_mm256_div_ps(difference, _mm256_blendv_ps(one, span, spanned)), spanned);
-    }
+    __m256 hi[3] = {p[0], p[1], p[2]}, lo[3] = {p[0], p[1], p[2]};
+    hi[a] = _mm256_min_ps(_mm256_add_ps(p[a], one), _mm256_set1_ps(c.upper[a]));
+    lo[a] = _mm256_max_ps(_mm256_sub_ps(p[a], one), zero);
+    const __m256 span = _mm256_sub_ps(hi[a], lo[a]);
+    const __m256 spanned = _mm256_cmp_ps(span, zero, _CMP_GT_OQ);
+    const __m256 difference =
+        _mm256_sub_ps(valueAtPacked(c, lanes, hi[0], hi[1], hi[2]), valueAtPacked(c, lanes, lo[0], lo[1], lo[2]));
+    return _mm256_and_ps(_mm256_div_ps(difference, _mm256_blendv_ps(one, span, spanned)), spanned);
 }
 
 // shadeSample's specularHighlight, eight at once.
@@ -258,25 +262,26 @@ __m256i inside(__m256i v, int64_t n) {
                             _mm256_cmpgt_epi32(_mm256_set1_epi32(int32_t(n - 2)), v));
 }
 
-// shadeSample's terms for the visible lanes, eight at once: lanes inside
-// the volume with the interior gradient, lanes next to a face with the face
-// gradient (shadeSample's choice, lane by lane). False when no lane is visible.
+// shadeSample's terms for the visible lanes, eight at once, with
+// shadingGradient's choice axis by axis and lane by lane: the cell
+// components where a lane is inside along an axis, the field's next to a
+// face (a sample by the entry face takes the cell's rule along the two other
+// axes). False when no lane is visible.
 bool shadeVisible(const MarchContext& c, __m256 visible, const CellRows& cell, __m256i cx, __m256i cy, __m256i cz,
                   __m256 fx, __m256 fy, __m256 fz, PackedShade& shade) {
     const __m256i shaded = _mm256_castps_si256(visible);
     if (_mm256_testz_si256(shaded, shaded))
         return false;
-    const __m256i interior = _mm256_and_si256(
-        _mm256_and_si256(_mm256_and_si256(inside(cx, c.n[0]), inside(cy, c.n[1])), inside(cz, c.n[2])), shaded);
-    const __m256i face = _mm256_andnot_si256(interior, shaded);
-    __m256 g[3] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
-    if (!_mm256_testz_si256(interior, interior))
-        interiorGradient(c, interior, cell, fx, fy, fz, g);
-    if (!_mm256_testz_si256(face, face)) {
-        __m256 atFace[3];
-        faceGradient(c, face, cx, cy, cz, fx, fy, fz, atFace);
-        for (int a = 0; a < 3; ++a)
-            g[a] = _mm256_blendv_ps(g[a], atFace[a], _mm256_castsi256_ps(face));
+    const __m256i along[3] = {_mm256_and_si256(inside(cx, c.n[0]), shaded), _mm256_and_si256(inside(cy, c.n[1]), shaded),
+                              _mm256_and_si256(inside(cz, c.n[2]), shaded)};
+    __m256 g[3];
+    cellComponents(c, along, cell, fx, fy, fz, g);
+    const __m256 p[3] = {_mm256_add_ps(_mm256_cvtepi32_ps(cx), fx), _mm256_add_ps(_mm256_cvtepi32_ps(cy), fy),
+                         _mm256_add_ps(_mm256_cvtepi32_ps(cz), fz)};
+    for (int a = 0; a < 3; ++a) {
+        const __m256i face = _mm256_andnot_si256(along[a], shaded);
+        if (!_mm256_testz_si256(face, face))
+            g[a] = _mm256_blendv_ps(g[a], fieldComponent(c, face, p, a), _mm256_castsi256_ps(face));
     }
     shade = shadeTerms(c, g);
     return true;
@@ -532,9 +537,7 @@ struct Packet {
     // shaded sample then needs no gather for its x differences, 8 of the 16
     // its gradient took.
     void wideRows(CellRows& rows, __m256i cx, __m256i lanes) const {
-        const __m256i wide = _mm256_and_si256(
-            lanes, _mm256_and_si256(_mm256_cmpgt_epi32(cx, _mm256_setzero_si256()),
-                                    _mm256_cmpgt_epi32(_mm256_set1_epi32(int32_t(c.n[0] - 2)), cx)));
+        const __m256i wide = _mm256_and_si256(lanes, inside(cx, c.n[0]));
         const __m256i narrow = _mm256_andnot_si256(wide, lanes);
         const bool anyNarrow = !_mm256_testz_si256(narrow, narrow);
         const __m256i maskLo = _mm256_cvtepi32_epi64(_mm256_castsi256_si128(wide));

@@ -134,36 +134,52 @@ class TestShading : public QObject {
         QCOMPARE(marchShading(shadingFrame(shading, camera, Mat3{}, {1, 1, 1}, 100)).wholePower, 0);
     }
 
-    // Inside the volume the gradient at the cell's voxels, interpolated,
-    // equals the difference of the trilinear field one voxel either side
-    // (what the GL pass computes), on noise where any mix-up would show.
-    void theInteriorGradientIsTheTrilinearFieldsDifference() {
+    // The gradient is the difference of the trilinear field one voxel either
+    // side along each axis (what the GL pass computes), clamped into the
+    // volume and divided by the distance spanned: inside, where it is taken
+    // from the voxels' central differences, and next to faces along one axis
+    // or several, where the other axes keep the cell's rule. On noise, where
+    // any mix-up would show.
+    void theGradientIsTheTrilinearFieldsDifference() {
         Volume v({9, 8, 7});
         for (int64_t i = 0; i < v.voxelCount(); ++i)
             v.data()[i] = int16_t((i * 7919) % 1400 - 200);
         const MarchContext c = marchGeometry(v);
-        auto field = [&](double x, double y, double z) {
-            const int64_t i = int64_t(x), j = int64_t(y), k = int64_t(z);
-            const double fx = x - double(i), fy = y - double(j), fz = z - double(k);
+        const Dims n = v.dims();
+        const double upper[3] = {double(n.x - 1), double(n.y - 1), double(n.z - 1)};
+        auto field = [&](const std::array<double, 3>& q) {
+            int64_t i[3];
+            double f[3];
+            for (size_t a = 0; a < 3; ++a) {
+                i[a] = std::min(int64_t(q[a]), int64_t(upper[a]) - 1);
+                f[a] = q[a] - double(i[a]);
+            }
             double sum = 0;
             for (int corner = 0; corner < 8; ++corner) {
                 const int dx = corner & 1, dy = (corner >> 1) & 1, dz = corner >> 2;
-                sum += (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy) * (dz ? fz : 1 - fz) * double(v.at(i + dx, j + dy, k + dz));
+                sum += (dx ? f[0] : 1 - f[0]) * (dy ? f[1] : 1 - f[1]) * (dz ? f[2] : 1 - f[2]) *
+                       double(v.at(i[0] + dx, i[1] + dy, i[2] + dz));
             }
             return sum;
         };
         for (const auto& [cell, f] : std::vector<std::pair<std::array<int64_t, 3>, std::array<float, 3>>>{
                  {{1, 1, 1}, {0.25f, 0.5f, 0.75f}}, {{3, 2, 1}, {0.9f, 0.1f, 0.4f}}, {{5, 5, 4}, {0, 0, 0}},
-                 {{2, 4, 3}, {0.5f, 0.5f, 0.5f}}}) {
+                 {{2, 4, 3}, {0.5f, 0.5f, 0.5f}}, {{0, 3, 2}, {0.3f, 0.6f, 0.2f}}, {{7, 3, 2}, {0.8f, 0.6f, 0.2f}},
+                 {{3, 6, 2}, {0.4f, 1, 0.7f}}, {{4, 3, 5}, {0.1f, 0.2f, 0.9f}}, {{0, 0, 0}, {0, 0, 0}},
+                 {{7, 6, 5}, {1, 1, 1}}, {{0, 6, 3}, {0.5f, 0.5f, 0.5f}}}) {
             float g[3];
-            cellGradient(c, cell.data(), f.data(), g);
-            const double p[3] = {double(cell[0]) + double(f[0]), double(cell[1]) + double(f[1]), double(cell[2]) + double(f[2])};
-            const double expected[3] = {(field(p[0] + 1, p[1], p[2]) - field(p[0] - 1, p[1], p[2])) / 2,
-                                        (field(p[0], p[1] + 1, p[2]) - field(p[0], p[1] - 1, p[2])) / 2,
-                                        (field(p[0], p[1], p[2] + 1) - field(p[0], p[1], p[2] - 1)) / 2};
-            for (int a = 0; a < 3; ++a)
-                QVERIFY2(std::abs(double(g[a]) - expected[a]) < 1e-3,
-                         qPrintable(QString("axis %1: %2 vs %3").arg(a).arg(g[a]).arg(expected[a])));
+            shadingGradient(c, cell.data(), f.data(), g);
+            const std::array<double, 3> p = {double(cell[0]) + double(f[0]), double(cell[1]) + double(f[1]),
+                                             double(cell[2]) + double(f[2])};
+            for (size_t a = 0; a < 3; ++a) {
+                std::array<double, 3> hi = p, lo = p;
+                hi[a] = std::min(p[a] + 1, upper[a]);
+                lo[a] = std::max(p[a] - 1, 0.0);
+                const double expected = (field(hi) - field(lo)) / (hi[a] - lo[a]);
+                QVERIFY2(std::abs(double(g[a]) - expected) < 1e-3,
+                         qPrintable(QString("cell %1 %2 %3, axis %4: %5 vs %6")
+                                        .arg(cell[0]).arg(cell[1]).arg(cell[2]).arg(a).arg(g[a]).arg(expected)));
+            }
         }
     }
 
