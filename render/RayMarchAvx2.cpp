@@ -635,14 +635,32 @@ struct Packet {
         return _mm256_and_si256(_mm256_cmpgt_epi32(_mm256_sub_epi32(p1, p0), zeroI), lanes);
     }
 
+    // Each lane's last block and its distance entry. A step is shorter than a
+    // block, so a lane often stays in the block of its step before, whose
+    // entry is the same (a lane's octant never changes) and is not read
+    // again: the packets of paper and paper-vhf skip 16-19 % of their
+    // distance gathers, and the rest read only the lanes that moved. (Time:
+    // within this machine's noise.)
+    struct DistanceMemo {
+        __m256i block, dist;
+    };
+    static DistanceMemo noBlocksYet() { return {_mm256_set1_epi32(-1), _mm256_setzero_si256()}; }
+
     // For `live` lanes in a clear block: the next sample index past their
     // clear cube (in `next`, others keep theirs); returns the clear lanes.
-    __m256i clearJump(const Sample& p, __m256i live, __m256i& next) const {
+    __m256i clearJump(const Sample& p, __m256i live, __m256i& next, DistanceMemo& memo) const {
         const __m256i block = blockOf(p.cx, p.cy, p.cz);
-        // The distance map is padded, so 4-byte reads of the last entry stay inside.
-        const __m256i dist = _mm256_and_si256(
-            _mm256_i32gather_epi32(reinterpret_cast<const int*>(c.distance), _mm256_add_epi32(octantBase, block), 1),
-            _mm256_set1_epi32(0xff));
+        const __m256i moved = _mm256_andnot_si256(_mm256_cmpeq_epi32(block, memo.block), live);
+        if (!_mm256_testz_si256(moved, moved)) {
+            // The distance map is padded, so 4-byte reads of the last entry stay inside.
+            const __m256i read = _mm256_and_si256(
+                _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(c.distance),
+                                            _mm256_add_epi32(octantBase, block), moved, 1),
+                _mm256_set1_epi32(0xff));
+            memo.dist = _mm256_blendv_epi8(memo.dist, read, moved);
+            memo.block = _mm256_blendv_epi8(memo.block, block, moved);
+        }
+        const __m256i dist = memo.dist;
         const __m256i clear = _mm256_and_si256(_mm256_cmpgt_epi32(dist, _mm256_setzero_si256()), live);
         if (_mm256_testz_si256(clear, clear))
             return clear;
@@ -688,6 +706,7 @@ void marchSamples8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], M
     __m256i k = p.kFirst;
     __m256 acc[4] = {zero, zero, zero, zero};
     __m256i done = _mm256_setzero_si256(); // lanes stopped by early termination
+    Packet::DistanceMemo distances = Packet::noBlocksYet();
     for (;;) {
         const __m256i live = p.liveLanes(k, done);
         if (_mm256_testz_si256(live, live))
@@ -698,7 +717,7 @@ void marchSamples8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], M
         // sample in a clear block has opacity 0; leaving it out changes nothing).
         __m256i sampled = live, next = _mm256_add_epi32(k, oneI);
         if (c.distance) {
-            const __m256i clear = p.clearJump(at, live, next);
+            const __m256i clear = p.clearJump(at, live, next, distances);
             counters.skips += laneCount(clear);
             sampled = _mm256_andnot_si256(clear, live);
         }
@@ -791,6 +810,7 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
     __m256i k = p.kFirst;
     __m256 acc[4] = {zero, zero, zero, zero}, previous = zero;
     __m256i done = _mm256_setzero_si256(), known = _mm256_setzero_si256(); // previous holds sample k - 1
+    Packet::DistanceMemo distances = Packet::noBlocksYet();
     for (;;) {
         const __m256i live = p.liveLanes(k, done);
         if (_mm256_testz_si256(live, live))
@@ -799,7 +819,7 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
         Packet::Sample at = p.locate(p.sampleT(k));
         __m256i next = _mm256_add_epi32(k, oneI), clear = _mm256_setzero_si256(), quiet = clear;
         if (c.distance) {
-            clear = p.clearJump(at, live, next);
+            clear = p.clearJump(at, live, next, distances);
             if (!_mm256_testz_si256(clear, clear)) {
                 // Clear lanes whose incoming segment is zero for certain go on
                 // without reading a voxel (marchSegments' quiet samples).
