@@ -81,23 +81,23 @@ __m256i high16(__m256i pair) { return _mm256_srai_epi32(pair, 16); }
 struct CellRows {
     __m256i base; // voxel index of the cell's first corner
     __m256i rows[4];
-    // Shaded scenes read each row four voxels wide (Packet::wideRows): then
-    // below and above hold v(x - 1) and v(x + 2) of each row for the lanes
-    // in `wide`, the x differences' neighbours, without another gather.
-    __m256i wide;
+    // Read for a gradient (Packet::wideRows), each row comes four voxels
+    // wide: below and above hold v(x - 1) and v(x + 2) of each row, the x
+    // differences' neighbours, for the lanes with a voxel on either side
+    // along x.
     __m256i below[4], above[4];
 };
 
-// shadeSample's gradient and terms for lanes whose cell has a voxel on
-// each side along every axis, eight at once: the same float operations in
-// the same order (differences of whole voxels, halved, trilinearly
-// interpolated), so the bytes equal the scalar kernel's.
+// shadeSample's terms, eight at once: the same float operations in the same
+// order, so the bytes equal the scalar kernel's.
 struct PackedShade {
     __m256 diffuse, specular, opacity;
 };
 
 // shadingGradient's cell components (RayMarch.cpp's cellComponent), in
-// stored units per index step: component a for the lanes of along[a].
+// stored units per index step: component a for the lanes of along[a]. The
+// cell's rows were read for a gradient (Packet::value), so every lane of
+// along[0] has its x neighbours in them.
 void cellComponents(const MarchContext& c, const __m256i along[3], const CellRows& cell, __m256 fx, __m256 fy,
                     __m256 fz, __m256 g[3]) {
     const int* voxels = reinterpret_cast<const int*>(c.voxels);
@@ -110,19 +110,9 @@ void cellComponents(const MarchContext& c, const __m256i along[3], const CellRow
     const __m256 half = _mm256_set1_ps(0.5f);
     auto difference = [&](__m256i hi, __m256i lo) { return _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo)), half); };
     __m256 q[3][8]; // per component, corners k = dx + 2 dy + 4 dz
-    const int rowOffset[4] = {0, sy, sz, sy + sz};
-    // x: v(x + 1) - v(x - 1) and v(x + 2) - v(x); a wide read brought the
-    // neighbours (a lane inside along x of a shaded scene is always wide).
-    const __m256i narrow = _mm256_andnot_si256(cell.wide, along[0]);
-    const bool gatherX = any(narrow);
-    for (int r = 0; r < 4; ++r) {
-        __m256i below = cell.below[r], above = cell.above[r];
-        if (gatherX) {
-            below = _mm256_blendv_epi8(below, low16(gather(rowOffset[r] - 1, narrow)), narrow);
-            above = _mm256_blendv_epi8(above, high16(gather(rowOffset[r] + 1, narrow)), narrow);
-        }
-        q[0][2 * r] = difference(high16(cell.rows[r]), below);
-        q[0][2 * r + 1] = difference(above, low16(cell.rows[r]));
+    for (int r = 0; r < 4; ++r) { // x: v(x + 1) - v(x - 1) and v(x + 2) - v(x)
+        q[0][2 * r] = difference(high16(cell.rows[r]), cell.below[r]);
+        q[0][2 * r + 1] = difference(cell.above[r], low16(cell.rows[r]));
     }
     const bool alongY = any(along[1]), alongZ = any(along[2]);
     for (int dz = 0; dz < 2 && alongY; ++dz) { // y: rows y - 1 and y + 2
@@ -530,7 +520,6 @@ struct Packet {
         for (int r = 0; r < 4; ++r)
             rows.rows[r] = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), voxels,
                                                        _mm256_add_epi32(rows.base, _mm256_set1_epi32(offset[r])), lanes, 2);
-        rows.wide = _mm256_setzero_si256();
     }
     // Each 64-bit gather brings v(x - 1) ... v(x + 2), for the lanes with a
     // voxel on either side along x; the others read the pair as pairRows. A
@@ -561,7 +550,6 @@ struct Packet {
                 rows.rows[r] = _mm256_mask_i32gather_epi32(
                     rows.rows[r], voxels, _mm256_add_epi32(rows.base, _mm256_set1_epi32(offset[r])), narrow, 2);
         }
-        rows.wide = wide;
     }
 
     void prefetchNeighbourRows(uintptr_t at, bool allRows) const {
@@ -586,11 +574,12 @@ struct Packet {
         p.cz = cellOf(p.pz, cellMaxZ);
         return p;
     }
-    // Each 32-bit gather brings a voxel and its +x neighbour; other lanes
-    // read nothing. Returns the trilinear value.
-    __m256 value(Sample& p, __m256i lanes) const {
+    // The cell's rows for the lanes of `lanes` (others read nothing), as
+    // pairRows, or wide (wideRows) when shadeVisible will take the gradient
+    // from them. Returns the trilinear value.
+    __m256 value(Sample& p, __m256i lanes, bool forGradient) const {
         p.rows.base = voxelIndex(p.cx, p.cy, p.cz);
-        if (c.shading)
+        if (forGradient)
             wideRows(p.rows, p.cx, lanes);
         else
             pairRows(p.rows, lanes);
@@ -725,7 +714,7 @@ void marchSamples8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], M
         if (_mm256_testz_si256(sampled, sampled))
             continue;
         p.prefetchAhead(kNow, sampled);
-        const __m256 value = p.value(at, sampled);
+        const __m256 value = p.value(at, sampled, c.shading != nullptr);
         counters.samples += laneCount(sampled);
 
         const __m256 u = _mm256_max_ps(_mm256_sub_ps(value, storedMin), zero);
@@ -842,10 +831,10 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
         const __m256i back = _mm256_andnot_si256(known, _mm256_and_si256(process, pastFirst));
         if (!_mm256_testz_si256(back, back)) { // reached by a jump: the value one sample back
             Packet::Sample before = p.locate(p.sampleT(_mm256_sub_epi32(k, oneI)));
-            previous = _mm256_blendv_ps(previous, p.value(before, back), _mm256_castsi256_ps(back));
+            previous = _mm256_blendv_ps(previous, p.value(before, back, false), _mm256_castsi256_ps(back));
         }
         p.prefetchAhead(k, process);
-        const __m256 value = p.value(at, process);
+        const __m256 value = p.value(at, process, c.shading != nullptr);
         counters.samples += laneCount(process);
 
         const __m256i segment = _mm256_and_si256(process, _mm256_or_si256(pastFirst, single));
