@@ -28,8 +28,9 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     m_mode->addItem(tr("Hybrid"), int(RenderMode::Hybrid));
     m_mode->addItem(tr("CPU only"), int(RenderMode::Cpu));
     m_mode->addItem(tr("GPU only"), int(RenderMode::Gpu));
-    // Pre-integrated: each segment between two samples classified by both
-    // its values (docs/DESIGN.md), so steep TFs are right at the normal step.
+    // Pre-integrated: segments across which the TF changes are refined into
+    // pre-integrated sub-segments at the field's values (docs/DESIGN.md), so
+    // steep TFs are right at the normal step, for 1.5-2x post's time.
     m_classification = named(new QComboBox(body), "classificationCombo");
     m_classification->addItem(tr("Post-classified"), int(Classification::Post));
     m_classification->addItem(tr("Pre-integrated"), int(Classification::Preintegrated));

@@ -45,7 +45,7 @@ uint8_t toByte(float v) { return uint8_t(std::floor(std::clamp(v, 0.0f, 1.0f) * 
 // of settings; it holds what the context points into, so it stays in place.
 struct CpuRayCaster::MarchSetup {
     double dt;
-    std::vector<ClassifiedPair> pairs;
+    std::vector<ClassifiedPair> pairs, halfPairs;
     std::shared_ptr<const PreintegrationTable> segments;
     std::shared_ptr<const EmptySpaceMap> widened;
     MarchShading shading{};
@@ -62,13 +62,15 @@ struct CpuRayCaster::MarchSetup {
         c.tableLast = int(stepTable.size()) - 1;
         c.storedMin = float(tf.table.storedMin());
         if (settings.classification == Classification::Preintegrated) {
-            segments = tf.preintegrated(dt / settings.opacityUnitDistance, settings.preintegrationBins);
+            segments = tf.preintegrated(dt / settings.opacityUnitDistance, settings.preintegrationBins,
+                                        settings.refineThreshold);
             c.segments = segments->pairs().data();
+            c.refine = segments->refineFlags().data();
             c.segmentPoints = segments->gridPoints();
             c.segmentInverseBin = 1.0f / float(segments->binWidth());
             c.blockRanges = blocks.packedRanges();
-            c.visiblePrefix = tf.table.visiblePrefix();
-            c.segmentWiden = segments->binWidth();
+            halfPairs = pairTable(tf.table.forStep(0.5 * dt / settings.opacityUnitDistance));
+            c.halfTable = halfPairs.data();
             widened = tf.preintegratedSpace(settings.preintegrationBins);
         }
         const EmptySpaceMap& emptySpace = widened ? *widened : tf.emptySpace;

@@ -33,6 +33,8 @@ struct RayCastSettings {
     Shading shading; // of the TF this call classifies with (the lens may have its own)
     Classification classification = Classification::Post;
     int preintegrationBins = PreintegrationTable::DefaultBins; // the bench measures others
+    // Pre-integrated segments spanning a larger TF change are refined (1: none).
+    float refineThreshold = PreintegrationTable::DefaultRefineThreshold;
     bool emptySpaceSkipping = true;
     bool allowPacketKernel = true; // the AVX2 8-ray kernel where the CPU has it
     int threads = 0;             // 0: one per core

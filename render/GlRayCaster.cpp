@@ -90,6 +90,7 @@ void GlRayCaster::abandon() {
     m_fences.clear();
     m_program = m_vao = m_volumeTexture = m_distanceTexture = 0;
     m_tableBuffer = m_tableTexture = m_segmentTexture = m_framebuffer = m_frameTexture = 0;
+    m_halfBuffer = m_halfTexture = m_refineTexture = 0;
     m_frameWidth = m_frameHeight = 0;
     m_textureBytes = 0;
     m_gl = nullptr;
@@ -103,6 +104,9 @@ void GlRayCaster::release() {
     m_gl->glDeleteTextures(1, &m_tableTexture);
     m_gl->glDeleteTextures(1, &m_segmentTexture);
     m_gl->glDeleteBuffers(1, &m_tableBuffer);
+    m_gl->glDeleteTextures(1, &m_halfTexture);
+    m_gl->glDeleteTextures(1, &m_refineTexture);
+    m_gl->glDeleteBuffers(1, &m_halfBuffer);
     m_gl->glDeleteTextures(1, &m_frameTexture);
     m_gl->glDeleteFramebuffers(1, &m_framebuffer);
     m_gl->glDeleteVertexArrays(1, &m_vao);
@@ -218,21 +222,15 @@ void GlRayCaster::endVolume() {
 void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, double stepRatio,
                                        Classification classification) {
     const std::vector<ClassifiedSample> entries = tf.table.forStep(stepRatio);
-    if (!m_tableBuffer) {
-        m_gl->glGenBuffers(1, &m_tableBuffer);
-        m_gl->glGenTextures(1, &m_tableTexture);
-    }
-    m_gl->glBindBuffer(GL_TEXTURE_BUFFER, m_tableBuffer);
-    m_gl->glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(entries.size() * sizeof(ClassifiedSample)),
-                       entries.data(), GL_STATIC_DRAW);
-    m_gl->glBindTexture(GL_TEXTURE_BUFFER, m_tableTexture);
-    m_gl->glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, m_tableBuffer);
+    uploadBuffer(m_tableBuffer, m_tableTexture, entries);
     m_tableLast = int(entries.size()) - 1;
     m_storedMin = float(tf.table.storedMin());
 
     m_preintegrated = classification == Classification::Preintegrated;
-    if (m_preintegrated)
+    if (m_preintegrated) {
+        uploadBuffer(m_halfBuffer, m_halfTexture, tf.table.forStep(0.5 * stepRatio));
         uploadSegments(*tf.preintegrated(stepRatio));
+    }
     const std::shared_ptr<const EmptySpaceMap> widened = m_preintegrated ? tf.preintegratedSpace() : nullptr;
     const EmptySpaceMap& emptySpace = widened ? *widened : tf.emptySpace;
     const Dims bd = emptySpace.blockDims();
@@ -241,6 +239,18 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, GLsizei(bd.x), GLsizei(bd.y), GLsizei(bd.z),
                           GL_RG_INTEGER, GL_UNSIGNED_INT, packed.data());
+}
+
+void GlRayCaster::uploadBuffer(unsigned& buffer, unsigned& texture, const std::vector<ClassifiedSample>& entries) {
+    if (!buffer) {
+        m_gl->glGenBuffers(1, &buffer);
+        m_gl->glGenTextures(1, &texture);
+    }
+    m_gl->glBindBuffer(GL_TEXTURE_BUFFER, buffer);
+    m_gl->glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(entries.size() * sizeof(ClassifiedSample)), entries.data(),
+                       GL_STATIC_DRAW);
+    m_gl->glBindTexture(GL_TEXTURE_BUFFER, texture);
+    m_gl->glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, buffer);
 }
 
 void GlRayCaster::uploadSegments(const PreintegrationTable& table) {
@@ -254,6 +264,16 @@ void GlRayCaster::uploadSegments(const PreintegrationTable& table) {
     m_gl->glBindTexture(GL_TEXTURE_2D, m_segmentTexture);
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     m_gl->glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, n, n, 0, GL_RGBA, GL_FLOAT, texels.data());
+    for (GLenum p : {GLenum(GL_TEXTURE_MIN_FILTER), GLenum(GL_TEXTURE_MAG_FILTER)})
+        m_gl->glTexParameteri(GL_TEXTURE_2D, p, GL_NEAREST);
+    if (m_gl->glGetError() == GL_OUT_OF_MEMORY)
+        throw GlOutOfMemory("the GPU ran out of memory for the pre-integration table");
+    if (!m_refineTexture)
+        m_gl->glGenTextures(1, &m_refineTexture);
+    m_gl->glBindTexture(GL_TEXTURE_2D, m_refineTexture);
+    m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    m_gl->glTexImage2D(GL_TEXTURE_2D, 0, GL_R8UI, n - 1, n - 1, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                       table.refineFlags().data());
     for (GLenum p : {GLenum(GL_TEXTURE_MIN_FILTER), GLenum(GL_TEXTURE_MAG_FILTER)})
         m_gl->glTexParameteri(GL_TEXTURE_2D, p, GL_NEAREST);
     if (m_gl->glGetError() == GL_OUT_OF_MEMORY)
@@ -337,6 +357,8 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("distanceTexture"), 1);
     m_gl->glUniform1i(location("tableTexture"), 2);
     m_gl->glUniform1i(location("segmentTexture"), 3);
+    m_gl->glUniform1i(location("halfTableTexture"), 4);
+    m_gl->glUniform1i(location("refineTexture"), 5);
     m_gl->glUniform1i(location("preintegrated"), m_preintegrated ? 1 : 0);
     m_gl->glUniform1i(location("segmentPoints"), m_segmentPoints);
     m_gl->glUniform1f(location("segmentInverseBin"), m_segmentInverseBin);
@@ -360,6 +382,11 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glBindTexture(GL_TEXTURE_BUFFER, m_tableTexture);
     m_gl->glActiveTexture(GL_TEXTURE3);
     m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_segmentTexture : 0);
+    m_gl->glActiveTexture(GL_TEXTURE4);
+    m_gl->glBindTexture(GL_TEXTURE_BUFFER, m_preintegrated ? m_halfTexture : 0);
+    m_gl->glActiveTexture(GL_TEXTURE5);
+    m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_refineTexture : 0);
+    m_gl->glActiveTexture(GL_TEXTURE0);
     setUniforms(camera, width, height, settings);
     if (rows) { // framebuffer row r is image row r (readFrame does not flip)
         m_gl->glEnable(GL_SCISSOR_TEST);

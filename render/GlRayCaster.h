@@ -82,6 +82,7 @@ class GlRayCaster {
     void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d, bool linear);
     void ensureFrame(int width, int height);
     void uploadSegments(const PreintegrationTable& table);
+    void uploadBuffer(unsigned& buffer, unsigned& texture, const std::vector<ClassifiedSample>& entries);
     void setUniforms(const Camera& camera, int width, int height, const RayCastSettings& settings);
     void release();
 
@@ -89,6 +90,7 @@ class GlRayCaster {
     unsigned m_program = 0, m_vao = 0;
     unsigned m_volumeTexture = 0, m_distanceTexture = 0;
     unsigned m_tableBuffer = 0, m_tableTexture = 0, m_segmentTexture = 0;
+    unsigned m_halfBuffer = 0, m_halfTexture = 0, m_refineTexture = 0; // pre-integrated classification
     bool m_preintegrated = false;
     int m_segmentPoints = 0;
     float m_segmentInverseBin = 1;

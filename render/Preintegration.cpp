@@ -4,6 +4,7 @@
 #include "ParallelRows.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -42,9 +43,11 @@ int PreintegrationTable::binWidthFor(int values, int maxBins) {
     return (steps + bins - 1) / bins;
 }
 
-PreintegrationTable::PreintegrationTable(const ClassificationTable& table, double ratio, int maxBins,
-                                         int threads)
-    : m_ratio(ratio), m_storedMin(table.storedMin()) {
+PreintegrationTable::PreintegrationTable(const ClassificationTable& table, double stepRatio, int maxBins,
+                                         int threads, float refineThreshold)
+    : m_stepRatio(stepRatio), m_ratio(stepRatio / RefineSteps), m_refineThreshold(refineThreshold),
+      m_storedMin(table.storedMin()) {
+    const double ratio = m_ratio;
     const std::vector<ClassifiedSample>& fine = table.entries();
     const int values = std::max(table.size(), 2);
     m_bin = binWidthFor(values, maxBins);
@@ -126,6 +129,49 @@ PreintegrationTable::PreintegrationTable(const ClassificationTable& table, doubl
             m_pairs[size_t(i) * size_t(n - 1) + size_t(j)] = {e0.opacity, e1.opacity, e0.r, e1.r,
                                                               e0.g,       e1.g,       e0.b, e1.b};
         }
+    buildRefineFlags(fine);
+}
+
+void PreintegrationTable::buildRefineFlags(const std::vector<ClassifiedSample>& fine) {
+    const int bins = m_points - 1;
+    const auto binCount = static_cast<size_t>(bins);
+    // Per bin, the least and greatest step opacity and premultiplied colour
+    // over its stored values (both grid points included).
+    std::vector<std::array<float, 4>> low(binCount), high(binCount);
+    for (int b = 0; b < bins; ++b) {
+        std::array<float, 4> lo{1, 1, 1, 1}, hi{0, 0, 0, 0};
+        for (int s = b * m_bin; s <= (b + 1) * m_bin; ++s) {
+            const ClassifiedSample e = fine[size_t(std::min(s, int(fine.size()) - 1))];
+            const double a = correctedOpacity(double(e.opacity), m_stepRatio);
+            const std::array<float, 4> x{float(a), float(a * double(e.r)), float(a * double(e.g)), float(a * double(e.b))};
+            for (int ch = 0; ch < 4; ++ch) {
+                lo[size_t(ch)] = std::min(lo[size_t(ch)], x[size_t(ch)]);
+                hi[size_t(ch)] = std::max(hi[size_t(ch)], x[size_t(ch)]);
+            }
+        }
+        low[size_t(b)] = lo;
+        high[size_t(b)] = hi;
+    }
+    // changes[lo * bins + hi]: whether bins lo..hi span more than the threshold.
+    std::vector<uint8_t> changes(binCount * binCount, 0);
+    for (int lo = 0; lo < bins; ++lo) {
+        std::array<float, 4> least = low[size_t(lo)], most = high[size_t(lo)];
+        for (int hi = lo; hi < bins; ++hi) {
+            float spread = 0;
+            for (size_t ch = 0; ch < 4; ++ch) {
+                least[ch] = std::min(least[ch], low[size_t(hi)][ch]);
+                most[ch] = std::max(most[ch], high[size_t(hi)][ch]);
+                spread = std::max(spread, most[ch] - least[ch]);
+            }
+            changes[size_t(lo) * binCount + size_t(hi)] = spread > m_refineThreshold ? 1 : 0;
+        }
+    }
+    m_refine.assign(binCount * binCount + 3, 0); // padded for the packet kernel's 4-byte gathers
+    for (int i = 0; i < bins; ++i)
+        for (int j = 0; j < bins; ++j) {
+            const int lo = std::max(std::min(i, j) - 1, 0), hi = std::min(std::max(i, j) + 1, bins - 1);
+            m_refine[size_t(i) * binCount + size_t(j)] = changes[size_t(lo) * binCount + size_t(hi)];
+        }
 }
 
 ClassifiedSample PreintegrationTable::entry(int front, int back) const {
@@ -146,6 +192,16 @@ ClassifiedSample readSegment(const PreintegratedPair* pairs, int points, float i
     };
     return {bilinear(p0.a0, p0.a1, p1.a0, p1.a1), bilinear(p0.r0, p0.r1, p1.r0, p1.r1),
             bilinear(p0.g0, p0.g1, p1.g0, p1.g1), bilinear(p0.b0, p0.b1, p1.b0, p1.b1)};
+}
+
+int64_t segmentCell(int points, float inverseBin, float storedMin, float front, float back) {
+    const float uf = std::max(front - storedMin, 0.0f) * inverseBin, ub = std::max(back - storedMin, 0.0f) * inverseBin;
+    const int last = points - 2;
+    return int64_t(std::min(int(uf), last)) * (last + 1) + std::min(int(ub), last);
+}
+
+bool PreintegrationTable::refines(float front, float back) const {
+    return m_refine[size_t(segmentCell(m_points, 1.0f / float(m_bin), float(m_storedMin), front, back))] != 0;
 }
 
 ClassifiedSample PreintegrationTable::lookup(float front, float back) const {

@@ -1,11 +1,11 @@
 #pragma once
 
-// Pre-integrated classification (Engel, Kraus & Ertl 2001): a ray segment
-// between two samples is classified by its front and back values from a
-// table that holds the segment's exact emission-absorption integral for a
-// value varying linearly between them, so a steep transfer function crossed
-// between two samples is neither missed nor aliased. docs/DESIGN.md,
-// "Pre-integrated classification", states the model and its error.
+// Pre-integrated classification (Engel, Kraus & Ertl 2001), refined: a
+// table holds the exact emission-absorption integral of a sub-segment whose
+// value runs linearly between its two ends, and flags the step segments
+// across which the TF changes enough to be split into such sub-segments at
+// the field's own values. docs/DESIGN.md, "Pre-integrated classification",
+// states the model, why it is refined, and its error.
 
 #include "ClassificationTable.h"
 
@@ -16,7 +16,7 @@ namespace fovea {
 
 enum class Classification {
     Post,          // each sample classified by its own value (the 1-D table)
-    Preintegrated, // each segment by its two end values (this table)
+    Preintegrated, // segments across a TF change refined into sub-segments classified by this table
 };
 
 // Classification of the segments from grid value i to grid values j and j + 1
@@ -30,6 +30,9 @@ struct alignas(32) PreintegratedPair {
 // stored values front -> back: the float operations both CPU kernels use.
 ClassifiedSample readSegment(const PreintegratedPair* pairs, int points, float inverseBin, float storedMin,
                              float front, float back);
+// The grid cell (front bin i, back bin j) that readSegment reads for stored
+// values front -> back: its index i * (points - 1) + j.
+int64_t segmentCell(int points, float inverseBin, float storedMin, float front, float back);
 
 class PreintegrationTable {
   public:
@@ -37,16 +40,27 @@ class PreintegrationTable {
     // stored value (tst_preintegration and the README's "Pre-integration"
     // table measure the error against size).
     static constexpr int DefaultBins = 512;
+    // A step's segment is refined (docs/DESIGN.md, "Pre-integrated
+    // classification") where the range of its end values, widened by a bin
+    // either side, spans a change of the step's opacity or premultiplied
+    // colour larger than the threshold: it is split into RefineSteps
+    // sub-segments at the field's own values, which this table classifies.
+    static constexpr float DefaultRefineThreshold = 0.1f;
+    static constexpr int RefineSteps = 4;
 
     // Stored units between grid points for a table of `values` stored values.
     static int binWidthFor(int values, int maxBins = DefaultBins);
 
     PreintegrationTable() = default;
-    // For segments of `ratio` = length / opacity unit distance, from the
-    // per-stored-value table; `threads` as runInterleavedRows (0: all cores).
-    PreintegrationTable(const ClassificationTable& table, double ratio, int maxBins = DefaultBins,
-                        int threads = 0);
+    // For steps of `stepRatio` = step / opacity unit distance: the entries
+    // are sub-segments of ratio() = stepRatio / RefineSteps; the refine
+    // flags are for whole steps. `threads` as runInterleavedRows (0: all
+    // cores). A threshold of 1 or more refines nothing.
+    PreintegrationTable(const ClassificationTable& table, double stepRatio, int maxBins = DefaultBins,
+                        int threads = 0, float refineThreshold = DefaultRefineThreshold);
 
+    double stepRatio() const { return m_stepRatio; }
+    // A sub-segment's length / opacity unit distance: what the entries hold.
     double ratio() const { return m_ratio; }
     int gridPoints() const { return m_points; }
     // Stored units between grid points (an integer, so that grid points are stored values).
@@ -59,10 +73,22 @@ class PreintegrationTable {
     // The segment from stored value `front` to `back`, bilinear in the grid,
     // in the kernels' float operations (premultiplied colour).
     ClassifiedSample lookup(float front, float back) const;
+    float refineThreshold() const { return m_refineThreshold; }
+    // Per grid cell (as segmentCell indexes them): 1 where a step's segment
+    // read there is refined. The TF, corrected for stepRatio(), changes by
+    // more than refineThreshold() (in opacity or a premultiplied colour
+    // channel) over the values from one bin below the cell's lower bin to
+    // one bin above its upper one.
+    const std::vector<uint8_t>& refineFlags() const { return m_refine; }
+    bool refines(float front, float back) const;
 
   private:
-    double m_ratio = 0;
+    void buildRefineFlags(const std::vector<ClassifiedSample>& fine);
+
+    double m_stepRatio = 0, m_ratio = 0;
+    float m_refineThreshold = DefaultRefineThreshold;
     int m_points = 0, m_bin = 1, m_storedMin = 0;
+    std::vector<uint8_t> m_refine;
     std::vector<ClassifiedSample> m_entries; // points x points, row = front
     std::vector<PreintegratedPair> m_pairs;
 };

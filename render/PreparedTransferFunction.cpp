@@ -9,16 +9,20 @@ PreparedTransferFunction::PreparedTransferFunction(const TransferFunction& tf, V
     : table(tf, valueMap, blocks.storedMin(), blocks.storedMax()), emptySpace(blocks, table),
       m_blocks(blocks) {}
 
-std::shared_ptr<const PreintegrationTable> PreparedTransferFunction::preintegrated(double ratio, int maxBins) const {
+std::shared_ptr<const PreintegrationTable> PreparedTransferFunction::preintegrated(double ratio, int maxBins,
+                                                                                   float refineThreshold) const {
     const std::lock_guard lock(m_mutex);
     const int bin = PreintegrationTable::binWidthFor(table.size(), maxBins);
     const auto held = std::find_if(m_tables.begin(), m_tables.end(),
-                                   [&](const auto& t) { return t->ratio() == ratio && t->binWidth() == bin; });
+                                   [&](const auto& t) {
+                                       return t->stepRatio() == ratio && t->binWidth() == bin &&
+                                              t->refineThreshold() == refineThreshold;
+                                   });
     if (held != m_tables.end()) {
         std::rotate(m_tables.begin(), held, held + 1);
         return m_tables.front();
     }
-    m_tables.push_front(std::make_shared<const PreintegrationTable>(table, ratio, maxBins));
+    m_tables.push_front(std::make_shared<const PreintegrationTable>(table, ratio, maxBins, 0, refineThreshold));
     ++m_built;
     while (m_tables.size() > KeptTables)
         m_tables.pop_back();

@@ -29,8 +29,9 @@ class PreparedTransferFunction {
     ClassificationTable table;
     EmptySpaceMap emptySpace;
 
-    std::shared_ptr<const PreintegrationTable> preintegrated(double ratio,
-                                                             int maxBins = PreintegrationTable::DefaultBins) const;
+    std::shared_ptr<const PreintegrationTable>
+    preintegrated(double ratio, int maxBins = PreintegrationTable::DefaultBins,
+                  float refineThreshold = PreintegrationTable::DefaultRefineThreshold) const;
     std::shared_ptr<const EmptySpaceMap> preintegratedSpace(int maxBins = PreintegrationTable::DefaultBins) const;
     // How many segment tables were built (tests: what a step change cost).
     int preintegratedBuilt() const;

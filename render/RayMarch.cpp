@@ -140,8 +140,6 @@ int64_t blockOf(const MarchContext& c, const int64_t cell[3]) {
                              c.blockDims[1] * (cell[2] >> MinMaxBlocks::BlockShift));
 }
 
-// Classifies sample k of `ray`, at `s`, and composites it; true when the ray
-// has become opaque.
 // The trilinear value in `cell` at fractions `f`, in the packet kernel's order.
 float trilinear(const MarchContext& c, const int64_t cell[3], const float f[3]) {
     const int16_t* v = c.voxels + windowIndex(c, cell[0], cell[1], cell[2]);
@@ -155,14 +153,16 @@ float trilinear(const MarchContext& c, const int64_t cell[3], const float f[3]) 
     return c0 + f[2] * (c1 - c0);
 }
 
-bool composite(const MarchContext& c, const SamplePoint& s, const IndexRay& ray, int64_t k, Rgba& acc) {
-    const float value = trilinear(c, s.cell, s.f);
-
+// Classifies `value`, at `s`, for `length` steps and composites it; true
+// when the ray has become opaque.
+bool composite(const MarchContext& c, const SamplePoint& s, float value, float length, Rgba& acc) {
     const float u = std::max(value - c.storedMin, 0.0f);
     const int i = std::min(int(u), c.tableLast - 1);
     const float w = u - float(i);
     const ClassifiedPair& e = c.table[i];
-    float alpha = sampleOpacity(ray, k, e.a0 + w * (e.a1 - e.a0));
+    float alpha = e.a0 + w * (e.a1 - e.a0);
+    if (length != 1.0f)
+        alpha = segmentOpacity(alpha, length);
     if (alpha > 0.0f) {
         float r = e.r0 + w * (e.r1 - e.r0), g = e.g0 + w * (e.g1 - e.g0), b = e.b0 + w * (e.b1 - e.b0);
         if (c.shading) {
@@ -320,41 +320,39 @@ float segmentLength(const IndexRay& ray, int64_t k) {
     return 1.0f;
 }
 
-ClassifiedSample segmentAt(const MarchContext& c, float front, float back) {
-    return readSegment(c.segments, c.segmentPoints, c.segmentInverseBin, c.storedMin, front, back);
-}
-
-bool segmentMayShow(const MarchContext& c, const int64_t front[3], const int64_t back[3]) {
-    const int32_t a = c.blockRanges[blockOf(c, front)], b = c.blockRanges[blockOf(c, back)];
-    const int lowest = int(c.storedMin), last = c.tableLast;
-    const int lo = std::min(int(int16_t(a & 0xffff)), int(int16_t(b & 0xffff))) - c.segmentWiden - lowest;
-    const int hi = std::max(a >> 16, b >> 16) + c.segmentWiden - lowest;
-    const int from = std::clamp(lo, 0, last), to = std::clamp(hi, 0, last);
-    return c.visiblePrefix[to + 1] - c.visiblePrefix[from] > 0;
+// The range of stored values in the block of `cell`.
+void blockRange(const MarchContext& c, const int64_t cell[3], float& lo, float& hi) {
+    const int32_t range = c.blockRanges[blockOf(c, cell)];
+    lo = float(int16_t(range & 0xffff));
+    hi = float(range >> 16);
 }
 
 namespace {
 
-// Composites the segment front -> back of `length` steps ending at sample
-// point `s`; true when the ray has become opaque.
-bool compositeSegment(const MarchContext& c, const SamplePoint& s, float front, float back, float length, Rgba& acc) {
-    ClassifiedSample e = segmentAt(c, front, back);
+// The sub-segment front -> back of `length` sub-steps, ending at sample
+// point `s`, shaded with its gradient: opacity and premultiplied colour.
+ClassifiedSample shadedSegment(const MarchContext& c, const SamplePoint& s, float front, float back, float length) {
+    ClassifiedSample e = readSegment(c.segments, c.segmentPoints, c.segmentInverseBin, c.storedMin, front, back);
     if (length != 1.0f) {
         const float a = segmentOpacity(e.opacity, length);
         const float scale = e.opacity > 0.0f ? a / e.opacity : 0.0f;
         e = {a, e.r * scale, e.g * scale, e.b * scale};
     }
-    if (!(e.opacity > 0.0f))
-        return false;
-    if (c.shading) {
+    if (c.shading && e.opacity > 0.0f) {
         const SampleShade shade = shadeSample(c, s.cell, s.f);
         e.r = std::min(e.r * shade.diffuseFactor + shade.specular * e.opacity, e.opacity) * shade.opacityFactor;
         e.g = std::min(e.g * shade.diffuseFactor + shade.specular * e.opacity, e.opacity) * shade.opacityFactor;
         e.b = std::min(e.b * shade.diffuseFactor + shade.specular * e.opacity, e.opacity) * shade.opacityFactor;
         e.opacity *= shade.opacityFactor;
-        if (!(e.opacity > 0.0f))
-            return false;
     }
+    return e;
+}
+
+// Composites a segment's opacity and premultiplied colour behind `acc`;
+// true when the ray has become opaque.
+bool accumulate(const MarchContext& c, const ClassifiedSample& e, Rgba& acc) {
+    if (!(e.opacity > 0.0f))
+        return false;
     const float rest = 1.0f - acc.a;
     acc.r += rest * e.r;
     acc.g += rest * e.g;
@@ -363,50 +361,132 @@ bool compositeSegment(const MarchContext& c, const SamplePoint& s, float front, 
     return acc.a >= c.opaque;
 }
 
+} // namespace
+
+ClassifiedSample refinedSegment(const MarchContext& c, const IndexRay& ray, int64_t k, float front, float back,
+                                float length, int64_t& samples) {
+    constexpr int Steps = PreintegrationTable::RefineSteps;
+    const float t0 = sampleT(ray, k - 1, c.dt), t1 = sampleT(ray, k, c.dt), span = t1 - t0;
+    Rgba parts;
+    float from = front;
+    for (int j = 1; j <= Steps; ++j) {
+        const SamplePoint p = samplePoint(c, ray, j < Steps ? t0 + span * (float(j) * (1.0f / Steps)) : t1);
+        const float to = j < Steps ? trilinear(c, p.cell, p.f) : back;
+        samples += j < Steps ? 1 : 0;
+        if (accumulate(c, shadedSegment(c, p, from, to, length), parts))
+            break;
+        from = to;
+    }
+    return {parts.a, parts.r, parts.g, parts.b};
+}
+
+namespace {
+
+// A sample's half step, post-classified: its opacity (unshaded), shaded
+// colour and gradient-opacity factor, for the halves of the segments on
+// either side of it.
+struct HalfSample {
+    float a = 0, r = 0, g = 0, b = 0, opacityFactor = 1;
+};
+
+HalfSample halfSample(const MarchContext& c, const SamplePoint& s, float value) {
+    const float u = std::max(value - c.storedMin, 0.0f);
+    const int i = std::min(int(u), c.tableLast - 1);
+    const float w = u - float(i);
+    const ClassifiedPair& e = c.halfTable[i];
+    HalfSample h{e.a0 + w * (e.a1 - e.a0), e.r0 + w * (e.r1 - e.r0), e.g0 + w * (e.g1 - e.g0),
+                 e.b0 + w * (e.b1 - e.b0), 1.0f};
+    if (c.shading && h.a > 0.0f) {
+        const SampleShade shade = shadeSample(c, s.cell, s.f);
+        h.r = std::min(h.r * shade.diffuseFactor + shade.specular, 1.0f);
+        h.g = std::min(h.g * shade.diffuseFactor + shade.specular, 1.0f);
+        h.b = std::min(h.b * shade.diffuseFactor + shade.specular, 1.0f);
+        h.opacityFactor = shade.opacityFactor;
+    }
+    return h;
+}
+
+// Composites half of a segment of `length` steps classified by `h`; true
+// when the ray has become opaque.
+bool compositeHalf(const MarchContext& c, const HalfSample& h, float length, Rgba& acc) {
+    float alpha = length == 1.0f ? h.a : segmentOpacity(h.a, length);
+    if (c.shading)
+        alpha *= h.opacityFactor;
+    if (!(alpha > 0.0f))
+        return false;
+    const float weight = (1.0f - acc.a) * alpha;
+    acc.r += weight * h.r;
+    acc.g += weight * h.g;
+    acc.b += weight * h.b;
+    acc.a += weight;
+    return acc.a >= c.opaque;
+}
+
 Rgba marchSegments(const MarchContext& c, const IndexRay& ray, MarchCounters& counters) {
     Rgba acc;
     const int octant = EmptySpaceMap::octantOf(ray.d[0], ray.d[1], ray.d[2]);
     const int64_t first = firstSample(ray), last = lastSample(ray);
     float previous = 0.0f;
-    bool known = false; // previous holds the value of sample k - 1
+    HalfSample before{}; // of sample k - 1, when known
+    bool known = false;  // previous and before hold sample k - 1
     for (int64_t k = first; k <= last;) {
         const SamplePoint s = samplePoint(c, ray, sampleT(ray, k, c.dt));
         const int dist = c.distance ? c.distance[octant * c.blockCount + blockOf(c, s.cell)] : 0;
-        if (dist > 0) {
-            // A clear sample whose incoming segment is zero for certain: on
-            // without reading a voxel, as the post-classified kernel does.
-            bool quiet = k == first && first != last;
-            if (!quiet) {
-                const SamplePoint p = k > first ? samplePoint(c, ray, sampleT(ray, k - 1, c.dt)) : s;
-                quiet = !segmentMayShow(c, p.cell, s.cell);
+        // A sample in a clear block is not read unless the segment into it
+        // may be refined; one reached by a jump reads the value one sample
+        // back only when the segment into it may be (the values it lacks
+        // are bounded by their blocks' ranges). Unread samples lie in clear
+        // blocks, so their halves are invisible.
+        bool read = dist == 0;
+        float value = read ? trilinear(c, s.cell, s.f) : 0.0f;
+        counters.samples += read ? 1 : 0;
+        bool refine = false;
+        if (k > first) {
+            float lo = previous, hi = previous;
+            SamplePoint back{};
+            if (!known) {
+                back = samplePoint(c, ray, sampleT(ray, k - 1, c.dt));
+                blockRange(c, back.cell, lo, hi);
             }
-            if (quiet) {
-                ++counters.skips;
-                k = skipEmptyBox(c, ray, s.cell, dist, k);
-                known = false;
-                continue;
+            float backLo = value, backHi = value;
+            if (!read)
+                blockRange(c, s.cell, backLo, backHi);
+            if (refinesSegment(c, std::min(lo, backLo), std::max(hi, backHi))) {
+                if (!known) {
+                    previous = trilinear(c, back.cell, back.f);
+                    ++counters.samples;
+                }
+                if (!read) {
+                    value = trilinear(c, s.cell, s.f);
+                    ++counters.samples;
+                    read = true;
+                }
+                refine = refinesSegment(c, previous, value);
             }
         }
-        if (!known && k > first) {
-            const SamplePoint p = samplePoint(c, ray, sampleT(ray, k - 1, c.dt));
-            previous = trilinear(c, p.cell, p.f);
+        const HalfSample half = read && first != last ? halfSample(c, s, value) : HalfSample{};
+        bool opaque = false;
+        if (first == last) {
+            opaque = read && composite(c, s, value, 1.0f, acc);
+        } else if (k > first) {
+            const float length = segmentLength(ray, k);
+            if (refine)
+                opaque = accumulate(c, refinedSegment(c, ray, k, previous, value, length, counters.samples), acc);
+            else
+                opaque = (known && compositeHalf(c, before, length, acc)) || (read && compositeHalf(c, half, length, acc));
         }
-        const float value = trilinear(c, s.cell, s.f);
-        ++counters.samples;
-        if (k > first || first == last) {
-            const float front = k > first ? previous : value;
-            if (compositeSegment(c, s, front, value, first == last ? 1.0f : segmentLength(ray, k), acc)) {
-                counters.stoppedAt = k;
-                break;
-            }
+        if (opaque) {
+            counters.stoppedAt = k;
+            break;
         }
         previous = value;
-        known = true;
+        before = half;
+        known = read;
         int64_t next = k + 1;
         if (dist > 0) {
             ++counters.skips;
             next = skipEmptyBox(c, ray, s.cell, dist, k);
-            known = next == k + 1;
+            known = known && next == k + 1;
         }
         k = next;
     }
@@ -432,7 +512,7 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
             }
         }
         ++counters.samples;
-        if (composite(c, s, ray, k, acc)) {
+        if (composite(c, s, trilinear(c, s.cell, s.f), sampleLength(ray, k), acc)) {
             counters.stoppedAt = k;
             break;
         }

@@ -52,13 +52,17 @@ inline float sampleT(const IndexRay& ray, int64_t k, float dt) {
     return k < ray.kBegin ? ray.enterT : (k > ray.kEnd ? ray.exitT : float(k) * dt);
 }
 
+// How many steps sample k of `ray` stands for (post-classified).
+inline float sampleLength(const IndexRay& ray, int64_t k) {
+    if (k <= ray.kBegin)
+        return k < ray.kBegin ? ray.enterLength : ray.firstLength;
+    if (k >= ray.kEnd)
+        return k > ray.kEnd ? ray.exitLength : ray.lastLength;
+    return 1.0f;
+}
 // The opacity of sample k of `ray`, whose step opacity is `alpha`.
 inline float sampleOpacity(const IndexRay& ray, int64_t k, float alpha) {
-    float length = 1.0f;
-    if (k <= ray.kBegin)
-        length = k < ray.kBegin ? ray.enterLength : ray.firstLength;
-    else if (k >= ray.kEnd)
-        length = k > ray.kEnd ? ray.exitLength : ray.lastLength;
+    const float length = sampleLength(ray, k);
     return length == 1.0f ? alpha : segmentOpacity(alpha, length);
 }
 
@@ -133,6 +137,7 @@ struct MarchContext {
     int64_t cellMax[3]; // largest cell index
     float upper[3];     // n - 1
     const ClassifiedPair* table; // tableLast entries
+    const ClassifiedPair* halfTable; // the same for half a step (pre-integrated classification)
     int tableLast;               // index of the last stored-value entry
     float storedMin;
     const uint8_t* distance; // octant-major distances (EmptySpaceMap); null: no skipping
@@ -142,17 +147,15 @@ struct MarchContext {
     float opaque; // 1 - epsilon
     const MarchShading* shading; // null: unshaded
     // Pre-integrated classification (null: post-classified samples): the
-    // segment table, its grid points per axis and 1 / its bin width.
+    // sub-segment table, its grid points per axis, 1 / its bin width, and
+    // per grid cell whether a segment read there is refined.
     const PreintegratedPair* segments;
     int segmentPoints;
     float segmentInverseBin;
-    // For skipping segments between clear blocks without reading a voxel:
-    // per block min | max << 16 (MinMaxBlocks), the TF's visible-entry
-    // prefix counts (tableLast + 2 of them) and the bin width that the
-    // table's reads reach beyond a value.
+    const uint8_t* refine;
+    // Per block min | max << 16 (MinMaxBlocks): the bounds of the values a
+    // clear sample would have, for deciding refinement without reading it.
     const int32_t* blockRanges;
-    const int* visiblePrefix;
-    int segmentWiden;
 };
 
 // The volume's part of a MarchContext: voxels, sizes, strides, bounds.
@@ -183,23 +186,32 @@ int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t c
 
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters);
 
-// Pre-integrated marching (c.segments set): the segment from sample k - 1
-// to sample k is composited at k, from the table at (value k - 1, value k),
-// shaded with sample k's gradient. Its length in steps: 1, or the gap to a
-// face for the segments from and to the face samples (opacity 1 - (1 - a)^L,
-// colour scaled with it). A ray of one sample composites (v, v) for one
-// step. Empty-space skipping skips only the segments between samples inside
-// one clear box; a sample reached by a jump looks up the value one sample
-// back, so the segment into it is composited as without skipping.
+// Pre-integrated marching (c.segments set; docs/DESIGN.md, "Pre-integrated
+// classification"): the segment from sample k - 1 to sample k is
+// composited at k. Where the TF changes across it by more than the
+// threshold (refinesSegment) it is refined (refinedSegment); elsewhere the
+// TF is flat across it to within the threshold and it takes sample k's
+// post-classified value for its length. Its length in steps: 1, or the gap
+// to a face for the segments from and to the face samples. A ray of one
+// sample composites its sample for one step. Empty-space skipping stays
+// exact: a sample in a clear block, or the value one sample back after a
+// jump, is read only when the segment may be refined with the values its
+// blocks allow (every value in a clear box is within a bin of an invisible
+// TF, so a segment inside one adds nothing either way).
 float segmentLength(const IndexRay& ray, int64_t k);
-// Whether a segment from a sample in the block of `front` to one in the
-// block of `back` may contribute: the TF (widened by a bin) is visible
-// somewhere in the two blocks' combined value range. A segment between
-// samples of two clear blocks can still cross a visible value, so the
-// test takes both ranges: when it fails, the segment is zero for certain.
-bool segmentMayShow(const MarchContext& c, const int64_t front[3], const int64_t back[3]);
-// The table's (opacity, premultiplied colour) of the segment front -> back.
-ClassifiedSample segmentAt(const MarchContext& c, float front, float back);
+// Whether a segment whose values lie in front .. back (either order) may be
+// refined; for the segment's own two values, whether it is.
+inline bool refinesSegment(const MarchContext& c, float front, float back) {
+    return c.refine[segmentCell(c.segmentPoints, c.segmentInverseBin, c.storedMin, front, back)] != 0;
+}
+// The segment from sample k - 1 (value front) to sample k (value back) of
+// `length` steps, refined: split into RefineSteps equal sub-segments at the
+// trilinear field's values, each read from c.segments at that length and
+// shaded with its back end's gradient, composited front to back (stopping
+// once opaque). Returns their opacity and premultiplied colour, shaded;
+// `samples` counts the field values read. Both kernels call it lane by lane.
+ClassifiedSample refinedSegment(const MarchContext& c, const IndexRay& ray, int64_t k, float front, float back,
+                                float length, int64_t& samples);
 
 // What shading does to the sample at `cell` + `f`: colour = min(tf_colour *
 // diffuseFactor + specular, 1), opacity *= opacityFactor. The gradient is

@@ -605,23 +605,12 @@ struct Packet {
                                                      _mm256_mullo_epi32(bdy, _mm256_srai_epi32(cz, MinMaxBlocks::BlockShift)))));
     }
 
-    // segmentMayShow for the lanes of `lanes`, from the cells of the
-    // segment's two samples.
-    __m256i segmentsMayShow(const Sample& front, const Sample& back, __m256i lanes) const {
-        const int* ranges = reinterpret_cast<const int*>(c.blockRanges);
-        const __m256i zeroI = _mm256_setzero_si256();
-        const __m256i a = _mm256_mask_i32gather_epi32(zeroI, ranges, blockOf(front.cx, front.cy, front.cz), lanes, 4);
-        const __m256i b = _mm256_mask_i32gather_epi32(zeroI, ranges, blockOf(back.cx, back.cy, back.cz), lanes, 4);
-        const __m256i offset = _mm256_set1_epi32(c.segmentWiden + int(c.storedMin));
-        const __m256i widen = _mm256_set1_epi32(c.segmentWiden - int(c.storedMin));
-        const __m256i lo = _mm256_sub_epi32(_mm256_min_epi32(low16(a), low16(b)), offset);
-        const __m256i hi = _mm256_add_epi32(_mm256_max_epi32(high16(a), high16(b)), widen);
-        const __m256i last = _mm256_set1_epi32(c.tableLast);
-        const __m256i from = _mm256_min_epi32(_mm256_max_epi32(lo, zeroI), last);
-        const __m256i to = _mm256_min_epi32(_mm256_max_epi32(hi, zeroI), last);
-        const __m256i p0 = _mm256_mask_i32gather_epi32(zeroI, c.visiblePrefix, from, lanes, 4);
-        const __m256i p1 = _mm256_mask_i32gather_epi32(zeroI, c.visiblePrefix + 1, to, lanes, 4);
-        return _mm256_and_si256(_mm256_cmpgt_epi32(_mm256_sub_epi32(p1, p0), zeroI), lanes);
+    // Each lane's block's range of stored values (blockRange), for `lanes`.
+    void blockRanges(const Sample& p, __m256i lanes, __m256& lo, __m256& hi) const {
+        const __m256i r = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(c.blockRanges),
+                                                      blockOf(p.cx, p.cy, p.cz), lanes, 4);
+        lo = _mm256_blendv_ps(lo, _mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(r, 16), 16)), _mm256_castsi256_ps(lanes));
+        hi = _mm256_blendv_ps(hi, _mm256_cvtepi32_ps(_mm256_srai_epi32(r, 16)), _mm256_castsi256_ps(lanes));
     }
 
     // Each lane's last block and its distance entry. A step is shorter than a
@@ -682,13 +671,33 @@ void store(const __m256 acc[4], Rgba out[8]) {
         out[l] = {v[0][l], v[1][l], v[2][l], v[3][l]};
 }
 
+// The post-classified opacity and colour of each lane's value (composite's reads).
+void classify(const MarchContext& c, const ClassifiedPair* table, __m256 value, __m256& alpha, __m256& red,
+              __m256& green, __m256& blue) {
+    const __m256 u = _mm256_max_ps(_mm256_sub_ps(value, _mm256_set1_ps(c.storedMin)), _mm256_setzero_ps());
+    const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), _mm256_set1_epi32(c.tableLast - 1));
+    const __m256 w = _mm256_sub_ps(u, _mm256_cvtepi32_ps(i));
+    // One 32-byte row per lane, transposed into one register per channel end.
+    alignas(32) int32_t rows[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(rows), i);
+    __m256 t0 = _mm256_load_ps(&table[rows[0]].a0), t1 = _mm256_load_ps(&table[rows[1]].a0);
+    __m256 t2 = _mm256_load_ps(&table[rows[2]].a0), t3 = _mm256_load_ps(&table[rows[3]].a0);
+    __m256 t4 = _mm256_load_ps(&table[rows[4]].a0), t5 = _mm256_load_ps(&table[rows[5]].a0);
+    __m256 t6 = _mm256_load_ps(&table[rows[6]].a0), t7 = _mm256_load_ps(&table[rows[7]].a0);
+    transpose8(t0, t1, t2, t3, t4, t5, t6, t7); // t0 = a0 of lanes 0..7, t1 = a1, t2 = r0, ...
+    auto channel = [&](__m256 v0, __m256 v1) { return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0))); };
+    alpha = channel(t0, t1);
+    red = channel(t2, t3);
+    green = channel(t4, t5);
+    blue = channel(t6, t7);
+}
+
 // Post-classified samples (marchScalar's composite).
 void marchSamples8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
     const Packet p(c, rays);
     const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
     const __m256i oneI = _mm256_set1_epi32(1);
-    const __m256 storedMin = _mm256_set1_ps(c.storedMin), opaque = _mm256_set1_ps(c.opaque);
-    const __m256i tableLastM1 = _mm256_set1_epi32(c.tableLast - 1);
+    const __m256 opaque = _mm256_set1_ps(c.opaque);
     // Every lane walks its own samples: a lane in a clear block jumps on while
     // the others sample, so a packet takes as many steps as its longest ray
     // needs, not as many as all its rays together.
@@ -717,18 +726,8 @@ void marchSamples8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], M
         const __m256 value = p.value(at, sampled, c.shading != nullptr);
         counters.samples += laneCount(sampled);
 
-        const __m256 u = _mm256_max_ps(_mm256_sub_ps(value, storedMin), zero);
-        const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), tableLastM1);
-        const __m256 w = _mm256_sub_ps(u, _mm256_cvtepi32_ps(i));
-        // One 32-byte row per lane, transposed into one register per channel end.
-        alignas(32) int32_t rows[8];
-        _mm256_store_si256(reinterpret_cast<__m256i*>(rows), i);
-        __m256 t0 = _mm256_load_ps(&c.table[rows[0]].a0), t1 = _mm256_load_ps(&c.table[rows[1]].a0);
-        __m256 t2 = _mm256_load_ps(&c.table[rows[2]].a0), t3 = _mm256_load_ps(&c.table[rows[3]].a0);
-        __m256 t4 = _mm256_load_ps(&c.table[rows[4]].a0), t5 = _mm256_load_ps(&c.table[rows[5]].a0);
-        __m256 t6 = _mm256_load_ps(&c.table[rows[6]].a0), t7 = _mm256_load_ps(&c.table[rows[7]].a0);
-        transpose8(t0, t1, t2, t3, t4, t5, t6, t7); // t0 = a0 of lanes 0..7, t1 = a1, t2 = r0, ...
-        __m256 alpha = _mm256_add_ps(t0, _mm256_mul_ps(w, _mm256_sub_ps(t1, t0)));
+        __m256 alpha, red, green, blue;
+        classify(c, c.table, value, alpha, red, green, blue);
         // Face samples and the first and last t_k: the few lanes there take
         // sampleOpacity's scalar path.
         const __m256i inner = _mm256_and_si256(_mm256_cmpgt_epi32(kNow, p.kBegin), _mm256_cmpgt_epi32(p.kEnd, kNow));
@@ -744,8 +743,6 @@ void marchSamples8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], M
             alpha = _mm256_load_ps(a);
         }
         __m256 visible = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(sampled));
-        auto channel = [&](__m256 v0, __m256 v1) { return _mm256_add_ps(v0, _mm256_mul_ps(w, _mm256_sub_ps(v1, v0))); };
-        __m256 red = channel(t2, t3), green = channel(t4, t5), blue = channel(t6, t7);
         if (c.shading) {
             shadeLanes(c, visible, at.rows, at.cx, at.cy, at.cz, at.fx, at.fy, at.fz, red, green, blue, alpha);
             visible = _mm256_and_ps(visible, _mm256_cmp_ps(alpha, zero, _CMP_GT_OQ)); // gradient opacity may clear it
@@ -788,104 +785,244 @@ void segmentsAt(const MarchContext& c, __m256 front, __m256 back, __m256 out[4])
     }
 }
 
-// Pre-integrated segments (marchScalar's marchSegments), lane by lane.
-void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
-    const Packet p(c, rays);
-    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
-    const __m256i oneI = _mm256_set1_epi32(1);
-    const __m256 opaque = _mm256_set1_ps(c.opaque);
-    // A ray of one sample composites (v, v) for one step.
-    const __m256i single = _mm256_cmpeq_epi32(p.kFirst, p.kLast);
-    __m256i k = p.kFirst;
-    __m256 acc[4] = {zero, zero, zero, zero}, previous = zero;
-    __m256i done = _mm256_setzero_si256(), known = _mm256_setzero_si256(); // previous holds sample k - 1
-    Packet::DistanceMemo distances = Packet::noBlocksYet();
-    for (;;) {
-        const __m256i live = p.liveLanes(k, done);
-        if (_mm256_testz_si256(live, live))
-            break;
-        const __m256i pastFirst = _mm256_cmpgt_epi32(k, p.kFirst);
-        Packet::Sample at = p.locate(p.sampleT(k));
-        __m256i next = _mm256_add_epi32(k, oneI), clear = _mm256_setzero_si256(), quiet = clear;
-        if (c.distance) {
-            clear = p.clearJump(at, live, next, distances);
-            if (!_mm256_testz_si256(clear, clear)) {
-                // Clear lanes whose incoming segment is zero for certain go on
-                // without reading a voxel (marchSegments' quiet samples).
-                Packet::Sample before = p.locate(p.sampleT(_mm256_sub_epi32(k, oneI)));
-                const __m256 pf = _mm256_castsi256_ps(pastFirst);
-                before.cx = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(at.cx), _mm256_castsi256_ps(before.cx), pf));
-                before.cy = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(at.cy), _mm256_castsi256_ps(before.cy), pf));
-                before.cz = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(at.cz), _mm256_castsi256_ps(before.cz), pf));
-                const __m256i firstOnly = _mm256_andnot_si256(_mm256_or_si256(pastFirst, single), clear);
-                quiet = _mm256_or_si256(firstOnly, _mm256_andnot_si256(p.segmentsMayShow(before, at, clear), clear));
-                counters.skips += laneCount(quiet);
-                known = _mm256_andnot_si256(quiet, known);
-            }
-        }
-        const __m256i process = _mm256_andnot_si256(quiet, live);
-        if (_mm256_testz_si256(process, process)) {
-            k = next;
-            continue;
-        }
-        const __m256i back = _mm256_andnot_si256(known, _mm256_and_si256(process, pastFirst));
-        if (!_mm256_testz_si256(back, back)) { // reached by a jump: the value one sample back
-            Packet::Sample before = p.locate(p.sampleT(_mm256_sub_epi32(k, oneI)));
-            previous = _mm256_blendv_ps(previous, p.value(before, back, false), _mm256_castsi256_ps(back));
-        }
-        p.prefetchAhead(k, process);
-        const __m256 value = p.value(at, process, c.shading != nullptr);
-        counters.samples += laneCount(process);
+// refinesSegment for each lane's range lo .. hi, within `lanes`.
+__m256i refineFlags(const MarchContext& c, __m256 lo, __m256 hi, __m256i lanes) {
+    const __m256 zero = _mm256_setzero_ps(), lowest = _mm256_set1_ps(c.storedMin);
+    const __m256 inverseBin = _mm256_set1_ps(c.segmentInverseBin);
+    const __m256i last = _mm256_set1_epi32(c.segmentPoints - 2);
+    const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(lo, lowest), zero), inverseBin)), last);
+    const __m256i j = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(hi, lowest), zero), inverseBin)), last);
+    const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(c.segmentPoints - 1)), j);
+    // The flags are padded, so 4-byte reads of the last one stay inside.
+    const __m256i flags = _mm256_and_si256(
+        _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(c.refine), cell, lanes, 1),
+        _mm256_set1_epi32(0xff));
+    return _mm256_andnot_si256(_mm256_cmpeq_epi32(flags, _mm256_setzero_si256()), lanes);
+}
 
-        const __m256i segment = _mm256_and_si256(process, _mm256_or_si256(pastFirst, single));
-        __m256 e[4];
-        segmentsAt(c, _mm256_blendv_ps(value, previous, _mm256_castsi256_ps(pastFirst)), value, e);
-        // Segments from and to a face sample: the few lanes there scale by
-        // segmentLength's scalar path.
-        const __m256i inner = _mm256_and_si256(_mm256_cmpgt_epi32(k, p.kBegin), _mm256_cmpgt_epi32(_mm256_add_epi32(p.kEnd, oneI), k));
-        const __m256i atFace = _mm256_andnot_si256(_mm256_or_si256(inner, single), segment);
-        if (const int faceLanes = _mm256_movemask_ps(_mm256_castsi256_ps(atFace))) {
-            alignas(32) float a[8], scale[8];
-            alignas(32) int32_t ks[8];
-            _mm256_store_ps(a, e[0]);
-            _mm256_store_si256(reinterpret_cast<__m256i*>(ks), k);
-            for (int l = 0; l < 8; ++l) {
-                scale[l] = 1.0f;
-                const float length = (faceLanes & (1 << l)) ? segmentLength(rays[l], ks[l]) : 1.0f;
-                if (length != 1.0f) {
-                    const float opacity = segmentOpacity(a[l], length);
-                    scale[l] = a[l] > 0.0f ? opacity / a[l] : 0.0f;
-                    a[l] = opacity;
-                }
-            }
-            e[0] = _mm256_load_ps(a);
-            const __m256 s = _mm256_load_ps(scale);
-            for (int ch = 1; ch < 4; ++ch)
-                e[ch] = _mm256_mul_ps(e[ch], s);
+// Lanes of `lanes` whose segment into sample k comes from or goes to a face
+// sample: their opacity becomes segmentOpacity's for segmentLength, colour
+// scaled with it (e: opacity, premultiplied colour), or, post-classified
+// (premultiplied false), the opacity alone.
+void faceLengths(const IndexRay rays[8], __m256i k, __m256i lanes, __m256* e, bool premultiplied) {
+    const int faceLanes = _mm256_movemask_ps(_mm256_castsi256_ps(lanes));
+    if (!faceLanes)
+        return;
+    alignas(32) float a[8], scale[8];
+    alignas(32) int32_t ks[8];
+    _mm256_store_ps(a, e[0]);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(ks), k);
+    for (int l = 0; l < 8; ++l) {
+        scale[l] = 1.0f;
+        const float length = (faceLanes & (1 << l)) ? segmentLength(rays[l], ks[l]) : 1.0f;
+        if (length != 1.0f) {
+            const float opacity = segmentOpacity(a[l], length);
+            scale[l] = a[l] > 0.0f ? opacity / a[l] : 0.0f;
+            a[l] = opacity;
         }
-        __m256 visible = _mm256_and_ps(_mm256_cmp_ps(e[0], zero, _CMP_GT_OQ), _mm256_castsi256_ps(segment));
+    }
+    e[0] = _mm256_load_ps(a);
+    if (premultiplied) {
+        const __m256 s = _mm256_load_ps(scale);
+        for (int ch = 1; ch < 4; ++ch)
+            e[ch] = _mm256_mul_ps(e[ch], s);
+    }
+}
+
+// compositeHalf for the lanes of `lanes` (those of `atFace` at their
+// segmentLength, the others one step), `visible` gaining the lanes that showed.
+void compositeHalves(const MarchContext& c, const IndexRay rays[8], __m256i k, __m256i atFace, __m256i lanes,
+                     const __m256 h[5], __m256 acc[4], __m256& visible) {
+    const __m256 zero = _mm256_setzero_ps();
+    __m256 alpha[4] = {h[0], zero, zero, zero};
+    faceLengths(rays, k, atFace, alpha, false);
+    if (c.shading)
+        alpha[0] = _mm256_mul_ps(alpha[0], h[4]);
+    const __m256 shows = _mm256_and_ps(_mm256_cmp_ps(alpha[0], zero, _CMP_GT_OQ), _mm256_castsi256_ps(lanes));
+    const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), acc[3]), alpha[0]);
+    for (int ch = 0; ch < 3; ++ch)
+        acc[ch] = _mm256_blendv_ps(acc[ch], _mm256_add_ps(acc[ch], _mm256_mul_ps(weight, h[ch + 1])), shows);
+    acc[3] = _mm256_blendv_ps(acc[3], _mm256_add_ps(acc[3], weight), shows);
+    visible = _mm256_or_ps(visible, shows);
+}
+
+// composite for one step, for the lanes of `lanes` (rays of one sample).
+void compositeOne(const MarchContext& c, const Packet::Sample& at, __m256 value, __m256i lanes, __m256 acc[4],
+                  __m256& visible) {
+    const __m256 zero = _mm256_setzero_ps();
+    __m256 alpha, red, green, blue;
+    classify(c, c.table, value, alpha, red, green, blue);
+    __m256 shows = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(lanes));
+    if (c.shading) {
+        shadeLanes(c, shows, at.rows, at.cx, at.cy, at.cz, at.fx, at.fy, at.fz, red, green, blue, alpha);
+        shows = _mm256_and_ps(shows, _mm256_cmp_ps(alpha, zero, _CMP_GT_OQ));
+    }
+    const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), acc[3]), alpha);
+    acc[0] = _mm256_blendv_ps(acc[0], _mm256_add_ps(acc[0], _mm256_mul_ps(weight, red)), shows);
+    acc[1] = _mm256_blendv_ps(acc[1], _mm256_add_ps(acc[1], _mm256_mul_ps(weight, green)), shows);
+    acc[2] = _mm256_blendv_ps(acc[2], _mm256_add_ps(acc[2], _mm256_mul_ps(weight, blue)), shows);
+    acc[3] = _mm256_blendv_ps(acc[3], _mm256_add_ps(acc[3], weight), shows);
+    visible = _mm256_or_ps(visible, shows);
+}
+
+// refinedSegment for the lanes of `lanes` (sample k at `at`, its value
+// `back`; the value of sample k - 1 `front`): out = opacity, premultiplied
+// colour, shaded.
+void refineSegments(const MarchContext& c, const Packet& p, const IndexRay rays[8], __m256i k, __m256i lanes,
+                    const Packet::Sample& at, __m256 front, __m256 back, __m256 out[4], MarchCounters& counters) {
+    constexpr int Steps = PreintegrationTable::RefineSteps;
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), opaque = _mm256_set1_ps(c.opaque);
+    const __m256i oneI = _mm256_set1_epi32(1);
+    const __m256 t0 = p.sampleT(_mm256_sub_epi32(k, oneI)), t1 = p.sampleT(k), span = _mm256_sub_ps(t1, t0);
+    const __m256i face = _mm256_andnot_si256(
+        _mm256_and_si256(_mm256_cmpgt_epi32(k, p.kBegin), _mm256_cmpgt_epi32(_mm256_add_epi32(p.kEnd, oneI), k)), lanes);
+    for (int ch = 0; ch < 4; ++ch)
+        out[ch] = zero;
+    __m256i going = lanes;
+    __m256 from = front;
+    for (int j = 1; j <= Steps; ++j) {
+        Packet::Sample sub;
+        __m256 to = back;
+        if (j < Steps) {
+            sub = p.locate(_mm256_add_ps(t0, _mm256_mul_ps(span, _mm256_set1_ps(float(j) * (1.0f / Steps)))));
+            to = p.value(sub, going, c.shading != nullptr);
+            counters.samples += laneCount(going);
+        }
+        const Packet::Sample& q = j < Steps ? sub : at;
+        __m256 e[4];
+        segmentsAt(c, from, to, e);
+        faceLengths(rays, k, _mm256_and_si256(face, going), e, true);
+        __m256 visible = _mm256_and_ps(_mm256_cmp_ps(e[0], zero, _CMP_GT_OQ), _mm256_castsi256_ps(going));
         PackedShade shade;
-        if (c.shading && shadeVisible(c, visible, at.rows, at.cx, at.cy, at.cz, at.fx, at.fy, at.fz, shade)) {
+        if (c.shading && shadeVisible(c, visible, q.rows, q.cx, q.cy, q.cz, q.fx, q.fy, q.fz, shade)) {
             for (int ch = 1; ch < 4; ++ch)
                 e[ch] = _mm256_mul_ps(_mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(e[ch], shade.diffuse),
                                                                   _mm256_mul_ps(shade.specular, e[0])),
                                                     e[0]),
                                       shade.opacity);
             e[0] = _mm256_mul_ps(e[0], shade.opacity);
-            visible = _mm256_and_ps(visible, _mm256_cmp_ps(e[0], zero, _CMP_GT_OQ)); // gradient opacity may clear it
+            visible = _mm256_and_ps(visible, _mm256_cmp_ps(e[0], zero, _CMP_GT_OQ));
         }
-        const __m256 rest = _mm256_sub_ps(one, acc[3]);
-        for (int ch = 0; ch < 4; ++ch) {
-            const __m256 x = ch == 3 ? e[0] : e[ch + 1];
-            acc[ch] = _mm256_blendv_ps(acc[ch], _mm256_add_ps(acc[ch], _mm256_mul_ps(rest, x)), visible);
+        const __m256 rest = _mm256_sub_ps(one, out[0]);
+        for (int ch = 0; ch < 4; ++ch)
+            out[ch] = _mm256_blendv_ps(out[ch], _mm256_add_ps(out[ch], _mm256_mul_ps(rest, e[ch])), visible);
+        going = _mm256_andnot_si256(_mm256_castps_si256(_mm256_and_ps(visible, _mm256_cmp_ps(out[0], opaque, _CMP_GE_OQ))),
+                                    going);
+        if (_mm256_testz_si256(going, going))
+            break;
+        from = to;
+    }
+}
+
+// Pre-integrated classification (marchScalar's marchSegments), lane by lane.
+void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters) {
+    const Packet p(c, rays);
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    const __m256i oneI = _mm256_set1_epi32(1);
+    const __m256 opaque = _mm256_set1_ps(c.opaque);
+    const __m256i single = _mm256_cmpeq_epi32(p.kFirst, p.kLast); // a ray of one sample
+    __m256i k = p.kFirst;
+    __m256 acc[4] = {zero, zero, zero, zero}, previous = zero;
+    __m256 before[5] = {zero, zero, zero, zero, one}; // halfSample of sample k - 1
+    __m256i done = _mm256_setzero_si256(), known = _mm256_setzero_si256(); // previous, before hold sample k - 1
+    Packet::DistanceMemo distances = Packet::noBlocksYet();
+    for (;;) {
+        const __m256i live = p.liveLanes(k, done);
+        if (_mm256_testz_si256(live, live))
+            break;
+        const __m256i pastFirst = _mm256_and_si256(_mm256_cmpgt_epi32(k, p.kFirst), live);
+        Packet::Sample at = p.locate(p.sampleT(k));
+        __m256i next = _mm256_add_epi32(k, oneI), clear = _mm256_setzero_si256();
+        if (c.distance)
+            clear = p.clearJump(at, live, next, distances);
+        // What the segment into k may span: the values known, else their blocks' ranges.
+        const __m256i unknownFront = _mm256_andnot_si256(known, pastFirst);
+        const __m256i clearBack = _mm256_and_si256(clear, pastFirst);
+        __m256 lo = previous, hi = previous;
+        Packet::Sample prior{};
+        if (!_mm256_testz_si256(unknownFront, unknownFront)) {
+            prior = p.locate(p.sampleT(_mm256_sub_epi32(k, oneI)));
+            p.blockRanges(prior, unknownFront, lo, hi);
+        }
+        __m256i read = _mm256_andnot_si256(clear, live);
+        if (!_mm256_testz_si256(clearBack, clearBack)) {
+            // A clear sample is read only when the segment into it may be refined.
+            __m256 backLo = zero, backHi = zero;
+            p.blockRanges(at, clearBack, backLo, backHi);
+            read = _mm256_or_si256(read, refineFlags(c, _mm256_min_ps(lo, backLo), _mm256_max_ps(hi, backHi), clearBack));
+        }
+        if (_mm256_testz_si256(read, read)) {
+            k = next;
+            counters.skips += laneCount(clear);
+            known = _mm256_setzero_si256();
+            continue;
+        }
+        p.prefetchAhead(k, read);
+        const __m256 value = p.value(at, read, c.shading != nullptr);
+        counters.samples += laneCount(read);
+        __m256i refine = _mm256_setzero_si256();
+        const __m256i pair = _mm256_and_si256(pastFirst, read);
+        if (!_mm256_testz_si256(pair, pair)) {
+            const __m256i maybe = refineFlags(c, _mm256_min_ps(lo, value), _mm256_max_ps(hi, value), pair);
+            const __m256i fetch = _mm256_and_si256(maybe, unknownFront);
+            if (!_mm256_testz_si256(fetch, fetch)) { // reached by a jump: the value one sample back
+                previous = _mm256_blendv_ps(previous, p.value(prior, fetch, false), _mm256_castsi256_ps(fetch));
+                counters.samples += laneCount(fetch);
+            }
+            if (!_mm256_testz_si256(maybe, maybe))
+                refine = refineFlags(c, _mm256_min_ps(previous, value), _mm256_max_ps(previous, value), maybe);
+        }
+        // Sample k's half step (halfSample), for the segments either side of it.
+        const __m256i halves = _mm256_andnot_si256(single, read);
+        __m256 half[5];
+        classify(c, c.halfTable, value, half[0], half[1], half[2], half[3]);
+        half[4] = one;
+        if (c.shading) {
+            const __m256 lit = _mm256_and_ps(_mm256_cmp_ps(half[0], zero, _CMP_GT_OQ), _mm256_castsi256_ps(halves));
+            PackedShade shade;
+            if (shadeVisible(c, lit, at.rows, at.cx, at.cy, at.cz, at.fx, at.fy, at.fz, shade)) {
+                for (int ch = 1; ch < 4; ++ch)
+                    half[ch] = _mm256_blendv_ps(
+                        half[ch], _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(half[ch], shade.diffuse), shade.specular), one),
+                        lit);
+                half[4] = _mm256_blendv_ps(one, shade.opacity, lit);
+            }
+        }
+        __m256 visible = _mm256_setzero_ps();
+        const __m256i alone = _mm256_and_si256(single, read);
+        if (!_mm256_testz_si256(alone, alone)) // a ray of one sample: its sample for one step
+            compositeOne(c, at, value, alone, acc, visible);
+        // Unrefined segments: the back half of sample k - 1's step, then the front half of k's.
+        const __m256i point = _mm256_andnot_si256(_mm256_or_si256(refine, single), pastFirst);
+        const __m256i inner = _mm256_and_si256(_mm256_cmpgt_epi32(k, p.kBegin), _mm256_cmpgt_epi32(_mm256_add_epi32(p.kEnd, oneI), k));
+        const __m256i atFace = _mm256_andnot_si256(inner, point);
+        const __m256i frontHalf = _mm256_and_si256(point, known), backHalf = _mm256_and_si256(point, read);
+        if (!_mm256_testz_si256(frontHalf, frontHalf))
+            compositeHalves(c, rays, k, _mm256_and_si256(atFace, frontHalf), frontHalf, before, acc, visible);
+        const __m256i stillOpen = _mm256_andnot_si256(
+            _mm256_castps_si256(_mm256_and_ps(visible, _mm256_cmp_ps(acc[3], opaque, _CMP_GE_OQ))), backHalf);
+        if (!_mm256_testz_si256(stillOpen, stillOpen))
+            compositeHalves(c, rays, k, _mm256_and_si256(atFace, stillOpen), stillOpen, half, acc, visible);
+        if (!_mm256_testz_si256(refine, refine)) {
+            __m256 parts[4];
+            refineSegments(c, p, rays, k, refine, at, previous, value, parts, counters);
+            const __m256 shows = _mm256_and_ps(_mm256_castsi256_ps(refine), _mm256_cmp_ps(parts[0], zero, _CMP_GT_OQ));
+            const __m256 rest = _mm256_sub_ps(one, acc[3]);
+            for (int ch = 0; ch < 4; ++ch) {
+                const __m256 x = ch == 3 ? parts[0] : parts[ch + 1];
+                acc[ch] = _mm256_blendv_ps(acc[ch], _mm256_add_ps(acc[ch], _mm256_mul_ps(rest, x)), shows);
+            }
+            visible = _mm256_or_ps(visible, shows);
         }
         done = _mm256_or_si256(done, _mm256_castps_si256(_mm256_and_ps(_mm256_cmp_ps(acc[3], opaque, _CMP_GE_OQ), visible)));
-        previous = _mm256_blendv_ps(previous, value, _mm256_castsi256_ps(process));
-        known = _mm256_or_si256(known, process);
-        // Processed clear lanes jump now, unless they just stopped.
-        const __m256i jumping = _mm256_andnot_si256(done, _mm256_and_si256(process, clear));
+        previous = _mm256_blendv_ps(previous, value, _mm256_castsi256_ps(read));
+        for (int ch = 0; ch < 5; ++ch)
+            before[ch] = half[ch];
+        known = read;
+        // Clear lanes jump now, unless they just stopped; one that jumped
+        // past sample k + 1 no longer knows its previous value.
+        const __m256i jumping = _mm256_andnot_si256(done, clear);
         counters.skips += laneCount(jumping);
-        // A lane that jumped past sample k + 1 no longer knows its previous value.
         known = _mm256_andnot_si256(_mm256_and_si256(jumping, _mm256_cmpgt_epi32(next, _mm256_add_epi32(k, oneI))), known);
         k = next;
     }

@@ -13,7 +13,10 @@ uniform int tableLast;
 // Pre-integrated classification (render/Preintegration.h): per (front, back)
 // grid value pair, the segment's opacity and premultiplied colour.
 uniform bool preintegrated;
-uniform sampler2D segmentTexture; // texel (back, front), RGBA32F, read with texelFetch
+uniform sampler2D segmentTexture; // sub-segments, texel (back, front), RGBA32F, read with texelFetch
+uniform samplerBuffer halfTableTexture; // per stored value, for half a step
+uniform usampler2D refineTexture;       // per grid cell (back bin, front bin): 1 where a segment is refined
+const int RefineSteps = 4;              // PreintegrationTable::RefineSteps
 uniform int segmentPoints;
 uniform float segmentInverseBin;
 uniform float storedMin;
@@ -192,9 +195,85 @@ vec4 segmentAt(float front, float back) {
     return mix(x0, x1, wf);
 }
 
+// As the CPU pass's refinesSegment: whether the segment front -> back is refined.
+bool refinesSegment(float front, float back) {
+    int last = segmentPoints - 2;
+    int i = min(int(max(front - storedMin, 0.0) * segmentInverseBin), last);
+    int j = min(int(max(back - storedMin, 0.0) * segmentInverseBin), last);
+    return texelFetch(refineTexture, ivec2(j, i), 0).r != 0u;
+}
+
+// The post-classified table at value v (x: opacity, yzw: colour).
+vec4 classified(samplerBuffer table, float v) {
+    float u = max(v - storedMin, 0.0);
+    int i = max(min(int(u), tableLast - 1), 0);
+    vec4 e0 = texelFetch(table, i);
+    return e0 + (u - float(i)) * (texelFetch(table, i + 1) - e0);
+}
+
+// As the CPU pass's halfSample: h = opacity for half a step and shaded
+// colour, and the gradient-opacity factor.
+void halfSample(vec3 p, float value, out vec4 h, out float opacityFactor) {
+    h = classified(halfTableTexture, value);
+    opacityFactor = 1.0;
+    if (h.x > 0.0 && shading) {
+        float diffuseFactor, highlight;
+        shadeTerms(p, diffuseFactor, highlight, opacityFactor);
+        h.yzw = min(h.yzw * diffuseFactor + highlight, vec3(1.0));
+    }
+}
+
+vec4 compositeHalf(vec4 acc, vec4 h, float opacityFactor, float length) {
+    float a = length == 1.0 ? h.x : 1.0 - pow(1.0 - h.x, length);
+    a *= opacityFactor;
+    if (a > 0.0) {
+        float weight = (1.0 - acc.a) * a;
+        acc.rgb += weight * h.yzw;
+        acc.a += weight;
+    }
+    return acc;
+}
+
+// As the CPU pass's refinedSegment: RefineSteps sub-segments at the field's
+// values, each from the sub-segment table and shaded at its back end;
+// returns (opacity, premultiplied colour).
+vec4 refinedSegment(IndexRay ray, int k, float front, float back, float length) {
+    vec3 upper = vec3(dims - 1);
+    float t0 = sampleTOf(ray, k - 1), t1 = sampleTOf(ray, k);
+    vec4 parts = vec4(0.0);
+    float from = front;
+    for (int j = 1; j <= RefineSteps; ++j) {
+        float t = j < RefineSteps ? t0 + (t1 - t0) * (float(j) / float(RefineSteps)) : t1;
+        vec3 q = clamp(ray.o + t * ray.d, vec3(0.0), upper);
+        float to = j < RefineSteps ? trilinear(q) : back;
+        vec4 e = segmentAt(from, to);
+        if (length != 1.0 && e.x > 0.0) {
+            float a = 1.0 - pow(1.0 - e.x, length);
+            e.yzw *= a / e.x;
+            e.x = a;
+        }
+        if (e.x > 0.0 && shading) {
+            float diffuseFactor, highlight, opacityFactor;
+            shadeTerms(q, diffuseFactor, highlight, opacityFactor);
+            e.yzw = min(e.yzw * diffuseFactor + highlight * e.x, vec3(e.x)) * opacityFactor;
+            e.x *= opacityFactor;
+        }
+        if (e.x > 0.0) {
+            float rest = 1.0 - parts.x;
+            parts += rest * e;
+            if (parts.x >= opaque)
+                break;
+        }
+        from = to;
+    }
+    return parts;
+}
+
 // As the CPU pass's marchSegments: the segment into sample k at k, its
-// length 1 or the gap to a face, shaded with sample k's gradient; a sample
-// reached by a jump reads the value one sample back.
+// length 1 or the gap to a face; refined where the TF changes across it,
+// else the back half of sample k - 1's step and the front half of k's. A
+// sample reached by a jump reads the value one sample back (its half, in a
+// clear block, is invisible).
 vec4 marchSegments(IndexRay ray) {
     vec4 acc = vec4(0.0);
     int octant = octantOf(ray.d);
@@ -203,40 +282,51 @@ vec4 marchSegments(IndexRay ray) {
     ivec3 visibleBlock = ivec3(-1);
     int first = ray.kBegin - (ray.enterLength > 0.0 ? 1 : 0);
     int last = ray.kEnd + (ray.exitLength > 0.0 ? 1 : 0);
-    float previous = 0.0;
+    float previous = 0.0, beforeFactor = 1.0;
+    vec4 before = vec4(0.0);
     bool known = false;
     for (int k = first; k <= last;) {
         vec3 p = clamp(ray.o + sampleTOf(ray, k) * ray.d, vec3(0.0), upper);
         if (!known && k > first)
             previous = trilinear(clamp(ray.o + sampleTOf(ray, k - 1) * ray.d, vec3(0.0), upper));
         float value = trilinear(p);
-        if (k > first || first == last) {
-            vec4 e = segmentAt(k > first ? previous : value, value);
-            float length = 1.0;
-            if (first != last && k == ray.kBegin && ray.enterLength > 0.0)
-                length = 2.0 * ray.enterLength;
-            else if (first != last && k > ray.kEnd)
-                length = 2.0 * ray.exitLength;
-            if (length != 1.0 && e.x > 0.0) {
-                float a = 1.0 - pow(1.0 - e.x, length);
-                e.yzw *= a / e.x;
-                e.x = a;
-            }
+        vec4 halfStep;
+        float halfFactor;
+        halfSample(p, value, halfStep, halfFactor);
+        if (first == last) {
+            vec4 e = classified(tableTexture, value);
             if (e.x > 0.0 && shading) {
                 float diffuseFactor, highlight, opacityFactor;
                 shadeTerms(p, diffuseFactor, highlight, opacityFactor);
-                e.yzw = min(e.yzw * diffuseFactor + highlight * e.x, vec3(e.x)) * opacityFactor;
+                e.yzw = min(e.yzw * diffuseFactor + highlight, vec3(1.0));
                 e.x *= opacityFactor;
             }
-            if (e.x > 0.0) {
-                float rest = 1.0 - acc.a;
-                acc.rgb += rest * e.yzw;
-                acc.a += rest * e.x;
-                if (acc.a >= opaque)
-                    break;
+            acc = vec4(e.x * e.yzw, e.x);
+        } else if (k > first) {
+            float length = 1.0;
+            if (k == ray.kBegin && ray.enterLength > 0.0)
+                length = 2.0 * ray.enterLength;
+            else if (k > ray.kEnd)
+                length = 2.0 * ray.exitLength;
+            if (refinesSegment(previous, value)) {
+                vec4 e = refinedSegment(ray, k, previous, value, length);
+                if (e.x > 0.0) {
+                    float rest = 1.0 - acc.a;
+                    acc.rgb += rest * e.yzw;
+                    acc.a += rest * e.x;
+                }
+            } else {
+                if (known)
+                    acc = compositeHalf(acc, before, beforeFactor, length);
+                if (acc.a < opaque)
+                    acc = compositeHalf(acc, halfStep, halfFactor, length);
             }
+            if (acc.a >= opaque)
+                break;
         }
         previous = value;
+        before = halfStep;
+        beforeFactor = halfFactor;
         known = true;
         int next = k + 1;
         ivec3 cell = min(ivec3(p), cellMax);

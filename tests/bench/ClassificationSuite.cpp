@@ -213,6 +213,33 @@ void runTableSizes(ClassificationBench& b, const BenchOptions& options, std::vec
     }
 }
 
+// Refinement's threshold (1: none) against its cost and gain, each frame
+// beside a post-classified one at step 1, one ray per pixel.
+void runRefineThresholds(ClassificationBench& b, const BenchOptions& options, std::vector<BenchRow>& rows) {
+    for (float threshold : {1.0f, 0.2f, 0.1f, 0.05f, 0.02f, 0.01f}) {
+        RayCastSettings pre = b.settings(Classification::Preintegrated);
+        pre.refineThreshold = threshold;
+        const RayCastSettings post = b.settings(Classification::Post);
+        Frames p, q;
+        b.cpuFrame(post, p);
+        b.cpuFrame(pre, q);
+        p.ms.clear();
+        q.ms.clear();
+        for (int i = 0; i < options.frames; ++i) {
+            b.cpuFrame(post, p);
+            b.cpuFrame(pre, q);
+        }
+        const BenchRow base = b.row("fovea-cpu", "post", post, p);
+        BenchRow r = b.row("fovea-cpu", QStringLiteral("preintegrated-refine-%1").arg(double(threshold)), pre, q);
+        rows.push_back(r);
+        std::printf("classification refine %-6s threshold %4.2f: %7.1f ms (%.2fx post's %.1f ms) %5.1f dB, along the "
+                    "same rays %5.1f dB (post %5.1f dB)\n",
+                    qPrintable(b.name()), double(threshold), r.msMedian, r.msMedian / base.msMedian, base.msMedian,
+                    r.psnrRef, r.psnrRefSameRays, base.psnrRefSameRays);
+        std::fflush(stdout);
+    }
+}
+
 } // namespace
 
 std::vector<BenchRow> runClassificationSuite(const BenchOptions& options, double budgetMiB, QStringList& failures) {
@@ -225,6 +252,7 @@ std::vector<BenchRow> runClassificationSuite(const BenchOptions& options, double
         runVtk(bench, *volume, options, rows);
         runGpu(bench, volume, gl, budgetMiB, options, rows);
         runTableSizes(bench, options, rows);
+        runRefineThresholds(bench, options, rows);
     }
     for (const BenchRow& r : rows)
         if (!(r.msMedian > 0) || !(r.psnrRef > 0))

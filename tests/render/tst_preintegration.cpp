@@ -82,7 +82,9 @@ class TestPreintegration : public QObject {
         const TransferFunction tf({{100, 0}, {101, 0.8}}, {{100, {1, 0.2, 0.2}}, {101, {1, 0.2, 0.2}}});
         const ClassificationTable fine(tf, ValueMap{}, 0, 255);
         for (double ratio : {0.05, 0.5, 2.0}) {
-            const PreintegrationTable table(fine, ratio);
+            // The entries are sub-segments: a quarter of the step's ratio.
+            const PreintegrationTable table(fine, ratio * PreintegrationTable::RefineSteps);
+            QCOMPARE(table.ratio(), ratio);
             QCOMPARE(table.binWidth(), 1);
             for (int front = 90; front <= 100; front += 2)
                 for (int back = 101; back <= 131; back += 3) {
@@ -106,7 +108,7 @@ class TestPreintegration : public QObject {
         const TransferFunction tf({{-1000, 0}, {200, 0}, {260, 0.9}, {3000, 0.95}},
                                   {{-1000, {0, 0, 0}}, {200, {1, 0.3, 0.2}}, {3000, {1, 1, 1}}});
         const ClassificationTable fine(tf, ValueMap{}, -1024, 3071);
-        const PreintegrationTable table(fine, 0.5);
+        const PreintegrationTable table(fine, 0.5 * PreintegrationTable::RefineSteps);
         QCOMPARE(table.gridPoints(), 513); // 512 bins
         QCOMPARE(table.binWidth(), 8);
         double worst = 0;
@@ -186,10 +188,9 @@ class TestPreintegration : public QObject {
     }
 
     // Against the reference along the same rays (integration error alone):
-    // far closer on a steep, near-opaque TF (+11 dB here). On a gentle TF it
-    // is 0.4 dB behind at this step (and up to 2 dB at a quarter voxel), a
-    // gap the 0.2 dB bar does not allow and which is not yet
-    // explained (docs/DESIGN.md): this holds it to 1 dB so it cannot widen.
+    // far closer on a steep, near-opaque TF (+14 dB here) and closer on a
+    // gentle one (+7 dB), where refinement follows the trilinear field
+    // between samples that the linear-value model cut short.
     void theReferenceAlongTheSameRaysIsCloser_data() {
         QTest::addColumn<bool>("steep");
         QTest::newRow("steep") << true;
@@ -219,7 +220,46 @@ class TestPreintegration : public QObject {
             db[int(k)] = compareToReference(image.rgba.data(), 90 * 4, truth, {0, 0, 90, 60}).psnr;
         }
         qInfo("along the same rays: post %.2f dB, pre-integrated %.2f dB", db[0], db[1]);
-        QVERIFY(db[1] > db[0] + (steep ? 8 : -1.0));
+        QVERIFY(db[1] > db[0] + (steep ? 8 : 3));
+    }
+
+    // A step from 0 to 0.8 over stored values 100 .. 101 (bins of one value):
+    // a segment is flagged exactly when its values' bins, widened by one
+    // either side, reach the bin that holds the step.
+    void theRefineFlagsMarkWhereTheTfChanges() {
+        const TransferFunction tf({{100, 0}, {101, 0.8}}, {{100, {1, 1, 1}}});
+        const ClassificationTable fine(tf, ValueMap{}, 0, 255);
+        const PreintegrationTable table(fine, 1.0);
+        QCOMPARE(table.binWidth(), 1);
+        QVERIFY(!table.refines(90, 95));
+        QVERIFY(!table.refines(95, 98)); // bins 94 .. 99 stay below the step
+        QVERIFY(table.refines(95, 99));  // bin 100 holds it
+        QVERIFY(table.refines(99, 95));  // either direction
+        QVERIFY(table.refines(100.5f, 100.5f));
+        QVERIFY(table.refines(101, 120)); // bin 100 again, after widening
+        QVERIFY(!table.refines(102, 120)); // flat at 0.8 above it
+        QVERIFY(table.refines(20, 200));
+        const PreintegrationTable never(fine, 1.0, PreintegrationTable::DefaultBins, 0, 1.0f);
+        QVERIFY(!never.refines(20, 200)); // a threshold of 1 refines nothing
+    }
+
+    // With nothing refined, a segment is the back half of one sample's step
+    // and the front half of the next's: post-classification again, to
+    // rounding, faces included.
+    void withoutRefinementItIsPostClassification() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const TransferFunction tf({{150, 0}, {170, 0.9}, {1000, 1}}, {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
+        for (bool shaded : {false, true}) {
+            const Camera c = test::phantomCamera(v, 37, 15, 1.5);
+            RayCastSettings s = preintegrated();
+            s.shading.enabled = shaded;
+            s.refineThreshold = 1.0f;
+            const Image halves = test::renderCpu(v, tf, c, 53, 37, s);
+            s.classification = Classification::Post;
+            const Image post = test::renderCpu(v, tf, c, 53, 37, s);
+            const double db = compareImages(halves.rgba.data(), 53 * 4, post.rgba.data(), 53 * 4, {0, 0, 53, 37}).psnr;
+            QVERIFY2(db > 55, qPrintable(QString("shaded %1: %2 dB").arg(shaded).arg(db)));
+        }
     }
 
     // The tables are kept per step ratio: a second frame builds nothing.
@@ -231,6 +271,8 @@ class TestPreintegration : public QObject {
         prepared.preintegrated(0.25);
         prepared.preintegrated(0.5);
         QCOMPARE(prepared.preintegratedBuilt(), 2);
+        prepared.preintegrated(0.5, PreintegrationTable::DefaultBins, 0.2f); // another threshold: another table
+        QCOMPARE(prepared.preintegratedBuilt(), 3);
     }
 };
 
