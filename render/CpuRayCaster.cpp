@@ -45,7 +45,7 @@ uint8_t toByte(float v) { return uint8_t(std::floor(std::clamp(v, 0.0f, 1.0f) * 
 // of settings; it holds what the context points into, so it stays in place.
 struct CpuRayCaster::MarchSetup {
     double dt;
-    std::vector<ClassifiedPair> pairs, halfPairs;
+    std::vector<ClassifiedPair> pairs;
     std::shared_ptr<const PreintegrationTable> segments;
     std::shared_ptr<const EmptySpaceMap> widened;
     MarchShading shading{};
@@ -69,8 +69,6 @@ struct CpuRayCaster::MarchSetup {
             c.segmentPoints = segments->gridPoints();
             c.segmentInverseBin = 1.0f / float(segments->binWidth());
             c.blockRanges = blocks.packedRanges();
-            halfPairs = pairTable(tf.table.forStep(0.5 * dt / settings.opacityUnitDistance));
-            c.halfTable = halfPairs.data();
             widened = tf.preintegratedSpace(settings.preintegrationBins);
         }
         const EmptySpaceMap& emptySpace = widened ? *widened : tf.emptySpace;

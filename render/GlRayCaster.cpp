@@ -90,7 +90,7 @@ void GlRayCaster::abandon() {
     m_fences.clear();
     m_program = m_vao = m_volumeTexture = m_distanceTexture = 0;
     m_tableBuffer = m_tableTexture = m_segmentTexture = m_framebuffer = m_frameTexture = 0;
-    m_halfBuffer = m_halfTexture = m_refineTexture = 0;
+    m_refineTexture = 0;
     m_frameWidth = m_frameHeight = 0;
     m_textureBytes = 0;
     m_gl = nullptr;
@@ -104,9 +104,7 @@ void GlRayCaster::release() {
     m_gl->glDeleteTextures(1, &m_tableTexture);
     m_gl->glDeleteTextures(1, &m_segmentTexture);
     m_gl->glDeleteBuffers(1, &m_tableBuffer);
-    m_gl->glDeleteTextures(1, &m_halfTexture);
     m_gl->glDeleteTextures(1, &m_refineTexture);
-    m_gl->glDeleteBuffers(1, &m_halfBuffer);
     m_gl->glDeleteTextures(1, &m_frameTexture);
     m_gl->glDeleteFramebuffers(1, &m_framebuffer);
     m_gl->glDeleteVertexArrays(1, &m_vao);
@@ -228,7 +226,6 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
 
     m_preintegrated = classification == Classification::Preintegrated;
     if (m_preintegrated) {
-        uploadBuffer(m_halfBuffer, m_halfTexture, tf.table.forStep(0.5 * stepRatio));
         uploadSegments(*tf.preintegrated(stepRatio));
     }
     const std::shared_ptr<const EmptySpaceMap> widened = m_preintegrated ? tf.preintegratedSpace() : nullptr;
@@ -357,8 +354,8 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("distanceTexture"), 1);
     m_gl->glUniform1i(location("tableTexture"), 2);
     m_gl->glUniform1i(location("segmentTexture"), 3);
-    m_gl->glUniform1i(location("halfTableTexture"), 4);
-    m_gl->glUniform1i(location("refineTexture"), 5);
+    m_gl->glUniform1i(location("refineTexture"), 4);
+    m_gl->glUniform1i(location("refineSteps"), PreintegrationTable::RefineSteps);
     m_gl->glUniform1i(location("preintegrated"), m_preintegrated ? 1 : 0);
     m_gl->glUniform1i(location("segmentPoints"), m_segmentPoints);
     m_gl->glUniform1f(location("segmentInverseBin"), m_segmentInverseBin);
@@ -383,8 +380,6 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glActiveTexture(GL_TEXTURE3);
     m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_segmentTexture : 0);
     m_gl->glActiveTexture(GL_TEXTURE4);
-    m_gl->glBindTexture(GL_TEXTURE_BUFFER, m_preintegrated ? m_halfTexture : 0);
-    m_gl->glActiveTexture(GL_TEXTURE5);
     m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_refineTexture : 0);
     m_gl->glActiveTexture(GL_TEXTURE0);
     setUniforms(camera, width, height, settings);

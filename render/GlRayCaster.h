@@ -90,7 +90,7 @@ class GlRayCaster {
     unsigned m_program = 0, m_vao = 0;
     unsigned m_volumeTexture = 0, m_distanceTexture = 0;
     unsigned m_tableBuffer = 0, m_tableTexture = 0, m_segmentTexture = 0;
-    unsigned m_halfBuffer = 0, m_halfTexture = 0, m_refineTexture = 0; // pre-integrated classification
+    unsigned m_refineTexture = 0; // pre-integrated classification's refine flags
     bool m_preintegrated = false;
     int m_segmentPoints = 0;
     float m_segmentInverseBin = 1;

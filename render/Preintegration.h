@@ -46,7 +46,7 @@ class PreintegrationTable {
     // colour larger than the threshold: it is split into RefineSteps
     // sub-segments at the field's own values, which this table classifies.
     static constexpr float DefaultRefineThreshold = 0.1f;
-    static constexpr int RefineSteps = 4;
+    static constexpr int RefineSteps = 3;
 
     // Stored units between grid points for a table of `values` stored values.
     static int binWidthFor(int values, int maxBins = DefaultBins);

@@ -312,6 +312,11 @@ SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const floa
     return shade;
 }
 
+bool stepsStayAdjacent(const MarchContext& c, const IndexRay& ray) {
+    const float step = float(MinMaxBlocks::BlockCells);
+    return std::abs(ray.d[0]) * c.dt <= step && std::abs(ray.d[1]) * c.dt <= step && std::abs(ray.d[2]) * c.dt <= step;
+}
+
 float segmentLength(const IndexRay& ray, int64_t k) {
     if (k == ray.kBegin && ray.enterLength > 0.0f)
         return 2.0f * ray.enterLength;
@@ -382,20 +387,20 @@ ClassifiedSample refinedSegment(const MarchContext& c, const IndexRay& ray, int6
 
 namespace {
 
-// A sample's half step, post-classified: its opacity (unshaded), shaded
-// colour and gradient-opacity factor, for the halves of the segments on
-// either side of it.
-struct HalfSample {
+// A sample post-classified for one step: its opacity (unshaded), shaded
+// colour and gradient-opacity factor, composited once its neighbouring
+// segments are known to be refined or not.
+struct PendingSample {
     float a = 0, r = 0, g = 0, b = 0, opacityFactor = 1;
 };
 
-HalfSample halfSample(const MarchContext& c, const SamplePoint& s, float value) {
+PendingSample classifySample(const MarchContext& c, const SamplePoint& s, float value) {
     const float u = std::max(value - c.storedMin, 0.0f);
     const int i = std::min(int(u), c.tableLast - 1);
     const float w = u - float(i);
-    const ClassifiedPair& e = c.halfTable[i];
-    HalfSample h{e.a0 + w * (e.a1 - e.a0), e.r0 + w * (e.r1 - e.r0), e.g0 + w * (e.g1 - e.g0),
-                 e.b0 + w * (e.b1 - e.b0), 1.0f};
+    const ClassifiedPair& e = c.table[i];
+    PendingSample h{e.a0 + w * (e.a1 - e.a0), e.r0 + w * (e.r1 - e.r0), e.g0 + w * (e.g1 - e.g0),
+                    e.b0 + w * (e.b1 - e.b0), 1.0f};
     if (c.shading && h.a > 0.0f) {
         const SampleShade shade = shadeSample(c, s.cell, s.f);
         h.r = std::min(h.r * shade.diffuseFactor + shade.specular, 1.0f);
@@ -406,10 +411,11 @@ HalfSample halfSample(const MarchContext& c, const SamplePoint& s, float value) 
     return h;
 }
 
-// Composites half of a segment of `length` steps classified by `h`; true
-// when the ray has become opaque.
-bool compositeHalf(const MarchContext& c, const HalfSample& h, float length, Rgba& acc) {
-    float alpha = length == 1.0f ? h.a : segmentOpacity(h.a, length);
+// Composites `h` for `length` steps; true when the ray has become opaque.
+bool compositePart(const MarchContext& c, const PendingSample& h, float length, Rgba& acc) {
+    if (!(length > 0.0f))
+        return false;
+    float alpha = partOpacity(h.a, length);
     if (c.shading)
         alpha *= h.opacityFactor;
     if (!(alpha > 0.0f))
@@ -427,8 +433,10 @@ Rgba marchSegments(const MarchContext& c, const IndexRay& ray, MarchCounters& co
     const int octant = EmptySpaceMap::octantOf(ray.d[0], ray.d[1], ray.d[2]);
     const int64_t first = firstSample(ray), last = lastSample(ray);
     float previous = 0.0f;
-    HalfSample before{}; // of sample k - 1, when known
-    bool known = false;  // previous and before hold sample k - 1
+    PendingSample pending{}; // sample k - 1, when known
+    bool known = false;      // previous and pending hold sample k - 1
+    bool owesBack = false;   // pending's half of the segment before it is still to composite
+    const bool adjacent = stepsStayAdjacent(c, ray);
     for (int64_t k = first; k <= last;) {
         const SamplePoint s = samplePoint(c, ray, sampleT(ray, k, c.dt));
         const int dist = c.distance ? c.distance[octant * c.blockCount + blockOf(c, s.cell)] : 0;
@@ -436,12 +444,14 @@ Rgba marchSegments(const MarchContext& c, const IndexRay& ray, MarchCounters& co
         // may be refined; one reached by a jump reads the value one sample
         // back only when the segment into it may be (the values it lacks
         // are bounded by their blocks' ranges). Unread samples lie in clear
-        // blocks, so their halves are invisible.
+        // blocks, so they are invisible.
         bool read = dist == 0;
         float value = read ? trilinear(c, s.cell, s.f) : 0.0f;
         counters.samples += read ? 1 : 0;
         bool refine = false;
-        if (k > first) {
+        // Between two clear blocks nothing shows (stepsStayAdjacent), so
+        // only a clear sample after a read one is bounded.
+        if (k > first && (read || known || !adjacent)) {
             float lo = previous, hi = previous;
             SamplePoint back{};
             if (!known) {
@@ -464,23 +474,29 @@ Rgba marchSegments(const MarchContext& c, const IndexRay& ray, MarchCounters& co
                 refine = refinesSegment(c, previous, value);
             }
         }
-        const HalfSample half = read && first != last ? halfSample(c, s, value) : HalfSample{};
-        bool opaque = false;
+        int64_t opaqueAt = -1; // the sample whose composite made the ray opaque
         if (first == last) {
-            opaque = read && composite(c, s, value, 1.0f, acc);
+            opaqueAt = read && composite(c, s, value, 1.0f, acc) ? k : -1;
         } else if (k > first) {
+            // Sample k - 1: its halves of the segments either side that are not refined.
             const float length = segmentLength(ray, k);
-            if (refine)
-                opaque = accumulate(c, refinedSegment(c, ray, k, previous, value, length, counters.samples), acc);
-            else
-                opaque = (known && compositeHalf(c, before, length, acc)) || (read && compositeHalf(c, half, length, acc));
+            if (known &&
+                compositePart(c, pending,
+                              (owesBack ? 0.5f * segmentLength(ray, k - 1) : 0.0f) + (refine ? 0.0f : 0.5f * length),
+                              acc))
+                opaqueAt = k - 1;
+            if (refine && opaqueAt < 0 &&
+                accumulate(c, refinedSegment(c, ray, k, previous, value, length, counters.samples), acc))
+                opaqueAt = k;
         }
-        if (opaque) {
-            counters.stoppedAt = k;
+        if (opaqueAt >= 0) {
+            counters.stoppedAt = opaqueAt;
             break;
         }
+        if (read && first != last)
+            pending = classifySample(c, s, value);
+        owesBack = k > first && !refine;
         previous = value;
-        before = half;
         known = read;
         int64_t next = k + 1;
         if (dist > 0) {
@@ -489,6 +505,9 @@ Rgba marchSegments(const MarchContext& c, const IndexRay& ray, MarchCounters& co
             known = known && next == k + 1;
         }
         k = next;
+        // The last sample read: its half of the segment before it.
+        if (k > last && known && owesBack && compositePart(c, pending, 0.5f * segmentLength(ray, k - 1), acc))
+            counters.stoppedAt = k - 1;
     }
     return acc;
 }

@@ -13,6 +13,7 @@
 #include "VoxelWindow.h"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -52,6 +53,14 @@ inline float sampleT(const IndexRay& ray, int64_t k, float dt) {
     return k < ray.kBegin ? ray.enterT : (k > ray.kEnd ? ray.exitT : float(k) * dt);
 }
 
+// The opacity of `length` steps of a sample whose step opacity is `alpha`:
+// half a step exactly by a square root (what refined pre-integration's
+// neighbours take), others by segmentOpacity.
+inline float partOpacity(float alpha, float length) {
+    if (length == 1.0f)
+        return alpha;
+    return length == 0.5f ? 1.0f - std::sqrt(1.0f - alpha) : segmentOpacity(alpha, length);
+}
 // How many steps sample k of `ray` stands for (post-classified).
 inline float sampleLength(const IndexRay& ray, int64_t k) {
     if (k <= ray.kBegin)
@@ -137,7 +146,6 @@ struct MarchContext {
     int64_t cellMax[3]; // largest cell index
     float upper[3];     // n - 1
     const ClassifiedPair* table; // tableLast entries
-    const ClassifiedPair* halfTable; // the same for half a step (pre-integrated classification)
     int tableLast;               // index of the last stored-value entry
     float storedMin;
     const uint8_t* distance; // octant-major distances (EmptySpaceMap); null: no skipping
@@ -199,6 +207,10 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
 // blocks allow (every value in a clear box is within a bin of an invisible
 // TF, so a segment inside one adds nothing either way).
 float segmentLength(const IndexRay& ray, int64_t k);
+// Whether two consecutive samples of `ray` always lie in the same or
+// adjacent empty-space blocks (a step moves at most a block along every
+// axis): then a segment between two samples in clear blocks adds nothing.
+bool stepsStayAdjacent(const MarchContext& c, const IndexRay& ray);
 // Whether a segment whose values lie in front .. back (either order) may be
 // refined; for the segment's own two values, whether it is.
 inline bool refinesSegment(const MarchContext& c, float front, float back) {

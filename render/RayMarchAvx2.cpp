@@ -408,15 +408,16 @@ int laneCount(__m256i lanes) { return __builtin_popcount(unsigned(_mm256_movemas
 struct Packet {
     const MarchContext& c;
     const IndexRay* rays;
-    __m256 ox, oy, oz, dx, dy, dz, invX, invY, invZ, enterT, exitT;
+    __m256 ox, oy, oz, dx, dy, dz, invX, invY, invZ, enterT, exitT, enterLength, exitLength;
     __m256i kBegin, kEnd, kFirst, kLast, octantBase;
+    __m256i adjacentSteps; // lanes whose step moves at most a block along every axis
     __m256 dt, perStep, upX, upY, upZ;
     __m256i cellMaxX, cellMaxY, cellMaxZ;
     const int* voxels;
     int sy, sz;
 
     Packet(const MarchContext& context, const IndexRay r[8]) : c(context), rays(r) {
-        alignas(32) float o[3][8], d[3][8], enter[8], exit[8];
+        alignas(32) float o[3][8], d[3][8], enter[8], exit[8], enterLen[8], exitLen[8];
         alignas(32) int32_t begin[8], end[8], first[8], last[8];
         for (int l = 0; l < 8; ++l) {
             for (int a = 0; a < 3; ++a) {
@@ -430,6 +431,8 @@ struct Packet {
             last[l] = empty ? 0 : int32_t(lastSample(r[l]));
             enter[l] = r[l].enterT;
             exit[l] = r[l].exitT;
+            enterLen[l] = r[l].enterLength;
+            exitLen[l] = r[l].exitLength;
         }
         ox = _mm256_load_ps(o[0]);
         oy = _mm256_load_ps(o[1]);
@@ -443,6 +446,8 @@ struct Packet {
         kLast = _mm256_load_si256(reinterpret_cast<const __m256i*>(last));
         enterT = _mm256_load_ps(enter);
         exitT = _mm256_load_ps(exit);
+        enterLength = _mm256_load_ps(enterLen);
+        exitLength = _mm256_load_ps(exitLen);
         const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
         const __m256i oneI = _mm256_set1_epi32(1);
         // Each lane's direction octant (bit 0: +x, 1: +y, 2: +z), as EmptySpaceMap::octantOf.
@@ -451,6 +456,10 @@ struct Packet {
                             _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(dy, zero, _CMP_GT_OQ)), _mm256_set1_epi32(2))),
             _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(dz, zero, _CMP_GT_OQ)), _mm256_set1_epi32(4)));
         octantBase = _mm256_mullo_epi32(octant, _mm256_set1_epi32(int32_t(c.blockCount)));
+        alignas(32) int32_t adjacent[8];
+        for (int l = 0; l < 8; ++l)
+            adjacent[l] = stepsStayAdjacent(context, r[l]) ? -1 : 0;
+        adjacentSteps = _mm256_load_si256(reinterpret_cast<const __m256i*>(adjacent));
         invX = _mm256_div_ps(one, dx);
         invY = _mm256_div_ps(one, dy);
         invZ = _mm256_div_ps(one, dz);
@@ -657,6 +666,16 @@ struct Packet {
         return clear;
     }
 
+    // segmentLength of each lane's segment into sample k (k past the lane's first sample).
+    __m256 segmentLengths(__m256i k) const {
+        const __m256 two = _mm256_set1_ps(2.0f);
+        const __m256 atEnter = _mm256_castsi256_ps(_mm256_cmpeq_epi32(k, kBegin));
+        const __m256 pastExit = _mm256_castsi256_ps(_mm256_cmpgt_epi32(k, kEnd));
+        return _mm256_blendv_ps(
+            _mm256_blendv_ps(_mm256_set1_ps(1.0f), _mm256_mul_ps(two, exitLength), pastExit),
+            _mm256_mul_ps(two, enterLength), _mm256_andnot_ps(_mm256_cmp_ps(enterLength, _mm256_setzero_ps(), _CMP_EQ_OQ), atEnter));
+    }
+
     // Lanes that still march: not stopped early and not past their last sample.
     __m256i liveLanes(__m256i k, __m256i done) const {
         return _mm256_andnot_si256(_mm256_or_si256(done, _mm256_cmpgt_epi32(k, kLast)), _mm256_set1_epi32(-1));
@@ -829,21 +848,59 @@ void faceLengths(const IndexRay rays[8], __m256i k, __m256i lanes, __m256* e, bo
     }
 }
 
-// compositeHalf for the lanes of `lanes` (those of `atFace` at their
-// segmentLength, the others one step), `visible` gaining the lanes that showed.
-void compositeHalves(const MarchContext& c, const IndexRay rays[8], __m256i k, __m256i atFace, __m256i lanes,
-                     const __m256 h[5], __m256 acc[4], __m256& visible) {
-    const __m256 zero = _mm256_setzero_ps();
-    __m256 alpha[4] = {h[0], zero, zero, zero};
-    faceLengths(rays, k, atFace, alpha, false);
+// compositePart for the lanes of `lanes`, each for its `length` (steps),
+// `visible` gaining the lanes that showed.
+void compositeParts(const MarchContext& c, __m256i lanes, __m256 length, const __m256 h[5], __m256 acc[4],
+                    __m256& visible) {
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    const __m256i some = _mm256_and_si256(lanes, _mm256_castps_si256(_mm256_cmp_ps(length, zero, _CMP_GT_OQ)));
+    if (_mm256_testz_si256(some, some))
+        return;
+    // partOpacity: half a step by the square root, whole steps as they are, others lane by lane.
+    __m256 alpha = _mm256_blendv_ps(h[0], _mm256_sub_ps(one, _mm256_sqrt_ps(_mm256_sub_ps(one, h[0]))),
+                                    _mm256_cmp_ps(length, _mm256_set1_ps(0.5f), _CMP_EQ_OQ));
+    const __m256 odd = _mm256_andnot_ps(_mm256_or_ps(_mm256_cmp_ps(length, one, _CMP_EQ_OQ),
+                                                     _mm256_cmp_ps(length, _mm256_set1_ps(0.5f), _CMP_EQ_OQ)),
+                                        _mm256_castsi256_ps(some));
+    if (const int oddLanes = _mm256_movemask_ps(odd)) {
+        alignas(32) float a[8], l[8];
+        _mm256_store_ps(a, alpha);
+        _mm256_store_ps(l, length);
+        for (int i = 0; i < 8; ++i)
+            if (oddLanes & (1 << i))
+                a[i] = segmentOpacity(a[i], l[i]);
+        alpha = _mm256_load_ps(a);
+    }
     if (c.shading)
-        alpha[0] = _mm256_mul_ps(alpha[0], h[4]);
-    const __m256 shows = _mm256_and_ps(_mm256_cmp_ps(alpha[0], zero, _CMP_GT_OQ), _mm256_castsi256_ps(lanes));
-    const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), acc[3]), alpha[0]);
+        alpha = _mm256_mul_ps(alpha, h[4]);
+    const __m256 shows = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(some));
+    const __m256 weight = _mm256_mul_ps(_mm256_sub_ps(one, acc[3]), alpha);
     for (int ch = 0; ch < 3; ++ch)
         acc[ch] = _mm256_blendv_ps(acc[ch], _mm256_add_ps(acc[ch], _mm256_mul_ps(weight, h[ch + 1])), shows);
     acc[3] = _mm256_blendv_ps(acc[3], _mm256_add_ps(acc[3], weight), shows);
     visible = _mm256_or_ps(visible, shows);
+}
+
+// classifySample for the lanes of `lanes` into h (opacity, shaded colour,
+// gradient-opacity factor); the other lanes keep theirs.
+void classifyPending(const MarchContext& c, const Packet::Sample& at, __m256 value, __m256i lanes, __m256 h[5]) {
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), keep = _mm256_castsi256_ps(lanes);
+    __m256 e[4];
+    classify(c, c.table, value, e[0], e[1], e[2], e[3]);
+    __m256 factor = one;
+    if (c.shading) {
+        const __m256 lit = _mm256_and_ps(_mm256_cmp_ps(e[0], zero, _CMP_GT_OQ), keep);
+        PackedShade shade;
+        if (shadeVisible(c, lit, at.rows, at.cx, at.cy, at.cz, at.fx, at.fy, at.fz, shade)) {
+            for (int ch = 1; ch < 4; ++ch)
+                e[ch] = _mm256_blendv_ps(
+                    e[ch], _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(e[ch], shade.diffuse), shade.specular), one), lit);
+            factor = _mm256_blendv_ps(one, shade.opacity, lit);
+        }
+    }
+    for (int ch = 0; ch < 4; ++ch)
+        h[ch] = _mm256_blendv_ps(h[ch], e[ch], keep);
+    h[4] = _mm256_blendv_ps(h[4], factor, keep);
 }
 
 // composite for one step, for the lanes of `lanes` (rays of one sample).
@@ -923,8 +980,9 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
     const __m256i single = _mm256_cmpeq_epi32(p.kFirst, p.kLast); // a ray of one sample
     __m256i k = p.kFirst;
     __m256 acc[4] = {zero, zero, zero, zero}, previous = zero;
-    __m256 before[5] = {zero, zero, zero, zero, one}; // halfSample of sample k - 1
-    __m256i done = _mm256_setzero_si256(), known = _mm256_setzero_si256(); // previous, before hold sample k - 1
+    __m256 pending[5] = {zero, zero, zero, zero, one}; // classifySample of sample k - 1
+    __m256i done = _mm256_setzero_si256(), known = _mm256_setzero_si256(); // previous, pending hold sample k - 1
+    __m256i owesBack = _mm256_setzero_si256(); // pending's half of the segment before it is still to composite
     Packet::DistanceMemo distances = Packet::noBlocksYet();
     for (;;) {
         const __m256i live = p.liveLanes(k, done);
@@ -937,12 +995,18 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
             clear = p.clearJump(at, live, next, distances);
         // What the segment into k may span: the values known, else their blocks' ranges.
         const __m256i unknownFront = _mm256_andnot_si256(known, pastFirst);
-        const __m256i clearBack = _mm256_and_si256(clear, pastFirst);
+        // A clear sample whose sample before lies in a clear block too adds
+        // nothing, refined or not: a step spans at most adjacent blocks,
+        // whose ranges overlap, so every value between the two is within a
+        // bin of an invisible TF. Only one after a read sample is bounded.
+        const __m256i clearBack = _mm256_and_si256(clear, _mm256_or_si256(_mm256_and_si256(pastFirst, known),
+                                                                          _mm256_andnot_si256(p.adjacentSteps, pastFirst)));
         __m256 lo = previous, hi = previous;
         Packet::Sample prior{};
-        if (!_mm256_testz_si256(unknownFront, unknownFront)) {
+        const __m256i bounded = _mm256_andnot_si256(_mm256_and_si256(clear, p.adjacentSteps), unknownFront);
+        if (!_mm256_testz_si256(bounded, bounded)) {
             prior = p.locate(p.sampleT(_mm256_sub_epi32(k, oneI)));
-            p.blockRanges(prior, unknownFront, lo, hi);
+            p.blockRanges(prior, bounded, lo, hi);
         }
         __m256i read = _mm256_andnot_si256(clear, live);
         if (!_mm256_testz_si256(clearBack, clearBack)) {
@@ -951,7 +1015,8 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
             p.blockRanges(at, clearBack, backLo, backHi);
             read = _mm256_or_si256(read, refineFlags(c, _mm256_min_ps(lo, backLo), _mm256_max_ps(hi, backHi), clearBack));
         }
-        if (_mm256_testz_si256(read, read)) {
+        const __m256i owed = _mm256_and_si256(known, pastFirst); // sample k - 1 is pending
+        if (_mm256_testz_si256(read, read) && _mm256_testz_si256(owed, owed)) {
             k = next;
             counters.skips += laneCount(clear);
             known = _mm256_setzero_si256();
@@ -969,44 +1034,31 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
                 previous = _mm256_blendv_ps(previous, p.value(prior, fetch, false), _mm256_castsi256_ps(fetch));
                 counters.samples += laneCount(fetch);
             }
-            if (!_mm256_testz_si256(maybe, maybe))
-                refine = refineFlags(c, _mm256_min_ps(previous, value), _mm256_max_ps(previous, value), maybe);
-        }
-        // Sample k's half step (halfSample), for the segments either side of it.
-        const __m256i halves = _mm256_andnot_si256(single, read);
-        __m256 half[5];
-        classify(c, c.halfTable, value, half[0], half[1], half[2], half[3]);
-        half[4] = one;
-        if (c.shading) {
-            const __m256 lit = _mm256_and_ps(_mm256_cmp_ps(half[0], zero, _CMP_GT_OQ), _mm256_castsi256_ps(halves));
-            PackedShade shade;
-            if (shadeVisible(c, lit, at.rows, at.cx, at.cy, at.cz, at.fx, at.fy, at.fz, shade)) {
-                for (int ch = 1; ch < 4; ++ch)
-                    half[ch] = _mm256_blendv_ps(
-                        half[ch], _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(half[ch], shade.diffuse), shade.specular), one),
-                        lit);
-                half[4] = _mm256_blendv_ps(one, shade.opacity, lit);
-            }
+            // Lanes whose front was known have their exact flag in maybe already.
+            refine = _mm256_andnot_si256(fetch, maybe);
+            if (!_mm256_testz_si256(fetch, fetch))
+                refine = _mm256_or_si256(
+                    refine, refineFlags(c, _mm256_min_ps(previous, value), _mm256_max_ps(previous, value), fetch));
         }
         __m256 visible = _mm256_setzero_ps();
         const __m256i alone = _mm256_and_si256(single, read);
         if (!_mm256_testz_si256(alone, alone)) // a ray of one sample: its sample for one step
             compositeOne(c, at, value, alone, acc, visible);
-        // Unrefined segments: the back half of sample k - 1's step, then the front half of k's.
-        const __m256i point = _mm256_andnot_si256(_mm256_or_si256(refine, single), pastFirst);
-        const __m256i inner = _mm256_and_si256(_mm256_cmpgt_epi32(k, p.kBegin), _mm256_cmpgt_epi32(_mm256_add_epi32(p.kEnd, oneI), k));
-        const __m256i atFace = _mm256_andnot_si256(inner, point);
-        const __m256i frontHalf = _mm256_and_si256(point, known), backHalf = _mm256_and_si256(point, read);
-        if (!_mm256_testz_si256(frontHalf, frontHalf))
-            compositeHalves(c, rays, k, _mm256_and_si256(atFace, frontHalf), frontHalf, before, acc, visible);
+        // Sample k - 1: its halves of the segments either side that are not refined.
+        const __m256 segment = p.segmentLengths(k), half = _mm256_set1_ps(0.5f);
+        const __m256i flush = _mm256_andnot_si256(single, _mm256_and_si256(pastFirst, known));
+        if (!_mm256_testz_si256(flush, flush)) {
+            const __m256 backPart = _mm256_and_ps(_mm256_castsi256_ps(owesBack),
+                                                  _mm256_mul_ps(half, p.segmentLengths(_mm256_sub_epi32(k, oneI))));
+            const __m256 forwardPart = _mm256_andnot_ps(_mm256_castsi256_ps(refine), _mm256_mul_ps(half, segment));
+            compositeParts(c, flush, _mm256_add_ps(backPart, forwardPart), pending, acc, visible);
+        }
         const __m256i stillOpen = _mm256_andnot_si256(
-            _mm256_castps_si256(_mm256_and_ps(visible, _mm256_cmp_ps(acc[3], opaque, _CMP_GE_OQ))), backHalf);
-        if (!_mm256_testz_si256(stillOpen, stillOpen))
-            compositeHalves(c, rays, k, _mm256_and_si256(atFace, stillOpen), stillOpen, half, acc, visible);
-        if (!_mm256_testz_si256(refine, refine)) {
+            _mm256_castps_si256(_mm256_and_ps(visible, _mm256_cmp_ps(acc[3], opaque, _CMP_GE_OQ))), refine);
+        if (!_mm256_testz_si256(stillOpen, stillOpen)) {
             __m256 parts[4];
-            refineSegments(c, p, rays, k, refine, at, previous, value, parts, counters);
-            const __m256 shows = _mm256_and_ps(_mm256_castsi256_ps(refine), _mm256_cmp_ps(parts[0], zero, _CMP_GT_OQ));
+            refineSegments(c, p, rays, k, stillOpen, at, previous, value, parts, counters);
+            const __m256 shows = _mm256_and_ps(_mm256_castsi256_ps(stillOpen), _mm256_cmp_ps(parts[0], zero, _CMP_GT_OQ));
             const __m256 rest = _mm256_sub_ps(one, acc[3]);
             for (int ch = 0; ch < 4; ++ch) {
                 const __m256 x = ch == 3 ? parts[0] : parts[ch + 1];
@@ -1015,9 +1067,12 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
             visible = _mm256_or_ps(visible, shows);
         }
         done = _mm256_or_si256(done, _mm256_castps_si256(_mm256_and_ps(_mm256_cmp_ps(acc[3], opaque, _CMP_GE_OQ), visible)));
+        // Sample k, pending until the segment after it is known.
+        const __m256i classified = _mm256_andnot_si256(_mm256_or_si256(single, done), read);
+        if (!_mm256_testz_si256(classified, classified))
+            classifyPending(c, at, value, classified, pending);
+        owesBack = _mm256_andnot_si256(refine, pastFirst);
         previous = _mm256_blendv_ps(previous, value, _mm256_castsi256_ps(read));
-        for (int ch = 0; ch < 5; ++ch)
-            before[ch] = half[ch];
         known = read;
         // Clear lanes jump now, unless they just stopped; one that jumped
         // past sample k + 1 no longer knows its previous value.
@@ -1025,6 +1080,14 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
         counters.skips += laneCount(jumping);
         known = _mm256_andnot_si256(_mm256_and_si256(jumping, _mm256_cmpgt_epi32(next, _mm256_add_epi32(k, oneI))), known);
         k = next;
+        // Lanes past their last sample: its half of the segment before it.
+        const __m256i ending = _mm256_andnot_si256(
+            done, _mm256_and_si256(_mm256_and_si256(known, owesBack), _mm256_cmpgt_epi32(k, p.kLast)));
+        if (!_mm256_testz_si256(ending, ending)) {
+            __m256 ended = _mm256_setzero_ps();
+            compositeParts(c, ending, _mm256_mul_ps(half, p.segmentLengths(_mm256_sub_epi32(k, oneI))), pending, acc,
+                           ended);
+        }
     }
     store(acc, out);
 }

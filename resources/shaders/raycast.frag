@@ -14,9 +14,8 @@ uniform int tableLast;
 // grid value pair, the segment's opacity and premultiplied colour.
 uniform bool preintegrated;
 uniform sampler2D segmentTexture; // sub-segments, texel (back, front), RGBA32F, read with texelFetch
-uniform samplerBuffer halfTableTexture; // per stored value, for half a step
 uniform usampler2D refineTexture;       // per grid cell (back bin, front bin): 1 where a segment is refined
-const int RefineSteps = 4;              // PreintegrationTable::RefineSteps
+uniform int refineSteps;                // PreintegrationTable::RefineSteps
 uniform int segmentPoints;
 uniform float segmentInverseBin;
 uniform float storedMin;
@@ -204,27 +203,31 @@ bool refinesSegment(float front, float back) {
 }
 
 // The post-classified table at value v (x: opacity, yzw: colour).
-vec4 classified(samplerBuffer table, float v) {
+vec4 classified(float v) {
     float u = max(v - storedMin, 0.0);
     int i = max(min(int(u), tableLast - 1), 0);
-    vec4 e0 = texelFetch(table, i);
-    return e0 + (u - float(i)) * (texelFetch(table, i + 1) - e0);
+    vec4 e0 = texelFetch(tableTexture, i);
+    return e0 + (u - float(i)) * (texelFetch(tableTexture, i + 1) - e0);
 }
 
-// As the CPU pass's halfSample: h = opacity for half a step and shaded
-// colour, and the gradient-opacity factor.
-void halfSample(vec3 p, float value, out vec4 h, out float opacityFactor) {
-    h = classified(halfTableTexture, value);
-    opacityFactor = 1.0;
+// As the CPU pass's classifySample: opacity for one step and shaded colour
+// in h, the gradient-opacity factor returned.
+float classifySample(vec3 p, float value, out vec4 h) {
+    h = classified(value);
+    float opacityFactor = 1.0;
     if (h.x > 0.0 && shading) {
         float diffuseFactor, highlight;
         shadeTerms(p, diffuseFactor, highlight, opacityFactor);
         h.yzw = min(h.yzw * diffuseFactor + highlight, vec3(1.0));
     }
+    return opacityFactor;
 }
 
-vec4 compositeHalf(vec4 acc, vec4 h, float opacityFactor, float length) {
-    float a = length == 1.0 ? h.x : 1.0 - pow(1.0 - h.x, length);
+// As the CPU pass's compositePart: `h` for `length` steps.
+vec4 compositePart(vec4 acc, vec4 h, float opacityFactor, float length) {
+    if (length <= 0.0)
+        return acc;
+    float a = length == 1.0 ? h.x : (length == 0.5 ? 1.0 - sqrt(1.0 - h.x) : 1.0 - pow(1.0 - h.x, length));
     a *= opacityFactor;
     if (a > 0.0) {
         float weight = (1.0 - acc.a) * a;
@@ -234,7 +237,13 @@ vec4 compositeHalf(vec4 acc, vec4 h, float opacityFactor, float length) {
     return acc;
 }
 
-// As the CPU pass's refinedSegment: RefineSteps sub-segments at the field's
+float segmentLength(IndexRay ray, int k) {
+    if (k == ray.kBegin && ray.enterLength > 0.0)
+        return 2.0 * ray.enterLength;
+    return k > ray.kEnd ? 2.0 * ray.exitLength : 1.0;
+}
+
+// As the CPU pass's refinedSegment: refineSteps sub-segments at the field's
 // values, each from the sub-segment table and shaded at its back end;
 // returns (opacity, premultiplied colour).
 vec4 refinedSegment(IndexRay ray, int k, float front, float back, float length) {
@@ -242,10 +251,10 @@ vec4 refinedSegment(IndexRay ray, int k, float front, float back, float length) 
     float t0 = sampleTOf(ray, k - 1), t1 = sampleTOf(ray, k);
     vec4 parts = vec4(0.0);
     float from = front;
-    for (int j = 1; j <= RefineSteps; ++j) {
-        float t = j < RefineSteps ? t0 + (t1 - t0) * (float(j) / float(RefineSteps)) : t1;
+    for (int j = 1; j <= refineSteps; ++j) {
+        float t = j < refineSteps ? t0 + (t1 - t0) * (float(j) / float(refineSteps)) : t1;
         vec3 q = clamp(ray.o + t * ray.d, vec3(0.0), upper);
-        float to = j < RefineSteps ? trilinear(q) : back;
+        float to = j < refineSteps ? trilinear(q) : back;
         vec4 e = segmentAt(from, to);
         if (length != 1.0 && e.x > 0.0) {
             float a = 1.0 - pow(1.0 - e.x, length);
@@ -270,10 +279,11 @@ vec4 refinedSegment(IndexRay ray, int k, float front, float back, float length) 
 }
 
 // As the CPU pass's marchSegments: the segment into sample k at k, its
-// length 1 or the gap to a face; refined where the TF changes across it,
-// else the back half of sample k - 1's step and the front half of k's. A
-// sample reached by a jump reads the value one sample back (its half, in a
-// clear block, is invisible).
+// length 1 or the gap to a face; refined where the TF changes across it.
+// Each sample is composited once the segments either side of it are known,
+// for its halves of those that are not refined (both: its whole step, as
+// post-classified). A sample reached by a jump reads the value one sample
+// back (which, in a clear block, is invisible itself).
 vec4 marchSegments(IndexRay ray) {
     vec4 acc = vec4(0.0);
     int octant = octantOf(ray.d);
@@ -282,51 +292,40 @@ vec4 marchSegments(IndexRay ray) {
     ivec3 visibleBlock = ivec3(-1);
     int first = ray.kBegin - (ray.enterLength > 0.0 ? 1 : 0);
     int last = ray.kEnd + (ray.exitLength > 0.0 ? 1 : 0);
-    float previous = 0.0, beforeFactor = 1.0;
-    vec4 before = vec4(0.0);
-    bool known = false;
+    float previous = 0.0, pendingFactor = 1.0;
+    vec4 pending = vec4(0.0);
+    bool known = false, owesBack = false;
     for (int k = first; k <= last;) {
         vec3 p = clamp(ray.o + sampleTOf(ray, k) * ray.d, vec3(0.0), upper);
         if (!known && k > first)
             previous = trilinear(clamp(ray.o + sampleTOf(ray, k - 1) * ray.d, vec3(0.0), upper));
         float value = trilinear(p);
-        vec4 halfStep;
-        float halfFactor;
-        halfSample(p, value, halfStep, halfFactor);
+        bool refine = false;
         if (first == last) {
-            vec4 e = classified(tableTexture, value);
-            if (e.x > 0.0 && shading) {
-                float diffuseFactor, highlight, opacityFactor;
-                shadeTerms(p, diffuseFactor, highlight, opacityFactor);
-                e.yzw = min(e.yzw * diffuseFactor + highlight, vec3(1.0));
-                e.x *= opacityFactor;
-            }
+            vec4 e;
+            float opacityFactor = classifySample(p, value, e);
+            e.x *= opacityFactor;
             acc = vec4(e.x * e.yzw, e.x);
         } else if (k > first) {
-            float length = 1.0;
-            if (k == ray.kBegin && ray.enterLength > 0.0)
-                length = 2.0 * ray.enterLength;
-            else if (k > ray.kEnd)
-                length = 2.0 * ray.exitLength;
-            if (refinesSegment(previous, value)) {
+            float length = segmentLength(ray, k);
+            refine = refinesSegment(previous, value);
+            if (known)
+                acc = compositePart(acc, pending, pendingFactor,
+                                    (owesBack ? 0.5 * segmentLength(ray, k - 1) : 0.0) + (refine ? 0.0 : 0.5 * length));
+            if (refine && acc.a < opaque) {
                 vec4 e = refinedSegment(ray, k, previous, value, length);
                 if (e.x > 0.0) {
                     float rest = 1.0 - acc.a;
                     acc.rgb += rest * e.yzw;
                     acc.a += rest * e.x;
                 }
-            } else {
-                if (known)
-                    acc = compositeHalf(acc, before, beforeFactor, length);
-                if (acc.a < opaque)
-                    acc = compositeHalf(acc, halfStep, halfFactor, length);
             }
             if (acc.a >= opaque)
                 break;
         }
+        pendingFactor = classifySample(p, value, pending);
+        owesBack = k > first && !refine;
         previous = value;
-        before = halfStep;
-        beforeFactor = halfFactor;
         known = true;
         int next = k + 1;
         ivec3 cell = min(ivec3(p), cellMax);
@@ -341,6 +340,8 @@ vec4 marchSegments(IndexRay ray) {
             }
         }
         k = next;
+        if (k > last && known && owesBack)
+            acc = compositePart(acc, pending, pendingFactor, 0.5 * segmentLength(ray, k - 1));
     }
     return acc;
 }
