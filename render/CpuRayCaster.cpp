@@ -66,6 +66,8 @@ struct CpuRayCaster::MarchSetup {
                                         settings.refineThreshold);
             c.segments = segments->pairs().data();
             c.refine = segments->refineFlags().data();
+            c.refinePoints = segments->refinePoints();
+            c.refineInverseBin = 1.0f / float(segments->refineBinWidth());
             c.segmentPoints = segments->gridPoints();
             c.segmentInverseBin = 1.0f / float(segments->binWidth());
             c.blockRanges = blocks.packedRanges();

@@ -269,7 +269,8 @@ void GlRayCaster::uploadSegments(const PreintegrationTable& table) {
         m_gl->glGenTextures(1, &m_refineTexture);
     m_gl->glBindTexture(GL_TEXTURE_2D, m_refineTexture);
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    m_gl->glTexImage2D(GL_TEXTURE_2D, 0, GL_R8UI, n - 1, n - 1, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+    const int flagBins = table.refinePoints() - 1;
+    m_gl->glTexImage2D(GL_TEXTURE_2D, 0, GL_R8UI, flagBins, flagBins, 0, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
                        table.refineFlags().data());
     for (GLenum p : {GLenum(GL_TEXTURE_MIN_FILTER), GLenum(GL_TEXTURE_MAG_FILTER)})
         m_gl->glTexParameteri(GL_TEXTURE_2D, p, GL_NEAREST);
@@ -277,6 +278,8 @@ void GlRayCaster::uploadSegments(const PreintegrationTable& table) {
         throw GlOutOfMemory("the GPU ran out of memory for the pre-integration table");
     m_segmentPoints = n;
     m_segmentInverseBin = 1.0f / float(table.binWidth());
+    m_refinePoints = table.refinePoints();
+    m_refineInverseBin = 1.0f / float(table.refineBinWidth());
 }
 
 void GlRayCaster::ensureFrame(int width, int height) {
@@ -356,6 +359,8 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("segmentTexture"), 3);
     m_gl->glUniform1i(location("refineTexture"), 4);
     m_gl->glUniform1i(location("refineSteps"), PreintegrationTable::RefineSteps);
+    m_gl->glUniform1i(location("refinePoints"), m_refinePoints);
+    m_gl->glUniform1f(location("refineInverseBin"), m_refineInverseBin);
     m_gl->glUniform1i(location("preintegrated"), m_preintegrated ? 1 : 0);
     m_gl->glUniform1i(location("segmentPoints"), m_segmentPoints);
     m_gl->glUniform1f(location("segmentInverseBin"), m_segmentInverseBin);

@@ -94,6 +94,8 @@ class GlRayCaster {
     bool m_preintegrated = false;
     int m_segmentPoints = 0;
     float m_segmentInverseBin = 1;
+    int m_refinePoints = 0;
+    float m_refineInverseBin = 1;
     unsigned m_framebuffer = 0, m_frameTexture = 0;
     int m_frameWidth = 0, m_frameHeight = 0;
     int m_tableLast = 0;

@@ -133,14 +133,16 @@ PreintegrationTable::PreintegrationTable(const ClassificationTable& table, doubl
 }
 
 void PreintegrationTable::buildRefineFlags(const std::vector<ClassifiedSample>& fine) {
-    const int bins = m_points - 1;
+    m_refineBin = binWidthFor(int(fine.size()), RefineBins);
+    m_refinePoints = (std::max(int(fine.size()), 2) - 1 + m_refineBin - 1) / m_refineBin + 1;
+    const int bins = m_refinePoints - 1;
     const auto binCount = static_cast<size_t>(bins);
     // Per bin, the least and greatest step opacity and premultiplied colour
     // over its stored values (both grid points included).
     std::vector<std::array<float, 4>> low(binCount), high(binCount);
     for (int b = 0; b < bins; ++b) {
         std::array<float, 4> lo{1, 1, 1, 1}, hi{0, 0, 0, 0};
-        for (int s = b * m_bin; s <= (b + 1) * m_bin; ++s) {
+        for (int s = b * m_refineBin; s <= (b + 1) * m_refineBin; ++s) {
             const ClassifiedSample e = fine[size_t(std::min(s, int(fine.size()) - 1))];
             const double a = correctedOpacity(double(e.opacity), m_stepRatio);
             const std::array<float, 4> x{float(a), float(a * double(e.r)), float(a * double(e.g)), float(a * double(e.b))};
@@ -201,7 +203,8 @@ int64_t segmentCell(int points, float inverseBin, float storedMin, float front, 
 }
 
 bool PreintegrationTable::refines(float front, float back) const {
-    return m_refine[size_t(segmentCell(m_points, 1.0f / float(m_bin), float(m_storedMin), front, back))] != 0;
+    return m_refine[size_t(segmentCell(m_refinePoints, 1.0f / float(m_refineBin), float(m_storedMin), front, back))] !=
+           0;
 }
 
 ClassifiedSample PreintegrationTable::lookup(float front, float back) const {

@@ -45,7 +45,13 @@ class PreintegrationTable {
     // either side, spans a change of the step's opacity or premultiplied
     // colour larger than the threshold: it is split into RefineSteps
     // sub-segments at the field's own values, which this table classifies.
+    // Four sub-segments measured 35.5 dB along the same rays on steep, three
+    // 35.3, two 34.3: three, for two thirds of four's extra reads.
     static constexpr float DefaultRefineThreshold = 0.1f;
+    // The refine flags' own grid, finer than the table's: a flag spans its
+    // cell widened by one of these bins, so coarse table bins would refine
+    // far more than the TF asks.
+    static constexpr int RefineBins = 512;
     static constexpr int RefineSteps = 3;
 
     // Stored units between grid points for a table of `values` stored values.
@@ -74,12 +80,16 @@ class PreintegrationTable {
     // in the kernels' float operations (premultiplied colour).
     ClassifiedSample lookup(float front, float back) const;
     float refineThreshold() const { return m_refineThreshold; }
-    // Per grid cell (as segmentCell indexes them): 1 where a step's segment
+    // Per cell of the flags' grid (as segmentCell indexes it with
+    // refinePoints() and refineBinWidth()): 1 where a step's segment
     // read there is refined. The TF, corrected for stepRatio(), changes by
     // more than refineThreshold() (in opacity or a premultiplied colour
     // channel) over the values from one bin below the cell's lower bin to
     // one bin above its upper one.
     const std::vector<uint8_t>& refineFlags() const { return m_refine; }
+    // The flags' grid: points per axis and stored units per bin.
+    int refinePoints() const { return m_refinePoints; }
+    int refineBinWidth() const { return m_refineBin; }
     bool refines(float front, float back) const;
 
   private:
@@ -88,6 +98,7 @@ class PreintegrationTable {
     double m_stepRatio = 0, m_ratio = 0;
     float m_refineThreshold = DefaultRefineThreshold;
     int m_points = 0, m_bin = 1, m_storedMin = 0;
+    int m_refinePoints = 0, m_refineBin = 1;
     std::vector<uint8_t> m_refine;
     std::vector<ClassifiedSample> m_entries; // points x points, row = front
     std::vector<PreintegratedPair> m_pairs;

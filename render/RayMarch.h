@@ -161,6 +161,8 @@ struct MarchContext {
     int segmentPoints;
     float segmentInverseBin;
     const uint8_t* refine;
+    int refinePoints; // the flags' grid (PreintegrationTable::refinePoints)
+    float refineInverseBin;
     // Per block min | max << 16 (MinMaxBlocks): the bounds of the values a
     // clear sample would have, for deciding refinement without reading it.
     const int32_t* blockRanges;
@@ -214,7 +216,7 @@ bool stepsStayAdjacent(const MarchContext& c, const IndexRay& ray);
 // Whether a segment whose values lie in front .. back (either order) may be
 // refined; for the segment's own two values, whether it is.
 inline bool refinesSegment(const MarchContext& c, float front, float back) {
-    return c.refine[segmentCell(c.segmentPoints, c.segmentInverseBin, c.storedMin, front, back)] != 0;
+    return c.refine[segmentCell(c.refinePoints, c.refineInverseBin, c.storedMin, front, back)] != 0;
 }
 // The segment from sample k - 1 (value front) to sample k (value back) of
 // `length` steps, refined: split into RefineSteps equal sub-segments at the

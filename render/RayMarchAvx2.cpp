@@ -807,11 +807,11 @@ void segmentsAt(const MarchContext& c, __m256 front, __m256 back, __m256 out[4])
 // refinesSegment for each lane's range lo .. hi, within `lanes`.
 __m256i refineFlags(const MarchContext& c, __m256 lo, __m256 hi, __m256i lanes) {
     const __m256 zero = _mm256_setzero_ps(), lowest = _mm256_set1_ps(c.storedMin);
-    const __m256 inverseBin = _mm256_set1_ps(c.segmentInverseBin);
-    const __m256i last = _mm256_set1_epi32(c.segmentPoints - 2);
+    const __m256 inverseBin = _mm256_set1_ps(c.refineInverseBin);
+    const __m256i last = _mm256_set1_epi32(c.refinePoints - 2);
     const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(lo, lowest), zero), inverseBin)), last);
     const __m256i j = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(hi, lowest), zero), inverseBin)), last);
-    const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(c.segmentPoints - 1)), j);
+    const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(c.refinePoints - 1)), j);
     // The flags are padded, so 4-byte reads of the last one stay inside.
     const __m256i flags = _mm256_and_si256(
         _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(c.refine), cell, lanes, 1),

@@ -14,7 +14,9 @@ uniform int tableLast;
 // grid value pair, the segment's opacity and premultiplied colour.
 uniform bool preintegrated;
 uniform sampler2D segmentTexture; // sub-segments, texel (back, front), RGBA32F, read with texelFetch
-uniform usampler2D refineTexture;       // per grid cell (back bin, front bin): 1 where a segment is refined
+uniform usampler2D refineTexture;       // per flag cell (back bin, front bin): 1 where a segment is refined
+uniform int refinePoints;               // the flags' grid
+uniform float refineInverseBin;
 uniform int refineSteps;                // PreintegrationTable::RefineSteps
 uniform int segmentPoints;
 uniform float segmentInverseBin;
@@ -196,9 +198,9 @@ vec4 segmentAt(float front, float back) {
 
 // As the CPU pass's refinesSegment: whether the segment front -> back is refined.
 bool refinesSegment(float front, float back) {
-    int last = segmentPoints - 2;
-    int i = min(int(max(front - storedMin, 0.0) * segmentInverseBin), last);
-    int j = min(int(max(back - storedMin, 0.0) * segmentInverseBin), last);
+    int last = refinePoints - 2;
+    int i = min(int(max(front - storedMin, 0.0) * refineInverseBin), last);
+    int j = min(int(max(back - storedMin, 0.0) * refineInverseBin), last);
     return texelFetch(refineTexture, ivec2(j, i), 0).r != 0u;
 }
 

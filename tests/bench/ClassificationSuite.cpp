@@ -205,10 +205,10 @@ void runTableSizes(ClassificationBench& b, const BenchOptions& options, std::vec
         r.cpuMsMedian = median(buildMs); // this row's build time of the table
         rows.push_back(r);
         std::printf("classification table %-6s %4d bins (%d stored values, bin %d): build %6.1f ms, frame %7.1f ms "
-                    "%5.1f dB, %.1f MiB\n",
+                    "%5.1f dB (same rays %5.1f dB), %.1f MiB\n",
                     qPrintable(b.name()), bins, b.tf().table.size(),
                     PreintegrationTable::binWidthFor(b.tf().table.size(), bins), r.cpuMsMedian, r.msMedian, r.psnrRef,
-                    double(bins + 1) * double(bins + 1) * 48.0 / double(1 << 20));
+                    r.psnrRefSameRays, double(bins + 1) * double(bins + 1) * 48.0 / double(1 << 20));
         std::fflush(stdout);
     }
 }

@@ -82,7 +82,7 @@ class TestPreintegration : public QObject {
         const TransferFunction tf({{100, 0}, {101, 0.8}}, {{100, {1, 0.2, 0.2}}, {101, {1, 0.2, 0.2}}});
         const ClassificationTable fine(tf, ValueMap{}, 0, 255);
         for (double ratio : {0.05, 0.5, 2.0}) {
-            // The entries are sub-segments: a quarter of the step's ratio.
+            // The entries are sub-segments: 1 / RefineSteps of the step's ratio.
             const PreintegrationTable table(fine, ratio * PreintegrationTable::RefineSteps);
             QCOMPARE(table.ratio(), ratio);
             QCOMPARE(table.binWidth(), 1);
