@@ -25,8 +25,6 @@ class ClassificationTable {
     const std::vector<ClassifiedSample>& entries() const { return m_entries; }
     // True when any stored value in [lo, hi] has non-zero opacity.
     bool anyVisible(int storedLo, int storedHi) const;
-    // size() + 1 counts: entry i holds how many entries before i are visible.
-    const int* visiblePrefix() const { return m_visiblePrefix.data(); }
     // Entries with opacity corrected for steps of ratio = dt / unit distance.
     std::vector<ClassifiedSample> forStep(double ratio) const;
 
