@@ -30,8 +30,9 @@ struct alignas(32) PreintegratedPair {
 // stored values front -> back: the float operations both CPU kernels use.
 ClassifiedSample readSegment(const PreintegratedPair* pairs, int points, float inverseBin, float storedMin,
                              float front, float back);
-// The grid cell (front bin i, back bin j) that readSegment reads for stored
-// values front -> back: its index i * (points - 1) + j.
+// The cell (front bin i, back bin j) of a grid of `points` per axis for
+// stored values front -> back: its index i * (points - 1) + j. With the
+// table's grid, the cell readSegment reads; with the flags' grid, the flag.
 int64_t segmentCell(int points, float inverseBin, float storedMin, float front, float back);
 
 class PreintegrationTable {

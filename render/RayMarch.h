@@ -199,15 +199,15 @@ Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& coun
 // Pre-integrated marching (c.segments set; docs/DESIGN.md, "Pre-integrated
 // classification"): the segment from sample k - 1 to sample k is
 // composited at k. Where the TF changes across it by more than the
-// threshold (refinesSegment) it is refined (refinedSegment); elsewhere the
-// TF is flat across it to within the threshold and it takes sample k's
-// post-classified value for its length. Its length in steps: 1, or the gap
-// to a face for the segments from and to the face samples. A ray of one
-// sample composites its sample for one step. Empty-space skipping stays
-// exact: a sample in a clear block, or the value one sample back after a
-// jump, is read only when the segment may be refined with the values its
-// blocks allow (every value in a clear box is within a bin of an invisible
-// TF, so a segment inside one adds nothing either way).
+// threshold (refinesSegment) it is refined (refinedSegment). Elsewhere each
+// sample is post-classified and composited once the segments either side
+// of it are known, for its halves of those not refined (its whole step
+// when neither is). A segment's length in steps: 1, or the gap to a face
+// for the segments from and to the face samples. A ray of one sample
+// composites its sample for one step. A sample in a clear block, or the
+// value one sample back after a jump, is read only when the segment may be
+// refined with the values its blocks allow, so skipping changes no byte
+// (DESIGN.md names the one case it does not cover).
 float segmentLength(const IndexRay& ray, int64_t k);
 // Whether two consecutive samples of `ray` always lie in the same or
 // adjacent empty-space blocks (a step moves at most a block along every

@@ -691,8 +691,8 @@ void store(const __m256 acc[4], Rgba out[8]) {
 }
 
 // The post-classified opacity and colour of each lane's value (composite's reads).
-void classify(const MarchContext& c, const ClassifiedPair* table, __m256 value, __m256& alpha, __m256& red,
-              __m256& green, __m256& blue) {
+void classify(const MarchContext& c, __m256 value, __m256& alpha, __m256& red, __m256& green, __m256& blue) {
+    const ClassifiedPair* table = c.table;
     const __m256 u = _mm256_max_ps(_mm256_sub_ps(value, _mm256_set1_ps(c.storedMin)), _mm256_setzero_ps());
     const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), _mm256_set1_epi32(c.tableLast - 1));
     const __m256 w = _mm256_sub_ps(u, _mm256_cvtepi32_ps(i));
@@ -746,7 +746,7 @@ void marchSamples8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], M
         counters.samples += laneCount(sampled);
 
         __m256 alpha, red, green, blue;
-        classify(c, c.table, value, alpha, red, green, blue);
+        classify(c, value, alpha, red, green, blue);
         // Face samples and the first and last t_k: the few lanes there take
         // sampleOpacity's scalar path.
         const __m256i inner = _mm256_and_si256(_mm256_cmpgt_epi32(kNow, p.kBegin), _mm256_cmpgt_epi32(p.kEnd, kNow));
@@ -821,9 +821,8 @@ __m256i refineFlags(const MarchContext& c, __m256 lo, __m256 hi, __m256i lanes) 
 
 // Lanes of `lanes` whose segment into sample k comes from or goes to a face
 // sample: their opacity becomes segmentOpacity's for segmentLength, colour
-// scaled with it (e: opacity, premultiplied colour), or, post-classified
-// (premultiplied false), the opacity alone.
-void faceLengths(const IndexRay rays[8], __m256i k, __m256i lanes, __m256* e, bool premultiplied) {
+// scaled with it (e: opacity, premultiplied colour).
+void faceLengths(const IndexRay rays[8], __m256i k, __m256i lanes, __m256* e) {
     const int faceLanes = _mm256_movemask_ps(_mm256_castsi256_ps(lanes));
     if (!faceLanes)
         return;
@@ -841,11 +840,9 @@ void faceLengths(const IndexRay rays[8], __m256i k, __m256i lanes, __m256* e, bo
         }
     }
     e[0] = _mm256_load_ps(a);
-    if (premultiplied) {
-        const __m256 s = _mm256_load_ps(scale);
-        for (int ch = 1; ch < 4; ++ch)
-            e[ch] = _mm256_mul_ps(e[ch], s);
-    }
+    const __m256 s = _mm256_load_ps(scale);
+    for (int ch = 1; ch < 4; ++ch)
+        e[ch] = _mm256_mul_ps(e[ch], s);
 }
 
 // compositePart for the lanes of `lanes`, each for its `length` (steps),
@@ -886,7 +883,7 @@ void compositeParts(const MarchContext& c, __m256i lanes, __m256 length, const _
 void classifyPending(const MarchContext& c, const Packet::Sample& at, __m256 value, __m256i lanes, __m256 h[5]) {
     const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), keep = _mm256_castsi256_ps(lanes);
     __m256 e[4];
-    classify(c, c.table, value, e[0], e[1], e[2], e[3]);
+    classify(c, value, e[0], e[1], e[2], e[3]);
     __m256 factor = one;
     if (c.shading) {
         const __m256 lit = _mm256_and_ps(_mm256_cmp_ps(e[0], zero, _CMP_GT_OQ), keep);
@@ -908,7 +905,7 @@ void compositeOne(const MarchContext& c, const Packet::Sample& at, __m256 value,
                   __m256& visible) {
     const __m256 zero = _mm256_setzero_ps();
     __m256 alpha, red, green, blue;
-    classify(c, c.table, value, alpha, red, green, blue);
+    classify(c, value, alpha, red, green, blue);
     __m256 shows = _mm256_and_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ), _mm256_castsi256_ps(lanes));
     if (c.shading) {
         shadeLanes(c, shows, at.rows, at.cx, at.cy, at.cz, at.fx, at.fy, at.fz, red, green, blue, alpha);
@@ -948,7 +945,7 @@ void refineSegments(const MarchContext& c, const Packet& p, const IndexRay rays[
         const Packet::Sample& q = j < Steps ? sub : at;
         __m256 e[4];
         segmentsAt(c, from, to, e);
-        faceLengths(rays, k, _mm256_and_si256(face, going), e, true);
+        faceLengths(rays, k, _mm256_and_si256(face, going), e);
         __m256 visible = _mm256_and_ps(_mm256_cmp_ps(e[0], zero, _CMP_GT_OQ), _mm256_castsi256_ps(going));
         PackedShade shade;
         if (c.shading && shadeVisible(c, visible, q.rows, q.cx, q.cy, q.cz, q.fx, q.fy, q.fz, shade)) {

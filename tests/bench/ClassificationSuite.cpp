@@ -221,14 +221,8 @@ void runRefineThresholds(ClassificationBench& b, const BenchOptions& options, st
         pre.refineThreshold = threshold;
         const RayCastSettings post = b.settings(Classification::Post);
         Frames p, q;
-        b.cpuFrame(post, p);
-        b.cpuFrame(pre, q);
-        p.ms.clear();
-        q.ms.clear();
-        for (int i = 0; i < options.frames; ++i) {
-            b.cpuFrame(post, p);
-            b.cpuFrame(pre, q);
-        }
+        interleave(options.frames,
+                   [&](Classification c, Frames& out) { b.cpuFrame(c == Classification::Post ? post : pre, out); }, p, q);
         const BenchRow base = b.row("fovea-cpu", "post", post, p);
         BenchRow r = b.row("fovea-cpu", QStringLiteral("preintegrated-refine-%1").arg(double(threshold)), pre, q);
         rows.push_back(r);
