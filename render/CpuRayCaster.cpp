@@ -64,10 +64,15 @@ struct CpuRayCaster::MarchSetup {
         if (settings.classification == Classification::Preintegrated) {
             segments = tf.preintegrated(dt / settings.opacityUnitDistance, settings.preintegrationBins,
                                         settings.refineThreshold);
-            c.segments = segments->pairs().data();
+            c.segments = segments->entries().data();
             c.refine = segments->refineFlags().data();
             c.refinePoints = segments->refinePoints();
             c.refineInverseBin = 1.0f / float(segments->refineBinWidth());
+            c.flatRunCount = int(segments->flatRuns().size());
+            for (int r = 0; r < c.flatRunCount; ++r) {
+                c.flatFirst[r] = segments->flatRuns()[size_t(r)][0];
+                c.flatLast[r] = segments->flatRuns()[size_t(r)][1];
+            }
             c.segmentPoints = segments->gridPoints();
             c.segmentInverseBin = 1.0f / float(segments->binWidth());
             c.blockRanges = blocks.packedRanges();

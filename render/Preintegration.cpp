@@ -122,13 +122,6 @@ PreintegrationTable::PreintegrationTable(const ClassificationTable& table, doubl
             }
         },
         nullptr, 1);
-    m_pairs.resize(size_t(n) * size_t(n - 1));
-    for (int i = 0; i < n; ++i)
-        for (int j = 0; j + 1 < n; ++j) {
-            const ClassifiedSample e0 = entry(i, j), e1 = entry(i, j + 1);
-            m_pairs[size_t(i) * size_t(n - 1) + size_t(j)] = {e0.opacity, e1.opacity, e0.r, e1.r,
-                                                              e0.g,       e1.g,       e0.b, e1.b};
-        }
     buildRefineFlags(fine);
 }
 
@@ -174,26 +167,48 @@ void PreintegrationTable::buildRefineFlags(const std::vector<ClassifiedSample>& 
             const int lo = std::max(std::min(i, j) - 1, 0), hi = std::min(std::max(i, j) + 1, bins - 1);
             m_refine[size_t(i) * binCount + size_t(j)] = changes[size_t(lo) * binCount + size_t(hi)];
         }
+    findFlatRuns();
+}
+
+void PreintegrationTable::findFlatRuns() {
+    const int bins = m_refinePoints - 1;
+    auto flag = [&](int i, int j) { return m_refine[size_t(i) * size_t(bins) + size_t(j)] != 0; };
+    std::vector<std::array<int, 2>> runs;
+    for (int first = 0; first < bins;) {
+        if (flag(first, first)) {
+            ++first;
+            continue;
+        }
+        int last = first;
+        while (last + 1 < bins && !flag(first, last + 1))
+            ++last;
+        runs.push_back({first, last});
+        first = last + 1;
+    }
+    std::stable_sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) { return a[1] - a[0] > b[1] - b[0]; });
+    runs.resize(std::min(runs.size(), size_t(MaxFlatRuns)));
+    std::sort(runs.begin(), runs.end());
+    m_flatRuns = std::move(runs);
 }
 
 ClassifiedSample PreintegrationTable::entry(int front, int back) const {
     return m_entries[size_t(front) * size_t(m_points) + size_t(back)];
 }
 
-ClassifiedSample readSegment(const PreintegratedPair* pairs, int points, float inverseBin, float storedMin,
+ClassifiedSample readSegment(const ClassifiedSample* entries, int points, float inverseBin, float storedMin,
                              float front, float back) {
     const float uf = std::max(front - storedMin, 0.0f) * inverseBin, ub = std::max(back - storedMin, 0.0f) * inverseBin;
     const int last = points - 2;
     const int i = std::min(int(uf), last), j = std::min(int(ub), last);
     const float wf = uf - float(i), wb = ub - float(j);
-    const PreintegratedPair& p0 = pairs[int64_t(i) * (last + 1) + j];
-    const PreintegratedPair& p1 = pairs[int64_t(i + 1) * (last + 1) + j];
+    const ClassifiedSample* p0 = entries + int64_t(i) * points + j;
+    const ClassifiedSample* p1 = p0 + points;
     auto bilinear = [&](float x00, float x01, float x10, float x11) {
         const float x0 = x00 + wb * (x01 - x00), x1 = x10 + wb * (x11 - x10);
         return x0 + wf * (x1 - x0);
     };
-    return {bilinear(p0.a0, p0.a1, p1.a0, p1.a1), bilinear(p0.r0, p0.r1, p1.r0, p1.r1),
-            bilinear(p0.g0, p0.g1, p1.g0, p1.g1), bilinear(p0.b0, p0.b1, p1.b0, p1.b1)};
+    return {bilinear(p0[0].opacity, p0[1].opacity, p1[0].opacity, p1[1].opacity), bilinear(p0[0].r, p0[1].r, p1[0].r, p1[1].r),
+            bilinear(p0[0].g, p0[1].g, p1[0].g, p1[1].g), bilinear(p0[0].b, p0[1].b, p1[0].b, p1[1].b)};
 }
 
 int64_t segmentCell(int points, float inverseBin, float storedMin, float front, float back) {
@@ -208,7 +223,7 @@ bool PreintegrationTable::refines(float front, float back) const {
 }
 
 ClassifiedSample PreintegrationTable::lookup(float front, float back) const {
-    return readSegment(m_pairs.data(), m_points, 1.0f / float(m_bin), float(m_storedMin), front, back);
+    return readSegment(m_entries.data(), m_points, 1.0f / float(m_bin), float(m_storedMin), front, back);
 }
 
 } // namespace fovea

@@ -9,6 +9,7 @@
 
 #include "ClassificationTable.h"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -19,16 +20,11 @@ enum class Classification {
     Preintegrated, // segments across a TF change refined into sub-segments classified by this table
 };
 
-// Classification of the segments from grid value i to grid values j and j + 1
-// side by side (premultiplied colour), so one 32-byte load per ray has the
-// j interpolation; rows i and i + 1 give the bilinear read.
-struct alignas(32) PreintegratedPair {
-    float a0, a1, r0, r1, g0, g1, b0, b1;
-};
-
-// The bilinear read of a segment table's pairs (rows of points - 1) for
-// stored values front -> back: the float operations both CPU kernels use.
-ClassifiedSample readSegment(const PreintegratedPair* pairs, int points, float inverseBin, float storedMin,
+// The bilinear read of a segment table's entries (points x points, row =
+// front grid value) for stored values front -> back: the float operations
+// both CPU kernels use. Entries (i, j) and (i, j + 1) lie side by side, so
+// one 32-byte load per ray and row has the j interpolation.
+ClassifiedSample readSegment(const ClassifiedSample* entries, int points, float inverseBin, float storedMin,
                              float front, float back);
 // The cell (front bin i, back bin j) of a grid of `points` per axis for
 // stored values front -> back: its index i * (points - 1) + j. With the
@@ -73,9 +69,12 @@ class PreintegrationTable {
     // Stored units between grid points (an integer, so that grid points are stored values).
     int binWidth() const { return m_bin; }
     int storedMin() const { return m_storedMin; }
-    // Row i holds gridPoints() - 1 pairs, j = 0 .. gridPoints() - 2.
-    const std::vector<PreintegratedPair>& pairs() const { return m_pairs; }
-    // Entry (front i, back j), premultiplied colour: for the GL texture and tests.
+    // gridPoints() x gridPoints(), row = front grid value, premultiplied
+    // colour: what the kernels read (readSegment) and the GL texture holds.
+    // At 512 bins 4 MiB; an earlier copy as pairs (j and j + 1 in one
+    // entry) doubled that for no measurable speed.
+    const std::vector<ClassifiedSample>& entries() const { return m_entries; }
+    // Entry (front i, back j).
     ClassifiedSample entry(int front, int back) const;
     // The segment from stored value `front` to `back`, bilinear in the grid,
     // in the kernels' float operations (premultiplied colour).
@@ -92,17 +91,25 @@ class PreintegrationTable {
     int refinePoints() const { return m_refinePoints; }
     int refineBinWidth() const { return m_refineBin; }
     bool refines(float front, float back) const;
+    // Runs of the flags' bins [first, last] with no flag for any pair of
+    // bins within: the widest MaxFlatRuns, in order. A flag is zero over
+    // every sub-range of a range without one, so a segment whose end bins
+    // lie in one run is flat without reading its flag; the packet kernel
+    // tests the runs in registers before it gathers flags.
+    static constexpr int MaxFlatRuns = 8;
+    const std::vector<std::array<int, 2>>& flatRuns() const { return m_flatRuns; }
 
   private:
     void buildRefineFlags(const std::vector<ClassifiedSample>& fine);
+    void findFlatRuns();
 
     double m_stepRatio = 0, m_ratio = 0;
     float m_refineThreshold = DefaultRefineThreshold;
     int m_points = 0, m_bin = 1, m_storedMin = 0;
     int m_refinePoints = 0, m_refineBin = 1;
     std::vector<uint8_t> m_refine;
+    std::vector<std::array<int, 2>> m_flatRuns;
     std::vector<ClassifiedSample> m_entries; // points x points, row = front
-    std::vector<PreintegratedPair> m_pairs;
 };
 
 } // namespace fovea

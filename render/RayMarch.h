@@ -157,12 +157,15 @@ struct MarchContext {
     // Pre-integrated classification (null: post-classified samples): the
     // sub-segment table, its grid points per axis, 1 / its bin width, and
     // per grid cell whether a segment read there is refined.
-    const PreintegratedPair* segments;
+    const ClassifiedSample* segments; // PreintegrationTable::entries
     int segmentPoints;
     float segmentInverseBin;
     const uint8_t* refine;
     int refinePoints; // the flags' grid (PreintegrationTable::refinePoints)
     float refineInverseBin;
+    // PreintegrationTable::flatRuns: flatRunCount of them, first and last bins.
+    int flatRunCount;
+    int32_t flatFirst[PreintegrationTable::MaxFlatRuns], flatLast[PreintegrationTable::MaxFlatRuns];
     // Per block min | max << 16 (MinMaxBlocks): the bounds of the values a
     // clear sample would have, for deciding refinement without reading it.
     const int32_t* blockRanges;

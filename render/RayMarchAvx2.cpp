@@ -592,6 +592,45 @@ struct Packet {
             wideRows(p.rows, p.cx, lanes);
         else
             pairRows(p.rows, lanes);
+        return interpolate(p);
+    }
+    // As value, but a lane whose cell is that of `a` (within aLanes) or of
+    // `b` (within bLanes), read alike, takes that sample's rows. On steep a
+    // third of a refined segment's sub-sample lanes lie in the cell of one
+    // of its ends, and a quarter of the sub-samples need no gather at all.
+    __m256 valueSharing(Sample& p, __m256i lanes, bool forGradient, const Sample& a, __m256i aLanes, const Sample& b,
+                        __m256i bLanes) const {
+        auto sameCell = [&](const Sample& q, __m256i within) {
+            const __m256i xy = _mm256_and_si256(_mm256_cmpeq_epi32(p.cx, q.cx), _mm256_cmpeq_epi32(p.cy, q.cy));
+            return _mm256_and_si256(_mm256_and_si256(xy, _mm256_cmpeq_epi32(p.cz, q.cz)), _mm256_and_si256(within, lanes));
+        };
+        const __m256i fromA = sameCell(a, aLanes), fromB = _mm256_andnot_si256(fromA, sameCell(b, bLanes));
+        const __m256i gather = _mm256_andnot_si256(_mm256_or_si256(fromA, fromB), lanes);
+        const bool gathers = !_mm256_testz_si256(gather, gather);
+        if (!gathers)
+            p.rows = a.rows;
+        p.rows.base = voxelIndex(p.cx, p.cy, p.cz);
+        if (gathers && forGradient)
+            wideRows(p.rows, p.cx, gather);
+        else if (gathers)
+            pairRows(p.rows, gather);
+        auto take = [&](const CellRows& from, __m256i mask) {
+            if (_mm256_testz_si256(mask, mask))
+                return;
+            for (int r = 0; r < 4; ++r) {
+                p.rows.rows[r] = _mm256_blendv_epi8(p.rows.rows[r], from.rows[r], mask);
+                if (forGradient) {
+                    p.rows.below[r] = _mm256_blendv_epi8(p.rows.below[r], from.below[r], mask);
+                    p.rows.above[r] = _mm256_blendv_epi8(p.rows.above[r], from.above[r], mask);
+                }
+            }
+        };
+        take(a.rows, fromA);
+        take(b.rows, fromB);
+        return interpolate(p);
+    }
+    // The trilinear value of each lane from the rows in p.
+    __m256 interpolate(Sample& p) const {
         p.fx = _mm256_sub_ps(p.px, _mm256_cvtepi32_ps(p.cx));
         p.fy = _mm256_sub_ps(p.py, _mm256_cvtepi32_ps(p.cy));
         p.fz = _mm256_sub_ps(p.pz, _mm256_cvtepi32_ps(p.cz));
@@ -789,17 +828,19 @@ void segmentsAt(const MarchContext& c, __m256 front, __m256 back, __m256 out[4])
     const __m256 wf = _mm256_sub_ps(uf, _mm256_cvtepi32_ps(i)), wb = _mm256_sub_ps(ub, _mm256_cvtepi32_ps(j));
     alignas(32) int32_t rows[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(rows),
-                       _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(c.segmentPoints - 1)), j));
-    const int64_t rowStride = c.segmentPoints - 1;
-    __m256 f[8], b[8]; // the rows of grid values i (front) and i + 1, then transposed
+                       _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(c.segmentPoints)), j));
+    const int64_t rowStride = c.segmentPoints;
+    // Entries j and j + 1 of rows i (front) and i + 1, then transposed: f[ch]
+    // holds channel ch at j, f[ch + 4] at j + 1.
+    __m256 f[8], b[8];
     for (int l = 0; l < 8; ++l) {
-        f[l] = _mm256_load_ps(&c.segments[rows[l]].a0);
-        b[l] = _mm256_load_ps(&c.segments[rows[l] + rowStride].a0);
+        f[l] = _mm256_loadu_ps(&c.segments[rows[l]].opacity);
+        b[l] = _mm256_loadu_ps(&c.segments[rows[l] + rowStride].opacity);
     }
     transpose8(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7]);
     transpose8(b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]);
     for (int ch = 0; ch < 4; ++ch) {
-        const __m256 x0 = lerp(f[2 * ch], f[2 * ch + 1], wb), x1 = lerp(b[2 * ch], b[2 * ch + 1], wb);
+        const __m256 x0 = lerp(f[ch], f[ch + 4], wb), x1 = lerp(b[ch], b[ch + 4], wb);
         out[ch] = lerp(x0, x1, wf);
     }
 }
@@ -811,6 +852,14 @@ __m256i refineFlags(const MarchContext& c, __m256 lo, __m256 hi, __m256i lanes) 
     const __m256i last = _mm256_set1_epi32(c.refinePoints - 2);
     const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(lo, lowest), zero), inverseBin)), last);
     const __m256i j = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(hi, lowest), zero), inverseBin)), last);
+    // Lanes whose bins lie in one flat run need no flag (i <= j).
+    for (int r = 0; r < c.flatRunCount; ++r) {
+        const __m256i outside = _mm256_or_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(c.flatFirst[r]), i),
+                                                _mm256_cmpgt_epi32(j, _mm256_set1_epi32(c.flatLast[r])));
+        lanes = _mm256_and_si256(lanes, outside);
+    }
+    if (_mm256_testz_si256(lanes, lanes))
+        return lanes;
     const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(c.refinePoints - 1)), j);
     // The flags are padded, so 4-byte reads of the last one stay inside.
     const __m256i flags = _mm256_and_si256(
@@ -920,10 +969,12 @@ void compositeOne(const MarchContext& c, const Packet::Sample& at, __m256 value,
 }
 
 // refinedSegment for the lanes of `lanes` (sample k at `at`, its value
-// `back`; the value of sample k - 1 `front`): out = opacity, premultiplied
-// colour, shaded.
+// `back`; the value of sample k - 1 `front`, and where that sample lies and
+// its rows in `before` for the lanes of beforeLanes): out = opacity,
+// premultiplied colour, shaded.
 void refineSegments(const MarchContext& c, const Packet& p, const IndexRay rays[8], __m256i k, __m256i lanes,
-                    const Packet::Sample& at, __m256 front, __m256 back, __m256 out[4], MarchCounters& counters) {
+                    const Packet::Sample& at, __m256 front, __m256 back, const Packet::Sample& before,
+                    __m256i beforeLanes, __m256 out[4], MarchCounters& counters) {
     constexpr int Steps = PreintegrationTable::RefineSteps;
     const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), opaque = _mm256_set1_ps(c.opaque);
     const __m256i oneI = _mm256_set1_epi32(1);
@@ -932,19 +983,26 @@ void refineSegments(const MarchContext& c, const Packet& p, const IndexRay rays[
         _mm256_and_si256(_mm256_cmpgt_epi32(k, p.kBegin), _mm256_cmpgt_epi32(_mm256_add_epi32(p.kEnd, oneI), k)), lanes);
     for (int ch = 0; ch < 4; ++ch)
         out[ch] = zero;
+    // Every sub-sample and table read first, for all lanes: they do not
+    // depend on one another, and issued together their gathers and loads
+    // overlap instead of waiting in turn. Lanes that stop early have read
+    // a little for nothing.
+    Packet::Sample sub[Steps - 1];
+    __m256 value[Steps + 1], parts[Steps][4];
+    value[0] = front;
+    value[Steps] = back;
+    for (int j = 1; j < Steps; ++j) {
+        sub[j - 1] = p.locate(_mm256_add_ps(t0, _mm256_mul_ps(span, _mm256_set1_ps(float(j) * (1.0f / Steps)))));
+        value[j] = p.valueSharing(sub[j - 1], lanes, c.shading != nullptr, at, lanes, before, beforeLanes);
+    }
+    for (int j = 0; j < Steps; ++j)
+        segmentsAt(c, value[j], value[j + 1], parts[j]);
     __m256i going = lanes;
-    __m256 from = front;
     for (int j = 1; j <= Steps; ++j) {
-        Packet::Sample sub;
-        __m256 to = back;
-        if (j < Steps) {
-            sub = p.locate(_mm256_add_ps(t0, _mm256_mul_ps(span, _mm256_set1_ps(float(j) * (1.0f / Steps)))));
-            to = p.value(sub, going, c.shading != nullptr);
+        if (j < Steps)
             counters.samples += laneCount(going);
-        }
-        const Packet::Sample& q = j < Steps ? sub : at;
-        __m256 e[4];
-        segmentsAt(c, from, to, e);
+        const Packet::Sample& q = j < Steps ? sub[j - 1] : at;
+        __m256* e = parts[j - 1];
         faceLengths(rays, k, _mm256_and_si256(face, going), e);
         __m256 visible = _mm256_and_ps(_mm256_cmp_ps(e[0], zero, _CMP_GT_OQ), _mm256_castsi256_ps(going));
         PackedShade shade;
@@ -964,7 +1022,6 @@ void refineSegments(const MarchContext& c, const Packet& p, const IndexRay rays[
                                     going);
         if (_mm256_testz_si256(going, going))
             break;
-        from = to;
     }
 }
 
@@ -981,6 +1038,7 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
     __m256i done = _mm256_setzero_si256(), known = _mm256_setzero_si256(); // previous, pending hold sample k - 1
     __m256i owesBack = _mm256_setzero_si256(); // pending's half of the segment before it is still to composite
     Packet::DistanceMemo distances = Packet::noBlocksYet();
+    Packet::Sample last{}; // sample k - 1 where known: the cell rows refinement may share
     for (;;) {
         const __m256i live = p.liveLanes(k, done);
         if (_mm256_testz_si256(live, live))
@@ -1022,11 +1080,11 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
         p.prefetchAhead(k, read);
         const __m256 value = p.value(at, read, c.shading != nullptr);
         counters.samples += laneCount(read);
-        __m256i refine = _mm256_setzero_si256();
+        __m256i refine = _mm256_setzero_si256(), fetch = _mm256_setzero_si256();
         const __m256i pair = _mm256_and_si256(pastFirst, read);
         if (!_mm256_testz_si256(pair, pair)) {
             const __m256i maybe = refineFlags(c, _mm256_min_ps(lo, value), _mm256_max_ps(hi, value), pair);
-            const __m256i fetch = _mm256_and_si256(maybe, unknownFront);
+            fetch = _mm256_and_si256(maybe, unknownFront);
             if (!_mm256_testz_si256(fetch, fetch)) { // reached by a jump: the value one sample back
                 previous = _mm256_blendv_ps(previous, p.value(prior, fetch, false), _mm256_castsi256_ps(fetch));
                 counters.samples += laneCount(fetch);
@@ -1053,8 +1111,20 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
         const __m256i stillOpen = _mm256_andnot_si256(
             _mm256_castps_si256(_mm256_and_ps(visible, _mm256_cmp_ps(acc[3], opaque, _CMP_GE_OQ))), refine);
         if (!_mm256_testz_si256(stillOpen, stillOpen)) {
+            // Sample k - 1's rows: last step's, or the fetched ones (read
+            // without the gradient's neighbours, so not shared when shading).
+            __m256i beforeLanes = owed;
+            Packet::Sample before = last;
+            if (!c.shading && !_mm256_testz_si256(fetch, fetch)) {
+                before.cx = _mm256_blendv_epi8(before.cx, prior.cx, fetch);
+                before.cy = _mm256_blendv_epi8(before.cy, prior.cy, fetch);
+                before.cz = _mm256_blendv_epi8(before.cz, prior.cz, fetch);
+                for (int r = 0; r < 4; ++r)
+                    before.rows.rows[r] = _mm256_blendv_epi8(before.rows.rows[r], prior.rows.rows[r], fetch);
+                beforeLanes = _mm256_or_si256(beforeLanes, fetch);
+            }
             __m256 parts[4];
-            refineSegments(c, p, rays, k, stillOpen, at, previous, value, parts, counters);
+            refineSegments(c, p, rays, k, stillOpen, at, previous, value, before, beforeLanes, parts, counters);
             const __m256 shows = _mm256_and_ps(_mm256_castsi256_ps(stillOpen), _mm256_cmp_ps(parts[0], zero, _CMP_GT_OQ));
             const __m256 rest = _mm256_sub_ps(one, acc[3]);
             for (int ch = 0; ch < 4; ++ch) {
@@ -1071,6 +1141,7 @@ void marchSegments8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], 
         owesBack = _mm256_andnot_si256(refine, pastFirst);
         previous = _mm256_blendv_ps(previous, value, _mm256_castsi256_ps(read));
         known = read;
+        last = at;
         // Clear lanes jump now, unless they just stopped; one that jumped
         // past sample k + 1 no longer knows its previous value.
         const __m256i jumping = _mm256_andnot_si256(done, clear);

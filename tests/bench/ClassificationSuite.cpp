@@ -189,11 +189,13 @@ void runTableSizes(ClassificationBench& b, const BenchOptions& options, std::vec
     const double ratio = base.sampleDistance / base.opacityUnitDistance;
     for (int bins : {128, 256, 512, 1024}) {
         std::vector<double> buildMs;
+        size_t bytes = 0; // the table's entries and refine flags
         for (int i = 0; i < 5; ++i) {
             QElapsedTimer t;
             t.start();
             const PreintegrationTable table(b.tf().table, ratio, bins, 2);
             buildMs.push_back(double(t.nsecsElapsed()) / 1e6);
+            bytes = table.entries().size() * sizeof(ClassifiedSample) + table.refineFlags().size();
         }
         RayCastSettings s = base;
         s.preintegrationBins = bins;
@@ -208,7 +210,7 @@ void runTableSizes(ClassificationBench& b, const BenchOptions& options, std::vec
                     "%5.1f dB (same rays %5.1f dB), %.1f MiB\n",
                     qPrintable(b.name()), bins, b.tf().table.size(),
                     PreintegrationTable::binWidthFor(b.tf().table.size(), bins), r.cpuMsMedian, r.msMedian, r.psnrRef,
-                    r.psnrRefSameRays, double(bins + 1) * double(bins + 1) * 48.0 / double(1 << 20));
+                    r.psnrRefSameRays, double(bytes) / double(1 << 20));
         std::fflush(stdout);
     }
 }

@@ -243,6 +243,37 @@ class TestPreintegration : public QObject {
         QVERIFY(!never.refines(20, 200)); // a threshold of 1 refines nothing
     }
 
+    // The flat runs the packet kernel tests before it gathers flags: no
+    // flag for any pair of bins inside a run, each run as long as it can be
+    // to the right, and on this step TF one run either side of the step.
+    void flatRunsHoldNoFlag() {
+        const TransferFunction tf({{100, 0}, {101, 0.8}, {180, 0.8}, {200, 0.1}}, {{100, {1, 1, 1}}});
+        const ClassificationTable fine(tf, ValueMap{}, 0, 255);
+        const PreintegrationTable table(fine, 1.0);
+        const int bins = table.refinePoints() - 1;
+        auto flag = [&](int i, int j) { return table.refineFlags()[size_t(i) * size_t(bins) + size_t(j)] != 0; };
+        const auto& runs = table.flatRuns();
+        QVERIFY(!runs.empty() && int(runs.size()) <= PreintegrationTable::MaxFlatRuns);
+        for (const auto& [first, last] : runs) {
+            QVERIFY(first <= last);
+            for (int i = first; i <= last; ++i)
+                for (int j = i; j <= last; ++j)
+                    QVERIFY2(!flag(i, j), qPrintable(QString("run %1..%2 has a flag at %3, %4").arg(first).arg(last).arg(i).arg(j)));
+            if (last + 1 < bins)
+                QVERIFY(flag(first, last + 1));
+        }
+        auto runOf = [&](int bin) {
+            for (size_t r = 0; r < runs.size(); ++r)
+                if (runs[r][0] <= bin && bin <= runs[r][1])
+                    return int(r);
+            return -1;
+        };
+        QVERIFY(runOf(50) >= 0);
+        QVERIFY(runOf(140) >= 0);
+        QVERIFY(runOf(50) != runOf(140));
+        QCOMPARE(runOf(100), -1); // the step's own bin refines even alone
+    }
+
     // With nothing refined, a segment is the back half of one sample's step
     // and the front half of the next's: post-classification again, to
     // rounding, faces included.
