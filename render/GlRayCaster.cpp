@@ -251,16 +251,12 @@ void GlRayCaster::uploadBuffer(unsigned& buffer, unsigned& texture, const std::v
 }
 
 void GlRayCaster::uploadSegments(const PreintegrationTable& table) {
-    const int n = table.gridPoints();
-    std::vector<ClassifiedSample> texels(size_t(n) * size_t(n));
-    for (int front = 0; front < n; ++front)
-        for (int back = 0; back < n; ++back)
-            texels[size_t(front) * size_t(n) + size_t(back)] = table.entry(front, back);
+    const int n = table.gridPoints(); // entries(): n x n, row = front, as the texture's rows
     if (!m_segmentTexture)
         m_gl->glGenTextures(1, &m_segmentTexture);
     m_gl->glBindTexture(GL_TEXTURE_2D, m_segmentTexture);
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    m_gl->glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, n, n, 0, GL_RGBA, GL_FLOAT, texels.data());
+    m_gl->glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, n, n, 0, GL_RGBA, GL_FLOAT, table.entries().data());
     for (GLenum p : {GLenum(GL_TEXTURE_MIN_FILTER), GLenum(GL_TEXTURE_MAG_FILTER)})
         m_gl->glTexParameteri(GL_TEXTURE_2D, p, GL_NEAREST);
     if (m_gl->glGetError() == GL_OUT_OF_MEMORY)

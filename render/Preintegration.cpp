@@ -207,8 +207,9 @@ ClassifiedSample readSegment(const ClassifiedSample* entries, int points, float 
         const float x0 = x00 + wb * (x01 - x00), x1 = x10 + wb * (x11 - x10);
         return x0 + wf * (x1 - x0);
     };
-    return {bilinear(p0[0].opacity, p0[1].opacity, p1[0].opacity, p1[1].opacity), bilinear(p0[0].r, p0[1].r, p1[0].r, p1[1].r),
-            bilinear(p0[0].g, p0[1].g, p1[0].g, p1[1].g), bilinear(p0[0].b, p0[1].b, p1[0].b, p1[1].b)};
+    return {bilinear(p0[0].opacity, p0[1].opacity, p1[0].opacity, p1[1].opacity),
+            bilinear(p0[0].r, p0[1].r, p1[0].r, p1[1].r), bilinear(p0[0].g, p0[1].g, p1[0].g, p1[1].g),
+            bilinear(p0[0].b, p0[1].b, p1[0].b, p1[1].b)};
 }
 
 int64_t segmentCell(int points, float inverseBin, float storedMin, float front, float back) {

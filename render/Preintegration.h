@@ -27,8 +27,8 @@ enum class Classification {
 ClassifiedSample readSegment(const ClassifiedSample* entries, int points, float inverseBin, float storedMin,
                              float front, float back);
 // The cell (front bin i, back bin j) of a grid of `points` per axis for
-// stored values front -> back: its index i * (points - 1) + j. With the
-// table's grid, the cell readSegment reads; with the flags' grid, the flag.
+// stored values front -> back: its index i * (points - 1) + j, as the
+// refine flags are stored (PreintegrationTable::refineFlags).
 int64_t segmentCell(int points, float inverseBin, float storedMin, float front, float back);
 
 class PreintegrationTable {

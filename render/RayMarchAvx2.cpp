@@ -602,7 +602,8 @@ struct Packet {
                         __m256i bLanes) const {
         auto sameCell = [&](const Sample& q, __m256i within) {
             const __m256i xy = _mm256_and_si256(_mm256_cmpeq_epi32(p.cx, q.cx), _mm256_cmpeq_epi32(p.cy, q.cy));
-            return _mm256_and_si256(_mm256_and_si256(xy, _mm256_cmpeq_epi32(p.cz, q.cz)), _mm256_and_si256(within, lanes));
+            const __m256i xyz = _mm256_and_si256(xy, _mm256_cmpeq_epi32(p.cz, q.cz));
+            return _mm256_and_si256(xyz, _mm256_and_si256(within, lanes));
         };
         const __m256i fromA = sameCell(a, aLanes), fromB = _mm256_andnot_si256(fromA, sameCell(b, bLanes));
         const __m256i gather = _mm256_andnot_si256(_mm256_or_si256(fromA, fromB), lanes);
@@ -850,8 +851,11 @@ __m256i refineFlags(const MarchContext& c, __m256 lo, __m256 hi, __m256i lanes) 
     const __m256 zero = _mm256_setzero_ps(), lowest = _mm256_set1_ps(c.storedMin);
     const __m256 inverseBin = _mm256_set1_ps(c.refineInverseBin);
     const __m256i last = _mm256_set1_epi32(c.refinePoints - 2);
-    const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(lo, lowest), zero), inverseBin)), last);
-    const __m256i j = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(hi, lowest), zero), inverseBin)), last);
+    auto binOf = [&](__m256 v) {
+        const __m256 u = _mm256_mul_ps(_mm256_max_ps(_mm256_sub_ps(v, lowest), zero), inverseBin);
+        return _mm256_min_epi32(_mm256_cvttps_epi32(u), last);
+    };
+    const __m256i i = binOf(lo), j = binOf(hi);
     // Lanes whose bins lie in one flat run need no flag (i <= j).
     for (int r = 0; r < c.flatRunCount; ++r) {
         const __m256i outside = _mm256_or_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(c.flatFirst[r]), i),

@@ -286,9 +286,10 @@ class TestCpuRayCaster : public QObject {
     // post-classified sample stands for the half steps either side of it,
     // so it is within a step of where the reference's finely integrated
     // opacity crosses; pre-integrated, so is a sample between flat
-    // segments, and a refined segment stops at its end, up to a step late. The marcher's integration error moves
-    // the crossing by a further fraction of a step (measured: at most 0.63
-    // of a step post-classified, 1.12 pre-integrated).
+    // segments, and a refined segment stops at its end, up to a step late.
+    // The marcher's integration error moves the crossing by a further
+    // fraction of a step (measured: at most 0.63 of a step
+    // post-classified, 1.12 pre-integrated).
     void pickIsWithinAStepOfTheReference() {
         const Volume v = makePhantom(PhantomSize::Tiny);
         const MinMaxBlocks blocks(v);

@@ -258,7 +258,8 @@ class TestPreintegration : public QObject {
             QVERIFY(first <= last);
             for (int i = first; i <= last; ++i)
                 for (int j = i; j <= last; ++j)
-                    QVERIFY2(!flag(i, j), qPrintable(QString("run %1..%2 has a flag at %3, %4").arg(first).arg(last).arg(i).arg(j)));
+                    QVERIFY2(!flag(i, j), qPrintable(QString("run %1..%2 has a flag at %3, %4")
+                                                         .arg(first).arg(last).arg(i).arg(j)));
             if (last + 1 < bins)
                 QVERIFY(flag(first, last + 1));
         }
