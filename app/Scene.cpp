@@ -48,6 +48,29 @@ int wholeInRange(const QJsonValue& v, const QString& key, int lo, int hi) {
     return int(d);
 }
 
+// Whether the JSON text holds at least `limit` values, counted by the
+// commas and brackets outside strings (a value count to within one per
+// container), in one pass with no allocation.
+bool jsonValuesAtLeast(const QByteArray& bytes, qint64 limit) {
+    qint64 tokens = 0;
+    bool inString = false, escaped = false;
+    for (const char c : bytes) {
+        if (inString) {
+            if (escaped)
+                escaped = false;
+            else if (c == '\\')
+                escaped = true;
+            else if (c == '"')
+                inString = false;
+        } else if (c == '"') {
+            inString = true;
+        } else if ((c == ',' || c == '[' || c == '{') && ++tokens >= limit) {
+            return true;
+        }
+    }
+    return false;
+}
+
 std::vector<double> numbers(const QJsonValue& v, qsizetype count, const QString& key) {
     if (!v.isArray() || v.toArray().size() != count)
         fail(QStringLiteral("\"%1\" must be an array of %2 numbers").arg(key).arg(count));
@@ -333,7 +356,6 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
 }
 
 Scene Scene::load(const QString& path, QStringList* unknownKeys) {
-    constexpr qint64 MaxSceneBytes = 16 * 1024 * 1024;
     // A FIFO or a device says size 0 and then never ends: regular files only,
     // and never more read than the limit allows.
     if (!QFileInfo(path).isFile())
@@ -341,22 +363,27 @@ Scene Scene::load(const QString& path, QStringList* unknownKeys) {
     QFile file(path);
     if (!file.open(QIODevice::ReadOnly))
         fail(QStringLiteral("cannot open scene file %1: %2").arg(path, file.errorString()));
-    const QByteArray bytes = file.read(MaxSceneBytes + 1);
-    if (bytes.size() > MaxSceneBytes)
-        fail(QStringLiteral("scene file %1 is larger than 16 MiB").arg(path));
-    QJsonParseError error{};
-    const QJsonDocument doc = QJsonDocument::fromJson(bytes, &error);
-    if (error.error != QJsonParseError::NoError)
-        fail(QStringLiteral("scene file %1 is not valid JSON at offset %2: %3")
-                 .arg(path)
-                 .arg(error.offset)
-                 .arg(error.errorString()));
-    if (!doc.isObject())
-        fail(QStringLiteral("scene file %1 must hold a JSON object").arg(path));
-    Scene s = fromJson(doc.object(), unknownKeys);
+    Scene s = fromBytes(file.read(SceneLimits::MaxSceneBytes + 1), QStringLiteral("scene file ") + path, unknownKeys);
     if (!s.volume.startsWith("phantom:") && QFileInfo(s.volume).isRelative())
         s.volume = QFileInfo(path).absoluteDir().filePath(s.volume);
     return s;
+}
+
+Scene Scene::fromBytes(const QByteArray& bytes, const QString& name, QStringList* unknownKeys) {
+    if (bytes.size() > SceneLimits::MaxSceneBytes)
+        fail(QStringLiteral("%1 is larger than 16 MiB").arg(name));
+    if (jsonValuesAtLeast(bytes, SceneLimits::MaxSceneJsonValues))
+        fail(QStringLiteral("%1 holds more than %2 JSON values (a scene of the largest transfer functions holds "
+                            "under 70000)")
+                 .arg(name)
+                 .arg(SceneLimits::MaxSceneJsonValues));
+    QJsonParseError error{};
+    const QJsonDocument doc = QJsonDocument::fromJson(bytes, &error);
+    if (error.error != QJsonParseError::NoError)
+        fail(QStringLiteral("%1 is not valid JSON at offset %2: %3").arg(name).arg(error.offset).arg(error.errorString()));
+    if (!doc.isObject())
+        fail(QStringLiteral("%1 must hold a JSON object").arg(name));
+    return fromJson(doc.object(), unknownKeys);
 }
 
 bool cameraWithinSceneLimits(const Camera& c) {

@@ -41,6 +41,12 @@ inline constexpr double MinMemoryBudgetMiB = 0.01, MaxMemoryBudgetMiB = 1024.0 *
 inline constexpr int SamplesPerFinestVoxel = 16;
 inline constexpr double MaxSpecularPower = 128; // VTK's range
 inline constexpr int MaxGradientOpacityPoints = 64; // raycast.frag's uniform array
+inline constexpr qint64 MaxSceneBytes = 16 * 1024 * 1024;
+// Qt's JSON DOM takes ~40 bytes a value, so a file of millions of tiny
+// values would take hundreds of MiB before any key is checked. The largest
+// valid scene (two TFs of 4096 opacity and 4096 colour points, two gradient
+// opacity curves of 64) holds under 70,000 values.
+inline constexpr qint64 MaxSceneJsonValues = 100000;
 } // namespace SceneLimits
 
 enum class RenderMode { Hybrid, Cpu, Gpu };
@@ -81,6 +87,9 @@ struct Scene {
     // Throws SceneError for a malformed scene. Unknown keys are appended to
     // *unknownKeys and otherwise ignored.
     static Scene fromJson(const QJsonObject& json, QStringList* unknownKeys = nullptr);
+    // Parses a scene file's bytes (`name` for messages) within MaxSceneBytes
+    // and MaxSceneJsonValues, counted before the JSON DOM is built.
+    static Scene fromBytes(const QByteArray& bytes, const QString& name, QStringList* unknownKeys = nullptr);
     // Reads a scene file; a relative volume path becomes relative to the file.
     static Scene load(const QString& path, QStringList* unknownKeys = nullptr);
     void save(const QString& path) const;

@@ -25,5 +25,5 @@ add_library(fovea_dicom STATIC
 target_include_directories(fovea_dicom PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(fovea_dicom SYSTEM PRIVATE ${GDCM_INCLUDE_DIRS})
 target_link_libraries(fovea_dicom PUBLIC fovea_render
-  PRIVATE ${ITK_LIBRARIES} DCMTK::dcmdata DCMTK::dcmjpeg DCMTK::dcmjpls DCMTK::dcmimgle gdcmMSFF fovea_warnings)
+  PRIVATE ${ITK_LIBRARIES} DCMTK::dcmdata DCMTK::dcmjpeg DCMTK::dcmjpls DCMTK::dcmimgle gdcmMSFF ZLIB::ZLIB fovea_warnings)
 set_target_properties(fovea_dicom PROPERTIES AUTOMOC OFF)

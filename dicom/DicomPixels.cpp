@@ -1,6 +1,7 @@
 #include "DicomPixels.h"
 
 #include "DicomJpeg2000.h"
+#include "RegularFile.h"
 
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
@@ -75,9 +76,10 @@ namespace {
 // Uncompressed little-endian pixel data at a known offset: read it directly,
 // without parsing the file a second time.
 void readDirect(const DicomFileHeader& file, int frame, void* buffer) {
-    const int fd = ::open(file.path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0)
-        throw InputError(file.path + ": cannot be opened");
+    const RegularFile opened(file.path);
+    if (!opened.ok())
+        throw InputError(file.path + ": " + opened.error());
+    const int fd = opened.fd();
     const int64_t bytes = file.layout.bytesPerFrame();
     int64_t done = 0;
     while (done < bytes) {
@@ -87,7 +89,6 @@ void readDirect(const DicomFileHeader& file, int frame, void* buffer) {
             break;
         done += got;
     }
-    ::close(fd);
     if (done != bytes)
         throw InputError(file.path + ": the file ends inside the pixel data");
 }

@@ -1,6 +1,7 @@
 #include "DicomPrefix.h"
 
 #include "DicomFileChecks.h"
+#include "RegularFile.h"
 
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
@@ -23,21 +24,6 @@ namespace {
 // check would have looked at.
 constexpr size_t FirstPrefixBytes = size_t(16) << 10;
 constexpr size_t MaxPrefixBytes = size_t(64) << 20;
-
-class FileDescriptor {
-  public:
-    explicit FileDescriptor(const std::string& path) : m_fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {}
-    ~FileDescriptor() {
-        if (m_fd >= 0)
-            ::close(m_fd);
-    }
-    FileDescriptor(const FileDescriptor&) = delete;
-    FileDescriptor& operator=(const FileDescriptor&) = delete;
-    int get() const { return m_fd; }
-
-  private:
-    int m_fd;
-};
 
 // Parses the prefix from memory, but leaves values longer than the read
 // limit in the file, to be loaded from there on demand, as DCMTK's own file
@@ -133,17 +119,16 @@ PrefixHeader::PrefixHeader(PrefixHeader&&) noexcept = default;
 PrefixHeader::~PrefixHeader() = default;
 
 std::optional<PrefixHeader> parseHeaderPrefix(const std::string& path) {
-    const FileDescriptor fd(path);
-    struct stat st {};
-    if (fd.get() < 0 || ::fstat(fd.get(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size <= 0)
+    const RegularFile fd(path);
+    if (!fd.ok() || fd.size() <= 0)
         return std::nullopt;
     // Start reading the whole file now, so that (from a cold cache) the disk
     // reads of the pixel data overlap the header scan of the files after it.
-    ::posix_fadvise(fd.get(), 0, 0, POSIX_FADV_WILLNEED);
-    const auto fileSize = int64_t(st.st_size);
+    ::posix_fadvise(fd.fd(), 0, 0, POSIX_FADV_WILLNEED);
+    const auto fileSize = int64_t(fd.size());
     std::vector<unsigned char> bytes;
     for (size_t want = FirstPrefixBytes;; want *= 8) {
-        if (!readUpTo(fd.get(), bytes, size_t(std::min(fileSize, int64_t(want)))))
+        if (!readUpTo(fd.fd(), bytes, size_t(std::min(fileSize, int64_t(want)))))
             return std::nullopt;
         const bool whole = int64_t(bytes.size()) == fileSize;
         // What DCMTK may parse is checked first: it can only parse these bytes.

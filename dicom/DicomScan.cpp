@@ -220,6 +220,9 @@ DicomScan scanDicom(const std::string& path, const std::atomic<bool>* cancel) {
     Found found;
     if (fs::is_directory(path, ec))
         found = filesOfFolder(path);
+    else if (!fs::is_regular_file(path, ec))
+        // A FIFO would block the header read for ever; a device would be read as DICOM.
+        throw InputError(path + ": not a file or a folder (a FIFO, a device or a socket)");
     else if (isDicomDirPath(path) || readDicomHeader(path).kind == DicomFileKind::DicomDir)
         found = filesOfDicomDir(path);
     else

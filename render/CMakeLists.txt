@@ -5,6 +5,7 @@ add_library(fovea_render STATIC
   Vec3.h
   Volume.h Volume.cpp
   VolumeChecks.h VolumeChecks.cpp
+  RegularFile.h RegularFile.cpp
   Phantom.h Phantom.cpp
   Camera.h Camera.cpp
   PatientOrientation.h PatientOrientation.cpp

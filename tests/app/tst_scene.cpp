@@ -185,6 +185,38 @@ class TestScene : public QObject {
         QVERIFY_THROWS_EXCEPTION(SceneError, Scene::load("/dev/zero"));
     }
 
+    // Millions of tiny TF points in a file under 16 MiB took ~630 MiB of JSON
+    // DOM before the point limit was checked; they are refused by their
+    // count before the DOM is built. The largest valid scene still loads.
+    void aSceneOfMillionsOfValuesIsRefusedBeforeItsDom() {
+        QByteArray points = "{\"tf\": {\"color\": [[0,1,1,1]], \"opacity\": [";
+        for (int i = 0; i < 2000000; ++i)
+            points.append("[0,0],");
+        points.append("[0,0]]}}");
+        QVERIFY(points.size() < SceneLimits::MaxSceneBytes);
+        try {
+            Scene::fromBytes(points, QStringLiteral("scene file big.json"));
+            QFAIL("accepted");
+        } catch (const SceneError& e) {
+            QVERIFY2(QString(e.what()).contains("more than 100000 JSON values"), e.what());
+        }
+        // Commas inside strings are no values.
+        const QByteArray commas = "{\"volume\": \"" + QByteArray(200000, ',') + "\"}";
+        QCOMPARE(Scene::fromBytes(commas, QStringLiteral("commas")).volume.size(), 200000);
+
+        Scene largest;
+        std::vector<TransferFunction::OpacityPoint> opacity;
+        std::vector<TransferFunction::ColorPoint> color;
+        for (int i = 0; i < 4096; ++i) {
+            opacity.push_back({double(i), 0.5});
+            color.push_back({double(i), {0.25, 0.5, 1.0}});
+        }
+        largest.tf = TransferFunction(opacity, color);
+        largest.lensTf = TransferFunction(opacity, color);
+        const QByteArray json = QJsonDocument(largest.toJson()).toJson(QJsonDocument::Compact);
+        QCOMPARE(Scene::fromBytes(json, QStringLiteral("largest")).lensTf, largest.lensTf);
+    }
+
     void fileRelativeVolumePaths() {
         QTemporaryDir dir;
         Scene s;

@@ -100,8 +100,9 @@ struct ImageSpec {
     QByteArray privateBlob; // a private OB element just before the pixel data, when set
 };
 
-inline QByteArray ctImage(const ImageSpec& s) {
-    DicomBytes b = DicomBytes::fileStart();
+// The dataset of ctImage, without preamble and meta group.
+inline QByteArray ctDataset(const ImageSpec& s) {
+    DicomBytes b;
     b.str(0x0008, 0x0016, "UI", "1.2.840.10008.5.1.4.1.1.2");
     b.str(0x0008, 0x0018, "UI", ("1.2.826.0.1.3680043.9.9999.3." + std::to_string(s.instance)).c_str());
     b.str(0x0008, 0x0060, "CS", "CT");
@@ -136,6 +137,17 @@ inline QByteArray ctImage(const ImageSpec& s) {
              s.declaredPixelLength >= 0 ? uint32_t(s.declaredPixelLength) : uint32_t(pixels.size()));
     b.raw(pixels);
     return b.bytes();
+}
+
+inline QByteArray ctImage(const ImageSpec& s) { return DicomBytes::fileStart().bytes() + ctDataset(s); }
+
+inline constexpr char DeflatedTransferSyntax[] = "1.2.840.10008.1.2.1.99";
+
+// A file in Deflated Explicit VR Little Endian: the meta group as is, the
+// dataset as a raw deflate stream (RFC 1951: qCompress's zlib stream less
+// its 4-byte size, 2-byte zlib header and 4-byte Adler-32).
+inline QByteArray deflatedFile(const QByteArray& dataset, const char* sopClass = "1.2.840.10008.5.1.4.1.1.2") {
+    return DicomBytes::fileStart(sopClass, DeflatedTransferSyntax).bytes() + qCompress(dataset, 9).mid(6).chopped(4);
 }
 
 // A DICOMDIR whose image records name these file IDs; items are written by

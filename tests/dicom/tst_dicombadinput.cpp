@@ -8,7 +8,10 @@
 #include "ParallelRows.h"
 #include "DicomGeometry.h"
 
+#include <QElapsedTimer>
 #include <QFileInfo>
+
+#include <sys/stat.h>
 
 #include <QDir>
 #include <QTemporaryDir>
@@ -505,6 +508,65 @@ class TestDicomBadInput : public QObject {
             b.raw(QByteArray("\xFE\xFF\x00\xE0\xFF\xFF\xFF\xFF", 8));
         }
         QCOMPARE(skipReason(b.bytes(), *this), std::string("sequences nested deeper than 32 levels"));
+    }
+
+    // A deflated image loads: the nesting scan inflates what DCMTK will.
+    void aDeflatedImageLoads() {
+        ImageSpec spec;
+        spec.pixels = words16({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15});
+        const QString path = save(deflatedFile(ctDataset(spec)));
+        QCOMPARE(readDicomHeader(path.toStdString()).skipReason, std::string());
+        QCOMPARE(openDicom(path.toStdString()).volume.at(3, 3, 0), int16_t(15));
+    }
+
+    // Deflate hides the nesting from the file's bytes: it segfaulted in
+    // DCMTK's recursive parser while a plain copy was refused.
+    void deepNestingInsideADeflatedDatasetFailsCleanly() {
+        DicomBytes nested;
+        nested.str(0x0008, 0x0016, "UI", "1.2.840.10008.5.1.4.1.1.2");
+        for (int i = 0; i < 100000; ++i) {
+            nested.header(0x0008, 0x1115, "SQ", 0xFFFFFFFF);
+            nested.raw(QByteArray("\xFE\xFF\x00\xE0\xFF\xFF\xFF\xFF", 8));
+        }
+        const QByteArray bytes = deflatedFile(nested.bytes());
+        QVERIFY(bytes.size() < 100000);
+        QCOMPARE(skipReason(bytes, *this), std::string("sequences nested deeper than 32 levels"));
+        QVERIFY(contains(loadError(save(bytes)), "nested deeper"));
+    }
+
+    // 100 MiB of a private value packed into ~100 kB: refused by its
+    // inflated size before DCMTK holds it (it took 1 GiB from 1 MB).
+    void aDeflatedDatasetInflatingPastTheLimitIsRefused() {
+        ImageSpec spec;
+        spec.privateBlob = QByteArray(100 << 20, '\0');
+        const QByteArray bytes = deflatedFile(ctDataset(spec));
+        spec.privateBlob.clear();
+        QVERIFY(bytes.size() < 1000000);
+        const std::string reason = skipReason(bytes, *this);
+        QVERIFY2(contains(reason, "inflates to more than 64 MiB"), reason.c_str());
+    }
+
+    // A corrupt deflate stream is named as such, not parsed.
+    void aCorruptDeflateStreamIsRefused() {
+        QByteArray bytes = deflatedFile(ctDataset(ImageSpec{}));
+        const qsizetype dataset = DicomBytes::fileStart("1.2.840.10008.5.1.4.1.1.2", DeflatedTransferSyntax).bytes().size();
+        bytes[dataset] = char(0xFF); // block type 3: reserved, an error
+        const std::string reason = skipReason(bytes, *this);
+        QVERIFY2(contains(reason, "deflate"), reason.c_str());
+    }
+
+    // A FIFO named as the DICOM file hung in open(); it is refused at once
+    // by every door (the scan, the header read, the loader).
+    void aFifoAsTheDicomPathIsRefusedAtOnce() {
+        const QString path = m_dir.filePath("fifo.dcm");
+        QCOMPARE(::mkfifo(QFile::encodeName(path).constData(), 0600), 0);
+        QElapsedTimer timer;
+        timer.start();
+        QVERIFY(contains(readDicomHeader(path.toStdString()).skipReason, "not a regular file"));
+        QVERIFY(!parseHeaderPrefix(path.toStdString()));
+        const std::string error = loadError(path);
+        QVERIFY2(contains(error, "not a file or a folder"), error.c_str());
+        QVERIFY2(timer.elapsed() < 1000, qPrintable(QString("%1 ms").arg(timer.elapsed())));
     }
 
     // The fast header read stops at the pixel data; whatever follows it is

@@ -4,13 +4,17 @@
 // 0 or 2, never a signal, within 30 s, and with a peak resident set under
 // 256 MiB. Runs on the release build (label rss): an ASan build's shadow
 // memory would measure the sanitizer, not Fovea.
+#include "DicomBytes.h"
+
 #include <QDir>
+#include <QElapsedTimer>
 #include <QDirIterator>
 #include <QFile>
 #include <QTemporaryDir>
 #include <QTest>
 
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -93,6 +97,28 @@ class TestInfoRss : public QObject {
         check(write("bomb.mha", "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
                                 "DimSize = 1024 1024 512\nElementType = MET_DOUBLE\nElementDataFile = LOCAL\n"),
               true);
+    }
+
+    // A deflated file under 1 MB whose dataset inflates to 100 MiB: it took
+    // ~1 GiB (inflated whole, parsed twice); now refused by the nesting
+    // scan's inflated size, in constant memory.
+    void deflatedBomb() {
+        fovea::test::ImageSpec spec;
+        spec.privateBlob = QByteArray(100 << 20, '\0');
+        const QByteArray bytes = fovea::test::deflatedFile(fovea::test::ctDataset(spec));
+        spec.privateBlob.clear();
+        QVERIFY(bytes.size() < 1000000);
+        check(write("deflated-bomb.dcm", bytes), true);
+    }
+
+    // A FIFO as the path: it blocked open() for ever; refused within 1 s.
+    void fifoIsRefusedAtOnce() {
+        const QString fifo = m_dir.filePath("fifo.dcm");
+        QCOMPARE(::mkfifo(QFile::encodeName(fifo).constData(), 0600), 0);
+        QElapsedTimer timer;
+        timer.start();
+        check(fifo, true);
+        QVERIFY2(timer.elapsed() < 1000, qPrintable(QString("%1 ms").arg(timer.elapsed())));
     }
 
     // Spacing 0 in a MetaImage: refused before the renderer sees it.

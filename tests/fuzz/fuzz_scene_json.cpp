@@ -13,14 +13,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     using namespace fovea;
     if (size > fuzz::MaxInputBytes)
         return 0;
-    const QJsonDocument doc =
-        QJsonDocument::fromJson(QByteArray::fromRawData(reinterpret_cast<const char*>(data), qsizetype(size)));
-    if (!doc.isObject())
-        return 0;
     Scene scene;
     try {
         QStringList unknown;
-        scene = Scene::fromJson(doc.object(), &unknown);
+        scene = Scene::fromBytes(QByteArray::fromRawData(reinterpret_cast<const char*>(data), qsizetype(size)),
+                                 QStringLiteral("scene"), &unknown);
     } catch (const SceneError&) {
         return 0;
     }

@@ -115,6 +115,12 @@ void badInputSeeds(const QString& out) {
     write(out, "bytes-bits-stored.dcm", ctImage(bits));
     write(out, "bytes-nested-undefined.dcm", nested(40, false));
     write(out, "bytes-nested-defined.dcm", nested(40, true));
+    // Deflated: the dataset's bytes are seen only once inflated.
+    write(out, "load-deflated.dcm", deflatedFile(ctDataset(spec)));
+    write(out, "bytes-deflated-nested.dcm", deflatedFile(nested(100000, false).mid(DicomBytes::fileStart().bytes().size())));
+    ImageSpec bomb;
+    bomb.privateBlob = QByteArray(100 << 20, '\0'); // 100 MiB in ~100 kB
+    write(out, "bytes-deflated-bomb.dcm", deflatedFile(ctDataset(bomb)));
     DicomBytes fake;
     fake.header(0x7FE0, 0x0010, "OW", uint32_t(spec.pixels.size()));
     fake.raw(QByteArray(spec.pixels.size(), '\x77'));

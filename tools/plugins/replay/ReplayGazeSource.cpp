@@ -3,6 +3,7 @@
 #include "ReplayCsv.h"
 
 #include <QFile>
+#include <QFileInfo>
 
 #include <algorithm>
 #include <cmath>
@@ -45,6 +46,9 @@ ReplayGazeSource::ReplayGazeSource(QString path, QObject* parent)
 }
 
 bool ReplayGazeSource::openSource() {
+    // A FIFO or a device would block the open and the read for ever.
+    if (!QFileInfo(m_path).isFile())
+        return fail(QStringLiteral("cannot read %1: not a regular file").arg(m_path));
     QFile file(m_path);
     if (!file.open(QIODevice::ReadOnly))
         return fail(QStringLiteral("cannot read %1: %2").arg(m_path, file.errorString()));
