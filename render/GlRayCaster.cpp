@@ -66,6 +66,21 @@ std::vector<uint32_t> packDistances(const EmptySpaceMap& map) {
     return packed;
 }
 
+// The source with the variant's defines after its #version line.
+QString withFeatures(const QString& source, GlRayCaster::ShaderFeatures f) {
+    QString defines;
+    if (f.preintegrated)
+        defines += QStringLiteral("#define FOVEA_PREINTEGRATED\n");
+    if (f.gradient)
+        defines += QStringLiteral("#define FOVEA_GRADIENT\n");
+    if (f.lit)
+        defines += QStringLiteral("#define FOVEA_LIT\n");
+    if (f.gradientOpacity)
+        defines += QStringLiteral("#define FOVEA_GRADIENT_OPACITY\n");
+    const qsizetype versionEnd = source.startsWith(QStringLiteral("#version")) ? source.indexOf('\n') + 1 : 0;
+    return source.left(versionEnd) + defines + source.mid(versionEnd);
+}
+
 } // namespace
 
 void GlRayCaster::injectAllocationFailures(int count) { injectedFailures = count; }
@@ -77,7 +92,9 @@ GlRayCaster::GlRayCaster(const QString& fragmentSource) {
     m_gl = QOpenGLVersionFunctionsFactory::get<QOpenGLFunctions_3_3_Core>(context);
     if (!m_gl || !m_gl->initializeOpenGLFunctions())
         throw GlError("the OpenGL context does not offer the 3.3 core functions");
-    compile(fragmentSource.isEmpty() ? builtInShader("raycast.frag") : fragmentSource);
+    m_fragmentSource = fragmentSource.isEmpty() ? builtInShader("raycast.frag") : fragmentSource;
+    // The plain variant now, so that a shader that cannot build fails here.
+    programFor({});
     m_gl->glGenVertexArrays(1, &m_vao);
 }
 
@@ -88,6 +105,7 @@ GlRayCaster::~GlRayCaster() {
 
 void GlRayCaster::abandon() {
     m_fences.clear();
+    m_programs.clear();
     m_program = m_vao = m_volumeTexture = m_distanceTexture = 0;
     m_tableBuffer = m_tableTexture = m_segmentTexture = m_framebuffer = m_frameTexture = 0;
     m_refineTexture = 0;
@@ -108,36 +126,66 @@ void GlRayCaster::release() {
     m_gl->glDeleteTextures(1, &m_frameTexture);
     m_gl->glDeleteFramebuffers(1, &m_framebuffer);
     m_gl->glDeleteVertexArrays(1, &m_vao);
-    m_gl->glDeleteProgram(m_program);
+    for (const auto& [bits, program] : m_programs)
+        m_gl->glDeleteProgram(program);
     abandon();
 }
 
-void GlRayCaster::compile(const QString& fragmentSource) {
+unsigned GlRayCaster::programFor(ShaderFeatures features) {
+    auto [it, inserted] = m_programs.try_emplace(features.bits(), 0u);
+    if (inserted) {
+        try {
+            it->second = compile(m_fragmentSource, features);
+        } catch (...) {
+            m_programs.erase(it);
+            throw;
+        }
+    }
+    return it->second;
+}
+
+GlRayCaster::ShaderFeatures GlRayCaster::featuresFor(const Camera& camera, const RayCastSettings& s) const {
+    ShaderFeatures f;
+    f.preintegrated = m_preintegrated;
+    f.gradient = s.shading.needsGradient();
+    if (f.gradient) {
+        const ShadingFrame frame =
+            shadingFrame(s.shading, camera, m_direction, m_spacing, double(m_tableLast), m_valueScale);
+        f.lit = frame.lit;
+        f.gradientOpacity = !frame.gradientOpacity.empty();
+    }
+    return f;
+}
+
+unsigned GlRayCaster::compile(const QString& fragmentSource, ShaderFeatures features) {
     const GLuint vertex = compileShader(m_gl, GL_VERTEX_SHADER, builtInShader("raycast.vert"), "vertex");
     GLuint fragment = 0;
     try {
-        fragment = compileShader(m_gl, GL_FRAGMENT_SHADER, fragmentSource, "ray-casting fragment");
+        fragment =
+            compileShader(m_gl, GL_FRAGMENT_SHADER, withFeatures(fragmentSource, features), "ray-casting fragment");
     } catch (...) {
         m_gl->glDeleteShader(vertex);
         throw;
     }
-    m_program = m_gl->glCreateProgram();
-    m_gl->glAttachShader(m_program, vertex);
-    m_gl->glAttachShader(m_program, fragment);
-    m_gl->glLinkProgram(m_program);
+    const GLuint program = m_gl->glCreateProgram();
+    m_gl->glAttachShader(program, vertex);
+    m_gl->glAttachShader(program, fragment);
+    m_gl->glLinkProgram(program);
     m_gl->glDeleteShader(vertex);
     m_gl->glDeleteShader(fragment);
     GLint ok = GL_FALSE;
-    m_gl->glGetProgramiv(m_program, GL_LINK_STATUS, &ok);
+    m_gl->glGetProgramiv(program, GL_LINK_STATUS, &ok);
     if (ok != GL_TRUE) {
         GLint length = 0;
-        m_gl->glGetProgramiv(m_program, GL_INFO_LOG_LENGTH, &length);
+        m_gl->glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
         std::vector<char> log(size_t(std::max(length, 1)), '\0');
-        m_gl->glGetProgramInfoLog(m_program, GLsizei(log.size()), nullptr, log.data());
+        m_gl->glGetProgramInfoLog(program, GLsizei(log.size()), nullptr, log.data());
+        m_gl->glDeleteProgram(program);
         throw GlError(QStringLiteral("the ray-casting shaders do not link: %1")
                           .arg(QString::fromUtf8(log.data()).trimmed())
                           .toStdString());
     }
+    return program;
 }
 
 void GlRayCaster::allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h,
@@ -326,11 +374,9 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1f(location("dt"), float(s.sampleDistance / std::max(s.stepFactor, 1)));
     m_gl->glUniform1f(location("opaque"), float(1.0 - s.earlyTerminationEpsilon));
     vec3("background", {s.background.r, s.background.g, s.background.b});
-    m_gl->glUniform1i(location("shading"), s.shading.needsGradient() ? 1 : 0);
     if (s.shading.needsGradient()) {
         const ShadingFrame f =
             shadingFrame(s.shading, camera, m_direction, m_spacing, double(m_tableLast), m_valueScale);
-        m_gl->glUniform1i(location("lit"), f.lit ? 1 : 0);
         std::vector<float> points;
         for (const auto& [magnitude, factor] : f.gradientOpacity) {
             points.push_back(float(magnitude));
@@ -357,7 +403,6 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("refineSteps"), PreintegrationTable::RefineSteps);
     m_gl->glUniform1i(location("refinePoints"), m_refinePoints);
     m_gl->glUniform1f(location("refineInverseBin"), m_refineInverseBin);
-    m_gl->glUniform1i(location("preintegrated"), m_preintegrated ? 1 : 0);
     m_gl->glUniform1i(location("segmentPoints"), m_segmentPoints);
     m_gl->glUniform1f(location("segmentInverseBin"), m_segmentInverseBin);
 }
@@ -371,6 +416,8 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glViewport(0, 0, width, height);
     m_gl->glDisable(GL_BLEND);
     m_gl->glDisable(GL_DEPTH_TEST);
+    m_lastFeatures = featuresFor(camera, settings);
+    m_program = programFor(m_lastFeatures);
     m_gl->glUseProgram(m_program);
     m_gl->glActiveTexture(GL_TEXTURE0);
     m_gl->glBindTexture(GL_TEXTURE_3D, m_volumeTexture);

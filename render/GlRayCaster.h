@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <deque>
+#include <map>
 #include <optional>
 #include <cstdint>
 
@@ -77,8 +78,23 @@ class GlRayCaster {
     // Tests: the next `count` texture allocations fail as if out of memory.
     static void injectAllocationFailures(int count);
 
+    // The features of the shader variant an issue runs (raycast.frag's
+    // FOVEA_* defines), so that a frame pays only for what its scene uses.
+    struct ShaderFeatures {
+        bool preintegrated = false, gradient = false, lit = false, gradientOpacity = false;
+        unsigned bits() const {
+            return unsigned(preintegrated) | unsigned(gradient) << 1 | unsigned(lit) << 2 |
+                   unsigned(gradientOpacity) << 3;
+        }
+    };
+    // The features the last issue ran with, and how many variants are built.
+    ShaderFeatures lastFeatures() const { return m_lastFeatures; }
+    int programCount() const { return int(m_programs.size()); }
+
   private:
-    void compile(const QString& fragmentSource);
+    unsigned programFor(ShaderFeatures features);
+    unsigned compile(const QString& fragmentSource, ShaderFeatures features);
+    ShaderFeatures featuresFor(const Camera& camera, const RayCastSettings& settings) const;
     void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d, bool linear);
     void ensureFrame(int width, int height);
     void uploadSegments(const PreintegrationTable& table);
@@ -87,7 +103,10 @@ class GlRayCaster {
     void release();
 
     QOpenGLFunctions_3_3_Core* m_gl = nullptr;
-    unsigned m_program = 0, m_vao = 0;
+    QString m_fragmentSource;
+    std::map<unsigned, unsigned> m_programs; // ShaderFeatures::bits() -> program, built on first use
+    unsigned m_program = 0, m_vao = 0;        // m_program: the variant being issued
+    ShaderFeatures m_lastFeatures;
     unsigned m_volumeTexture = 0, m_distanceTexture = 0;
     unsigned m_tableBuffer = 0, m_tableTexture = 0, m_segmentTexture = 0;
     unsigned m_refineTexture = 0; // pre-integrated classification's refine flags

@@ -5,6 +5,29 @@
 // classification table read with linear interpolation, opacity corrected for
 // the step on upload, front-to-back compositing, early termination, and the
 // same octant distance map for exact empty-space skipping.
+//
+// The program is built per feature set (GlRayCaster::programFor): the
+// FOVEA_* defines below are prepended after #version for the features the
+// scene uses, so a frame never pays for code it does not run.
+//   FOVEA_PREINTEGRATED     refined pre-integrated classification
+//   FOVEA_GRADIENT          the gradient is needed (lit colours or gradient opacity)
+//   FOVEA_LIT               the colours are lit
+//   FOVEA_GRADIENT_OPACITY  gradient opacity is on
+#ifdef FOVEA_GRADIENT
+const bool shading = true;
+#else
+const bool shading = false;
+#endif
+#ifdef FOVEA_LIT
+const bool lit = true;
+#else
+const bool lit = false;
+#endif
+#ifdef FOVEA_GRADIENT_OPACITY
+const bool gradientOpacityOn = true;
+#else
+const bool gradientOpacityOn = false;
+#endif
 
 uniform sampler3D volumeTexture;    // stored values / 32767, R16_SNORM, linear
 uniform usampler3D distanceTexture; // per block: 8 octant distances, RG32UI
@@ -12,7 +35,6 @@ uniform samplerBuffer tableTexture; // per stored value: opacity, r, g, b
 uniform int tableLast;
 // Pre-integrated classification (render/Preintegration.h): per (front, back)
 // grid value pair, the segment's opacity and premultiplied colour.
-uniform bool preintegrated;
 uniform sampler2D segmentTexture; // sub-segments, texel (back, front), RGBA32F, read with texelFetch
 uniform usampler2D refineTexture;       // per flag cell (back bin, front bin): 1 where a segment is refined
 uniform int refinePoints;               // the flags' grid
@@ -31,8 +53,6 @@ uniform vec3 background;
 // Gradient shading (render/Shading.h): a headlight, two-sided, VTK's terms;
 // gradient opacity, piecewise linear over the magnitude in TF units per mm.
 const int MaxGradientOpacityPoints = 64;
-uniform bool shading;        // the gradient is needed (lit colours or gradient opacity)
-uniform bool lit;            // the colours are lit
 uniform float ambient, diffuse, specular, specularPower;
 uniform int gradientOpacityCount; // 0: off
 uniform vec2 gradientOpacityPoints[MaxGradientOpacityPoints]; // (magnitude, factor)
@@ -170,7 +190,7 @@ void shadeTerms(vec3 p, out float diffuseFactor, out float highlight, out float 
             g[a] = (trilinear(hi) - trilinear(lo)) / span * inverseSpacing[a];
     }
     float magnitude = sqrt(dot(g, g));
-    opacityFactor = gradientOpacityCount > 0 ? gradientOpacity(magnitude * valueScale) : 1.0;
+    opacityFactor = gradientOpacityOn && gradientOpacityCount > 0 ? gradientOpacity(magnitude * valueScale) : 1.0;
     diffuseFactor = 1.0;
     highlight = 0.0;
     if (!lit)
@@ -179,29 +199,6 @@ void shadeTerms(vec3 p, out float diffuseFactor, out float highlight, out float 
     float cosine = magnitude > 0.0 ? min(abs(dot(g, lightIndex)) / magnitude, 1.0) : 0.0;
     diffuseFactor = ambient + diffuse * (ramp * cosine + (1.0 - ramp));
     highlight = specular * ramp * pow(cosine, specularPower);
-}
-
-float sampleTOf(IndexRay ray, int k) {
-    return k < ray.kBegin ? ray.enterT : (k > ray.kEnd ? ray.exitT : float(k) * dt);
-}
-
-// The segment table's bilinear read, as the CPU pass's segmentAt.
-vec4 segmentAt(float front, float back) {
-    float uf = max(front - storedMin, 0.0) * segmentInverseBin, ub = max(back - storedMin, 0.0) * segmentInverseBin;
-    int last = segmentPoints - 2;
-    int i = min(int(uf), last), j = min(int(ub), last);
-    float wf = uf - float(i), wb = ub - float(j);
-    vec4 x0 = mix(texelFetch(segmentTexture, ivec2(j, i), 0), texelFetch(segmentTexture, ivec2(j + 1, i), 0), wb);
-    vec4 x1 = mix(texelFetch(segmentTexture, ivec2(j, i + 1), 0), texelFetch(segmentTexture, ivec2(j + 1, i + 1), 0), wb);
-    return mix(x0, x1, wf);
-}
-
-// As the CPU pass's refinesSegment: whether the segment front -> back is refined.
-bool refinesSegment(float front, float back) {
-    int last = refinePoints - 2;
-    int i = min(int(max(front - storedMin, 0.0) * refineInverseBin), last);
-    int j = min(int(max(back - storedMin, 0.0) * refineInverseBin), last);
-    return texelFetch(refineTexture, ivec2(j, i), 0).r != 0u;
 }
 
 // The post-classified table at value v (x: opacity, yzw: colour).
@@ -223,6 +220,30 @@ float classifySample(vec3 p, float value, out vec4 h) {
         h.yzw = min(h.yzw * diffuseFactor + highlight, vec3(1.0));
     }
     return opacityFactor;
+}
+
+#ifdef FOVEA_PREINTEGRATED
+float sampleTOf(IndexRay ray, int k) {
+    return k < ray.kBegin ? ray.enterT : (k > ray.kEnd ? ray.exitT : float(k) * dt);
+}
+
+// The segment table's bilinear read, as the CPU pass's segmentAt.
+vec4 segmentAt(float front, float back) {
+    float uf = max(front - storedMin, 0.0) * segmentInverseBin, ub = max(back - storedMin, 0.0) * segmentInverseBin;
+    int last = segmentPoints - 2;
+    int i = min(int(uf), last), j = min(int(ub), last);
+    float wf = uf - float(i), wb = ub - float(j);
+    vec4 x0 = mix(texelFetch(segmentTexture, ivec2(j, i), 0), texelFetch(segmentTexture, ivec2(j + 1, i), 0), wb);
+    vec4 x1 = mix(texelFetch(segmentTexture, ivec2(j, i + 1), 0), texelFetch(segmentTexture, ivec2(j + 1, i + 1), 0), wb);
+    return mix(x0, x1, wf);
+}
+
+// As the CPU pass's refinesSegment: whether the segment front -> back is refined.
+bool refinesSegment(float front, float back) {
+    int last = refinePoints - 2;
+    int i = min(int(max(front - storedMin, 0.0) * refineInverseBin), last);
+    int j = min(int(max(back - storedMin, 0.0) * refineInverseBin), last);
+    return texelFetch(refineTexture, ivec2(j, i), 0).r != 0u;
 }
 
 // As the CPU pass's compositePart: `h` for `length` steps.
@@ -348,6 +369,9 @@ vec4 marchSegments(IndexRay ray) {
     return acc;
 }
 
+#endif
+
+#ifndef FOVEA_PREINTEGRATED
 vec4 march(IndexRay ray) {
     vec4 acc = vec4(0.0);
     int octant = octantOf(ray.d);
@@ -398,12 +422,17 @@ vec4 march(IndexRay ray) {
     }
     return acc;
 }
+#endif
 
 void main() {
     // Image row 0 is the first row in memory, so glReadPixels returns the
     // frame top row first, as the CPU pass writes it.
     vec2 pixel = vec2(gl_FragCoord.x, gl_FragCoord.y);
     IndexRay ray = rayThrough(pixel);
-    vec4 acc = preintegrated ? marchSegments(ray) : march(ray);
+#ifdef FOVEA_PREINTEGRATED
+    vec4 acc = marchSegments(ray);
+#else
+    vec4 acc = march(ray);
+#endif
     fragColor = vec4(acc.rgb + (1.0 - acc.a) * background, 1.0);
 }

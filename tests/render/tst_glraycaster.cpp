@@ -276,6 +276,42 @@ class TestGlRayCaster : public QObject {
         m_gl->makeCurrent();
     }
 
+    // The shader is built from the features a scene uses: an unshaded,
+    // post-classified frame runs a variant without the shading and
+    // pre-integration code, and each variant is built once.
+    void eachFeatureSetRunsItsOwnVariant() {
+        GlRayCaster gl;
+        QCOMPARE(gl.programCount(), 1); // the plain variant, built up front
+        gl.uploadVolume(*m_tiny);
+        const MinMaxBlocks blocks(*m_tiny);
+        const PreparedTransferFunction prepared(angioTf(), *m_tiny, blocks);
+        const Camera camera = viewOf(*m_tiny, 30, 20, false);
+        RayCastSettings s = settingsFor(*m_tiny);
+        auto run = [&](Classification c, bool lit, bool gradientOpacity) {
+            s.classification = c;
+            s.shading.enabled = lit;
+            s.shading.gradientOpacity.clear();
+            if (gradientOpacity)
+                s.shading.gradientOpacity = {{0, 0.2}, {100, 1}};
+            gl.uploadClassification(prepared, s.sampleDistance / s.opacityUnitDistance, c);
+            gl.render(camera, Width, Height, s);
+            return gl.lastFeatures();
+        };
+        const auto plain = run(Classification::Post, false, false);
+        QCOMPARE(plain.bits(), 0u);
+        QCOMPARE(gl.programCount(), 1);
+        const auto lit = run(Classification::Post, true, false);
+        QVERIFY(lit.gradient && lit.lit && !lit.gradientOpacity && !lit.preintegrated);
+        const auto edges = run(Classification::Post, false, true);
+        QVERIFY(edges.gradient && !edges.lit && edges.gradientOpacity);
+        const auto pre = run(Classification::Preintegrated, false, false);
+        QVERIFY(pre.preintegrated && !pre.gradient);
+        QCOMPARE(gl.programCount(), 4);
+        const QImage again = (run(Classification::Post, false, false), gl.readFrame());
+        QCOMPARE(gl.programCount(), 4); // reused, not rebuilt
+        QVERIFY(test::matches(again, cpuFrame(*m_tiny, angioTf(), camera, s), MinPsnr, "gl-variant-plain"));
+    }
+
     void aShaderThatDoesNotCompileReportsItsLog() {
         try {
             GlRayCaster broken("#version 330 core\nout vec4 c;\nvoid main() { c = undefinedThing; }\n");
