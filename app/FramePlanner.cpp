@@ -81,6 +81,7 @@ RayCastStats castCpuWork(TransferFunctionCache& tables, const Scene& scene, cons
         total.samples += s.samples;
         total.skips += s.skips;
         total.rays += s.rays;
+        total.kernel = s.kernel;
         if (s.cancelled || (cancel && cancel->load())) {
             total.cancelled = true;
             break;

@@ -73,6 +73,8 @@ struct FrameReport {
                 {"roi_pixels", orNull(roiPixels)},
                 {"samples", cpuOnly ? QJsonValue(double(stats.samples)) : QJsonValue(QJsonValue::Null)},
                 {"skips", cpuOnly ? QJsonValue(double(stats.skips)) : QJsonValue(QJsonValue::Null)},
+                // The CPU pass's kernel, where it cast any ray (RayCastStats::kernel).
+                {"kernel", stats.rays > 0 ? QJsonValue(kernelName(stats.kernel)) : QJsonValue(QJsonValue::Null)},
                 {"frames", frameCount},
                 {"mode", renderModeName(scene.mode)},
                 {"shading", scene.shading.enabled || (scene.lensTf && scene.lensShadingOrPrimary().enabled)},

@@ -20,6 +20,7 @@ add_library(fovea_render STATIC
   Preintegration.h Preintegration.cpp
   PreparedTransferFunction.h PreparedTransferFunction.cpp
   ParallelRows.h ParallelRows.cpp
+  MarchKernel.h MarchKernel.cpp
   RayMarch.h RayMarch.cpp RayMarchAvx2.cpp
   VoxelWindow.h
   BrickFile.h BrickFile.cpp

@@ -131,7 +131,8 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     const ViewRays rays(camera, width, height);
     const IndexTransform toIndex(m_geometry);
     const Rgb bg = settings.background;
-    const bool packets = settings.allowPacketKernel && packetKernelAvailable(c);
+    const bool packets = chosenKernel(settings.kernel) == MarchKernel::Avx2 && packetKernelFits(c);
+    stats.kernel = packets ? MarchKernel::Avx2 : MarchKernel::Scalar;
     std::atomic<int64_t> totalSamples{0}, totalSkips{0};
     runInterleavedRows(
         y1 - y0, settings.threads,

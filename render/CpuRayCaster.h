@@ -3,6 +3,7 @@
 #include "Camera.h"
 #include "ClassificationTable.h"
 #include "EmptySpaceMap.h"
+#include "MarchKernel.h"
 #include "PreparedTransferFunction.h"
 #include "MinMaxBlocks.h"
 #include "Shading.h"
@@ -36,7 +37,8 @@ struct RayCastSettings {
     // Pre-integrated segments spanning a larger TF change are refined (1: none).
     float refineThreshold = PreintegrationTable::DefaultRefineThreshold;
     bool emptySpaceSkipping = true;
-    bool allowPacketKernel = true; // the AVX2 8-ray kernel where the CPU has it
+    // None: FOVEA_KERNEL, else the fastest the CPU has (chosenKernel).
+    std::optional<MarchKernel> kernel;
     int threads = 0;             // 0: one per core
     // Rows are interleaved over threads in bands of this many (1: the paper's
     // single rows). 0: bands of up to 32 rows, fastest on most scenes, but at
@@ -49,6 +51,9 @@ struct RayCastStats {
     int64_t skips = 0;   // jumps over empty blocks
     int64_t rays = 0;
     bool cancelled = false;
+    // The kernel that marched the rays: the one chosen, or scalar where the
+    // packet kernel cannot address the volume (packetKernelFits).
+    MarchKernel kernel = MarchKernel::Scalar;
 };
 
 // Where a pick ray met what the user sees: its parameter (mm from the

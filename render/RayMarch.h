@@ -255,8 +255,9 @@ void indexRays8(const IndexTransform& transform, const class ViewRays& rays, dou
                 double y, double dt, IndexRay out[8]);
 
 // Eight rays at once; out[i] receives what marchScalar would return for
-// rays[i]. Only valid when packetKernelAvailable(c).
-bool packetKernelAvailable(const MarchContext& c);
+// rays[i]. Only valid on a CPU with AVX2 (cpuHasKernel) and when
+// packetKernelFits(c): 32-bit gather offsets reach every voxel.
+bool packetKernelFits(const MarchContext& c);
 void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters);
 
 } // namespace fovea

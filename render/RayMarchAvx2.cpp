@@ -13,10 +13,10 @@
 
 namespace fovea {
 
-bool packetKernelAvailable(const MarchContext& c) {
+bool packetKernelFits(const MarchContext& c) {
     // 32-bit gather offsets and cell indices, and an x neighbour next to every voxel read.
     const int64_t cells = std::max({c.n[0], c.n[1], c.n[2]});
-    return __builtin_cpu_supports("avx2") && c.stride[0] == 1 && c.stride[1] > 0 && c.stride[2] > 0 &&
+    return c.stride[0] == 1 && c.stride[1] > 0 && c.stride[2] > 0 &&
            c.windowVoxels < (int64_t(1) << 31) - 1 && cells < (int64_t(1) << 30) && c.tableLast < (1 << 27) &&
            8 * c.blockCount < (int64_t(1) << 31);
 }
@@ -147,7 +147,7 @@ void cellComponents(const MarchContext& c, const __m256i along[3], const CellRow
 }
 
 // Indices of voxels (x, y, z) in c.voxels (windowIndex), in 32 bits: the
-// window is below 2^31 voxels (packetKernelAvailable).
+// window is below 2^31 voxels (packetKernelFits).
 __m256i windowIndexPacked(const MarchContext& c, __m256i x, __m256i y, __m256i z) {
     auto local = [&](__m256i v, int a) { return _mm256_sub_epi32(v, _mm256_set1_epi32(int32_t(c.windowLo[a]))); };
     return _mm256_add_epi32(

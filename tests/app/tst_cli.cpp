@@ -9,6 +9,10 @@
 #include <QTest>
 
 #include "FoveaProcess.h"
+#include "MarchKernel.h"
+
+using fovea::kernelName;
+using fovea::kernelsOfThisCpu;
 
 class TestCli : public QObject {
     Q_OBJECT
@@ -195,6 +199,14 @@ class TestCli : public QObject {
         // The body is in the middle of the view, air at the corners.
         QVERIFY(qGray(png.pixel(48, 32)) > 40);
         QCOMPARE(png.pixel(0, 0), qRgb(0, 0, 0));
+        // The kernel that ran: the fastest this CPU has, or the one FOVEA_KERNEL forces.
+        QCOMPARE(o["kernel"].toString(), QString(kernelName(kernelsOfThisCpu().back())));
+        qputenv("FOVEA_KERNEL", "scalar");
+        const Run forced = fovea({"render", scene, "--out", m_dir.filePath("scalar.png"), "--json"}, false);
+        qunsetenv("FOVEA_KERNEL");
+        QCOMPARE(forced.code, 0);
+        QCOMPARE(QJsonDocument::fromJson(forced.out).object()["kernel"].toString(), QString("scalar"));
+        QCOMPARE(QImage(m_dir.filePath("scalar.png")), png); // every kernel, the same bytes
     }
 
     // memory_budget_mib below the volume's voxels puts them on disk, and the

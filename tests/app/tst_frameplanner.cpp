@@ -42,8 +42,13 @@ class TestFramePlanner : public QObject {
   private slots:
     void everySceneFieldMovesAKey_data() {
         QTest::addColumn<int>("field");
-        for (int i = 0; i < 16; ++i)
-            QTest::newRow(qPrintable(QString::number(i))) << i;
+        // Scene's 19 fields, in its order (FrameKeys::of names them all).
+        const char* fields[] = {"volume", "series", "viewportWidth", "viewportHeight", "camera", "tf", "shading",
+                                "lensTf", "lensShading", "classification", "roi", "raysPerPixel", "stepFactor",
+                                "mode", "sampleDistance", "opacityUnitDistance", "vramBudgetMiB",
+                                "memoryBudgetMiB", "background"};
+        for (int i = 0; i < int(std::size(fields)); ++i)
+            QTest::newRow(fields[i]) << i;
     }
     void everySceneFieldMovesAKey() {
         QFETCH(int, field);
@@ -51,11 +56,15 @@ class TestFramePlanner : public QObject {
         Scene b = a;
         const std::function<void(Scene&)> change[] = {
             [](Scene& s) { s.volume = "phantom:small"; },
+            [](Scene& s) { s.series = "1.2.3:2"; },
             [](Scene& s) { s.viewportWidth += 1; },
             [](Scene& s) { s.viewportHeight += 1; },
             [](Scene& s) { azimuth(*s.camera, 1); },
             [](Scene& s) { s.tf = TransferFunction::fromWindowLevel({10, 100}); },
+            [](Scene& s) { s.shading.enabled = true; },
             [](Scene& s) { s.lensTf = TransferFunction::fromWindowLevel({10, 100}); },
+            [](Scene& s) { s.lensShading = Shading{}; },
+            [](Scene& s) { s.classification = Classification::Preintegrated; },
             [](Scene& s) { s.roi->x += 1; },
             [](Scene& s) { s.raysPerPixel = 4; },
             [](Scene& s) { s.stepFactor = 2; },
@@ -63,13 +72,15 @@ class TestFramePlanner : public QObject {
             [](Scene& s) { s.sampleDistance = 0.7; },
             [](Scene& s) { s.opacityUnitDistance = 2; },
             [](Scene& s) { s.vramBudgetMiB = 64; },
+            [](Scene& s) { s.memoryBudgetMiB = 512; },
             [](Scene& s) { s.background = {0.1, 0.2, 0.3}; },
-            [](Scene& s) { s.shading.enabled = true; },
-            [](Scene& s) { s.lensShading = Shading{}; },
         };
+        static_assert(std::size(change) == 19);
         change[field](b);
         QVERIFY(!(a == b));
-        QVERIFY(!(FrameKeys::of(a) == FrameKeys::of(b)));
+        // Where the voxels live changes no pixel: the memory budget is the one field that moves no key.
+        const bool movesAKey = QTest::currentDataTag() != QByteArray("memoryBudgetMiB");
+        QCOMPARE(!(FrameKeys::of(a) == FrameKeys::of(b)), movesAKey);
     }
 
     void eachKeyClearsWhatItMust() {

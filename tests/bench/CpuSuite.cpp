@@ -138,7 +138,7 @@ std::vector<BenchRow> runCpuSuite(const BenchOptions& options, QStringList& fail
             std::vector<Variant> variants{
                 {"skipping", full, {}},
                 {"no-skipping", without([](RayCastSettings& s) { s.emptySpaceSkipping = false; }), {}},
-                {"scalar-kernel", without([](RayCastSettings& s) { s.allowPacketKernel = false; }), {}},
+                {"scalar-kernel", without([](RayCastSettings& s) { s.kernel = MarchKernel::Scalar; }), {}},
                 {"single-rows", without([](RayCastSettings& s) { s.rowsPerBand = 1; }), {}},
                 {"bands-8", without([](RayCastSettings& s) { s.rowsPerBand = 8; }), {}},
             };

@@ -77,8 +77,8 @@ class TestCpuRayCaster : public QObject {
             for (double phase : {0.0, 0.1, 0.3, 0.7, 0.95}) {
                 RayCastSettings s;
                 s.sampleDistance = dt;
-                for (bool packets : {true, false}) {
-                    s.allowPacketKernel = packets;
+                for (MarchKernel kernel : kernelsOfThisCpu()) {
+                    s.kernel = kernel;
                     const Image img = render(slab, constantTf(a), slabCamera(10, dt, phase), 8, 4, s);
                     QVERIFY2(std::abs(img.at(3, 2, 0) - expected) <= 0.5 + 1e-3,
                              qPrintable(QString("dt %1 phase %2: %3 vs %4")
@@ -103,8 +103,8 @@ class TestCpuRayCaster : public QObject {
             for (double phase : {0.0, 0.1, 0.3, 0.5, 0.7, 0.95}) {
                 RayCastSettings s;
                 s.sampleDistance = dt;
-                for (bool packets : {true, false}) {
-                    s.allowPacketKernel = packets;
+                for (MarchKernel kernel : kernelsOfThisCpu()) {
+                    s.kernel = kernel;
                     const Image img = render(v, ramp, slabCamera(10, dt, phase), 8, 4, s);
                     QVERIFY2(std::abs(img.at(3, 2, 0) - expected) <= tolerance * expected,
                              qPrintable(QString("dt %1 phase %2: %3 vs %4")
@@ -330,9 +330,10 @@ class TestCpuRayCaster : public QObject {
         QVERIFY2(hits >= 60 && misses >= 60, qPrintable(QString("%1 hits, %2 misses").arg(hits).arg(misses)));
     }
 
-    // The AVX2 packet kernel and the scalar kernel agree bit for bit, so a
-    // pixel does not depend on which kernel, ROI or thread computed it.
+    // Every kernel agrees with the scalar one bit for bit, so a pixel does
+    // not depend on which kernel, ROI or thread computed it.
     void packetKernelMatchesScalar() {
+        FOVEA_SKIP_UNLESS_SIMD();
         const Volume v = makePhantom(PhantomSize::Tiny);
         const TransferFunction bone({{150, 0}, {400, 0.6}, {1000, 0.9}},
                                     {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
@@ -343,11 +344,8 @@ class TestCpuRayCaster : public QObject {
                     s.sampleDistance = 1.3;
                     s.raysPerPixel = rpp;
                     const Camera c = phantomCamera(v, az, 25, 1.5);
-                    s.allowPacketKernel = true;
-                    const Image packet = render(v, tf, c, 61, 40, s);
-                    s.allowPacketKernel = false;
-                    const Image scalar = render(v, tf, c, 61, 40, s);
-                    QVERIFY(packet.rgba == scalar.rgba);
+                    std::string why;
+                    QVERIFY2(test::everyKernelGivesTheSameBytes(v, tf, c, 61, 40, s, &why), why.c_str());
                 }
             }
         }
@@ -357,6 +355,7 @@ class TestCpuRayCaster : public QObject {
     // blocks at the edges of an odd-sized volume, rays entering and leaving
     // at different steps, a sparse TF) each still equals the scalar ray.
     void packetLanesMatchScalarRaysOnPartialBlocks() {
+        FOVEA_SKIP_UNLESS_SIMD();
         Volume odd({23, 17, 19});
         for (int64_t i = 0; i < odd.voxelCount(); ++i)
             odd.data()[i] = int16_t((i * 7919) % 1400 - 200);
@@ -372,12 +371,11 @@ class TestCpuRayCaster : public QObject {
                         s.sampleDistance = 0.9;
                         s.raysPerPixel = rpp;
                         const Camera c = phantomCamera(*v, az, 25, 1.5);
-                        RayCastStats packetStats;
-                        const Image packet = render(*v, tf, c, 61, 40, s, &packetStats);
-                        s.allowPacketKernel = false;
-                        const Image scalar = render(*v, tf, c, 61, 40, s);
-                        QVERIFY(packetStats.samples > 0);
-                        QVERIFY(packet.rgba == scalar.rgba);
+                        RayCastStats stats;
+                        render(*v, tf, c, 61, 40, s, &stats);
+                        QVERIFY(stats.samples > 0);
+                        std::string why;
+                        QVERIFY2(test::everyKernelGivesTheSameBytes(*v, tf, c, 61, 40, s, &why), why.c_str());
                     }
                 }
             }

@@ -159,6 +159,7 @@ class TestPreintegration : public QObject {
     // The same bytes from both kernels, 1 to 8 threads, with and without
     // skipping, shaded or not, with a step factor (face segments included).
     void kernelsThreadsAndSkippingGiveTheSameBytes() {
+        FOVEA_SKIP_UNLESS_SIMD();
         const Volume v = makePhantom(PhantomSize::Tiny);
         const TransferFunction tf({{150, 0}, {170, 0.9}, {1000, 1}}, {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
         for (bool shaded : {false, true})
@@ -167,23 +168,26 @@ class TestPreintegration : public QObject {
                 RayCastSettings s = preintegrated();
                 s.shading.enabled = shaded;
                 s.stepFactor = az > 0 ? 2 : 1;
-                s.allowPacketKernel = false;
+                s.kernel = MarchKernel::Scalar;
                 s.threads = 1;
                 s.emptySpaceSkipping = false;
                 const Image reference = test::renderCpu(v, tf, c, 53, 37, s);
                 s.emptySpaceSkipping = true;
                 QVERIFY(test::renderCpu(v, tf, c, 53, 37, s).rgba == reference.rgba);
-                s.allowPacketKernel = true;
-                for (int threads : {1, 3, 8}) {
-                    s.threads = threads;
-                    QVERIFY2(test::renderCpu(v, tf, c, 53, 37, s).rgba == reference.rgba,
-                             qPrintable(QString("shaded %1 az %2 threads %3").arg(shaded).arg(az).arg(threads)));
-                }
+                for (MarchKernel kernel : kernelsOfThisCpu())
+                    for (int threads : {1, 3, 8}) {
+                        s.kernel = kernel;
+                        s.threads = threads;
+                        RayCastStats stats;
+                        QVERIFY2(test::renderCpu(v, tf, c, 53, 37, s, &stats).rgba == reference.rgba,
+                                 qPrintable(QString("%1, shaded %2 az %3 threads %4")
+                                                .arg(kernelName(kernel)).arg(shaded).arg(az).arg(threads)));
+                        QCOMPARE(stats.kernel, kernel);
+                    }
                 s.raysPerPixel = 4;
                 s.threads = 2;
-                const Image four = test::renderCpu(v, tf, c, 53, 37, s);
-                s.allowPacketKernel = false;
-                QVERIFY(test::renderCpu(v, tf, c, 53, 37, s).rgba == four.rgba);
+                std::string why;
+                QVERIFY2(test::everyKernelGivesTheSameBytes(v, tf, c, 53, 37, s, &why), why.c_str());
             }
     }
 

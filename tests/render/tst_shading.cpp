@@ -315,6 +315,7 @@ class TestShading : public QObject {
         QFETCH(bool, noise);
         QFETCH(bool, gradientOpacity);
         QFETCH(double, specularPower);
+        FOVEA_SKIP_UNLESS_SIMD();
         Volume odd({13, 9, 11});
         for (int64_t i = 0; i < odd.voxelCount(); ++i)
             odd.data()[i] = int16_t((i * 7919) % 1400 - 200);
@@ -330,10 +331,10 @@ class TestShading : public QObject {
                     if (gradientOpacity)
                         s.shading.gradientOpacity = {{0, 0}, {20, 0.2}, {200, 1}};
                     const Camera c = phantomCamera(v, az, 25, 1.5);
-                    const Image packet = render(v, tf, c, 61, 40, s);
-                    s.allowPacketKernel = false;
+                    std::string why;
+                    QVERIFY2(test::everyKernelGivesTheSameBytes(v, tf, c, 61, 40, s, &why), why.c_str());
+                    s.kernel = MarchKernel::Scalar;
                     const Image scalar = render(v, tf, c, 61, 40, s);
-                    QVERIFY(packet.rgba == scalar.rgba);
                     s.shading = Shading{};
                     QVERIFY(render(v, tf, c, 61, 40, s).rgba != scalar.rgba); // shading shows
                 }

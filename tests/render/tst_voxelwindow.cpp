@@ -80,7 +80,7 @@ RayCastSettings variant(int which) {
         s.shading.enabled = true;
         break;
     case 4:
-        s.allowPacketKernel = false; // the scalar kernel: its reads are the sanitizer's to check
+        s.kernel = MarchKernel::Scalar; // the scalar kernel: its reads are the sanitizer's to check
         s.shading.enabled = true;
         break;
     default:

@@ -6,6 +6,7 @@
 #include "CpuRayCaster.h"
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace fovea::test {
@@ -28,6 +29,35 @@ inline Image renderCpu(const Volume& volume, const TransferFunction& tf, const C
         *stats = s;
     return img;
 }
+
+// The view from every kernel this CPU has, each asserted to be the one that
+// ran: true when all give the scalar kernel's bytes. `why` names the first
+// that differs (or did not run). A CPU with only the scalar kernel passes
+// trivially: callers QSKIP first (skipUnlessSimd) where that would make the
+// check empty.
+inline bool everyKernelGivesTheSameBytes(const Volume& volume, const TransferFunction& tf, const Camera& camera,
+                                         int w, int h, RayCastSettings settings, std::string* why = nullptr) {
+    settings.kernel = MarchKernel::Scalar;
+    RayCastStats stats;
+    const Image scalar = renderCpu(volume, tf, camera, w, h, settings, &stats);
+    for (MarchKernel k : kernelsOfThisCpu()) {
+        settings.kernel = k;
+        const Image image = renderCpu(volume, tf, camera, w, h, settings, &stats);
+        if (stats.kernel != k || image.rgba != scalar.rgba) {
+            if (why)
+                *why = std::string(kernelName(k)) + (stats.kernel != k ? " did not run (" + std::string(kernelName(stats.kernel)) + " did)" : " gives other bytes than scalar");
+            return false;
+        }
+    }
+    return true;
+}
+
+// QSKIP unless this CPU has a kernel beside the scalar one.
+#define FOVEA_SKIP_UNLESS_SIMD()                                                                                 \
+    do {                                                                                                         \
+        if (kernelsOfThisCpu().size() < 2)                                                                       \
+            QSKIP("this CPU has only the scalar kernel: no other kernel to compare");                            \
+    } while (false)
 
 // VTK's reset camera for the volume's bounds, turned by azimuth and elevation.
 inline Camera phantomCamera(const Volume& v, double az, double el, double aspect) {
