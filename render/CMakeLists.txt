@@ -21,7 +21,10 @@ add_library(fovea_render STATIC
   PreparedTransferFunction.h PreparedTransferFunction.cpp
   ParallelRows.h ParallelRows.cpp
   MarchKernel.h MarchKernel.cpp
-  RayMarch.h RayMarch.cpp RayMarchAvx2.cpp
+  RayMarch.h RayMarch.cpp
+  march/Kernels.h march/Packet.h march/Shade.h march/PostMarch.h march/SegmentMarch.h
+  march/ScalarLanes.h march/Avx2Lanes.h march/Avx512Lanes.h march/KernelTarget.h
+  march/KernelScalar.cpp march/KernelAvx2.cpp march/KernelAvx512.cpp
   VoxelWindow.h
   BrickFile.h BrickFile.cpp
   VolumeCache.h VolumeCache.cpp
@@ -43,3 +46,7 @@ target_include_directories(fovea_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The GL context pass needs Qt's GL classes; its shaders live in resources/.
 target_link_libraries(fovea_render PUBLIC Qt6::Core Qt6::Gui Qt6::OpenGL PRIVATE fovea_resources fovea_warnings ZLIB::ZLIB)
 set_target_properties(fovea_render PROPERTIES AUTOMOC OFF)
+# The kernels agree bit for bit only without contraction into FMA (ISO
+# mode's default, stated here so that no flag can change it).
+set_source_files_properties(march/KernelScalar.cpp march/KernelAvx2.cpp march/KernelAvx512.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

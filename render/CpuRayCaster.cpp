@@ -3,6 +3,7 @@
 #include "ParallelRows.h"
 #include "RayFootprint.h"
 #include "RayMarch.h"
+#include "march/Kernels.h"
 
 #include <algorithm>
 #include <cmath>
@@ -131,8 +132,14 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     const ViewRays rays(camera, width, height);
     const IndexTransform toIndex(m_geometry);
     const Rgb bg = settings.background;
-    const bool packets = chosenKernel(settings.kernel) == MarchKernel::Avx2 && packetKernelFits(c);
-    stats.kernel = packets ? MarchKernel::Avx2 : MarchKernel::Scalar;
+    // The widest kernel first, then narrower ones for the row's last rays:
+    // after 16-lane packets, 8-lane ones (a CPU with AVX-512 has AVX2).
+    const MarchKernel kernel = packetKernelFits(c) ? chosenKernel(settings.kernel) : MarchKernel::Scalar;
+    stats.kernel = kernel;
+    std::vector<MarchKernel> widths;
+    for (MarchKernel k : {MarchKernel::Avx512, MarchKernel::Avx2})
+        if (kernelLanes(k) <= kernelLanes(kernel) && cpuHasKernel(k))
+            widths.push_back(k);
     std::atomic<int64_t> totalSamples{0}, totalSkips{0};
     runInterleavedRows(
         y1 - y0, settings.threads,
@@ -155,21 +162,23 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
                         px[2] += acc.b + rest * float(bg.b);
                     };
                     int i = 0;
-                    if (packets) {
-                        for (; i + 8 <= count; i += 8) {
-                            IndexRay packet[8];
-                            indexRays8(toIndex, rays, double(x0 + i), (sx + 0.5) / grid, fy, dt, packet);
+                    for (MarchKernel wide : widths) {
+                        const int lanes = kernelLanes(wide);
+                        for (; i + lanes <= count; i += lanes) {
+                            IndexRay packet[16];
+                            for (int h = 0; h < lanes; h += 8)
+                                indexRays8(toIndex, rays, double(x0 + i + h), (sx + 0.5) / grid, fy, dt, packet + h);
                             bool fits = true;
-                            for (int l = 0; l < 8; ++l)
+                            for (int l = 0; l < lanes; ++l)
                                 fits = fits && packet[l].kEnd < (int64_t(1) << 30) &&
                                        packet[l].kBegin > -(int64_t(1) << 30);
-                            Rgba acc[8];
+                            Rgba acc[16];
                             if (fits)
-                                marchPacket8(c, packet, acc, counters);
+                                marchPacket(wide, c, packet, acc, counters);
                             else
-                                for (int l = 0; l < 8; ++l)
+                                for (int l = 0; l < lanes; ++l)
                                     acc[l] = marchScalar(c, packet[l], counters);
-                            for (int l = 0; l < 8; ++l)
+                            for (int l = 0; l < lanes; ++l)
                                 add(i + l, acc[l]);
                         }
                     }

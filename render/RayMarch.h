@@ -1,10 +1,11 @@
 #pragma once
 
-// The inner loop of the CPU pass, shared by the scalar kernel and the 8-ray
-// AVX2 packet kernel. Both perform the same float operations in the same
-// order (no FMA contraction: the project builds in ISO mode and neither
-// kernel enables FMA), so a pixel is bitwise the same whichever kernel, ROI
-// or thread computed it.
+// The CPU pass's march: what it reads (MarchContext) and its entry points.
+// The march itself is written once over lane types (render/march/), and
+// every kernel performs the same float operations in the same order (no
+// FMA contraction: the project builds in ISO mode and no kernel enables
+// FMA), so a pixel is bitwise the same whichever kernel, ROI or thread
+// computed it.
 
 #include "ClassificationTable.h"
 #include "Preintegration.h"
@@ -192,17 +193,14 @@ struct MarchCounters {
     int64_t stoppedAt = -1;
 };
 
-// First sample index past the clear cube of `dist` blocks that starts at the
-// block of `cell` and extends along the ray's octant, conservatively inside it.
-int64_t skipEmptyBox(const MarchContext& c, const IndexRay& ray, const int64_t cell[3], int dist,
-                     int64_t k);
-
+// One ray (render/march/KernelScalar.cpp): the march on one lane, for
+// every ray a wide kernel cannot address, and for picking (stoppedAt).
 Rgba marchScalar(const MarchContext& c, const IndexRay& ray, MarchCounters& counters);
 
 // Pre-integrated marching (c.segments set; docs/DESIGN.md, "Pre-integrated
 // classification"): the segment from sample k - 1 to sample k is
 // composited at k. Where the TF changes across it by more than the
-// threshold (refinesSegment) it is refined (refinedSegment). Elsewhere each
+// threshold (refinesSegment) it is refined (march/SegmentMarch.h). Elsewhere each
 // sample is post-classified and composited once the segments either side
 // of it are known, for its halves of those not refined (its whole step
 // when neither is). A segment's length in steps: 1, or the gap to a face
@@ -222,13 +220,10 @@ inline bool refinesSegment(const MarchContext& c, float front, float back) {
     return c.refine[segmentCell(c.refinePoints, c.refineInverseBin, c.storedMin, front, back)] != 0;
 }
 // The segment from sample k - 1 (value front) to sample k (value back) of
-// `length` steps, refined: split into RefineSteps equal sub-segments at the
-// trilinear field's values, each read from c.segments at that length and
-// shaded with its back end's gradient, composited front to back (stopping
-// once opaque). Returns their opacity and premultiplied colour, shaded;
-// `samples` counts the field values read. Both kernels call it lane by lane.
-ClassifiedSample refinedSegment(const MarchContext& c, const IndexRay& ray, int64_t k, float front, float back,
-                                float length, int64_t& samples);
+// `length` steps is refined: split into RefineSteps equal sub-segments at
+// the trilinear field's values, each read from c.segments at that length
+// and shaded with its back end's gradient, composited front to back
+// (stopping once opaque): render/march/SegmentMarch.h.
 
 // What shading does to the sample at `cell` + `f`: colour = min(tf_colour *
 // diffuseFactor + specular, 1), opacity *= opacityFactor. The gradient is
@@ -254,10 +249,8 @@ void shadingGradient(const MarchContext& c, const int64_t cell[3], const float f
 void indexRays8(const IndexTransform& transform, const class ViewRays& rays, double x0, double subX,
                 double y, double dt, IndexRay out[8]);
 
-// Eight rays at once; out[i] receives what marchScalar would return for
-// rays[i]. Only valid on a CPU with AVX2 (cpuHasKernel) and when
-// packetKernelFits(c): 32-bit gather offsets reach every voxel.
+// Whether the wide kernels (render/march/Kernels.h) can march in c: 32-bit
+// gather offsets reach every voxel, and x neighbours lie side by side.
 bool packetKernelFits(const MarchContext& c);
-void marchPacket8(const MarchContext& c, const IndexRay rays[8], Rgba out[8], MarchCounters& counters);
 
 } // namespace fovea
