@@ -23,12 +23,15 @@
 #define FOVEA_KERNEL_TARGET_END() FOVEA_PRAGMA(clang attribute pop)
 #else
 // GCC 12's own AVX-512 headers start some intrinsics from an undefined
-// register ("__Y = __Y"), which its flow analysis reports as uninitialised.
+// register ("__Y = __Y"), which its flow analysis reports as uninitialised;
+// unoptimised, some of its intrinsics are macros that cast masks to signed
+// types. (The scalar file compiles the march with every warning.)
 #define FOVEA_KERNEL_TARGET_BEGIN(isa)                                                             \
     FOVEA_PRAGMA(GCC push_options)                                                                 \
     FOVEA_PRAGMA(GCC target(isa))                                                                  \
     FOVEA_PRAGMA(GCC diagnostic push)                                                              \
     FOVEA_PRAGMA(GCC diagnostic ignored "-Wuninitialized")                                         \
-    FOVEA_PRAGMA(GCC diagnostic ignored "-Wmaybe-uninitialized")
+    FOVEA_PRAGMA(GCC diagnostic ignored "-Wmaybe-uninitialized")                                   \
+    FOVEA_PRAGMA(GCC diagnostic ignored "-Wsign-conversion")
 #define FOVEA_KERNEL_TARGET_END() FOVEA_PRAGMA(GCC diagnostic pop) FOVEA_PRAGMA(GCC pop_options)
 #endif

@@ -25,6 +25,11 @@ set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 600
 add_executable(bench_dicomload bench_dicomload.cpp)
 target_link_libraries(bench_dicomload PRIVATE fovea_dicom Qt6::Core fovea_warnings)
 
+# What the machine can do for the march: gather throughput and read
+# bandwidth on one core (the README's roofline table).
+add_executable(bench_roofline bench_roofline.cpp)
+target_link_libraries(bench_roofline PRIVATE Qt6::Core fovea_warnings)
+
 # The soak: a series opened, rendered and replaced in one MainWindow, again
 # and again; peak RSS per cycle. The suite runs a short one with --check.
 add_executable(fovea_soak soak.cpp)
