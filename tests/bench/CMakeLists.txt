@@ -35,8 +35,12 @@ target_link_libraries(bench_roofline PRIVATE Qt6::Core fovea_warnings)
 add_executable(fovea_soak soak.cpp)
 target_link_libraries(fovea_soak PRIVATE fovea_app Qt6::Widgets Qt6::Test fovea_warnings)
 target_include_directories(fovea_soak PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${PROJECT_SOURCE_DIR}/tests/dicom)
+# 60 cycles, not 30: the peak after the tenth cycle jumps once by up to
+# 4.5 MiB in some runs (before and after the lane-type march alike), which
+# over 20 cycles came within 10 % of the leak criterion (half the 512 KiB
+# series a cycle) and failed a CI run; over 50 it stays under 80 KiB a cycle.
 add_test(NAME bench_soak COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24"
-  $<TARGET_FILE:fovea_soak> --cycles 30 --slices 64 --check)
+  $<TARGET_FILE:fovea_soak> --cycles 60 --slices 64 --check)
 # Leak detection off, as for every DISPLAY test (and bench_smoke): under
 # xcb and llvmpipe LeakSanitizer reports 112 bytes from a system library's
 # start-up and 1 KiB from libdbus's failed session-bus connection, none of
