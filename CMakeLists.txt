@@ -50,6 +50,7 @@ add_subdirectory(tools)
 add_subdirectory(dicom)
 add_subdirectory(pacs)
 add_subdirectory(studies)
+add_subdirectory(frame)
 add_subdirectory(app)
 
 if(FOVEA_BUILD_TESTS)

@@ -1,5 +1,5 @@
-# The Qt Widgets application: MainWindow, VolumeView, RenderController, dock
-# panels, the scene model and the command line.
+# The Qt Widgets application: MainWindow, VolumeView, dock panels and the
+# command line, over the widget-free frame (frame/).
 find_package(Qt6 REQUIRED COMPONENTS Concurrent)
 # VTK is the benchmark's baseline, not linked here: Help → About names the
 # version the build was measured against.
@@ -10,16 +10,7 @@ endif()
 configure_file(Version.h.in ${CMAKE_CURRENT_BINARY_DIR}/Version.h @ONLY)
 
 add_library(fovea_app STATIC
-  Scene.h Scene.cpp
   VolumeLoader.h VolumeLoader.cpp
-  CpuSceneRenderer.h CpuSceneRenderer.cpp
-  ContextBudget.h ContextBudget.cpp
-  MemoryBudget.h MemoryBudget.cpp
-  FramePlanner.h FramePlanner.cpp
-  ContextPassDriver.h ContextPassDriver.cpp
-  HeadlessRenderer.h HeadlessRenderer.cpp
-  PoolHandOff.h PoolHandOff.cpp
-  RenderController.h RenderController.cpp
   GazeRoiDriver.h GazeRoiDriver.cpp
   WidgetNames.h PresetFile.h
   VolumeView.h VolumeView.cpp
@@ -53,7 +44,7 @@ add_library(fovea_app STATIC
 )
 target_include_directories(fovea_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(fovea_app
-  PUBLIC fovea_render fovea_tools fovea_dicom fovea_pacs fovea_studies fovea_resources Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
+  PUBLIC fovea_frame fovea_render fovea_tools fovea_dicom fovea_pacs fovea_studies fovea_resources Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
   PRIVATE fovea_warnings)
 
 add_executable(fovea main.cpp)
