@@ -144,16 +144,12 @@ unsigned GlRayCaster::programFor(ShaderFeatures features) {
     return it->second;
 }
 
-GlRayCaster::ShaderFeatures GlRayCaster::featuresFor(const Camera& camera, const RayCastSettings& s) const {
+GlRayCaster::ShaderFeatures GlRayCaster::featuresFor(const std::optional<ShadingFrame>& shading) const {
     ShaderFeatures f;
     f.preintegrated = m_preintegrated;
-    f.gradient = s.shading.needsGradient();
-    if (f.gradient) {
-        const ShadingFrame frame =
-            shadingFrame(s.shading, camera, m_direction, m_spacing, double(m_tableLast), m_valueScale);
-        f.lit = frame.lit;
-        f.gradientOpacity = !frame.gradientOpacity.empty();
-    }
+    f.gradient = shading.has_value();
+    f.lit = shading && shading->lit;
+    f.gradientOpacity = shading && !shading->gradientOpacity.empty();
     return f;
 }
 
@@ -345,7 +341,8 @@ void GlRayCaster::ensureFrame(int width, int height) {
     m_frameHeight = height;
 }
 
-void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const RayCastSettings& s) {
+void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const RayCastSettings& s,
+                              const std::optional<ShadingFrame>& shading) {
     auto location = [&](const char* name) { return m_gl->glGetUniformLocation(m_program, name); };
     auto vec3 = [&](const char* name, Vec3 v) {
         m_gl->glUniform3f(location(name), float(v.x), float(v.y), float(v.z));
@@ -374,9 +371,8 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1f(location("dt"), float(s.sampleDistance / std::max(s.stepFactor, 1)));
     m_gl->glUniform1f(location("opaque"), float(1.0 - s.earlyTerminationEpsilon));
     vec3("background", {s.background.r, s.background.g, s.background.b});
-    if (s.shading.needsGradient()) {
-        const ShadingFrame f =
-            shadingFrame(s.shading, camera, m_direction, m_spacing, double(m_tableLast), m_valueScale);
+    if (shading) {
+        const ShadingFrame& f = *shading;
         std::vector<float> points;
         for (const auto& [magnitude, factor] : f.gradientOpacity) {
             points.push_back(float(magnitude));
@@ -416,7 +412,10 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glViewport(0, 0, width, height);
     m_gl->glDisable(GL_BLEND);
     m_gl->glDisable(GL_DEPTH_TEST);
-    m_lastFeatures = featuresFor(camera, settings);
+    std::optional<ShadingFrame> shading;
+    if (settings.shading.needsGradient())
+        shading = shadingFrame(settings.shading, camera, m_direction, m_spacing, double(m_tableLast), m_valueScale);
+    m_lastFeatures = featuresFor(shading);
     m_program = programFor(m_lastFeatures);
     m_gl->glUseProgram(m_program);
     m_gl->glActiveTexture(GL_TEXTURE0);
@@ -430,7 +429,7 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glActiveTexture(GL_TEXTURE4);
     m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_refineTexture : 0);
     m_gl->glActiveTexture(GL_TEXTURE0);
-    setUniforms(camera, width, height, settings);
+    setUniforms(camera, width, height, settings, shading);
     if (rows) { // framebuffer row r is image row r (readFrame does not flip)
         m_gl->glEnable(GL_SCISSOR_TEST);
         m_gl->glScissor(rows->x, rows->y, rows->width, rows->height);

@@ -94,12 +94,14 @@ class GlRayCaster {
   private:
     unsigned programFor(ShaderFeatures features);
     unsigned compile(const QString& fragmentSource, ShaderFeatures features);
-    ShaderFeatures featuresFor(const Camera& camera, const RayCastSettings& settings) const;
+    ShaderFeatures featuresFor(const std::optional<ShadingFrame>& shading) const;
     void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d, bool linear);
     void ensureFrame(int width, int height);
     void uploadSegments(const PreintegrationTable& table);
     void uploadBuffer(unsigned& buffer, unsigned& texture, const std::vector<ClassifiedSample>& entries);
-    void setUniforms(const Camera& camera, int width, int height, const RayCastSettings& settings);
+    // `shading`: the frame's shading terms, computed once per issue (none: unshaded).
+    void setUniforms(const Camera& camera, int width, int height, const RayCastSettings& settings,
+                     const std::optional<ShadingFrame>& shading);
     void release();
 
     QOpenGLFunctions_3_3_Core* m_gl = nullptr;
