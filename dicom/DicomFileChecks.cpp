@@ -223,27 +223,29 @@ std::string checkNesting(const RegularFile& file) {
     constexpr size_t Chunk = size_t(1) << 20, Carry = 8;
     thread_local const std::unique_ptr<unsigned char[]> buffer(new unsigned char[Chunk + Carry]);
     unsigned char* b = buffer.get();
-    std::vector<unsigned char> head(std::min<size_t>(Chunk, size_t(std::max<long long>(file.size(), 0))));
-    const ssize_t got = ::pread(file.fd(), head.data(), head.size(), 0);
-    if (got < 0)
+    // The first chunk, read once: it holds the meta group, and a plain file's
+    // scan starts with it.
+    const ssize_t head = ::pread(file.fd(), b, Chunk, 0);
+    if (head < 0)
         return "cannot be read";
-    head.resize(size_t(got));
-    const DeflateStart deflated = deflatedDatasetStart(head.data(), head.size(), int64_t(head.size()) == file.size());
+    const DeflateStart deflated = deflatedDatasetStart(b, size_t(head), head == file.size());
     if (!deflated.reason.empty())
         return deflated.reason;
     bool exceeded = false, damaged = false;
     if (deflated.offset == 0) {
         int64_t offset = 0;
         auto raw = [&](unsigned char* out, size_t size) {
-            const ssize_t n = ::pread(file.fd(), out, size, off_t(offset));
+            const ssize_t n = offset == 0 ? head : ::pread(file.fd(), out, size, off_t(offset));
             offset += std::max<ssize_t>(n, 0);
             return n;
         };
         return scanChunks(raw, NestingScanLimit, exceeded, b, Chunk, damaged);
     }
-    if (::lseek(file.fd(), off_t(head.size()), SEEK_SET) < 0)
+    // The deflated bytes already read go to the inflater first (it copies
+    // them: the buffer then takes the inflated ones).
+    if (::lseek(file.fd(), off_t(head), SEEK_SET) < 0)
         return "cannot be read";
-    InflatedBytes inflated(file.fd(), head.data() + deflated.offset, head.size() - deflated.offset);
+    InflatedBytes inflated(file.fd(), b + deflated.offset, size_t(head) - deflated.offset);
     auto next = [&](unsigned char* out, size_t size) { return inflated.read(out, size); };
     std::string reason = scanChunks(next, MaxInflatedDatasetBytes, exceeded, b, Chunk, damaged);
     if (reason.empty() && exceeded)
