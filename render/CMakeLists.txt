@@ -23,7 +23,7 @@ add_library(fovea_render STATIC
   MarchKernel.h MarchKernel.cpp
   RayMarch.h RayMarch.cpp
   march/Kernels.h march/Packet.h march/Shade.h march/PostMarch.h march/SegmentMarch.h
-  march/ScalarLanes.h march/Avx2Lanes.h march/Avx512Lanes.h march/KernelTarget.h
+  march/ScalarLanes.h march/Avx2Lanes.h march/Avx512Lanes.h march/Transpose8.h march/KernelTarget.h
   march/KernelScalar.cpp march/KernelAvx2.cpp march/KernelAvx512.cpp
   VoxelWindow.h
   BrickFile.h BrickFile.cpp

@@ -4,6 +4,7 @@
 // (render/march/KernelAvx2.cpp), and enter only after cpuHasKernel.
 // Indices are 32-bit: packetKernelFits guarantees they reach every voxel.
 #include "RayMarch.h"
+#include "march/Transpose8.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -211,25 +212,6 @@ FOVEA_LANE F gatherFloats(const float* base, I index) {
     return {_mm256_i32gather_ps(base, index.v, 4)};
 }
 
-// 8x8 float transpose: row l of the input becomes lane l of every output.
-FOVEA_LANE void transpose8(__m256 r[8]) {
-    const __m256 u0 = _mm256_unpacklo_ps(r[0], r[1]), u1 = _mm256_unpackhi_ps(r[0], r[1]);
-    const __m256 u2 = _mm256_unpacklo_ps(r[2], r[3]), u3 = _mm256_unpackhi_ps(r[2], r[3]);
-    const __m256 u4 = _mm256_unpacklo_ps(r[4], r[5]), u5 = _mm256_unpackhi_ps(r[4], r[5]);
-    const __m256 u6 = _mm256_unpacklo_ps(r[6], r[7]), u7 = _mm256_unpackhi_ps(r[6], r[7]);
-    const __m256 s0 = _mm256_shuffle_ps(u0, u2, 0x44), s1 = _mm256_shuffle_ps(u0, u2, 0xEE);
-    const __m256 s2 = _mm256_shuffle_ps(u1, u3, 0x44), s3 = _mm256_shuffle_ps(u1, u3, 0xEE);
-    const __m256 s4 = _mm256_shuffle_ps(u4, u6, 0x44), s5 = _mm256_shuffle_ps(u4, u6, 0xEE);
-    const __m256 s6 = _mm256_shuffle_ps(u5, u7, 0x44), s7 = _mm256_shuffle_ps(u5, u7, 0xEE);
-    r[0] = _mm256_permute2f128_ps(s0, s4, 0x20);
-    r[1] = _mm256_permute2f128_ps(s1, s5, 0x20);
-    r[2] = _mm256_permute2f128_ps(s2, s6, 0x20);
-    r[3] = _mm256_permute2f128_ps(s3, s7, 0x20);
-    r[4] = _mm256_permute2f128_ps(s0, s4, 0x31);
-    r[5] = _mm256_permute2f128_ps(s1, s5, 0x31);
-    r[6] = _mm256_permute2f128_ps(s2, s6, 0x31);
-    r[7] = _mm256_permute2f128_ps(s3, s7, 0x31);
-}
 // One 32-byte row per lane, transposed into one register per channel end.
 FOVEA_LANE void tableRows(const ClassifiedPair* table, I row, F out[8]) {
     alignas(32) int32_t rows[8];
@@ -237,7 +219,7 @@ FOVEA_LANE void tableRows(const ClassifiedPair* table, I row, F out[8]) {
     __m256 r[8];
     for (int l = 0; l < 8; ++l)
         r[l] = _mm256_load_ps(&table[rows[l]].a0);
-    transpose8(r);
+    march::transpose8(r);
     for (int ch = 0; ch < 8; ++ch)
         out[ch] = {r[ch]};
 }
@@ -251,8 +233,8 @@ FOVEA_LANE void segmentRows(const ClassifiedSample* segments, I row, int64_t row
         f[l] = _mm256_loadu_ps(&segments[rows[l]].opacity);
         b[l] = _mm256_loadu_ps(&segments[rows[l] + rowStride].opacity);
     }
-    transpose8(f);
-    transpose8(b);
+    march::transpose8(f);
+    march::transpose8(b);
     for (int ch = 0; ch < 8; ++ch) {
         front[ch] = {f[ch]};
         back[ch] = {b[ch]};

@@ -5,6 +5,7 @@
 // cpuHasKernel. Indices are 32-bit: packetKernelFits guarantees they reach
 // every voxel.
 #include "RayMarch.h"
+#include "march/Transpose8.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -196,25 +197,6 @@ FOVEA_LANE F gatherFloats(const float* base, I index) {
     return {_mm512_i32gather_ps(index.v, base, 4)};
 }
 
-// 8x8 float transpose of eight 32-byte rows: row l becomes lane l of every output.
-FOVEA_LANE void transpose8(__m256 r[8]) {
-    const __m256 u0 = _mm256_unpacklo_ps(r[0], r[1]), u1 = _mm256_unpackhi_ps(r[0], r[1]);
-    const __m256 u2 = _mm256_unpacklo_ps(r[2], r[3]), u3 = _mm256_unpackhi_ps(r[2], r[3]);
-    const __m256 u4 = _mm256_unpacklo_ps(r[4], r[5]), u5 = _mm256_unpackhi_ps(r[4], r[5]);
-    const __m256 u6 = _mm256_unpacklo_ps(r[6], r[7]), u7 = _mm256_unpackhi_ps(r[6], r[7]);
-    const __m256 s0 = _mm256_shuffle_ps(u0, u2, 0x44), s1 = _mm256_shuffle_ps(u0, u2, 0xEE);
-    const __m256 s2 = _mm256_shuffle_ps(u1, u3, 0x44), s3 = _mm256_shuffle_ps(u1, u3, 0xEE);
-    const __m256 s4 = _mm256_shuffle_ps(u4, u6, 0x44), s5 = _mm256_shuffle_ps(u4, u6, 0xEE);
-    const __m256 s6 = _mm256_shuffle_ps(u5, u7, 0x44), s7 = _mm256_shuffle_ps(u5, u7, 0xEE);
-    r[0] = _mm256_permute2f128_ps(s0, s4, 0x20);
-    r[1] = _mm256_permute2f128_ps(s1, s5, 0x20);
-    r[2] = _mm256_permute2f128_ps(s2, s6, 0x20);
-    r[3] = _mm256_permute2f128_ps(s3, s7, 0x20);
-    r[4] = _mm256_permute2f128_ps(s0, s4, 0x31);
-    r[5] = _mm256_permute2f128_ps(s1, s5, 0x31);
-    r[6] = _mm256_permute2f128_ps(s2, s6, 0x31);
-    r[7] = _mm256_permute2f128_ps(s3, s7, 0x31);
-}
 // Sixteen rows of eight floats (row l at rows[l]) into eight registers of
 // sixteen lanes: two 8x8 transposes, the halves joined. Loads and shuffles
 // are cheaper than sixteen-lane gathers, which measured 4-6 % slower on
@@ -225,8 +207,8 @@ FOVEA_LANE void transposeRows(const float* const rows[16], F out[8]) {
         lo[l] = _mm256_loadu_ps(rows[l]);
         hi[l] = _mm256_loadu_ps(rows[l + 8]);
     }
-    transpose8(lo);
-    transpose8(hi);
+    march::transpose8(lo);
+    march::transpose8(hi);
     for (int ch = 0; ch < 8; ++ch)
         out[ch] = {_mm512_insertf32x8(_mm512_castps256_ps512(lo[ch]), hi[ch], 1)};
 }
