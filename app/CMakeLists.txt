@@ -19,6 +19,7 @@ add_library(fovea_app STATIC
   ViewArea.h ViewArea.cpp
   VolumePicker.h VolumePicker.cpp
   WindowLevelDock.h WindowLevelDock.cpp
+  BlendCombo.h BlendCombo.cpp
   RenderingDock.h RenderingDock.cpp
   MemoryBudgetRow.h MemoryBudgetRow.cpp
   ShadingGroup.h ShadingGroup.cpp

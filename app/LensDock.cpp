@@ -1,5 +1,6 @@
 #include "LensDock.h"
 
+#include "BlendCombo.h"
 #include "Scene.h"
 #include "PresetFile.h"
 #include "WidgetNames.h"
@@ -179,11 +180,15 @@ LensDock::LensDock(QWidget* parent) : QDockWidget(tr("Lens"), parent), m_presetL
     m_presets->addItem(tr("Custom"));
     for (const LensPreset& p : m_presetList)
         m_presets->addItem(p.name);
+    // A MIP lens over a composite view shows the vessels inside the ROI
+    // in the anatomy around them.
+    m_blend = makeBlendCombo(body, "lensBlendCombo", true);
     m_error = named(new QLabel(body), "lensErrorLabel");
     m_error->setWordWrap(true);
     m_error->setStyleSheet(QStringLiteral("color: #c62828;"));
     form->addRow(m_enabled);
     form->addRow(tr("Preset"), m_presets);
+    form->addRow(tr("Blend"), m_blend);
     form->addRow(buildEditor(body));
     form->addRow(m_error);
     setWidget(body);
@@ -217,6 +222,10 @@ QWidget* LensDock::buildEditor(QWidget* parent) {
 
 void LensDock::connectControls() {
     connect(m_enabled, &QCheckBox::toggled, this, &LensDock::emitLens);
+    connect(m_blend, &QComboBox::currentIndexChanged, this, [this] {
+        if (m_enabled->isChecked())
+            emitLens();
+    });
     // currentIndexChanged, not activated: automation that sets the index counts
     // as a choice too (the dock itself changes it under a QSignalBlocker).
     connect(m_presets, &QComboBox::currentIndexChanged, this, &LensDock::applyPreset);
@@ -353,6 +362,10 @@ void LensDock::showMatchingPreset() {
             match = i + 1;
     m_presets->setCurrentIndex(match);
 }
+
+std::optional<Blend> LensDock::lensBlend() const { return chosenBlend(*m_blend); }
+
+void LensDock::setLensBlend(std::optional<Blend> blend) { showBlend(*m_blend, blend); }
 
 void LensDock::emitLens() { emit lensChanged(lens()); }
 

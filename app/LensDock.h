@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Blend.h"
 #include "Shading.h"
 #include "TransferFunction.h"
 
@@ -50,6 +51,9 @@ class LensDock : public QDockWidget {
     // primary's). Edits of the tables keep it.
     std::optional<Shading> lensShading() const { return m_shading; }
     void setLensShading(std::optional<Shading> shading) { m_shading = shading; }
+    // The lens' own blend mode (lensBlendCombo); none: the view's.
+    std::optional<Blend> lensBlend() const;
+    void setLensBlend(std::optional<Blend> blend);
     // The message of the last refused edit; empty when the editor is valid.
     QString errorText() const;
 
@@ -71,6 +75,7 @@ class LensDock : public QDockWidget {
 
     QCheckBox* m_enabled;
     QComboBox* m_presets;
+    QComboBox* m_blend;
     QTabWidget* m_tabs;
     QTableWidget* m_opacity;
     QTableWidget* m_color;

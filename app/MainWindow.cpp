@@ -398,6 +398,10 @@ void MainWindow::connectDocks() {
     connect(m_transferFunction, &TransferFunctionDock::transferFunctionChanged, this,
             [this](const TransferFunction& tf) { updateScene([&tf](Scene& s) { s.tf = tf; }); });
     connect(m_transferFunction, &TransferFunctionDock::presetChosen, m_lens, &LensDock::offerStartingTransferFunction);
+    connect(m_transferFunction, &TransferFunctionDock::presetBlendChosen, this, [this](Blend b) {
+        m_rendering->setBlend(b);
+        updateScene([b](Scene& s) { s.blend = b; });
+    });
     connect(m_studies, &StudyBrowserDock::openSeriesRequested, this,
             [this](const QString& folder, const QString& uid) { openVolume(folder, uid); });
     connect(m_rendering, &RenderingDock::modeChanged, this, [this](RenderMode mode) {
@@ -407,6 +411,8 @@ void MainWindow::connectDocks() {
     });
     connect(m_rendering, &RenderingDock::classificationChanged, this,
             [this](Classification c) { updateScene([c](Scene& s) { s.classification = c; }); });
+    connect(m_rendering, &RenderingDock::blendChanged, this,
+            [this](Blend b) { updateScene([b](Scene& s) { s.blend = b; }); });
     connect(m_rendering, &RenderingDock::sampleDistanceChanged, this,
             [this](std::optional<double> mm) { updateScene([mm](Scene& s) { s.sampleDistance = mm; }); });
     connect(m_rendering, &RenderingDock::vramBudgetChanged, this,
@@ -439,6 +445,7 @@ void MainWindow::connectInspectionTools() {
                 updateScene([&tf, this](Scene& s) {
                     s.lensTf = tf;
                     s.lensShading = m_lens->lensShading();
+                    s.lensBlend = tf ? m_lens->lensBlend() : std::nullopt;
                 });
             });
     connect(m_oversampling, &OversamplingDock::oversamplingChanged, this, [this](int rpp, int step) {
@@ -595,8 +602,9 @@ void MainWindow::showSceneInDocks() {
     m_area->setWindow(m_windowLevel->window());
     m_transferFunction->setTransferFunction(m_scene.tf);
     m_rendering->setScene(m_scene);
-    m_lens->setLens(m_scene.lensTf);
+    m_lens->setLens(m_scene.hasLens() ? std::optional(m_scene.lensTfOrPrimary()) : std::nullopt);
     m_lens->setLensShading(m_scene.lensShading);
+    m_lens->setLensBlend(m_scene.lensBlend);
     m_oversampling->setOversampling(m_scene.raysPerPixel, m_scene.stepFactor);
     m_gazeRoi->setRoi(m_scene.roi);
     showRoi();
@@ -693,6 +701,7 @@ void MainWindow::onFrameReady(const QImage& frame, const FrameTimes& times) {
     if (times.refinement)
         return; // a tile of spare time: no frame rate, cost or gaze measurement
     m_performance->addFrame(times.contextMs, times.roiMs, times.roiFraction);
+    m_performance->setBlend(m_scene.blend, m_scene.hasLens() ? std::optional(m_scene.lensBlendOrPrimary()) : std::nullopt);
     if (std::isfinite(times.roiMs))
         m_oversampling->addMeasurement(m_scene.raysPerPixel, m_scene.stepFactor, times.roiMs, times.roiFraction);
     m_gazeRoi->onFrame(times);

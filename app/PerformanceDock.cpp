@@ -34,12 +34,14 @@ PerformanceDock::PerformanceDock(QWidget* parent) : QDockWidget(tr("Performance"
     m_contextMs = named(new QLabel(body), "contextMsLabel");
     m_roiMs = named(new QLabel(body), "roiMsLabel");
     m_roiPercent = named(new QLabel(body), "roiPercentLabel");
+    m_blend = named(new QLabel(body), "blendLabel");
     m_plot = new FrameTimePlot(body);
     m_fps->setToolTip(tr("1000 / mean frame time (context + ROI) of the last %1 frames").arg(FpsWindow));
     form->addRow(tr("Frame rate"), m_fps);
     form->addRow(tr("Context pass"), m_contextMs);
     form->addRow(tr("ROI pass"), m_roiMs);
     form->addRow(tr("ROI area"), m_roiPercent);
+    form->addRow(tr("Blend"), m_blend);
     form->addRow(m_plot);
     setWidget(body);
     clear();
@@ -61,6 +63,13 @@ void PerformanceDock::clear() {
     for (QLabel* label : {m_fps, m_contextMs, m_roiMs, m_roiPercent})
         label->setText(Absent);
     m_plot->clear();
+}
+
+void PerformanceDock::setBlend(Blend view, std::optional<Blend> lens) {
+    QString text = QString::fromLatin1(blendName(view));
+    if (lens && *lens != view)
+        text += tr(", lens %1").arg(QString::fromLatin1(blendName(*lens)));
+    m_blend->setText(text);
 }
 
 void PerformanceDock::setTargetFps(double fps) { m_plot->setTargetFps(fps); }

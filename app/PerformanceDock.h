@@ -1,6 +1,10 @@
 #pragma once
 
+#include "Blend.h"
+
 #include <QDockWidget>
+
+#include <optional>
 
 #include <deque>
 
@@ -29,6 +33,8 @@ class PerformanceDock : public QDockWidget {
     // roiFraction is the ROI's share of the view's pixels, 0..1 (NaN: none).
     void addFrame(double contextMs, double roiMs, double roiFraction);
     void clear();
+    // The projection the frames are made with, the lens' where it has its own.
+    void setBlend(Blend view, std::optional<Blend> lens);
     // Marks the target frame rate in the plot; 0 for none.
     void setTargetFps(double fps);
 
@@ -41,6 +47,7 @@ class PerformanceDock : public QDockWidget {
     QLabel* m_contextMs;
     QLabel* m_roiMs;
     QLabel* m_roiPercent;
+    QLabel* m_blend;
     FrameTimePlot* m_plot;
     std::deque<double> m_recentFrameMs;
 };

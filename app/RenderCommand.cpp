@@ -81,6 +81,8 @@ struct FrameReport {
                 {"voxels_on_disk", voxelsOnDisk},
                 {"volume_cache", cacheUseName(cache)},
                 {"classification", classificationName(scene.classification)},
+                {"blend", blendName(scene.blend)},
+                {"lens_blend", scene.hasLens() ? QJsonValue(blendName(scene.lensBlendOrPrimary())) : QJsonValue(QJsonValue::Null)},
                 {"out", QFileInfo(out).absoluteFilePath()}};
     }
 };

@@ -1,5 +1,6 @@
 #include "RenderingDock.h"
 
+#include "BlendCombo.h"
 #include "GradientOpacityEditor.h"
 #include "MemoryBudgetRow.h"
 #include "ShadingGroup.h"
@@ -34,6 +35,7 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     m_classification = named(new QComboBox(body), "classificationCombo");
     m_classification->addItem(tr("Post-classified"), int(Classification::Post));
     m_classification->addItem(tr("Pre-integrated"), int(Classification::Preintegrated));
+    m_blend = makeBlendCombo(body, "blendCombo");
     m_contextScale = named(new QLabel(body), "contextScaleLabel");
     m_contextScale->setTextInteractionFlags(Qt::TextSelectableByMouse);
     m_contextScale->setWordWrap(true);
@@ -46,6 +48,7 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     m_overlay = named(new QCheckBox(tr("Show which pixels are full resolution"), body),
                       "showFullResolutionOverlayCheckBox");
     form->addRow(tr("Mode"), m_mode);
+    form->addRow(tr("Blend"), m_blend);
     form->addRow(tr("Classification"), m_classification);
     form->addRow(tr("Sample distance"), buildSampleDistanceRow(body));
     form->addRow(tr("VRAM budget"), buildVramBudgetRow(body));
@@ -105,6 +108,10 @@ void RenderingDock::connectControls() {
     // which is what the other docks do too (a new frame per change).
     connect(m_classification, &QComboBox::currentIndexChanged, this,
             [this] { emit classificationChanged(classification()); });
+    connect(m_blend, &QComboBox::currentIndexChanged, this, [this] {
+        updateEnabled();
+        emit blendChanged(blend());
+    });
     connect(m_sampleDistance, &QDoubleSpinBox::valueChanged, this,
             [this] { emit sampleDistanceChanged(sampleDistance()); });
     connect(m_sampleDistanceAuto, &QCheckBox::toggled, this, [this](bool useDiagonal) {
@@ -128,6 +135,13 @@ RenderMode RenderingDock::mode() const { return RenderMode(m_mode->currentData()
 
 Classification RenderingDock::classification() const {
     return Classification(m_classification->currentData().toInt());
+}
+
+Blend RenderingDock::blend() const { return chosenBlend(*m_blend).value_or(Blend::Composite); }
+
+void RenderingDock::setBlend(Blend blend) {
+    showBlend(*m_blend, blend);
+    updateEnabled();
 }
 
 void RenderingDock::setClassification(Classification c) {
@@ -211,6 +225,7 @@ void RenderingDock::setShowFullResolutionOverlay(bool show) {
 void RenderingDock::setScene(const Scene& scene) {
     setMode(scene.mode);
     setClassification(scene.classification);
+    setBlend(scene.blend);
     setSampleDistance(scene.sampleDistance);
     setVramBudgetMiB(scene.vramBudgetMiB);
     m_shading->setShading(scene.shading);
@@ -234,6 +249,11 @@ void RenderingDock::updateEnabled() {
     m_refine->setEnabled(mode() == RenderMode::Hybrid && m_keepFullResolution->isChecked());
     m_overlay->setEnabled(cpuPixels);
     m_vramBudget->parentWidget()->setEnabled(mode() != RenderMode::Cpu);
+    // A projection classifies one value per ray: no segments, no shading.
+    const bool composite = !isProjection(blend());
+    m_classification->setEnabled(composite);
+    m_shading->setEnabled(composite);
+    m_gradientOpacity->setEnabled(composite);
 }
 
 } // namespace fovea

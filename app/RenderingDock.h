@@ -33,7 +33,9 @@ class RenderingDock : public QDockWidget {
     bool progressiveRefinement() const;
 
     Classification classification() const;
+    Blend blend() const;
     void setMode(RenderMode mode);
+    void setBlend(Blend blend);
     void setClassification(Classification c);
     void setSampleDistance(std::optional<double> mm);
     // What "voxel diagonal" means for the volume shown (the spin box shows it
@@ -56,6 +58,7 @@ class RenderingDock : public QDockWidget {
   signals:
     void modeChanged(fovea::RenderMode mode);
     void classificationChanged(fovea::Classification classification);
+    void blendChanged(fovea::Blend blend);
     void sampleDistanceChanged(std::optional<double> mm);
     void vramBudgetChanged(std::optional<double> mib);
     void keepFullResolutionChanged(bool keep);
@@ -71,6 +74,7 @@ class RenderingDock : public QDockWidget {
 
     QComboBox* m_mode;
     QComboBox* m_classification;
+    QComboBox* m_blend;
     QDoubleSpinBox* m_sampleDistance;
     QCheckBox* m_sampleDistanceAuto;
     QDoubleSpinBox* m_vramBudget;

@@ -23,8 +23,12 @@ QList<VolumeRenderingPreset> volumeRenderingPresets() {
         QJsonObject points;
         points["opacity"] = o["opacity"];
         points["color"] = o["color"];
-        if (auto tf = TransferFunction::fromJson(points, &error))
-            presets.append({o["name"].toString(), o["modality"].toString(), *tf, o["default"].toBool()});
+        const auto blend = blendFromName(o["blend"].toString(QStringLiteral("composite")).toStdString());
+        if (!blend)
+            error = QStringLiteral("\"blend\" must be composite, mip, minip or average");
+        const auto tf = blend ? TransferFunction::fromJson(points, &error) : std::nullopt;
+        if (tf)
+            presets.append({o["name"].toString(), o["modality"].toString(), *tf, o["default"].toBool(), *blend});
         else
             qWarning("volume-rendering preset '%s' skipped: %s", qPrintable(o["name"].toString()), qPrintable(error));
     }
@@ -50,10 +54,11 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent)
     connect(m_presetBox, &QComboBox::activated, this, [this](int index) {
         if (index < 1 || index > m_presets.size())
             return;
-        const TransferFunction& tf = m_presets[index - 1].tf;
-        m_editor->setTransferFunction(tf);
-        emit transferFunctionChanged(tf);
-        emit presetChosen(tf);
+        const VolumeRenderingPreset& preset = m_presets[index - 1];
+        m_editor->setTransferFunction(preset.tf);
+        emit transferFunctionChanged(preset.tf);
+        emit presetChosen(preset.tf);
+        emit presetBlendChosen(preset.blend);
     });
     connect(m_editor, &TransferFunctionEditor::edited, this, [this](const TransferFunction& tf) {
         showMatchingPreset();

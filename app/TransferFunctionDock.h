@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Blend.h"
 #include "TransferFunction.h"
 #include "VolumeHistogram.h"
 
@@ -18,6 +19,7 @@ struct VolumeRenderingPreset {
     QString modality; // "CT", "MR"
     TransferFunction tf;
     bool isDefault = false; // what a study of its modality opens with
+    Blend blend = Blend::Composite; // a preset carries its mode ("blend": "mip" is an angio MIP)
 };
 
 // The volume-rendering presets, read from
@@ -45,6 +47,8 @@ class TransferFunctionDock : public QDockWidget {
     // The user edited the points or chose a preset.
     void transferFunctionChanged(const fovea::TransferFunction& tf);
     void presetChosen(const fovea::TransferFunction& tf);
+    // The blend mode of the preset chosen (after presetChosen).
+    void presetBlendChosen(fovea::Blend blend);
 
   private:
     void showMatchingPreset();

@@ -23,10 +23,11 @@ std::optional<Vec3> pickInScene(TransferFunctionCache& tables, const Scene& scen
     const Volume& volume = tables.volume();
     if (volume.isEmpty() || scene.viewportWidth < 1 || scene.viewportHeight < 1)
         return std::nullopt;
-    const bool lens = scene.mode == RenderMode::Hybrid && scene.lensTf && insideRoi(scene, pixel);
+    const bool lens = scene.mode == RenderMode::Hybrid && scene.hasLens() && insideRoi(scene, pixel);
     RayCastSettings settings = sceneSettings(scene, volume);
     settings.shading = lens ? scene.lensShadingOrPrimary() : scene.shading;
-    const PreparedTransferFunction& tf = tables.prepare(lens ? *scene.lensTf : scene.tf);
+    settings.blend = lens ? scene.lensBlendOrPrimary() : scene.blend; // a MIP pick lands on the maximum
+    const PreparedTransferFunction& tf = tables.prepare(lens ? scene.lensTfOrPrimary() : scene.tf);
     const CpuRayCaster caster(volume, tables.blocks());
     const auto hit =
         caster.pick(sceneCamera(scene, volume), scene.viewportWidth, scene.viewportHeight,

@@ -33,6 +33,7 @@ RayCastSettings sceneSettings(const Scene& scene, const Volume& volume) {
     s.background = scene.background;
     s.shading = scene.shading;
     s.classification = scene.classification;
+    s.blend = scene.blend;
     return s;
 }
 

@@ -27,16 +27,17 @@ PixelRect wholeView(const Scene& scene) { return {0, 0, scene.viewportWidth, sce
 FrameKeys FrameKeys::of(const Scene& scene) {
     // Every field of Scene, in order: a new field breaks this line until it
     // is given a key below.
-    const auto& [volume, series, width, height, camera, tf, shading, lensTf, lensShading, classification, roi,
+    const auto& [volume, series, width, height, camera, tf, shading, lensTf, lensShading, classification, blend,
+                 lensBlend, roi,
                  raysPerPixel, stepFactor, mode, sampleDistance, opacityUnitDistance, vramBudgetMiB, memoryBudgetMiB,
                  background] = scene;
     FrameKeys keys;
     // Where the voxels live changes no pixel: the memory budget is no key.
     (void)memoryBudgetMiB;
-    keys.context = {volume, series, width, height, camera, tf, shading, classification, mode, sampleDistance,
+    keys.context = {volume, series, width, height, camera, tf, shading, classification, blend, mode, sampleDistance,
                     opacityUnitDistance, vramBudgetMiB, background};
     keys.sampling = {raysPerPixel, stepFactor};
-    keys.lens = {lensTf, lensShading};
+    keys.lens = {lensTf, lensShading, lensBlend};
     keys.roi = roi;
     return keys;
 }
@@ -61,9 +62,10 @@ int64_t CpuWork::pixels() const {
 
 RayCastStats castCpuWork(TransferFunctionCache& tables, const Scene& scene, const CpuWork& work, uint8_t* rgba,
                          const std::atomic<bool>* cancel) {
-    const PreparedTransferFunction& tf = tables.prepare(work.lens ? *scene.lensTf : scene.tf);
+    const PreparedTransferFunction& tf = tables.prepare(work.lens ? scene.lensTfOrPrimary() : scene.tf);
     RayCastSettings settings = work.settings;
     settings.shading = work.lens ? scene.lensShadingOrPrimary() : scene.shading;
+    settings.blend = work.lens ? scene.lensBlendOrPrimary() : scene.blend;
     const CpuRayCaster caster(tables.volume(), tables.blocks());
     const Camera camera = sceneCamera(scene, tables.volume());
     const int w = scene.viewportWidth, h = scene.viewportHeight;
@@ -102,7 +104,7 @@ FramePlanner::FramePlanner(std::shared_ptr<const Volume> volume, GlLimits limits
     : m_volume(std::move(volume)), m_limits(std::move(limits)) {}
 
 bool FramePlanner::lensActive(const Scene& scene) const {
-    return scene.mode == RenderMode::Hybrid && scene.lensTf && scene.roi;
+    return scene.mode == RenderMode::Hybrid && scene.hasLens() && scene.roi;
 }
 
 RayCastSettings FramePlanner::cpuSettings(const Scene& scene, const PlanOptions& options) const {

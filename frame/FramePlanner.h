@@ -26,6 +26,7 @@ struct ContextKey { // the context image: the GPU pass over the whole view
     TransferFunction tf;
     Shading shading;
     Classification classification = Classification::Post;
+    Blend blend = Blend::Composite;
     RenderMode mode = RenderMode::Hybrid;
     std::optional<double> sampleDistance;
     double opacityUnitDistance = 1;
@@ -40,6 +41,7 @@ struct SamplingKey { // the CPU pass's extra rays and steps
 struct LensKey {
     std::optional<TransferFunction> lensTf;
     std::optional<Shading> lensShading;
+    std::optional<Blend> lensBlend;
     friend bool operator==(const LensKey&, const LensKey&) = default;
 };
 struct FrameKeys {

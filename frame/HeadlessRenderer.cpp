@@ -39,7 +39,7 @@ void HeadlessRenderer::prepare(const Scene& scene) {
                        plan.contextSettings);
     }
     if (!plan.cpu.rects.empty())
-        m_tables.prepare(plan.cpu.lens ? *scene.lensTf : scene.tf);
+        m_tables.prepare(plan.cpu.lens ? scene.lensTfOrPrimary() : scene.tf);
     m_preparedFor = scene;
 }
 

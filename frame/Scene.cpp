@@ -15,7 +15,7 @@
 namespace fovea {
 namespace {
 
-const QStringList KnownKeys = {"volume", "series", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "classification", "roi", "oversampling",
+const QStringList KnownKeys = {"volume", "series", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "classification", "blend", "lens_blend", "roi", "oversampling",
                                "mode", "sample_distance", "opacity_unit_distance",
                                "vram_budget_mib", "memory_budget_mib", "background"};
 
@@ -46,6 +46,13 @@ int wholeInRange(const QJsonValue& v, const QString& key, int lo, int hi) {
     if (d != std::floor(d) || d < lo || d > hi)
         outOfRange(key, d, QStringLiteral("a whole number from %1 to %2").arg(lo).arg(hi));
     return int(d);
+}
+
+Blend parseBlend(const QJsonValue& v, const QString& key) {
+    const auto b = blendFromName(v.toString().toStdString());
+    if (!v.isString() || !b)
+        fail(QStringLiteral("\"%1\" must be \"composite\", \"mip\", \"minip\" or \"average\"").arg(key));
+    return *b;
 }
 
 // Whether the JSON text holds at least `limit` values, counted by the
@@ -253,6 +260,8 @@ QJsonObject Scene::toJson() const {
     o["lens_tf"] = lensTf ? lensTf->toJson() : QJsonValue(QJsonValue::Null);
     o["lens_shading"] = lensShading ? QJsonValue(shadingToJson(*lensShading)) : QJsonValue(QJsonValue::Null);
     o["classification"] = classificationName(classification);
+    o["blend"] = QString::fromLatin1(blendName(blend));
+    o["lens_blend"] = lensBlend ? QJsonValue(QString::fromLatin1(blendName(*lensBlend))) : QJsonValue(QJsonValue::Null);
     o["roi"] = roi ? QJsonValue(QJsonArray{roi->x, roi->y, roi->width, roi->height})
                    : QJsonValue(QJsonValue::Null);
     o["oversampling"] = QJsonObject{{"rays_per_pixel", raysPerPixel}, {"step_factor", stepFactor}};
@@ -306,6 +315,10 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
             fail("\"classification\" must be \"preintegrated\" or \"post\"");
         s.classification = *c;
     }
+    if (o.contains("blend"))
+        s.blend = parseBlend(o["blend"], "blend");
+    if (o.contains("lens_blend") && !o["lens_blend"].isNull())
+        s.lensBlend = parseBlend(o["lens_blend"], "lens_blend");
     if (o.contains("roi") && !o["roi"].isNull()) {
         if (!o["roi"].isArray() || o["roi"].toArray().size() != 4)
             fail("\"roi\" must be four whole numbers [x, y, width, height]");

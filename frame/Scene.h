@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Blend.h"
 #include "Camera.h"
 #include "CpuRayCaster.h"
 #include "Preintegration.h"
@@ -70,6 +71,8 @@ struct Scene {
     std::optional<TransferFunction> lensTf;
     std::optional<Shading> lensShading; // none: the primary's
     Classification classification = Classification::Post; // both TFs, both passes (DESIGN.md: why post)
+    Blend blend = Blend::Composite;  // both passes; the lens may have its own
+    std::optional<Blend> lensBlend; // none: the primary's
 
     std::optional<PixelRect> roi;
     int raysPerPixel = 1;
@@ -96,6 +99,11 @@ struct Scene {
 
     // The shading the lens TF is cast with.
     const Shading& lensShadingOrPrimary() const { return lensShading ? *lensShading : shading; }
+    // A lens is its own TF, its own blend mode, or both, inside the ROI.
+    bool hasLens() const { return lensTf || lensBlend; }
+    const TransferFunction& lensTfOrPrimary() const { return lensTf ? *lensTf : tf; }
+    // The blend mode the lens TF is cast with.
+    Blend lensBlendOrPrimary() const { return lensBlend.value_or(blend); }
 
     friend bool operator==(const Scene&, const Scene&) = default;
 };

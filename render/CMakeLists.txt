@@ -20,9 +20,10 @@ add_library(fovea_render STATIC
   Preintegration.h Preintegration.cpp
   PreparedTransferFunction.h PreparedTransferFunction.cpp
   ParallelRows.h ParallelRows.cpp
+  Blend.h Blend.cpp
   MarchKernel.h MarchKernel.cpp
   RayMarch.h RayMarch.cpp
-  march/Kernels.h march/Packet.h march/Shade.h march/PostMarch.h march/SegmentMarch.h
+  march/Kernels.h march/Packet.h march/Shade.h march/PostMarch.h march/SegmentMarch.h march/ProjectionMarch.h
   march/ScalarLanes.h march/Avx2Lanes.h march/Avx512Lanes.h march/Transpose8.h march/KernelTarget.h
   march/KernelScalar.cpp march/KernelAvx2.cpp march/KernelAvx512.cpp
   VoxelWindow.h

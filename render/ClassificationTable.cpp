@@ -35,4 +35,23 @@ std::vector<ClassifiedSample> ClassificationTable::forStep(double ratio) const {
     return out;
 }
 
+int ClassificationTable::projectionStop(Blend blend) const {
+    const std::vector<ClassifiedSample>& e = m_entries;
+    auto same = [&](size_t a, size_t b) {
+        return e[a].opacity == e[b].opacity && e[a].r == e[b].r && e[a].g == e[b].g && e[a].b == e[b].b;
+    };
+    size_t s = 0;
+    if (e.empty())
+        return m_storedMin;
+    if (blend == Blend::Mip) {
+        s = e.size() - 1;
+        while (s > 0 && same(s - 1, s))
+            --s;
+    } else {
+        while (s + 1 < e.size() && same(s + 1, s))
+            ++s;
+    }
+    return m_storedMin + int(s);
+}
+
 } // namespace fovea

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Blend.h"
 #include "TransferFunction.h"
 #include "Volume.h"
 
@@ -25,6 +26,11 @@ class ClassificationTable {
     const std::vector<ClassifiedSample>& entries() const { return m_entries; }
     // True when any stored value in [lo, hi] has non-zero opacity.
     bool anyVisible(int storedLo, int storedHi) const;
+    // Where a projection's classification stops changing: the stored value
+    // from which the entries are all alike to the end (MIP), or up to which
+    // they are all alike from the start (MinIP). A ray whose maximum
+    // (minimum) gets there classifies alike whatever else it holds.
+    int projectionStop(Blend blend) const;
     // Entries with opacity corrected for steps of ratio = dt / unit distance.
     std::vector<ClassifiedSample> forStep(double ratio) const;
 

@@ -234,10 +234,12 @@ void ContextPass::upload(const RayCastSettings& settings) {
             uploadVolume(); // s = 1, a lost context, or a smaller scale after an out-of-memory
         if (!m_prepared)
             setTransferFunction(*m_tf);
-        if (!m_tfUploaded || ratio != m_uploadedRatio || settings.classification != m_uploadedClassification) {
-            m_gl->uploadClassification(*m_prepared, ratio, settings.classification);
+        if (!m_tfUploaded || ratio != m_uploadedRatio || settings.classification != m_uploadedClassification ||
+            settings.blend != m_uploadedBlend) {
+            m_gl->uploadClassification(*m_prepared, ratio, settings.classification, settings.blend);
             m_uploadedRatio = ratio;
             m_uploadedClassification = settings.classification;
+            m_uploadedBlend = settings.blend;
             m_tfUploaded = true;
         }
     });

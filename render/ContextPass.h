@@ -116,6 +116,7 @@ class ContextPass {
     bool m_volumeUploaded = false, m_tfUploaded = false;
     double m_uploadedRatio = -1;
     Classification m_uploadedClassification = Classification::Post;
+    Blend m_uploadedBlend = Blend::Composite;
     int m_uploads = 0;
 };
 

@@ -56,12 +56,17 @@ struct CpuRayCaster::MarchSetup {
                const Camera& camera, const PreparedTransferFunction& tf, const RayCastSettings& settings)
         : dt(settings.sampleDistance / std::max(settings.stepFactor, 1)), context(marchGeometry(volume, window)) {
         checkInputs(volume, camera, settings, dt);
-        const std::vector<ClassifiedSample> stepTable = tf.table.forStep(dt / settings.opacityUnitDistance);
         MarchContext& c = context;
+        c.dt = float(dt);
+        c.storedMin = float(tf.table.storedMin());
+        if (isProjection(settings.blend)) {
+            setProjection(blocks, tf, settings);
+            return;
+        }
+        const std::vector<ClassifiedSample> stepTable = tf.table.forStep(dt / settings.opacityUnitDistance);
         pairs = pairTable(stepTable);
         c.table = pairs.data();
         c.tableLast = int(stepTable.size()) - 1;
-        c.storedMin = float(tf.table.storedMin());
         if (settings.classification == Classification::Preintegrated) {
             segments = tf.preintegrated(dt / settings.opacityUnitDistance, settings.preintegrationBins,
                                         settings.refineThreshold);
@@ -86,7 +91,6 @@ struct CpuRayCaster::MarchSetup {
         c.blockDims[1] = bd.y;
         c.blockDims[2] = bd.z;
         c.blockCount = bd.x * bd.y * bd.z;
-        c.dt = float(dt);
         c.opaque = float(1.0 - settings.earlyTerminationEpsilon);
         if (settings.shading.needsGradient()) {
             shading = marchShading(shadingFrame(settings.shading, camera, volume.direction, volume.spacing,
@@ -94,6 +98,25 @@ struct CpuRayCaster::MarchSetup {
                                                 std::abs(volume.valueMap.scale)));
             c.shading = &shading;
         }
+    }
+    // A projection classifies one value per ray with the TF as it is (no
+    // step correction, no shading) and skips by the blocks' value ranges.
+    void setProjection(const MinMaxBlocks& blocks, const PreparedTransferFunction& tf,
+                       const RayCastSettings& settings) {
+        MarchContext& c = context;
+        const std::vector<ClassifiedSample>& entries = tf.table.entries();
+        pairs = pairTable(entries);
+        c.table = pairs.data();
+        c.tableLast = int(entries.size()) - 1;
+        c.blend = settings.blend;
+        c.projectionStop = float(tf.table.projectionStop(settings.blend));
+        c.blockRanges = settings.emptySpaceSkipping ? blocks.packedRanges() : nullptr;
+        const Dims bd = blocks.blockDims();
+        c.blockDims[0] = bd.x;
+        c.blockDims[1] = bd.y;
+        c.blockDims[2] = bd.z;
+        c.blockCount = bd.x * bd.y * bd.z;
+        c.opaque = float(1.0 - settings.earlyTerminationEpsilon);
     }
     MarchSetup(const MarchSetup&) = delete;
     MarchSetup& operator=(const MarchSetup&) = delete;

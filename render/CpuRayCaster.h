@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Blend.h"
 #include "Camera.h"
 #include "ClassificationTable.h"
 #include "EmptySpaceMap.h"
@@ -33,6 +34,9 @@ struct RayCastSettings {
     Rgb background;
     Shading shading; // of the TF this call classifies with (the lens may have its own)
     Classification classification = Classification::Post;
+    // Composite, or a projection (MIP, MinIP, mean), which classifies one
+    // value per ray and ignores shading and classification.
+    Blend blend = Blend::Composite;
     int preintegrationBins = PreintegrationTable::DefaultBins; // the bench measures others
     // Pre-integrated segments spanning a larger TF change are refined (1: none).
     float refineThreshold = PreintegrationTable::DefaultRefineThreshold;

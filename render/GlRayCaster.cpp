@@ -77,6 +77,8 @@ QString withFeatures(const QString& source, GlRayCaster::ShaderFeatures f) {
         defines += QStringLiteral("#define FOVEA_LIT\n");
     if (f.gradientOpacity)
         defines += QStringLiteral("#define FOVEA_GRADIENT_OPACITY\n");
+    if (isProjection(f.blend))
+        defines += QStringLiteral("#define FOVEA_PROJECTION %1\n").arg(int(f.blend));
     const qsizetype versionEnd = source.startsWith(QStringLiteral("#version")) ? source.indexOf('\n') + 1 : 0;
     return source.left(versionEnd) + defines + source.mid(versionEnd);
 }
@@ -108,7 +110,7 @@ void GlRayCaster::abandon() {
     m_programs.clear();
     m_program = m_vao = m_volumeTexture = m_distanceTexture = 0;
     m_tableBuffer = m_tableTexture = m_segmentTexture = m_framebuffer = m_frameTexture = 0;
-    m_refineTexture = 0;
+    m_refineTexture = m_rangeTexture = 0;
     m_frameWidth = m_frameHeight = 0;
     m_textureBytes = 0;
     m_gl = nullptr;
@@ -123,6 +125,7 @@ void GlRayCaster::release() {
     m_gl->glDeleteTextures(1, &m_segmentTexture);
     m_gl->glDeleteBuffers(1, &m_tableBuffer);
     m_gl->glDeleteTextures(1, &m_refineTexture);
+    m_gl->glDeleteTextures(1, &m_rangeTexture);
     m_gl->glDeleteTextures(1, &m_frameTexture);
     m_gl->glDeleteFramebuffers(1, &m_framebuffer);
     m_gl->glDeleteVertexArrays(1, &m_vao);
@@ -146,6 +149,10 @@ unsigned GlRayCaster::programFor(ShaderFeatures features) {
 
 GlRayCaster::ShaderFeatures GlRayCaster::featuresFor(const std::optional<ShadingFrame>& shading) const {
     ShaderFeatures f;
+    if (isProjection(m_blend)) {
+        f.blend = m_blend;
+        return f;
+    }
     f.preintegrated = m_preintegrated;
     f.gradient = shading.has_value();
     f.lit = shading && shading->lit;
@@ -262,13 +269,19 @@ void GlRayCaster::endVolume() {
 }
 
 void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, double stepRatio,
-                                       Classification classification) {
-    const std::vector<ClassifiedSample> entries = tf.table.forStep(stepRatio);
+                                       Classification classification, Blend blend) {
+    m_blend = blend;
+    const std::vector<ClassifiedSample> entries =
+        isProjection(blend) ? tf.table.entries() : tf.table.forStep(stepRatio);
     uploadBuffer(m_tableBuffer, m_tableTexture, entries);
     m_tableLast = int(entries.size()) - 1;
     m_storedMin = float(tf.table.storedMin());
+    if (isProjection(blend)) {
+        m_projectionStop = float(tf.table.projectionStop(blend));
+        uploadRanges(tf.blocks());
+    }
 
-    m_preintegrated = classification == Classification::Preintegrated;
+    m_preintegrated = classification == Classification::Preintegrated && !isProjection(blend);
     if (m_preintegrated) {
         uploadSegments(*tf.preintegrated(stepRatio));
     }
@@ -280,6 +293,14 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, GLsizei(bd.x), GLsizei(bd.y), GLsizei(bd.z),
                           GL_RG_INTEGER, GL_UNSIGNED_INT, packed.data());
+}
+
+void GlRayCaster::uploadRanges(const MinMaxBlocks& blocks) {
+    const Dims bd = blocks.blockDims();
+    allocate3D(m_rangeTexture, GL_R32I, GL_RED_INTEGER, GL_INT, int(bd.x), int(bd.y), int(bd.z), false);
+    m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, GLsizei(bd.x), GLsizei(bd.y), GLsizei(bd.z), GL_RED_INTEGER,
+                          GL_INT, blocks.packedRanges());
 }
 
 void GlRayCaster::uploadBuffer(unsigned& buffer, unsigned& texture, const std::vector<ClassifiedSample>& entries) {
@@ -396,6 +417,8 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("tableTexture"), 2);
     m_gl->glUniform1i(location("segmentTexture"), 3);
     m_gl->glUniform1i(location("refineTexture"), 4);
+    m_gl->glUniform1i(location("rangeTexture"), 5);
+    m_gl->glUniform1f(location("projectionStop"), m_projectionStop);
     m_gl->glUniform1i(location("refineSteps"), PreintegrationTable::RefineSteps);
     m_gl->glUniform1i(location("refinePoints"), m_refinePoints);
     m_gl->glUniform1f(location("refineInverseBin"), m_refineInverseBin);
@@ -413,7 +436,7 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glDisable(GL_BLEND);
     m_gl->glDisable(GL_DEPTH_TEST);
     std::optional<ShadingFrame> shading;
-    if (settings.shading.needsGradient())
+    if (settings.shading.needsGradient() && !isProjection(m_blend))
         shading = shadingFrame(settings.shading, camera, m_direction, m_spacing, double(m_tableLast), m_valueScale);
     m_lastFeatures = featuresFor(shading);
     m_program = programFor(m_lastFeatures);
@@ -428,6 +451,8 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_segmentTexture : 0);
     m_gl->glActiveTexture(GL_TEXTURE4);
     m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_refineTexture : 0);
+    m_gl->glActiveTexture(GL_TEXTURE5);
+    m_gl->glBindTexture(GL_TEXTURE_3D, isProjection(m_blend) ? m_rangeTexture : 0);
     m_gl->glActiveTexture(GL_TEXTURE0);
     setUniforms(camera, width, height, settings, shading);
     if (rows) { // framebuffer row r is image row r (readFrame does not flip)

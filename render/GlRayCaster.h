@@ -51,8 +51,11 @@ class GlRayCaster {
     // The table for steps of dt / opacity unit distance (the 1-D table, or
     // the pre-integrated segment table as a 2-D texture) and the empty-space
     // map, all derived from the TF for this volume's min/max blocks.
+    // A projection (`blend`) takes the TF uncorrected and the blocks' value
+    // ranges instead, and ignores the classification.
     void uploadClassification(const PreparedTransferFunction& tf, double stepRatio,
-                              Classification classification = Classification::Post);
+                              Classification classification = Classification::Post,
+                              Blend blend = Blend::Composite);
     bool hasVolume() const { return m_volumeTexture != 0; }
 
     // Issues the whole width x height view into the frame texture, with a
@@ -82,9 +85,10 @@ class GlRayCaster {
     // FOVEA_* defines), so that a frame pays only for what its scene uses.
     struct ShaderFeatures {
         bool preintegrated = false, gradient = false, lit = false, gradientOpacity = false;
+        Blend blend = Blend::Composite; // a projection has none of the others
         unsigned bits() const {
             return unsigned(preintegrated) | unsigned(gradient) << 1 | unsigned(lit) << 2 |
-                   unsigned(gradientOpacity) << 3;
+                   unsigned(gradientOpacity) << 3 | unsigned(blend) << 4;
         }
     };
     // The features the last issue ran with, and how many variants are built.
@@ -98,6 +102,7 @@ class GlRayCaster {
     void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d, bool linear);
     void ensureFrame(int width, int height);
     void uploadSegments(const PreintegrationTable& table);
+    void uploadRanges(const MinMaxBlocks& blocks);
     void uploadBuffer(unsigned& buffer, unsigned& texture, const std::vector<ClassifiedSample>& entries);
     // `shading`: the frame's shading terms, computed once per issue (none: unshaded).
     void setUniforms(const Camera& camera, int width, int height, const RayCastSettings& settings,
@@ -112,7 +117,10 @@ class GlRayCaster {
     unsigned m_volumeTexture = 0, m_distanceTexture = 0;
     unsigned m_tableBuffer = 0, m_tableTexture = 0, m_segmentTexture = 0;
     unsigned m_refineTexture = 0; // pre-integrated classification's refine flags
+    unsigned m_rangeTexture = 0;  // projections: each block's min | max << 16
     bool m_preintegrated = false;
+    Blend m_blend = Blend::Composite;
+    float m_projectionStop = 0;
     int m_segmentPoints = 0;
     float m_segmentInverseBin = 1;
     int m_refinePoints = 0;

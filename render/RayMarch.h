@@ -7,6 +7,7 @@
 // FMA), so a pixel is bitwise the same whichever kernel, ROI or thread
 // computed it.
 
+#include "Blend.h"
 #include "ClassificationTable.h"
 #include "Preintegration.h"
 #include "Shading.h"
@@ -168,8 +169,16 @@ struct MarchContext {
     int flatRunCount;
     int32_t flatFirst[PreintegrationTable::MaxFlatRuns], flatLast[PreintegrationTable::MaxFlatRuns];
     // Per block min | max << 16 (MinMaxBlocks): the bounds of the values a
-    // clear sample would have, for deciding refinement without reading it.
+    // clear sample would have, for deciding refinement without reading it,
+    // and for skipping blocks that cannot change a projection (null: no
+    // projection skipping).
     const int32_t* blockRanges;
+    // Composite, or the projection the rays make (render/march/ProjectionMarch.h):
+    // `table` then holds the TF uncorrected for the step, and a MIP ray stops
+    // once its maximum reaches projectionStop (a MinIP ray once its minimum
+    // falls to it), past which the table is flat.
+    Blend blend;
+    float projectionStop;
 };
 
 // The volume's part of a MarchContext: voxels, sizes, strides, bounds.

@@ -32,23 +32,9 @@ class ReferenceRay {
 
     Accumulated integrate(const Ray& ray) const {
         Accumulated acc;
-        const Vec3 o = m_v.worldToIndex(ray.origin);
-        const Vec3 dl = m_v.direction.transposed() * ray.direction;
-        const Vec3 d{dl.x / m_v.spacing.x, dl.y / m_v.spacing.y, dl.z / m_v.spacing.z};
-        double t0 = 0, t1 = std::numeric_limits<double>::infinity();
-        const Dims n = m_v.dims();
-        for (int a = 0; a < 3; ++a) {
-            const double hi = double(n[a] - 1);
-            if (d[a] == 0) {
-                if (o[a] < 0 || o[a] > hi)
-                    return acc;
-                continue;
-            }
-            const double ta = -o[a] / d[a], tb = (hi - o[a]) / d[a];
-            t0 = std::max(t0, std::min(ta, tb));
-            t1 = std::min(t1, std::max(ta, tb));
-        }
-        if (!(t1 >= t0))
+        Vec3 o, d;
+        double t0 = 0, t1 = 0;
+        if (!inside(ray, o, d, t0, t1))
             return acc;
         for (int64_t k = int64_t(std::ceil(t0 / m_dt)); double(k) * m_dt <= t1; ++k) {
             const double t = double(k) * m_dt;
@@ -61,7 +47,61 @@ class ReferenceRay {
         return acc;
     }
 
+    // A projection: the maximum, minimum or mean of the trilinear field
+    // over the ray's inside, from the fine samples and the two face points
+    // (the mean by the trapezoid rule over them), through the exact TF.
+    Accumulated project(const Ray& ray, Blend blend) const {
+        Accumulated acc;
+        Vec3 o, d;
+        double t0 = 0, t1 = 0;
+        if (!inside(ray, o, d, t0, t1))
+            return acc;
+        double best = valueAt(o + t0 * d), area = 0, lastT = t0, lastValue = best;
+        auto take = [&](double t) {
+            const double v = valueAt(o + t * d);
+            best = blend == Blend::Mip ? std::max(best, v) : std::min(best, v);
+            area += 0.5 * (v + lastValue) * (t - lastT);
+            lastT = t;
+            lastValue = v;
+        };
+        for (int64_t k = int64_t(std::floor(t0 / m_dt)) + 1; double(k) * m_dt < t1; ++k)
+            take(double(k) * m_dt);
+        take(t1);
+        const double value = blend != Blend::Average ? best : (t1 > t0 ? area / (t1 - t0) : lastValue);
+        const double hu = m_v.valueMap.toValue(value);
+        const double alpha = m_tf.opacityAt(hu);
+        const Rgb col = m_tf.colorAt(hu);
+        acc.r = alpha * col.r;
+        acc.g = alpha * col.g;
+        acc.b = alpha * col.b;
+        acc.transmittance = 1 - alpha;
+        return acc;
+    }
+
   private:
+    // The ray in index space and where it enters and leaves the box
+    // [0, n - 1]^3; false when it misses.
+    bool inside(const Ray& ray, Vec3& o, Vec3& d, double& t0, double& t1) const {
+        o = m_v.worldToIndex(ray.origin);
+        const Vec3 dl = m_v.direction.transposed() * ray.direction;
+        d = {dl.x / m_v.spacing.x, dl.y / m_v.spacing.y, dl.z / m_v.spacing.z};
+        t0 = 0;
+        t1 = std::numeric_limits<double>::infinity();
+        const Dims n = m_v.dims();
+        for (int a = 0; a < 3; ++a) {
+            const double hi = double(n[a] - 1);
+            if (d[a] == 0) {
+                if (o[a] < 0 || o[a] > hi)
+                    return false;
+                continue;
+            }
+            const double ta = -o[a] / d[a], tb = (hi - o[a]) / d[a];
+            t0 = std::max(t0, std::min(ta, tb));
+            t1 = std::min(t1, std::max(ta, tb));
+        }
+        return t1 >= t0;
+    }
+
     // The trilinear interpolant at p, clamped into the volume; its cell in *cell.
     double valueAt(Vec3 p, int64_t* cell = nullptr) const {
         const Dims n = m_v.dims();
@@ -209,8 +249,9 @@ FloatImage renderReference(const Volume& volume, const MinMaxBlocks& blocks, con
                 double r = 0, g = 0, b = 0;
                 for (int sy = 0; sy < grid; ++sy)
                     for (int sx = 0; sx < grid; ++sx) {
-                        const Accumulated a =
-                            integrator.integrate(rays.through(x + (sx + 0.5) / grid, y + (sy + 0.5) / grid));
+                        const Ray ray = rays.through(x + (sx + 0.5) / grid, y + (sy + 0.5) / grid);
+                        const Accumulated a = isProjection(settings.blend) ? integrator.project(ray, settings.blend)
+                                                                           : integrator.integrate(ray);
                         r += a.r + a.transmittance * bg.r;
                         g += a.g + a.transmittance * bg.g;
                         b += a.b + a.transmittance * bg.b;
@@ -242,7 +283,9 @@ FloatImage cachedReference(const QString& dir, const QByteArray& sceneKey, const
                               double(reference.stepDivisor), double(reference.raysPerPixel),
                               reference.transmittanceCutoff, double(volume.voxelCount())};
     hash.addData(QByteArrayView(reinterpret_cast<const char*>(numbers), sizeof numbers));
-    if (settings.shading.needsGradient()) { // unshaded keys stay as they were, and so do their cached images
+    if (isProjection(settings.blend)) // composite keys stay as they were
+        hash.addData(QByteArray("blend:") + blendName(settings.blend));
+    if (settings.shading.needsGradient() && !isProjection(settings.blend)) { // unshaded keys stay as they were, and so do their cached images
         const Shading& sh = settings.shading;
         const double shading[] = {sh.enabled ? 1.0 : 0.0, sh.ambient, sh.diffuse, sh.specular, sh.specularPower};
         hash.addData(QByteArrayView(reinterpret_cast<const char*>(shading), sizeof shading));

@@ -305,14 +305,18 @@ template <class L> struct Packet {
         if (none(clear))
             return clear;
         // Any conservative jump gives the same pixels (skipped samples are clear).
-        const F tExit = min(min(emptyBoxExit(p.cx, memo.dist, ox, dx, invX),
-                                emptyBoxExit(p.cy, memo.dist, oy, dy, invY)),
-                            emptyBoxExit(p.cz, memo.dist, oz, dz, invZ));
-        const F kExit = min(floor(tExit * perStep), L::f(1e9f));
-        // No further than the exit face sample, which a lane on it passes.
-        const I jump = max(min(truncate(kExit) + L::i(1), kEnd + L::i(1)), next);
-        next = select(clear, jump, next);
+        next = select(clear, jumpPast(p, memo.dist, next), next);
         return clear;
+    }
+    // The first sample index past each lane's cube of `dist` blocks from its
+    // block along its octant (emptyBoxExit), and at least `next`; no further
+    // than the exit face sample, which a lane on it passes.
+    I jumpPast(const Sample& p, I dist, I next) const {
+        const F tExit = min(min(emptyBoxExit(p.cx, dist, ox, dx, invX),
+                                emptyBoxExit(p.cy, dist, oy, dy, invY)),
+                            emptyBoxExit(p.cz, dist, oz, dz, invZ));
+        const F kExit = min(floor(tExit * perStep), L::f(1e9f));
+        return max(min(truncate(kExit) + L::i(1), kEnd + L::i(1)), next);
     }
 
     // segmentLength of each lane's segment into sample k (k past the lane's first sample).

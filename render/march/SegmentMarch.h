@@ -8,6 +8,7 @@
 // known, for its halves of those not refined. Skipping stays exact: a value
 // not read is bounded by its block's range.
 #include "march/PostMarch.h"
+#include "march/ProjectionMarch.h"
 
 namespace fovea::march {
 
@@ -350,14 +351,16 @@ void marchSegments(const MarchContext& c, const IndexRay* rays, Rgba* out,
     store<L>(acc, out);
 }
 
-// A packet of L::N rays, pre-integrated or post-classified as c says.
+// A packet of L::N rays: projected, pre-integrated or post-classified as c says.
 // `counters` (and marchSamples' and marchSegments') is the march's own:
 // stores to the caller's could alias the context's 64-bit fields and make
 // every use of them read them again.
 template <class L>
 void marchRays(const MarchContext& c, const IndexRay* rays, Rgba* out, MarchCounters& total) {
     MarchCounters counters;
-    if (c.segments)
+    if (isProjection(c.blend))
+        marchProjection<L>(c, rays, out, counters);
+    else if (c.segments)
         marchSegments<L>(c, rays, out, counters);
     else
         marchSamples<L>(c, rays, out, counters);

@@ -13,6 +13,8 @@
 //   FOVEA_GRADIENT          the gradient is needed (lit colours or gradient opacity)
 //   FOVEA_LIT               the colours are lit
 //   FOVEA_GRADIENT_OPACITY  gradient opacity is on
+//   FOVEA_PROJECTION b      a projection instead of compositing: b is Blend's
+//                           value (1 MIP, 2 MinIP, 3 mean); none of the above
 #ifdef FOVEA_GRADIENT
 const bool shading = true;
 #else
@@ -33,6 +35,10 @@ uniform sampler3D volumeTexture;    // stored values / 32767, R16_SNORM, linear
 uniform usampler3D distanceTexture; // per block: 8 octant distances, RG32UI
 uniform samplerBuffer tableTexture; // per stored value: opacity, r, g, b
 uniform int tableLast;
+// Projections (render/march/ProjectionMarch.h): per block min | max << 16,
+// and the stored value past which the (uncorrected) table is flat.
+uniform isampler3D rangeTexture;
+uniform float projectionStop;
 // Pre-integrated classification (render/Preintegration.h): per (front, back)
 // grid value pair, the segment's opacity and premultiplied colour.
 uniform sampler2D segmentTexture; // sub-segments, texel (back, front), RGBA32F, read with texelFetch
@@ -371,7 +377,64 @@ vec4 marchSegments(IndexRay ray) {
 
 #endif
 
-#ifndef FOVEA_PREINTEGRATED
+#ifdef FOVEA_PROJECTION
+// As the CPU pass's marchProjection: the maximum, minimum or length-weighted
+// mean of the samples (face samples included) classified once; MIP and
+// MinIP jump blocks whose range cannot beat the running extreme and stop
+// where the table is flat.
+const float ProjectionSkipMargin = 0.125;
+vec4 project(IndexRay ray) {
+    const bool highest = FOVEA_PROJECTION == 1, average = FOVEA_PROJECTION == 3;
+    vec3 upper = vec3(dims - 1);
+    ivec3 cellMax = max(dims - 2, ivec3(0));
+    ivec3 rangeBlock = ivec3(-1);
+    float lo = 0.0, hi = 0.0;
+    float best = highest ? -Infinity : Infinity, sum = 0.0, weight = 0.0;
+    bool seen = false;
+    int last = ray.kEnd + (ray.exitLength > 0.0 ? 1 : 0);
+    for (int k = ray.kBegin - (ray.enterLength > 0.0 ? 1 : 0); k <= last;) {
+        float t = k < ray.kBegin ? ray.enterT : (k > ray.kEnd ? ray.exitT : float(k) * dt);
+        vec3 p = clamp(ray.o + t * ray.d, vec3(0.0), upper);
+        if (skipping && !average) {
+            ivec3 cell = min(ivec3(p), cellMax);
+            ivec3 block = cell >> BlockShift;
+            if (block != rangeBlock) {
+                int r = texelFetch(rangeTexture, block, 0).r;
+                lo = float((r << 16) >> 16);
+                hi = float(r >> 16);
+                rangeBlock = block;
+            }
+            if (highest ? best >= hi + ProjectionSkipMargin : lo - ProjectionSkipMargin >= best) {
+                k = skipEmptyBox(ray, cell, 1, k);
+                continue;
+            }
+        }
+        float value = trilinear(p);
+        seen = true;
+        if (average) {
+            float length = 1.0;
+            if (k <= ray.kBegin)
+                length = k < ray.kBegin ? ray.enterLength : ray.firstLength;
+            else if (k >= ray.kEnd)
+                length = k > ray.kEnd ? ray.exitLength : ray.lastLength;
+            sum += value * length;
+            weight += length;
+        } else {
+            best = highest ? max(best, value) : min(best, value);
+            if (highest ? best >= projectionStop : projectionStop >= best)
+                break;
+        }
+        ++k;
+    }
+    if (!seen)
+        return vec4(0.0);
+    float value = clamp(average ? sum / weight : best, storedMin, storedMin + float(tableLast));
+    vec4 e = classified(value);
+    return vec4(e.yzw * e.x, e.x);
+}
+#endif
+
+#if !defined(FOVEA_PREINTEGRATED) && !defined(FOVEA_PROJECTION)
 vec4 march(IndexRay ray) {
     vec4 acc = vec4(0.0);
     int octant = octantOf(ray.d);
@@ -429,7 +492,9 @@ void main() {
     // frame top row first, as the CPU pass writes it.
     vec2 pixel = vec2(gl_FragCoord.x, gl_FragCoord.y);
     IndexRay ray = rayThrough(pixel);
-#ifdef FOVEA_PREINTEGRATED
+#if defined(FOVEA_PROJECTION)
+    vec4 acc = project(ray);
+#elif defined(FOVEA_PREINTEGRATED)
     vec4 acc = marchSegments(ray);
 #else
     vec4 acc = march(ray);

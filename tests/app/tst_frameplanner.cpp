@@ -42,9 +42,9 @@ class TestFramePlanner : public QObject {
   private slots:
     void everySceneFieldMovesAKey_data() {
         QTest::addColumn<int>("field");
-        // Scene's 19 fields, in its order (FrameKeys::of names them all).
+        // Scene's 21 fields, in its order (FrameKeys::of names them all).
         const char* fields[] = {"volume", "series", "viewportWidth", "viewportHeight", "camera", "tf", "shading",
-                                "lensTf", "lensShading", "classification", "roi", "raysPerPixel", "stepFactor",
+                                "lensTf", "lensShading", "classification", "blend", "lensBlend", "roi", "raysPerPixel", "stepFactor",
                                 "mode", "sampleDistance", "opacityUnitDistance", "vramBudgetMiB",
                                 "memoryBudgetMiB", "background"};
         for (int i = 0; i < int(std::size(fields)); ++i)
@@ -65,6 +65,8 @@ class TestFramePlanner : public QObject {
             [](Scene& s) { s.lensTf = TransferFunction::fromWindowLevel({10, 100}); },
             [](Scene& s) { s.lensShading = Shading{}; },
             [](Scene& s) { s.classification = Classification::Preintegrated; },
+            [](Scene& s) { s.blend = Blend::Mip; },
+            [](Scene& s) { s.lensBlend = Blend::MinIp; },
             [](Scene& s) { s.roi->x += 1; },
             [](Scene& s) { s.raysPerPixel = 4; },
             [](Scene& s) { s.stepFactor = 2; },
@@ -75,7 +77,7 @@ class TestFramePlanner : public QObject {
             [](Scene& s) { s.memoryBudgetMiB = 512; },
             [](Scene& s) { s.background = {0.1, 0.2, 0.3}; },
         };
-        static_assert(std::size(change) == 19);
+        static_assert(std::size(change) == 21);
         change[field](b);
         QVERIFY(!(a == b));
         // Where the voxels live changes no pixel: the memory budget is the one field that moves no key.
@@ -96,6 +98,10 @@ class TestFramePlanner : public QObject {
         QVERIFY(!rays.context && rays.cache && rays.lens);
         const Staleness lens = stale([](Scene& s) { s.lensTf = TransferFunction::fromWindowLevel({0, 10}); });
         QVERIFY(!lens.context && !lens.cache && lens.lens);
+        const Staleness lensBlend = stale([](Scene& s) { s.lensBlend = Blend::Mip; });
+        QVERIFY(!lensBlend.context && !lensBlend.cache && lensBlend.lens);
+        const Staleness blend = stale([](Scene& s) { s.blend = Blend::Average; });
+        QVERIFY(blend.context && blend.cache && blend.lens);
         const Staleness shading = stale([](Scene& s) { s.shading.specular = 0.5; });
         QVERIFY(shading.context && shading.cache && shading.lens);
         const Staleness lensShading = stale([](Scene& s) {

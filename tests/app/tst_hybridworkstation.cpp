@@ -177,17 +177,21 @@ class TestHybridWorkstation : public QObject {
 
     void theRoiBorderShowsNoSeamBeyondTheContextError_data() {
         QTest::addColumn<QString>("classification");
-        QTest::newRow("post") << QStringLiteral("post");
-        QTest::newRow("preintegrated") << QStringLiteral("preintegrated");
+        QTest::addColumn<QString>("blend");
+        QTest::newRow("post") << QStringLiteral("post") << QStringLiteral("composite");
+        QTest::newRow("preintegrated") << QStringLiteral("preintegrated") << QStringLiteral("composite");
+        QTest::newRow("mip") << QStringLiteral("post") << QStringLiteral("mip");
     }
     void theRoiBorderShowsNoSeamBeyondTheContextError() {
         QFETCH(QString, classification);
+        QFETCH(QString, blend);
         // A context at half resolution or less: its own error is real.
         auto* budget = window().findChild<QDoubleSpinBox*>("vramBudgetSpinBox");
         auto* automatic = window().findChild<QWidget*>("vramBudgetAutoCheckBox");
         QVERIFY(budget && automatic);
         QJsonObject json = window().sceneJson();
         json["classification"] = classification;
+        json["blend"] = blend;
         json["vram_budget_mib"] = 0.1;
         window().setSceneJson(json);
         QTRY_VERIFY_WITH_TIMEOUT(window().controller()->contextScale() &&
@@ -218,6 +222,7 @@ class TestHybridWorkstation : public QObject {
         QVERIFY(contextError > 0.1); // the context really differs
         QVERIFY(seam <= natural + contextError + 0.5);
         json["classification"] = QStringLiteral("post"); // the suite's setting
+        json["blend"] = QStringLiteral("composite");
         window().setSceneJson(json);
         QVERIFY(waitIdle());
     }
@@ -231,14 +236,20 @@ class TestHybridWorkstation : public QObject {
         QTest::addColumn<int>("raysPerPixel");
         QTest::addColumn<bool>("shaded");
         QTest::addColumn<bool>("preintegrated");
-        QTest::newRow("hybrid") << "hybrid" << false << 1 << false << false;
-        QTest::newRow("cpu") << "cpu" << false << 1 << false << false;
-        QTest::newRow("gpu") << "gpu" << false << 1 << false << false;
-        QTest::newRow("lens") << "hybrid" << true << 1 << false << false;
-        QTest::newRow("oversampling") << "hybrid" << false << 4 << false << false;
-        QTest::newRow("shaded") << "hybrid" << false << 1 << true << false;
-        QTest::newRow("shaded lens") << "hybrid" << true << 1 << true << false;
-        QTest::newRow("preintegrated shaded lens") << "hybrid" << true << 1 << true << true;
+        QTest::addColumn<QString>("blend");
+        QTest::addColumn<QString>("lensBlend"); // empty: none of its own
+        QTest::newRow("hybrid") << "hybrid" << false << 1 << false << false << "composite" << "";
+        QTest::newRow("cpu") << "cpu" << false << 1 << false << false << "composite" << "";
+        QTest::newRow("gpu") << "gpu" << false << 1 << false << false << "composite" << "";
+        QTest::newRow("lens") << "hybrid" << true << 1 << false << false << "composite" << "";
+        QTest::newRow("oversampling") << "hybrid" << false << 4 << false << false << "composite" << "";
+        QTest::newRow("shaded") << "hybrid" << false << 1 << true << false << "composite" << "";
+        QTest::newRow("shaded lens") << "hybrid" << true << 1 << true << false << "composite" << "";
+        QTest::newRow("preintegrated shaded lens") << "hybrid" << true << 1 << true << true << "composite" << "";
+        QTest::newRow("mip") << "hybrid" << false << 4 << false << false << "mip" << "";
+        QTest::newRow("minip cpu") << "cpu" << false << 1 << false << false << "minip" << "";
+        QTest::newRow("average gpu") << "gpu" << false << 1 << false << false << "average" << "";
+        QTest::newRow("mip lens over composite") << "hybrid" << true << 1 << true << false << "composite" << "mip";
     }
     void theWindowAndTheCommandLineGiveTheSameFrame() {
         QFETCH(QString, mode);
@@ -246,8 +257,12 @@ class TestHybridWorkstation : public QObject {
         QFETCH(int, raysPerPixel);
         QFETCH(bool, shaded);
         QFETCH(bool, preintegrated);
+        QFETCH(QString, blend);
+        QFETCH(QString, lensBlend);
         QJsonObject json = window().sceneJson();
         json["mode"] = mode;
+        json["blend"] = blend;
+        json["lens_blend"] = lensBlend.isEmpty() ? QJsonValue(QJsonValue::Null) : QJsonValue(lensBlend);
         json["classification"] = preintegrated ? "preintegrated" : "post";
         json["vram_budget_mib"] = 0.1;
         json["oversampling"] = QJsonObject{{"rays_per_pixel", raysPerPixel}, {"step_factor", 1}};
@@ -274,8 +289,10 @@ class TestHybridWorkstation : public QObject {
         if (rendered != shown) // saves both and their difference
             test::matches(rendered, shown, 1e9, QStringLiteral("gui-vs-cli-%1").arg(QTest::currentDataTag()));
         QVERIFY(rendered == shown);
-        if (preintegrated) { // the suite's setting again
+        if (preintegrated || blend != "composite" || !lensBlend.isEmpty()) { // the suite's setting again
             json["classification"] = "post";
+            json["blend"] = "composite";
+            json["lens_blend"] = QJsonValue(QJsonValue::Null);
             window().setSceneJson(json);
             QVERIFY(waitIdle());
         }
@@ -348,6 +365,50 @@ class TestHybridWorkstation : public QObject {
         combo->setCurrentIndex(combo->findData(int(Classification::Post)));
         QVERIFY(waitIdle());
         QCOMPARE(view()->lastFrame(), post);
+    }
+
+    // The Rendering dock's blend combo makes both passes project (and
+    // greys out what a projection ignores); the lens' own combo makes the
+    // ROI a MIP of the lens TF over the composite context.
+    void theBlendCombosDriveBothPassesAndTheLens() {
+        auto* blend = window().findChild<QComboBox*>("blendCombo");
+        auto* classification = window().findChild<QComboBox*>("classificationCombo");
+        auto* lensBlend = window().findChild<QComboBox*>("lensBlendCombo");
+        auto* lensOn = window().findChild<QCheckBox*>("lensEnabledCheckBox");
+        QVERIFY(blend && classification && lensBlend && lensOn);
+        QCOMPARE(blend->accessibleName(), QStringLiteral("blendCombo"));
+        QCOMPARE(lensBlend->accessibleName(), QStringLiteral("lensBlendCombo"));
+        const QImage composite = view()->lastFrame();
+        const QImage compositeContext = window().controller()->contextImage();
+        blend->setCurrentIndex(blend->findData(int(Blend::Mip)));
+        QVERIFY(waitIdle());
+        QCOMPARE(window().scene().blend, Blend::Mip);
+        QCOMPARE(window().sceneJson()["blend"].toString(), QStringLiteral("mip"));
+        QVERIFY(!classification->isEnabled());
+        QVERIFY(window().controller()->contextImage() != compositeContext);
+        const PixelRect roi = *window().scene().roi;
+        QVERIFY(sameRegion(view()->lastFrame(), cpuFrame(window().scene()), roi));
+        blend->setCurrentIndex(blend->findData(int(Blend::Composite)));
+        QVERIFY(waitIdle());
+        QVERIFY(classification->isEnabled());
+        QCOMPARE(view()->lastFrame(), composite);
+
+        lensBlend->setCurrentIndex(lensBlend->findData(int(Blend::Mip)));
+        lensOn->setChecked(true);
+        QVERIFY(waitIdle());
+        const Scene scene = window().scene();
+        QVERIFY(scene.lensTf);
+        QCOMPARE(scene.lensBlend, std::optional<Blend>(Blend::Mip));
+        Scene mipLens = scene;
+        mipLens.blend = Blend::Mip;
+        const QImage frame = view()->lastFrame();
+        QVERIFY(sameRegion(frame, cpuFrame(mipLens, *scene.lensTf), roi));
+        QVERIFY(sameRegion(frame, window().controller()->contextImage(), {0, 0, frame.width(), roi.y}));
+        QCOMPARE(window().controller()->contextImage(), compositeContext); // the view stays composite
+        lensOn->setChecked(false);
+        lensBlend->setCurrentIndex(0);
+        QVERIFY(waitIdle());
+        QVERIFY(!window().scene().lensBlend);
     }
 
     // Refinement on and the camera still: the whole view becomes full

@@ -33,6 +33,9 @@ class TestScene : public QObject {
         QVERIFY(!s.shading.enabled && !s.lensShading);
         QCOMPARE(&s.lensShadingOrPrimary(), &s.shading);
         QCOMPARE(s.classification, Classification::Post);
+        QCOMPARE(s.blend, Blend::Composite);
+        QVERIFY(!s.lensBlend && !s.hasLens());
+        QCOMPARE(s.lensBlendOrPrimary(), Blend::Composite);
     }
 
     void everyKeyRoundTrips() {
@@ -45,7 +48,7 @@ class TestScene : public QObject {
                       "gradient_opacity": [[0, 0], [50, 0.5], [400, 1]]},
           "lens_tf": {"window": {"level": 400, "width": 1000}},
           "lens_shading": {"enabled": false},
-          "classification": "preintegrated",
+          "classification": "preintegrated", "blend": "minip", "lens_blend": "mip",
           "roi": [10, 20, 100, 50],
           "oversampling": {"rays_per_pixel": 16, "step_factor": 2},
           "mode": "cpu", "sample_distance": 0.5, "opacity_unit_distance": 2.0,
@@ -66,7 +69,14 @@ class TestScene : public QObject {
         QVERIFY(s.lensShading && !s.lensShading->enabled);
         QCOMPARE(s.lensShading->diffuse, 0.7); // the keys it leaves out keep VTK's defaults
         QCOMPARE(s.classification, Classification::Preintegrated);
+        QCOMPARE(s.blend, Blend::MinIp);
+        QCOMPARE(s.lensBlend, std::optional(Blend::Mip));
         QCOMPARE(Scene::fromJson(s.toJson()), s);
+        // A lens of its own mode alone is a lens: the primary TF, projected.
+        const Scene mipLens = Scene::fromJson(QJsonDocument::fromJson(R"({"lens_blend": "average"})").object());
+        QVERIFY(mipLens.hasLens() && !mipLens.lensTf);
+        QCOMPARE(&mipLens.lensTfOrPrimary(), &mipLens.tf);
+        QCOMPARE(mipLens.lensBlendOrPrimary(), Blend::Average);
     }
 
     void unknownKeysAreReportedAndIgnored() {
@@ -86,6 +96,9 @@ class TestScene : public QObject {
         QTest::newRow("mode") << QByteArray(R"({"mode": "fast"})");
         QTest::newRow("classification") << QByteArray(R"({"classification": "pre"})");
         QTest::newRow("classification type") << QByteArray(R"({"classification": 1})");
+        QTest::newRow("blend") << QByteArray(R"({"blend": "max"})");
+        QTest::newRow("blend type") << QByteArray(R"({"blend": 1})");
+        QTest::newRow("lens blend") << QByteArray(R"({"lens_blend": "MIP"})");
         QTest::newRow("rays") << QByteArray(R"({"oversampling": {"rays_per_pixel": 3}})");
         QTest::newRow("camera") << QByteArray(R"({"camera": {"position": [0, 0, 1]}})");
         QTest::newRow("camera same") << QByteArray(R"({"camera": {"position": [1,1,1], "focal_point": [1,1,1], "view_up": [0,1,0]}})");
@@ -147,6 +160,12 @@ class TestScene : public QObject {
             QFAIL("no error");
         } catch (const SceneError& e) {
             QCOMPARE(QString(e.what()), QString("\"vram_budget_mib\" is 2e+06; it must be from 0.01 to 1.04858e+06 MiB"));
+        }
+        try {
+            Scene::fromJson(QJsonDocument::fromJson(R"({"blend": "maximum"})").object());
+            QFAIL("no error");
+        } catch (const SceneError& e) {
+            QCOMPARE(QString(e.what()), QString("\"blend\" must be \"composite\", \"mip\", \"minip\" or \"average\""));
         }
         try {
             Scene::fromJson(QJsonDocument::fromJson(R"({"lens_shading": {"specular_power": 500}})").object());

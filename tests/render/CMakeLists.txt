@@ -3,6 +3,7 @@ fovea_add_test(NAME tst_volume SOURCES tst_volume.cpp LIBS fovea_render LABELS u
 fovea_add_test(NAME tst_transferfunction SOURCES tst_transferfunction.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_camera SOURCES tst_camera.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_cpuraycaster SOURCES tst_cpuraycaster.cpp LIBS fovea_render LABELS unit tsan)
+fovea_add_test(NAME tst_projection SOURCES tst_projection.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_voxelwindow SOURCES tst_voxelwindow.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_brickfile SOURCES tst_brickfile.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_volumecache SOURCES tst_volumecache.cpp LIBS fovea_render LABELS unit)

@@ -16,6 +16,8 @@
 
 #include <memory>
 
+Q_DECLARE_METATYPE(fovea::Blend)
+
 using namespace fovea;
 
 namespace {
@@ -174,6 +176,45 @@ class TestGlRayCaster : public QObject {
         s.emptySpaceSkipping = false;
         pass.render(camera, Width, Height, s);
         QCOMPARE(skipped, pass.readFrame());
+    }
+
+    // MIP, MinIP and the mean as the CPU pass makes them, in their own
+    // variant, and block skipping changes no pixel.
+    void projectionsMatchTheCpuPass_data() {
+        QTest::addColumn<Blend>("blend");
+        QTest::addColumn<bool>("angio");
+        QTest::addColumn<double>("az");
+        for (Blend b : {Blend::Mip, Blend::MinIp, Blend::Average}) {
+            QTest::newRow(qPrintable(QString("%1, window").arg(blendName(b)))) << b << false << 30.0;
+            QTest::newRow(qPrintable(QString("%1, angio").arg(blendName(b)))) << b << true << -50.0;
+        }
+    }
+    void projectionsMatchTheCpuPass() {
+        QFETCH(Blend, blend);
+        QFETCH(bool, angio);
+        QFETCH(double, az);
+        const TransferFunction tf = angio ? angioTf() : TransferFunction::fromWindowLevel({300, 1200});
+        const Camera camera = viewOf(*m_tiny, az, 20, false);
+        RayCastSettings s = settingsFor(*m_tiny);
+        s.blend = blend;
+        s.shading.enabled = true; // a projection is never shaded
+        GlRayCaster gl;
+        gl.uploadVolume(*m_tiny);
+        const MinMaxBlocks blocks(*m_tiny);
+        const PreparedTransferFunction prepared(tf, *m_tiny, blocks);
+        gl.uploadClassification(prepared, s.sampleDistance / s.opacityUnitDistance, Classification::Preintegrated,
+                                blend);
+        gl.render(camera, Width, Height, s);
+        QCOMPARE(gl.lastFeatures().blend, blend);
+        QVERIFY(!gl.lastFeatures().gradient && !gl.lastFeatures().preintegrated);
+        const QImage gpu = gl.readFrame();
+        const QImage cpu = cpuFrame(*m_tiny, tf, camera, s);
+        qInfo("GPU vs CPU: %.2f dB", test::psnr(gpu, cpu));
+        QVERIFY(test::matches(gpu, cpu, MinPsnr,
+                              QStringLiteral("gl-projection-%1").arg(QTest::currentDataTag()).replace(' ', '_').replace(',', "")));
+        s.emptySpaceSkipping = false;
+        gl.render(camera, Width, Height, s);
+        QCOMPARE(gl.readFrame(), gpu);
     }
 
     void outOfMemoryRetriesWithASmallerContext() {

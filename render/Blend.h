@@ -1,0 +1,25 @@
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+namespace fovea {
+
+// How a ray's samples become its pixel (docs/DESIGN.md, "Projection
+// modes"). Composite is the emission-absorption model; the projections map
+// one value of the ray, its maximum, minimum or mean, once through the TF
+// (its colour at its opacity, uncorrected for the step) over the background,
+// as VTK's blend modes do.
+enum class Blend {
+    Composite,
+    Mip,     // maximum intensity projection
+    MinIp,   // minimum intensity projection
+    Average, // mean intensity along the ray inside the volume
+};
+
+// "composite", "mip", "minip", "average".
+const char* blendName(Blend blend);
+std::optional<Blend> blendFromName(std::string_view name);
+inline bool isProjection(Blend blend) { return blend != Blend::Composite; }
+
+} // namespace fovea
