@@ -22,4 +22,10 @@ const char* blendName(Blend blend);
 std::optional<Blend> blendFromName(std::string_view name);
 inline bool isProjection(Blend blend) { return blend != Blend::Composite; }
 
+// A value computed from voxels no higher than a block's maximum may exceed
+// it by the trilinear lerps' rounding (a few ulps of 32767: under 0.03); a
+// projection skips a block only when it stays this far (in stored units)
+// from what could change the pixel.
+inline constexpr float ProjectionSkipMargin = 0.125f;
+
 } // namespace fovea

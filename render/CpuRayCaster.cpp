@@ -110,7 +110,12 @@ struct CpuRayCaster::MarchSetup {
         c.tableLast = int(entries.size()) - 1;
         c.blend = settings.blend;
         c.projectionStop = float(tf.table.projectionStop(settings.blend));
+        c.projectionFloor = float(tf.table.projectionStop(settings.blend == Blend::Mip ? Blend::MinIp : Blend::Mip));
         c.blockRanges = settings.emptySpaceSkipping ? blocks.packedRanges() : nullptr;
+        if (c.blockRanges && settings.blend != Blend::Average) {
+            widened = tf.projectionSpace(settings.blend);
+            c.distance = widened->distances();
+        }
         const Dims bd = blocks.blockDims();
         c.blockDims[0] = bd.x;
         c.blockDims[1] = bd.y;

@@ -6,13 +6,26 @@
 
 namespace fovea {
 
-EmptySpaceMap::EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table, int widen)
-    : m_blockDims(blocks.blockDims()), m_blockCount(blocks.blockCount()) {
+EmptySpaceMap::EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table, int widen) {
+    build(blocks, [&](int64_t b) { return table.anyVisible(blocks.minAt(b) - widen, blocks.maxAt(b) + widen); });
+}
+
+EmptySpaceMap::EmptySpaceMap(const MinMaxBlocks& blocks, Blend projection, float floor) {
+    const bool highest = projection == Blend::Mip;
+    build(blocks, [&](int64_t b) {
+        return highest ? !(float(blocks.maxAt(b)) + ProjectionSkipMargin <= floor)
+                       : !(float(blocks.minAt(b)) - ProjectionSkipMargin >= floor);
+    });
+}
+
+template <class Visible> void EmptySpaceMap::build(const MinMaxBlocks& blocks, Visible visible) {
+    m_blockDims = blocks.blockDims();
+    m_blockCount = blocks.blockCount();
     const int64_t n = blocks.blockCount();
     // Four bytes of padding: the packet kernel gathers 32 bits per lookup.
     m_distance.assign(size_t(n) * 8 + 4, 1);
     for (int64_t b = 0; b < n; ++b)
-        if (table.anyVisible(blocks.minAt(b) - widen, blocks.maxAt(b) + widen)) {
+        if (visible(b)) {
             for (int octant = 0; octant < 8; ++octant)
                 m_distance[size_t(octant * n + b)] = 0;
             ++m_visible;

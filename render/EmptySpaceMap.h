@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Blend.h"
 #include "ClassificationTable.h"
 #include "MinMaxBlocks.h"
 
@@ -27,6 +28,11 @@ class EmptySpaceMap {
     // `widen`: a block counts as visible when the TF is visible within this
     // many stored units of its values (pre-integrated tables read that far).
     EmptySpaceMap(const MinMaxBlocks& blocks, const ClassificationTable& table, int widen = 0);
+    // For a projection (MIP or MinIP): a block is clear when all its values
+    // lie in the table's flat end that no extreme there can leave
+    // (MarchContext::projectionFloor): below `floor` for a MIP, above it for
+    // a MinIP, by ProjectionSkipMargin.
+    EmptySpaceMap(const MinMaxBlocks& blocks, Blend projection, float floor);
 
     Dims blockDims() const { return m_blockDims; }
     uint8_t distanceAt(int64_t block, int octant) const { return m_distance[size_t(octant * m_blockCount + block)]; }
@@ -36,6 +42,7 @@ class EmptySpaceMap {
     int64_t visibleBlockCount() const { return m_visible; }
 
   private:
+    template <class Visible> void build(const MinMaxBlocks& blocks, Visible visible);
     void fillOctant(int octant);
 
     Dims m_blockDims;

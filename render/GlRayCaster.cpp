@@ -278,6 +278,7 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
     m_storedMin = float(tf.table.storedMin());
     if (isProjection(blend)) {
         m_projectionStop = float(tf.table.projectionStop(blend));
+        m_projectionFloor = float(tf.table.projectionStop(blend == Blend::Mip ? Blend::MinIp : Blend::Mip));
         uploadRanges(tf.blocks());
     }
 
@@ -285,7 +286,9 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
     if (m_preintegrated) {
         uploadSegments(*tf.preintegrated(stepRatio));
     }
-    const std::shared_ptr<const EmptySpaceMap> widened = m_preintegrated ? tf.preintegratedSpace() : nullptr;
+    std::shared_ptr<const EmptySpaceMap> widened = m_preintegrated ? tf.preintegratedSpace() : nullptr;
+    if (blend == Blend::Mip || blend == Blend::MinIp)
+        widened = tf.projectionSpace(blend);
     const EmptySpaceMap& emptySpace = widened ? *widened : tf.emptySpace;
     const Dims bd = emptySpace.blockDims();
     const std::vector<uint32_t> packed = packDistances(emptySpace);
@@ -419,6 +422,7 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("refineTexture"), 4);
     m_gl->glUniform1i(location("rangeTexture"), 5);
     m_gl->glUniform1f(location("projectionStop"), m_projectionStop);
+    m_gl->glUniform1f(location("projectionFloor"), m_projectionFloor);
     m_gl->glUniform1i(location("refineSteps"), PreintegrationTable::RefineSteps);
     m_gl->glUniform1i(location("refinePoints"), m_refinePoints);
     m_gl->glUniform1f(location("refineInverseBin"), m_refineInverseBin);

@@ -120,7 +120,7 @@ class GlRayCaster {
     unsigned m_rangeTexture = 0;  // projections: each block's min | max << 16
     bool m_preintegrated = false;
     Blend m_blend = Blend::Composite;
-    float m_projectionStop = 0;
+    float m_projectionStop = 0, m_projectionFloor = 0;
     int m_segmentPoints = 0;
     float m_segmentInverseBin = 1;
     int m_refinePoints = 0;

@@ -40,6 +40,16 @@ std::shared_ptr<const EmptySpaceMap> PreparedTransferFunction::preintegratedSpac
     return m_widened;
 }
 
+std::shared_ptr<const EmptySpaceMap> PreparedTransferFunction::projectionSpace(Blend projection) const {
+    const std::lock_guard lock(m_mutex);
+    const bool highest = projection == Blend::Mip;
+    std::shared_ptr<const EmptySpaceMap>& map = highest ? m_mipSpace : m_minIpSpace;
+    if (!map) // a MIP's floor is where a MinIP stops, and the other way round
+        map = std::make_shared<const EmptySpaceMap>(
+            m_blocks, projection, float(table.projectionStop(highest ? Blend::MinIp : Blend::Mip)));
+    return map;
+}
+
 int PreparedTransferFunction::preintegratedBuilt() const {
     const std::lock_guard lock(m_mutex);
     return m_built;

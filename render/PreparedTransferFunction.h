@@ -35,6 +35,9 @@ class PreparedTransferFunction {
     preintegrated(double ratio, int maxBins = PreintegrationTable::DefaultBins,
                   float refineThreshold = PreintegrationTable::DefaultRefineThreshold) const;
     std::shared_ptr<const EmptySpaceMap> preintegratedSpace(int maxBins = PreintegrationTable::DefaultBins) const;
+    // A projection's empty-space map (EmptySpaceMap's projection form at the
+    // table's flat end), for MIP or MinIP, built on first use.
+    std::shared_ptr<const EmptySpaceMap> projectionSpace(Blend projection) const;
     // How many segment tables were built (tests: what a step change cost).
     int preintegratedBuilt() const;
 
@@ -44,6 +47,7 @@ class PreparedTransferFunction {
     mutable std::mutex m_mutex;
     mutable std::deque<std::shared_ptr<const PreintegrationTable>> m_tables; // newest first
     mutable std::shared_ptr<const EmptySpaceMap> m_widened;
+    mutable std::shared_ptr<const EmptySpaceMap> m_mipSpace, m_minIpSpace;
     mutable int m_widenedBy = 0;
     mutable int m_built = 0;
 };

@@ -179,6 +179,11 @@ struct MarchContext {
     // falls to it), past which the table is flat.
     Blend blend;
     float projectionStop;
+    // Where the table is flat from the other end (a MIP: up to this value,
+    // the table's first entry; a MinIP: from it, its last): a block within
+    // it cannot change the pixel whatever the ray's extreme, so it is
+    // skipped as if the extreme were there already.
+    float projectionFloor;
 };
 
 // The volume's part of a MarchContext: voxels, sizes, strides, bounds.

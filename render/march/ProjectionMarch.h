@@ -3,17 +3,13 @@
 // Projection marching (docs/DESIGN.md, "Projection modes"): each lane keeps
 // the maximum (MIP), minimum (MinIP) or length-weighted mean (average) of
 // its samples, face samples included, and maps that one value through the
-// uncorrected TF at the end. MIP and MinIP jump over blocks whose value
-// range cannot beat the lane's running extreme, and stop once the extreme
-// lies where the TF is flat: neither changes a pixel.
+// uncorrected TF at the end. MIP and MinIP jump over blocks within the
+// table's flat end (the projection's empty-space map) and blocks whose
+// value range cannot beat the lane's running extreme, and stop once the
+// extreme lies where the table is flat: none of it changes a pixel.
 #include "march/PostMarch.h"
 
 namespace fovea::march {
-
-// A value computed from voxels no higher than a block's maximum may exceed
-// it by the trilinear lerps' rounding (a few ulps of 32767: under 0.03); a
-// block is skipped only when it stays this far from the extreme.
-inline constexpr float ProjectionSkipMargin = 0.125f;
 
 // Each lane's last block and its range, so that a lane staying in its block
 // does not read the range again.
@@ -31,11 +27,15 @@ void marchProjection(const MarchContext& c, const IndexRay* rays, Rgba* out,
     const Packet<L> p(c, rays);
     const bool highest = c.blend == Blend::Mip, average = c.blend == Blend::Average;
     const F zero = L::f(0.0f), one = L::f(1.0f), margin = L::f(ProjectionSkipMargin);
-    const F stop = L::f(c.projectionStop);
+    const F stop = L::f(c.projectionStop), floor = L::f(c.projectionFloor);
     F best = L::f(highest ? -__builtin_inff() : __builtin_inff()), sum = zero, weight = zero;
     I k = p.kFirst;
-    M done = L::none(), seen = L::none();
+    // Every ray with a sample has a value, read or skipped: a ray whose
+    // samples were all skipped classifies as the flat end they lie in.
+    M done = L::none();
+    const M seen = andNot(gt(p.kFirst, p.kLast), L::all());
     RangeMemo<L> memo{L::i(-1), zero, zero};
+    typename Packet<L>::DistanceMemo distances = Packet<L>::noBlocksYet();
     for (;;) {
         const M live = p.liveLanes(k, done);
         if (none(live))
@@ -45,19 +45,25 @@ void marchProjection(const MarchContext& c, const IndexRay* rays, Rgba* out,
         I next = k + L::i(1);
         M sampled = live;
         if (c.blockRanges && !average) {
+            // Blocks within the table's flat end, whatever the extreme: the
+            // map's long jumps (c.distance); then the block's range against
+            // the lane's extreme.
+            const M clear = c.distance ? p.clearJump(at, live, next, distances) : L::none();
+            const M open = andNot(clear, live);
             const I block = p.blockOf(at.cx, at.cy, at.cz);
-            const M moved = andNot(eq(block, memo.block), live);
+            const M moved = andNot(eq(block, memo.block), open);
             if (any(moved)) {
                 p.blockRanges(at, moved, memo.lo, memo.hi);
                 memo.block = select(moved, block, memo.block);
             }
-            // Lanes whose block cannot raise the maximum (lower the minimum).
-            const M beaten = (highest ? ge(best, memo.hi + margin) : ge(memo.lo - margin, best)) & live;
-            if (any(beaten)) {
+            // Lanes whose block cannot raise the maximum (lower the minimum)
+            // past what the table tells apart.
+            const M beaten = (highest ? ge(max(best, floor), memo.hi + margin)
+                                      : ge(memo.lo - margin, min(best, floor))) & open;
+            if (any(beaten))
                 next = select(beaten, p.jumpPast(at, L::i(1), next), next);
-                counters.skips += count(beaten);
-                sampled = andNot(beaten, live);
-            }
+            counters.skips += count(clear | beaten);
+            sampled = andNot(clear | beaten, live);
         }
         k = next;
         if (none(sampled))
@@ -65,7 +71,6 @@ void marchProjection(const MarchContext& c, const IndexRay* rays, Rgba* out,
         p.prefetchAhead(kNow, sampled);
         const F value = p.value(at, sampled, false);
         counters.samples += count(sampled);
-        seen = seen | sampled;
         if (average) {
             // The face samples and the first and last t_k stand for other
             // lengths than a step (sampleLength), lane by lane.
@@ -93,7 +98,7 @@ void marchProjection(const MarchContext& c, const IndexRay* rays, Rgba* out,
         best = select(sampled, extreme, best);
         done = done | (sampled & (highest ? ge(best, stop) : ge(stop, best)));
     }
-    F value = average ? sum / select(seen, weight, one) : best;
+    F value = average ? sum / select(gt(weight, zero), weight, one) : best;
     // Within the table's range, so that a ray stopped at projectionStop and
     // one that went on to a rounding error above the top classify alike.
     value = min(max(value, L::f(c.storedMin)), L::f(c.storedMin + float(c.tableLast)));

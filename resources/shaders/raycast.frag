@@ -39,6 +39,7 @@ uniform int tableLast;
 // and the stored value past which the (uncorrected) table is flat.
 uniform isampler3D rangeTexture;
 uniform float projectionStop;
+uniform float projectionFloor; // as MarchContext::projectionFloor
 // Pre-integrated classification (render/Preintegration.h): per (front, back)
 // grid value pair, the segment's opacity and premultiplied colour.
 uniform sampler2D segmentTexture; // sub-segments, texel (back, front), RGBA32F, read with texelFetch
@@ -387,30 +388,43 @@ vec4 project(IndexRay ray) {
     const bool highest = FOVEA_PROJECTION == 1, average = FOVEA_PROJECTION == 3;
     vec3 upper = vec3(dims - 1);
     ivec3 cellMax = max(dims - 2, ivec3(0));
-    ivec3 rangeBlock = ivec3(-1);
+    ivec3 rangeBlock = ivec3(-1), openBlock = ivec3(-1);
+    int octant = octantOf(ray.d);
     float lo = 0.0, hi = 0.0;
     float best = highest ? -Infinity : Infinity, sum = 0.0, weight = 0.0;
-    bool seen = false;
+    int first = ray.kBegin - (ray.enterLength > 0.0 ? 1 : 0);
     int last = ray.kEnd + (ray.exitLength > 0.0 ? 1 : 0);
-    for (int k = ray.kBegin - (ray.enterLength > 0.0 ? 1 : 0); k <= last;) {
+    // A ray whose samples were all skipped classifies as the flat end they lie in.
+    bool seen = first <= last;
+    for (int k = first; k <= last;) {
         float t = k < ray.kBegin ? ray.enterT : (k > ray.kEnd ? ray.exitT : float(k) * dt);
         vec3 p = clamp(ray.o + t * ray.d, vec3(0.0), upper);
         if (skipping && !average) {
             ivec3 cell = min(ivec3(p), cellMax);
             ivec3 block = cell >> BlockShift;
+            // Blocks in the table's flat end, whatever the extreme: the
+            // projection's distance map; then the block's range.
+            if (block != openBlock) {
+                int dist = clearDistance(cell, octant);
+                if (dist > 0) {
+                    k = skipEmptyBox(ray, cell, dist, k);
+                    continue;
+                }
+                openBlock = block;
+            }
             if (block != rangeBlock) {
                 int r = texelFetch(rangeTexture, block, 0).r;
                 lo = float((r << 16) >> 16);
                 hi = float(r >> 16);
                 rangeBlock = block;
             }
-            if (highest ? best >= hi + ProjectionSkipMargin : lo - ProjectionSkipMargin >= best) {
+            if (highest ? max(best, projectionFloor) >= hi + ProjectionSkipMargin
+                        : lo - ProjectionSkipMargin >= min(best, projectionFloor)) {
                 k = skipEmptyBox(ray, cell, 1, k);
                 continue;
             }
         }
         float value = trilinear(p);
-        seen = true;
         if (average) {
             float length = 1.0;
             if (k <= ray.kBegin)
@@ -428,7 +442,7 @@ vec4 project(IndexRay ray) {
     }
     if (!seen)
         return vec4(0.0);
-    float value = clamp(average ? sum / weight : best, storedMin, storedMin + float(tableLast));
+    float value = clamp(average ? sum / max(weight, 1e-30) : best, storedMin, storedMin + float(tableLast));
     vec4 e = classified(value);
     return vec4(e.yzw * e.x, e.x);
 }

@@ -123,6 +123,20 @@ void VtkBaseline::setShading(const Shading& shading) {
     property.SetSpecularPower(shading.specularPower);
 }
 
+void VtkBaseline::setBlend(Blend blend) {
+    vtkVolumeMapper& mapper = *m_p->mapper;
+    switch (blend) {
+    case Blend::Mip:
+        return mapper.SetBlendModeToMaximumIntensity();
+    case Blend::MinIp:
+        return mapper.SetBlendModeToMinimumIntensity();
+    case Blend::Average:
+        return mapper.SetBlendModeToAverageIntensity();
+    case Blend::Composite:
+        return mapper.SetBlendModeToComposite();
+    }
+}
+
 double VtkBaseline::render() {
     Pipeline& p = *m_p;
     const auto start = std::chrono::steady_clock::now();

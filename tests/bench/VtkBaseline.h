@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Blend.h"
 #include "Camera.h"
 #include "Shading.h"
 #include "TransferFunction.h"
@@ -26,6 +27,8 @@ class VtkBaseline {
                   double sampleDistance, double opacityUnitDistance, Rgb background);
     // SetShade(1) and the same four terms, or ShadeOff().
     void setShading(const Shading& shading);
+    // SetBlendModeTo... the same mode (VTK's fixed-point mapper has no mean).
+    void setBlend(Blend blend);
     // Renders one frame; returns its milliseconds. The pixels land in rgba()
     // (RGBA8, row 0 at the top like Fovea's).
     double render();
