@@ -3,8 +3,12 @@
 #include "OrientationOverlay.h"
 #include "WidgetNames.h"
 
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QHBoxLayout>
 #include <QKeyEvent>
 #include <QMouseEvent>
+#include <QSignalBlocker>
 #include <QPainter>
 #include <QWheelEvent>
 #include <algorithm>
@@ -36,6 +40,57 @@ SliceView::SliceView(SliceOrientation orientation, QWidget* parent)
     setFocusPolicy(Qt::StrongFocus);
     setMouseTracking(false);
     setAttribute(Qt::WA_OpaquePaintEvent);
+    m_slabBar = buildSlabBar();
+}
+
+// The slab's thickness and mode, small, over the view's top right corner.
+QWidget* SliceView::buildSlabBar() {
+    auto* bar = named(new QWidget(this), "slabBar");
+    auto* layout = new QHBoxLayout(bar);
+    layout->setContentsMargins(0, 0, 0, 0);
+    layout->setSpacing(2);
+    m_slabThickness = named(new QDoubleSpinBox(bar), "slabThicknessSpinBox");
+    m_slabThickness->setRange(0, 200);
+    m_slabThickness->setDecimals(1);
+    m_slabThickness->setSingleStep(1);
+    m_slabThickness->setSuffix(tr(" mm"));
+    m_slabThickness->setSpecialValueText(tr("thin"));
+    m_slabThickness->setToolTip(tr("Slab thickness along the view's normal (0: the plane alone)"));
+    m_slabMode = named(new QComboBox(bar), "slabModeCombo");
+    m_slabMode->addItem(tr("MIP"), int(Blend::Mip));
+    m_slabMode->addItem(tr("MinIP"), int(Blend::MinIp));
+    m_slabMode->addItem(tr("Mean"), int(Blend::Average));
+    m_slabMode->setToolTip(tr("How the slab's planes make a pixel: their maximum, minimum or mean"));
+    layout->addWidget(m_slabThickness);
+    layout->addWidget(m_slabMode);
+    auto changed = [this] {
+        setSlab({m_slabThickness->value(), Blend(m_slabMode->currentData().toInt())});
+    };
+    connect(m_slabThickness, &QDoubleSpinBox::valueChanged, this, changed);
+    connect(m_slabMode, &QComboBox::currentIndexChanged, this, changed);
+    bar->adjustSize();
+    return bar;
+}
+
+void SliceView::placeSlabBar() {
+    m_slabBar->move(std::max(0, width() - m_slabBar->width() - int(Margin)), int(Margin));
+}
+
+void SliceView::setSlab(SliceSlab slab) {
+    if (!(slab.thicknessMm >= 0) || !std::isfinite(slab.thicknessMm))
+        slab.thicknessMm = 0;
+    if (slab.mode == Blend::Composite)
+        slab.mode = Blend::Mip;
+    {
+        const QSignalBlocker a(m_slabThickness), b(m_slabMode);
+        m_slabThickness->setValue(slab.thicknessMm);
+        m_slabMode->setCurrentIndex(m_slabMode->findData(int(slab.mode)));
+    }
+    if (slab == m_slab)
+        return;
+    m_slab = slab;
+    m_imageDirty = true;
+    update();
 }
 
 void SliceView::setVolume(std::shared_ptr<const Volume> volume) {
@@ -162,7 +217,7 @@ void SliceView::renderImage() {
     m_imageSlice = sliceIndex();
     if (m_volume)
         renderSlice(*m_volume, m_axes, m_imageSlice, m_viewport, m_window, m_interpolation,
-                    m_image.bits(), m_image.bytesPerLine(), size.width(), size.height());
+                    m_image.bits(), m_image.bytesPerLine(), size.width(), size.height(), m_slab);
     else
         m_image.fill(0);
     m_imageDirty = false;
@@ -203,8 +258,12 @@ void SliceView::drawRuler(QPainter& painter) const {
 
 void SliceView::drawCaption(QPainter& painter) const {
     painter.setPen(QColor(220, 220, 220));
-    const QString text =
-        tr("%1 %2/%3").arg(title(m_orientation)).arg(sliceIndex() + 1).arg(sliceCount());
+    QString text = tr("%1 %2/%3").arg(title(m_orientation)).arg(sliceIndex() + 1).arg(sliceCount());
+    if (m_volume && slabPlanes(m_geometry, m_axes, m_slab.thicknessMm) > 1)
+        text += tr(" · %1 %2 mm")
+                    .arg(m_slabMode->currentText())
+                    .arg(double(slabPlanes(m_geometry, m_axes, m_slab.thicknessMm)) * m_geometry.spacing[m_axes.normal],
+                         0, 'f', 1);
     painter.drawText(QRectF(rect()).adjusted(Margin, Margin, -Margin, -Margin),
                      Qt::AlignLeft | Qt::AlignTop, text);
 }
@@ -226,6 +285,7 @@ void SliceView::drawScaleBar(QPainter& painter) const {
 }
 
 void SliceView::resizeEvent(QResizeEvent*) {
+    placeSlabBar();
     refit();
 }
 

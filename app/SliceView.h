@@ -5,6 +5,9 @@
 
 #include <QImage>
 #include <QWidget>
+
+class QComboBox;
+class QDoubleSpinBox;
 #include <memory>
 #include <optional>
 
@@ -15,7 +18,9 @@ namespace fovea {
 // W/L window; the crosshair's lines, the patient directions at the edges,
 // the slice number and a millimetre scale bar over it. Left click or drag
 // moves the crosshair in the plane, the wheel pages slices, Shift + left
-// drag measures a distance in mm (Esc clears it).
+// drag measures a distance in mm (Esc clears it). The slab controls at the
+// top right make it a thick slice: the maximum, minimum or mean over that
+// many millimetres along the view's normal.
 class SliceView : public QWidget {
     Q_OBJECT
   public:
@@ -25,6 +30,10 @@ class SliceView : public QWidget {
     void setVolume(std::shared_ptr<const Volume> volume);
     void setWindow(WindowLevel window);
     void setInterpolation(SliceInterpolation interpolation);
+    // The thick slice shown (its own controls, slabThicknessSpinBox and
+    // slabModeCombo, set it too): 0 mm is the plane alone.
+    void setSlab(SliceSlab slab);
+    SliceSlab slab() const { return m_slab; }
     // The crosshair in patient space (LPS mm): the slice shown is the one
     // nearest to it, its lines cross there.
     void setCrosshair(Vec3 point);
@@ -71,6 +80,8 @@ class SliceView : public QWidget {
     void drawScaleBar(QPainter& painter) const;
     void drawRuler(QPainter& painter) const;
     void drawCaption(QPainter& painter) const;
+    QWidget* buildSlabBar();
+    void placeSlabBar();
 
     SliceOrientation m_orientation;
     std::shared_ptr<const Volume> m_volume;
@@ -79,6 +90,10 @@ class SliceView : public QWidget {
     SliceViewport m_viewport; // device pixels
     WindowLevel m_window;
     SliceInterpolation m_interpolation = SliceInterpolation::Linear;
+    SliceSlab m_slab;
+    QWidget* m_slabBar = nullptr;
+    QDoubleSpinBox* m_slabThickness = nullptr;
+    QComboBox* m_slabMode = nullptr;
     Vec3 m_crosshair;
     QImage m_image;
     bool m_imageDirty = true;

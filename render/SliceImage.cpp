@@ -70,53 +70,71 @@ int64_t strideOf(Dims d, int axis) {
     return axis == 0 ? 1 : (axis == 1 ? d.x : d.x * d.y);
 }
 
-void renderNearest(const Volume& v, const SliceAxes& axes, int64_t slice,
-                   const std::vector<double>& columns, const std::vector<double>& rows,
-                   GreyRamp ramp, uint8_t* grey, int64_t stride) {
-    const Dims d = v.dims();
-    std::vector<int64_t> columnOffset(columns.size(), -1);
-    for (size_t x = 0; x < columns.size(); ++x)
-        if (insideAxis(columns[x], d[axes.right]))
-            columnOffset[x] = int64_t(std::lround(columns[x])) * strideOf(d, axes.right);
-    const int16_t* plane = v.data() + slice * strideOf(d, axes.normal);
-    for (size_t y = 0; y < rows.size(); ++y) {
-        uint8_t* out = grey + int64_t(y) * stride;
-        if (!insideAxis(rows[y], d[axes.down])) {
-            std::fill(out, out + columns.size(), uint8_t(0));
-            continue;
-        }
-        const int16_t* line = plane + int64_t(std::lround(rows[y])) * strideOf(d, axes.down);
-        for (size_t x = 0; x < columns.size(); ++x)
-            out[x] = columnOffset[x] < 0 ? 0 : ramp(float(line[columnOffset[x]]));
-    }
-}
-
 struct LinearTap {
     int64_t offset = -1, next = 0; // first voxel's offset (-1: outside), step to the second
     float f = 0;
 };
 
-std::vector<LinearTap> linearTaps(const std::vector<double>& indices, int64_t n,
-                                  int64_t axisStride) {
-    std::vector<LinearTap> taps(indices.size());
+// Per screen column (or row): where its value is read along its axis.
+// Nearest: the voxel's offset with f = 0 and no second voxel; linear: the
+// first voxel and the step to the second (clamped at the edges).
+std::vector<LinearTap> taps(const std::vector<double>& indices, int64_t n, int64_t axisStride,
+                            SliceInterpolation interpolation) {
+    std::vector<LinearTap> out(indices.size());
     for (size_t x = 0; x < indices.size(); ++x) {
         if (!insideAxis(indices[x], n))
             continue;
+        if (interpolation == SliceInterpolation::Nearest) {
+            out[x] = {int64_t(std::lround(indices[x])) * axisStride, 0, 0.0f};
+            continue;
+        }
         const double i = std::clamp(indices[x], 0.0, double(n - 1));
         const int64_t i0 = std::min(int64_t(i), std::max<int64_t>(n - 2, 0));
-        taps[x] = {i0 * axisStride, n > 1 ? axisStride : 0, float(i - double(i0))};
+        out[x] = {i0 * axisStride, n > 1 ? axisStride : 0, float(i - double(i0))};
     }
-    return taps;
+    return out;
 }
 
-void renderLinear(const Volume& v, const SliceAxes& axes, int64_t slice,
+// One screen row of one plane: its stored values at the pixels inside it.
+void sampleRow(const int16_t* plane, LinearTap row, const std::vector<LinearTap>& across,
+               SliceInterpolation interpolation, float* values) {
+    const int16_t* top = plane + row.offset;
+    if (interpolation == SliceInterpolation::Nearest) {
+        for (size_t x = 0; x < across.size(); ++x)
+            if (across[x].offset >= 0)
+                values[x] = float(top[across[x].offset]);
+        return;
+    }
+    const int16_t* bottom = top + row.next;
+    for (size_t x = 0; x < across.size(); ++x) {
+        const LinearTap c = across[x];
+        if (c.offset < 0)
+            continue;
+        const float t = float(top[c.offset]) + c.f * float(top[c.offset + c.next] - top[c.offset]);
+        const float b = float(bottom[c.offset]) + c.f * float(bottom[c.offset + c.next] - bottom[c.offset]);
+        values[x] = t + row.f * (b - t);
+    }
+}
+
+// The slab's planes, first and last, inside the volume.
+std::pair<int64_t, int64_t> slabRange(const VolumeGeometry& g, const SliceAxes& axes, int64_t slice,
+                                      const SliceSlab& slab) {
+    const int64_t planes = slabPlanes(g, axes, slab.thicknessMm);
+    const int64_t first = slice - (planes - 1) / 2;
+    return {std::max<int64_t>(first, 0), std::min(first + planes - 1, g.dims[axes.normal] - 1)};
+}
+
+// Each row: the slab's planes sampled and reduced (max, min or mean of the
+// stored values), then through the ramp; a thin slice is a slab of one.
+void renderPlanes(const Volume& v, const SliceAxes& axes, int64_t slice, const SliceSlab& slab,
                   const std::vector<double>& columns, const std::vector<double>& rows,
-                  GreyRamp ramp, uint8_t* grey, int64_t stride) {
+                  SliceInterpolation interpolation, GreyRamp ramp, uint8_t* grey, int64_t stride) {
     const Dims d = v.dims();
-    const std::vector<LinearTap> across =
-        linearTaps(columns, d[axes.right], strideOf(d, axes.right));
-    const std::vector<LinearTap> downwards = linearTaps(rows, d[axes.down], strideOf(d, axes.down));
-    const int16_t* plane = v.data() + slice * strideOf(d, axes.normal);
+    const std::vector<LinearTap> across = taps(columns, d[axes.right], strideOf(d, axes.right), interpolation);
+    const std::vector<LinearTap> downwards = taps(rows, d[axes.down], strideOf(d, axes.down), interpolation);
+    const auto [first, last] = slabRange(v.geometry(), axes, slice, slab);
+    const float count = float(last - first + 1);
+    std::vector<float> value(columns.size()), reduced(columns.size());
     for (size_t y = 0; y < rows.size(); ++y) {
         uint8_t* out = grey + int64_t(y) * stride;
         const LinearTap row = downwards[y];
@@ -124,20 +142,20 @@ void renderLinear(const Volume& v, const SliceAxes& axes, int64_t slice,
             std::fill(out, out + columns.size(), uint8_t(0));
             continue;
         }
-        const int16_t* top = plane + row.offset;
-        const int16_t* bottom = top + row.next;
-        for (size_t x = 0; x < columns.size(); ++x) {
-            const LinearTap c = across[x];
-            if (c.offset < 0) {
-                out[x] = 0;
+        for (int64_t p = first; p <= last; ++p) {
+            const int16_t* plane = v.data() + p * strideOf(d, axes.normal);
+            sampleRow(plane, row, across, interpolation, p == first ? reduced.data() : value.data());
+            if (p == first)
                 continue;
-            }
-            const float t =
-                float(top[c.offset]) + c.f * float(top[c.offset + c.next] - top[c.offset]);
-            const float b =
-                float(bottom[c.offset]) + c.f * float(bottom[c.offset + c.next] - bottom[c.offset]);
-            out[x] = ramp(t + row.f * (b - t));
+            for (size_t x = 0; x < columns.size(); ++x)
+                reduced[x] = slab.mode == Blend::MinIp ? std::min(reduced[x], value[x])
+                             : slab.mode == Blend::Average ? reduced[x] + value[x]
+                                                           : std::max(reduced[x], value[x]);
         }
+        for (size_t x = 0; x < columns.size(); ++x)
+            out[x] = across[x].offset < 0 ? 0
+                                          : ramp(slab.mode == Blend::Average && count > 1 ? reduced[x] / count
+                                                                                          : reduced[x]);
     }
 }
 
@@ -225,7 +243,7 @@ std::array<double, 2> sliceScreenOf(const VolumeGeometry& geometry, const SliceA
 void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice,
                  const SliceViewport& viewport, WindowLevel window,
                  SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
-                 int height) {
+                 int height, const SliceSlab& slab) {
     if (width < 1 || height < 1)
         return;
     const VolumeGeometry g = volume.geometry();
@@ -239,11 +257,15 @@ void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice,
         pixelIndices(g, axes.right, axes.rightFlipped, viewport.leftMm, viewport.mmPerPixel, width);
     const std::vector<double> rows =
         pixelIndices(g, axes.down, axes.downFlipped, viewport.topMm, viewport.mmPerPixel, height);
-    const GreyRamp ramp(g.valueMap, window);
-    if (interpolation == SliceInterpolation::Nearest)
-        renderNearest(volume, axes, slice, columns, rows, ramp, grey, stride);
-    else
-        renderLinear(volume, axes, slice, columns, rows, ramp, grey, stride);
+    renderPlanes(volume, axes, slice, slab, columns, rows, interpolation, GreyRamp(g.valueMap, window), grey, stride);
+}
+
+int64_t slabPlanes(const VolumeGeometry& geometry, const SliceAxes& axes, double thicknessMm) {
+    const double spacing = spacingOf(geometry, axes.normal);
+    if (!(thicknessMm > 0) || !std::isfinite(thicknessMm) || !(spacing > 0))
+        return 1;
+    const double planes = std::round(thicknessMm / spacing);
+    return std::clamp<int64_t>(int64_t(std::min(planes, 1e9)), 1, std::max<int64_t>(geometry.dims[axes.normal], 1));
 }
 
 double scaleBarMm(double maxMm) {

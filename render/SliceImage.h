@@ -4,6 +4,7 @@
 // out on the screen in the radiological convention, through the W/L window.
 // docs/DESIGN.md, "Slice views", says why index planes and not oblique ones.
 
+#include "Blend.h"
 #include "PatientOrientation.h"
 #include "TransferFunction.h"
 #include "Volume.h"
@@ -59,15 +60,29 @@ std::array<double, 2> sliceScreenOf(const VolumeGeometry& geometry, const SliceA
 
 enum class SliceInterpolation { Nearest, Linear };
 
+// A thick slice (slab): the planes within thicknessMm along the view's
+// normal, centred on the slice (0: the slice alone), reduced per pixel to
+// their maximum (Blend::Mip), minimum (MinIp) or mean (Average) before the
+// window; Composite reads as Mip.
+struct SliceSlab {
+    double thicknessMm = 0;
+    Blend mode = Blend::Mip;
+    friend bool operator==(const SliceSlab&, const SliceSlab&) = default;
+};
+// How many planes a slab of `thicknessMm` spans: its thickness over the
+// normal's spacing, rounded, 1 at least and the volume's planes at most.
+int64_t slabPlanes(const VolumeGeometry& geometry, const SliceAxes& axes, double thicknessMm);
+
 // Draws slice `slice` (0 .. dims[axes.normal] - 1) into `grey` (width x
 // height, rows of `stride` bytes): data value through the window's ramp to
 // 0..255, 0 outside the slice (a pixel is inside within half a voxel of a
 // voxel centre). Linear interpolation is bilinear within the slice, clamped
-// at its edges. A slice outside the volume draws black.
+// at its edges. A slice outside the volume draws black. A slab reduces its
+// planes (those inside the volume) per pixel before the ramp.
 void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice,
                  const SliceViewport& viewport, WindowLevel window,
                  SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
-                 int height);
+                 int height, const SliceSlab& slab = {});
 
 // A round length for a scale bar no longer than `maxMm` (1, 2 or 5 times a
 // power of ten), and its label ("5 cm", "20 mm").

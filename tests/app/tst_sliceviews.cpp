@@ -12,6 +12,8 @@
 #include "WorkstationCheck.h"
 
 #include <QAction>
+#include <QComboBox>
+#include <QDoubleSpinBox>
 #include <QJsonArray>
 #include <QMouseEvent>
 #include <QSettings>
@@ -207,6 +209,52 @@ class TestSliceViews : public QObject {
         QVERIFY(lineAfter < lineBefore); // superior is up in the coronal view
         QTest::keyClick(axial, Qt::Key_PageDown);
         QCOMPARE(axial->sliceIndex(), before);
+    }
+
+    // Each slice view's own slab controls make it a thick slice: a 10 mm
+    // MIP is brighter than the plane nowhere darker, a MinIP darker, and
+    // back at 0 mm the plane returns; the caption says what is shown.
+    void theSlabControlsMakeAThickSlice() {
+        SliceView* axial = slice(SliceOrientation::Axial);
+        auto* thickness = axial->findChild<QDoubleSpinBox*>("slabThicknessSpinBox");
+        auto* mode = axial->findChild<QComboBox*>("slabModeCombo");
+        QVERIFY(thickness && mode);
+        QCOMPARE(thickness->accessibleName(), QStringLiteral("slabThicknessSpinBox"));
+        QCOMPARE(mode->accessibleName(), QStringLiteral("slabModeCombo"));
+        for (SliceOrientation o : AllSliceOrientations) // every view has its own
+            QVERIFY(slice(o)->findChild<QDoubleSpinBox*>("slabThicknessSpinBox") != thickness || o == SliceOrientation::Axial);
+        QVERIFY(test::waitIdle(window()));
+        axial->repaint();
+        const QImage plane = axial->sliceImage().copy();
+        const int64_t sliceShown = axial->sliceIndex();
+        thickness->setValue(10);
+        QCOMPARE(axial->slab().thicknessMm, 10.0);
+        QCOMPARE(axial->slab().mode, Blend::Mip);
+        QTRY_VERIFY_WITH_TIMEOUT(axial->sliceImage() != plane, test::WorkstationTimeout);
+        const QImage mip = axial->sliceImage().copy();
+        mode->setCurrentIndex(mode->findData(int(Blend::MinIp)));
+        QTRY_VERIFY_WITH_TIMEOUT(axial->sliceImage() != mip, test::WorkstationTimeout);
+        const QImage minip = axial->sliceImage().copy();
+        QCOMPARE(mip.size(), plane.size());
+        QCOMPARE(axial->sliceIndex(), sliceShown);
+        int brighter = 0, darker = 0;
+        for (int y = 0; y < plane.height(); ++y)
+            for (int x = 0; x < plane.width(); ++x) {
+                const int p = plane.constScanLine(y)[x];
+                QVERIFY(mip.constScanLine(y)[x] >= p && minip.constScanLine(y)[x] <= p);
+                brighter += mip.constScanLine(y)[x] > p;
+                darker += minip.constScanLine(y)[x] < p;
+            }
+        QVERIFY2(brighter > 1000 && darker > 1000, qPrintable(QString("%1 brighter, %2 darker of %3").arg(brighter).arg(darker).arg(plane.width() * plane.height())));
+        thickness->setValue(0);
+        QTRY_VERIFY_WITH_TIMEOUT(axial->sliceImage() != minip, test::WorkstationTimeout);
+        const QImage again = axial->sliceImage();
+        int differ = 0;
+        for (int y = 0; y < plane.height(); ++y)
+            for (int x = 0; x < plane.width(); ++x)
+                differ += again.constScanLine(y)[x] != plane.constScanLine(y)[x];
+        QVERIFY2(differ == 0, qPrintable(QString("%1 pixels differ, slab %2").arg(differ).arg(axial->slab().thicknessMm)));
+        mode->setCurrentIndex(mode->findData(int(Blend::Mip)));
     }
 
     // With "ROI Follows Crosshair" the lens centres on the crosshair's projection.

@@ -11,9 +11,11 @@
 namespace fovea::bench {
 namespace {
 
-QString variantOf(SliceOrientation o, SliceInterpolation i) {
-    return QString::fromLatin1(sliceOrientationName(o)) +
-           (i == SliceInterpolation::Linear ? "-linear" : "-nearest");
+QString variantOf(SliceOrientation o, SliceInterpolation i, const SliceSlab& slab) {
+    QString v = QString::fromLatin1(sliceOrientationName(o)) + (i == SliceInterpolation::Linear ? "-linear" : "-nearest");
+    if (slab.thicknessMm > 0)
+        v += QStringLiteral("-slab%1mm-%2").arg(slab.thicknessMm).arg(blendName(slab.mode));
+    return v;
 }
 
 // Every slice of the view's orientation, each painted at once; ms per slice.
@@ -34,7 +36,7 @@ std::vector<double> pageThrough(SliceView& view, const Volume& volume) {
 }
 
 std::vector<double> renderOnly(const Volume& volume, SliceOrientation o,
-                               SliceInterpolation interpolation, int side) {
+                               SliceInterpolation interpolation, int side, const SliceSlab& slab) {
     const SliceAxes axes = sliceAxes(volume.direction, o);
     const SliceViewport viewport = fitSlice(volume.geometry(), axes, side, side);
     std::vector<uint8_t> grey(size_t(side) * size_t(side));
@@ -43,7 +45,7 @@ std::vector<double> renderOnly(const Volume& volume, SliceOrientation o,
         QElapsedTimer timer;
         timer.start();
         renderSlice(volume, axes, k, viewport, {50, 350}, interpolation, grey.data(), side, side,
-                    side);
+                    side, slab);
         ms.push_back(double(timer.nsecsElapsed()) * 1e-6);
     }
     return ms;
@@ -57,9 +59,12 @@ std::vector<BenchRow> runSliceSuite(const QString& volumeSpec, int side, double 
     const LoadedVolume loaded = loadVolume(volumeSpec);
     const std::shared_ptr<const Volume> volume = loaded.volume;
     const QString scene = volumeSpec.section(':', -1);
+    // Thin slices both ways, and issue 33's 10 mm MIP slab.
+    const std::pair<SliceInterpolation, SliceSlab> cases[] = {{SliceInterpolation::Nearest, {}},
+                                                              {SliceInterpolation::Linear, {}},
+                                                              {SliceInterpolation::Linear, {10, Blend::Mip}}};
     for (SliceOrientation o : AllSliceOrientations) {
-        for (SliceInterpolation interpolation :
-             {SliceInterpolation::Nearest, SliceInterpolation::Linear}) {
+        for (const auto& [interpolation, slab] : cases) {
             SliceView view(o);
             view.resize(side, side);
             view.show();
@@ -70,16 +75,17 @@ std::vector<BenchRow> runSliceSuite(const QString& volumeSpec, int side, double 
             view.setVolume(volume);
             view.setWindow({50, 350});
             view.setInterpolation(interpolation);
+            view.setSlab(slab);
             for (const bool painted : {true, false}) {
                 BenchRow row;
                 row.suite = "slices";
                 row.scene = scene;
                 row.renderer = painted ? "fovea-slice-view" : "fovea-render-slice";
-                row.variant = variantOf(o, interpolation);
+                row.variant = variantOf(o, interpolation, slab);
                 row.width = row.height = side;
                 row.threads = 1;
                 setTimes(row, painted ? pageThrough(view, *volume)
-                                      : renderOnly(*volume, o, interpolation, side));
+                                      : renderOnly(*volume, o, interpolation, side, slab));
                 std::printf("slices %s %s %s: %d slices, median %.2f ms, p95 %.2f ms (%.0f fps "
                             "held), max %.2f ms\n",
                             qPrintable(scene), qPrintable(row.renderer), qPrintable(row.variant),

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <vector>
 
+Q_DECLARE_METATYPE(fovea::Blend)
+Q_DECLARE_METATYPE(fovea::SliceInterpolation)
+
 using namespace fovea;
 
 namespace {
@@ -31,10 +34,22 @@ Volume codedVolume(Dims d, Vec3 spacing) {
 
 std::vector<uint8_t> draw(const Volume& v, const SliceAxes& axes, int64_t slice,
                           const SliceViewport& vp, WindowLevel w, SliceInterpolation interpolation,
-                          int width, int height) {
+                          int width, int height, const SliceSlab& slab = {}) {
     std::vector<uint8_t> grey(size_t(width * height), 7);
-    renderSlice(v, axes, slice, vp, w, interpolation, grey.data(), width, width, height);
+    renderSlice(v, axes, slice, vp, w, interpolation, grey.data(), width, width, height, slab);
     return grey;
+}
+
+// Deterministic noise in -500..1500, so that planes differ pixel by pixel.
+Volume noisyVolume(Dims d, Vec3 spacing) {
+    Volume v(d);
+    uint32_t state = 12345;
+    for (int64_t i = 0; i < v.voxelCount(); ++i) {
+        state = state * 1664525u + 1013904223u;
+        v.data()[i] = int16_t(int(state >> 16) % 2000 - 500);
+    }
+    v.spacing = spacing;
+    return v;
 }
 
 } // namespace
@@ -172,6 +187,66 @@ class TestSliceImage : public QObject {
         const std::vector<uint8_t> outside =
             draw(v, axes, 1, vp, {-800, 200}, SliceInterpolation::Nearest, 3, 1);
         QCOMPARE(int(outside[0]) + int(outside[1]) + int(outside[2]), 0);
+    }
+
+    // A slab of thickness 0 (or under half a plane) is the slice itself; a
+    // slab of N planes is the maximum, minimum or mean of the N planes drawn
+    // one by one, centred on the slice and cut at the volume's ends.
+    void aSlabIsTheReductionOfItsPlanes_data() {
+        QTest::addColumn<Blend>("mode");
+        QTest::addColumn<SliceInterpolation>("interpolation");
+        QTest::addColumn<int>("orientation");
+        for (Blend mode : {Blend::Mip, Blend::MinIp, Blend::Average})
+            for (auto [interpolation, name] : {std::pair{SliceInterpolation::Linear, "linear"},
+                                                 std::pair{SliceInterpolation::Nearest, "nearest"}})
+                for (int o : {0, 2})
+                    QTest::newRow(qPrintable(QString("%1 %2 %3").arg(blendName(mode), name).arg(o)))
+                        << mode << interpolation << o;
+    }
+    void aSlabIsTheReductionOfItsPlanes() {
+        QFETCH(Blend, mode);
+        QFETCH(SliceInterpolation, interpolation);
+        QFETCH(int, orientation);
+        const Volume v = noisyVolume({23, 19, 17}, {0.8, 0.9, 2.0});
+        const SliceAxes axes = sliceAxes(v.direction, AllSliceOrientations[orientation]);
+        const int w = 41, h = 37;
+        const SliceViewport vp = fitSlice(v.geometry(), axes, w, h);
+        const WindowLevel window{500, 2000}; // no pixel clamps: the mean is seen as it is
+        const int64_t slice = 3;
+        const std::vector<uint8_t> thin = draw(v, axes, slice, vp, window, interpolation, w, h);
+        QCOMPARE(draw(v, axes, slice, vp, window, interpolation, w, h, {0, mode}), thin);
+        const double spacing = v.spacing[axes.normal];
+        QCOMPARE(draw(v, axes, slice, vp, window, interpolation, w, h, {0.4 * spacing, mode}), thin);
+        for (int planes : {2, 5, 9}) { // 9 runs past plane 0: the slab is cut there
+            const SliceSlab slab{planes * spacing, mode};
+            QCOMPARE(slabPlanes(v.geometry(), axes, slab.thicknessMm), int64_t(planes));
+            const std::vector<uint8_t> got = draw(v, axes, slice, vp, window, interpolation, w, h, slab);
+            const int64_t first = std::max<int64_t>(slice - (planes - 1) / 2, 0), last = slice + planes / 2;
+            std::vector<std::vector<uint8_t>> each;
+            for (int64_t p = first; p <= last; ++p)
+                each.push_back(draw(v, axes, p, vp, window, interpolation, w, h));
+            int differs = 0;
+            for (size_t i = 0; i < got.size(); ++i) {
+                int lo = 255, hi = 0;
+                double sum = 0;
+                for (const auto& plane : each) {
+                    lo = std::min(lo, int(plane[i]));
+                    hi = std::max(hi, int(plane[i]));
+                    sum += plane[i];
+                }
+                // The window ramp is monotone, so the extreme of the greys is
+                // the grey of the extreme; the mean is taken before rounding.
+                if (mode == Blend::Mip)
+                    QCOMPARE(int(got[i]), hi);
+                else if (mode == Blend::MinIp)
+                    QCOMPARE(int(got[i]), lo);
+                else
+                    QVERIFY2(std::abs(got[i] - sum / double(each.size())) <= 1.0,
+                             qPrintable(QString("pixel %1: %2, mean %3").arg(i).arg(got[i]).arg(sum / double(each.size()))));
+                differs += got[i] != thin[i];
+            }
+            QVERIFY2(differs > 200, qPrintable(QString::number(differs))); // the planes really differ
+        }
     }
 
     void scaleBars() {
