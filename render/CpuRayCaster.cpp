@@ -113,8 +113,11 @@ struct CpuRayCaster::MarchSetup {
         c.projectionFloor = float(tf.table.projectionStop(settings.blend == Blend::Mip ? Blend::MinIp : Blend::Mip));
         c.blockRanges = settings.emptySpaceSkipping ? blocks.packedRanges() : nullptr;
         if (c.blockRanges && settings.blend != Blend::Average) {
+            // The map's reads pay only where it has clear blocks to jump (a
+            // MinIP's flat top is mostly bone's few blocks: paper 30 -> 42 ms with it).
             widened = tf.projectionSpace(settings.blend);
-            c.distance = widened->distances();
+            if (double(widened->visibleBlockCount()) < 0.9 * double(blocks.blockCount()))
+                c.distance = widened->distances();
         }
         const Dims bd = blocks.blockDims();
         c.blockDims[0] = bd.x;

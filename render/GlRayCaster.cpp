@@ -110,7 +110,7 @@ void GlRayCaster::abandon() {
     m_programs.clear();
     m_program = m_vao = m_volumeTexture = m_distanceTexture = 0;
     m_tableBuffer = m_tableTexture = m_segmentTexture = m_framebuffer = m_frameTexture = 0;
-    m_refineTexture = m_rangeTexture = 0;
+    m_refineTexture = 0;
     m_frameWidth = m_frameHeight = 0;
     m_textureBytes = 0;
     m_gl = nullptr;
@@ -125,7 +125,6 @@ void GlRayCaster::release() {
     m_gl->glDeleteTextures(1, &m_segmentTexture);
     m_gl->glDeleteBuffers(1, &m_tableBuffer);
     m_gl->glDeleteTextures(1, &m_refineTexture);
-    m_gl->glDeleteTextures(1, &m_rangeTexture);
     m_gl->glDeleteTextures(1, &m_frameTexture);
     m_gl->glDeleteFramebuffers(1, &m_framebuffer);
     m_gl->glDeleteVertexArrays(1, &m_vao);
@@ -278,8 +277,6 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
     m_storedMin = float(tf.table.storedMin());
     if (isProjection(blend)) {
         m_projectionStop = float(tf.table.projectionStop(blend));
-        m_projectionFloor = float(tf.table.projectionStop(blend == Blend::Mip ? Blend::MinIp : Blend::Mip));
-        uploadRanges(tf.blocks());
     }
 
     m_preintegrated = classification == Classification::Preintegrated && !isProjection(blend);
@@ -296,14 +293,6 @@ void GlRayCaster::uploadClassification(const PreparedTransferFunction& tf, doubl
     m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, GLsizei(bd.x), GLsizei(bd.y), GLsizei(bd.z),
                           GL_RG_INTEGER, GL_UNSIGNED_INT, packed.data());
-}
-
-void GlRayCaster::uploadRanges(const MinMaxBlocks& blocks) {
-    const Dims bd = blocks.blockDims();
-    allocate3D(m_rangeTexture, GL_R32I, GL_RED_INTEGER, GL_INT, int(bd.x), int(bd.y), int(bd.z), false);
-    m_gl->glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    m_gl->glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, GLsizei(bd.x), GLsizei(bd.y), GLsizei(bd.z), GL_RED_INTEGER,
-                          GL_INT, blocks.packedRanges());
 }
 
 void GlRayCaster::uploadBuffer(unsigned& buffer, unsigned& texture, const std::vector<ClassifiedSample>& entries) {
@@ -420,9 +409,7 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("tableTexture"), 2);
     m_gl->glUniform1i(location("segmentTexture"), 3);
     m_gl->glUniform1i(location("refineTexture"), 4);
-    m_gl->glUniform1i(location("rangeTexture"), 5);
     m_gl->glUniform1f(location("projectionStop"), m_projectionStop);
-    m_gl->glUniform1f(location("projectionFloor"), m_projectionFloor);
     m_gl->glUniform1i(location("refineSteps"), PreintegrationTable::RefineSteps);
     m_gl->glUniform1i(location("refinePoints"), m_refinePoints);
     m_gl->glUniform1f(location("refineInverseBin"), m_refineInverseBin);
@@ -455,8 +442,6 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_segmentTexture : 0);
     m_gl->glActiveTexture(GL_TEXTURE4);
     m_gl->glBindTexture(GL_TEXTURE_2D, m_preintegrated ? m_refineTexture : 0);
-    m_gl->glActiveTexture(GL_TEXTURE5);
-    m_gl->glBindTexture(GL_TEXTURE_3D, isProjection(m_blend) ? m_rangeTexture : 0);
     m_gl->glActiveTexture(GL_TEXTURE0);
     setUniforms(camera, width, height, settings, shading);
     if (rows) { // framebuffer row r is image row r (readFrame does not flip)

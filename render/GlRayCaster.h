@@ -51,8 +51,8 @@ class GlRayCaster {
     // The table for steps of dt / opacity unit distance (the 1-D table, or
     // the pre-integrated segment table as a 2-D texture) and the empty-space
     // map, all derived from the TF for this volume's min/max blocks.
-    // A projection (`blend`) takes the TF uncorrected and the blocks' value
-    // ranges instead, and ignores the classification.
+    // A projection (`blend`) takes the TF uncorrected and the projection's
+    // empty-space map instead, and ignores the classification.
     void uploadClassification(const PreparedTransferFunction& tf, double stepRatio,
                               Classification classification = Classification::Post,
                               Blend blend = Blend::Composite);
@@ -102,7 +102,6 @@ class GlRayCaster {
     void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d, bool linear);
     void ensureFrame(int width, int height);
     void uploadSegments(const PreintegrationTable& table);
-    void uploadRanges(const MinMaxBlocks& blocks);
     void uploadBuffer(unsigned& buffer, unsigned& texture, const std::vector<ClassifiedSample>& entries);
     // `shading`: the frame's shading terms, computed once per issue (none: unshaded).
     void setUniforms(const Camera& camera, int width, int height, const RayCastSettings& settings,
@@ -117,10 +116,9 @@ class GlRayCaster {
     unsigned m_volumeTexture = 0, m_distanceTexture = 0;
     unsigned m_tableBuffer = 0, m_tableTexture = 0, m_segmentTexture = 0;
     unsigned m_refineTexture = 0; // pre-integrated classification's refine flags
-    unsigned m_rangeTexture = 0;  // projections: each block's min | max << 16
     bool m_preintegrated = false;
     Blend m_blend = Blend::Composite;
-    float m_projectionStop = 0, m_projectionFloor = 0;
+    float m_projectionStop = 0;
     int m_segmentPoints = 0;
     float m_segmentInverseBin = 1;
     int m_refinePoints = 0;

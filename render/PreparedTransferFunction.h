@@ -28,8 +28,6 @@ class PreparedTransferFunction {
 
     ClassificationTable table;
     EmptySpaceMap emptySpace;
-    // The volume's blocks the maps derive from (projections skip by their ranges).
-    const MinMaxBlocks& blocks() const { return m_blocks; }
 
     std::shared_ptr<const PreintegrationTable>
     preintegrated(double ratio, int maxBins = PreintegrationTable::DefaultBins,

@@ -35,11 +35,9 @@ uniform sampler3D volumeTexture;    // stored values / 32767, R16_SNORM, linear
 uniform usampler3D distanceTexture; // per block: 8 octant distances, RG32UI
 uniform samplerBuffer tableTexture; // per stored value: opacity, r, g, b
 uniform int tableLast;
-// Projections (render/march/ProjectionMarch.h): per block min | max << 16,
-// and the stored value past which the (uncorrected) table is flat.
-uniform isampler3D rangeTexture;
+// Projections (render/march/ProjectionMarch.h): the stored value past which
+// the (uncorrected) table is flat; the distance map is the projection's.
 uniform float projectionStop;
-uniform float projectionFloor; // as MarchContext::projectionFloor
 // Pre-integrated classification (render/Preintegration.h): per (front, back)
 // grid value pair, the segment's opacity and premultiplied colour.
 uniform sampler2D segmentTexture; // sub-segments, texel (back, front), RGBA32F, read with texelFetch
@@ -381,16 +379,14 @@ vec4 marchSegments(IndexRay ray) {
 #ifdef FOVEA_PROJECTION
 // As the CPU pass's marchProjection: the maximum, minimum or length-weighted
 // mean of the samples (face samples included) classified once; MIP and
-// MinIP jump blocks whose range cannot beat the running extreme and stop
-// where the table is flat.
-const float ProjectionSkipMargin = 0.125;
+// MinIP jump the blocks within the table's flat end and stop where the
+// table is flat.
 vec4 project(IndexRay ray) {
     const bool highest = FOVEA_PROJECTION == 1, average = FOVEA_PROJECTION == 3;
     vec3 upper = vec3(dims - 1);
     ivec3 cellMax = max(dims - 2, ivec3(0));
-    ivec3 rangeBlock = ivec3(-1), openBlock = ivec3(-1);
+    ivec3 openBlock = ivec3(-1);
     int octant = octantOf(ray.d);
-    float lo = 0.0, hi = 0.0;
     float best = highest ? -Infinity : Infinity, sum = 0.0, weight = 0.0;
     int first = ray.kBegin - (ray.enterLength > 0.0 ? 1 : 0);
     int last = ray.kEnd + (ray.exitLength > 0.0 ? 1 : 0);
@@ -403,7 +399,9 @@ vec4 project(IndexRay ray) {
             ivec3 cell = min(ivec3(p), cellMax);
             ivec3 block = cell >> BlockShift;
             // Blocks in the table's flat end, whatever the extreme: the
-            // projection's distance map; then the block's range.
+            // projection's distance map. (The CPU pass also jumps blocks
+            // that cannot beat the running extreme; on llvmpipe that test
+            // cost more than it saved: paper's MIP 79 ms without, 112 with.)
             if (block != openBlock) {
                 int dist = clearDistance(cell, octant);
                 if (dist > 0) {
@@ -411,17 +409,6 @@ vec4 project(IndexRay ray) {
                     continue;
                 }
                 openBlock = block;
-            }
-            if (block != rangeBlock) {
-                int r = texelFetch(rangeTexture, block, 0).r;
-                lo = float((r << 16) >> 16);
-                hi = float(r >> 16);
-                rangeBlock = block;
-            }
-            if (highest ? max(best, projectionFloor) >= hi + ProjectionSkipMargin
-                        : lo - ProjectionSkipMargin >= min(best, projectionFloor)) {
-                k = skipEmptyBox(ray, cell, 1, k);
-                continue;
             }
         }
         float value = trilinear(p);
