@@ -142,13 +142,14 @@ void runGpu(const Case& c, const QString& sceneName, OffscreenGl& gl, double bud
 std::vector<BenchRow> runProjectionSuite(const BenchOptions& options, double budgetMiB, QStringList& failures) {
     std::vector<BenchRow> rows;
     OffscreenGl gl;
+    const TransferFunction angioTf = Scene::load(QStringLiteral(FOVEA_SOURCE_DIR "/tests/bench/scenes/angio.json")).tf;
     for (const QString& file : options.scenes) {
         auto [name, scene, volume] = loadBenchScene(file);
         const MinMaxBlocks blocks(*volume);
         // The classic grey MIP's window (CT angio: bone and contrast white)
-        // and the scene's own TF.
+        // and the angio scene's TF (transparent below 150 HU).
         const std::pair<const char*, TransferFunction> tfs[] = {
-            {"ramp", TransferFunction::fromWindowLevel({300, 700})}, {"scene-tf", scene.tf}};
+            {"ramp", TransferFunction::fromWindowLevel({300, 700})}, {"angio-tf", angioTf}};
         for (QSize size : options.sizes)
             for (const auto& [tfName, tf] : tfs)
                 for (Blend blend : {Blend::Mip, Blend::MinIp, Blend::Average}) {

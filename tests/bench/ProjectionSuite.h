@@ -11,7 +11,7 @@ namespace fovea::bench {
 
 // Issue 33's suite: MIP, MinIP and the mean, Fovea against VTK's mappers in
 // the same blend mode, interleaved frame for frame, each with a W/L ramp and
-// with the scene's own TF: the CPU pass against
+// with the angio scene's TF: the CPU pass against
 // vtkFixedPointVolumeRayCastMapper (which has no mean) on the full volume,
 // the GL pass against vtkGPUVolumeRayCastMapper on the same context volume,
 // every frame's error against Fovea's reference and against VTK's frame.
