@@ -17,3 +17,5 @@ shot transfer-function "$here/bone.json" --dock transferFunctionDock
 shot left-view "$here/bone.json" --view left --dock transferFunctionDock
 shot superior-view phantom:cenovix --view superior
 shot slices "$here/bone.json" --layout slices
+shot mip "$here/mip.json" --dock renderingDock
+shot lens-mip "$here/lens-mip.json" --dock lensDock
