@@ -34,6 +34,7 @@ RayCastSettings sceneSettings(const Scene& scene, const Volume& volume) {
     s.shading = scene.shading;
     s.classification = scene.classification;
     s.blend = scene.blend;
+    s.cuts = scene.cuts;
     return s;
 }
 

@@ -28,13 +28,13 @@ FrameKeys FrameKeys::of(const Scene& scene) {
     // Every field of Scene, in order: a new field breaks this line until it
     // is given a key below.
     const auto& [volume, series, width, height, camera, tf, shading, lensTf, lensShading, classification, blend,
-                 lensBlend, roi,
+                 lensBlend, cuts, roi,
                  raysPerPixel, stepFactor, mode, sampleDistance, opacityUnitDistance, vramBudgetMiB, memoryBudgetMiB,
                  background] = scene;
     FrameKeys keys;
     // Where the voxels live changes no pixel: the memory budget is no key.
     (void)memoryBudgetMiB;
-    keys.context = {volume, series, width, height, camera, tf, shading, classification, blend, mode, sampleDistance,
+    keys.context = {volume, series, width, height, camera, tf, shading, classification, blend, cuts, mode, sampleDistance,
                     opacityUnitDistance, vramBudgetMiB, background};
     keys.sampling = {raysPerPixel, stepFactor};
     keys.lens = {lensTf, lensShading, lensBlend};

@@ -27,6 +27,7 @@ struct ContextKey { // the context image: the GPU pass over the whole view
     Shading shading;
     Classification classification = Classification::Post;
     Blend blend = Blend::Composite;
+    Cuts cuts;
     RenderMode mode = RenderMode::Hybrid;
     std::optional<double> sampleDistance;
     double opacityUnitDistance = 1;

@@ -15,7 +15,7 @@
 namespace fovea {
 namespace {
 
-const QStringList KnownKeys = {"volume", "series", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "classification", "blend", "lens_blend", "roi", "oversampling",
+const QStringList KnownKeys = {"volume", "series", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "classification", "blend", "lens_blend", "crop", "clip_planes", "roi", "oversampling",
                                "mode", "sample_distance", "opacity_unit_distance",
                                "vram_budget_mib", "memory_budget_mib", "background"};
 
@@ -96,6 +96,55 @@ Vec3 point(const QJsonValue& v, const QString& key) {
 }
 
 QJsonArray toArray(Vec3 v) { return {v.x, v.y, v.z}; }
+
+// "crop": [xmin, xmax, ymin, ymax, zmin, zmax] in mm, each min <= max.
+CropBox parseCrop(const QJsonValue& v) {
+    const std::vector<double> n = numbers(v, 6, "crop");
+    CropBox box;
+    for (int a = 0; a < 3; ++a) {
+        for (int e = 0; e < 2; ++e)
+            if (std::abs(n[size_t(2 * a + e)]) > SceneLimits::MaxCoordinateMm)
+                outOfRange(QStringLiteral("crop[%1]").arg(2 * a + e), n[size_t(2 * a + e)],
+                           QStringLiteral("within ±%1 mm").arg(shown(SceneLimits::MaxCoordinateMm)));
+        if (!(n[size_t(2 * a)] <= n[size_t(2 * a + 1)]))
+            fail(QStringLiteral("\"crop\" %1 is %2 to %3: its minimum must not exceed its maximum")
+                     .arg(QChar('x' + a))
+                     .arg(shown(n[size_t(2 * a)]), shown(n[size_t(2 * a + 1)])));
+        box.lo[a] = n[size_t(2 * a)];
+        box.hi[a] = n[size_t(2 * a + 1)];
+    }
+    return box;
+}
+
+// "clip_planes": up to six {"origin": [x, y, z], "normal": [nx, ny, nz]}.
+std::vector<CutPlane> parseClipPlanes(const QJsonValue& v) {
+    if (!v.isArray() || v.toArray().size() > Cuts::MaxClipPlanes)
+        fail(QStringLiteral("\"clip_planes\" must be a list of at most %1 planes").arg(Cuts::MaxClipPlanes));
+    std::vector<CutPlane> planes;
+    for (qsizetype i = 0; i < v.toArray().size(); ++i) {
+        const QString key = QStringLiteral("clip_planes[%1]").arg(i);
+        const QJsonValue e = v.toArray()[i];
+        if (!e.isObject() || !e.toObject().contains("origin") || !e.toObject().contains("normal"))
+            fail(QStringLiteral("\"%1\" must be {\"origin\": [x, y, z], \"normal\": [nx, ny, nz]}").arg(key));
+        const CutPlane plane{point(e.toObject()["origin"], key + ".origin"), point(e.toObject()["normal"], key + ".normal")};
+        if (!(norm(plane.normal) > SceneLimits::RelativeTolerance))
+            fail(QStringLiteral("\"%1.normal\" has length %2; it must not be zero").arg(key, shown(norm(plane.normal))));
+        planes.push_back(plane); // any length: a cut needs only its direction
+    }
+    return planes;
+}
+
+QJsonArray cropToJson(const CropBox& box) {
+    return {box.lo.x, box.hi.x, box.lo.y, box.hi.y, box.lo.z, box.hi.z};
+}
+
+QJsonArray clipPlanesToJson(const std::vector<CutPlane>& planes) {
+    QJsonArray out;
+    for (const CutPlane& p : planes)
+        out.append(QJsonObject{{"origin", toArray(p.origin)}, {"normal", toArray(p.normal)}});
+    return out;
+}
+
 
 void checkCameraFrame(const Camera& c) {
     const Vec3 view = c.focalPoint - c.position;
@@ -262,6 +311,8 @@ QJsonObject Scene::toJson() const {
     o["classification"] = classificationName(classification);
     o["blend"] = QString::fromLatin1(blendName(blend));
     o["lens_blend"] = lensBlend ? QJsonValue(QString::fromLatin1(blendName(*lensBlend))) : QJsonValue(QJsonValue::Null);
+    o["crop"] = cuts.crop ? QJsonValue(cropToJson(*cuts.crop)) : QJsonValue(QJsonValue::Null);
+    o["clip_planes"] = clipPlanesToJson(cuts.clipPlanes);
     o["roi"] = roi ? QJsonValue(QJsonArray{roi->x, roi->y, roi->width, roi->height})
                    : QJsonValue(QJsonValue::Null);
     o["oversampling"] = QJsonObject{{"rays_per_pixel", raysPerPixel}, {"step_factor", stepFactor}};
@@ -319,6 +370,10 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
         s.blend = parseBlend(o["blend"], "blend");
     if (o.contains("lens_blend") && !o["lens_blend"].isNull())
         s.lensBlend = parseBlend(o["lens_blend"], "lens_blend");
+    if (o.contains("crop") && !o["crop"].isNull())
+        s.cuts.crop = parseCrop(o["crop"]);
+    if (o.contains("clip_planes") && !o["clip_planes"].isNull())
+        s.cuts.clipPlanes = parseClipPlanes(o["clip_planes"]);
     if (o.contains("roi") && !o["roi"].isNull()) {
         if (!o["roi"].isArray() || o["roi"].toArray().size() != 4)
             fail("\"roi\" must be four whole numbers [x, y, width, height]");

@@ -73,6 +73,7 @@ struct Scene {
     Classification classification = Classification::Post; // both TFs, both passes (DESIGN.md: why post)
     Blend blend = Blend::Composite;  // both passes; the lens may have its own
     std::optional<Blend> lensBlend; // none: the primary's
+    Cuts cuts;                      // the crop box and clip planes, both passes and the lens
 
     std::optional<PixelRect> roi;
     int raysPerPixel = 1;

@@ -21,6 +21,7 @@ add_library(fovea_render STATIC
   PreparedTransferFunction.h PreparedTransferFunction.cpp
   ParallelRows.h ParallelRows.cpp
   Blend.h Blend.cpp
+  Cuts.h Cuts.cpp
   MarchKernel.h MarchKernel.cpp
   RayMarch.h RayMarch.cpp
   march/Kernels.h march/Packet.h march/Shade.h march/PostMarch.h march/SegmentMarch.h march/ProjectionMarch.h

@@ -161,7 +161,7 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
     const int grid = std::max(1, int(std::lround(std::sqrt(double(settings.raysPerPixel)))));
 
     const ViewRays rays(camera, width, height);
-    const IndexTransform toIndex(m_geometry);
+    const IndexTransform toIndex(m_geometry, settings.cuts);
     const Rgb bg = settings.background;
     // The widest kernel first, then narrower ones for the row's last rays:
     // after 16-lane packets, 8-lane ones (a CPU with AVX-512 has AVX2).
@@ -244,7 +244,7 @@ std::optional<PickedSample> CpuRayCaster::pick(const Camera& camera, int width, 
     MarchSetup setup(m_geometry, m_window, m_blocks, camera, tf, settings);
     setup.context.opaque = float(opacity);
     const Ray ray = ViewRays(camera, width, height).through(px, py);
-    const IndexRay indexRay = toIndexRay(IndexTransform(m_geometry), ray, setup.dt);
+    const IndexRay indexRay = toIndexRay(IndexTransform(m_geometry, settings.cuts), ray, setup.dt);
     MarchCounters counters;
     marchScalar(setup.context, indexRay, counters);
     if (counters.stoppedAt < 0)

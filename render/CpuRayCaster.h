@@ -3,6 +3,7 @@
 #include "Blend.h"
 #include "Camera.h"
 #include "ClassificationTable.h"
+#include "Cuts.h"
 #include "EmptySpaceMap.h"
 #include "MarchKernel.h"
 #include "PreparedTransferFunction.h"
@@ -37,6 +38,8 @@ struct RayCastSettings {
     // Composite, or a projection (MIP, MinIP, mean), which classifies one
     // value per ray and ignores shading and classification.
     Blend blend = Blend::Composite;
+    // The crop box and clip planes: every ray's interval is cut to them.
+    Cuts cuts;
     int preintegrationBins = PreintegrationTable::DefaultBins; // the bench measures others
     // Pre-integrated segments spanning a larger TF change are refined (1: none).
     float refineThreshold = PreintegrationTable::DefaultRefineThreshold;

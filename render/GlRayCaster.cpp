@@ -79,6 +79,8 @@ QString withFeatures(const QString& source, GlRayCaster::ShaderFeatures f) {
         defines += QStringLiteral("#define FOVEA_GRADIENT_OPACITY\n");
     if (isProjection(f.blend))
         defines += QStringLiteral("#define FOVEA_PROJECTION %1\n").arg(int(f.blend));
+    if (f.cuts)
+        defines += QStringLiteral("#define FOVEA_CUTS\n");
     const qsizetype versionEnd = source.startsWith(QStringLiteral("#version")) ? source.indexOf('\n') + 1 : 0;
     return source.left(versionEnd) + defines + source.mid(versionEnd);
 }
@@ -146,8 +148,10 @@ unsigned GlRayCaster::programFor(ShaderFeatures features) {
     return it->second;
 }
 
-GlRayCaster::ShaderFeatures GlRayCaster::featuresFor(const std::optional<ShadingFrame>& shading) const {
+GlRayCaster::ShaderFeatures GlRayCaster::featuresFor(const std::optional<ShadingFrame>& shading,
+                                                     const Cuts& cuts) const {
     ShaderFeatures f;
+    f.cuts = !cuts.empty();
     if (isProjection(m_blend)) {
         f.blend = m_blend;
         return f;
@@ -381,6 +385,16 @@ void GlRayCaster::setUniforms(const Camera& camera, int width, int height, const
     m_gl->glUniform1i(location("tableLast"), m_tableLast);
     m_gl->glUniform1f(location("storedMin"), m_storedMin);
     m_gl->glUniform1i(location("skipping"), s.emptySpaceSkipping ? 1 : 0);
+    if (!s.cuts.empty()) { // the cuts in the context volume's index space
+        const IndexCuts cuts = indexCuts(s.cuts, m_origin, m_direction, m_spacing);
+        std::vector<float> planes;
+        for (int p = 0; p < cuts.count; ++p) {
+            const IndexHalfSpace& h = cuts.planes[size_t(p)];
+            planes.insert(planes.end(), {float(h.a[0]), float(h.a[1]), float(h.a[2]), float(h.b)});
+        }
+        m_gl->glUniform1i(location("cutCount"), cuts.count);
+        m_gl->glUniform4fv(location("cutPlanes"), cuts.count, planes.data());
+    }
     m_gl->glUniform1f(location("dt"), float(s.sampleDistance / std::max(s.stepFactor, 1)));
     m_gl->glUniform1f(location("opaque"), float(1.0 - s.earlyTerminationEpsilon));
     vec3("background", {s.background.r, s.background.g, s.background.b});
@@ -429,7 +443,7 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     std::optional<ShadingFrame> shading;
     if (settings.shading.needsGradient() && !isProjection(m_blend))
         shading = shadingFrame(settings.shading, camera, m_direction, m_spacing, double(m_tableLast), m_valueScale);
-    m_lastFeatures = featuresFor(shading);
+    m_lastFeatures = featuresFor(shading, settings.cuts);
     m_program = programFor(m_lastFeatures);
     m_gl->glUseProgram(m_program);
     m_gl->glActiveTexture(GL_TEXTURE0);

@@ -37,7 +37,8 @@ MarchContext marchGeometry(const VolumeGeometry& geometry, const VoxelWindow& wi
     return c;
 }
 
-IndexTransform::IndexTransform(const VolumeGeometry& volume) : origin(volume.origin), dims(volume.dims) {
+IndexTransform::IndexTransform(const VolumeGeometry& volume, const Cuts& kept)
+    : origin(volume.origin), dims(volume.dims), cuts(indexCuts(kept, volume.origin, volume.direction, volume.spacing)) {
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
             m[r][c] = volume.direction.m[c][r] / volume.spacing[r];
@@ -65,6 +66,7 @@ IndexRay toIndexRay(const IndexTransform& x, const Ray& ray, double dt) {
         tEnter = std::max(tEnter, t0);
         tExit = std::min(tExit, t1);
     }
+    cutInterval(x.cuts, o, d, tEnter, tExit);
     IndexRay r{};
     for (int a = 0; a < 3; ++a) {
         r.o[a] = float(o[a]);

@@ -9,6 +9,7 @@
 
 #include "Blend.h"
 #include "ClassificationTable.h"
+#include "Cuts.h"
 #include "Preintegration.h"
 #include "Shading.h"
 #include "Volume.h"
@@ -78,15 +79,18 @@ inline float sampleOpacity(const IndexRay& ray, int64_t k, float alpha) {
 }
 
 // World-to-index map of a volume, computed once per frame.
+// The cuts narrow every ray's interval inside the box (Cuts.h).
 struct IndexTransform {
     double m[3][3]; // D^T scaled by 1 / spacing
     Vec3 origin;
     Dims dims;
-    explicit IndexTransform(const Volume& volume) : IndexTransform(volume.geometry()) {}
-    explicit IndexTransform(const VolumeGeometry& geometry);
+    IndexCuts cuts;
+    explicit IndexTransform(const Volume& volume, const Cuts& kept = {}) : IndexTransform(volume.geometry(), kept) {}
+    explicit IndexTransform(const VolumeGeometry& geometry, const Cuts& kept = {});
 };
 
-// The ray in index space and the samples t_k = k * dt inside [0, n-1]^3.
+// The ray in index space and the samples t_k = k * dt inside [0, n-1]^3
+// and the cuts.
 IndexRay toIndexRay(const IndexTransform& transform, const Ray& ray, double dt);
 // The face samples and lengths of a ray entering and leaving the volume at
 // these ray parameters, in steps of dt.

@@ -1,5 +1,6 @@
 #include "ReferenceRenderer.h"
 
+#include "Cuts.h"
 #include "OpacityCorrection.h"
 #include "ParallelRows.h"
 
@@ -26,9 +27,9 @@ class ReferenceRay {
   public:
     ReferenceRay(const Volume& v, const MinMaxBlocks& blocks, const std::vector<bool>& clearBlocks,
                  const TransferFunction& tf, double dt, double ratio, double cutoff,
-                 std::optional<ShadingFrame> shading)
+                 std::optional<ShadingFrame> shading, std::vector<CutPlane> cuts)
         : m_v(v), m_blocks(blocks), m_clear(clearBlocks), m_tf(tf), m_dt(dt), m_ratio(ratio),
-          m_cutoff(cutoff), m_shading(shading) {}
+          m_cutoff(cutoff), m_shading(shading), m_cuts(std::move(cuts)) {}
 
     Accumulated integrate(const Ray& ray) const {
         Accumulated acc;
@@ -98,6 +99,18 @@ class ReferenceRay {
             const double ta = -o[a] / d[a], tb = (hi - o[a]) / d[a];
             t0 = std::max(t0, std::min(ta, tb));
             t1 = std::min(t1, std::max(ta, tb));
+        }
+        // The cuts, in patient space: dot(n, origin + t dir - o) >= 0.
+        for (const CutPlane& cut : m_cuts) {
+            const double at0 = dot(cut.normal, ray.origin - cut.origin), slope = dot(cut.normal, ray.direction);
+            if (slope == 0) {
+                if (at0 < 0)
+                    return false;
+            } else if (slope > 0) {
+                t0 = std::max(t0, -at0 / slope);
+            } else {
+                t1 = std::min(t1, -at0 / slope);
+            }
         }
         return t1 >= t0;
     }
@@ -177,6 +190,7 @@ class ReferenceRay {
     const TransferFunction& m_tf;
     double m_dt, m_ratio, m_cutoff;
     std::optional<ShadingFrame> m_shading;
+    std::vector<CutPlane> m_cuts; // patient space
 };
 
 // Largest TF opacity over [lo, hi]: a piecewise-linear function peaks at an
@@ -223,7 +237,7 @@ std::optional<double> referencePick(const Volume& volume, const MinMaxBlocks& bl
     const std::vector<bool> clear = clearBlocks(volume, blocks, tf);
     const double dt = referenceStep(settings, reference);
     const ReferenceRay integrator(volume, blocks, clear, tf, dt, dt / settings.opacityUnitDistance, 1.0 - opacity,
-                                  referenceShading(volume, blocks, camera, settings));
+                                  referenceShading(volume, blocks, camera, settings), settings.cuts.planes());
     const Accumulated a = integrator.integrate(ViewRays(camera, width, height).through(px, py));
     if (a.stopT < 0)
         return std::nullopt;
@@ -238,7 +252,7 @@ FloatImage renderReference(const Volume& volume, const MinMaxBlocks& blocks, con
     const std::vector<bool> clear = clearBlocks(volume, blocks, tf);
     const double dt = referenceStep(settings, reference);
     const ReferenceRay integrator(volume, blocks, clear, tf, dt, dt / settings.opacityUnitDistance,
-                                  reference.transmittanceCutoff, referenceShading(volume, blocks, camera, settings));
+                                  reference.transmittanceCutoff, referenceShading(volume, blocks, camera, settings), settings.cuts.planes());
     const ViewRays rays(camera, width, height);
     const int grid = std::max(1, int(std::lround(std::sqrt(double(reference.raysPerPixel)))));
     const Rgb bg = settings.background;
@@ -285,6 +299,10 @@ FloatImage cachedReference(const QString& dir, const QByteArray& sceneKey, const
     hash.addData(QByteArrayView(reinterpret_cast<const char*>(numbers), sizeof numbers));
     if (isProjection(settings.blend)) // composite keys stay as they were
         hash.addData(QByteArray("blend:") + blendName(settings.blend));
+    for (const CutPlane& cut : settings.cuts.planes()) { // uncut keys stay as they were
+        const double plane[] = {cut.origin.x, cut.origin.y, cut.origin.z, cut.normal.x, cut.normal.y, cut.normal.z};
+        hash.addData(QByteArrayView(reinterpret_cast<const char*>(plane), sizeof plane));
+    }
     if (settings.shading.needsGradient() && !isProjection(settings.blend)) { // unshaded keys stay as they were, and so do their cached images
         const Shading& sh = settings.shading;
         const double shading[] = {sh.enabled ? 1.0 : 0.0, sh.ambient, sh.diffuse, sh.specular, sh.specularPower};

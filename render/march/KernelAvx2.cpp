@@ -27,6 +27,25 @@ __m256d splat(double v) {
     return _mm256_set1_pd(v);
 }
 
+// toIndexRay's cutInterval lane by lane, and its steps from the cut interval
+// in the same double operations, so a cut ray is the scalar one to the bit.
+void cutLanes(const IndexCuts& cuts, const __m256d o[3], const __m256d d[3], double perStep, double* enter,
+              double* exit, double* enterSteps, double* exitSteps, double* kb, double* ke) {
+    alignas(32) double od[3][4], dd[3][4];
+    for (int a = 0; a < 3; ++a) {
+        _mm256_store_pd(od[a], o[a]);
+        _mm256_store_pd(dd[a], d[a]);
+    }
+    for (int l = 0; l < 4; ++l) {
+        const double ol[3] = {od[0][l], od[1][l], od[2][l]}, dl[3] = {dd[0][l], dd[1][l], dd[2][l]};
+        cutInterval(cuts, ol, dl, enter[l], exit[l]);
+        enterSteps[l] = enter[l] * perStep;
+        exitSteps[l] = exit[l] * perStep;
+        kb[l] = std::ceil(enterSteps[l]);
+        ke[l] = std::floor(exitSteps[l]);
+    }
+}
+
 // The operations of ViewRays::through and toIndexRay, four rays at a time.
 void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, double py, double dt,
                 IndexRay* out) {
@@ -105,6 +124,8 @@ void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, doub
         _mm_store_ps(of[a], _mm256_cvtpd_ps(o[a]));
         _mm_store_ps(df[a], _mm256_cvtpd_ps(d[a]));
     }
+    if (xf.cuts.count > 0)
+        cutLanes(xf.cuts, o, d, 1.0 / dt, enter, exit, enterSteps, exitSteps, kb, ke);
     for (int l = 0; l < 4; ++l) {
         IndexRay& r = out[l];
         r = IndexRay{};

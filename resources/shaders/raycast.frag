@@ -15,6 +15,7 @@
 //   FOVEA_GRADIENT_OPACITY  gradient opacity is on
 //   FOVEA_PROJECTION b      a projection instead of compositing: b is Blend's
 //                           value (1 MIP, 2 MinIP, 3 mean); none of the above
+//   FOVEA_CUTS              a crop box or clip planes narrow each ray's interval
 #ifdef FOVEA_GRADIENT
 const bool shading = true;
 #else
@@ -51,6 +52,11 @@ uniform float storedMin;
 uniform ivec3 dims;
 uniform vec3 inverseDims;
 uniform bool skipping;
+#ifdef FOVEA_CUTS
+const int MaxCutPlanes = 12;          // Cuts::MaxPlanes
+uniform int cutCount;
+uniform vec4 cutPlanes[MaxCutPlanes]; // index space: kept where dot(xyz, p) >= w
+#endif
 uniform float dt;
 uniform float opaque;
 uniform vec3 background;
@@ -111,6 +117,20 @@ IndexRay rayThrough(vec2 pixel) {
         tEnter = max(tEnter, min(t0, t1));
         tExit = min(tExit, max(t0, t1));
     }
+#ifdef FOVEA_CUTS
+    // Cuts.h's cutInterval.
+    for (int p = 0; p < cutCount; ++p) {
+        float slope = dot(cutPlanes[p].xyz, r.d), gap = cutPlanes[p].w - dot(cutPlanes[p].xyz, r.o);
+        if (slope == 0.0) {
+            if (gap > 0.0)
+                tExit = -1.0;
+        } else if (slope > 0.0) {
+            tEnter = max(tEnter, gap / slope);
+        } else {
+            tExit = min(tExit, gap / slope);
+        }
+    }
+#endif
     if (!(tExit >= tEnter)) {
         r.kBegin = 1;
         r.kEnd = 0;

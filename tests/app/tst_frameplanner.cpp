@@ -42,9 +42,9 @@ class TestFramePlanner : public QObject {
   private slots:
     void everySceneFieldMovesAKey_data() {
         QTest::addColumn<int>("field");
-        // Scene's 21 fields, in its order (FrameKeys::of names them all).
+        // Scene's 22 fields, in its order (FrameKeys::of names them all).
         const char* fields[] = {"volume", "series", "viewportWidth", "viewportHeight", "camera", "tf", "shading",
-                                "lensTf", "lensShading", "classification", "blend", "lensBlend", "roi", "raysPerPixel", "stepFactor",
+                                "lensTf", "lensShading", "classification", "blend", "lensBlend", "cuts", "roi", "raysPerPixel", "stepFactor",
                                 "mode", "sampleDistance", "opacityUnitDistance", "vramBudgetMiB",
                                 "memoryBudgetMiB", "background"};
         for (int i = 0; i < int(std::size(fields)); ++i)
@@ -67,6 +67,7 @@ class TestFramePlanner : public QObject {
             [](Scene& s) { s.classification = Classification::Preintegrated; },
             [](Scene& s) { s.blend = Blend::Mip; },
             [](Scene& s) { s.lensBlend = Blend::MinIp; },
+            [](Scene& s) { s.cuts.clipPlanes.push_back({{0, 0, 0}, {1, 0, 0}}); },
             [](Scene& s) { s.roi->x += 1; },
             [](Scene& s) { s.raysPerPixel = 4; },
             [](Scene& s) { s.stepFactor = 2; },
@@ -77,7 +78,7 @@ class TestFramePlanner : public QObject {
             [](Scene& s) { s.memoryBudgetMiB = 512; },
             [](Scene& s) { s.background = {0.1, 0.2, 0.3}; },
         };
-        static_assert(std::size(change) == 21);
+        static_assert(std::size(change) == 22);
         change[field](b);
         QVERIFY(!(a == b));
         // Where the voxels live changes no pixel: the memory budget is the one field that moves no key.
@@ -102,6 +103,8 @@ class TestFramePlanner : public QObject {
         QVERIFY(!lensBlend.context && !lensBlend.cache && lensBlend.lens);
         const Staleness blend = stale([](Scene& s) { s.blend = Blend::Average; });
         QVERIFY(blend.context && blend.cache && blend.lens);
+        const Staleness crop = stale([](Scene& s) { s.cuts.crop = CropBox{{-10, -10, -10}, {10, 10, 10}}; });
+        QVERIFY(crop.context && crop.cache && crop.lens); // both passes and the lens cut alike
         const Staleness shading = stale([](Scene& s) { s.shading.specular = 0.5; });
         QVERIFY(shading.context && shading.cache && shading.lens);
         const Staleness lensShading = stale([](Scene& s) {

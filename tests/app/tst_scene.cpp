@@ -49,6 +49,8 @@ class TestScene : public QObject {
           "lens_tf": {"window": {"level": 400, "width": 1000}},
           "lens_shading": {"enabled": false},
           "classification": "preintegrated", "blend": "minip", "lens_blend": "mip",
+          "crop": [-50, 50.5, -20, 30, 0, 0],
+          "clip_planes": [{"origin": [1, 2, 3], "normal": [0, 0, 2]}, {"origin": [0, 0, 0], "normal": [1, 1, 0]}],
           "roi": [10, 20, 100, 50],
           "oversampling": {"rays_per_pixel": 16, "step_factor": 2},
           "mode": "cpu", "sample_distance": 0.5, "opacity_unit_distance": 2.0,
@@ -71,6 +73,9 @@ class TestScene : public QObject {
         QCOMPARE(s.classification, Classification::Preintegrated);
         QCOMPARE(s.blend, Blend::MinIp);
         QCOMPARE(s.lensBlend, std::optional(Blend::Mip));
+        QVERIFY(s.cuts.crop && s.cuts.crop->hi.x == 50.5 && s.cuts.crop->lo.z == 0 && s.cuts.crop->hi.z == 0);
+        QCOMPARE(s.cuts.clipPlanes.size(), size_t(2));
+        QCOMPARE(s.cuts.clipPlanes[0].normal, (Vec3{0, 0, 2})); // as written: only its direction counts
         QCOMPARE(Scene::fromJson(s.toJson()), s);
         // A lens of its own mode alone is a lens: the primary TF, projected.
         const Scene mipLens = Scene::fromJson(QJsonDocument::fromJson(R"({"lens_blend": "average"})").object());
@@ -99,6 +104,14 @@ class TestScene : public QObject {
         QTest::newRow("blend") << QByteArray(R"({"blend": "max"})");
         QTest::newRow("blend type") << QByteArray(R"({"blend": 1})");
         QTest::newRow("lens blend") << QByteArray(R"({"lens_blend": "MIP"})");
+        QTest::newRow("crop short") << QByteArray(R"({"crop": [0, 1, 0, 1, 0]})");
+        QTest::newRow("crop inverted") << QByteArray(R"({"crop": [0, 1, 5, 4, 0, 1]})");
+        QTest::newRow("crop huge") << QByteArray(R"({"crop": [0, 1e9, 0, 1, 0, 1]})");
+        QTest::newRow("crop text") << QByteArray(R"({"crop": [0, "1", 0, 1, 0, 1]})");
+        QTest::newRow("clip not a list") << QByteArray(R"({"clip_planes": {"origin": [0, 0, 0]}})");
+        QTest::newRow("clip zero normal") << QByteArray(R"({"clip_planes": [{"origin": [0, 0, 0], "normal": [0, 0, 0]}]})");
+        QTest::newRow("clip no origin") << QByteArray(R"({"clip_planes": [{"normal": [0, 0, 1]}]})");
+        QTest::newRow("clip seven") << QByteArray(R"({"clip_planes": [{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]}]})");
         QTest::newRow("rays") << QByteArray(R"({"oversampling": {"rays_per_pixel": 3}})");
         QTest::newRow("camera") << QByteArray(R"({"camera": {"position": [0, 0, 1]}})");
         QTest::newRow("camera same") << QByteArray(R"({"camera": {"position": [1,1,1], "focal_point": [1,1,1], "view_up": [0,1,0]}})");
@@ -166,6 +179,12 @@ class TestScene : public QObject {
             QFAIL("no error");
         } catch (const SceneError& e) {
             QCOMPARE(QString(e.what()), QString("\"blend\" must be \"composite\", \"mip\", \"minip\" or \"average\""));
+        }
+        try {
+            Scene::fromJson(QJsonDocument::fromJson(R"({"crop": [0, 1, 5, 4, 0, 1]})").object());
+            QFAIL("no error");
+        } catch (const SceneError& e) {
+            QCOMPARE(QString(e.what()), QString("\"crop\" y is 5 to 4: its minimum must not exceed its maximum"));
         }
         try {
             Scene::fromJson(QJsonDocument::fromJson(R"({"lens_shading": {"specular_power": 500}})").object());

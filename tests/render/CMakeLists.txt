@@ -4,6 +4,7 @@ fovea_add_test(NAME tst_transferfunction SOURCES tst_transferfunction.cpp LIBS f
 fovea_add_test(NAME tst_camera SOURCES tst_camera.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_cpuraycaster SOURCES tst_cpuraycaster.cpp LIBS fovea_render LABELS unit tsan)
 fovea_add_test(NAME tst_projection SOURCES tst_projection.cpp LIBS fovea_render LABELS unit)
+fovea_add_test(NAME tst_cuts SOURCES tst_cuts.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_voxelwindow SOURCES tst_voxelwindow.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_brickfile SOURCES tst_brickfile.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_volumecache SOURCES tst_volumecache.cpp LIBS fovea_render LABELS unit)

@@ -17,6 +17,7 @@
 #include <memory>
 
 Q_DECLARE_METATYPE(fovea::Blend)
+Q_DECLARE_METATYPE(fovea::Classification)
 
 using namespace fovea;
 
@@ -215,6 +216,49 @@ class TestGlRayCaster : public QObject {
         s.emptySpaceSkipping = false;
         gl.render(camera, Width, Height, s);
         QCOMPARE(gl.readFrame(), gpu);
+    }
+
+    // A crop box and a tilted clip plane, in composite (shaded,
+    // pre-integrated) and MIP, as the CPU pass cuts them, in the variant
+    // with the cuts (FOVEA_CUTS) and only there.
+    void cutsMatchTheCpuPass_data() {
+        QTest::addColumn<Blend>("blend");
+        QTest::addColumn<bool>("shaded");
+        QTest::addColumn<Classification>("classification");
+        QTest::newRow("post") << Blend::Composite << false << Classification::Post;
+        QTest::newRow("shaded preintegrated") << Blend::Composite << true << Classification::Preintegrated;
+        QTest::newRow("mip") << Blend::Mip << false << Classification::Post;
+    }
+    void cutsMatchTheCpuPass() {
+        QFETCH(Blend, blend);
+        QFETCH(bool, shaded);
+        QFETCH(Classification, classification);
+        const TransferFunction tf = blend == Blend::Mip ? TransferFunction::fromWindowLevel({300, 1200}) : angioTf();
+        const Camera camera = viewOf(*m_tiny, 35, 25, false);
+        RayCastSettings s = settingsFor(*m_tiny);
+        s.blend = blend;
+        s.shading.enabled = shaded;
+        s.classification = classification;
+        double b[6];
+        m_tiny->bounds(b);
+        const Vec3 lo{b[0], b[2], b[4]}, hi{b[1], b[3], b[5]};
+        s.cuts.crop = CropBox{lo + 0.15 * (hi - lo), hi - 0.3 * (hi - lo)};
+        s.cuts.clipPlanes.push_back({0.5 * (lo + hi), normalized(Vec3{-0.3, 0.8, 0.5})});
+        GlRayCaster gl;
+        gl.uploadVolume(*m_tiny);
+        const MinMaxBlocks blocks(*m_tiny);
+        const PreparedTransferFunction prepared(tf, *m_tiny, blocks);
+        gl.uploadClassification(prepared, s.sampleDistance / s.opacityUnitDistance, classification, blend);
+        gl.render(camera, Width, Height, s);
+        QVERIFY(gl.lastFeatures().cuts);
+        const QImage gpu = gl.readFrame();
+        const QImage cpu = cpuFrame(*m_tiny, tf, camera, s);
+        qInfo("GPU vs CPU: %.2f dB", test::psnr(gpu, cpu));
+        QVERIFY(test::matches(gpu, cpu, MinPsnr, QStringLiteral("gl-cuts-%1").arg(QTest::currentDataTag()).replace(' ', '_')));
+        s.cuts = {};
+        gl.render(camera, Width, Height, s);
+        QVERIFY(!gl.lastFeatures().cuts);
+        QVERIFY(test::psnr(gl.readFrame(), gpu) < 30); // the cut mattered
     }
 
     void outOfMemoryRetriesWithASmallerContext() {
