@@ -29,6 +29,7 @@ add_library(fovea_app STATIC
   TransferFunctionEditor.h TransferFunctionEditor.cpp
   TransferFunctionDock.h TransferFunctionDock.cpp
   OversamplingDock.h OversamplingDock.cpp
+  CutDock.h CutDock.cpp
   EyeTrackerDock.h EyeTrackerDock.cpp
   GazeRecorder.h GazeRecorder.cpp
   FrameTimePlot.h FrameTimePlot.cpp

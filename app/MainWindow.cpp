@@ -3,6 +3,7 @@
 #include "MemoryBudget.h"
 
 #include "CpuSceneRenderer.h"
+#include "CutDock.h"
 #include "EyeTrackerDock.h"
 #include "GazeRoiDriver.h"
 #include "HelpDialogs.h"
@@ -86,7 +87,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_volumeLabel->setObjectName("volumeStatusLabel");
     m_frameLabel = new QLabel(this);
     m_frameLabel->setObjectName("frameStatusLabel");
+    m_cutLabel = named(new QLabel(this), "cutStatusLabel");
     statusBar()->addWidget(m_volumeLabel, 1);
+    statusBar()->addPermanentWidget(m_cutLabel);
     statusBar()->addPermanentWidget(m_frameLabel);
     buildMenus();
     connectView();
@@ -142,6 +145,7 @@ void MainWindow::buildDocks() {
     m_performance = new PerformanceDock(this);
     m_lens = new LensDock(this);
     m_oversampling = new OversamplingDock(this);
+    m_cuts = new CutDock(this);
     m_eyeTracker = new EyeTrackerDock(this);
     m_studies = new StudyBrowserDock(this);
     for (QDockWidget* dock : docks())
@@ -151,7 +155,8 @@ void MainWindow::buildDocks() {
     tabifyDockWidget(m_rendering, m_performance);
     tabifyDockWidget(m_performance, m_studies);
     tabifyDockWidget(m_lens, m_oversampling);
-    tabifyDockWidget(m_oversampling, m_eyeTracker);
+    tabifyDockWidget(m_oversampling, m_cuts);
+    tabifyDockWidget(m_cuts, m_eyeTracker);
     m_windowLevel->raise();
     m_lens->raise();
     resizeDocks({m_windowLevel}, {DockColumnWidth}, Qt::Horizontal);
@@ -160,7 +165,7 @@ void MainWindow::buildDocks() {
 
 std::vector<QDockWidget*> MainWindow::docks() const {
     return {m_windowLevel, m_transferFunction, m_rendering, m_performance,
-            m_studies,     m_lens,             m_oversampling, m_eyeTracker};
+            m_studies,     m_lens,             m_oversampling, m_cuts, m_eyeTracker};
 }
 
 void MainWindow::placeOnScreen() {
@@ -448,6 +453,15 @@ void MainWindow::connectInspectionTools() {
                     s.lensBlend = tf ? m_lens->lensBlend() : std::nullopt;
                 });
             });
+    connect(m_cuts, &CutDock::cutsChanged, this, [this](const Cuts& cuts) {
+        updateScene([&cuts](Scene& s) { s.cuts = cuts; });
+        m_cutLabel->setText(m_cuts->croppedSizeText());
+    });
+    connect(m_cuts, &CutDock::addPlaneRequested, this, &MainWindow::addClipPlaneFacingTheCamera);
+    connect(m_area, &ViewArea::clipHereRequested, this, [this](const CutPlane& plane) {
+        m_cuts->addClipPlane(plane);
+        m_cuts->raise();
+    });
     connect(m_oversampling, &OversamplingDock::oversamplingChanged, this, [this](int rpp, int step) {
         updateScene([rpp, step](Scene& s) {
             s.raysPerPixel = rpp;
@@ -505,6 +519,9 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
         statusBar()->showMessage(tr("Opened from the volume cache, without decoding again"), 15000);
     for (const QString& w : loaded.warnings)
         statusBar()->showMessage(w, 15000);
+    double bounds[6];
+    v.bounds(bounds);
+    m_cuts->setVolumeBounds({{bounds[0], bounds[2], bounds[4]}, {bounds[1], bounds[3], bounds[5]}});
     const SampleDistanceRange range = sampleDistanceRange(v);
     m_rendering->setSampleDistanceRange(range.lo, range.hi);
     fitSceneToVolume(v);
@@ -606,8 +623,19 @@ void MainWindow::showSceneInDocks() {
     m_lens->setLensShading(m_scene.lensShading);
     m_lens->setLensBlend(m_scene.lensBlend);
     m_oversampling->setOversampling(m_scene.raysPerPixel, m_scene.stepFactor);
+    m_cuts->setCuts(m_scene.cuts);
+    m_cutLabel->setText(m_cuts->croppedSizeText());
     m_gazeRoi->setRoi(m_scene.roi);
     showRoi();
+}
+
+// A clip plane through the crosshair, its normal along the view: it cuts
+// away what lies in front of the crosshair.
+void MainWindow::addClipPlaneFacingTheCamera() {
+    if (!m_controller->hasVolume() || !m_scene.camera)
+        return;
+    const Vec3 forward = normalized(m_scene.camera->focalPoint - m_scene.camera->position);
+    m_cuts->addClipPlane({m_area->crosshair(), forward});
 }
 
 void MainWindow::showError(const QString& message) {

@@ -24,6 +24,7 @@ namespace fovea {
 class EyeTrackerDock;
 class GazeRoiDriver;
 class LensDock;
+class CutDock;
 class OpenVolumeFlow;
 class OversamplingDock;
 class PerformanceDock;
@@ -119,6 +120,7 @@ class MainWindow : public QMainWindow {
     void onFrameReady(const QImage& frame, const FrameTimes& times);
     void updateScene(const std::function<void(Scene&)>& change);
     void showRoi();
+    void addClipPlaneFacingTheCamera();
     void openFileDialog();
     void exportScreenshot();
     void saveSceneDialog();
@@ -135,6 +137,7 @@ class MainWindow : public QMainWindow {
     PerformanceDock* m_performance = nullptr;
     LensDock* m_lens = nullptr;
     OversamplingDock* m_oversampling = nullptr;
+    CutDock* m_cuts = nullptr;
     EyeTrackerDock* m_eyeTracker = nullptr;
     StudyBrowserDock* m_studies = nullptr;
     GazeRoiDriver* m_gazeRoi = nullptr;
@@ -144,6 +147,7 @@ class MainWindow : public QMainWindow {
     RecentFiles* m_recent;
     QLabel* m_volumeLabel;
     QLabel* m_frameLabel;
+    QLabel* m_cutLabel; // the crop box's kept size
     // The histogram of the volume shown, counted on a pool thread.
     QFutureWatcher<VolumeHistogram>* m_histogram;
     std::shared_ptr<std::atomic<bool>> m_histogramCancel;

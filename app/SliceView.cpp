@@ -1,13 +1,16 @@
 #include "SliceView.h"
 
 #include "OrientationOverlay.h"
+#include "PatientOrientation.h"
 #include "WidgetNames.h"
 
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QHBoxLayout>
 #include <QKeyEvent>
+#include <QMenu>
 #include <QMouseEvent>
+#include <QToolButton>
 #include <QSignalBlocker>
 #include <QPainter>
 #include <QWheelEvent>
@@ -63,6 +66,7 @@ QWidget* SliceView::buildSlabBar() {
     m_slabMode->setToolTip(tr("How the slab's planes make a pixel: their maximum, minimum or mean"));
     layout->addWidget(m_slabThickness);
     layout->addWidget(m_slabMode);
+    layout->addWidget(buildClipButton(bar));
     auto changed = [this] {
         setSlab({m_slabThickness->value(), Blend(m_slabMode->currentData().toInt())});
     };
@@ -70,6 +74,42 @@ QWidget* SliceView::buildSlabBar() {
     connect(m_slabMode, &QComboBox::currentIndexChanged, this, changed);
     bar->adjustSize();
     return bar;
+}
+
+// "Clip here": a clip plane in the slice shown, keeping one side of it.
+QToolButton* SliceView::buildClipButton(QWidget* bar) {
+    auto* button = named(new QToolButton(bar), "clipHereButton");
+    button->setText(tr("Clip"));
+    button->setToolTip(tr("Clip the 3-D view at this slice"));
+    button->setPopupMode(QToolButton::InstantPopup);
+    auto* menu = new QMenu(button);
+    for (double side : {1.0, -1.0}) {
+        QAction* keep = menu->addAction(QString());
+        keep->setObjectName(side > 0 ? "clipKeepAlongNormalAction" : "clipKeepAgainstNormalAction");
+        connect(keep, &QAction::triggered, this, [this, side] {
+            if (const auto plane = planeShown(side))
+                emit clipHereRequested(*plane);
+        });
+    }
+    // The sides' names follow the volume's directions, known once it is set.
+    connect(menu, &QMenu::aboutToShow, this, [this, menu] {
+        for (QAction* keep : menu->actions()) {
+            const double side = keep->objectName() == "clipKeepAlongNormalAction" ? 1.0 : -1.0;
+            const auto plane = planeShown(side);
+            keep->setEnabled(plane.has_value());
+            keep->setText(plane ? tr("Clip here, keep %1").arg(QString::fromStdString(patientDirection(plane->normal)))
+                                : tr("Clip here"));
+        }
+    });
+    button->setMenu(menu);
+    return button;
+}
+
+std::optional<CutPlane> SliceView::planeShown(double side) const {
+    if (!m_volume)
+        return std::nullopt;
+    const Vec3 normal = m_geometry.direction.column(m_axes.normal);
+    return CutPlane{pointAt(QPointF(width() / 2.0, height() / 2.0)), side * normal};
 }
 
 void SliceView::placeSlabBar() {

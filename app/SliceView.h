@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Cuts.h"
 #include "SliceImage.h"
 #include "Volume.h"
 
@@ -8,6 +9,7 @@
 
 class QComboBox;
 class QDoubleSpinBox;
+class QToolButton;
 #include <memory>
 #include <optional>
 
@@ -58,6 +60,9 @@ class SliceView : public QWidget {
 
   signals:
     void crosshairMoved(fovea::Vec3 point);
+    // The slab bar's Clip menu: a plane in the slice shown, keeping the side
+    // its normal points to.
+    void clipHereRequested(const fovea::CutPlane& plane);
     void rulerChanged();
 
   protected:
@@ -81,6 +86,9 @@ class SliceView : public QWidget {
     void drawRuler(QPainter& painter) const;
     void drawCaption(QPainter& painter) const;
     QWidget* buildSlabBar();
+    QToolButton* buildClipButton(QWidget* bar);
+    // The plane of the slice shown, its normal along (side > 0) or against the view's normal.
+    std::optional<CutPlane> planeShown(double side) const;
     void placeSlabBar();
 
     SliceOrientation m_orientation;

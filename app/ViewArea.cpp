@@ -19,6 +19,7 @@ ViewArea::ViewArea(VolumeView* view, QWidget* parent)
         m_slices[size_t(o)] = slice;
         m_grid->addWidget(slice, cells[int(o)][0], cells[int(o)][1]);
         connect(slice, &SliceView::crosshairMoved, this, &ViewArea::setCrosshair);
+        connect(slice, &SliceView::clipHereRequested, this, &ViewArea::clipHereRequested);
     }
     setSliceLayout(false);
 }

@@ -35,6 +35,8 @@ class ViewArea : public QWidget {
 
   signals:
     void crosshairChanged(fovea::Vec3 point);
+    // A slice view's Clip menu.
+    void clipHereRequested(const fovea::CutPlane& plane);
 
   private:
     QGridLayout* m_grid;

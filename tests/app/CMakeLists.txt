@@ -25,6 +25,7 @@ fovea_add_test(NAME tst_transferfunctiondock SOURCES tst_transferfunctiondock.cp
 add_dependencies(tst_hybridworkstation fovea)
 fovea_add_test(NAME tst_lensdock SOURCES tst_lensdock.cpp LIBS fovea_app LABELS gui)
 fovea_add_test(NAME tst_oversamplingdock SOURCES tst_oversamplingdock.cpp LIBS fovea_app LABELS gui)
+fovea_add_test(NAME tst_cutdock SOURCES tst_cutdock.cpp LIBS fovea_app LABELS gui)
 # A fake Open Gaze tracker (QTcpServer) and replays through the real plugins of the build tree.
 find_package(Qt6 REQUIRED COMPONENTS Network)
 fovea_add_test(NAME tst_eyetrackerdock SOURCES tst_eyetrackerdock.cpp LIBS fovea_app fovea_gaze_replay_core Qt6::Network LABELS gui)

@@ -27,7 +27,10 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QLabel>
+#include <QListWidget>
 #include <QMouseEvent>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
@@ -409,6 +412,49 @@ class TestHybridWorkstation : public QObject {
         lensBlend->setCurrentIndex(0);
         QVERIFY(waitIdle());
         QVERIFY(!window().scene().lensBlend);
+    }
+
+    // The Cut dock's crop box and clip planes cut both passes: the ROI is
+    // the CPU pass's cut frame, the status line says the kept size, and
+    // turning the cuts off gives the uncut frame back.
+    void theCutDockCutsBothPassesAndTheStatusLine() {
+        auto* crop = window().findChild<QGroupBox*>("cropGroup");
+        auto* maxX = window().findChild<QDoubleSpinBox*>("cropMaxXSpinBox");
+        auto* add = window().findChild<QPushButton*>("addClipPlaneButton");
+        auto* planes = window().findChild<QListWidget*>("clipPlaneList");
+        auto* status = window().findChild<QLabel*>("cutStatusLabel");
+        QVERIFY(crop && maxX && add && planes && status);
+        const QImage whole = view()->lastFrame();
+        const QImage wholeContext = window().controller()->contextImage();
+        const PixelRect roi = *window().scene().roi;
+        crop->setChecked(true);
+        QVERIFY(waitIdle());
+        QCOMPARE(view()->lastFrame(), whole); // the volume's own box cuts nothing
+        double b[6];
+        window().controller()->volume()->bounds(b);
+        maxX->setValue(0.5 * (b[0] + b[1]));
+        QVERIFY(waitIdle());
+        QVERIFY(window().scene().cuts.crop);
+        QCOMPARE(window().scene().cuts.crop->hi.x, maxX->value());
+        QVERIFY(status->text().startsWith("cropped to "));
+        QVERIFY(window().controller()->contextImage() != wholeContext);
+        QVERIFY(view()->lastFrame() != whole);
+        QVERIFY(sameRegion(view()->lastFrame(), cpuFrame(window().scene()), roi));
+        QCOMPARE(window().sceneJson()["crop"].toArray().size(), 6);
+        crop->setChecked(false);
+        QVERIFY(waitIdle());
+        QVERIFY(status->text().isEmpty());
+        QCOMPARE(view()->lastFrame(), whole);
+
+        add->click(); // through the crosshair (the volume's centre), facing the camera
+        QVERIFY(waitIdle());
+        QCOMPARE(window().scene().cuts.clipPlanes.size(), size_t(1));
+        QVERIFY(view()->lastFrame() != whole);
+        QVERIFY(sameRegion(view()->lastFrame(), cpuFrame(window().scene()), roi));
+        planes->item(0)->setCheckState(Qt::Unchecked);
+        QVERIFY(waitIdle());
+        QVERIFY(window().scene().cuts.empty());
+        QCOMPARE(view()->lastFrame(), whole);
     }
 
     // Refinement on and the camera still: the whole view becomes full

@@ -15,10 +15,13 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QJsonArray>
+#include <QMenu>
 #include <QMouseEvent>
+#include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QTest>
+#include <QToolButton>
 #include <cmath>
 
 using namespace fovea;
@@ -255,6 +258,32 @@ class TestSliceViews : public QObject {
                 differ += again.constScanLine(y)[x] != plane.constScanLine(y)[x];
         QVERIFY2(differ == 0, qPrintable(QString("%1 pixels differ, slab %2").arg(differ).arg(axial->slab().thicknessMm)));
         mode->setCurrentIndex(mode->findData(int(Blend::Mip)));
+    }
+
+    // A slice view's Clip menu puts a clip plane in the slice shown, keeping
+    // the side it names, and the 3-D view is cut there.
+    void clipHereCutsTheViewAtTheSlice() {
+        SliceView* axial = slice(SliceOrientation::Axial);
+        auto* button = axial->findChild<QToolButton*>("clipHereButton");
+        auto* keepSuperior = axial->findChild<QAction*>("clipKeepAlongNormalAction");
+        QVERIFY(button && keepSuperior && button->menu());
+        QCOMPARE(button->accessibleName(), QStringLiteral("clipHereButton"));
+        QVERIFY(test::waitIdle(window()));
+        const QImage whole = window().view()->lastFrame();
+        emit button->menu()->aboutToShow();
+        QCOMPARE(keepSuperior->text(), QStringLiteral("Clip here, keep S"));
+        keepSuperior->trigger();
+        QVERIFY(test::waitIdle(window()));
+        const Cuts cuts = window().scene().cuts;
+        QCOMPARE(cuts.clipPlanes.size(), size_t(1));
+        QCOMPARE(cuts.clipPlanes[0].normal, (Vec3{0, 0, 1}));
+        // In the plane of the slice shown: its index along z.
+        const double z = (cuts.clipPlanes[0].origin.z - volume().origin.z) / volume().spacing.z;
+        QVERIFY2(std::abs(z - double(axial->sliceIndex())) < 1e-6, qPrintable(QString::number(z)));
+        QVERIFY(window().view()->lastFrame() != whole);
+        window().findChild<QPushButton*>("removeClipPlaneButton")->click();
+        QVERIFY(test::waitIdle(window()));
+        QVERIFY(window().scene().cuts.empty());
     }
 
     // With "ROI Follows Crosshair" the lens centres on the crosshair's projection.

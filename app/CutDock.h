@@ -1,0 +1,66 @@
+#pragma once
+
+#include "Cuts.h"
+
+#include <QDockWidget>
+
+#include <array>
+#include <vector>
+
+class QDoubleSpinBox;
+class QGroupBox;
+class QLabel;
+class QListWidget;
+class QPushButton;
+
+namespace fovea {
+
+// The crop box and the clip planes (DESIGN.md, "Cuts"): the box's six
+// faces in patient mm with a Reset to the volume's box, and the clip
+// planes, each on or off, flipped to keep its other side, or moved along
+// its normal. Setters never emit; cutsChanged reports what the user changed.
+class CutDock : public QDockWidget {
+    Q_OBJECT
+  public:
+    explicit CutDock(QWidget* parent = nullptr);
+
+    // The volume's box (patient mm): the faces' range and what Reset keeps.
+    void setVolumeBounds(const CropBox& bounds);
+    // Shows the cuts of a scene: its planes, all on.
+    void setCuts(const Cuts& cuts);
+    // The crop box when it is on, and the planes that are on.
+    Cuts cuts() const;
+    // Adds a plane, on and selected, and emits.
+    void addClipPlane(const CutPlane& plane);
+    // The kept size of the box in mm, as the status line shows it
+    // ("cropped to 120.0 × 80.0 × 200.0 mm"); empty without a crop.
+    QString croppedSizeText() const;
+
+  signals:
+    void cutsChanged(const fovea::Cuts& cuts);
+    // "Add plane" asks for a plane through the crosshair facing the camera.
+    void addPlaneRequested();
+
+  private:
+    QGroupBox* buildCropGroup();
+    QGroupBox* buildPlaneGroup();
+    void showBox(const CropBox& box);
+    void showPlanes();
+    void showSelectedOffset();
+    void changed();
+
+    CropBox m_bounds{{-100, -100, -100}, {100, 100, 100}};
+    QGroupBox* m_crop = nullptr;
+    std::array<QDoubleSpinBox*, 3> m_lo{}, m_hi{};
+    QLabel* m_size = nullptr;
+    QListWidget* m_planeList = nullptr;
+    QDoubleSpinBox* m_offset = nullptr;
+    QPushButton *m_add = nullptr, *m_flip = nullptr, *m_remove = nullptr;
+    struct Plane {
+        CutPlane plane;
+        bool on = true;
+    };
+    std::vector<Plane> m_planes;
+};
+
+} // namespace fovea

@@ -1,0 +1,117 @@
+// The cut dock: the crop box's faces, Reset, the clip planes' list (on/off,
+// flip, remove, position along the normal), setters that do not emit.
+#include "CutDock.h"
+
+#include <QApplication>
+#include <QDoubleSpinBox>
+#include <QGroupBox>
+#include <QLabel>
+#include <QListWidget>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QTest>
+
+Q_DECLARE_METATYPE(fovea::Cuts)
+
+using namespace fovea;
+
+namespace {
+
+template <typename W> W* child(QWidget& dock, const QString& name) {
+    W* w = dock.findChild<W*>(name);
+    if (!w)
+        qFatal("no %s in the dock", qPrintable(name));
+    return w;
+}
+
+const CropBox Bounds{{-50, -40, 0}, {50, 40, 200}};
+
+} // namespace
+
+class TestCutDock : public QObject {
+    Q_OBJECT
+  private slots:
+    void theCropBoxFollowsItsFaces() {
+        CutDock dock;
+        dock.setVolumeBounds(Bounds);
+        QSignalSpy spy(&dock, &CutDock::cutsChanged);
+        QVERIFY(!dock.cuts().crop);
+        child<QGroupBox>(dock, "cropGroup")->setChecked(true);
+        QCOMPARE(spy.count(), 1);
+        QCOMPARE(dock.cuts().crop, std::optional(Bounds)); // it starts as the volume's box
+        auto* maxX = child<QDoubleSpinBox>(dock, "cropMaxXSpinBox");
+        QCOMPARE(maxX->accessibleName(), QStringLiteral("cropMaxXSpinBox"));
+        maxX->setValue(10);
+        QCOMPARE(dock.cuts().crop->hi.x, 10.0);
+        QCOMPARE(dock.croppedSizeText(), QStringLiteral("cropped to 60.0 × 80.0 × 200.0 mm"));
+        QCOMPARE(child<QLabel>(dock, "cropSizeLabel")->text(), dock.croppedSizeText());
+        // A face past its opposite pushes it along: the box never inverts.
+        child<QDoubleSpinBox>(dock, "cropMinXSpinBox")->setValue(30);
+        QCOMPARE(dock.cuts().crop->lo.x, 30.0);
+        QCOMPARE(dock.cuts().crop->hi.x, 30.0);
+        child<QPushButton>(dock, "cropResetButton")->click();
+        QCOMPARE(dock.cuts().crop, std::optional(Bounds));
+        QCOMPARE(qvariant_cast<Cuts>(spy.last().at(0)), dock.cuts());
+        child<QGroupBox>(dock, "cropGroup")->setChecked(false);
+        QVERIFY(dock.cuts().empty() && dock.croppedSizeText().isEmpty());
+    }
+
+    void clipPlanesTurnFlipMoveAndGo() {
+        CutDock dock;
+        dock.setVolumeBounds(Bounds);
+        QSignalSpy spy(&dock, &CutDock::cutsChanged);
+        const CutPlane plane{{0, 0, 120}, {0, 0, 1}};
+        dock.addClipPlane(plane);
+        QCOMPARE(spy.count(), 1);
+        QCOMPARE(dock.cuts().clipPlanes, std::vector<CutPlane>{plane});
+        auto* list = child<QListWidget>(dock, "clipPlaneList");
+        QCOMPARE(list->count(), 1);
+        QCOMPARE(list->currentRow(), 0);
+        // Its position: 20 mm above the centre (z = 100) along its normal.
+        auto* offset = child<QDoubleSpinBox>(dock, "clipPlaneOffsetSpinBox");
+        QCOMPARE(offset->value(), 20.0);
+        offset->setValue(-30);
+        QCOMPARE(dock.cuts().clipPlanes[0].origin.z, 70.0);
+        child<QPushButton>(dock, "flipClipPlaneButton")->click();
+        QCOMPARE(dock.cuts().clipPlanes[0].normal, (Vec3{0, 0, -1}));
+        QCOMPARE(offset->value(), 30.0); // the same plane, seen from its other side
+        list->item(0)->setCheckState(Qt::Unchecked);
+        QVERIFY(dock.cuts().clipPlanes.empty());
+        list->item(0)->setCheckState(Qt::Checked);
+        QCOMPARE(dock.cuts().clipPlanes.size(), size_t(1));
+        child<QPushButton>(dock, "removeClipPlaneButton")->click();
+        QVERIFY(dock.cuts().clipPlanes.empty());
+        QCOMPARE(list->count(), 0);
+        QVERIFY(!child<QPushButton>(dock, "removeClipPlaneButton")->isEnabled());
+    }
+
+    void atMostSixPlanes() {
+        CutDock dock;
+        QSignalSpy asked(&dock, &CutDock::addPlaneRequested);
+        child<QPushButton>(dock, "addClipPlaneButton")->click();
+        QCOMPARE(asked.count(), 1);
+        for (int i = 0; i < 8; ++i)
+            dock.addClipPlane({{0, 0, double(i)}, {0, 0, 1}});
+        QCOMPARE(dock.cuts().clipPlanes.size(), size_t(Cuts::MaxClipPlanes));
+        QVERIFY(!child<QPushButton>(dock, "addClipPlaneButton")->isEnabled());
+    }
+
+    void settersDoNotEmit() {
+        CutDock dock;
+        dock.setVolumeBounds(Bounds);
+        QSignalSpy spy(&dock, &CutDock::cutsChanged);
+        Cuts cuts;
+        cuts.crop = CropBox{{-200, -5, 10}, {5, 5, 300}}; // past the volume: kept as the scene has it
+        cuts.clipPlanes.push_back({{1, 2, 3}, {0, 1, 0}});
+        dock.setCuts(cuts);
+        dock.setVolumeBounds(Bounds);
+        QCOMPARE(spy.count(), 0);
+        QCOMPARE(dock.cuts(), cuts);
+        dock.setCuts({});
+        QVERIFY(dock.cuts().empty());
+        QCOMPARE(spy.count(), 0);
+    }
+};
+
+QTEST_MAIN(TestCutDock)
+#include "tst_cutdock.moc"
