@@ -8,6 +8,8 @@
 #include <vtkMatrix3x3.h>
 #include <vtkNew.h>
 #include <vtkPiecewiseFunction.h>
+#include <vtkPlane.h>
+#include <vtkPlaneCollection.h>
 #include <vtkPointData.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
@@ -134,6 +136,23 @@ void VtkBaseline::setBlend(Blend blend) {
         return mapper.SetBlendModeToAverageIntensity();
     case Blend::Composite:
         return mapper.SetBlendModeToComposite();
+    }
+}
+
+void VtkBaseline::setCuts(const Cuts& cuts) {
+    vtkVolumeMapper& mapper = *m_p->mapper;
+    mapper.SetCropping(cuts.crop.has_value());
+    if (cuts.crop) {
+        const CropBox& b = *cuts.crop;
+        mapper.SetCroppingRegionPlanes(b.lo.x, b.hi.x, b.lo.y, b.hi.y, b.lo.z, b.hi.z);
+        mapper.SetCroppingRegionFlagsToSubVolume();
+    }
+    mapper.RemoveAllClippingPlanes();
+    for (const CutPlane& cut : cuts.clipPlanes) {
+        vtkNew<vtkPlane> plane;
+        plane->SetOrigin(cut.origin.x, cut.origin.y, cut.origin.z);
+        plane->SetNormal(cut.normal.x, cut.normal.y, cut.normal.z);
+        mapper.AddClippingPlane(plane);
     }
 }
 

@@ -2,6 +2,7 @@
 
 #include "Blend.h"
 #include "Camera.h"
+#include "Cuts.h"
 #include "Shading.h"
 #include "TransferFunction.h"
 #include "Volume.h"
@@ -29,6 +30,9 @@ class VtkBaseline {
     void setShading(const Shading& shading);
     // SetBlendModeTo... the same mode (VTK's fixed-point mapper has no mean).
     void setBlend(Blend blend);
+    // The crop box as cropping region planes (SetCroppingRegionFlagsToSubVolume)
+    // and the clip planes as AddClippingPlane, both in patient mm.
+    void setCuts(const Cuts& cuts);
     // Renders one frame; returns its milliseconds. The pixels land in rgba()
     // (RGBA8, row 0 at the top like Fovea's).
     double render();

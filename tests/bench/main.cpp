@@ -12,6 +12,7 @@
 #include "ContextSuite.h"
 #include "SliceSuite.h"
 #include "ProjectionSuite.h"
+#include "CutSuite.h"
 #include "VolumeView.h"
 
 #include <QApplication>
@@ -101,14 +102,15 @@ int main(int argc, char** argv) {
         {"reference-step", "Reference step divisor (dt / N).", "N", QString::number(BenchOptions{}.referenceStepDivisor)},
         {"reference-rays", "Reference rays per pixel.", "N", QString::number(BenchOptions{}.referenceRays)},
         {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7), "
-                   "frame (issue 15), shading (issue 14), classification (issue 19), context (issue 18), slices (issue 16), projection (issue 33).",
-         "names", "cpu,gpu,hybrid,oversampling,frame,shading,classification,context,slices,projection"},
+                   "frame (issue 15), shading (issue 14), classification (issue 19), context (issue 18), slices (issue 16), projection (issue 33), cut (issue 34).",
+         "names", "cpu,gpu,hybrid,oversampling,frame,shading,classification,context,slices,projection,cut"},
         {"slice-volume", "Volume the slices suite pages through.", "spec", "phantom:vhf"},
         {"slice-size", "Side of the slices suite's square view, pixels.", "N", "512"},
         {"context-scenes", "Scenes for the context suite.", "names", "paper-vhf,paper"},
         {"shading-scenes", "Scenes for the shading suite.", "names", "paper,angio"},
         {"classification-scenes", "Scenes for the classification suite.", "names", "steep,paper,angio"},
         {"projection-scenes", "Scenes for the projection suite.", "names", "paper,angio,paper-vhf"},
+        {"cut-scenes", "Scenes for the cut suite.", "names", "paper,angio,paper-vhf"},
         {"frame-roi-areas", "ROI areas for the frame suite's serial-vs-concurrent sweep.", "f,...", "0.05,0.1,0.25,0.5"},
         {"drag-seconds", "Length of each rotate drag of the frame suite.", "S", "3"},
         {"drag-only", "Run only the frame suite's drag."},
@@ -222,6 +224,22 @@ int main(int argc, char** argv) {
             if (!writeTimingPlot(QDir(outDir).filePath("projection-timing.png"),
                                  "MIP, MinIP and mean: Fovea against VTK's mappers in the same mode", rows))
                 failures.append("cannot write the projection timing plot");
+        }
+        if (suites.contains("cut")) {
+            BenchOptions local = options;
+            if (!smoke) {
+                local.scenes.clear();
+                for (const QString& n : parser.value("cut-scenes").split(',', Qt::SkipEmptyParts))
+                    local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+                local.referenceStepDivisor = 4; // benchmark scenes' reference, as above
+                local.referenceRays = 4;
+            }
+            const std::vector<BenchRow> rows = runCutSuite(local, budgets.front(), failures);
+            if (!writeCsv(QDir(outDir).filePath("cut.csv"), rows))
+                failures.append("cannot write cut.csv");
+            if (!writeTimingPlot(QDir(outDir).filePath("cut-timing.png"),
+                                 "Crop box and clip plane: Fovea against VTK's mappers with the same cuts", rows))
+                failures.append("cannot write the cut timing plot");
         }
         if (suites.contains("context")) {
             BenchOptions local = options;
