@@ -6,7 +6,9 @@
 #include "march/Kernels.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -39,6 +41,59 @@ void checkInputs(const VolumeGeometry& volume, const Camera& camera, const RayCa
 }
 
 uint8_t toByte(float v) { return uint8_t(std::floor(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f)); }
+
+// The pixel of grid x grid rays that all miss: the background added up as
+// render() adds a ray (acc 0, rest 1), then averaged.
+std::array<uint8_t, 4> missPixel(Rgb bg, int grid) {
+    float sum[3] = {0, 0, 0};
+    const float channel[3] = {float(bg.r), float(bg.g), float(bg.b)};
+    for (int ray = 0; ray < grid * grid; ++ray)
+        for (int k = 0; k < 3; ++k)
+            sum[k] += 0.0f + 1.0f * channel[k];
+    const float inv = 1.0f / float(grid * grid);
+    return {toByte(sum[0] * inv), toByte(sum[1] * inv), toByte(sum[2] * inv), 255};
+}
+
+// The pixels (within `pixels`) whose rays can meet the box of these eight
+// corners: the bounds of their projections, a pixel wider each way; all of
+// `pixels` where a corner lies behind a perspective camera.
+PixelRect screenBounds(const ViewRays& rays, const std::array<Vec3, 8>& corners, PixelRect pixels) {
+    double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+    double hi[2] = {-lo[0], -lo[1]};
+    for (const Vec3& corner : corners) {
+        const auto at = rays.project(corner);
+        if (!at || !std::isfinite((*at)[0]) || !std::isfinite((*at)[1]))
+            return pixels;
+        for (int a = 0; a < 2; ++a) {
+            lo[a] = std::min(lo[a], (*at)[size_t(a)]);
+            hi[a] = std::max(hi[a], (*at)[size_t(a)]);
+        }
+    }
+    auto clampTo = [](double v, int a, int b) { return int(std::clamp(v, double(a), double(b))); };
+    const int xa = clampTo(std::floor(lo[0]) - 1, pixels.x, pixels.x + pixels.width);
+    const int xb = clampTo(std::ceil(hi[0]) + 1, pixels.x, pixels.x + pixels.width);
+    const int ya = clampTo(std::floor(lo[1]) - 1, pixels.y, pixels.y + pixels.height);
+    const int yb = clampTo(std::ceil(hi[1]) + 1, pixels.y, pixels.y + pixels.height);
+    return {xa, ya, std::max(xb - xa, 0), std::max(yb - ya, 0)};
+}
+
+std::array<Vec3, 8> boxCorners(Vec3 lo, Vec3 hi, const std::function<Vec3(Vec3)>& place) {
+    std::array<Vec3, 8> corners;
+    for (int c = 0; c < 8; ++c)
+        corners[size_t(c)] = place({c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z});
+    return corners;
+}
+
+// Where rays can meet the volume's box and the crop box (clip planes are
+// not bounded; the rays they cut away still miss cheaply).
+PixelRect keptFootprint(const ViewRays& rays, const VolumeGeometry& g, const Cuts& cuts, PixelRect pixels) {
+    const Vec3 last{double(g.dims.x - 1) * g.spacing.x, double(g.dims.y - 1) * g.spacing.y,
+                    double(g.dims.z - 1) * g.spacing.z};
+    PixelRect r = screenBounds(rays, boxCorners({}, last, [&](Vec3 p) { return g.origin + g.direction * p; }), pixels);
+    if (cuts.crop)
+        r = screenBounds(rays, boxCorners(cuts.crop->lo, cuts.crop->hi, [](Vec3 p) { return p; }), r);
+    return r;
+}
 
 } // namespace
 
@@ -172,18 +227,31 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
         if (kernelLanes(k) <= kernelLanes(kernel) && cpuHasKernel(k))
             widths.push_back(k);
     std::atomic<int64_t> totalSamples{0}, totalSkips{0};
+    // Rays outside the kept region's screen footprint miss it: their pixels
+    // are the background, summed as a missing ray's are, byte for byte.
+    const PixelRect all{x0, y0, x1 - x0, y1 - y0};
+    const PixelRect cast = settings.footprintCulling ? keptFootprint(rays, m_geometry, settings.cuts, all) : all;
+    const std::array<uint8_t, 4> miss = missPixel(bg, grid);
     runInterleavedRows(
         y1 - y0, settings.threads,
         [&](int row) {
             const int y = y0 + row;
-            const int count = x1 - x0;
+            uint8_t* line = rgba + int64_t(y) * strideBytes;
+            const bool rowCast = y >= cast.y && y < cast.y + cast.height;
+            const int xa = rowCast ? cast.x : x1, xb = rowCast ? cast.x + cast.width : x1;
+            for (int x = x0; x < x1; ++x)
+                if (x < xa || x >= xb)
+                    std::copy(miss.begin(), miss.end(), line + int64_t(x) * 4);
+            if (xb <= xa)
+                return;
+            const int count = xb - xa;
             std::vector<float> sum(size_t(count) * 3, 0.0f);
             MarchCounters counters;
             for (int sy = 0; sy < grid; ++sy)
                 for (int sx = 0; sx < grid; ++sx) {
                     const double fy = y + (sy + 0.5) / grid;
                     auto rayAt = [&](int i) {
-                        return toIndexRay(toIndex, rays.through(x0 + i + (sx + 0.5) / grid, fy), dt);
+                        return toIndexRay(toIndex, rays.through(xa + i + (sx + 0.5) / grid, fy), dt);
                     };
                     auto add = [&](int i, const Rgba& acc) {
                         const float rest = 1.0f - acc.a;
@@ -198,7 +266,7 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
                         for (; i + lanes <= count; i += lanes) {
                             IndexRay packet[16];
                             for (int h = 0; h < lanes; h += 8)
-                                indexRays8(toIndex, rays, double(x0 + i + h), (sx + 0.5) / grid, fy, dt, packet + h);
+                                indexRays8(toIndex, rays, double(xa + i + h), (sx + 0.5) / grid, fy, dt, packet + h);
                             bool fits = true;
                             for (int l = 0; l < lanes; ++l)
                                 fits = fits && packet[l].kEnd < (int64_t(1) << 30) &&
@@ -217,7 +285,7 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
                         add(i, marchScalar(c, rayAt(i), counters));
                 }
             const float inv = 1.0f / float(grid * grid);
-            uint8_t* out = rgba + int64_t(y) * strideBytes + int64_t(x0) * 4;
+            uint8_t* out = line + int64_t(xa) * 4;
             for (int i = 0; i < count; ++i, out += 4) {
                 out[0] = toByte(sum[size_t(i) * 3] * inv);
                 out[1] = toByte(sum[size_t(i) * 3 + 1] * inv);

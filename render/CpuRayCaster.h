@@ -44,6 +44,10 @@ struct RayCastSettings {
     // Pre-integrated segments spanning a larger TF change are refined (1: none).
     float refineThreshold = PreintegrationTable::DefaultRefineThreshold;
     bool emptySpaceSkipping = true;
+    // Pixels whose rays cannot meet the volume's box and the crop box (by
+    // their corners' projections) are the background without a ray; off
+    // marches every ray (the tests compare the two).
+    bool footprintCulling = true;
     // None: FOVEA_KERNEL, else the fastest the CPU has (chosenKernel).
     std::optional<MarchKernel> kernel;
     int threads = 0;             // 0: one per core

@@ -231,6 +231,40 @@ class TestCuts : public QObject {
         QVERIFY(compareImages(img.rgba.data(), w * 4, whole.rgba.data(), w * 4, {0, 0, w, h}).psnr < 30);
     }
 
+    // Pixels outside the kept box's screen footprint are the background
+    // without a ray: the bytes of marching every ray, zoomed out, turned,
+    // parallel, from inside the volume, cropped, with 1 and 4 rays.
+    void theFootprintChangesNoPixel() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const TransferFunction tf = phantomTf();
+        double b[6];
+        v.bounds(b);
+        for (int view = 0; view < 5; ++view) {
+            Camera c = test::phantomCamera(v, 30.0 * view, 10.0 * view - 15, 1.5);
+            if (view == 1)
+                dolly(c, 0.3); // small in the view: most pixels culled
+            if (view == 2) {
+                c.parallel = true;
+                c.parallelScale = 0.8 * (b[3] - b[2]);
+            }
+            if (view == 3)
+                c.position = 0.5 * (c.focalPoint + c.position) + 0.45 * (c.focalPoint - c.position); // inside the volume
+            for (int rays : {1, 4})
+                for (bool cropped : {false, true}) {
+                    RayCastSettings s;
+                    s.raysPerPixel = rays;
+                    s.background = {0.1, 0.2, 0.3};
+                    if (cropped)
+                        s.cuts = phantomCuts(v);
+                    s.footprintCulling = false;
+                    const Image every = test::renderCpu(v, tf, c, 61, 41, s);
+                    s.footprintCulling = true;
+                    QVERIFY2(test::renderCpu(v, tf, c, 61, 41, s).rgba == every.rgba,
+                             qPrintable(QString("view %1, %2 rays, %3").arg(view).arg(rays).arg(cropped ? "cropped" : "whole")));
+                }
+        }
+    }
+
     // An opaque field cropped to x >= c: the pick lands on the cut face, not
     // on the volume's own face in front of it.
     void aPickThroughACutLandsBehindIt() {
