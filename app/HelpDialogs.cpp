@@ -22,6 +22,10 @@ QString bindingsText() {
         {"Left click or drag in a slice", "Move the crosshair in that plane"},
         {"Wheel, Up / Down, PageUp / PageDown in a slice", "Page one slice"},
         {"Shift+left drag in a slice", "Measure a distance in mm (Esc clears it)"},
+        {"Ctrl+wheel in a slice", "Zoom about the cursor"},
+        {"Middle drag in a slice", "Pan"},
+        {"Right drag in a slice", "Window the slices: across is the width, down raises the level"},
+        {"Double click in a slice", "Fit the slice to the view again"},
     };
     QString html = QStringLiteral("<table cellpadding='3'>");
     for (const auto& row : rows)

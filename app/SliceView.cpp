@@ -137,6 +137,7 @@ void SliceView::setVolume(std::shared_ptr<const Volume> volume) {
     m_volume = std::move(volume);
     m_geometry = m_volume ? m_volume->geometry() : VolumeGeometry{};
     m_axes = sliceAxes(m_geometry.direction, m_orientation);
+    m_navigation = {};
     clearRuler();
     refit();
 }
@@ -238,13 +239,27 @@ QString SliceView::edgeLetter(Qt::Edge edge) const {
     return QString::fromStdString(letters.bottom);
 }
 
-void SliceView::refit() {
+QSize SliceView::devicePixels() const {
     const double dpr = devicePixelRatioF();
-    const int w = std::max(1, int(std::lround(width() * dpr))),
-              h = std::max(1, int(std::lround(height() * dpr)));
-    m_viewport = fitSlice(m_geometry, m_axes, w, h);
+    return {std::max(1, int(std::lround(width() * dpr))), std::max(1, int(std::lround(height() * dpr)))};
+}
+
+void SliceView::refit() {
+    const QSize size = devicePixels();
+    m_fitted = fitSlice(m_geometry, m_axes, size.width(), size.height());
+    m_viewport = navigate(m_fitted, size.width(), size.height(), m_navigation);
     m_imageDirty = true;
     update();
+}
+
+void SliceView::setNavigation(SliceNavigation navigation) {
+    navigation.zoom = std::clamp(navigation.zoom, SliceNavigation::MinZoom, SliceNavigation::MaxZoom);
+    if (!std::isfinite(navigation.panRightMm) || !std::isfinite(navigation.panDownMm))
+        navigation.panRightMm = navigation.panDownMm = 0;
+    if (navigation == m_navigation)
+        return;
+    m_navigation = navigation;
+    refit();
 }
 
 void SliceView::renderImage() {
@@ -338,7 +353,19 @@ void SliceView::moveCrosshairTo(QPointF widgetPos) {
 }
 
 void SliceView::mousePressEvent(QMouseEvent* event) {
-    if (event->button() != Qt::LeftButton || !m_volume)
+    if (!m_volume)
+        return;
+    if (event->button() == Qt::MiddleButton) {
+        m_panFrom = event->position();
+        m_navigationAtPress = m_navigation;
+        return;
+    }
+    if (event->button() == Qt::RightButton) {
+        m_windowFrom = event->position();
+        m_windowAtPress = m_window;
+        return;
+    }
+    if (event->button() != Qt::LeftButton)
         return;
     if (event->modifiers() & Qt::ShiftModifier) {
         m_rulerFrom = m_rulerTo = pointAt(event->position());
@@ -351,7 +378,22 @@ void SliceView::mousePressEvent(QMouseEvent* event) {
 }
 
 void SliceView::mouseMoveEvent(QMouseEvent* event) {
-    if (m_measuring) {
+    if (m_panFrom) { // the slice follows the mouse
+        const QPointF moved = (event->position() - *m_panFrom) * devicePixelRatioF();
+        SliceNavigation n = m_navigationAtPress;
+        n.panRightMm -= moved.x() * m_viewport.mmPerPixel;
+        n.panDownMm -= moved.y() * m_viewport.mmPerPixel;
+        setNavigation(n);
+    } else if (m_windowFrom) { // as Horos: across is the width, down raises the level
+        const QPointF moved = event->position() - *m_windowFrom;
+        const double perPixel = std::max(0.5, m_windowAtPress.width / 256.0);
+        const WindowLevel w{m_windowAtPress.level + moved.y() * perPixel,
+                            std::max(1.0, m_windowAtPress.width + moved.x() * perPixel)};
+        if (!(w == m_window)) {
+            setWindow(w);
+            emit windowDragged(w);
+        }
+    } else if (m_measuring) {
         m_rulerTo = pointAt(event->position());
         update();
     } else if (m_dragging) {
@@ -367,10 +409,27 @@ void SliceView::mouseReleaseEvent(QMouseEvent* event) {
         emit rulerChanged();
     }
     m_dragging = false;
+    if (event->button() == Qt::MiddleButton)
+        m_panFrom.reset();
+    if (event->button() == Qt::RightButton)
+        m_windowFrom.reset();
+}
+
+void SliceView::mouseDoubleClickEvent(QMouseEvent* event) {
+    if (event->button() == Qt::LeftButton)
+        setNavigation({});
 }
 
 void SliceView::wheelEvent(QWheelEvent* event) {
-    pageBy(event->angleDelta().y() / 120);
+    const int steps = event->angleDelta().y() / 120;
+    if (!(event->modifiers() & Qt::ControlModifier)) {
+        pageBy(steps);
+        return;
+    }
+    const QSize size = devicePixels();
+    const QPointF at = event->position() * devicePixelRatioF();
+    setNavigation(zoomedAbout(m_fitted, size.width(), size.height(), m_navigation, std::pow(1.25, steps), at.x(),
+                              at.y()));
 }
 
 void SliceView::pageBy(int steps) {

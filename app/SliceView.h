@@ -31,6 +31,7 @@ class SliceView : public QWidget {
     SliceOrientation orientation() const { return m_orientation; }
     void setVolume(std::shared_ptr<const Volume> volume);
     void setWindow(WindowLevel window);
+    WindowLevel window() const { return m_window; }
     void setInterpolation(SliceInterpolation interpolation);
     // The thick slice shown (its own controls, slabThicknessSpinBox and
     // slabModeCombo, set it too): 0 mm is the plane alone.
@@ -57,9 +58,15 @@ class SliceView : public QWidget {
     QString edgeLetter(Qt::Edge edge) const;
     // The ruler's length as drawn ("36.0 mm"), for tests and automation.
     QString rulerText() const;
+    // Zoom (Ctrl + wheel, about the cursor) and pan (middle drag); a double
+    // click returns to the fitted slice.
+    SliceNavigation navigation() const { return m_navigation; }
+    void setNavigation(SliceNavigation navigation);
 
   signals:
     void crosshairMoved(fovea::Vec3 point);
+    // A right drag changed this view's window (the slices' own, not the 3-D TF's).
+    void windowDragged(fovea::WindowLevel window);
     // The slab bar's Clip menu: a plane in the slice shown, keeping the side
     // its normal points to.
     void clipHereRequested(const fovea::CutPlane& plane);
@@ -72,6 +79,7 @@ class SliceView : public QWidget {
     void mouseMoveEvent(QMouseEvent* event) override;
     void mouseReleaseEvent(QMouseEvent* event) override;
     void wheelEvent(QWheelEvent* event) override;
+    void mouseDoubleClickEvent(QMouseEvent* event) override;
     void keyPressEvent(QKeyEvent* event) override;
 
   private:
@@ -79,6 +87,7 @@ class SliceView : public QWidget {
     void refit();
     void renderImage();
     void moveCrosshairTo(QPointF widgetPos);
+    QSize devicePixels() const;
     void pageBy(int steps);
     void drawCrosshair(QPainter& painter) const;
     void drawLetters(QPainter& painter) const;
@@ -95,7 +104,13 @@ class SliceView : public QWidget {
     std::shared_ptr<const Volume> m_volume;
     VolumeGeometry m_geometry;
     SliceAxes m_axes;
-    SliceViewport m_viewport; // device pixels
+    SliceViewport m_fitted;   // device pixels: the whole slice, centred
+    SliceViewport m_viewport; // device pixels: m_fitted navigated
+    SliceNavigation m_navigation;
+    // A middle (pan) or right (window) drag: where it started, and the window then.
+    std::optional<QPointF> m_panFrom, m_windowFrom;
+    SliceNavigation m_navigationAtPress;
+    WindowLevel m_windowAtPress;
     WindowLevel m_window;
     SliceInterpolation m_interpolation = SliceInterpolation::Linear;
     SliceSlab m_slab;

@@ -20,6 +20,11 @@ ViewArea::ViewArea(VolumeView* view, QWidget* parent)
         m_grid->addWidget(slice, cells[int(o)][0], cells[int(o)][1]);
         connect(slice, &SliceView::crosshairMoved, this, &ViewArea::setCrosshair);
         connect(slice, &SliceView::clipHereRequested, this, &ViewArea::clipHereRequested);
+        // The slices' window is theirs: a right drag in one sets all three, never the 3-D TF.
+        connect(slice, &SliceView::windowDragged, this, [this](WindowLevel w) {
+            for (SliceView* other : m_slices)
+                other->setWindow(w);
+        });
     }
     setSliceLayout(false);
 }

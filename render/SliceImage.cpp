@@ -221,6 +221,27 @@ SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, in
     return vp;
 }
 
+SliceViewport navigate(const SliceViewport& fitted, int width, int height, const SliceNavigation& n) {
+    SliceViewport vp;
+    vp.mmPerPixel = fitted.mmPerPixel / n.zoom;
+    // The fitted view's centre stays at the centre, then the pan moves it.
+    const double centreRight = fitted.leftMm + 0.5 * width * fitted.mmPerPixel;
+    const double centreDown = fitted.topMm + 0.5 * height * fitted.mmPerPixel;
+    vp.leftMm = centreRight - 0.5 * width * vp.mmPerPixel + n.panRightMm;
+    vp.topMm = centreDown - 0.5 * height * vp.mmPerPixel + n.panDownMm;
+    return vp;
+}
+
+SliceNavigation zoomedAbout(const SliceViewport& fitted, int width, int height, SliceNavigation n, double factor,
+                            double x, double y) {
+    const SliceViewport before = navigate(fitted, width, height, n);
+    n.zoom = std::clamp(n.zoom * factor, SliceNavigation::MinZoom, SliceNavigation::MaxZoom);
+    const SliceViewport after = navigate(fitted, width, height, n);
+    n.panRightMm += (before.leftMm + x * before.mmPerPixel) - (after.leftMm + x * after.mmPerPixel);
+    n.panDownMm += (before.topMm + y * before.mmPerPixel) - (after.topMm + y * after.mmPerPixel);
+    return n;
+}
+
 Vec3 sliceIndexAt(const VolumeGeometry& geometry, const SliceAxes& axes,
                   const SliceViewport& viewport, double slice, double x, double y) {
     Vec3 ijk;

@@ -51,6 +51,20 @@ struct SliceViewport {
 SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, int width,
                        int height);
 
+// A fitted viewport zoomed by `zoom` about the view's centre (width x
+// height pixels) and moved by pan (mm along the screen's right and down).
+struct SliceNavigation {
+    static constexpr double MinZoom = 0.25, MaxZoom = 32;
+    double zoom = 1;
+    double panRightMm = 0, panDownMm = 0;
+    friend bool operator==(const SliceNavigation&, const SliceNavigation&) = default;
+};
+SliceViewport navigate(const SliceViewport& fitted, int width, int height, const SliceNavigation& navigation);
+// `navigation` zoomed by `factor` (clamped to MinZoom..MaxZoom) keeping the
+// slice point under pixel (x, y) where it is.
+SliceNavigation zoomedAbout(const SliceViewport& fitted, int width, int height, SliceNavigation navigation,
+                            double factor, double x, double y);
+
 // Continuous voxel index (ijk) under screen point (x, y) (pixel centres at
 // + 0.5) on the slice at index coordinate `slice`, and back.
 Vec3 sliceIndexAt(const VolumeGeometry& geometry, const SliceAxes& axes,

@@ -19,3 +19,5 @@ shot superior-view phantom:cenovix --view superior
 shot slices "$here/bone.json" --layout slices
 shot mip "$here/mip.json" --dock renderingDock
 shot lens-mip "$here/lens-mip.json" --dock lensDock
+shot crop "$here/crop.json" --dock cutDock
+shot clip "$here/clip.json" --dock cutDock

@@ -52,6 +52,19 @@ void sendMouse(QWidget* w, QEvent::Type type, QPointF pos, Qt::KeyboardModifiers
     QCoreApplication::sendEvent(w, &event);
 }
 
+// A drag with `button` at sub-pixel positions.
+void buttonDrag(QWidget* w, Qt::MouseButton button, QPointF from, QPointF to) {
+    auto send = [&](QEvent::Type type, QPointF pos) {
+        QMouseEvent event(type, pos, w->mapToGlobal(pos), button,
+                          type == QEvent::MouseButtonRelease ? Qt::NoButton : Qt::MouseButtons(button), Qt::NoModifier);
+        QCoreApplication::sendEvent(w, &event);
+    };
+    send(QEvent::MouseButtonPress, from);
+    send(QEvent::MouseMove, 0.5 * (from + to));
+    send(QEvent::MouseMove, to);
+    send(QEvent::MouseButtonRelease, to);
+}
+
 // A left drag at sub-pixel positions (QTest's mouse functions take whole pixels).
 void drag(QWidget* w, QPointF from, QPointF to, Qt::KeyboardModifiers modifiers) {
     sendMouse(w, QEvent::MouseButtonPress, from, modifiers);
@@ -212,6 +225,61 @@ class TestSliceViews : public QObject {
         QVERIFY(lineAfter < lineBefore); // superior is up in the coronal view
         QTest::keyClick(axial, Qt::Key_PageDown);
         QCOMPARE(axial->sliceIndex(), before);
+    }
+
+    // Ctrl + wheel zooms about the cursor (the point under it stays), a
+    // middle drag pans (the slice follows the mouse), a double click fits
+    // the slice again; the crosshair stays where it was in the patient.
+    void zoomPanAndResetMoveOnlyTheView() {
+        SliceView* axial = slice(SliceOrientation::Axial);
+        const QPointF cursor(0.3 * axial->width(), 0.6 * axial->height());
+        const Vec3 under = axial->pointAt(cursor);
+        const Vec3 crosshair = window().viewArea()->crosshair();
+        const double mmBefore = norm(axial->pointAt(cursor + QPointF(10, 0)) - under);
+        const int64_t sliceShown = axial->sliceIndex();
+        QWheelEvent in(cursor, axial->mapToGlobal(cursor), {}, QPoint(0, 240), Qt::NoButton, Qt::ControlModifier,
+                       Qt::NoScrollPhase, false);
+        QCoreApplication::sendEvent(axial, &in);
+        QCOMPARE(axial->navigation().zoom, 1.25 * 1.25);
+        QVERIFY(norm(axial->pointAt(cursor) - under) < 1e-6);
+        QVERIFY(std::abs(norm(axial->pointAt(cursor + QPointF(10, 0)) - axial->pointAt(cursor)) - mmBefore / 1.5625) < 1e-6);
+        QCOMPARE(axial->sliceIndex(), sliceShown); // Ctrl + wheel pages nothing
+        const Vec3 before = axial->pointAt(cursor);
+        buttonDrag(axial, Qt::MiddleButton, cursor, cursor + QPointF(40, -25));
+        QVERIFY(norm(axial->pointAt(cursor + QPointF(40, -25)) - before) < 1e-6);
+        QVERIFY(norm(window().viewArea()->crosshair() - crosshair) < 1e-9);
+        QTest::mouseDClick(axial, Qt::LeftButton, Qt::NoModifier, QPoint(5, 5));
+        QCOMPARE(axial->navigation(), SliceNavigation{});
+        window().viewArea()->setCrosshair(crosshair);
+    }
+
+    // A right drag windows the slices, all three alike, as Horos: across is
+    // the width, down raises the level; the 3-D TF and the W/L dock keep theirs.
+    void aRightDragWindowsOnlyTheSlices() {
+        SliceView* axial = slice(SliceOrientation::Axial);
+        QVERIFY(test::waitIdle(window()));
+        const TransferFunction tf = window().scene().tf;
+        auto* level = window().findChild<QDoubleSpinBox*>("levelSpinBox");
+        QVERIFY(level);
+        const double dockLevel = level->value();
+        const WindowLevel w0 = axial->window();
+        const Vec3 crosshair = window().viewArea()->crosshair();
+        axial->repaint();
+        const QImage before = axial->sliceImage().copy();
+        const QPointF at(0.5 * axial->width(), 0.5 * axial->height());
+        buttonDrag(axial, Qt::RightButton, at, at + QPointF(64, 32));
+        const WindowLevel w = axial->window();
+        const double perPixel = std::max(0.5, w0.width / 256.0);
+        QCOMPARE(w.width, w0.width + 64 * perPixel);
+        QCOMPARE(w.level, w0.level + 32 * perPixel);
+        for (SliceOrientation o : AllSliceOrientations)
+            QCOMPARE(slice(o)->window(), w);
+        QTRY_VERIFY_WITH_TIMEOUT(axial->sliceImage() != before, test::WorkstationTimeout);
+        QVERIFY(test::waitIdle(window()));
+        QCOMPARE(window().scene().tf, tf);
+        QCOMPARE(level->value(), dockLevel);
+        QVERIFY(norm(window().viewArea()->crosshair() - crosshair) < 1e-9); // no left-button move
+        window().viewArea()->setWindow(w0);
     }
 
     // Each slice view's own slab controls make it a thick slice: a 10 mm

@@ -57,6 +57,25 @@ Volume noisyVolume(Dims d, Vec3 spacing) {
 class TestSliceImage : public QObject {
     Q_OBJECT
   private slots:
+    // No navigation is the fitted view; zooming about a pixel keeps the slice
+    // point under it and divides the mm per pixel; the zoom is clamped.
+    void navigationZoomsAboutAPixelAndPans() {
+        const SliceViewport fitted{0.8, -12.5, 3.25};
+        const SliceViewport same = navigate(fitted, 300, 200, {});
+        QCOMPARE(same.mmPerPixel, fitted.mmPerPixel);
+        QVERIFY(std::abs(same.leftMm - fitted.leftMm) < 1e-12 && std::abs(same.topMm - fitted.topMm) < 1e-12);
+        const SliceNavigation z = zoomedAbout(fitted, 300, 200, {}, 2.0, 70, 150);
+        const SliceViewport a = navigate(fitted, 300, 200, z);
+        QCOMPARE(a.mmPerPixel, 0.4);
+        QVERIFY(std::abs((a.leftMm + 70 * a.mmPerPixel) - (fitted.leftMm + 70 * fitted.mmPerPixel)) < 1e-9);
+        QVERIFY(std::abs((a.topMm + 150 * a.mmPerPixel) - (fitted.topMm + 150 * fitted.mmPerPixel)) < 1e-9);
+        SliceNavigation panned = z;
+        panned.panRightMm += 5;
+        QVERIFY(std::abs(navigate(fitted, 300, 200, panned).leftMm - (a.leftMm + 5)) < 1e-9);
+        QCOMPARE(zoomedAbout(fitted, 300, 200, {}, 1e6, 0, 0).zoom, SliceNavigation::MaxZoom);
+        QCOMPARE(zoomedAbout(fitted, 300, 200, {}, 1e-6, 0, 0).zoom, SliceNavigation::MinZoom);
+    }
+
     // LPS volume: the radiological layout straight from the index axes.
     void axesOfAnLpsVolume() {
         const Mat3 identity;
