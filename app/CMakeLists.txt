@@ -15,6 +15,7 @@ add_library(fovea_app STATIC
   WidgetNames.h PresetFile.h
   VolumeView.h VolumeView.cpp
   OrientationOverlay.h OrientationOverlay.cpp
+  CropOutline.h CropOutline.cpp
   SliceView.h SliceView.cpp
   ViewArea.h ViewArea.cpp
   VolumePicker.h VolumePicker.cpp

@@ -188,6 +188,15 @@ Cuts CutDock::cuts() const {
     return c;
 }
 
+void CutDock::setCropBox(const CropBox& box) {
+    {
+        const QSignalBlocker block(m_crop);
+        m_crop->setChecked(true);
+    }
+    showBox(box);
+    changed();
+}
+
 void CutDock::addClipPlane(const CutPlane& plane) {
     if (int(m_planes.size()) >= Cuts::MaxClipPlanes)
         return;

@@ -30,6 +30,8 @@ class CutDock : public QDockWidget {
     void setCuts(const Cuts& cuts);
     // The crop box when it is on, and the planes that are on.
     Cuts cuts() const;
+    // Turns the crop on with this box (a slice view's outline dragged) and emits.
+    void setCropBox(const CropBox& box);
     // Adds a plane, on and selected, and emits.
     void addClipPlane(const CutPlane& plane);
     // The kept size of the box in mm, as the status line shows it

@@ -26,6 +26,7 @@ QString bindingsText() {
         {"Middle drag in a slice", "Pan"},
         {"Right drag in a slice", "Window the slices: across is the width, down raises the level"},
         {"Double click in a slice", "Fit the slice to the view again"},
+        {"Left drag on a crop outline's edge in a slice", "Move that face of the crop box"},
     };
     QString html = QStringLiteral("<table cellpadding='3'>");
     for (const auto& row : rows)

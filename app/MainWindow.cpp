@@ -456,8 +456,10 @@ void MainWindow::connectInspectionTools() {
     connect(m_cuts, &CutDock::cutsChanged, this, [this](const Cuts& cuts) {
         updateScene([&cuts](Scene& s) { s.cuts = cuts; });
         m_cutLabel->setText(m_cuts->croppedSizeText());
+        m_area->setCropBox(cuts.crop);
     });
     connect(m_cuts, &CutDock::addPlaneRequested, this, &MainWindow::addClipPlaneFacingTheCamera);
+    connect(m_area, &ViewArea::cropBoxDragged, m_cuts, &CutDock::setCropBox);
     connect(m_area, &ViewArea::clipHereRequested, this, [this](const CutPlane& plane) {
         m_cuts->addClipPlane(plane);
         m_cuts->raise();
@@ -625,6 +627,7 @@ void MainWindow::showSceneInDocks() {
     m_oversampling->setOversampling(m_scene.raysPerPixel, m_scene.stepFactor);
     m_cuts->setCuts(m_scene.cuts);
     m_cutLabel->setText(m_cuts->croppedSizeText());
+    m_area->setCropBox(m_scene.cuts.crop);
     m_gazeRoi->setRoi(m_scene.roi);
     showRoi();
 }

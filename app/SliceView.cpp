@@ -24,6 +24,8 @@ constexpr double Margin = 6;
 constexpr double ScaleBarShare = 0.25; // the scale bar is at most this much of the width
 const QColor CrosshairColour(60, 220, 120, 200);
 const QColor RulerColour(255, 170, 40);
+const QColor CropColour(250, 230, 70);
+constexpr double CropReach = 5; // pixels from a crop edge that grab it
 
 QString viewName(SliceOrientation o) {
     return QString::fromLatin1(sliceOrientationName(o)) + "SliceView";
@@ -288,6 +290,7 @@ void SliceView::paintEvent(QPaintEvent*) {
     painter.setRenderHint(QPainter::Antialiasing);
     drawCrosshair(painter);
     drawRuler(painter);
+    drawCropOutline(painter);
     drawEdgeLetters(painter, QRectF(rect()), edgeLetters(m_geometry, m_axes));
     drawCaption(painter);
     drawScaleBar(painter);
@@ -298,6 +301,30 @@ void SliceView::drawCrosshair(QPainter& painter) const {
     painter.setPen(QPen(CrosshairColour, 1.0));
     painter.drawLine(QPointF(0, c.y()), QPointF(width(), c.y()));
     painter.drawLine(QPointF(c.x(), 0), QPointF(c.x(), height()));
+}
+
+void SliceView::setCropBox(std::optional<CropBox> box) {
+    if (box == m_crop)
+        return;
+    m_crop = box;
+    update();
+}
+
+void SliceView::drawCropOutline(QPainter& painter) const {
+    const auto outline = CropOutline::of(m_geometry, m_axes);
+    if (!m_crop || !outline)
+        return;
+    if (const auto r = outline->rect(*m_crop, m_crosshair, [this](Vec3 p) { return widgetPosition(p); })) {
+        painter.setPen(QPen(CropColour, 1.5, Qt::DashLine));
+        painter.drawRect(*r);
+    }
+}
+
+std::optional<CropFace> SliceView::cropFaceAt(QPointF widgetPos) const {
+    const auto outline = CropOutline::of(m_geometry, m_axes);
+    if (!m_crop || !outline)
+        return std::nullopt;
+    return outline->faceAt(*m_crop, m_crosshair, [this](Vec3 p) { return widgetPosition(p); }, widgetPos, CropReach);
 }
 
 void SliceView::drawRuler(QPainter& painter) const {
@@ -373,6 +400,8 @@ void SliceView::mousePressEvent(QMouseEvent* event) {
         update();
         return;
     }
+    if ((m_cropDrag = cropFaceAt(event->position())))
+        return;
     m_dragging = true;
     moveCrosshairTo(event->position());
 }
@@ -393,6 +422,10 @@ void SliceView::mouseMoveEvent(QMouseEvent* event) {
             setWindow(w);
             emit windowDragged(w);
         }
+    } else if (m_cropDrag && m_crop) {
+        m_crop = CropOutline::moved(*m_crop, *m_cropDrag, pointAt(event->position()));
+        update();
+        emit cropBoxDragged(*m_crop);
     } else if (m_measuring) {
         m_rulerTo = pointAt(event->position());
         update();
@@ -409,6 +442,8 @@ void SliceView::mouseReleaseEvent(QMouseEvent* event) {
         emit rulerChanged();
     }
     m_dragging = false;
+    if (event->button() == Qt::LeftButton)
+        m_cropDrag.reset();
     if (event->button() == Qt::MiddleButton)
         m_panFrom.reset();
     if (event->button() == Qt::RightButton)

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "CropOutline.h"
 #include "Cuts.h"
 #include "SliceImage.h"
 #include "Volume.h"
@@ -61,12 +62,16 @@ class SliceView : public QWidget {
     // Zoom (Ctrl + wheel, about the cursor) and pan (middle drag); a double
     // click returns to the fitted slice.
     SliceNavigation navigation() const { return m_navigation; }
+    // The crop box's outline in this slice (none: no crop); a left drag on
+    // one of its edges moves that face (cropBoxDragged) instead of the crosshair.
+    void setCropBox(std::optional<CropBox> box);
     void setNavigation(SliceNavigation navigation);
 
   signals:
     void crosshairMoved(fovea::Vec3 point);
     // A right drag changed this view's window (the slices' own, not the 3-D TF's).
     void windowDragged(fovea::WindowLevel window);
+    void cropBoxDragged(const fovea::CropBox& box);
     // The slab bar's Clip menu: a plane in the slice shown, keeping the side
     // its normal points to.
     void clipHereRequested(const fovea::CutPlane& plane);
@@ -93,6 +98,8 @@ class SliceView : public QWidget {
     void drawLetters(QPainter& painter) const;
     void drawScaleBar(QPainter& painter) const;
     void drawRuler(QPainter& painter) const;
+    void drawCropOutline(QPainter& painter) const;
+    std::optional<CropFace> cropFaceAt(QPointF widgetPos) const;
     void drawCaption(QPainter& painter) const;
     QWidget* buildSlabBar();
     QToolButton* buildClipButton(QWidget* bar);
@@ -110,6 +117,8 @@ class SliceView : public QWidget {
     // A middle (pan) or right (window) drag: where it started, and the window then.
     std::optional<QPointF> m_panFrom, m_windowFrom;
     SliceNavigation m_navigationAtPress;
+    std::optional<CropBox> m_crop;
+    std::optional<CropFace> m_cropDrag; // the face a left drag moves
     WindowLevel m_windowAtPress;
     WindowLevel m_window;
     SliceInterpolation m_interpolation = SliceInterpolation::Linear;

@@ -20,6 +20,7 @@ ViewArea::ViewArea(VolumeView* view, QWidget* parent)
         m_grid->addWidget(slice, cells[int(o)][0], cells[int(o)][1]);
         connect(slice, &SliceView::crosshairMoved, this, &ViewArea::setCrosshair);
         connect(slice, &SliceView::clipHereRequested, this, &ViewArea::clipHereRequested);
+        connect(slice, &SliceView::cropBoxDragged, this, &ViewArea::cropBoxDragged);
         // The slices' window is theirs: a right drag in one sets all three, never the 3-D TF.
         connect(slice, &SliceView::windowDragged, this, [this](WindowLevel w) {
             for (SliceView* other : m_slices)
@@ -65,6 +66,11 @@ void ViewArea::setCrosshair(Vec3 point) {
     for (SliceView* slice : m_slices)
         slice->setCrosshair(point);
     emit crosshairChanged(point);
+}
+
+void ViewArea::setCropBox(std::optional<CropBox> box) {
+    for (SliceView* slice : m_slices)
+        slice->setCropBox(box);
 }
 
 } // namespace fovea

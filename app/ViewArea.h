@@ -31,12 +31,16 @@ class ViewArea : public QWidget {
     void setWindow(WindowLevel window);
     void setInterpolation(SliceInterpolation interpolation);
     void setCrosshair(Vec3 point);
+    // The crop box's outline in the slice views.
+    void setCropBox(std::optional<CropBox> box);
     Vec3 crosshair() const { return m_crosshair; }
 
   signals:
     void crosshairChanged(fovea::Vec3 point);
     // A slice view's Clip menu.
     void clipHereRequested(const fovea::CutPlane& plane);
+    // A slice view's crop outline dragged.
+    void cropBoxDragged(const fovea::CropBox& box);
 
   private:
     QGridLayout* m_grid;

@@ -1,5 +1,6 @@
 // The cut dock: the crop box's faces, Reset, the clip planes' list (on/off,
 // flip, remove, position along the normal), setters that do not emit.
+#include "CropOutline.h"
 #include "CutDock.h"
 
 #include <QApplication>
@@ -10,6 +11,8 @@
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QTest>
+
+#include <cmath>
 
 Q_DECLARE_METATYPE(fovea::Cuts)
 
@@ -94,6 +97,34 @@ class TestCutDock : public QObject {
             dock.addClipPlane({{0, 0, double(i)}, {0, 0, 1}});
         QCOMPARE(dock.cuts().clipPlanes.size(), size_t(Cuts::MaxClipPlanes));
         QVERIFY(!child<QPushButton>(dock, "addClipPlaneButton")->isEnabled());
+    }
+
+    // The outline of an axial slice (x right, y down, 2 px per mm): the face
+    // nearest the press within reach, none between; a face never passes its
+    // opposite; a slice outside the box has no outline.
+    void theOutlineFindsAndMovesFaces() {
+        VolumeGeometry g;
+        g.dims = {100, 100, 50};
+        const auto outline = CropOutline::of(g, sliceAxes(g.direction, SliceOrientation::Axial));
+        QVERIFY(outline);
+        auto toWidget = [](Vec3 p) { return QPointF(2 * p.x, 2 * p.y); };
+        const CropBox box{{10, 20, 0}, {40, 60, 30}};
+        const auto r = outline->rect(box, {25, 40, 15}, toWidget);
+        QCOMPARE(r, std::optional(QRectF(QPointF(20, 40), QPointF(80, 120))));
+        QVERIFY(!outline->rect(box, {25, 40, 31}, toWidget));
+        QCOMPARE(outline->faceAt(box, {25, 40, 15}, toWidget, {78, 90}, 5), std::optional(CropFace{0, true}));
+        QCOMPARE(outline->faceAt(box, {25, 40, 15}, toWidget, {50, 43}, 5), std::optional(CropFace{1, false}));
+        QVERIFY(!outline->faceAt(box, {25, 40, 15}, toWidget, {50, 80}, 5));
+        QVERIFY(!outline->faceAt(box, {25, 40, 15}, toWidget, {78, 200}, 5)); // beyond the edge's span
+        QCOMPARE(CropOutline::moved(box, {0, true}, {35, 0, 0}).hi.x, 35.0);
+        QCOMPARE(CropOutline::moved(box, {0, true}, {5, 0, 0}).hi.x, 10.0); // not past lo
+        QCOMPARE(CropOutline::moved(box, {1, false}, {0, 70, 0}).lo.y, 60.0);
+        Mat3 tilted;
+        tilted.m[0][0] = tilted.m[1][1] = std::cos(0.3);
+        tilted.m[0][1] = -std::sin(0.3);
+        tilted.m[1][0] = std::sin(0.3);
+        g.direction = tilted;
+        QVERIFY(!CropOutline::of(g, sliceAxes(g.direction, SliceOrientation::Axial))); // no rectangle off the patient axes
     }
 
     void settersDoNotEmit() {

@@ -14,6 +14,7 @@
 #include <QAction>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QGroupBox>
 #include <QJsonArray>
 #include <QMenu>
 #include <QMouseEvent>
@@ -225,6 +226,37 @@ class TestSliceViews : public QObject {
         QVERIFY(lineAfter < lineBefore); // superior is up in the coronal view
         QTest::keyClick(axial, Qt::Key_PageDown);
         QCOMPARE(axial->sliceIndex(), before);
+    }
+
+    // With a crop box, each slice view outlines it; a left drag on an edge
+    // moves that face (not the crosshair), in the Cut dock and the 3-D view.
+    void draggingACropEdgeMovesItsFace() {
+        SliceView* axial = slice(SliceOrientation::Axial);
+        double b[6];
+        volume().bounds(b);
+        window().viewArea()->setCrosshair({0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5])});
+        auto* crop = window().findChild<QGroupBox*>("cropGroup");
+        QVERIFY(crop);
+        crop->setChecked(true); // the volume's box
+        QVERIFY(test::waitIdle(window()));
+        const QImage whole = window().view()->lastFrame();
+        const Vec3 crosshair = window().viewArea()->crosshair();
+        Vec3 onEdge = crosshair;
+        onEdge.x = b[1]; // patient left: the screen's right in the radiological layout
+        const QPointF edge = axial->widgetPosition(onEdge);
+        QVERIFY(edge.x() > axial->widgetPosition(crosshair).x());
+        const QPointF to = edge - QPointF(0.25 * (edge.x() - axial->widgetPosition(crosshair).x()), 0);
+        drag(axial, edge, to, Qt::NoModifier);
+        QVERIFY(test::waitIdle(window()));
+        const auto box = window().scene().cuts.crop;
+        QVERIFY(box);
+        QVERIFY2(std::abs(box->hi.x - axial->pointAt(to).x) < 0.06, qPrintable(QString::number(box->hi.x))); // the dock's 0.1 mm
+        QCOMPARE(box->lo.x, std::round(b[0] * 10) / 10);
+        QVERIFY(norm(window().viewArea()->crosshair() - crosshair) < 1e-9);
+        QVERIFY(window().view()->lastFrame() != whole);
+        crop->setChecked(false);
+        QVERIFY(test::waitIdle(window()));
+        QCOMPARE(window().view()->lastFrame(), whole);
     }
 
     // Ctrl + wheel zooms about the cursor (the point under it stays), a
