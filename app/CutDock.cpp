@@ -60,7 +60,7 @@ QGroupBox* CutDock::buildCropGroup() {
             auto* box = named(new QDoubleSpinBox(m_crop),
                               QStringLiteral("crop%1%2SpinBox").arg(high ? "Max" : "Min", AxisNames[a]));
             box->setRange(-MaxFaceMm, MaxFaceMm); // a scene's box may reach past the volume
-            box->setDecimals(1);
+            box->setDecimals(2);
             box->setSuffix(tr(" mm"));
             box->setKeyboardTracking(false);
             (high ? m_hi : m_lo)[size_t(a)] = box;

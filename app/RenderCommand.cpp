@@ -83,6 +83,8 @@ struct FrameReport {
                 {"classification", classificationName(scene.classification)},
                 {"blend", blendName(scene.blend)},
                 {"lens_blend", scene.hasLens() ? QJsonValue(blendName(scene.lensBlendOrPrimary())) : QJsonValue(QJsonValue::Null)},
+                {"crop", scene.cuts.crop.has_value()},
+                {"clip_planes", int(scene.cuts.clipPlanes.size())},
                 {"out", QFileInfo(out).absoluteFilePath()}};
     }
 };

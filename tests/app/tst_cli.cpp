@@ -209,6 +209,28 @@ class TestCli : public QObject {
         QCOMPARE(QImage(m_dir.filePath("scalar.png")), png); // every kernel, the same bytes
     }
 
+    // A crop box that keeps only the volume's left half: the right half of
+    // the body is gone (background), and --json says what cut it.
+    void renderCutsTheVolume() {
+        const QString scene = writeScene("crop.json", R"({"volume": "phantom:tiny", "mode": "cpu",
+            "viewport": [96, 64], "crop": [0, 1000, -1000, 1000, -1000, 1000],
+            "clip_planes": [{"origin": [0, 0, 0], "normal": [0, 0, 1]}]})");
+        const QString out = m_dir.filePath("crop.png");
+        const Run r = fovea({"render", scene, "--out", out, "--json"}, false);
+        QCOMPARE(r.code, 0);
+        const QJsonObject o = QJsonDocument::fromJson(r.out).object();
+        QCOMPARE(o["crop"].toBool(), true);
+        QCOMPARE(o["clip_planes"].toInt(), 1);
+        const QImage png(out);
+        const QImage whole(m_dir.filePath("cpu.png")); // renderCpuHeadless's frame of the same view
+        QVERIFY(!whole.isNull());
+        QVERIFY(png != whole);
+        const Run bad = fovea({"render", writeScene("bad-crop.json", R"({"crop": [5, 1, 0, 1, 0, 1]})"), "--out",
+                               m_dir.filePath("bad.png")}, false);
+        QCOMPARE(bad.code, 2);
+        QVERIFY2(bad.err.contains("\"crop\" x is 5 to 1"), bad.err.constData());
+    }
+
     // memory_budget_mib below the volume's voxels puts them on disk, and the
     // frame is the same bytes.
     void renderWithVoxelsOnDisk() {

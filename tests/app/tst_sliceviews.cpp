@@ -250,8 +250,8 @@ class TestSliceViews : public QObject {
         QVERIFY(test::waitIdle(window()));
         const auto box = window().scene().cuts.crop;
         QVERIFY(box);
-        QVERIFY2(std::abs(box->hi.x - axial->pointAt(to).x) < 0.06, qPrintable(QString::number(box->hi.x))); // the dock's 0.1 mm
-        QCOMPARE(box->lo.x, std::round(b[0] * 10) / 10);
+        QVERIFY2(std::abs(box->hi.x - axial->pointAt(to).x) < 0.006, qPrintable(QString::number(box->hi.x))); // the dock's 0.01 mm
+        QCOMPARE(box->lo.x, std::round(b[0] * 100) / 100);
         QVERIFY(norm(window().viewArea()->crosshair() - crosshair) < 1e-9);
         QVERIFY(window().view()->lastFrame() != whole);
         crop->setChecked(false);
