@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -77,10 +76,10 @@ PixelRect screenBounds(const ViewRays& rays, const std::array<Vec3, 8>& corners,
     return {xa, ya, std::max(xb - xa, 0), std::max(yb - ya, 0)};
 }
 
-std::array<Vec3, 8> boxCorners(Vec3 lo, Vec3 hi, const std::function<Vec3(Vec3)>& place) {
+std::array<Vec3, 8> boxCorners(Vec3 lo, Vec3 hi) {
     std::array<Vec3, 8> corners;
     for (int c = 0; c < 8; ++c)
-        corners[size_t(c)] = place({c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z});
+        corners[size_t(c)] = {c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z};
     return corners;
 }
 
@@ -89,9 +88,12 @@ std::array<Vec3, 8> boxCorners(Vec3 lo, Vec3 hi, const std::function<Vec3(Vec3)>
 PixelRect keptFootprint(const ViewRays& rays, const VolumeGeometry& g, const Cuts& cuts, PixelRect pixels) {
     const Vec3 last{double(g.dims.x - 1) * g.spacing.x, double(g.dims.y - 1) * g.spacing.y,
                     double(g.dims.z - 1) * g.spacing.z};
-    PixelRect r = screenBounds(rays, boxCorners({}, last, [&](Vec3 p) { return g.origin + g.direction * p; }), pixels);
+    std::array<Vec3, 8> volume = boxCorners({}, last);
+    for (Vec3& corner : volume)
+        corner = g.origin + g.direction * corner;
+    PixelRect r = screenBounds(rays, volume, pixels);
     if (cuts.crop)
-        r = screenBounds(rays, boxCorners(cuts.crop->lo, cuts.crop->hi, [](Vec3 p) { return p; }), r);
+        r = screenBounds(rays, boxCorners(cuts.crop->lo, cuts.crop->hi), r);
     return r;
 }
 

@@ -252,7 +252,8 @@ FloatImage renderReference(const Volume& volume, const MinMaxBlocks& blocks, con
     const std::vector<bool> clear = clearBlocks(volume, blocks, tf);
     const double dt = referenceStep(settings, reference);
     const ReferenceRay integrator(volume, blocks, clear, tf, dt, dt / settings.opacityUnitDistance,
-                                  reference.transmittanceCutoff, referenceShading(volume, blocks, camera, settings), settings.cuts.planes());
+                                  reference.transmittanceCutoff, referenceShading(volume, blocks, camera, settings),
+                                  settings.cuts.planes());
     const ViewRays rays(camera, width, height);
     const int grid = std::max(1, int(std::lround(std::sqrt(double(reference.raysPerPixel)))));
     const Rgb bg = settings.background;

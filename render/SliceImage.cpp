@@ -224,11 +224,11 @@ SliceViewport fitSlice(const VolumeGeometry& geometry, const SliceAxes& axes, in
 SliceViewport navigate(const SliceViewport& fitted, int width, int height, const SliceNavigation& n) {
     SliceViewport vp;
     vp.mmPerPixel = fitted.mmPerPixel / n.zoom;
-    // The fitted view's centre stays at the centre, then the pan moves it.
-    const double centreRight = fitted.leftMm + 0.5 * width * fitted.mmPerPixel;
-    const double centreDown = fitted.topMm + 0.5 * height * fitted.mmPerPixel;
-    vp.leftMm = centreRight - 0.5 * width * vp.mmPerPixel + n.panRightMm;
-    vp.topMm = centreDown - 0.5 * height * vp.mmPerPixel + n.panDownMm;
+    // The fitted view's centre stays at the centre, then the pan moves it;
+    // unzoomed and unpanned, the fitted viewport to the bit.
+    const double shrink = fitted.mmPerPixel - vp.mmPerPixel;
+    vp.leftMm = fitted.leftMm + 0.5 * width * shrink + n.panRightMm;
+    vp.topMm = fitted.topMm + 0.5 * height * shrink + n.panDownMm;
     return vp;
 }
 

@@ -38,6 +38,12 @@ std::vector<uint8_t> bytesOf(const QImage& image) {
     return {rgba.constBits(), rgba.constBits() + rgba.sizeInBytes()};
 }
 
+void flagInvalidFrames(const QString& suite, const std::vector<BenchRow>& rows, QStringList& failures) {
+    for (const BenchRow& r : rows)
+        if (!(r.msMedian > 0) || !(r.psnrRef > 0))
+            failures.append(QStringLiteral("%1 %2 %3 %4: no valid frame").arg(suite, r.scene, r.renderer, r.variant));
+}
+
 void setTimes(BenchRow& row, const std::vector<double>& ms) {
     row.frames = int(ms.size());
     row.msMedian = median(ms);

@@ -5,6 +5,8 @@
 
 #include "BenchReport.h"
 #include "CpuSuite.h"
+
+#include <QStringList>
 #include "ReferenceRenderer.h"
 #include "Scene.h"
 
@@ -44,5 +46,7 @@ void setTimes(BenchRow& row, const std::vector<double>& ms);
 // over `roi` (NaN when it is empty).
 void setErrors(BenchRow& row, const std::vector<uint8_t>& rgba, QSize size, const FloatImage& reference,
                PixelRect roi);
+// A failure for every row without a frame time or an error figure.
+void flagInvalidFrames(const QString& suite, const std::vector<BenchRow>& rows, QStringList& failures);
 
 } // namespace fovea::bench

@@ -250,9 +250,7 @@ std::vector<BenchRow> runClassificationSuite(const BenchOptions& options, double
         runTableSizes(bench, options, rows);
         runRefineThresholds(bench, options, rows);
     }
-    for (const BenchRow& r : rows)
-        if (!(r.msMedian > 0) || !(r.psnrRef > 0))
-            failures.append(QStringLiteral("classification %1 %2 %3: no valid frame").arg(r.scene, r.renderer, r.variant));
+    flagInvalidFrames("classification", rows, failures);
     return rows;
 }
 

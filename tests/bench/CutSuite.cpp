@@ -3,7 +3,6 @@
 #include "BenchCommon.h"
 #include "SideBySide.h"
 
-#include <cstdio>
 
 namespace fovea::bench {
 namespace {
@@ -46,16 +45,10 @@ std::vector<BenchRow> runCutSuite(const BenchOptions& options, double budgetMiB,
                 c.scene.viewportWidth = size.width();
                 c.scene.viewportHeight = size.height();
                 c.scene.cuts = cuts;
-                std::fprintf(stderr, "  %s reference (cached in %s)...\n", qPrintable(c.name),
-                             qPrintable(options.cacheDir));
-                const FloatImage ref = sceneReference(options, name, c.scene, *volume, blocks, c.camera(), c.settings());
-                runCpuSideBySide(c, name, ref, rows);
-                runGpuSideBySide(c, name, gl, budgetMiB, ref, rows);
+                runSideBySide(c, name, gl, budgetMiB, rows);
             }
     }
-    for (const BenchRow& r : rows)
-        if (!(r.msMedian > 0) || !(r.psnrRef > 0))
-            failures.append(QStringLiteral("cut %1 %2 %3: no valid frame").arg(r.scene, r.renderer, r.variant));
+    flagInvalidFrames("cut", rows, failures);
     return rows;
 }
 

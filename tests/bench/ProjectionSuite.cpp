@@ -3,7 +3,6 @@
 #include "BenchCommon.h"
 #include "SideBySide.h"
 
-#include <cstdio>
 
 namespace fovea::bench {
 
@@ -27,17 +26,10 @@ std::vector<BenchRow> runProjectionSuite(const BenchOptions& options, double bud
                     c.scene.viewportHeight = size.height();
                     c.scene.tf = tf;
                     c.scene.blend = blend;
-                    std::fprintf(stderr, "  %s reference (cached in %s)...\n", qPrintable(c.name),
-                                 qPrintable(options.cacheDir));
-                    const FloatImage ref =
-                        sceneReference(options, name, c.scene, *volume, blocks, c.camera(), c.settings());
-                    runCpuSideBySide(c, name, ref, rows);
-                    runGpuSideBySide(c, name, gl, budgetMiB, ref, rows);
+                    runSideBySide(c, name, gl, budgetMiB, rows);
                 }
     }
-    for (const BenchRow& r : rows)
-        if (!(r.msMedian > 0) || !(r.psnrRef > 0))
-            failures.append(QStringLiteral("projection %1 %2 %3: no valid frame").arg(r.scene, r.renderer, r.variant));
+    flagInvalidFrames("projection", rows, failures);
     return rows;
 }
 

@@ -219,9 +219,7 @@ std::vector<BenchRow> runShadingSuite(const BenchOptions& options, double budget
             runGpu(bench, volume, gl, budgetMiB, options, rows);
         }
     }
-    for (const BenchRow& r : rows)
-        if (!(r.msMedian > 0) || !(r.psnrRef > 0))
-            failures.append(QStringLiteral("shading %1 %2 %3: no valid frame").arg(r.scene, r.renderer, r.variant));
+    flagInvalidFrames("shading", rows, failures);
     return rows;
 }
 

@@ -81,6 +81,15 @@ RayCastSettings SideBySideCase::settings() const {
     return s;
 }
 
+void runSideBySide(const SideBySideCase& c, const QString& sceneName, OffscreenGl& gl, double budgetMiB,
+                   std::vector<BenchRow>& rows) {
+    std::fprintf(stderr, "  %s reference (cached in %s)...\n", qPrintable(c.name), qPrintable(c.options->cacheDir));
+    const FloatImage ref =
+        sceneReference(*c.options, sceneName, c.scene, *c.volume, *c.blocks, c.camera(), c.settings());
+    runCpuSideBySide(c, sceneName, ref, rows);
+    runGpuSideBySide(c, sceneName, gl, budgetMiB, ref, rows);
+}
+
 void runCpuSideBySide(const SideBySideCase& c, const QString& sceneName, const FloatImage& ref, std::vector<BenchRow>& rows) {
     const PreparedTransferFunction tf(c.scene.tf, *c.volume, *c.blocks);
     const RayCastSettings s = c.settings();

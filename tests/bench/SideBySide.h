@@ -31,6 +31,9 @@ struct SideBySideCase {
     Camera camera() const { return sceneCamera(scene, *volume); }
 };
 
+// The case's reference (cached), then runCpuSideBySide and runGpuSideBySide.
+void runSideBySide(const SideBySideCase& c, const QString& sceneName, OffscreenGl& gl, double budgetMiB,
+                   std::vector<BenchRow>& rows);
 // The CPU pass against vtkFixedPointVolumeRayCastMapper on the full volume
 // (none for a mean, which it lacks), interleaved frame for frame after a
 // warm-up each; rows "fovea-cpu" and "vtk-fixed-point", errors against ref.

@@ -62,8 +62,9 @@ class TestSliceImage : public QObject {
     void navigationZoomsAboutAPixelAndPans() {
         const SliceViewport fitted{0.8, -12.5, 3.25};
         const SliceViewport same = navigate(fitted, 300, 200, {});
-        QCOMPARE(same.mmPerPixel, fitted.mmPerPixel);
-        QVERIFY(std::abs(same.leftMm - fitted.leftMm) < 1e-12 && std::abs(same.topMm - fitted.topMm) < 1e-12);
+        QCOMPARE(same.mmPerPixel, fitted.mmPerPixel); // to the bit: an unnavigated slice is today's
+        QCOMPARE(same.leftMm, fitted.leftMm);
+        QCOMPARE(same.topMm, fitted.topMm);
         const SliceNavigation z = zoomedAbout(fitted, 300, 200, {}, 2.0, 70, 150);
         const SliceViewport a = navigate(fitted, 300, 200, z);
         QCOMPARE(a.mmPerPixel, 0.4);
