@@ -27,6 +27,8 @@ QString bindingsText() {
         {"Right drag in a slice", "Window the slices: across is the width, down raises the level"},
         {"Double click in a slice", "Fit the slice to the view again"},
         {"Left drag on a crop outline's edge in a slice", "Move that face of the crop box"},
+        {"Left drag on a crosshair line's handle in a slice", "Tilt the other two planes about this view's normal (oblique MPR)"},
+        {"Ctrl+Shift+A, or a slice's Axes button", "Turn the slice planes back to the acquisition axes"},
     };
     QString html = QStringLiteral("<table cellpadding='3'>");
     for (const auto& row : rows)

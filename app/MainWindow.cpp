@@ -306,6 +306,11 @@ void MainWindow::buildSliceActions(QMenu* viewMenu) {
     auto interpolation = [](bool on) { return on ? SliceInterpolation::Linear : SliceInterpolation::Nearest; };
     connect(smooth, &QAction::toggled, this, [this, interpolation](bool on) { m_area->setInterpolation(interpolation(on)); });
     m_area->setInterpolation(interpolation(smooth->isChecked()));
+    QAction* axes = viewMenu->addAction(tr("Reset Slice &Planes"));
+    axes->setObjectName("resetSlicePlanesAction");
+    axes->setToolTip(tr("Turn the oblique slice planes back to the acquisition axes"));
+    axes->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_A));
+    connect(axes, &QAction::triggered, m_area, &ViewArea::resetTilt);
     m_roiFollowsCrosshair = toggle(tr("ROI Follows Crosshair"), "roiFollowsCrosshairAction", "view/roiFollowsCrosshair", false);
     connect(m_roiFollowsCrosshair, &QAction::toggled, this, [this](bool on) {
         if (on)

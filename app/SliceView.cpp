@@ -8,6 +8,7 @@
 #include <QDoubleSpinBox>
 #include <QHBoxLayout>
 #include <QKeyEvent>
+#include <QLineF>
 #include <QMenu>
 #include <QMouseEvent>
 #include <QToolButton>
@@ -26,6 +27,9 @@ const QColor CrosshairColour(60, 220, 120, 200);
 const QColor RulerColour(255, 170, 40);
 const QColor CropColour(250, 230, 70);
 constexpr double CropReach = 5; // pixels from a crop edge that grab it
+constexpr double HandleReach = 7; // pixels from a rotation handle that grab it
+constexpr double HandleShare = 0.38; // a handle's distance from the crosshair, of the smaller side
+constexpr double Degrees = 180.0 / 3.14159265358979323846;
 
 QString viewName(SliceOrientation o) {
     return QString::fromLatin1(sliceOrientationName(o)) + "SliceView";
@@ -69,6 +73,7 @@ QWidget* SliceView::buildSlabBar() {
     layout->addWidget(m_slabThickness);
     layout->addWidget(m_slabMode);
     layout->addWidget(buildClipButton(bar));
+    layout->addWidget(buildAxesButton(bar));
     auto changed = [this] {
         setSlab({m_slabThickness->value(), Blend(m_slabMode->currentData().toInt())});
     };
@@ -107,11 +112,39 @@ QToolButton* SliceView::buildClipButton(QWidget* bar) {
     return button;
 }
 
+// Back to the acquisition axes: enabled while the planes are tilted.
+QToolButton* SliceView::buildAxesButton(QWidget* bar) {
+    m_axesButton = named(new QToolButton(bar), "resetPlanesButton");
+    m_axesButton->setText(tr("Axes"));
+    m_axesButton->setToolTip(tr("Turn the slice planes back to the acquisition axes"));
+    m_axesButton->setEnabled(false);
+    connect(m_axesButton, &QToolButton::clicked, this, &SliceView::resetTiltRequested);
+    return m_axesButton;
+}
+
 std::optional<CutPlane> SliceView::planeShown(double side) const {
     if (!m_volume)
         return std::nullopt;
-    const Vec3 normal = m_geometry.direction.column(m_axes.normal);
-    return CutPlane{pointAt(QPointF(width() / 2.0, height() / 2.0)), side * normal};
+    return CutPlane{pointAt(QPointF(width() / 2.0, height() / 2.0)), side * m_plane.normal};
+}
+
+void SliceView::setTilt(const Mat3& tilt) {
+    if (tilt == m_tilt)
+        return;
+    const SlicePlane before = m_plane;
+    m_plane = tiltedPlane(m_geometry, m_axes, tilt, m_plane, m_crosshair);
+    m_oblique = !(m_plane == indexPlane(m_geometry, m_axes));
+    m_tilt = tilt;
+    m_axesButton->setEnabled(!isUntilted(tilt));
+    if (!(m_plane == before)) {
+        clearRuler();
+        m_imageDirty = true;
+    }
+    update(); // the crosshair's lines turn in every view
+}
+
+double SliceView::depthOfCrosshair() const {
+    return planeCoordinates(m_plane, m_crosshair).depth;
 }
 
 void SliceView::placeSlabBar() {
@@ -139,6 +172,10 @@ void SliceView::setVolume(std::shared_ptr<const Volume> volume) {
     m_volume = std::move(volume);
     m_geometry = m_volume ? m_volume->geometry() : VolumeGeometry{};
     m_axes = sliceAxes(m_geometry.direction, m_orientation);
+    m_tilt = {};
+    m_plane = indexPlane(m_geometry, m_axes);
+    m_oblique = false;
+    m_axesButton->setEnabled(false);
     m_navigation = {};
     clearRuler();
     refit();
@@ -162,8 +199,9 @@ void SliceView::setInterpolation(SliceInterpolation interpolation) {
 
 void SliceView::setCrosshair(Vec3 point) {
     const int64_t before = sliceIndex();
+    const double depthBefore = depthOfCrosshair();
     m_crosshair = point;
-    if (sliceIndex() != before)
+    if (oblique() ? depthOfCrosshair() != depthBefore : sliceIndex() != before)
         clearRuler();
     update();
 }
@@ -190,14 +228,24 @@ SliceViewport SliceView::logicalViewport() const {
 QPointF SliceView::widgetPosition(Vec3 point) const {
     if (!m_volume)
         return {};
+    const SliceViewport vp = logicalViewport();
+    if (oblique()) {
+        const PlaneCoordinates at = planeCoordinates(m_plane, point);
+        return {(at.u - vp.leftMm) / vp.mmPerPixel, (at.v - vp.topMm) / vp.mmPerPixel};
+    }
     const auto xy =
-        sliceScreenOf(m_geometry, m_axes, logicalViewport(), m_volume->worldToIndex(point));
+        sliceScreenOf(m_geometry, m_axes, vp, m_volume->worldToIndex(point));
     return {xy[0], xy[1]};
 }
 
 Vec3 SliceView::pointAt(QPointF widgetPos) const {
     if (!m_volume)
         return m_crosshair;
+    if (oblique()) {
+        const SliceViewport vp = logicalViewport();
+        return planePoint(m_plane, {vp.leftMm + widgetPos.x() * vp.mmPerPixel, vp.topMm + widgetPos.y() * vp.mmPerPixel,
+                                    depthOfCrosshair()});
+    }
     const double normal = m_volume->worldToIndex(m_crosshair)[m_axes.normal];
     return m_volume->indexToWorld(
         sliceIndexAt(m_geometry, m_axes, logicalViewport(), normal, widgetPos.x(), widgetPos.y()));
@@ -227,7 +275,7 @@ void SliceView::clearRuler() {
 QString SliceView::edgeLetter(Qt::Edge edge) const {
     if (!m_volume)
         return {};
-    const EdgeLetters letters = edgeLetters(m_geometry, m_axes);
+    const EdgeLetters letters = planeEdgeLetters(m_plane);
     switch (edge) {
     case Qt::LeftEdge:
         return QString::fromStdString(letters.left);
@@ -272,7 +320,11 @@ void SliceView::renderImage() {
         m_image = QImage(size, QImage::Format_Grayscale8);
     m_image.setDevicePixelRatio(dpr);
     m_imageSlice = sliceIndex();
-    if (m_volume)
+    m_imageDepth = depthOfCrosshair();
+    if (m_volume && oblique())
+        renderObliqueSlice(*m_volume, m_plane, m_imageDepth, m_viewport, m_window, m_interpolation, m_image.bits(),
+                           m_image.bytesPerLine(), size.width(), size.height(), m_slab);
+    else if (m_volume)
         renderSlice(*m_volume, m_axes, m_imageSlice, m_viewport, m_window, m_interpolation,
                     m_image.bits(), m_image.bytesPerLine(), size.width(), size.height(), m_slab);
     else
@@ -281,7 +333,7 @@ void SliceView::renderImage() {
 }
 
 void SliceView::paintEvent(QPaintEvent*) {
-    if (m_imageDirty || m_imageSlice != sliceIndex())
+    if (m_imageDirty || (oblique() ? m_imageDepth != depthOfCrosshair() : m_imageSlice != sliceIndex()))
         renderImage();
     QPainter painter(this);
     painter.drawImage(QPointF(0, 0), m_image);
@@ -291,16 +343,52 @@ void SliceView::paintEvent(QPaintEvent*) {
     drawCrosshair(painter);
     drawRuler(painter);
     drawCropOutline(painter);
-    drawEdgeLetters(painter, QRectF(rect()), edgeLetters(m_geometry, m_axes));
+    drawEdgeLetters(painter, QRectF(rect()), planeEdgeLetters(m_plane));
     drawCaption(painter);
     drawScaleBar(painter);
 }
 
+std::array<QPointF, 2> SliceView::crosshairDirections() const {
+    std::array<QPointF, 2> out;
+    size_t n = 0;
+    for (SliceOrientation other : AllSliceOrientations) {
+        if (other == m_orientation)
+            continue;
+        const Vec3 normal = tiltedPlane(m_geometry, sliceAxes(m_geometry.direction, other), m_tilt, {}, {}).normal;
+        const Vec3 along = cross(normal, m_plane.normal);
+        const QPointF d(dot(along, m_plane.right), dot(along, m_plane.down));
+        const double length = std::hypot(d.x(), d.y());
+        out[n] = length > 1e-9 ? d / length : QPointF(n == 0 ? 1 : 0, n == 0 ? 0 : 1);
+        ++n;
+    }
+    return out;
+}
+
+double SliceView::handleDistance() const {
+    return HandleShare * std::min(width(), height());
+}
+
+std::vector<QPointF> SliceView::rotationHandles() const {
+    std::vector<QPointF> handles;
+    if (!m_volume)
+        return handles;
+    const QPointF c = widgetPosition(m_crosshair);
+    for (QPointF d : crosshairDirections())
+        for (double side : {1.0, -1.0})
+            handles.push_back(c + side * handleDistance() * d);
+    return handles;
+}
+
 void SliceView::drawCrosshair(QPainter& painter) const {
     const QPointF c = widgetPosition(m_crosshair);
+    const double reach = 2.0 * std::hypot(width(), height());
     painter.setPen(QPen(CrosshairColour, 1.0));
-    painter.drawLine(QPointF(0, c.y()), QPointF(width(), c.y()));
-    painter.drawLine(QPointF(c.x(), 0), QPointF(c.x(), height()));
+    for (QPointF d : crosshairDirections())
+        painter.drawLine(c - reach * d, c + reach * d);
+    painter.setBrush(CrosshairColour);
+    for (QPointF handle : rotationHandles())
+        painter.drawEllipse(handle, 3.0, 3.0);
+    painter.setBrush(Qt::NoBrush);
 }
 
 void SliceView::setCropBox(std::optional<CropBox> box) {
@@ -312,7 +400,7 @@ void SliceView::setCropBox(std::optional<CropBox> box) {
 
 void SliceView::drawCropOutline(QPainter& painter) const {
     const auto outline = CropOutline::of(m_geometry, m_axes);
-    if (!m_crop || !outline)
+    if (!m_crop || !outline || oblique())
         return;
     if (const auto r = outline->rect(*m_crop, m_crosshair, [this](Vec3 p) { return widgetPosition(p); })) {
         painter.setPen(QPen(CropColour, 1.5, Qt::DashLine));
@@ -322,7 +410,7 @@ void SliceView::drawCropOutline(QPainter& painter) const {
 
 std::optional<CropFace> SliceView::cropFaceAt(QPointF widgetPos) const {
     const auto outline = CropOutline::of(m_geometry, m_axes);
-    if (!m_crop || !outline)
+    if (!m_crop || !outline || oblique())
         return std::nullopt;
     return outline->faceAt(*m_crop, m_crosshair, [this](Vec3 p) { return widgetPosition(p); }, widgetPos, CropReach);
 }
@@ -338,16 +426,25 @@ void SliceView::drawRuler(QPainter& painter) const {
     painter.drawText(b + QPointF(6, -6), rulerText());
 }
 
+QString SliceView::captionText() const {
+    if (oblique()) {
+        QString text = tr("%1 oblique %2°").arg(title(m_orientation)).arg(tiltDegrees(m_geometry, m_axes, m_plane), 0, 'f', 1);
+        const int64_t planes = obliqueSlabPlanes(m_geometry, m_slab.thicknessMm);
+        if (planes > 1)
+            text += tr(" · %1 %2 mm").arg(m_slabMode->currentText()).arg(double(planes) * obliqueStepMm(m_geometry), 0, 'f', 1);
+        return text;
+    }
+    QString text = tr("%1 %2/%3").arg(title(m_orientation)).arg(sliceIndex() + 1).arg(sliceCount());
+    const int64_t planes = slabPlanes(m_geometry, m_axes, m_slab.thicknessMm);
+    if (m_volume && planes > 1)
+        text += tr(" · %1 %2 mm").arg(m_slabMode->currentText()).arg(double(planes) * m_geometry.spacing[m_axes.normal], 0, 'f', 1);
+    return text;
+}
+
 void SliceView::drawCaption(QPainter& painter) const {
     painter.setPen(QColor(220, 220, 220));
-    QString text = tr("%1 %2/%3").arg(title(m_orientation)).arg(sliceIndex() + 1).arg(sliceCount());
-    if (m_volume && slabPlanes(m_geometry, m_axes, m_slab.thicknessMm) > 1)
-        text += tr(" · %1 %2 mm")
-                    .arg(m_slabMode->currentText())
-                    .arg(double(slabPlanes(m_geometry, m_axes, m_slab.thicknessMm)) * m_geometry.spacing[m_axes.normal],
-                         0, 'f', 1);
-    painter.drawText(QRectF(rect()).adjusted(Margin, Margin, -Margin, -Margin),
-                     Qt::AlignLeft | Qt::AlignTop, text);
+    painter.drawText(QRectF(rect()).adjusted(Margin, Margin, -Margin, -Margin), Qt::AlignLeft | Qt::AlignTop,
+                     captionText());
 }
 
 void SliceView::drawScaleBar(QPainter& painter) const {
@@ -402,6 +499,13 @@ void SliceView::mousePressEvent(QMouseEvent* event) {
     }
     if ((m_cropDrag = cropFaceAt(event->position())))
         return;
+    for (QPointF handle : rotationHandles())
+        if (QLineF(handle, event->position()).length() <= HandleReach) {
+            const QPointF from = event->position() - widgetPosition(m_crosshair);
+            m_turnFrom = std::atan2(from.y(), from.x());
+            m_tiltAtPress = m_tilt;
+            return;
+        }
     m_dragging = true;
     moveCrosshairTo(event->position());
 }
@@ -422,6 +526,10 @@ void SliceView::mouseMoveEvent(QMouseEvent* event) {
             setWindow(w);
             emit windowDragged(w);
         }
+    } else if (m_turnFrom) { // the other planes turn about this view's normal, their lines after the pointer
+        const QPointF to = event->position() - widgetPosition(m_crosshair);
+        const double turn = std::atan2(to.y(), to.x()) - *m_turnFrom;
+        emit tiltDragged(rotationAbout(cross(m_plane.right, m_plane.down), turn) * m_tiltAtPress);
     } else if (m_cropDrag && m_crop) {
         m_crop = CropOutline::moved(*m_crop, *m_cropDrag, pointAt(event->position()));
         update();
@@ -442,8 +550,10 @@ void SliceView::mouseReleaseEvent(QMouseEvent* event) {
         emit rulerChanged();
     }
     m_dragging = false;
-    if (event->button() == Qt::LeftButton)
+    if (event->button() == Qt::LeftButton) {
         m_cropDrag.reset();
+        m_turnFrom.reset();
+    }
     if (event->button() == Qt::MiddleButton)
         m_panFrom.reset();
     if (event->button() == Qt::RightButton)
@@ -470,6 +580,16 @@ void SliceView::wheelEvent(QWheelEvent* event) {
 void SliceView::pageBy(int steps) {
     if (steps == 0 || !m_volume)
         return;
+    if (oblique()) { // along the oblique normal, kept inside the volume's box of voxel centres
+        const Vec3 moved = m_crosshair + double(steps) * obliqueStepMm(m_geometry) * m_plane.normal;
+        const Vec3 ijk = m_volume->worldToIndex(moved);
+        for (int a = 0; a < 3; ++a)
+            if (ijk[a] < -0.5 || ijk[a] > double(m_geometry.dims[a]) - 0.5)
+                return;
+        setCrosshair(moved);
+        emit crosshairMoved(m_crosshair);
+        return;
+    }
     Vec3 ijk = m_volume->worldToIndex(m_crosshair);
     ijk[m_axes.normal] = double(std::clamp<int64_t>(sliceIndex() + steps, 0, sliceCount() - 1));
     setCrosshair(m_volume->indexToWorld(ijk));

@@ -2,6 +2,7 @@
 
 #include "CropOutline.h"
 #include "Cuts.h"
+#include "ObliqueSlice.h"
 #include "SliceImage.h"
 #include "Volume.h"
 
@@ -11,19 +12,24 @@
 class QComboBox;
 class QDoubleSpinBox;
 class QToolButton;
+#include <array>
 #include <memory>
+#include <vector>
 #include <optional>
 
 namespace fovea {
 
 // One slice view of the "3D + slices" layout: the index plane through the
-// crosshair, fitted to the widget in the radiological layout, through the
-// W/L window; the crosshair's lines, the patient directions at the edges,
-// the slice number and a millimetre scale bar over it. Left click or drag
-// moves the crosshair in the plane, the wheel pages slices, Shift + left
-// drag measures a distance in mm (Esc clears it). The slab controls at the
-// top right make it a thick slice: the maximum, minimum or mean over that
-// many millimetres along the view's normal.
+// crosshair (or, tilted, the oblique plane through it), fitted to the widget
+// in the radiological layout, through the W/L window; the crosshair's lines
+// (where the other two views' planes cut this one) with a rotation handle
+// near each end, the patient directions at the edges, the slice number and a
+// millimetre scale bar over it. Left click or drag moves the crosshair in
+// the plane, a left drag on a handle turns the other two planes about this
+// view's normal, the wheel pages slices, Shift + left drag measures a
+// distance in mm (Esc clears it). The slab controls at the top right make it
+// a thick slice: the maximum, minimum or mean over that many millimetres
+// along the view's normal.
 class SliceView : public QWidget {
     Q_OBJECT
   public:
@@ -66,12 +72,28 @@ class SliceView : public QWidget {
     // one of its edges moves that face (cropBoxDragged) instead of the crosshair.
     void setCropBox(std::optional<CropBox> box);
     void setNavigation(SliceNavigation navigation);
+    // The three planes' turn off the acquisition axes (patient space, shared
+    // by the views: ViewArea sets it on all three); the identity is the index
+    // planes. The crosshair keeps its place on the screen.
+    void setTilt(const Mat3& tilt);
+    const Mat3& tilt() const { return m_tilt; }
+    // Whether this view shows an oblique plane (a turn about its own normal
+    // leaves it on its index plane).
+    bool oblique() const { return m_oblique; }
+    // The plane drawn (the index plane's frame when untilted).
+    const SlicePlane& plane() const { return m_plane; }
+    // Widget positions of the rotation handles: two on each crosshair line.
+    std::vector<QPointF> rotationHandles() const;
 
   signals:
     void crosshairMoved(fovea::Vec3 point);
     // A right drag changed this view's window (the slices' own, not the 3-D TF's).
     void windowDragged(fovea::WindowLevel window);
     void cropBoxDragged(const fovea::CropBox& box);
+    // A left drag on a rotation handle: the tilt the three planes should take.
+    void tiltDragged(const fovea::Mat3& tilt);
+    // The slab bar's Axes button: back to the acquisition axes.
+    void resetTiltRequested();
     // The slab bar's Clip menu: a plane in the slice shown, keeping the side
     // its normal points to.
     void clipHereRequested(const fovea::CutPlane& plane);
@@ -95,6 +117,11 @@ class SliceView : public QWidget {
     QSize devicePixels() const;
     void pageBy(int steps);
     void drawCrosshair(QPainter& painter) const;
+    // Screen directions of the lines where the other two planes cut this one.
+    std::array<QPointF, 2> crosshairDirections() const;
+    double handleDistance() const;
+    double depthOfCrosshair() const;
+    QString captionText() const;
     void drawLetters(QPainter& painter) const;
     void drawScaleBar(QPainter& painter) const;
     void drawRuler(QPainter& painter) const;
@@ -103,6 +130,7 @@ class SliceView : public QWidget {
     void drawCaption(QPainter& painter) const;
     QWidget* buildSlabBar();
     QToolButton* buildClipButton(QWidget* bar);
+    QToolButton* buildAxesButton(QWidget* bar);
     // The plane of the slice shown, its normal along (side > 0) or against the view's normal.
     std::optional<CutPlane> planeShown(double side) const;
     void placeSlabBar();
@@ -114,6 +142,14 @@ class SliceView : public QWidget {
     SliceViewport m_fitted;   // device pixels: the whole slice, centred
     SliceViewport m_viewport; // device pixels: m_fitted navigated
     SliceNavigation m_navigation;
+    Mat3 m_tilt;
+    SlicePlane m_plane;
+    bool m_oblique = false;
+    QToolButton* m_axesButton = nullptr;
+    // A handle drag: the pointer's angle about the crosshair at the press, and the tilt then.
+    std::optional<double> m_turnFrom;
+    Mat3 m_tiltAtPress;
+    double m_imageDepth = 0; // the tilted plane's depth drawn last
     // A middle (pan) or right (window) drag: where it started, and the window then.
     std::optional<QPointF> m_panFrom, m_windowFrom;
     SliceNavigation m_navigationAtPress;

@@ -21,6 +21,8 @@ ViewArea::ViewArea(VolumeView* view, QWidget* parent)
         connect(slice, &SliceView::crosshairMoved, this, &ViewArea::setCrosshair);
         connect(slice, &SliceView::clipHereRequested, this, &ViewArea::clipHereRequested);
         connect(slice, &SliceView::cropBoxDragged, this, &ViewArea::cropBoxDragged);
+        connect(slice, &SliceView::tiltDragged, this, &ViewArea::setTilt);
+        connect(slice, &SliceView::resetTiltRequested, this, &ViewArea::resetTilt);
         // The slices' window is theirs: a right drag in one sets all three, never the 3-D TF.
         connect(slice, &SliceView::windowDragged, this, [this](WindowLevel w) {
             for (SliceView* other : m_slices)
@@ -42,6 +44,7 @@ void ViewArea::setSliceLayout(bool on) {
 }
 
 void ViewArea::setVolume(std::shared_ptr<const Volume> volume) {
+    m_tilt = {}; // a new volume opens on its acquisition axes
     for (SliceView* slice : m_slices)
         slice->setVolume(volume);
     if (volume) {
@@ -66,6 +69,12 @@ void ViewArea::setCrosshair(Vec3 point) {
     for (SliceView* slice : m_slices)
         slice->setCrosshair(point);
     emit crosshairChanged(point);
+}
+
+void ViewArea::setTilt(const Mat3& tilt) {
+    m_tilt = tilt;
+    for (SliceView* slice : m_slices)
+        slice->setTilt(tilt);
 }
 
 void ViewArea::setCropBox(std::optional<CropBox> box) {

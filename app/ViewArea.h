@@ -34,6 +34,10 @@ class ViewArea : public QWidget {
     // The crop box's outline in the slice views.
     void setCropBox(std::optional<CropBox> box);
     Vec3 crosshair() const { return m_crosshair; }
+    // The slice planes' turn off the acquisition axes (all three together).
+    void setTilt(const Mat3& tilt);
+    void resetTilt() { setTilt({}); }
+    const Mat3& tilt() const { return m_tilt; }
 
   signals:
     void crosshairChanged(fovea::Vec3 point);
@@ -46,6 +50,7 @@ class ViewArea : public QWidget {
     QGridLayout* m_grid;
     std::array<SliceView*, 3> m_slices{};
     Vec3 m_crosshair;
+    Mat3 m_tilt;
     bool m_sliceLayout = false;
 };
 

@@ -16,6 +16,7 @@ add_library(fovea_render STATIC
   MinMaxBlocks.h MinMaxBlocks.cpp
   VolumeHistogram.h VolumeHistogram.cpp
   SliceImage.h SliceImage.cpp
+  ObliqueSlice.h ObliqueSlice.cpp
   EmptySpaceMap.h EmptySpaceMap.cpp
   Preintegration.h Preintegration.cpp
   PreparedTransferFunction.h PreparedTransferFunction.cpp

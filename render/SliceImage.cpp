@@ -53,19 +53,6 @@ bool insideAxis(double index, int64_t n) {
     return index >= -0.5 && index < double(n) - 0.5;
 }
 
-struct GreyRamp {
-    float a, b; // grey = stored * a + b, before clamping to 0..255
-    GreyRamp(ValueMap map, WindowLevel window) {
-        const double width = std::max(window.width, 1e-9);
-        const double lo = window.level - width / 2;
-        a = float(255.0 * map.scale / width);
-        b = float(255.0 * (map.offset - lo) / width);
-    }
-    uint8_t operator()(float stored) const {
-        return uint8_t(std::clamp(stored * a + b, 0.0f, 255.0f) + 0.5f);
-    }
-};
-
 int64_t strideOf(Dims d, int axis) {
     return axis == 0 ? 1 : (axis == 1 ? d.x : d.x * d.y);
 }
@@ -148,9 +135,7 @@ void renderPlanes(const Volume& v, const SliceAxes& axes, int64_t slice, const S
             if (p == first)
                 continue;
             for (size_t x = 0; x < columns.size(); ++x)
-                reduced[x] = slab.mode == Blend::MinIp ? std::min(reduced[x], value[x])
-                             : slab.mode == Blend::Average ? reduced[x] + value[x]
-                                                           : std::max(reduced[x], value[x]);
+                reduced[x] = slabReduce(slab.mode, reduced[x], value[x]);
         }
         for (size_t x = 0; x < columns.size(); ++x)
             out[x] = across[x].offset < 0 ? 0

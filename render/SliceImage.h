@@ -9,6 +9,7 @@
 #include "TransferFunction.h"
 #include "Volume.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -83,6 +84,25 @@ struct SliceSlab {
     Blend mode = Blend::Mip;
     friend bool operator==(const SliceSlab&, const SliceSlab&) = default;
 };
+// A slab's running reduction with one more plane's stored value (the mean's
+// sum is divided by the count at the end).
+inline float slabReduce(Blend mode, float reduced, float value) {
+    return mode == Blend::MinIp ? std::min(reduced, value) : mode == Blend::Average ? reduced + value
+                                                                                      : std::max(reduced, value);
+}
+
+// The window's ramp: a stored value to grey 0..255.
+struct GreyRamp {
+    float a, b; // grey = stored * a + b, before clamping to 0..255
+    GreyRamp(ValueMap map, WindowLevel window) {
+        const double width = std::max(window.width, 1e-9);
+        const double lo = window.level - width / 2;
+        a = float(255.0 * map.scale / width);
+        b = float(255.0 * (map.offset - lo) / width);
+    }
+    uint8_t operator()(float stored) const { return uint8_t(std::clamp(stored * a + b, 0.0f, 255.0f) + 0.5f); }
+};
+
 // How many planes a slab of `thicknessMm` spans: its thickness over the
 // normal's spacing, rounded, 1 at least and the volume's planes at most.
 int64_t slabPlanes(const VolumeGeometry& geometry, const SliceAxes& axes, double thicknessMm);

@@ -45,6 +45,13 @@ struct Mat3 {
                 t.m[r][c] = m[c][r];
         return t;
     }
+    friend constexpr Mat3 operator*(const Mat3& a, const Mat3& b) {
+        Mat3 p;
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                p.m[r][c] = a.m[r][0] * b.m[0][c] + a.m[r][1] * b.m[1][c] + a.m[r][2] * b.m[2][c];
+        return p;
+    }
     friend constexpr bool operator==(const Mat3& a, const Mat3& b) {
         for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 3; ++c)
@@ -53,5 +60,25 @@ struct Mat3 {
         return true;
     }
 };
+
+// The rotation by `radians` about `axis` (right-handed; the axis need not
+// be a unit vector, a zero axis gives the identity).
+inline Mat3 rotationAbout(Vec3 axis, double radians) {
+    const Vec3 a = normalized(axis);
+    if (!(norm(a) > 0) || !std::isfinite(radians))
+        return {};
+    const double c = std::cos(radians), s = std::sin(radians), t = 1 - c;
+    Mat3 r;
+    r.m[0][0] = t * a.x * a.x + c;
+    r.m[0][1] = t * a.x * a.y - s * a.z;
+    r.m[0][2] = t * a.x * a.z + s * a.y;
+    r.m[1][0] = t * a.x * a.y + s * a.z;
+    r.m[1][1] = t * a.y * a.y + c;
+    r.m[1][2] = t * a.y * a.z - s * a.x;
+    r.m[2][0] = t * a.x * a.z - s * a.y;
+    r.m[2][1] = t * a.y * a.z + s * a.x;
+    r.m[2][2] = t * a.z * a.z + c;
+    return r;
+}
 
 } // namespace fovea

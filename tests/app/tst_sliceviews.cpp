@@ -23,6 +23,7 @@
 #include <QSignalSpy>
 #include <QTest>
 #include <QToolButton>
+#include <array>
 #include <cmath>
 
 using namespace fovea;
@@ -384,6 +385,59 @@ class TestSliceViews : public QObject {
         window().findChild<QPushButton*>("removeClipPlaneButton")->click();
         QVERIFY(test::waitIdle(window()));
         QVERIFY(window().scene().cuts.empty());
+    }
+
+    // A left drag on a handle of the axial view's horizontal line turns the
+    // coronal and sagittal planes 30 degrees about the axial normal: the
+    // handle follows the pointer, the axial view keeps its picture to the
+    // byte, the other two show oblique planes (superior still up), the clip
+    // menu cuts along the oblique plane; the Axes button brings back the
+    // index planes' bytes.
+    void draggingAHandleTiltsTheOtherPlanes() {
+        SliceView* axial = slice(SliceOrientation::Axial);
+        SliceView* coronal = slice(SliceOrientation::Coronal);
+        SliceView* sagittal = slice(SliceOrientation::Sagittal);
+        window().viewArea()->setCrosshair(spineCentre(volume(), 0));
+        std::array<QImage, 3> before;
+        for (SliceOrientation o : AllSliceOrientations) {
+            slice(o)->grab(); // paints now, through paintEvent
+            before[size_t(o)] = slice(o)->sliceImage().copy();
+        }
+        const QPointF centre = axial->widgetPosition(window().viewArea()->crosshair());
+        const QPointF handle = axial->rotationHandles().at(0);
+        QVERIFY(std::abs(handle.y() - centre.y()) < 0.5); // on the horizontal line, as untilted
+        const double turn = 30.0 * 3.14159265358979323846 / 180.0;
+        const QPointF arm = handle - centre;
+        const QPointF to = centre + QPointF(arm.x() * std::cos(turn) - arm.y() * std::sin(turn),
+                                            arm.x() * std::sin(turn) + arm.y() * std::cos(turn));
+        buttonDrag(axial, Qt::LeftButton, handle, to);
+        QVERIFY(QLineF(axial->rotationHandles().at(0), to).length() < 1.0);
+        QVERIFY(!axial->oblique() && coronal->oblique() && sagittal->oblique());
+        for (SliceOrientation o : AllSliceOrientations)
+            slice(o)->grab();
+        QVERIFY(coronal->sliceImage() != before[size_t(SliceOrientation::Coronal)]);
+        QVERIFY(sagittal->sliceImage() != before[size_t(SliceOrientation::Sagittal)]);
+        QCOMPARE(axial->sliceImage(), before[size_t(SliceOrientation::Axial)]);
+        QCOMPARE(coronal->edgeLetter(Qt::TopEdge), QStringLiteral("S"));
+        QVERIFY(coronal->edgeLetter(Qt::RightEdge).size() == 2); // left and anterior or posterior
+        QVERIFY(std::abs(dot(coronal->plane().normal, Vec3{0, 0, 1})) < 1e-12);
+        QVERIFY(std::abs(std::abs(dot(coronal->plane().normal, Vec3{0, 1, 0})) - std::cos(turn)) < 0.01);
+        auto* clip = coronal->findChild<QAction*>("clipKeepAlongNormalAction");
+        clip->trigger();
+        QVERIFY(test::waitIdle(window()));
+        QCOMPARE(window().scene().cuts.clipPlanes.size(), size_t(1));
+        QVERIFY(norm(window().scene().cuts.clipPlanes[0].normal - coronal->plane().normal) < 1e-9);
+        window().findChild<QPushButton*>("removeClipPlaneButton")->click();
+        auto* axes = coronal->findChild<QToolButton*>("resetPlanesButton");
+        QVERIFY(axes && axes->isEnabled());
+        QCOMPARE(axes->accessibleName(), QStringLiteral("resetPlanesButton"));
+        axes->click();
+        QVERIFY(!coronal->oblique() && !sagittal->oblique() && !axes->isEnabled());
+        for (SliceOrientation o : AllSliceOrientations) { // 0 degrees: the index planes to the byte
+            slice(o)->grab();
+            QCOMPARE(slice(o)->sliceImage(), before[size_t(o)]);
+        }
+        QVERIFY(test::waitIdle(window()));
     }
 
     // With "ROI Follows Crosshair" the lens centres on the crosshair's projection.

@@ -22,3 +22,7 @@ fovea_add_test(NAME tst_glraycaster SOURCES tst_glraycaster.cpp LIBS fovea_rende
 fovea_add_test(NAME tst_fullresolutioncache SOURCES tst_fullresolutioncache.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_volumechecks SOURCES tst_volumechecks.cpp LIBS fovea_render LABELS unit)
 fovea_add_test(NAME tst_sliceimage SOURCES tst_sliceimage.cpp LIBS fovea_render LABELS unit)
+# VTK's vtkImageReslice is the baseline oblique planes are held to.
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonMath ImagingCore)
+fovea_add_test(NAME tst_obliqueslice SOURCES tst_obliqueslice.cpp ${PROJECT_SOURCE_DIR}/tests/support/ResliceBaseline.cpp
+  LIBS fovea_render VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::ImagingCore LABELS unit)
