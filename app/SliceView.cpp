@@ -428,7 +428,7 @@ void SliceView::drawRuler(QPainter& painter) const {
 
 QString SliceView::captionText() const {
     if (oblique()) {
-        QString text = tr("%1 oblique %2°").arg(title(m_orientation)).arg(tiltDegrees(m_geometry, m_axes, m_plane), 0, 'f', 1);
+        QString text = tr("%1 oblique %2°").arg(title(m_orientation)).arg(tiltDegrees(m_geometry, m_axes, m_plane), 0, 'f', 0);
         const int64_t planes = obliqueSlabPlanes(m_geometry, m_slab.thicknessMm);
         if (planes > 1)
             text += tr(" · %1 %2 mm").arg(m_slabMode->currentText()).arg(double(planes) * obliqueStepMm(m_geometry), 0, 'f', 1);

@@ -2,8 +2,9 @@
 #include "GuardedApplication.h"
 #include "MainWindow.h"
 #include "MemoryBudget.h"
-#include "VolumeView.h"
 #include "Version.h"
+#include "ViewArea.h"
+#include "VolumeView.h"
 
 #include <QApplication>
 #include <QGuiApplication>
@@ -13,6 +14,7 @@
 #include <QFileInfo>
 #include <QTimer>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -30,7 +32,23 @@ struct GuiOptions {
     std::optional<StandardView> view;
     QString dock; // objectName of a dock to bring to the front
     std::optional<bool> sliceLayout; // --layout: slices or 3d; none keeps the saved one
+    std::optional<Mat3> sliceTilt;   // --slice-tilt: the oblique planes' turn
 };
+
+// "AXIS:DEGREES" with AXIS lr, ap or si (the patient's left-right,
+// anterior-posterior or superior-inferior axis).
+std::optional<Mat3> sliceTiltNamed(const QString& text) {
+    const QStringList parts = text.split(':');
+    if (parts.size() != 2)
+        return std::nullopt;
+    const QString axis = parts[0].toLower();
+    const Vec3 about = axis == "lr" ? Vec3{1, 0, 0} : axis == "ap" ? Vec3{0, 1, 0} : axis == "si" ? Vec3{0, 0, 1} : Vec3{};
+    bool ok = false;
+    const double degrees = parts[1].toDouble(&ok);
+    if (norm(about) == 0 || !ok || !std::isfinite(degrees) || std::abs(degrees) > 180)
+        return std::nullopt;
+    return rotationAbout(about, degrees * 3.14159265358979323846 / 180.0);
+}
 
 std::optional<StandardView> standardViewNamed(const QString& name) {
     for (StandardView v : AllStandardViews)
@@ -69,6 +87,9 @@ int parseGuiOptions(int argc, char** argv, GuiOptions& options) {
     const QCommandLineOption layout("layout", "Open on this layout: 3d (the 3-D view alone) or slices (3-D with "
                                               "axial, coronal and sagittal slice views).", "NAME");
     parser.addOption(layout);
+    const QCommandLineOption sliceTilt("slice-tilt", "Turn the slice planes (oblique MPR) by DEGREES about a patient "
+                                                     "axis: lr, ap or si, e.g. lr:30.", "AXIS:DEGREES");
+    parser.addOption(sliceTilt);
     if (!parser.parse(app.arguments())) {
         std::fprintf(stderr, "fovea: %s\n", qPrintable(parser.errorText()));
         return ExitUsage;
@@ -104,6 +125,14 @@ int parseGuiOptions(int argc, char** argv, GuiOptions& options) {
             return ExitUsage;
         }
         options.sliceLayout = name == "slices";
+    }
+    if (parser.isSet(sliceTilt)) {
+        options.sliceTilt = sliceTiltNamed(parser.value(sliceTilt));
+        if (!options.sliceTilt) {
+            std::fprintf(stderr, "fovea: --slice-tilt: '%s' is not AXIS:DEGREES (lr, ap or si; -180 to 180)\n",
+                         qPrintable(parser.value(sliceTilt)));
+            return ExitUsage;
+        }
     }
     return -1;
 }
@@ -156,6 +185,9 @@ int runWorkstation(int argc, char** argv, const GuiOptions& options) {
     if (options.view)
         QObject::connect(&window, &MainWindow::volumeLoaded, &window,
                          [&window, v = *options.view] { window.showStandardView(v); });
+    if (options.sliceTilt)
+        QObject::connect(&window, &MainWindow::volumeLoaded, &window,
+                         [&window, tilt = *options.sliceTilt] { window.viewArea()->setTilt(tilt); });
     if (options.sliceLayout)
         if (auto* action = window.findChild<QAction*>("sliceLayoutAction"))
             action->setChecked(*options.sliceLayout);

@@ -38,6 +38,19 @@ struct IndexMap {
     Vec3 vector(Vec3 v) const { return toIndex * v; }
 };
 
+// One screen row of a plane in index space: pixel x at start + x * step.
+struct PixelGridRow {
+    Vec3 start, step;
+    Vec3 at(int x) const { return start + double(x) * step; }
+};
+
+// Where each pixel centre of one plane lies in index space: the first
+// pixel's coordinates and the steps one pixel right and one down.
+struct PixelGrid {
+    Vec3 first, right, down;
+    PixelGridRow row(int y) const { return {first + double(y) * down, right}; }
+};
+
 // One index axis of the voxels: its size and stride.
 struct Axis {
     int64_t n = 1, stride = 1;
@@ -54,12 +67,50 @@ class VoxelReader {
         m_axes[2] = {d.z, d.x * d.y};
     }
     bool inside(Vec3 c) const { return m_axes[0].inside(c.x) && m_axes[1].inside(c.y) && m_axes[2].inside(c.z); }
+    // Inside only: c + 0.5 lies in [0, n), so truncation is the rounding
+    // (std::lround's, half away from zero, as renderSlice's) and needs no clamp.
     float nearest(Vec3 c) const {
-        int64_t offset = 0;
-        for (int a = 0; a < 3; ++a)
-            offset += std::clamp<int64_t>(std::llround(c[a]), 0, m_axes[a].n - 1) * m_axes[a].stride;
+        const int64_t offset = int64_t(c.x + 0.5) * m_axes[0].stride + int64_t(c.y + 0.5) * m_axes[1].stride +
+                               int64_t(c.z + 0.5) * m_axes[2].stride;
         return float(m_data[offset]);
     }
+    // The pixels x0 .. x1 - 1 of a row whose points are inside: an interval,
+    // as every coordinate moves monotonically along the row. Found from the
+    // crossing points and settled by the per-pixel test, so that it is that
+    // test's set exactly.
+    std::pair<int, int> insideSpan(const PixelGridRow& row, int width) const {
+        return span(row, 0, width, -0.5, 0.5, [this](Vec3 c) { return inside(c); });
+    }
+    // The pixels of [x0, x1) whose points lie in [0, n - 1) on every axis,
+    // where trilinear needs no clamp (an interval too).
+    std::pair<int, int> interiorSpan(const PixelGridRow& row, int x0, int x1) const {
+        return span(row, x0, x1, 0.0, 1.0, [this](Vec3 c) { return interior(c); });
+    }
+    bool interior(Vec3 c) const {
+        for (int a = 0; a < 3; ++a)
+            if (!(c[a] >= 0 && c[a] < double(m_axes[a].n - 1)))
+                return false;
+        return true;
+    }
+    // trilinear() where interior(c): the same value, without the clamps.
+    float trilinearInterior(Vec3 c) const {
+        const int64_t i = int64_t(c.x), j = int64_t(c.y), k = int64_t(c.z);
+        const float fx = float(c.x - double(i)), fy = float(c.y - double(j)), fz = float(c.z - double(k));
+        const int64_t sy = m_axes[1].stride, sz = m_axes[2].stride;
+        const int16_t* p = m_data + i + j * sy + k * sz;
+        auto lerp = [](float a, float b, float t) { return a + t * (b - a); };
+        auto row = [&](const int16_t* q) { return lerp(float(q[0]), float(q[1]), fx); };
+        auto plane = [&](const int16_t* q) { return lerp(row(q), row(q + sy), fy); };
+        return lerp(plane(p), plane(p + sz), fz);
+    }
+
+  private:
+    // The pixels of [x0, x1) where `test` holds, for a test that is a box
+    // [low, n - high) on every axis.
+    template <class Test>
+    std::pair<int, int> span(const PixelGridRow& row, int x0, int x1, double low, double high, Test test) const;
+
+  public:
     // Clamped at the edges, as renderSlice's bilinear taps are.
     float trilinear(Vec3 c) const {
         int64_t offset = 0, step[3];
@@ -84,12 +135,36 @@ class VoxelReader {
     Axis m_axes[3];
 };
 
-// Where each pixel centre of one plane lies in index space: the first
-// pixel's coordinates and the steps one pixel right and one down.
-struct PixelGrid {
-    Vec3 first, right, down;
-    Vec3 at(int x, int y) const { return first + double(x) * right + double(y) * down; }
-};
+template <class Test>
+std::pair<int, int> VoxelReader::span(const PixelGridRow& row, int x0, int x1, double low, double high,
+                                      Test test) const {
+    double lo = x0, hi = x1;
+    for (int a = 0; a < 3; ++a) {
+        const double c0 = row.start[a], d = row.step[a], top = double(m_axes[a].n) - high;
+        if (d == 0) {
+            if (!(c0 >= low && c0 < top))
+                return {x0, x0};
+            continue;
+        }
+        const double t0 = (low - c0) / d, t1 = (top - c0) / d;
+        lo = std::max(lo, std::min(t0, t1));
+        hi = std::min(hi, std::max(t0, t1));
+    }
+    if (!(hi > lo - 2)) // NaN, or nothing in the box
+        return {x0, x0};
+    // The crossings to the nearest pixel, then settled by the test itself.
+    int first = std::clamp(int(std::ceil(lo)), x0, x1), last = std::clamp(int(std::ceil(hi)), first, x1);
+    while (first > x0 && test(row.at(first - 1)))
+        --first;
+    while (first < last && !test(row.at(first)))
+        ++first;
+    while (last < x1 && test(row.at(last)))
+        ++last;
+    while (last > first && !test(row.at(last - 1)))
+        --last;
+    return {first, last};
+}
+
 
 PixelGrid pixelGrid(const IndexMap& map, const SlicePlane& plane, double depth, const SliceViewport& viewport) {
     const double half = 0.5 * viewport.mmPerPixel;
@@ -185,13 +260,18 @@ void renderObliqueSlice(const Volume& volume, const SlicePlane& plane, double de
     for (int y = 0; y < height; ++y) {
         std::fill(count.begin(), count.end(), 0);
         for (const PixelGrid& grid : grids) {
-            for (int x = 0; x < width; ++x) {
-                const Vec3 c = grid.at(x, y);
-                if (!voxels.inside(c))
-                    continue;
-                const float v = linear ? voxels.trilinear(c) : voxels.nearest(c);
+            const PixelGridRow row = grid.row(y);
+            const auto [x0, x1] = voxels.insideSpan(row, width);
+            const auto [i0, i1] = linear ? voxels.interiorSpan(row, x0, x1) : std::pair{x1, x1};
+            auto put = [&](int x, float v) {
                 reduced[size_t(x)] = count[size_t(x)]++ == 0 ? v : slabReduce(slab.mode, reduced[size_t(x)], v);
-            }
+            };
+            for (int x = x0; x < i0; ++x)
+                put(x, linear ? voxels.trilinear(row.at(x)) : voxels.nearest(row.at(x)));
+            for (int x = i0; x < i1; ++x)
+                put(x, voxels.trilinearInterior(row.at(x)));
+            for (int x = i1; x < x1; ++x)
+                put(x, voxels.trilinear(row.at(x)));
         }
         uint8_t* out = grey + int64_t(y) * stride;
         for (int x = 0; x < width; ++x) {

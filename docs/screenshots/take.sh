@@ -21,3 +21,4 @@ shot mip "$here/mip.json" --dock renderingDock
 shot lens-mip "$here/lens-mip.json" --dock lensDock
 shot crop "$here/crop.json" --dock cutDock
 shot clip "$here/clip.json" --dock cutDock
+shot oblique "$here/bone.json" --layout slices --slice-tilt lr:30

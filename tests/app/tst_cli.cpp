@@ -44,6 +44,9 @@ class TestCli : public QObject {
         QTest::newRow("unknown option") << QStringList{"--no-such-option"};
         QTest::newRow("two paths") << QStringList{"a", "b"};
         QTest::newRow("unknown standard view") << QStringList{"--view", "sideways", "phantom:tiny"};
+        QTest::newRow("slice tilt about no axis") << QStringList{"--slice-tilt", "xy:30", "phantom:tiny"};
+        QTest::newRow("slice tilt past 180") << QStringList{"--slice-tilt", "lr:270", "phantom:tiny"};
+        QTest::newRow("slice tilt not a number") << QStringList{"--slice-tilt", "si:nan", "phantom:tiny"};
         QTest::newRow("info without path") << QStringList{"info"};
         QTest::newRow("info unknown option") << QStringList{"info", "x", "--frobnicate"};
         QTest::newRow("render without out") << QStringList{"render", "scene.json"};

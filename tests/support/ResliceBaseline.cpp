@@ -16,7 +16,7 @@ struct ResliceBaseline::Pipeline {
     vtkNew<vtkMatrix4x4> axes;
 };
 
-ResliceBaseline::ResliceBaseline(const Volume& volume) : m_pipeline(new Pipeline{volume, {}, {}, {}}) {
+ResliceBaseline::ResliceBaseline(const Volume& volume, int threads) : m_pipeline(new Pipeline{volume, {}, {}, {}}) {
     const Dims d = volume.dims();
     Pipeline& p = *m_pipeline;
     // VTK's image in the volume's own frame: ijk times the spacing, no direction.
@@ -29,6 +29,8 @@ ResliceBaseline::ResliceBaseline(const Volume& volume) : m_pipeline(new Pipeline
     p.reslice->SetInputData(p.image);
     p.reslice->SetOutputScalarType(VTK_FLOAT);
     p.reslice->SetOutputOrigin(0, 0, 0);
+    if (threads > 0)
+        p.reslice->SetNumberOfThreads(threads);
 }
 
 ResliceBaseline::~ResliceBaseline() = default;

@@ -12,7 +12,8 @@ namespace fovea::test {
 class ResliceBaseline {
   public:
     // Wraps the volume's voxels without a copy; the volume must outlive it.
-    explicit ResliceBaseline(const Volume& volume);
+    // threads: VTK's own count (0: its default, one per core).
+    explicit ResliceBaseline(const Volume& volume, int threads = 0);
     ~ResliceBaseline();
     ResliceBaseline(const ResliceBaseline&) = delete;
     ResliceBaseline& operator=(const ResliceBaseline&) = delete;
