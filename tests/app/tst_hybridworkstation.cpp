@@ -181,13 +181,22 @@ class TestHybridWorkstation : public QObject {
     void theRoiBorderShowsNoSeamBeyondTheContextError_data() {
         QTest::addColumn<QString>("classification");
         QTest::addColumn<QString>("blend");
-        QTest::newRow("post") << QStringLiteral("post") << QStringLiteral("composite");
-        QTest::newRow("preintegrated") << QStringLiteral("preintegrated") << QStringLiteral("composite");
-        QTest::newRow("mip") << QStringLiteral("post") << QStringLiteral("mip");
+        QTest::addColumn<QString>("cuts"); // scene keys, as JSON
+        const QString none = QStringLiteral("{}");
+        // A crop whose left and lower faces, and a clip plane whose diagonal, cross the ROI.
+        const QString crop = QStringLiteral(R"({"crop": [-144, 30, -144, 144, -101, 20]})");
+        const QString clip = QStringLiteral(R"({"clip_planes": [{"origin": [0, 0, 0], "normal": [0.7, 0, 0.7]}]})");
+        QTest::newRow("post") << QStringLiteral("post") << QStringLiteral("composite") << none;
+        QTest::newRow("preintegrated") << QStringLiteral("preintegrated") << QStringLiteral("composite") << none;
+        QTest::newRow("mip") << QStringLiteral("post") << QStringLiteral("mip") << none;
+        QTest::newRow("post cropped") << QStringLiteral("post") << QStringLiteral("composite") << crop;
+        QTest::newRow("post clipped") << QStringLiteral("post") << QStringLiteral("composite") << clip;
+        QTest::newRow("mip clipped") << QStringLiteral("post") << QStringLiteral("mip") << clip;
     }
     void theRoiBorderShowsNoSeamBeyondTheContextError() {
         QFETCH(QString, classification);
         QFETCH(QString, blend);
+        QFETCH(QString, cuts);
         // A context at half resolution or less: its own error is real.
         auto* budget = window().findChild<QDoubleSpinBox*>("vramBudgetSpinBox");
         auto* automatic = window().findChild<QWidget*>("vramBudgetAutoCheckBox");
@@ -196,7 +205,11 @@ class TestHybridWorkstation : public QObject {
         json["classification"] = classification;
         json["blend"] = blend;
         json["vram_budget_mib"] = 0.1;
+        const QJsonObject cutKeys = QJsonDocument::fromJson(cuts.toUtf8()).object();
+        for (auto key = cutKeys.begin(); key != cutKeys.end(); ++key)
+            json[key.key()] = key.value();
         window().setSceneJson(json);
+        QCOMPARE(window().scene().cuts.empty(), cutKeys.isEmpty());
         QTRY_VERIFY_WITH_TIMEOUT(window().controller()->contextScale() &&
                                      window().controller()->contextScale()->factor < 0.7,
                                  Timeout);
@@ -226,6 +239,8 @@ class TestHybridWorkstation : public QObject {
         QVERIFY(seam <= natural + contextError + 0.5);
         json["classification"] = QStringLiteral("post"); // the suite's setting
         json["blend"] = QStringLiteral("composite");
+        json.remove("crop");
+        json.remove("clip_planes");
         window().setSceneJson(json);
         QVERIFY(waitIdle());
     }
