@@ -16,6 +16,7 @@ add_library(fovea_app STATIC
   VolumeView.h VolumeView.cpp
   OrientationOverlay.h OrientationOverlay.cpp
   CropOutline.h CropOutline.cpp
+  CutHandles.h CutHandles.cpp
   SliceView.h SliceView.cpp
   ViewArea.h ViewArea.cpp
   VolumePicker.h VolumePicker.cpp

@@ -2,6 +2,7 @@
 
 #include "WidgetNames.h"
 
+#include <QCheckBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
 #include <QGroupBox>
@@ -43,6 +44,12 @@ CutDock::CutDock(QWidget* parent) : QDockWidget(tr("Cut"), parent) {
     auto* layout = new QVBoxLayout(body);
     layout->addWidget(buildCropGroup());
     layout->addWidget(buildPlaneGroup());
+    m_handles = named(new QCheckBox(tr("Handles in the 3-D view")), "cutHandlesCheckBox");
+    m_handles->setChecked(true);
+    m_handles->setToolTip(tr("Drag a face's handle to move it; a plane's centre to move it along its normal, "
+                             "its tip to turn it"));
+    connect(m_handles, &QCheckBox::toggled, this, &CutDock::handlesShownChanged);
+    layout->addWidget(m_handles);
     layout->addStretch(1);
     setWidget(body);
     showBox(m_bounds);
@@ -195,6 +202,25 @@ void CutDock::setCropBox(const CropBox& box) {
     }
     showBox(box);
     changed();
+}
+
+void CutDock::setActiveCuts(const Cuts& cuts) {
+    {
+        const QSignalBlocker block(m_crop);
+        m_crop->setChecked(cuts.crop.has_value());
+    }
+    if (cuts.crop)
+        showBox(*cuts.crop);
+    size_t next = 0;
+    for (Plane& p : m_planes)
+        if (p.on && next < cuts.clipPlanes.size())
+            p.plane = cuts.clipPlanes[next++];
+    showPlanes();
+    changed();
+}
+
+bool CutDock::handlesShown() const {
+    return m_handles->isChecked();
 }
 
 void CutDock::addClipPlane(const CutPlane& plane) {

@@ -7,6 +7,7 @@
 #include <array>
 #include <vector>
 
+class QCheckBox;
 class QDoubleSpinBox;
 class QGroupBox;
 class QLabel;
@@ -32,6 +33,12 @@ class CutDock : public QDockWidget {
     Cuts cuts() const;
     // Turns the crop on with this box (a slice view's outline dragged) and emits.
     void setCropBox(const CropBox& box);
+    // The crop box and the planes that are on, in order, as the 3-D view's
+    // handles dragged them (the planes that are off stay), and emits.
+    void setActiveCuts(const Cuts& cuts);
+    // Whether the 3-D view shows the cuts' handles (cutHandlesCheckBox).
+    bool handlesShown() const;
+    CropBox volumeBounds() const { return m_bounds; }
     // Adds a plane, on and selected, and emits.
     void addClipPlane(const CutPlane& plane);
     // The kept size of the box in mm, as the status line shows it
@@ -42,6 +49,7 @@ class CutDock : public QDockWidget {
     void cutsChanged(const fovea::Cuts& cuts);
     // "Add plane" asks for a plane through the crosshair facing the camera.
     void addPlaneRequested();
+    void handlesShownChanged(bool shown);
 
   private:
     QGroupBox* buildCropGroup();
@@ -55,6 +63,7 @@ class CutDock : public QDockWidget {
     QGroupBox* m_crop = nullptr;
     std::array<QDoubleSpinBox*, 3> m_lo{}, m_hi{};
     QLabel* m_size = nullptr;
+    QCheckBox* m_handles = nullptr;
     QListWidget* m_planeList = nullptr;
     QDoubleSpinBox* m_offset = nullptr;
     QPushButton *m_add = nullptr, *m_flip = nullptr, *m_remove = nullptr;

@@ -27,6 +27,8 @@ QString bindingsText() {
         {"Right drag in a slice", "Window the slices: across is the width, down raises the level"},
         {"Double click in a slice", "Fit the slice to the view again"},
         {"Left drag on a crop outline's edge in a slice", "Move that face of the crop box"},
+        {"Left drag on a crop face's handle in the 3-D view", "Move that face"},
+        {"Left drag on a clip plane's centre / normal tip in the 3-D view", "Move it along its normal / turn it"},
         {"Left drag on a crosshair line's handle in a slice", "Tilt the other two planes about this view's normal (oblique MPR)"},
         {"Ctrl+Shift+A, or a slice's Axes button", "Turn the slice planes back to the acquisition axes"},
     };

@@ -390,6 +390,14 @@ void MainWindow::onCrosshairChanged() {
     setRoi(roi);
 }
 
+// The scene's cuts where they show: the status line, the slice views'
+// crop outlines and the 3-D view's handles.
+void MainWindow::showCuts() {
+    m_cutLabel->setText(m_cuts->croppedSizeText());
+    m_area->setCropBox(m_scene.cuts.crop);
+    m_view->setCutHandles(m_cuts->handlesShown() ? std::optional(m_scene.cuts) : std::nullopt, m_cuts->volumeBounds());
+}
+
 void MainWindow::showCrosshairMarker() {
     if (!m_area->sliceLayout() || !m_controller->hasVolume() || !m_scene.camera) {
         m_view->setCrosshairMarker(std::nullopt);
@@ -460,9 +468,10 @@ void MainWindow::connectInspectionTools() {
             });
     connect(m_cuts, &CutDock::cutsChanged, this, [this](const Cuts& cuts) {
         updateScene([&cuts](Scene& s) { s.cuts = cuts; });
-        m_cutLabel->setText(m_cuts->croppedSizeText());
-        m_area->setCropBox(cuts.crop);
+        showCuts();
     });
+    connect(m_cuts, &CutDock::handlesShownChanged, this, &MainWindow::showCuts);
+    connect(m_view, &VolumeView::cutsDragged, m_cuts, &CutDock::setActiveCuts);
     connect(m_cuts, &CutDock::addPlaneRequested, this, &MainWindow::addClipPlaneFacingTheCamera);
     connect(m_area, &ViewArea::cropBoxDragged, m_cuts, &CutDock::setCropBox);
     connect(m_area, &ViewArea::clipHereRequested, this, [this](const CutPlane& plane) {
@@ -529,6 +538,7 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     double bounds[6];
     v.bounds(bounds);
     m_cuts->setVolumeBounds({{bounds[0], bounds[2], bounds[4]}, {bounds[1], bounds[3], bounds[5]}});
+    showCuts();
     const SampleDistanceRange range = sampleDistanceRange(v);
     m_rendering->setSampleDistanceRange(range.lo, range.hi);
     fitSceneToVolume(v);
@@ -631,8 +641,7 @@ void MainWindow::showSceneInDocks() {
     m_lens->setLensBlend(m_scene.lensBlend);
     m_oversampling->setOversampling(m_scene.raysPerPixel, m_scene.stepFactor);
     m_cuts->setCuts(m_scene.cuts);
-    m_cutLabel->setText(m_cuts->croppedSizeText());
-    m_area->setCropBox(m_scene.cuts.crop);
+    showCuts();
     m_gazeRoi->setRoi(m_scene.roi);
     showRoi();
 }

@@ -109,6 +109,7 @@ class MainWindow : public QMainWindow {
     void buildSliceActions(QMenu* viewMenu);
     void onCrosshairChanged();
     void showCrosshairMarker();
+    void showCuts();
     void requestFrame();
     void computeHistogram(std::shared_ptr<const Volume> volume);
     void connectView();

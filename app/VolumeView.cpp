@@ -14,6 +14,7 @@ namespace fovea {
 namespace {
 
 constexpr double EdgeGrab = 6.0;  // pixels either side of an ROI edge
+constexpr double HandleGrab = 8.0; // pixels from a cut's handle that grab it
 constexpr int MinRoiSide = 16;
 constexpr double ClickSlop = 4.0; // pixels of travel a click may have and still not be a drag
 
@@ -120,6 +121,10 @@ void VolumeView::paintGL() {
         painter.drawLine(c - QPointF(0, 8), c - QPointF(0, 3));
         painter.drawLine(c + QPointF(0, 3), c + QPointF(0, 8));
     }
+    if (const auto handles = cutHandles(); handles && !m_frame.isNull() && m_message.isEmpty()) {
+        painter.setRenderHint(QPainter::Antialiasing);
+        handles->paint(painter, double(width()) / std::max(pixelSize().width(), 1));
+    }
     if (m_orientation && !m_frame.isNull() && m_message.isEmpty())
         drawOrientation(painter, QRectF(rect()), *m_orientation);
     if (!m_message.isEmpty()) {
@@ -138,6 +143,30 @@ void VolumeView::setCrosshairMarker(std::optional<QPointF> pixel) {
         return;
     m_marker = pixel;
     update();
+}
+
+void VolumeView::setCutHandles(std::optional<Cuts> cuts, const CropBox& volumeBox) {
+    if (cuts && cuts->empty())
+        cuts.reset();
+    if (cuts == m_cuts && volumeBox == m_volumeBox)
+        return;
+    m_cuts = std::move(cuts);
+    m_volumeBox = volumeBox;
+    update();
+}
+
+std::optional<ViewRays> VolumeView::rays() const {
+    if (!m_orientation)
+        return std::nullopt;
+    const QSize size = pixelSize();
+    return ViewRays(*m_orientation, size.width(), size.height());
+}
+
+std::optional<CutHandles> VolumeView::cutHandles() const {
+    const auto r = rays();
+    if (!m_cuts || !r)
+        return std::nullopt;
+    return CutHandles(*m_cuts, m_volumeBox, *r);
 }
 
 void VolumeView::resizeGL(int, int) { emit pixelSizeChanged(pixelSize()); }
@@ -164,7 +193,9 @@ int VolumeView::roiHit(QPointF p) const {
 
 void VolumeView::updateCursor(QPointF pixel) {
     const int hit = roiHit(pixel);
-    if (hit == Inside)
+    if (const auto handles = cutHandles(); handles && handles->hit(pixel, HandleGrab))
+        setCursor(Qt::PointingHandCursor);
+    else if (hit == Inside)
         setCursor(Qt::SizeAllCursor);
     else if ((hit & (Left | Top)) == (Left | Top) || (hit & (Right | Bottom)) == (Right | Bottom))
         setCursor(Qt::SizeFDiagCursor);
@@ -183,6 +214,13 @@ void VolumeView::mousePressEvent(QMouseEvent* event) {
     m_pressPos = event->position();
     m_dragButton = event->button();
     m_roiDragRest = {};
+    if (event->button() == Qt::LeftButton && !(event->modifiers() & Qt::ShiftModifier))
+        if (const auto handles = cutHandles())
+            if ((m_cutDrag = handles->hit(toPixels(event->position()), HandleGrab))) {
+                m_cutsAtPress = *m_cuts;
+                m_cutPressPixel = toPixels(event->position());
+                return;
+            }
     m_roiDrag = event->button() == Qt::LeftButton && !(event->modifiers() & Qt::ShiftModifier)
                     ? roiHit(toPixels(event->position()))
                     : None;
@@ -225,7 +263,10 @@ void VolumeView::mouseMoveEvent(QMouseEvent* event) {
         updateCursor(toPixels(pos));
         return;
     }
-    if (m_roiDrag != None && m_roi) {
+    if (m_cutDrag) {
+        if (const auto r = rays())
+            emit cutsDragged(CutHandles::dragged(m_cutsAtPress, *m_cutDrag, *r, m_cutPressPixel, toPixels(pos)));
+    } else if (m_roiDrag != None && m_roi) {
         dragRoi(delta * devicePixelRatioF());
     } else if (m_panning) {
         emit panRequested(delta.x() * devicePixelRatioF(), delta.y() * devicePixelRatioF());
@@ -239,6 +280,11 @@ void VolumeView::mouseMoveEvent(QMouseEvent* event) {
 }
 
 void VolumeView::mouseReleaseEvent(QMouseEvent* event) {
+    if (m_cutDrag) {
+        m_cutDrag.reset();
+        m_dragButton = Qt::NoButton;
+        return;
+    }
     const QPointF travel = event->position() - m_pressPos;
     if (m_dragButton == Qt::LeftButton && event->button() == Qt::LeftButton && !m_panning &&
         std::abs(travel.x()) + std::abs(travel.y()) < ClickSlop)

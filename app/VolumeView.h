@@ -1,6 +1,7 @@
 #pragma once
 
 #include "CpuRayCaster.h"
+#include "CutHandles.h"
 #include "PatientOrientation.h"
 #include "RenderController.h"
 
@@ -22,7 +23,8 @@ void setDefaultSurfaceFormat();
 // motions. VTK's trackball bindings: left rotate, middle or Shift+left pan,
 // right drag or wheel zoom, R reset. The ROI lens: drag inside it to move it,
 // drag its edges or corners or Ctrl+wheel to resize it, L toggles it. The
-// context pass has a GL context of its own (OffscreenGlRunner).
+// cuts' handles (CutHandles), when shown, take a left press before both.
+// The context pass has a GL context of its own (OffscreenGlRunner).
 class VolumeView : public QOpenGLWidget {
     Q_OBJECT
   public:
@@ -51,6 +53,12 @@ class VolumeView : public QOpenGLWidget {
     // its marker.
     void setCrosshairMarker(std::optional<QPointF> pixel);
     std::optional<QPointF> crosshairMarker() const { return m_marker; }
+    // The crop box and clip planes to draw with their handles over the
+    // frame, seen by the orientation's camera (none hides them); the planes'
+    // outlines are cut to the crop box, else to `volumeBox`.
+    void setCutHandles(std::optional<Cuts> cuts, const CropBox& volumeBox);
+    // The handles as drawn now (none when hidden), for tests and automation.
+    std::optional<CutHandles> cutHandles() const;
 
   signals:
     void rotateRequested(double azimuthDegrees, double elevationDegrees);
@@ -65,6 +73,8 @@ class VolumeView : public QOpenGLWidget {
     // this view position in pixels (the slice layout picks there).
     void clicked(QPointF pixel);
     void frameShown();
+    // A handle dragged: the cuts it makes.
+    void cutsDragged(const fovea::Cuts& cuts);
 
   protected:
     void paintGL() override;
@@ -84,6 +94,7 @@ class VolumeView : public QOpenGLWidget {
     void scaleRoi(double factor);
     PixelRect defaultRoi() const;
     void updateCursor(QPointF pixel);
+    std::optional<ViewRays> rays() const;
 
     QImage m_frame;
     QImage m_mask;
@@ -100,6 +111,11 @@ class VolumeView : public QOpenGLWidget {
     bool m_panning = false;
     int m_roiDrag = None;
     bool m_frameDirty = false;
+    std::optional<Cuts> m_cuts;
+    CropBox m_volumeBox;
+    std::optional<CutHandles::Grab> m_cutDrag; // a handle being dragged
+    Cuts m_cutsAtPress;
+    QPointF m_cutPressPixel;
 };
 
 } // namespace fovea

@@ -2,6 +2,7 @@
 // flip, remove, position along the normal), setters that do not emit.
 #include "CropOutline.h"
 #include "CutDock.h"
+#include "CutHandles.h"
 
 #include <QApplication>
 #include <QDoubleSpinBox>
@@ -15,6 +16,12 @@
 #include <cmath>
 
 Q_DECLARE_METATYPE(fovea::Cuts)
+
+namespace QTest {
+template <> inline char* toString(const std::optional<fovea::CutHandles::Grab>& g) {
+    return qstrdup(g ? qPrintable(QStringLiteral("grab %1 %2").arg(int(g->kind)).arg(g->index)) : "none");
+}
+} // namespace QTest
 
 using namespace fovea;
 
@@ -86,6 +93,66 @@ class TestCutDock : public QObject {
         QVERIFY(dock.cuts().clipPlanes.empty());
         QCOMPARE(list->count(), 0);
         QVERIFY(!child<QPushButton>(dock, "removeClipPlaneButton")->isEnabled());
+    }
+
+    // The 3-D view's drags reach the dock: the crop box and the planes that
+    // are on change, a plane that is off stays as it was.
+    void handleDragsKeepThePlanesThatAreOff() {
+        CutDock dock;
+        dock.setVolumeBounds(Bounds);
+        const CutPlane off{{0, 0, 10}, {0, 0, 1}}, on{{0, 0, 20}, {1, 0, 0}};
+        dock.addClipPlane(off);
+        dock.addClipPlane(on);
+        child<QListWidget>(dock, "clipPlaneList")->item(0)->setCheckState(Qt::Unchecked);
+        QSignalSpy spy(&dock, &CutDock::cutsChanged);
+        Cuts dragged;
+        dragged.crop = CropBox{{-10, -10, 5}, {10, 20, 150}};
+        dragged.clipPlanes = {CutPlane{{7, 0, 20}, {1, 0, 0}}};
+        dock.setActiveCuts(dragged);
+        QCOMPARE(spy.count(), 1);
+        QCOMPARE(dock.cuts(), dragged);
+        child<QListWidget>(dock, "clipPlaneList")->item(0)->setCheckState(Qt::Checked);
+        QCOMPARE(dock.cuts().clipPlanes.at(0), off);
+    }
+
+    // The handles' geometry under a parallel camera looking down -z (x to
+    // the right, y up, one view pixel per mm): a face handle at its face's
+    // centre, a drag across the screen moving it by as many mm; a plane's
+    // origin moving along its normal; its tip turning the normal toward the
+    // pointer; a drag along a direction that looks into the screen using the
+    // drag up the screen.
+    void theHandlesFollowThePointer() {
+        Camera camera;
+        camera.position = {0, 0, 500};
+        camera.parallel = true;
+        camera.parallelScale = 100; // 200 mm over 200 pixels
+        const ViewRays rays(camera, 200, 200);
+        Cuts cuts;
+        cuts.crop = CropBox{{-50, -40, -30}, {50, 40, 30}};
+        cuts.clipPlanes = {CutPlane{{10, 0, 0}, {1, 0, 0}}, CutPlane{{20, 20, 0}, {0, 0, 1}}};
+        const CutHandles handles(cuts, *cuts.crop, rays);
+        const auto xHigh = handles.handlePosition({CutHandles::Kind::CropFace, 1});
+        QVERIFY(xHigh && std::abs(xHigh->x() - 150) < 1e-9 && std::abs(xHigh->y() - 100) < 1e-9);
+        QCOMPARE(handles.hit(*xHigh + QPointF(3, 2), 8), std::optional(CutHandles::Grab{CutHandles::Kind::CropFace, 1}));
+        QVERIFY(!handles.hit(*xHigh + QPointF(30, 0), 8));
+        const Cuts narrower = CutHandles::dragged(cuts, {CutHandles::Kind::CropFace, 1}, rays, *xHigh, *xHigh - QPointF(20, 7));
+        QVERIFY(std::abs(narrower.crop->hi.x - 30) < 1e-9);
+        QCOMPARE(narrower.crop->lo, cuts.crop->lo);
+        // A face cannot pass its opposite.
+        const Cuts flat = CutHandles::dragged(cuts, {CutHandles::Kind::CropFace, 1}, rays, *xHigh, *xHigh - QPointF(500, 0));
+        QCOMPARE(flat.crop->hi.x, flat.crop->lo.x);
+        const QPointF origin = *handles.handlePosition({CutHandles::Kind::PlaneOrigin, 0});
+        const Cuts moved = CutHandles::dragged(cuts, {CutHandles::Kind::PlaneOrigin, 0}, rays, origin, origin + QPointF(15, 40));
+        QVERIFY(norm(moved.clipPlanes[0].origin - Vec3{25, 0, 0}) < 1e-9);
+        const QPointF tip = *handles.handlePosition({CutHandles::Kind::PlaneTip, 0});
+        QVERIFY(std::abs(tip.x() - origin.x() - CutHandles::TipPixels) < 1e-9);
+        const Cuts turned = CutHandles::dragged(cuts, {CutHandles::Kind::PlaneTip, 0}, rays, tip, origin + QPointF(0, -60));
+        QVERIFY(norm(turned.clipPlanes[0].normal - Vec3{0, 1, 0}) < 1e-9); // up the screen is +y
+        // The second plane faces the camera: a drag 12 pixels up moves it 12 mm toward it.
+        const QPointF facing = *handles.handlePosition({CutHandles::Kind::PlaneOrigin, 1});
+        QCOMPARE(handles.hit(facing, 8), std::optional(CutHandles::Grab{CutHandles::Kind::PlaneOrigin, 1})); // not its tip
+        const Cuts nearer = CutHandles::dragged(cuts, {CutHandles::Kind::PlaneOrigin, 1}, rays, facing, facing + QPointF(0, -12));
+        QVERIFY(norm(nearer.clipPlanes[1].origin - Vec3{20, 20, 12}) < 1e-9);
     }
 
     void atMostSixPlanes() {

@@ -472,6 +472,69 @@ class TestHybridWorkstation : public QObject {
         QCOMPARE(view()->lastFrame(), whole);
     }
 
+    // The 3-D view's handles: dragging the crop box's +x face handle moves
+    // that face, a clip plane's centre handle moves it along its normal,
+    // its tip turns it; each in the scene and the picture. The checkbox
+    // hides them.
+    void theHandlesInTheViewMoveTheCuts() {
+        double b[6];
+        window().controller()->volume()->bounds(b);
+        const Vec3 centre{0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5])};
+        QJsonObject json = window().sceneJson();
+        json["crop"] = QJsonArray{b[0], centre.x, b[2], b[3], b[4], b[5]};
+        window().setSceneJson(json);
+        QVERIFY(waitIdle());
+        const QImage cropped = view()->lastFrame();
+        auto handle = [this](CutHandles::Kind kind, int index) {
+            const auto handles = view()->cutHandles();
+            const auto at = handles ? handles->handlePosition({kind, index}) : std::nullopt;
+            return at ? (*at / view()->devicePixelRatioF()).toPoint() : QPoint(-1, -1);
+        };
+        // The anterior view has the patient's left (+x) on the screen's right.
+        const QPoint face = handle(CutHandles::Kind::CropFace, 1);
+        QVERIFY(view()->rect().contains(face));
+        drag(view(), face, face - QPoint(40, 0));
+        QVERIFY(waitIdle());
+        QVERIFY2(window().scene().cuts.crop->hi.x < centre.x - 5, qPrintable(QString::number(window().scene().cuts.crop->hi.x)));
+        QVERIFY(std::abs(window().scene().cuts.crop->lo.x - b[0]) <= 0.005); // the dock keeps a face to 0.01 mm
+        QCOMPARE(window().findChild<QDoubleSpinBox*>("cropMaxXSpinBox")->value(), window().scene().cuts.crop->hi.x);
+        QVERIFY(view()->lastFrame() != cropped);
+
+        json = window().sceneJson();
+        json.remove("crop");
+        json["clip_planes"] = QJsonArray{QJsonObject{{"origin", QJsonArray{centre.x, centre.y, centre.z}},
+                                                     {"normal", QJsonArray{1, 0, 0}}}};
+        window().setSceneJson(json);
+        QVERIFY(waitIdle());
+        const QImage clipped = view()->lastFrame();
+        const QPoint origin = handle(CutHandles::Kind::PlaneOrigin, 0);
+        drag(view(), origin, origin + QPoint(30, 0)); // along the normal, to the patient's left
+        QVERIFY(waitIdle());
+        const CutPlane moved = window().scene().cuts.clipPlanes.at(0);
+        QVERIFY2(moved.origin.x > centre.x + 5, qPrintable(QString::number(moved.origin.x)));
+        QVERIFY(std::abs(moved.origin.y - centre.y) < 1e-9 && std::abs(moved.origin.z - centre.z) < 1e-9);
+        QCOMPARE(moved.normal, (Vec3{1, 0, 0}));
+        QVERIFY(view()->lastFrame() != clipped);
+        const QPoint tip = handle(CutHandles::Kind::PlaneTip, 0);
+        QVERIFY(tip.x() > handle(CutHandles::Kind::PlaneOrigin, 0).x() + 40);
+        const int arm = tip.x() - handle(CutHandles::Kind::PlaneOrigin, 0).x();
+        drag(view(), tip, tip - QPoint(arm, arm)); // up the screen: toward the patient's head
+        QVERIFY(waitIdle());
+        const Vec3 turned = normalized(window().scene().cuts.clipPlanes.at(0).normal);
+        QVERIFY2(turned.z > 0.8, qPrintable(QStringLiteral("%1 %2 %3").arg(turned.x).arg(turned.y).arg(turned.z)));
+        auto* shown = window().findChild<QCheckBox*>("cutHandlesCheckBox");
+        QVERIFY(shown && shown->isChecked());
+        QCOMPARE(shown->accessibleName(), QStringLiteral("cutHandlesCheckBox"));
+        shown->setChecked(false);
+        QVERIFY(!view()->cutHandles());
+        shown->setChecked(true);
+        json = window().sceneJson();
+        json.remove("clip_planes");
+        window().setSceneJson(json);
+        QVERIFY(waitIdle());
+        QVERIFY(!view()->cutHandles());
+    }
+
     // Refinement on and the camera still: the whole view becomes full
     // resolution, bit for bit the CPU-only frame of the same scene.
     void refinementEndsOnTheCpuOnlyFrame() {

@@ -9,6 +9,7 @@
 #include "ViewArea.h"
 #include "VolumePicker.h"
 #include "VolumeView.h"
+#include "ImageCheck.h"
 #include "WorkstationCheck.h"
 
 #include <QAction>
@@ -174,13 +175,18 @@ class TestSliceViews : public QObject {
                      int64_t(std::llround(volume().worldToIndex(p)[view->axes().normal])));
             const QPointF c = view->widgetPosition(p);
             QVERIFY(QRectF(view->rect()).contains(c));
-            view->repaint();
+            view->grab(); // paints now, even where the window reaches past the screen
             const QImage image = view->sliceImage();
+            // The crosshair sits on the cortex's back edge, between pixels:
+            // the brightest of the pixels around it.
             const QPoint px = (c * image.devicePixelRatio()).toPoint();
-            QVERIFY2(qGray(image.pixel(px)) >= 200,
-                     qPrintable(QString("%1: grey %2 under the crosshair")
-                                    .arg(sliceOrientationName(o))
-                                    .arg(qGray(image.pixel(px)))));
+            int brightest = 0;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    brightest = std::max(brightest, qGray(image.pixel(px + QPoint(dx, dy))));
+            QVERIFY2(brightest >= 200, qPrintable(QString("%1: grey %2 under the crosshair")
+                                                      .arg(sliceOrientationName(o))
+                                                      .arg(brightest)));
         }
         QVERIFY(window().view()->crosshairMarker());
     }
@@ -190,7 +196,7 @@ class TestSliceViews : public QObject {
     void theRulerMeasuresTheSpineWithinAVoxel() {
         SliceView* axial = slice(SliceOrientation::Axial);
         window().viewArea()->setCrosshair(spineCentre(volume(), SpineZMm));
-        axial->repaint();
+        axial->grab();
         const QImage image = axial->sliceImage();
         const double dpr = image.devicePixelRatio();
         const QPointF centre = axial->widgetPosition(spineCentre(volume(), SpineZMm)) * dpr;
@@ -252,12 +258,15 @@ class TestSliceViews : public QObject {
         const auto box = window().scene().cuts.crop;
         QVERIFY(box);
         QVERIFY2(std::abs(box->hi.x - axial->pointAt(to).x) < 0.006, qPrintable(QString::number(box->hi.x))); // the dock's 0.01 mm
-        QCOMPARE(box->lo.x, std::round(b[0] * 100) / 100);
+        QVERIFY2(std::abs(box->lo.x - b[0]) <= 0.005, qPrintable(QString::number(box->lo.x))); // the dock keeps it to 0.01 mm
         QVERIFY(norm(window().viewArea()->crosshair() - crosshair) < 1e-9);
         QVERIFY(window().view()->lastFrame() != whole);
         crop->setChecked(false);
         QVERIFY(test::waitIdle(window()));
-        QCOMPARE(window().view()->lastFrame(), whole);
+        // The CPU pass's ROI to the byte; the GL pass's cut variant, a box
+        // just outside the volume (the dock's 0.01 mm), within float rounding.
+        QVERIFY(test::sameRegion(window().view()->lastFrame(), whole, *window().scene().roi));
+        QVERIFY(test::psnr(window().view()->lastFrame(), whole) >= 60);
     }
 
     // Ctrl + wheel zooms about the cursor (the point under it stays), a
@@ -297,7 +306,7 @@ class TestSliceViews : public QObject {
         const double dockLevel = level->value();
         const WindowLevel w0 = axial->window();
         const Vec3 crosshair = window().viewArea()->crosshair();
-        axial->repaint();
+        axial->grab();
         const QImage before = axial->sliceImage().copy();
         const QPointF at(0.5 * axial->width(), 0.5 * axial->height());
         buttonDrag(axial, Qt::RightButton, at, at + QPointF(64, 32));
@@ -328,7 +337,7 @@ class TestSliceViews : public QObject {
         for (SliceOrientation o : AllSliceOrientations) // every view has its own
             QVERIFY(slice(o)->findChild<QDoubleSpinBox*>("slabThicknessSpinBox") != thickness || o == SliceOrientation::Axial);
         QVERIFY(test::waitIdle(window()));
-        axial->repaint();
+        axial->grab();
         const QImage plane = axial->sliceImage().copy();
         const int64_t sliceShown = axial->sliceIndex();
         thickness->setValue(10);
