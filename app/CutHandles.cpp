@@ -35,23 +35,6 @@ Vec3 faceCentre(const CropBox& box, int face) {
     return c;
 }
 
-std::array<Vec3, 8> corners(const CropBox& box) {
-    std::array<Vec3, 8> out;
-    for (int c = 0; c < 8; ++c)
-        out[size_t(c)] = {c & 1 ? box.hi.x : box.lo.x, c & 2 ? box.hi.y : box.lo.y, c & 4 ? box.hi.z : box.lo.z};
-    return out;
-}
-
-// The box's 12 edges as corner index pairs (corners differ in one bit).
-std::vector<std::pair<int, int>> edges() {
-    std::vector<std::pair<int, int>> out;
-    for (int c = 0; c < 8; ++c)
-        for (int bit : {1, 2, 4})
-            if (!(c & bit))
-                out.emplace_back(c, c | bit);
-    return out;
-}
-
 // How far one view pixel of drag moves a point along `direction` (mm):
 // the drag's part along the direction's screen image, or, where that image
 // is too short (the direction looks into the screen), the drag up the screen
@@ -78,35 +61,13 @@ Vec3 tipOf(const ViewRays& rays, const CutPlane& plane) {
     return plane.origin + (perMm > 0 ? CutHandles::TipPixels / perMm : 0.0) * normalized(plane.normal);
 }
 
-// The plane's section of the box, its corners in order around it.
-std::vector<Vec3> section(const CutPlane& plane, const CropBox& box) {
-    const Vec3 n = normalized(plane.normal);
-    const std::array<Vec3, 8> c = corners(box);
-    std::vector<Vec3> points;
-    for (auto [i, j] : edges()) {
-        const double a = dot(n, c[size_t(i)] - plane.origin), b = dot(n, c[size_t(j)] - plane.origin);
-        if ((a < 0) != (b < 0) && a != b)
-            points.push_back(c[size_t(i)] + (a / (a - b)) * (c[size_t(j)] - c[size_t(i)]));
-    }
-    if (points.size() < 3)
-        return {};
-    Vec3 centre;
-    for (Vec3 p : points)
-        centre = centre + (1.0 / double(points.size())) * p;
-    const Vec3 u = normalized(points[0] - centre), v = cross(n, u);
-    std::sort(points.begin(), points.end(), [&](Vec3 p, Vec3 q) {
-        return std::atan2(dot(p - centre, v), dot(p - centre, u)) < std::atan2(dot(q - centre, v), dot(q - centre, u));
-    });
-    return points;
-}
-
 } // namespace
 
 CutHandles::CutHandles(const Cuts& cuts, const CropBox& volumeBox, const ViewRays& rays) {
     const CropBox within = cuts.crop.value_or(volumeBox);
     if (cuts.crop) {
-        const std::array<Vec3, 8> c = corners(*cuts.crop);
-        for (auto [i, j] : edges()) {
+        const std::array<Vec3, 8> c = boxCorners(cuts.crop->lo, cuts.crop->hi);
+        for (auto [i, j] : boxEdges()) {
             const auto a = projected(rays, c[size_t(i)]), b = projected(rays, c[size_t(j)]);
             if (a && b)
                 m_box.push_back({*a, *b});
@@ -117,7 +78,7 @@ CutHandles::CutHandles(const Cuts& cuts, const CropBox& volumeBox, const ViewRay
     for (size_t p = 0; p < cuts.clipPlanes.size(); ++p) {
         const CutPlane& plane = cuts.clipPlanes[p];
         std::vector<QPointF> outline;
-        for (Vec3 corner : section(plane, within))
+        for (Vec3 corner : planeSection(plane, within))
             if (const auto at = projected(rays, corner))
                 outline.push_back(*at);
         m_planes.push_back(outline);

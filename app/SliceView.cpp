@@ -399,13 +399,22 @@ void SliceView::setCropBox(std::optional<CropBox> box) {
 }
 
 void SliceView::drawCropOutline(QPainter& painter) const {
+    painter.setPen(QPen(CropColour, 1.5, Qt::DashLine));
+    painter.drawPolygon(cropOutline());
+}
+
+QPolygonF SliceView::cropOutline() const {
+    if (!m_crop || !m_volume)
+        return {};
     const auto outline = CropOutline::of(m_geometry, m_axes);
-    if (!m_crop || !outline || oblique())
-        return;
-    if (const auto r = outline->rect(*m_crop, m_crosshair, [this](Vec3 p) { return widgetPosition(p); })) {
-        painter.setPen(QPen(CropColour, 1.5, Qt::DashLine));
-        painter.drawRect(*r);
+    if (outline && !oblique()) {
+        const auto r = outline->rect(*m_crop, m_crosshair, [this](Vec3 p) { return widgetPosition(p); });
+        return r ? QPolygonF({r->topLeft(), r->topRight(), r->bottomRight(), r->bottomLeft()}) : QPolygonF();
     }
+    QPolygonF section;
+    for (Vec3 corner : planeSection({pointAt(QPointF(width() / 2.0, height() / 2.0)), m_plane.normal}, *m_crop))
+        section << widgetPosition(corner);
+    return section;
 }
 
 std::optional<CropFace> SliceView::cropFaceAt(QPointF widgetPos) const {

@@ -7,6 +7,7 @@
 #include "Volume.h"
 
 #include <QImage>
+#include <QPolygonF>
 #include <QWidget>
 
 class QComboBox;
@@ -71,6 +72,11 @@ class SliceView : public QWidget {
     // The crop box's outline in this slice (none: no crop); a left drag on
     // one of its edges moves that face (cropBoxDragged) instead of the crosshair.
     void setCropBox(std::optional<CropBox> box);
+    // The crop box's outline as drawn (widget coordinates; empty where the
+    // plane misses the box): a rectangle whose edges drag on the acquired
+    // planes, the box's section on an oblique plane or one off the patient
+    // axes (drawn, not dragged).
+    QPolygonF cropOutline() const;
     void setNavigation(SliceNavigation navigation);
     // The three planes' turn off the acquisition axes (patient space, shared
     // by the views: ViewArea sets it on all three); the identity is the index

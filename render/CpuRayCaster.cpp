@@ -76,13 +76,6 @@ PixelRect screenBounds(const ViewRays& rays, const std::array<Vec3, 8>& corners,
     return {xa, ya, std::max(xb - xa, 0), std::max(yb - ya, 0)};
 }
 
-std::array<Vec3, 8> boxCorners(Vec3 lo, Vec3 hi) {
-    std::array<Vec3, 8> corners;
-    for (int c = 0; c < 8; ++c)
-        corners[size_t(c)] = {c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z};
-    return corners;
-}
-
 // Where rays can meet the volume's box and the crop box (clip planes are
 // not bounded; the rays they cut away still miss cheaply).
 PixelRect keptFootprint(const ViewRays& rays, const VolumeGeometry& g, const Cuts& cuts, PixelRect pixels) {

@@ -1,5 +1,8 @@
 #include "Cuts.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace fovea {
 
 std::vector<CutPlane> Cuts::planes() const {
@@ -29,6 +32,43 @@ IndexCuts indexCuts(const Cuts& cuts, Vec3 origin, const Mat3& direction, Vec3 s
         h.b = dot(plane.normal, plane.origin - origin);
     }
     return out;
+}
+
+std::array<Vec3, 8> boxCorners(Vec3 lo, Vec3 hi) {
+    std::array<Vec3, 8> corners;
+    for (int c = 0; c < 8; ++c)
+        corners[size_t(c)] = {c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z};
+    return corners;
+}
+
+std::array<std::pair<int, int>, 12> boxEdges() {
+    std::array<std::pair<int, int>, 12> out;
+    size_t n = 0;
+    for (int c = 0; c < 8; ++c)
+        for (int bit : {1, 2, 4})
+            if (!(c & bit))
+                out[n++] = {c, c | bit};
+    return out;
+}
+
+std::vector<Vec3> planeSection(const CutPlane& plane, const CropBox& box) {
+    const Vec3 n = normalized(plane.normal);
+    const std::array<Vec3, 8> c = boxCorners(box.lo, box.hi);
+    std::vector<Vec3> points;
+    for (auto [i, j] : boxEdges()) {
+        const double a = dot(n, c[size_t(i)] - plane.origin), b = dot(n, c[size_t(j)] - plane.origin);
+        if ((a < 0) != (b < 0) && a != b)
+            points.push_back(c[size_t(i)] + (a / (a - b)) * (c[size_t(j)] - c[size_t(i)]));
+    }
+    if (points.size() < 3)
+        return {};
+    Vec3 centre;
+    for (Vec3 p : points)
+        centre = centre + (1.0 / double(points.size())) * p;
+    const Vec3 u = normalized(points[0] - centre), v = cross(n, u);
+    auto angle = [&](Vec3 p) { return std::atan2(dot(p - centre, v), dot(p - centre, u)); };
+    std::sort(points.begin(), points.end(), [&](Vec3 p, Vec3 q) { return angle(p) < angle(q); });
+    return points;
 }
 
 } // namespace fovea

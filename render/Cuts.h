@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace fovea {
@@ -39,6 +40,14 @@ struct Cuts {
     std::vector<CutPlane> planes() const;
     friend bool operator==(const Cuts&, const Cuts&) = default;
 };
+
+// A box's corners (corner c takes hi along x where bit 0 of c is set, y
+// bit 1, z bit 2) and its twelve edges as pairs of corners.
+std::array<Vec3, 8> boxCorners(Vec3 lo, Vec3 hi);
+std::array<std::pair<int, int>, 12> boxEdges();
+// Where a plane cuts a box: the section's corners in order around it
+// (none when the plane misses the box).
+std::vector<Vec3> planeSection(const CutPlane& plane, const CropBox& box);
 
 // A cut in a volume's index space: the kept points i have dot(a, i) >= b.
 struct IndexHalfSpace {

@@ -431,6 +431,24 @@ class TestSliceViews : public QObject {
         QVERIFY(coronal->edgeLetter(Qt::RightEdge).size() == 2); // left and anterior or posterior
         QVERIFY(std::abs(dot(coronal->plane().normal, Vec3{0, 0, 1})) < 1e-12);
         QVERIFY(std::abs(std::abs(dot(coronal->plane().normal, Vec3{0, 1, 0})) - std::cos(turn)) < 0.01);
+        // A crop box shows as its section on the oblique plane: corners that lie in the box's faces.
+        double b[6];
+        volume().bounds(b);
+        const CropBox box{{b[0] + 20, b[2] + 30, b[4] + 10}, {b[1] - 20, b[3] - 10, b[5] - 25}};
+        window().viewArea()->setCropBox(box);
+        const QPolygonF section = coronal->cropOutline();
+        QVERIFY2(section.size() >= 4, qPrintable(QString::number(section.size())));
+        for (QPointF corner : section) {
+            const Vec3 p = coronal->pointAt(corner);
+            double offFaces = 1e9;
+            for (int a = 0; a < 3; ++a) {
+                QVERIFY(p[a] >= box.lo[a] - 0.01 && p[a] <= box.hi[a] + 0.01);
+                offFaces = std::min({offFaces, std::abs(p[a] - box.lo[a]), std::abs(p[a] - box.hi[a])});
+            }
+            QVERIFY(offFaces < 0.01);
+        }
+        QCOMPARE(axial->cropOutline().size(), 4); // the acquired plane's rectangle
+        window().viewArea()->setCropBox(std::nullopt);
         auto* clip = coronal->findChild<QAction*>("clipKeepAlongNormalAction");
         clip->trigger();
         QVERIFY(test::waitIdle(window()));

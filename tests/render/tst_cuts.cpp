@@ -81,6 +81,26 @@ int grey(const Image& img, int x, int y) { return img.at(x, y, 0); }
 class TestCuts : public QObject {
     Q_OBJECT
   private slots:
+    // A plane's section of a box: a square across an axis, a regular
+    // hexagon across the diagonal, in order around it; nothing when it misses.
+    void aPlaneCutsABoxInAPolygon() {
+        const CropBox box{{0, 0, 0}, {2, 2, 2}};
+        const std::vector<Vec3> square = planeSection({{1, 1, 0.5}, {0, 0, 3}}, box);
+        QCOMPARE(square.size(), size_t(4));
+        for (Vec3 p : square)
+            QCOMPARE(p.z, 0.5);
+        const std::vector<Vec3> hexagon = planeSection({{1, 1, 1}, {1, 1, 1}}, box);
+        QCOMPARE(hexagon.size(), size_t(6));
+        for (size_t i = 0; i < hexagon.size(); ++i) { // in order: neighbours one side apart
+            QVERIFY(std::abs(norm(hexagon[i] - Vec3{1, 1, 1}) - std::sqrt(2.0)) < 1e-12);
+            QVERIFY(std::abs(norm(hexagon[(i + 1) % 6] - hexagon[i]) - std::sqrt(2.0)) < 1e-12);
+        }
+        QVERIFY(planeSection({{5, 5, 5}, {0, 0, 1}}, box).empty());
+        QCOMPARE(boxEdges().size(), size_t(12));
+        for (auto [a, b] : boxEdges()) // each edge joins corners one axis apart
+            QCOMPARE(norm(boxCorners(box.lo, box.hi)[size_t(a)] - boxCorners(box.lo, box.hi)[size_t(b)]), 2.0);
+    }
+
     // A constant field of opacity a per mm, kept over length L, is
     // 1 - (1 - a)^L opaque: the sample lengths sum to the kept interval
     // exactly, wherever the cuts fall between samples.
