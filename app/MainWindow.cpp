@@ -34,6 +34,7 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QScreen>
+#include <QScrollArea>
 #include <QSettings>
 #include <QStatusBar>
 #include <QToolBar>
@@ -46,6 +47,15 @@ namespace {
 
 constexpr int DockColumnWidth = 330;
 constexpr double DefaultScreenShare = 0.8;
+
+// The ROI kept inside a resized view (a layout switch): as it was where it
+// still lies inside, else no larger than the view and centred in it.
+PixelRect keptInside(PixelRect roi, QSize view) {
+    if (roi.x >= 0 && roi.y >= 0 && roi.x + roi.width <= view.width() && roi.y + roi.height <= view.height())
+        return roi;
+    const int w = std::clamp(roi.width, 1, std::max(view.width(), 1)), h = std::clamp(roi.height, 1, std::max(view.height(), 1));
+    return {(view.width() - w) / 2, (view.height() - h) / 2, w, h};
+}
 
 // The lens a freshly opened volume starts with: centred, 10 % of the view.
 PixelRect defaultRoi(QSize view) {
@@ -148,8 +158,10 @@ void MainWindow::buildDocks() {
     m_cuts = new CutDock(this);
     m_eyeTracker = new EyeTrackerDock(this);
     m_studies = new StudyBrowserDock(this);
-    for (QDockWidget* dock : docks())
+    for (QDockWidget* dock : docks()) {
+        scrollable(dock);
         addDockWidget(Qt::RightDockWidgetArea, dock);
+    }
     tabifyDockWidget(m_windowLevel, m_transferFunction);
     tabifyDockWidget(m_transferFunction, m_rendering);
     tabifyDockWidget(m_rendering, m_performance);
@@ -163,17 +175,32 @@ void MainWindow::buildDocks() {
     m_defaultState = saveState();
 }
 
+// A dock's controls scroll inside it rather than make the window taller
+// than a laptop's screen.
+void MainWindow::scrollable(QDockWidget* dock) {
+    QWidget* body = dock->widget();
+    auto* scroll = new QScrollArea(dock);
+    scroll->setObjectName(dock->objectName() + "Scroll");
+    scroll->setFrameShape(QFrame::NoFrame);
+    scroll->setWidgetResizable(true);
+    scroll->setWidget(body);
+    dock->setWidget(scroll);
+}
+
 std::vector<QDockWidget*> MainWindow::docks() const {
     return {m_windowLevel, m_transferFunction, m_rendering, m_performance,
             m_studies,     m_lens,             m_oversampling, m_cuts, m_eyeTracker};
 }
 
+// A share of the screen, centred, and never past it: a restored geometry
+// from a larger screen is brought inside too.
 void MainWindow::placeOnScreen() {
-    if (m_geometryRestored)
-        return;
     const QRect available = (screen() ? screen() : QGuiApplication::primaryScreen())->availableGeometry();
-    resize(available.size() * DefaultScreenShare);
-    move(available.center() - QPoint(width() / 2, height() / 2));
+    if (!m_geometryRestored)
+        resize(available.size() * DefaultScreenShare);
+    resize(size().boundedTo(available.size()));
+    if (!m_geometryRestored || !available.contains(frameGeometry()))
+        move(available.center() - QPoint(width() / 2, height() / 2));
 }
 
 void MainWindow::resetLayout() {
@@ -265,6 +292,21 @@ void MainWindow::buildCacheAction(QMenu* file) {
 }
 
 void MainWindow::buildViewActions(QMenu* viewMenu) {
+    // Window-wide: they work whatever widget has the focus (a text field
+    // keeps its typed letters: it takes them before any shortcut).
+    QAction* reset = viewMenu->addAction(tr("&Reset Camera"));
+    reset->setObjectName("resetCameraAction");
+    reset->setShortcut(QKeySequence(Qt::Key_R));
+    connect(reset, &QAction::triggered, this, [this] {
+        updateScene([this](Scene& s) {
+            if (m_controller->hasVolume())
+                s.camera = m_controller->defaultCamera(s);
+        });
+    });
+    QAction* lens = viewMenu->addAction(tr("ROI &Lens On/Off"));
+    lens->setObjectName("roiToggleAction");
+    lens->setShortcut(QKeySequence(Qt::Key_L));
+    connect(lens, &QAction::triggered, m_view, &VolumeView::toggleRoi);
     QMenu* standard = named(viewMenu->addMenu(tr("&Standard Views")), "standardViewsMenu");
     QToolBar* bar = named(addToolBar(tr("Standard Views")), "viewsToolBar");
     const char* labels[] = {"A", "P", "L", "R", "S", "I"};
@@ -345,17 +387,15 @@ void MainWindow::connectView() {
     connect(m_view, &VolumeView::roiChangeRequested, this, &MainWindow::setRoi);
     connect(m_view, &VolumeView::interactionStarted, this, [this] { m_controller->setInteracting(true); });
     connect(m_view, &VolumeView::interactionFinished, this, [this] { m_controller->setInteracting(false); });
-    connect(m_view, &VolumeView::resetCameraRequested, this, [this] {
-        updateScene([this](Scene& s) {
-            if (m_controller->hasVolume())
-                s.camera = m_controller->defaultCamera(s);
-        });
-    });
     connect(m_view, &VolumeView::pixelSizeChanged, this, [this](QSize size) {
         updateScene([size](Scene& s) {
             s.viewportWidth = size.width();
             s.viewportHeight = size.height();
+            if (s.roi)
+                s.roi = keptInside(*s.roi, size);
         });
+        m_gazeRoi->setRoi(m_scene.roi);
+        showRoi();
     });
     connect(m_view, &VolumeView::frameShown, this, &MainWindow::frameShown);
     // In the slice layout a click in the 3-D view puts the crosshair on what it shows there.

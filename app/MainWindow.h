@@ -102,6 +102,7 @@ class MainWindow : public QMainWindow {
     void showSceneInDocks();
     void buildDocks();
     std::vector<QDockWidget*> docks() const;
+    static void scrollable(QDockWidget* dock);
     void buildMenus();
     void buildCacheAction(QMenu* file);
     void buildViewActions(QMenu* viewMenu);

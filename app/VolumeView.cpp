@@ -2,7 +2,6 @@
 
 #include "OrientationOverlay.h"
 
-#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPainter>
 #include <QSurfaceFormat>
@@ -325,17 +324,8 @@ PixelRect VolumeView::defaultRoi() const {
     return {(v.width() - w) / 2, (v.height() - h) / 2, w, h};
 }
 
-void VolumeView::keyPressEvent(QKeyEvent* event) {
-    switch (event->key()) {
-    case Qt::Key_R:
-        emit resetCameraRequested();
-        break;
-    case Qt::Key_L:
-        emit roiChangeRequested(m_roi ? std::nullopt : std::optional<PixelRect>(m_lastRoi.value_or(defaultRoi())));
-        break;
-    default:
-        QOpenGLWidget::keyPressEvent(event);
-    }
+void VolumeView::toggleRoi() {
+    emit roiChangeRequested(m_roi ? std::nullopt : std::optional<PixelRect>(m_lastRoi.value_or(defaultRoi())));
 }
 
 } // namespace fovea

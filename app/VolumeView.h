@@ -21,8 +21,9 @@ void setDefaultSurfaceFormat();
 // The view: shows the last composed frame, the ROI outline and optionally
 // which pixels are full resolution, and turns the mouse into camera and ROI
 // motions. VTK's trackball bindings: left rotate, middle or Shift+left pan,
-// right drag or wheel zoom, R reset. The ROI lens: drag inside it to move it,
-// drag its edges or corners or Ctrl+wheel to resize it, L toggles it. The
+// right drag or wheel zoom (R, the window's resetCameraAction, resets). The
+// ROI lens: drag inside it to move it, drag its edges or corners or
+// Ctrl+wheel to resize it, L (roiToggleAction) toggles it. The
 // cuts' handles (CutHandles), when shown, take a left press before both.
 // The context pass has a GL context of its own (OffscreenGlRunner).
 class VolumeView : public QOpenGLWidget {
@@ -40,6 +41,8 @@ class VolumeView : public QOpenGLWidget {
     // The ROI in view pixels (top-left origin); none hides it.
     void setRoi(std::optional<PixelRect> roi);
     std::optional<PixelRect> roi() const { return m_roi; }
+    // The lens off, or back where it was (centred, 10 % of the view, at first).
+    void toggleRoi();
     // Pixels to tint as full resolution (view-sized, non-zero = full), or none.
     void setFullResolutionMask(const QImage& mask);
     void setOverlayVisible(bool visible);
@@ -64,7 +67,6 @@ class VolumeView : public QOpenGLWidget {
     void rotateRequested(double azimuthDegrees, double elevationDegrees);
     void zoomRequested(double factor);
     void panRequested(double dxPixels, double dyPixels);
-    void resetCameraRequested();
     void roiChangeRequested(std::optional<fovea::PixelRect> roi);
     void interactionStarted();
     void interactionFinished();
@@ -83,7 +85,6 @@ class VolumeView : public QOpenGLWidget {
     void mouseMoveEvent(QMouseEvent* event) override;
     void mouseReleaseEvent(QMouseEvent* event) override;
     void wheelEvent(QWheelEvent* event) override;
-    void keyPressEvent(QKeyEvent* event) override;
 
   private:
     enum Edge { None = 0, Left = 1, Right = 2, Top = 4, Bottom = 8, Inside = 16 };

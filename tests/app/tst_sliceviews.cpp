@@ -196,6 +196,7 @@ class TestSliceViews : public QObject {
     void theRulerMeasuresTheSpineWithinAVoxel() {
         SliceView* axial = slice(SliceOrientation::Axial);
         window().viewArea()->setCrosshair(spineCentre(volume(), SpineZMm));
+        axial->setNavigation({2.0, 0, 0}); // a screen pixel finer than a voxel, as one measures
         axial->grab();
         const QImage image = axial->sliceImage();
         const double dpr = image.devicePixelRatio();
@@ -215,6 +216,7 @@ class TestSliceViews : public QObject {
         QVERIFY2(std::abs(*mm - 2 * SpineRadiusMm) <= voxel,
                  qPrintable(QString("the ruler reads %1 mm").arg(*mm)));
         QCOMPARE(axial->rulerText(), QString("%1 mm").arg(*mm, 0, 'f', 1));
+        axial->setNavigation({});
         QTest::keyClick(axial, Qt::Key_Escape);
         QVERIFY(!axial->rulerMm());
     }

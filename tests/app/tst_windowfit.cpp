@@ -1,0 +1,103 @@
+// The first minute on a laptop's screen and a desktop's (issue 35), with
+// fresh settings: the window, its status bar and the 3-D view lie on the
+// screen in both layouts, the window could shrink to 1024 x 640, the ROI
+// stays inside the 3-D view across a layout switch, and the view's keys
+// work whatever widget has the focus. Registered once per screen size
+// (tst_windowfit_1366, tst_windowfit_1920).
+#include "GuardedApplication.h"
+#include "MainWindow.h"
+#include "VolumeView.h"
+#include "WorkstationCheck.h"
+
+#include <QAction>
+#include <QScreen>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QStatusBar>
+#include <QTest>
+#include <QToolButton>
+
+using namespace fovea;
+
+class TestWindowFit : public QObject {
+    Q_OBJECT
+    std::unique_ptr<MainWindow> m_window;
+
+    static QRect onScreen(const QWidget* w) { return QRect(w->mapToGlobal(QPoint(0, 0)), w->size()); }
+
+  private slots:
+    void initTestCase() {
+        QCoreApplication::setOrganizationName("FoveaTests");
+        QSettings().clear();
+        test::setProgressiveRefinement(false);
+        m_window = std::make_unique<MainWindow>();
+        m_window->placeOnScreen();
+        m_window->show();
+        QVERIFY(QTest::qWaitForWindowExposed(m_window.get()));
+        QSignalSpy loaded(m_window.get(), &MainWindow::volumeLoaded);
+        m_window->openVolume("phantom:tiny");
+        QVERIFY(loaded.wait(test::WorkstationTimeout));
+        QVERIFY(test::waitIdle(*m_window));
+    }
+
+    void theWindowLiesOnTheScreenInBothLayouts() {
+        const QRect screen = m_window->screen()->availableGeometry();
+        qInfo("screen %dx%d, window %dx%d, minimum %dx%d", screen.width(), screen.height(), m_window->width(),
+              m_window->height(), m_window->minimumSizeHint().width(), m_window->minimumSizeHint().height());
+        QVERIFY(m_window->minimumSizeHint().width() <= 1024 && m_window->minimumSizeHint().height() <= 640);
+        for (bool slices : {false, true, false}) {
+            m_window->findChild<QAction*>("sliceLayoutAction")->setChecked(slices);
+            QVERIFY(test::waitIdle(*m_window));
+            QVERIFY2(screen.contains(m_window->frameGeometry()), slices ? "slice layout" : "3-D layout");
+            QVERIFY(screen.contains(onScreen(m_window->statusBar())));
+            QVERIFY(m_window->statusBar()->isVisible());
+            // The view whole on the screen: its four edge letters with it.
+            QVERIFY(screen.contains(onScreen(m_window->view())));
+            QVERIFY(!m_window->view()->edgeLetters().left.empty());
+            // The ROI inside the 3-D view.
+            const auto roi = m_window->scene().roi;
+            const QSize view = m_window->view()->pixelSize();
+            QVERIFY(roi);
+            QVERIFY2(roi->x >= 0 && roi->y >= 0 && roi->x + roi->width <= view.width() &&
+                         roi->y + roi->height <= view.height(),
+                     qPrintable(QStringLiteral("ROI %1,%2 %3x%4 in %5x%6")
+                                    .arg(roi->x).arg(roi->y).arg(roi->width).arg(roi->height)
+                                    .arg(view.width()).arg(view.height())));
+            QCOMPARE(m_window->view()->roi(), roi);
+        }
+    }
+
+    // R resets the camera and L toggles the ROI with a toolbar button focused.
+    void theViewsKeysWorkWhereverTheFocusIs() {
+        auto* button = m_window->findChild<QToolButton*>();
+        QVERIFY(button);
+        m_window->activateWindow(); // a window-wide shortcut needs the active window
+        QVERIFY(QTest::qWaitForWindowActive(m_window.get()));
+        button->setFocus();
+        QTest::keyClick(button, Qt::Key_R);
+        QVERIFY(test::waitIdle(*m_window));
+        const Camera reset = *m_window->scene().camera;
+        m_window->findChild<QAction*>("leftViewAction")->trigger();
+        QVERIFY(test::waitIdle(*m_window));
+        QVERIFY(!(*m_window->scene().camera == reset));
+        QTest::keyClick(button, Qt::Key_R);
+        QVERIFY(test::waitIdle(*m_window));
+        QVERIFY(*m_window->scene().camera == reset);
+        QVERIFY(m_window->scene().roi);
+        QTest::keyClick(button, Qt::Key_L);
+        QVERIFY(!m_window->scene().roi);
+        QTest::keyClick(button, Qt::Key_L);
+        QVERIFY(m_window->scene().roi);
+        QVERIFY(test::waitIdle(*m_window));
+    }
+
+    void cleanupTestCase() { m_window.reset(); }
+};
+
+int main(int argc, char** argv) {
+    setDefaultSurfaceFormat();
+    GuardedApplication app(argc, argv);
+    TestWindowFit test;
+    return QTest::qExec(&test, argc, argv);
+}
+#include "tst_windowfit.moc"
