@@ -259,7 +259,7 @@ QTreeWidgetItem* StudyBrowserDock::seriesItem(const IndexedSeries& s) {
                              s.modality, QString(), QString::number(s.images)});
     item->setData(0, SeriesUidRole, s.seriesUid);
     item->setData(0, FolderRole, s.folder);
-    item->setToolTip(0, s.folder);
+    item->setToolTip(0, tr("%1\n%2 images in %3").arg(description).arg(s.images).arg(s.folder));
     QPixmap thumb;
     if (!s.thumbnail.isEmpty() && thumb.loadFromData(s.thumbnail, "PNG"))
         item->setIcon(0, QIcon(thumb));
@@ -267,7 +267,7 @@ QTreeWidgetItem* StudyBrowserDock::seriesItem(const IndexedSeries& s) {
 }
 
 StudyFilter StudyBrowserDock::currentFilter() const {
-    return {m_search->text().trimmed(), m_dateFrom->text(), m_dateTo->text(),
+    return {searchPattern(m_search->text()), m_dateFrom->text(), m_dateTo->text(),
             m_modality->currentData().toString()};
 }
 
@@ -296,6 +296,7 @@ void StudyBrowserDock::populate(const std::vector<IndexedSeries>& series) {
         if (!patient) {
             patient = new QTreeWidgetItem(m_tree, {personName(s.patientName), s.patientId,
                                                    dicomDate(s.patientBirthDate), QString()});
+            patient->setToolTip(0, tr("%1 (ID %2)").arg(personName(s.patientName), s.patientId));
             patient->setExpanded(true);
         }
         QTreeWidgetItem*& study = studies[s.studyUid];
@@ -303,6 +304,7 @@ void StudyBrowserDock::populate(const std::vector<IndexedSeries>& series) {
             study = new QTreeWidgetItem(
                 patient, {s.studyDescription.isEmpty() ? tr("(study)") : s.studyDescription,
                           QString(), dicomDate(s.studyDate), QString()});
+            study->setToolTip(0, study->text(0)); // the whole name where the column cuts it
             study->setExpanded(true);
         }
         study->addChild(seriesItem(s));

@@ -308,6 +308,13 @@ RescanReport StudyIndex::rescan(const QString& folderPath, const RescanProgress&
     return report;
 }
 
+QString searchPattern(const QString& typed) {
+    const QString t = typed.trimmed();
+    if (t.isEmpty() || t.contains('*') || t.contains('?'))
+        return t;
+    return '*' + t + '*';
+}
+
 std::vector<IndexedSeries> StudyIndex::series(const StudyFilter& filter) const {
     QString where = "f.series_uid IS NOT NULL";
     QVariantList values;

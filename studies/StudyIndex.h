@@ -45,6 +45,11 @@ struct StudyFilter {
     QString patient, dateFrom, dateTo, modality;
 };
 
+// What a user typed into a search field as a StudyFilter patient (and a
+// C-FIND) pattern: a substring, whatever its case ("smith" finds
+// "SMITH^JOHN"), unless it holds the * or ? wildcards, which it keeps.
+QString searchPattern(const QString& typed);
+
 struct RescanReport {
     int headersRead = 0; // new or changed files whose header was read
     int unchanged = 0;   // files known with the same size and time: not opened

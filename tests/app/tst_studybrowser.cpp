@@ -90,6 +90,10 @@ class TestStudyBrowser : public QObject {
         QTest::keyClicks(search, "roe*");
         QCOMPARE(tree->topLevelItemCount(), 1);
         search->clear();
+        QTest::keyClicks(search, "richard"); // no wildcard: a substring, any case
+        QCOMPARE(tree->topLevelItemCount(), 1);
+        QVERIFY(findItem(tree, "Richard Roe"));
+        search->clear();
         QCOMPARE(tree->topLevelItemCount(), 2);
 
         ct = findItem(tree, "CT venous");

@@ -105,6 +105,13 @@ class TestStudyIndex : public QObject {
         QCOMPARE(index.series({{}, {}, "20231231", {}}).front().patientId, QString("P002"));
         QCOMPARE(index.series({{}, {}, {}, "MR"}).size(), size_t(1));
         QVERIFY(index.series({"100%", {}, {}, {}}).empty()); // LIKE's own wildcards are literal
+        // What a user types: a substring whatever its case, wildcards kept.
+        QCOMPARE(searchPattern(" jane "), QStringLiteral("*jane*"));
+        QCOMPARE(searchPattern("Doe*"), QStringLiteral("Doe*"));
+        QCOMPARE(searchPattern(""), QString());
+        QCOMPARE(index.series({searchPattern("jane"), {}, {}, {}}).size(), size_t(1));
+        QCOMPARE(index.series({searchPattern("DOE"), {}, {}, {}}).size(), size_t(1));
+        QCOMPARE(index.series({searchPattern("00"), {}, {}, {}}).size(), size_t(2)); // P001 and P002
     }
 
     void aChangedFileIsReadAgainAndARemovedOneForgotten() {
