@@ -398,6 +398,7 @@ void MainWindow::connectView() {
         showRoi();
     });
     connect(m_view, &VolumeView::frameShown, this, &MainWindow::frameShown);
+    connect(m_view, &VolumeView::frameShown, m_performance, qOverload<>(&PerformanceDock::framePainted));
     // In the slice layout a click in the 3-D view puts the crosshair on what it shows there.
     connect(m_view, &VolumeView::clicked, this, [this](QPointF pixel) {
         if (m_area->sliceLayout() && m_controller->hasVolume())

@@ -37,23 +37,28 @@ class TestPerformanceDock : public QObject {
         PerformanceDock dock;
         QCOMPARE(dock.accessibleName(), QString("performanceDock"));
         QCOMPARE(dock.objectName(), QString("performanceDock"));
-        for (const char* name : {"fpsLabel", "contextMsLabel", "roiMsLabel", "roiPercentLabel", "frameTimePlot"}) {
+        for (const char* name :
+             {"fpsLabel", "frameMsLabel", "contextMsLabel", "roiMsLabel", "roiPercentLabel", "frameTimePlot"}) {
             QWidget* w = dock.findChild<QWidget*>(name);
             QVERIFY2(w, name);
             QCOMPARE(w->accessibleName(), QString(name));
         }
         QVERIFY(dock.findChild<FrameTimePlot*>("frameTimePlot"));
-        for (const char* name : {"fpsLabel", "contextMsLabel", "roiMsLabel", "roiPercentLabel"})
+        for (const char* name : {"frameMsLabel", "contextMsLabel", "roiMsLabel", "roiPercentLabel"})
             QCOMPARE(labelText(dock, name), QString("—"));
+        QCOMPARE(labelText(dock, "fpsLabel"), QString("idle"));
     }
 
+    // The passes' times and their mean, never a rate: a frame rendered is
+    // not a frame shown.
     void showsTheLastFrame() {
         PerformanceDock dock;
         dock.addFrame(10, 15, 0.25);
         QCOMPARE(labelText(dock, "contextMsLabel"), QString("10.0 ms"));
         QCOMPARE(labelText(dock, "roiMsLabel"), QString("15.0 ms"));
         QCOMPARE(labelText(dock, "roiPercentLabel"), QString("25.0 %"));
-        QCOMPARE(labelText(dock, "fpsLabel"), QString("40.0 fps"));
+        QCOMPARE(labelText(dock, "frameMsLabel"), QString("25.0 ms"));
+        QCOMPARE(labelText(dock, "fpsLabel"), QString("idle"));
     }
 
     void aMissingPassShowsADash() {
@@ -61,32 +66,44 @@ class TestPerformanceDock : public QObject {
         dock.addFrame(NaN, 20, 1.0); // CPU only: no context pass
         QCOMPARE(labelText(dock, "contextMsLabel"), QString("—"));
         QCOMPARE(labelText(dock, "roiMsLabel"), QString("20.0 ms"));
-        QCOMPARE(labelText(dock, "fpsLabel"), QString("50.0 fps"));
         dock.addFrame(8, NaN, NaN); // GPU only: no ROI
         QCOMPARE(labelText(dock, "contextMsLabel"), QString("8.0 ms"));
         QCOMPARE(labelText(dock, "roiMsLabel"), QString("—"));
         QCOMPARE(labelText(dock, "roiPercentLabel"), QString("—"));
-        // Mean over both frames: (20 + 8) / 2 ms.
-        QCOMPARE(dock.fps(), 1000.0 / 14.0);
+        QCOMPARE(dock.meanFrameMs(), 14.0); // (20 + 8) / 2
     }
 
-    void fpsIsOverTheLastFramesOnly() {
+    void theFrameTimeIsOverTheLastFramesOnly() {
         PerformanceDock dock;
-        QVERIFY(std::isnan(dock.fps()));
+        QVERIFY(std::isnan(dock.meanFrameMs()));
         for (int i = 0; i < 5; ++i)
             dock.addFrame(100, 0, 0);
-        QCOMPARE(dock.fps(), 10.0);
-        for (int i = 0; i < PerformanceDock::FpsWindow; ++i)
+        QCOMPARE(dock.meanFrameMs(), 100.0);
+        for (int i = 0; i < PerformanceDock::FrameTimeWindow; ++i)
             dock.addFrame(2, 3, 0.1);
-        QCOMPARE(dock.fps(), 200.0);
-        QCOMPARE(labelText(dock, "fpsLabel"), QString("200.0 fps"));
+        QCOMPARE(dock.meanFrameMs(), 5.0);
     }
 
-    void framesWithoutTimeGiveNoRate() {
+    // The display rate: frames painted in the last second, on the dock's
+    // clock; none is "idle".
+    void theRateCountsTheFramesPaintedInTheLastSecond() {
+        PerformanceDock dock;
+        for (qint64 at = 10'000; at < 12'000; at += 40) // 25 a second for two seconds
+            dock.framePainted(at);
+        QCOMPARE(dock.displayRate(11'990), 25.0);
+        dock.showRateAt(11'990);
+        QCOMPARE(labelText(dock, "fpsLabel"), QString("25 fps"));
+        QCOMPARE(dock.displayRate(12'500), 12.0); // 11 520 .. 11 960 ms still in the window
+        dock.showRateAt(13'000);
+        QCOMPARE(labelText(dock, "fpsLabel"), QString("idle"));
+        QCOMPARE(dock.displayRate(13'000), 0.0);
+    }
+
+    void framesWithoutTimeGiveNoFrameTime() {
         PerformanceDock dock;
         dock.addFrame(NaN, NaN, NaN);
-        QVERIFY(std::isnan(dock.fps()));
-        QCOMPARE(labelText(dock, "fpsLabel"), QString("—"));
+        QVERIFY(std::isnan(dock.meanFrameMs()));
+        QCOMPARE(labelText(dock, "frameMsLabel"), QString("—"));
         dock.addFrame(std::numeric_limits<double>::infinity(), -5, 2.0);
         QCOMPARE(labelText(dock, "contextMsLabel"), QString("—"));
     }
@@ -94,10 +111,12 @@ class TestPerformanceDock : public QObject {
     void clearForgetsEverything() {
         PerformanceDock dock;
         dock.addFrame(10, 10, 0.5);
+        dock.framePainted(dock.nowMs());
         dock.clear();
-        QVERIFY(std::isnan(dock.fps()));
+        QVERIFY(std::isnan(dock.meanFrameMs()));
+        QCOMPARE(dock.displayRate(dock.nowMs()), 0.0);
         QCOMPARE(dock.plot()->frameCount(), 0);
-        for (const char* name : {"fpsLabel", "contextMsLabel", "roiMsLabel", "roiPercentLabel"})
+        for (const char* name : {"frameMsLabel", "contextMsLabel", "roiMsLabel", "roiPercentLabel"})
             QCOMPARE(labelText(dock, name), QString("—"));
     }
 

@@ -2,14 +2,18 @@
 // fresh settings: the window, its status bar and the 3-D view lie on the
 // screen in both layouts, the window could shrink to 1024 x 640, the ROI
 // stays inside the 3-D view across a layout switch, and the view's keys
-// work whatever widget has the focus. Registered once per screen size
+// work whatever widget has the focus; the Performance dock's rate is what
+// reached the screen. Registered once per screen size
 // (tst_windowfit_1366, tst_windowfit_1920).
 #include "GuardedApplication.h"
 #include "MainWindow.h"
+#include "PerformanceDock.h"
 #include "VolumeView.h"
 #include "WorkstationCheck.h"
 
 #include <QAction>
+#include <QElapsedTimer>
+#include <QLabel>
 #include <QScreen>
 #include <QSettings>
 #include <QSignalSpy>
@@ -89,6 +93,34 @@ class TestWindowFit : public QObject {
         QTest::keyClick(button, Qt::Key_L);
         QVERIFY(m_window->scene().roi);
         QVERIFY(test::waitIdle(*m_window));
+    }
+
+    // The Performance dock's rate is the frames that reached the screen in
+    // the last second, as the test counts them; "idle" once none come.
+    void theRateIsTheFramesPainted() {
+        auto* dock = m_window->findChild<PerformanceDock*>("performanceDock");
+        auto* rate = m_window->findChild<QLabel*>("fpsLabel");
+        QVERIFY(dock && rate);
+        std::vector<qint64> painted;
+        const auto counting = connect(m_window->view(), &VolumeView::frameShown, this,
+                                      [&] { painted.push_back(dock->nowMs()); });
+        QElapsedTimer driving;
+        driving.start();
+        for (int i = 0; driving.elapsed() < 1500; ++i) {
+            QSignalSpy shown(m_window->view(), &VolumeView::frameShown);
+            m_window->findChild<QAction*>(i % 2 ? "leftViewAction" : "anteriorViewAction")->trigger();
+            QVERIFY(shown.wait(test::WorkstationTimeout));
+        }
+        const qint64 now = dock->nowMs();
+        disconnect(counting);
+        const auto counted = std::count_if(painted.begin(), painted.end(), [now](qint64 at) { return at > now - 1000; });
+        dock->showRateAt(now);
+        const double shown = rate->text().section(' ', 0, 0).toDouble();
+        qInfo("counted %lld frames in the last second, the dock says '%s'", qlonglong(counted), qPrintable(rate->text()));
+        QVERIFY(counted >= 3);
+        QVERIFY2(std::abs(shown - double(counted)) <= std::max(1.0, 0.1 * double(counted)), qPrintable(rate->text()));
+        QVERIFY(test::waitIdle(*m_window));
+        QTRY_COMPARE_WITH_TIMEOUT(rate->text(), QStringLiteral("idle"), 3000);
     }
 
     void cleanupTestCase() { m_window.reset(); }
