@@ -17,6 +17,7 @@ add_library(fovea_app STATIC
   OrientationOverlay.h OrientationOverlay.cpp
   CropOutline.h CropOutline.cpp
   CutHandles.h CutHandles.cpp
+  Annotations.h Annotations.cpp
   SliceView.h SliceView.cpp
   ViewArea.h ViewArea.cpp
   VolumePicker.h VolumePicker.cpp

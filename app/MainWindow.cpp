@@ -348,6 +348,11 @@ void MainWindow::buildSliceActions(QMenu* viewMenu) {
     auto interpolation = [](bool on) { return on ? SliceInterpolation::Linear : SliceInterpolation::Nearest; };
     connect(smooth, &QAction::toggled, this, [this, interpolation](bool on) { m_area->setInterpolation(interpolation(on)); });
     m_area->setInterpolation(interpolation(smooth->isChecked()));
+    m_annotationsAction = toggle(tr("&Annotations"), "annotationsAction", "view/annotations", true);
+    m_anonymiseAction = toggle(tr("Anon&ymise"), "anonymiseAction", "view/anonymise", false);
+    m_anonymiseAction->setToolTip(tr("Hide the patient's name, ID and dates (for screenshots and teaching)"));
+    for (QAction* a : {m_annotationsAction, m_anonymiseAction})
+        connect(a, &QAction::toggled, this, &MainWindow::showAnnotations);
     QAction* axes = viewMenu->addAction(tr("Reset Slice &Planes"));
     axes->setObjectName("resetSlicePlanesAction");
     axes->setToolTip(tr("Turn the oblique slice planes back to the acquisition axes"));
@@ -437,6 +442,22 @@ void MainWindow::showCuts() {
     m_cutLabel->setText(m_cuts->croppedSizeText());
     m_area->setCropBox(m_scene.cuts.crop);
     m_view->setCutHandles(m_cuts->handlesShown() ? std::optional(m_scene.cuts) : std::nullopt, m_cuts->volumeBounds());
+}
+
+// Whose study this is, in the views' corners and the title; the mode in the
+// 3-D view's lower right.
+void MainWindow::showAnnotations() {
+    const bool open = m_controller->hasVolume();
+    const bool shown = open && m_annotationsAction->isChecked(), anonymise = m_anonymiseAction->isChecked();
+    CornerText text;
+    if (shown) {
+        text.topLeft = patientLines(m_study, anonymise);
+        text.topRight = studyLines(m_study, anonymise);
+        text.bottomRight = {renderModeName(m_scene.mode) + " · " + QString::fromLatin1(blendName(m_scene.blend))};
+    }
+    m_view->setAnnotations(text);
+    m_area->setAnnotations(shown, m_study.sliceThicknessMm);
+    setWindowTitle(open ? windowTitleFor(m_study, anonymise) : tr("Fovea"));
 }
 
 void MainWindow::showCrosshairMarker() {
@@ -583,7 +604,8 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     const SampleDistanceRange range = sampleDistanceRange(v);
     m_rendering->setSampleDistanceRange(range.lo, range.hi);
     fitSceneToVolume(v);
-    setWindowTitle(tr("Fovea — %1").arg(path));
+    m_study = loaded.study;
+    showAnnotations();
     m_rendering->setVoxelDiagonal(v.voxelDiagonal());
     m_rendering->clearContextInfo();
     m_performance->clear();
@@ -776,6 +798,8 @@ void MainWindow::updateScene(const std::function<void(Scene&)>& change) {
 
 void MainWindow::requestFrame() {
     m_view->setOrientation(m_scene.camera);
+    if (m_annotationsAction)
+        showAnnotations();
     showCrosshairMarker();
     m_controller->requestFrame(m_scene);
 }

@@ -111,6 +111,7 @@ class MainWindow : public QMainWindow {
     void onCrosshairChanged();
     void showCrosshairMarker();
     void showCuts();
+    void showAnnotations();
     void requestFrame();
     void computeHistogram(std::shared_ptr<const Volume> volume);
     void connectView();
@@ -133,6 +134,9 @@ class MainWindow : public QMainWindow {
     ViewArea* m_area;
     VolumePicker* m_picker;
     QAction* m_roiFollowsCrosshair = nullptr;
+    QAction* m_annotationsAction = nullptr;
+    QAction* m_anonymiseAction = nullptr;
+    StudyLabel m_study; // whose volume is open
     WindowLevelDock* m_windowLevel = nullptr;
     TransferFunctionDock* m_transferFunction = nullptr;
     RenderingDock* m_rendering = nullptr;

@@ -346,6 +346,7 @@ void SliceView::paintEvent(QPaintEvent*) {
     drawEdgeLetters(painter, QRectF(rect()), planeEdgeLetters(m_plane));
     drawCaption(painter);
     drawScaleBar(painter);
+    drawCornerText(painter, QRectF(rect()), {{}, {}, annotationLines(), {}}, Margin);
 }
 
 std::array<QPointF, 2> SliceView::crosshairDirections() const {
@@ -433,6 +434,28 @@ void SliceView::drawRuler(QPainter& painter) const {
     for (QPointF end : {a, b})
         painter.drawEllipse(end, 2.5, 2.5);
     painter.drawText(b + QPointF(6, -6), rulerText());
+}
+
+void SliceView::setAnnotationsShown(bool shown) {
+    m_annotations = shown;
+    update();
+}
+
+void SliceView::setSliceThickness(double mm) {
+    m_sliceThicknessMm = std::isfinite(mm) && mm > 0 ? mm : 0;
+    update();
+}
+
+QStringList SliceView::annotationLines() const {
+    if (!m_annotations || !m_volume)
+        return {};
+    QStringList lines{tr("W %1  L %2").arg(m_window.width, 0, 'f', 0).arg(m_window.level, 0, 'f', 0),
+                      tr("Loc %1 mm").arg(dot(m_crosshair, m_plane.normal), 0, 'f', 1)};
+    if (m_slab.thicknessMm > 0)
+        lines << tr("Slab %1 mm").arg(m_slab.thicknessMm, 0, 'f', 1);
+    else if (m_sliceThicknessMm > 0)
+        lines << tr("Thk %1 mm").arg(m_sliceThicknessMm, 0, 'f', 2);
+    return lines;
 }
 
 QString SliceView::captionText() const {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Annotations.h"
 #include "CropOutline.h"
 #include "Cuts.h"
 #include "ObliqueSlice.h"
@@ -88,6 +89,11 @@ class SliceView : public QWidget {
     bool oblique() const { return m_oblique; }
     // The plane drawn (the index plane's frame when untilted).
     const SlicePlane& plane() const { return m_plane; }
+    // The bottom-left annotation (the window, the plane's location along its
+    // normal, the slab's or the acquisition's thickness), when shown.
+    void setAnnotationsShown(bool shown);
+    void setSliceThickness(double mm); // the acquisition's; 0: not known
+    QStringList annotationLines() const;
     // Widget positions of the rotation handles: two on each crosshair line.
     std::vector<QPointF> rotationHandles() const;
 
@@ -151,6 +157,8 @@ class SliceView : public QWidget {
     Mat3 m_tilt;
     SlicePlane m_plane;
     bool m_oblique = false;
+    bool m_annotations = true;
+    double m_sliceThicknessMm = 0;
     QToolButton* m_axesButton = nullptr;
     // A handle drag: the pointer's angle about the crosshair at the press, and the tilt then.
     std::optional<double> m_turnFrom;

@@ -1,5 +1,6 @@
 #include "StudyBrowserDock.h"
 
+#include "Annotations.h"
 #include "PacsNodesDialog.h"
 #include "WidgetNames.h"
 
@@ -26,20 +27,6 @@ namespace {
 
 constexpr int SeriesUidRole = Qt::UserRole, FolderRole = Qt::UserRole + 1;
 const QStringList Modalities{"", "CT", "MR", "PT", "NM", "US", "CR", "DX", "XA"};
-
-// "Doe^Jane" as a person reads it.
-QString personName(const QString& dicom) {
-    QStringList parts = dicom.split('^');
-    while (parts.size() > 2)
-        parts.removeLast();
-    return parts.size() == 2 && !parts[1].isEmpty() ? parts[1] + " " + parts[0] : parts.value(0);
-}
-
-QString dicomDate(const QString& yyyymmdd) {
-    return yyyymmdd.size() == 8
-               ? yyyymmdd.left(4) + "-" + yyyymmdd.mid(4, 2) + "-" + yyyymmdd.mid(6, 2)
-               : yyyymmdd;
-}
 
 QLineEdit* dateEdit(QWidget* parent, const QString& name, const QString& placeholder) {
     auto* edit = named(new QLineEdit(parent), name);

@@ -71,6 +71,13 @@ void ViewArea::setCrosshair(Vec3 point) {
     emit crosshairChanged(point);
 }
 
+void ViewArea::setAnnotations(bool shown, double sliceThicknessMm) {
+    for (SliceView* slice : m_slices) {
+        slice->setAnnotationsShown(shown);
+        slice->setSliceThickness(sliceThicknessMm);
+    }
+}
+
 void ViewArea::setTilt(const Mat3& tilt) {
     m_tilt = tilt;
     for (SliceView* slice : m_slices)

@@ -31,6 +31,8 @@ class ViewArea : public QWidget {
     void setWindow(WindowLevel window);
     void setInterpolation(SliceInterpolation interpolation);
     void setCrosshair(Vec3 point);
+    // The slice views' annotations on or off, and the acquisition's slice thickness.
+    void setAnnotations(bool shown, double sliceThicknessMm);
     // The crop box's outline in the slice views.
     void setCropBox(std::optional<CropBox> box);
     Vec3 crosshair() const { return m_crosshair; }

@@ -18,6 +18,10 @@ LoadedVolume loadPhantom(const QString& name, const std::atomic<bool>* cancel, c
     if (v.isEmpty())
         throw InputError("loading was cancelled");
     loaded.volume = std::make_shared<const Volume>(std::move(v));
+    // A made-up patient, so that the corners and the title show what a study would.
+    const QString title = QString::fromStdString(phantomName(*size));
+    loaded.study = {"Phantom^" + title.left(1).toUpper() + title.mid(1), "phantom:" + title, "O", {}, {}, "Fovea torso phantom", title,
+                    "CT", 0};
     return loaded;
 }
 
@@ -29,6 +33,10 @@ LoadedVolume fromDicom(DicomVolume dicom) {
     loaded.seriesUid = QString::fromStdString(dicom.seriesUid);
     loaded.modality = QString::fromStdString(dicom.modality);
     loaded.cache = dicom.cache;
+    auto q = [](const std::string& s) { return QString::fromStdString(s); };
+    loaded.study = {q(dicom.study.patientName), q(dicom.study.patientId),   q(dicom.study.patientSex),
+                    q(dicom.study.patientBirthDate), q(dicom.study.studyDate), q(dicom.study.studyDescription),
+                    q(dicom.description), loaded.modality, dicom.sliceThickness};
     return loaded;
 }
 
@@ -56,6 +64,7 @@ LoadedVolume loadVolume(const QString& spec, const LoadOptions& options) {
         LoadedVolume loaded;
         loaded.volume = std::make_shared<const Volume>(std::move(file.volume));
         loaded.cache = file.cache;
+        loaded.study.seriesDescription = info.fileName();
         for (const auto& w : file.warnings)
             loaded.warnings.append(QString::fromStdString(w));
         return loaded;

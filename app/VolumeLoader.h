@@ -11,12 +11,20 @@
 
 namespace fovea {
 
+// Whose images these are, for the views' corners and the window title.
+struct StudyLabel {
+    QString patientName, patientId, patientSex, patientBirthDate; // DICOM's words (PN "Doe^Jane", DA "YYYYMMDD")
+    QString studyDate, studyDescription, seriesDescription, modality;
+    double sliceThicknessMm = 0; // 0: not given
+};
+
 struct LoadedVolume {
     std::shared_ptr<const Volume> volume;
     QStringList warnings;
     QString seriesUid; // the DICOM series loaded; empty for phantoms and volume files
     QString modality;  // the DICOM series' modality ("CT", "MR", ...); empty for phantoms and volume files
     CacheUse cache = CacheUse::None; // beyond the memory budget: built into, or reused from, the volume cache
+    StudyLabel study; // DICOM: its header's; a phantom: its own made-up patient; a volume file: its name
 };
 
 struct LoadOptions {

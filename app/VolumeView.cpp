@@ -126,6 +126,8 @@ void VolumeView::paintGL() {
     }
     if (m_orientation && !m_frame.isNull() && m_message.isEmpty())
         drawOrientation(painter, QRectF(rect()), *m_orientation);
+    if (!m_frame.isNull() && m_message.isEmpty())
+        drawCornerText(painter, QRectF(rect()), m_annotations);
     if (!m_message.isEmpty()) {
         painter.setPen(Qt::white);
         painter.drawText(rect(), Qt::AlignCenter | Qt::TextWordWrap, m_message);
@@ -141,6 +143,13 @@ void VolumeView::setCrosshairMarker(std::optional<QPointF> pixel) {
     if (pixel == m_marker)
         return;
     m_marker = pixel;
+    update();
+}
+
+void VolumeView::setAnnotations(const CornerText& text) {
+    if (text == m_annotations)
+        return;
+    m_annotations = text;
     update();
 }
 

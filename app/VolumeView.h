@@ -1,5 +1,6 @@
 #pragma once
 
+#include "Annotations.h"
 #include "CpuRayCaster.h"
 #include "CutHandles.h"
 #include "PatientOrientation.h"
@@ -60,6 +61,9 @@ class VolumeView : public QOpenGLWidget {
     // frame, seen by the orientation's camera (none hides them); the planes'
     // outlines are cut to the crop box, else to `volumeBox`.
     void setCutHandles(std::optional<Cuts> cuts, const CropBox& volumeBox);
+    // The text in the corners (the patient, the study, the mode); empty: none.
+    void setAnnotations(const CornerText& text);
+    const CornerText& annotations() const { return m_annotations; }
     // The handles as drawn now (none when hidden), for tests and automation.
     std::optional<CutHandles> cutHandles() const;
 
@@ -112,6 +116,7 @@ class VolumeView : public QOpenGLWidget {
     bool m_panning = false;
     int m_roiDrag = None;
     bool m_frameDirty = false;
+    CornerText m_annotations;
     std::optional<Cuts> m_cuts;
     CropBox m_volumeBox;
     std::optional<CutHandles::Grab> m_cutDrag; // a handle being dragged

@@ -474,7 +474,8 @@ DicomFileHeader readImageHeader(DcmFileFormat& file, const std::string& path, co
     h.description = getString(ds, DCM_SeriesDescription);
     h.study = {getString(ds, DCM_PatientName),    getString(ds, DCM_PatientID),
                getString(ds, DCM_PatientBirthDate), getString(ds, DCM_StudyInstanceUID),
-               getString(ds, DCM_StudyDate),        getString(ds, DCM_StudyDescription)};
+               getString(ds, DCM_StudyDate),        getString(ds, DCM_StudyDescription),
+               getString(ds, DCM_PatientSex)};
     Sint32 instance = 0;
     if (ds.findAndGetSint32(DCM_InstanceNumber, instance).good())
         h.instanceNumber = instance;

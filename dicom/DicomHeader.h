@@ -31,6 +31,7 @@ struct DicomFrame {
 struct DicomStudyInfo {
     std::string patientName, patientId, patientBirthDate;
     std::string studyUid, studyDate, studyDescription;
+    std::string patientSex; // M, F, O or empty
 };
 
 // What a header scan learns about one image file; pixels are read later.

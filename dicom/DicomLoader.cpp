@@ -371,6 +371,9 @@ DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progr
     DicomVolume result;
     result.seriesUid = series.uid;
     result.modality = series.modality;
+    result.description = series.description;
+    result.study = series.files.front().study;
+    result.sliceThickness = series.files.front().sliceThickness;
     result.warnings = series.warnings;
     const double paddingTarget =
         series.modality == "CT" ? CtAir : headerRange(series, 0.0).lo; // lowest representable value

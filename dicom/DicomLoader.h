@@ -17,6 +17,9 @@ struct DicomVolume {
     std::vector<std::string> warnings;
     std::string seriesUid;
     std::string modality; // the series' Modality (0008,0060): "CT", "MR", ...
+    std::string description; // SeriesDescription
+    DicomStudyInfo study;    // the patient and study of its first file
+    double sliceThickness = 0; // SliceThickness of its first file (0: not given)
     CacheUse cache = CacheUse::None; // beyond the memory budget: decoded into, or mapped from, the volume cache
 };
 

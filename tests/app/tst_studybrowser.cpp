@@ -104,6 +104,10 @@ class TestStudyBrowser : public QObject {
         QTest::mouseDClick(tree->viewport(), Qt::LeftButton, {}, at);
         QVERIFY(loaded.wait(test::WorkstationTimeout));
         QCOMPARE(window.controller()->volume()->dims().z, int64_t(12));
+        // The patient from the header, in the 3-D view's corner and the title.
+        QVERIFY2(window.view()->annotations().topLeft.contains("Jane Doe"),
+                 qPrintable(window.view()->annotations().topLeft.join(" | ")));
+        QVERIFY2(window.windowTitle().startsWith("Fovea — Jane Doe ("), qPrintable(window.windowTitle()));
         QCOMPARE(window.scene().volume, QDir::cleanPath(m_dir.filePath("studies/doe")));
         // The scene names the series, so a saved scene reopens it without asking.
         QCOMPARE(window.sceneJson()["series"].toString(), ct->data(0, Qt::UserRole).toString());

@@ -7,6 +7,7 @@
 // (tst_windowfit_1366, tst_windowfit_1920).
 #include "GuardedApplication.h"
 #include "MainWindow.h"
+#include "SliceView.h"
 #include "PerformanceDock.h"
 #include "VolumeView.h"
 #include "WorkstationCheck.h"
@@ -121,6 +122,36 @@ class TestWindowFit : public QObject {
         QVERIFY2(std::abs(shown - double(counted)) <= std::max(1.0, 0.1 * double(counted)), qPrintable(rate->text()));
         QVERIFY(test::waitIdle(*m_window));
         QTRY_COMPARE_WITH_TIMEOUT(rate->text(), QStringLiteral("idle"), 3000);
+    }
+
+    // The patient in the corners and the title (the phantom's made-up one),
+    // drawn over the picture; gone when anonymised or switched off.
+    void theViewsNameThePatient() {
+        VolumeView* view = m_window->view();
+        QVERIFY(m_window->findChild<QAction*>("annotationsAction")->isChecked());
+        QVERIFY(!m_window->findChild<QAction*>("anonymiseAction")->isChecked());
+        QVERIFY(view->annotations().topLeft.contains("Tiny Phantom"));
+        QVERIFY(view->annotations().topLeft.contains("ID phantom:tiny"));
+        QVERIFY(view->annotations().topRight.join(' ').contains("Fovea torso phantom"));
+        QVERIFY(view->annotations().bottomRight.join(' ').contains("hybrid"));
+        QCOMPARE(m_window->windowTitle(), QStringLiteral("Fovea — Tiny Phantom (phantom:tiny) — Fovea torso phantom"));
+        const QRect corner(0, 0, view->width() / 3, 40);
+        const QImage named = view->grab().toImage().copy(corner);
+        m_window->findChild<QAction*>("anonymiseAction")->setChecked(true);
+        for (const QStringList& lines : {view->annotations().topLeft, view->annotations().topRight})
+            QVERIFY(!lines.join(' ').contains("phantom:tiny") && !lines.join(' ').contains("Tiny Phantom"));
+        QVERIFY(!m_window->windowTitle().contains("phantom:tiny"));
+        QTRY_VERIFY_WITH_TIMEOUT(view->grab().toImage().copy(corner) != named, 3000); // what is drawn changed with it
+        m_window->findChild<QAction*>("anonymiseAction")->setChecked(false);
+        m_window->findChild<QAction*>("sliceLayoutAction")->setChecked(true);
+        auto* axial = m_window->findChild<SliceView*>("axialSliceView");
+        QVERIFY(axial && axial->annotationLines().join(' ').contains("W 350"));
+        m_window->findChild<QAction*>("annotationsAction")->setChecked(false);
+        QVERIFY(view->annotations().empty() && axial->annotationLines().isEmpty());
+        QTRY_VERIFY_WITH_TIMEOUT(view->grab().toImage().copy(corner) != named, 3000);
+        m_window->findChild<QAction*>("annotationsAction")->setChecked(true);
+        m_window->findChild<QAction*>("sliceLayoutAction")->setChecked(false);
+        QVERIFY(test::waitIdle(*m_window));
     }
 
     void cleanupTestCase() { m_window.reset(); }
