@@ -470,8 +470,13 @@ void MainWindow::showCrosshairMarker() {
 }
 
 void MainWindow::connectDocks() {
+    // The window is the slices'; the 3-D view follows it only while its TF
+    // is a window's grey ramp: a colour map is the TF dock's and no W/L
+    // preset overwrites it.
     connect(m_windowLevel, &WindowLevelDock::windowChanged, this, [this](WindowLevel w) {
         m_area->setWindow(w);
+        if (!m_scene.tf.windowLevel())
+            return;
         updateScene([w](Scene& s) { s.tf = TransferFunction::fromWindowLevel(w); });
         m_transferFunction->setTransferFunction(m_scene.tf);
     });

@@ -6,6 +6,8 @@
 #include "MainWindow.h"
 #include "VolumeLoader.h"
 #include "VolumeView.h"
+#include "ViewArea.h"
+#include "SliceView.h"
 
 #include <QAction>
 #include <QApplication>
@@ -93,7 +95,22 @@ class TestMainWindow : public QObject {
         auto* presets = window.findChild<QComboBox*>("windowPresetCombo");
         QCOMPARE(presets->currentIndex(), 0);
         level->setValue(50);
-        QVERIFY(presets->currentText().startsWith("Paper"));
+        QVERIFY(presets->currentText().startsWith("Angio"));
+        // Over a colour map a W/L preset windows the slices only: the 3-D TF keeps its bytes.
+        auto* vr = window.findChild<QComboBox*>("vrPresetCombo");
+        QVERIFY(vr);
+        const int bone = vr->findText("CT Bone", Qt::MatchStartsWith);
+        QVERIFY(bone > 0);
+        vr->setCurrentIndex(bone);
+        emit vr->activated(bone); // as a user's choice
+        QVERIFY(!window.scene().tf.windowLevel());
+        const TransferFunction colours = window.scene().tf;
+        const int lung = presets->findText("Lung", Qt::MatchStartsWith);
+        QVERIFY(lung > 0);
+        presets->setCurrentIndex(lung);
+        emit presets->activated(lung);
+        QCOMPARE(window.scene().tf, colours);
+        QCOMPARE(window.viewArea()->sliceView(SliceOrientation::Axial)->window().level, -500.0);
     }
 
     void sceneJsonRoundTripsThroughTheWindow() {
