@@ -18,6 +18,7 @@ QString bindingsText() {
         {"R", "Reset the camera (anterior view)"},
         {"Ctrl+1 … Ctrl+6", "Anterior, posterior, left, right, superior, inferior view"},
         {"Ctrl+Shift+L", "3D + slices layout on / off"},
+        {"Ctrl+Z, Ctrl+Shift+Z", "Undo, redo a transfer-function edit"},
         {"Left click in the 3-D view (slice layout)", "Put the crosshair on what the pixel shows"},
         {"Left click or drag in a slice", "Move the crosshair in that plane"},
         {"Wheel, Up / Down, PageUp / PageDown in a slice", "Page one slice"},

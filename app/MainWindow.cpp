@@ -27,6 +27,7 @@
 #include <QCloseEvent>
 #include <QDragEnterEvent>
 #include <QDropEvent>
+#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QGuiApplication>
 #include <QLabel>
@@ -38,6 +39,8 @@
 #include <QSettings>
 #include <QStatusBar>
 #include <QToolBar>
+#include <QUndoCommand>
+#include <QUndoStack>
 #include <QtConcurrent/QtConcurrentRun>
 
 #include <cmath>
@@ -252,6 +255,7 @@ void MainWindow::buildMenus() {
     QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
     quit->setObjectName("quitAction");
     quit->setShortcut(QKeySequence::Quit);
+    buildEditMenu();
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->setObjectName("viewMenu");
     for (QDockWidget* dock : docks())
@@ -444,6 +448,75 @@ void MainWindow::showCuts() {
     m_view->setCutHandles(m_cuts->handlesShown() ? std::optional(m_scene.cuts) : std::nullopt, m_cuts->volumeBounds());
 }
 
+namespace {
+
+// One TF edit: redo shows `after`, undo `before`. Edits within a moment of
+// each other that keep the TF's shape (a point dragged, a window's spin box
+// held) are one step; a preset or a point added or removed is its own.
+class TransferFunctionEdit : public QUndoCommand {
+  public:
+    static constexpr int Id = 1;
+    static constexpr qint64 MergeMs = 600;
+    TransferFunctionEdit(TransferFunction before, TransferFunction after, std::function<void(const TransferFunction&)> apply)
+        : m_before(std::move(before)), m_after(std::move(after)), m_apply(std::move(apply)) {
+        setText(QCoreApplication::translate("MainWindow", "transfer function edit"));
+        m_clock.start();
+    }
+    int id() const override { return Id; }
+    void redo() override { m_apply(m_after); }
+    void undo() override { m_apply(m_before); }
+    bool mergeWith(const QUndoCommand* other) override {
+        if (other->id() != Id || m_clock.elapsed() > MergeMs)
+            return false;
+        const TransferFunction& next = static_cast<const TransferFunctionEdit*>(other)->m_after;
+        if (!sameShape(m_after, next))
+            return false;
+        m_after = next;
+        m_clock.restart();
+        return true;
+    }
+
+  private:
+    static bool sameShape(const TransferFunction& a, const TransferFunction& b) {
+        return a.windowLevel().has_value() == b.windowLevel().has_value() &&
+               a.opacityPoints().size() == b.opacityPoints().size() && a.colorPoints().size() == b.colorPoints().size();
+    }
+    TransferFunction m_before, m_after;
+    std::function<void(const TransferFunction&)> m_apply;
+    QElapsedTimer m_clock;
+};
+
+} // namespace
+
+void MainWindow::buildEditMenu() {
+    m_tfHistory = new QUndoStack(this);
+    QMenu* edit = named(menuBar()->addMenu(tr("&Edit")), "editMenu");
+    QAction* undo = m_tfHistory->createUndoAction(this, tr("&Undo"));
+    undo->setObjectName("undoAction");
+    undo->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Z));
+    QAction* redo = m_tfHistory->createRedoAction(this, tr("&Redo"));
+    redo->setObjectName("redoAction");
+    redo->setShortcuts({QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z), QKeySequence(Qt::CTRL | Qt::Key_Y)});
+    edit->addAction(undo);
+    edit->addAction(redo);
+}
+
+void MainWindow::changeTransferFunction(const TransferFunction& tf) {
+    if (tf == m_scene.tf)
+        return;
+    m_tfHistory->push(new TransferFunctionEdit(m_scene.tf, tf, [this](const TransferFunction& t) { applyTransferFunction(t); }));
+}
+
+// The scene's TF, shown in the TF dock and, for a grey ramp, in the W/L dock.
+void MainWindow::applyTransferFunction(const TransferFunction& tf) {
+    updateScene([&tf](Scene& s) { s.tf = tf; });
+    m_transferFunction->setTransferFunction(tf);
+    if (const auto w = tf.windowLevel()) {
+        m_windowLevel->setWindow(*w);
+        m_area->setWindow(*w);
+    }
+}
+
 // Whose study this is, in the views' corners and the title; the mode in the
 // 3-D view's lower right.
 void MainWindow::showAnnotations() {
@@ -477,11 +550,10 @@ void MainWindow::connectDocks() {
         m_area->setWindow(w);
         if (!m_scene.tf.windowLevel())
             return;
-        updateScene([w](Scene& s) { s.tf = TransferFunction::fromWindowLevel(w); });
-        m_transferFunction->setTransferFunction(m_scene.tf);
+        changeTransferFunction(TransferFunction::fromWindowLevel(w));
     });
     connect(m_transferFunction, &TransferFunctionDock::transferFunctionChanged, this,
-            [this](const TransferFunction& tf) { updateScene([&tf](Scene& s) { s.tf = tf; }); });
+            [this](const TransferFunction& tf) { changeTransferFunction(tf); });
     connect(m_transferFunction, &TransferFunctionDock::presetChosen, m_lens, &LensDock::offerStartingTransferFunction);
     connect(m_transferFunction, &TransferFunctionDock::presetBlendChosen, this, [this](Blend b) {
         m_rendering->setBlend(b);
@@ -697,8 +769,10 @@ bool MainWindow::restoreFallback() {
     return true;
 }
 
-// The docks, the gaze driver and the ROI outline show m_scene.
+// The docks, the gaze driver and the ROI outline show m_scene; a new scene
+// or volume starts a new TF history.
 void MainWindow::showSceneInDocks() {
+    m_tfHistory->clear();
     if (const auto w = m_scene.tf.windowLevel())
         m_windowLevel->setWindow(*w);
     m_area->setWindow(m_windowLevel->window());

@@ -19,6 +19,8 @@ class QDockWidget;
 class QLabel;
 class QMenu;
 
+class QUndoStack;
+
 namespace fovea {
 
 class EyeTrackerDock;
@@ -112,6 +114,10 @@ class MainWindow : public QMainWindow {
     void showCrosshairMarker();
     void showCuts();
     void showAnnotations();
+    // A TF the user made (the dock, a preset, the W/L ramp), undoably.
+    void changeTransferFunction(const TransferFunction& tf);
+    void applyTransferFunction(const TransferFunction& tf);
+    void buildEditMenu();
     void requestFrame();
     void computeHistogram(std::shared_ptr<const Volume> volume);
     void connectView();
@@ -137,6 +143,7 @@ class MainWindow : public QMainWindow {
     QAction* m_annotationsAction = nullptr;
     QAction* m_anonymiseAction = nullptr;
     StudyLabel m_study; // whose volume is open
+    QUndoStack* m_tfHistory = nullptr; // the user's TF edits, for Edit > Undo / Redo
     WindowLevelDock* m_windowLevel = nullptr;
     TransferFunctionDock* m_transferFunction = nullptr;
     RenderingDock* m_rendering = nullptr;

@@ -6,6 +6,7 @@
 #include "MainWindow.h"
 #include "VolumeLoader.h"
 #include "VolumeView.h"
+#include "WorkstationCheck.h"
 #include "ViewArea.h"
 #include "SliceView.h"
 
@@ -111,6 +112,19 @@ class TestMainWindow : public QObject {
         emit presets->activated(lung);
         QCOMPARE(window.scene().tf, colours);
         QCOMPARE(window.viewArea()->sliceView(SliceOrientation::Axial)->window().level, -500.0);
+        // Edit > Undo takes the preset back to the ramp before it, Redo brings it again.
+        auto* undo = window.findChild<QAction*>("undoAction");
+        auto* redo = window.findChild<QAction*>("redoAction");
+        QVERIFY(undo && redo && undo->isEnabled());
+        QCOMPARE(undo->shortcut(), QKeySequence(Qt::CTRL | Qt::Key_Z));
+        undo->trigger();
+        QVERIFY(window.scene().tf.windowLevel());
+        QCOMPARE(window.scene().tf.windowLevel()->level, 50.0);
+        QCOMPARE(window.findChild<QDoubleSpinBox*>("levelSpinBox")->value(), 50.0);
+        redo->trigger();
+        QCOMPARE(window.scene().tf, colours);
+        QVERIFY(test::waitIdle(window));
+        QCOMPARE(window.view()->lastFrame(), expectedFrame(window.scene()));
     }
 
     void sceneJsonRoundTripsThroughTheWindow() {
