@@ -4,6 +4,7 @@
 
 #include "CpuSceneRenderer.h"
 #include "CutDock.h"
+#include "DicomTagsDock.h"
 #include "EyeTrackerDock.h"
 #include "GazeRoiDriver.h"
 #include "HelpDialogs.h"
@@ -161,6 +162,7 @@ void MainWindow::buildDocks() {
     m_cuts = new CutDock(this);
     m_eyeTracker = new EyeTrackerDock(this);
     m_studies = new StudyBrowserDock(this);
+    m_tags = new DicomTagsDock(this);
     for (QDockWidget* dock : docks()) {
         scrollable(dock);
         addDockWidget(Qt::RightDockWidgetArea, dock);
@@ -169,6 +171,7 @@ void MainWindow::buildDocks() {
     tabifyDockWidget(m_transferFunction, m_rendering);
     tabifyDockWidget(m_rendering, m_performance);
     tabifyDockWidget(m_performance, m_studies);
+    tabifyDockWidget(m_studies, m_tags);
     tabifyDockWidget(m_lens, m_oversampling);
     tabifyDockWidget(m_oversampling, m_cuts);
     tabifyDockWidget(m_cuts, m_eyeTracker);
@@ -192,7 +195,7 @@ void MainWindow::scrollable(QDockWidget* dock) {
 
 std::vector<QDockWidget*> MainWindow::docks() const {
     return {m_windowLevel, m_transferFunction, m_rendering, m_performance,
-            m_studies,     m_lens,             m_oversampling, m_cuts, m_eyeTracker};
+            m_studies,     m_tags,             m_lens, m_oversampling, m_cuts, m_eyeTracker};
 }
 
 // A share of the screen, centred, and never past it: a restored geometry
@@ -424,8 +427,21 @@ void MainWindow::connectView() {
 
 // The 3-D view marks where the crosshair projects, and the ROI follows it
 // when asked to (its size kept, its centre on the crosshair).
+void MainWindow::showSliceTags() {
+    if (!m_tags->isVisible() || !m_controller->hasVolume())
+        return;
+    if (m_slicePaths.isEmpty()) {
+        m_tags->setFile({}, tr("No DICOM file: the volume is not a DICOM series"));
+        return;
+    }
+    const double z = m_controller->volume()->worldToIndex(m_area->crosshair()).z;
+    const qsizetype k = std::isfinite(z) ? qsizetype(std::clamp<double>(std::round(z), 0, double(m_slicePaths.size() - 1))) : 0;
+    m_tags->setFile(m_slicePaths[k]);
+}
+
 void MainWindow::onCrosshairChanged() {
     showCrosshairMarker();
+    showSliceTags();
     if (!m_roiFollowsCrosshair || !m_roiFollowsCrosshair->isChecked() || !m_area->sliceLayout() ||
         m_scene.mode != RenderMode::Hybrid || !m_controller->hasVolume())
         return;
@@ -610,6 +626,10 @@ void MainWindow::connectInspectionTools() {
         showCuts();
     });
     connect(m_cuts, &CutDock::handlesShownChanged, this, &MainWindow::showCuts);
+    connect(m_tags, &QDockWidget::visibilityChanged, this, [this](bool shown) {
+        if (shown)
+            showSliceTags();
+    });
     connect(m_view, &VolumeView::cutsDragged, m_cuts, &CutDock::setActiveCuts);
     connect(m_cuts, &CutDock::addPlaneRequested, this, &MainWindow::addClipPlaneFacingTheCamera);
     connect(m_area, &ViewArea::cropBoxDragged, m_cuts, &CutDock::setCropBox);
@@ -654,6 +674,7 @@ void MainWindow::openVolume(const QString& spec, const QString& seriesUid) {
 }
 
 void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path) {
+    m_slicePaths = loaded.slicePaths; // before the slice views place the crosshair
     m_fallback.reset();
     m_loadedOnce = true;
     m_scene.volume = path;
@@ -682,6 +703,7 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     m_rendering->setSampleDistanceRange(range.lo, range.hi);
     fitSceneToVolume(v);
     m_study = loaded.study;
+    showSliceTags();
     showAnnotations();
     m_rendering->setVoxelDiagonal(v.voxelDiagonal());
     m_rendering->clearContextInfo();

@@ -33,6 +33,7 @@ class PerformanceDock;
 class RecentFiles;
 class RenderingDock;
 class StudyBrowserDock;
+class DicomTagsDock;
 class TransferFunctionDock;
 class ViewArea;
 class VolumePicker;
@@ -114,6 +115,8 @@ class MainWindow : public QMainWindow {
     void showCrosshairMarker();
     void showCuts();
     void showAnnotations();
+    // The tag dock lists the file of the crosshair's slice (while it shows).
+    void showSliceTags();
     // A TF the user made (the dock, a preset, the W/L ramp), undoably.
     void changeTransferFunction(const TransferFunction& tf);
     void applyTransferFunction(const TransferFunction& tf);
@@ -153,6 +156,8 @@ class MainWindow : public QMainWindow {
     CutDock* m_cuts = nullptr;
     EyeTrackerDock* m_eyeTracker = nullptr;
     StudyBrowserDock* m_studies = nullptr;
+    DicomTagsDock* m_tags = nullptr;
+    QStringList m_slicePaths; // the open DICOM series' file per z index
     GazeRoiDriver* m_gazeRoi = nullptr;
     OffscreenGlRunner m_glRunner; // the context pass's GL context: outlives the controller
     RenderController* m_controller;

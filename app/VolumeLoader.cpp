@@ -37,6 +37,8 @@ LoadedVolume fromDicom(DicomVolume dicom) {
     loaded.study = {q(dicom.study.patientName), q(dicom.study.patientId),   q(dicom.study.patientSex),
                     q(dicom.study.patientBirthDate), q(dicom.study.studyDate), q(dicom.study.studyDescription),
                     q(dicom.description), loaded.modality, dicom.sliceThickness};
+    for (const std::string& path : dicom.slicePaths)
+        loaded.slicePaths << q(path);
     return loaded;
 }
 

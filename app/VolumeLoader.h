@@ -25,6 +25,7 @@ struct LoadedVolume {
     QString modality;  // the DICOM series' modality ("CT", "MR", ...); empty for phantoms and volume files
     CacheUse cache = CacheUse::None; // beyond the memory budget: built into, or reused from, the volume cache
     StudyLabel study; // DICOM: its header's; a phantom: its own made-up patient; a volume file: its name
+    QStringList slicePaths; // DICOM: the file of each z index (for the tag dock); else empty
 };
 
 struct LoadOptions {

@@ -13,6 +13,7 @@ add_library(fovea_dicom STATIC
   DicomCodecs.h DicomCodecs.cpp
   LibraryVersions.h LibraryVersions.cpp
   DicomHeader.h DicomHeader.cpp
+  DicomTags.h DicomTags.cpp
   DicomPrefix.h DicomPrefix.cpp
   DicomFileChecks.h DicomFileChecks.cpp
   DicomGeometry.h DicomGeometry.cpp

@@ -374,6 +374,14 @@ DicomVolume loadDicomSeries(const DicomSeries& series, const LoadProgress& progr
     result.description = series.description;
     result.study = series.files.front().study;
     result.sliceThickness = series.files.front().sliceThickness;
+    for (const StackSlice& slice : g.slices) {
+        const int frame = slice.frame >= 0 ? slice.frame
+                          : slice.below >= 0 && size_t(slice.below) < g.slices.size() ? g.slices[size_t(slice.below)].frame
+                                                                                      : -1;
+        const bool known = frame >= 0 && size_t(frame) < series.frames.size() &&
+                           size_t(series.frames[size_t(frame)].file) < series.files.size();
+        result.slicePaths.push_back(known ? series.files[size_t(series.frames[size_t(frame)].file)].path : std::string());
+    }
     result.warnings = series.warnings;
     const double paddingTarget =
         series.modality == "CT" ? CtAir : headerRange(series, 0.0).lo; // lowest representable value

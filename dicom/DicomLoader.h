@@ -20,6 +20,7 @@ struct DicomVolume {
     std::string description; // SeriesDescription
     DicomStudyInfo study;    // the patient and study of its first file
     double sliceThickness = 0; // SliceThickness of its first file (0: not given)
+    std::vector<std::string> slicePaths; // per z index, the file it came from (an interpolated slice: the one below)
     CacheUse cache = CacheUse::None; // beyond the memory budget: decoded into, or mapped from, the volume cache
 };
 

@@ -8,6 +8,7 @@
 #include "DicomWriter.h"
 #include "StudyTestData.h"
 #include "GuardedApplication.h"
+#include "DicomTagsDock.h"
 #include "MainWindow.h"
 #include "OrthancPeer.h"
 #include "PacsNodesDialog.h"
@@ -108,6 +109,25 @@ class TestStudyBrowser : public QObject {
         QVERIFY2(window.view()->annotations().topLeft.contains("Jane Doe"),
                  qPrintable(window.view()->annotations().topLeft.join(" | ")));
         QVERIFY2(window.windowTitle().startsWith("Fovea — Jane Doe ("), qPrintable(window.windowTitle()));
+        // The tag dock lists the crosshair slice's file, searchable.
+        auto* tags = window.findChild<DicomTagsDock*>("dicomTagsDock");
+        QVERIFY(tags);
+        tags->show();
+        tags->raise();
+        QTRY_VERIFY_WITH_TIMEOUT(!tags->file().isEmpty(), 5000);
+        QVERIFY(tags->file().startsWith(m_dir.filePath("studies/doe")));
+        auto* tagSearch = tags->findChild<QLineEdit*>("dicomTagSearchEdit");
+        QVERIFY(tagSearch);
+        tagSearch->setText("patientname");
+        int shown = 0;
+        for (int i = 0; i < tags->tree()->topLevelItemCount(); ++i)
+            if (!tags->tree()->topLevelItem(i)->isHidden()) {
+                ++shown;
+                QCOMPARE(tags->tree()->topLevelItem(i)->text(0).trimmed(), QStringLiteral("(0010,0010)"));
+                QCOMPARE(tags->tree()->topLevelItem(i)->text(3), QStringLiteral("Doe^Jane"));
+            }
+        QCOMPARE(shown, 1);
+        QVERIFY(tags->tree()->topLevelItemCount() > 20);
         QCOMPARE(window.scene().volume, QDir::cleanPath(m_dir.filePath("studies/doe")));
         // The scene names the series, so a saved scene reopens it without asking.
         QCOMPARE(window.sceneJson()["series"].toString(), ct->data(0, Qt::UserRole).toString());

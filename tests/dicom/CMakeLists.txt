@@ -11,6 +11,8 @@ fovea_add_test(NAME tst_dicomgeometry SOURCES tst_dicomgeometry.cpp
   LIBS fovea_dicom LABELS unit)
 fovea_add_test(NAME tst_dicombadinput SOURCES tst_dicombadinput.cpp DicomBytes.h DicomTestUtil.h
   LIBS fovea_dicom LABELS unit tsan)
+fovea_add_test(NAME tst_dicomtags SOURCES tst_dicomtags.cpp DicomBytes.h DicomTestUtil.h
+  LIBS fovea_dicom LABELS unit)
 fovea_add_test(NAME tst_info SOURCES tst_info.cpp DicomTestUtil.h
   LIBS fovea_dicom LABELS unit cli)
 add_dependencies(tst_info fovea)

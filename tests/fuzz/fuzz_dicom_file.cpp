@@ -1,8 +1,9 @@
 // The DICOM file path as a workstation meets it: the header scan (fast
-// prefix read, then the whole-file checks) and, for an image, the decode of
-// its pixel data into a volume. Refusals (InputError, a skip reason) are
+// prefix read, then the whole-file checks), the tag dock's list of every
+// element, and, for an image, the decode of its pixel data into a volume. Refusals (InputError, a skip reason) are
 // the expected outcome for most inputs; anything else escaping is a finding.
 #include "DicomLoader.h"
+#include "DicomTags.h"
 #include "FuzzSupport.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -11,6 +12,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         return 0;
     fuzz::limitLoaderMemory();
     const std::string path = fuzz::writeScratch("image.dcm", data, size);
+    (void)readDicomTags(path);
     const DicomHeaderResult header = readDicomHeader(path);
     if (header.kind != DicomFileKind::Image)
         return 0;
