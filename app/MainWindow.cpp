@@ -571,6 +571,14 @@ void MainWindow::connectDocks() {
     connect(m_transferFunction, &TransferFunctionDock::transferFunctionChanged, this,
             [this](const TransferFunction& tf) { changeTransferFunction(tf); });
     connect(m_transferFunction, &TransferFunctionDock::presetChosen, m_lens, &LensDock::offerStartingTransferFunction);
+    // A preset that says how it is lit sets the Rendering dock's shading (the user's setting from then on).
+    connect(m_transferFunction, &TransferFunctionDock::presetShadingChosen, this, [this](bool shaded) {
+        Shading shading = m_scene.shading;
+        shading.enabled = shaded;
+        saveShading(shading);
+        updateScene([&shading](Scene& s) { s.shading = shading; });
+        m_rendering->setScene(m_scene);
+    });
     connect(m_transferFunction, &TransferFunctionDock::presetBlendChosen, this, [this](Blend b) {
         m_rendering->setBlend(b);
         updateScene([b](Scene& s) { s.blend = b; });
@@ -718,6 +726,10 @@ void MainWindow::onVolumeLoaded(const LoadedVolume& loaded, const QString& path)
     if (m_wantDefaultRoi)
         if (const auto preset = m_transferFunction->defaultFor(loaded.modality)) {
             m_scene.tf = *preset;
+            if (const auto shaded = m_transferFunction->defaultShadingFor(loaded.modality)) {
+                m_scene.shading.enabled = *shaded; // a diagnostic first picture: lit
+                m_rendering->setScene(m_scene);
+            }
             m_transferFunction->setTransferFunction(*preset);
             m_lens->offerStartingTransferFunction(*preset);
         }

@@ -26,9 +26,12 @@ QList<VolumeRenderingPreset> volumeRenderingPresets() {
         const auto blend = blendFromName(o["blend"].toString(QStringLiteral("composite")).toStdString());
         if (!blend)
             error = QStringLiteral("\"blend\" must be composite, mip, minip or average");
-        const auto tf = blend ? TransferFunction::fromJson(points, &error) : std::nullopt;
+        if (o.contains("shading") && !o["shading"].isBool())
+            error = QStringLiteral("\"shading\" must be true or false");
+        const auto tf = blend && error.isEmpty() ? TransferFunction::fromJson(points, &error) : std::nullopt;
+        const std::optional<bool> shaded = o.contains("shading") ? std::optional(o["shading"].toBool()) : std::nullopt;
         if (tf)
-            presets.append({o["name"].toString(), o["modality"].toString(), *tf, o["default"].toBool(), *blend});
+            presets.append({o["name"].toString(), o["modality"].toString(), *tf, o["default"].toBool(), *blend, shaded});
         else
             qWarning("volume-rendering preset '%s' skipped: %s", qPrintable(o["name"].toString()), qPrintable(error));
     }
@@ -59,6 +62,8 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent)
         emit transferFunctionChanged(preset.tf);
         emit presetChosen(preset.tf);
         emit presetBlendChosen(preset.blend);
+        if (preset.shaded)
+            emit presetShadingChosen(*preset.shaded);
     });
     connect(m_editor, &TransferFunctionEditor::edited, this, [this](const TransferFunction& tf) {
         showMatchingPreset();
@@ -75,6 +80,13 @@ std::optional<TransferFunction> TransferFunctionDock::defaultFor(const QString& 
     for (const VolumeRenderingPreset& p : m_presets)
         if (p.isDefault && p.modality == modality)
             return p.tf;
+    return std::nullopt;
+}
+
+std::optional<bool> TransferFunctionDock::defaultShadingFor(const QString& modality) const {
+    for (const VolumeRenderingPreset& p : m_presets)
+        if (p.isDefault && p.modality == modality)
+            return p.shaded;
     return std::nullopt;
 }
 

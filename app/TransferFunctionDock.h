@@ -20,6 +20,7 @@ struct VolumeRenderingPreset {
     TransferFunction tf;
     bool isDefault = false; // what a study of its modality opens with
     Blend blend = Blend::Composite; // a preset carries its mode ("blend": "mip" is an angio MIP)
+    std::optional<bool> shaded;     // "shading": whether it lights the volume; absent: the user's setting stays
 };
 
 // The volume-rendering presets, read from
@@ -42,6 +43,8 @@ class TransferFunctionDock : public QDockWidget {
     const QList<VolumeRenderingPreset>& presets() const { return m_presets; }
     // The preset a study of `modality` opens with; none for other modalities.
     std::optional<TransferFunction> defaultFor(const QString& modality) const;
+    // Whether that preset lights the volume (none: it leaves the setting).
+    std::optional<bool> defaultShadingFor(const QString& modality) const;
 
   signals:
     // The user edited the points or chose a preset.
@@ -49,6 +52,8 @@ class TransferFunctionDock : public QDockWidget {
     void presetChosen(const fovea::TransferFunction& tf);
     // The blend mode of the preset chosen (after presetChosen).
     void presetBlendChosen(fovea::Blend blend);
+    // The preset chosen lights the volume or not (after presetBlendChosen; only for a preset that says).
+    void presetShadingChosen(bool shaded);
 
   private:
     void showMatchingPreset();

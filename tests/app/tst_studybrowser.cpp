@@ -10,6 +10,7 @@
 #include "GuardedApplication.h"
 #include "DicomTagsDock.h"
 #include "MainWindow.h"
+#include "TransferFunctionDock.h"
 #include "OrthancPeer.h"
 #include "PacsNodesDialog.h"
 #include "StudyBrowserDock.h"
@@ -105,6 +106,9 @@ class TestStudyBrowser : public QObject {
         QTest::mouseDClick(tree->viewport(), Qt::LeftButton, {}, at);
         QVERIFY(loaded.wait(test::WorkstationTimeout));
         QCOMPARE(window.controller()->volume()->dims().z, int64_t(12));
+        // A CT opens on its default preset, lit: a diagnostic first picture.
+        QVERIFY(window.scene().shading.enabled);
+        QCOMPARE(window.scene().tf, *window.findChild<TransferFunctionDock*>("transferFunctionDock")->defaultFor("CT"));
         // The patient from the header, in the 3-D view's corner and the title.
         QVERIFY2(window.view()->annotations().topLeft.contains("Jane Doe"),
                  qPrintable(window.view()->annotations().topLeft.join(" | ")));

@@ -20,6 +20,7 @@
 #include <QSignalSpy>
 #include <QStatusBar>
 #include <QTest>
+#include <QToolBar>
 #include <QToolButton>
 
 using namespace fovea;
@@ -74,7 +75,9 @@ class TestWindowFit : public QObject {
 
     // R resets the camera and L toggles the ROI with a toolbar button focused.
     void theViewsKeysWorkWhereverTheFocusIs() {
-        auto* button = m_window->findChild<QToolButton*>();
+        auto* bar = m_window->findChild<QToolBar*>("viewsToolBar");
+        QVERIFY(bar);
+        auto* button = qobject_cast<QToolButton*>(bar->widgetForAction(bar->actions().value(0)));
         QVERIFY(button);
         m_window->activateWindow(); // a window-wide shortcut needs the active window
         QVERIFY(QTest::qWaitForWindowActive(m_window.get()));
