@@ -14,7 +14,9 @@ QString personName(const QString& dicom) {
 }
 
 QString dicomDate(const QString& yyyymmdd) {
-    return yyyymmdd.size() == 8 ? yyyymmdd.left(4) + "-" + yyyymmdd.mid(4, 2) + "-" + yyyymmdd.mid(6, 2) : yyyymmdd;
+    return yyyymmdd.size() == 8
+               ? yyyymmdd.left(4) + "-" + yyyymmdd.mid(4, 2) + "-" + yyyymmdd.mid(6, 2)
+               : yyyymmdd;
 }
 
 QStringList patientLines(const StudyLabel& s, bool anonymise) {
@@ -29,7 +31,8 @@ QStringList patientLines(const StudyLabel& s, bool anonymise) {
     if (!s.patientSex.isEmpty())
         born << QCoreApplication::translate("Annotations", "sex %1").arg(s.patientSex);
     if (!s.patientBirthDate.isEmpty())
-        born << QCoreApplication::translate("Annotations", "born %1").arg(dicomDate(s.patientBirthDate));
+        born << QCoreApplication::translate("Annotations", "born %1")
+                    .arg(dicomDate(s.patientBirthDate));
     if (!born.isEmpty())
         lines << born.join(", ");
     return lines;

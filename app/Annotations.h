@@ -14,7 +14,10 @@ namespace fovea {
 
 struct CornerText {
     QStringList topLeft, topRight, bottomLeft, bottomRight;
-    bool empty() const { return topLeft.isEmpty() && topRight.isEmpty() && bottomLeft.isEmpty() && bottomRight.isEmpty(); }
+    bool empty() const {
+        return topLeft.isEmpty() && topRight.isEmpty() && bottomLeft.isEmpty() &&
+               bottomRight.isEmpty();
+    }
     friend bool operator==(const CornerText&, const CornerText&) = default;
 };
 
@@ -31,6 +34,7 @@ QStringList studyLines(const StudyLabel& study, bool anonymise);
 QString windowTitleFor(const StudyLabel& study, bool anonymise);
 
 // Each corner's lines, inside `area` by `margin`, white on a dark shadow.
-void drawCornerText(QPainter& painter, const QRectF& area, const CornerText& text, double margin = 6);
+void drawCornerText(QPainter& painter, const QRectF& area, const CornerText& text,
+                    double margin = 6);
 
 } // namespace fovea

@@ -4,7 +4,6 @@
 #include <QLineF>
 #include <QPainter>
 #include <QPolygonF>
-
 #include <algorithm>
 #include <cmath>
 
@@ -58,7 +57,8 @@ Vec3 tipOf(const ViewRays& rays, const CutPlane& plane) {
     const Vec3 right = normalized(cross(rays.forward(), rays.camera().viewUp));
     const auto a = projected(rays, plane.origin), c = projected(rays, plane.origin + right);
     const double perMm = a && c ? QLineF(*a, *c).length() : 0;
-    return plane.origin + (perMm > 0 ? CutHandles::TipPixels / perMm : 0.0) * normalized(plane.normal);
+    return plane.origin +
+           (perMm > 0 ? CutHandles::TipPixels / perMm : 0.0) * normalized(plane.normal);
 }
 
 } // namespace
@@ -73,7 +73,8 @@ CutHandles::CutHandles(const Cuts& cuts, const CropBox& volumeBox, const ViewRay
                 m_box.push_back({*a, *b});
         }
         for (int face = 0; face < 6; ++face)
-            m_handles.push_back({{Kind::CropFace, face}, projected(rays, faceCentre(*cuts.crop, face))});
+            m_handles.push_back(
+                {{Kind::CropFace, face}, projected(rays, faceCentre(*cuts.crop, face))});
     }
     for (size_t p = 0; p < cuts.clipPlanes.size(); ++p) {
         const CutPlane& plane = cuts.clipPlanes[p];
@@ -82,7 +83,8 @@ CutHandles::CutHandles(const Cuts& cuts, const CropBox& volumeBox, const ViewRay
             if (const auto at = projected(rays, corner))
                 outline.push_back(*at);
         m_planes.push_back(outline);
-        const auto origin = projected(rays, plane.origin), tip = projected(rays, tipOf(rays, plane));
+        const auto origin = projected(rays, plane.origin),
+                   tip = projected(rays, tipOf(rays, plane));
         if (origin && tip)
             m_normals.push_back({*origin, *tip});
         m_handles.push_back({{Kind::PlaneOrigin, int(p)}, origin});
@@ -138,13 +140,15 @@ void CutHandles::paint(QPainter& painter, double s) const {
     painter.setBrush(Qt::NoBrush);
 }
 
-Cuts CutHandles::dragged(const Cuts& atPress, Grab grab, const ViewRays& rays, QPointF from, QPointF to) {
+Cuts CutHandles::dragged(const Cuts& atPress, Grab grab, const ViewRays& rays, QPointF from,
+                         QPointF to) {
     Cuts cuts = atPress;
     const QPointF drag = to - from;
     if (grab.kind == Kind::CropFace && cuts.crop) {
         const int axis = grab.index / 2;
         const bool high = grab.index % 2;
-        const double mm = millimetresAlong(rays, faceCentre(*atPress.crop, grab.index), axisVector(axis), drag);
+        const double mm =
+            millimetresAlong(rays, faceCentre(*atPress.crop, grab.index), axisVector(axis), drag);
         CropBox& box = *cuts.crop;
         if (high)
             box.hi[axis] = std::max(box.hi[axis] + mm, box.lo[axis]);

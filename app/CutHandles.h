@@ -4,7 +4,6 @@
 #include "Cuts.h"
 
 #include <QPointF>
-
 #include <optional>
 #include <vector>
 
@@ -45,7 +44,8 @@ class CutHandles {
     // along the screen direction of its axis or normal (across the screen's
     // height when that direction looks into the screen); a tip follows the
     // pointer in the plane through the tip facing the camera.
-    static Cuts dragged(const Cuts& atPress, Grab grab, const ViewRays& rays, QPointF from, QPointF to);
+    static Cuts dragged(const Cuts& atPress, Grab grab, const ViewRays& rays, QPointF from,
+                        QPointF to);
 
   private:
     struct Handle {
@@ -56,9 +56,9 @@ class CutHandles {
         QPointF a, b;
     };
     std::vector<Handle> m_handles;
-    std::vector<Segment> m_box;                  // the crop box's edges
-    std::vector<std::vector<QPointF>> m_planes;  // each plane's outline in the box
-    std::vector<Segment> m_normals;              // origin to tip
+    std::vector<Segment> m_box;                 // the crop box's edges
+    std::vector<std::vector<QPointF>> m_planes; // each plane's outline in the box
+    std::vector<Segment> m_normals;             // origin to tip
 };
 
 } // namespace fovea

@@ -45,17 +45,19 @@ void DicomTagsDock::setFile(const QString& path, const QString& why) {
     }
     const DicomTagList tags = readDicomTags(path.toStdString());
     if (!tags.error.empty()) {
-        m_status->setText(tr("%1: %2").arg(QFileInfo(path).fileName(), QString::fromStdString(tags.error)));
+        m_status->setText(
+            tr("%1: %2").arg(QFileInfo(path).fileName(), QString::fromStdString(tags.error)));
         return;
     }
     for (const DicomTagRow& row : tags.rows) {
         const QString indent(2 * row.depth, QChar(' '));
         m_tree->addTopLevelItem(new QTreeWidgetItem(
-            {indent + QString::fromStdString(row.tag), QString::fromStdString(row.name), QString::fromStdString(row.vr),
-             QString::fromStdString(row.value)}));
+            {indent + QString::fromStdString(row.tag), QString::fromStdString(row.name),
+             QString::fromStdString(row.vr), QString::fromStdString(row.value)}));
     }
-    m_status->setText(tags.truncated ? tr("%1: the first %2 elements").arg(path).arg(tags.rows.size())
-                                     : tr("%1: %2 elements").arg(path).arg(tags.rows.size()));
+    m_status->setText(tags.truncated
+                          ? tr("%1: the first %2 elements").arg(path).arg(tags.rows.size())
+                          : tr("%1: %2 elements").arg(path).arg(tags.rows.size()));
     m_status->setToolTip(path);
     filter();
 }

@@ -3,14 +3,13 @@
 #include "DicomFileChecks.h"
 #include "DicomPrefix.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
 #include <dcmtk/dcmdata/dcmetinf.h>
 #include <dcmtk/dcmdata/dcstack.h>
 #include <dcmtk/dcmdata/dcvr.h>
-
-#include <algorithm>
-#include <cstdio>
 
 namespace fovea {
 namespace {
@@ -69,10 +68,12 @@ DicomTagList readDicomTags(const std::string& path) {
         return out;
     }
     DcmFileFormat file;
-    const OFCondition status = file.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, HeaderReadLimit);
+    const OFCondition status =
+        file.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, HeaderReadLimit);
     if (status.bad()) {
-        out.error = status == EC_StreamNotifyClient ? "truncated DICOM file (ends inside an element)"
-                                                    : std::string("damaged DICOM file (") + status.text() + ")";
+        out.error = status == EC_StreamNotifyClient
+                        ? "truncated DICOM file (ends inside an element)"
+                        : std::string("damaged DICOM file (") + status.text() + ")";
         return out;
     }
     list(*file.getMetaInfo(), out);

@@ -66,11 +66,14 @@ class VoxelReader {
         m_axes[1] = {d.y, d.x};
         m_axes[2] = {d.z, d.x * d.y};
     }
-    bool inside(Vec3 c) const { return m_axes[0].inside(c.x) && m_axes[1].inside(c.y) && m_axes[2].inside(c.z); }
+    bool inside(Vec3 c) const {
+        return m_axes[0].inside(c.x) && m_axes[1].inside(c.y) && m_axes[2].inside(c.z);
+    }
     // Inside only: c + 0.5 lies in [0, n), so truncation is the rounding
     // (std::lround's, half away from zero, as renderSlice's) and needs no clamp.
     float nearest(Vec3 c) const {
-        const int64_t offset = int64_t(c.x + 0.5) * m_axes[0].stride + int64_t(c.y + 0.5) * m_axes[1].stride +
+        const int64_t offset = int64_t(c.x + 0.5) * m_axes[0].stride +
+                               int64_t(c.y + 0.5) * m_axes[1].stride +
                                int64_t(c.z + 0.5) * m_axes[2].stride;
         return float(m_data[offset]);
     }
@@ -95,7 +98,8 @@ class VoxelReader {
     // trilinear() where interior(c): the same value, without the clamps.
     float trilinearInterior(Vec3 c) const {
         const int64_t i = int64_t(c.x), j = int64_t(c.y), k = int64_t(c.z);
-        const float fx = float(c.x - double(i)), fy = float(c.y - double(j)), fz = float(c.z - double(k));
+        const float fx = float(c.x - double(i)), fy = float(c.y - double(j)),
+                    fz = float(c.z - double(k));
         const int64_t sy = m_axes[1].stride, sz = m_axes[2].stride;
         const int16_t* p = m_data + i + j * sy + k * sz;
         auto lerp = [](float a, float b, float t) { return a + t * (b - a); };
@@ -108,7 +112,8 @@ class VoxelReader {
     // The pixels of [x0, x1) where `test` holds, for a test that is a box
     // [low, n - high) on every axis.
     template <class Test>
-    std::pair<int, int> span(const PixelGridRow& row, int x0, int x1, double low, double high, Test test) const;
+    std::pair<int, int> span(const PixelGridRow& row, int x0, int x1, double low, double high,
+                             Test test) const;
 
   public:
     // Clamped at the edges, as renderSlice's bilinear taps are.
@@ -136,8 +141,8 @@ class VoxelReader {
 };
 
 template <class Test>
-std::pair<int, int> VoxelReader::span(const PixelGridRow& row, int x0, int x1, double low, double high,
-                                      Test test) const {
+std::pair<int, int> VoxelReader::span(const PixelGridRow& row, int x0, int x1, double low,
+                                      double high, Test test) const {
     double lo = x0, hi = x1;
     for (int a = 0; a < 3; ++a) {
         const double c0 = row.start[a], d = row.step[a], top = double(m_axes[a].n) - high;
@@ -153,7 +158,8 @@ std::pair<int, int> VoxelReader::span(const PixelGridRow& row, int x0, int x1, d
     if (!(hi > lo - 2)) // NaN, or nothing in the box
         return {x0, x0};
     // The crossings to the nearest pixel, then settled by the test itself.
-    int first = std::clamp(int(std::ceil(lo)), x0, x1), last = std::clamp(int(std::ceil(hi)), first, x1);
+    int first = std::clamp(int(std::ceil(lo)), x0, x1),
+        last = std::clamp(int(std::ceil(hi)), first, x1);
     while (first > x0 && test(row.at(first - 1)))
         --first;
     while (first < last && !test(row.at(first)))
@@ -165,8 +171,8 @@ std::pair<int, int> VoxelReader::span(const PixelGridRow& row, int x0, int x1, d
     return {first, last};
 }
 
-
-PixelGrid pixelGrid(const IndexMap& map, const SlicePlane& plane, double depth, const SliceViewport& viewport) {
+PixelGrid pixelGrid(const IndexMap& map, const SlicePlane& plane, double depth,
+                    const SliceViewport& viewport) {
     const double half = 0.5 * viewport.mmPerPixel;
     const Vec3 corner = planePoint(plane, {viewport.leftMm + half, viewport.topMm + half, depth});
     return {map.point(corner), map.vector(viewport.mmPerPixel * plane.right),
@@ -185,15 +191,16 @@ Vec3 planePoint(const SlicePlane& plane, PlaneCoordinates at) {
 }
 
 EdgeLetters planeEdgeLetters(const SlicePlane& plane) {
-    return {patientDirection(-plane.right), patientDirection(plane.right), patientDirection(-plane.down),
-            patientDirection(plane.down)};
+    return {patientDirection(-plane.right), patientDirection(plane.right),
+            patientDirection(-plane.down), patientDirection(plane.down)};
 }
 
 SlicePlane indexPlane(const VolumeGeometry& geometry, const SliceAxes& axes) {
     Vec3 corner; // the voxel centre at the slice's top-left, on slice 0
     corner[axes.right] = axes.rightFlipped ? double(geometry.dims[axes.right] - 1) : 0.0;
     corner[axes.down] = axes.downFlipped ? double(geometry.dims[axes.down] - 1) : 0.0;
-    const Vec3 mm{corner.x * geometry.spacing.x, corner.y * geometry.spacing.y, corner.z * geometry.spacing.z};
+    const Vec3 mm{corner.x * geometry.spacing.x, corner.y * geometry.spacing.y,
+                  corner.z * geometry.spacing.z};
     return {screenRight(geometry, axes), screenDown(geometry, axes), indexNormal(geometry, axes),
             geometry.origin + geometry.direction * mm};
 }
@@ -206,9 +213,11 @@ SlicePlane tiltedPlane(const VolumeGeometry& geometry, const SliceAxes& axes, co
     SlicePlane plane;
     plane.normal = normalized(tilt * untilted.normal);
     plane.down = perpendicular(untilted.down, untilted.right, plane.normal);
-    if (1 - dot(plane.normal, untilted.normal) < 1e-12 && 1 - dot(plane.down, untilted.down) < 1e-12)
+    if (1 - dot(plane.normal, untilted.normal) < 1e-12 &&
+        1 - dot(plane.down, untilted.down) < 1e-12)
         return untilted;
-    const double handedness = dot(cross(untilted.right, untilted.down), untilted.normal) < 0 ? -1.0 : 1.0;
+    const double handedness =
+        dot(cross(untilted.right, untilted.down), untilted.normal) < 0 ? -1.0 : 1.0;
     plane.right = handedness * cross(plane.down, plane.normal);
     const PlaneCoordinates held = planeCoordinates(before, pivot);
     plane.origin = pivot - held.u * plane.right - held.v * plane.down;
@@ -236,8 +245,9 @@ int64_t obliqueSlabPlanes(const VolumeGeometry& geometry, double thicknessMm) {
     return std::clamp<int64_t>(int64_t(std::min(planes, 1e9)), 1, 4096);
 }
 
-void renderObliqueSlice(const Volume& volume, const SlicePlane& plane, double depth, const SliceViewport& viewport,
-                        WindowLevel window, SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
+void renderObliqueSlice(const Volume& volume, const SlicePlane& plane, double depth,
+                        const SliceViewport& viewport, WindowLevel window,
+                        SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
                         int height, const SliceSlab& slab) {
     if (width < 1 || height < 1)
         return;
@@ -255,7 +265,8 @@ void renderObliqueSlice(const Volume& volume, const SlicePlane& plane, double de
     std::vector<int> count(static_cast<size_t>(width));
     std::vector<PixelGrid> grids;
     for (int64_t k = 0; k < planes; ++k)
-        grids.push_back(pixelGrid(map, plane, depth + (double(k) - 0.5 * double(planes - 1)) * step, viewport));
+        grids.push_back(
+            pixelGrid(map, plane, depth + (double(k) - 0.5 * double(planes - 1)) * step, viewport));
     const bool linear = interpolation == SliceInterpolation::Linear;
     for (int y = 0; y < height; ++y) {
         std::fill(count.begin(), count.end(), 0);
@@ -264,7 +275,8 @@ void renderObliqueSlice(const Volume& volume, const SlicePlane& plane, double de
             const auto [x0, x1] = voxels.insideSpan(row, width);
             const auto [i0, i1] = linear ? voxels.interiorSpan(row, x0, x1) : std::pair{x1, x1};
             auto put = [&](int x, float v) {
-                reduced[size_t(x)] = count[size_t(x)]++ == 0 ? v : slabReduce(slab.mode, reduced[size_t(x)], v);
+                reduced[size_t(x)] =
+                    count[size_t(x)]++ == 0 ? v : slabReduce(slab.mode, reduced[size_t(x)], v);
             };
             for (int x = x0; x < i0; ++x)
                 put(x, linear ? voxels.trilinear(row.at(x)) : voxels.nearest(row.at(x)));
@@ -277,7 +289,8 @@ void renderObliqueSlice(const Volume& volume, const SlicePlane& plane, double de
         for (int x = 0; x < width; ++x) {
             const int n = count[size_t(x)];
             if (n > 0)
-                out[x] = ramp(slab.mode == Blend::Average && n > 1 ? reduced[size_t(x)] / float(n) : reduced[size_t(x)]);
+                out[x] = ramp(slab.mode == Blend::Average && n > 1 ? reduced[size_t(x)] / float(n)
+                                                                   : reduced[size_t(x)]);
         }
     }
 }

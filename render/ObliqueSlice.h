@@ -69,8 +69,9 @@ int64_t obliqueSlabPlanes(const VolumeGeometry& geometry, double thicknessMm);
 // voxel centres along any index axis (renderSlice's inside). A slab reduces
 // obliqueSlabPlanes planes along the normal, centred on `depth`, over those
 // of its samples that lie inside, before the ramp.
-void renderObliqueSlice(const Volume& volume, const SlicePlane& plane, double depth, const SliceViewport& viewport,
-                        WindowLevel window, SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
+void renderObliqueSlice(const Volume& volume, const SlicePlane& plane, double depth,
+                        const SliceViewport& viewport, WindowLevel window,
+                        SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
                         int height, const SliceSlab& slab = {});
 
 } // namespace fovea

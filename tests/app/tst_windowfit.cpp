@@ -7,8 +7,8 @@
 // (tst_windowfit_1366, tst_windowfit_1920).
 #include "GuardedApplication.h"
 #include "MainWindow.h"
-#include "SliceView.h"
 #include "PerformanceDock.h"
+#include "SliceView.h"
 #include "VolumeView.h"
 #include "WorkstationCheck.h"
 
@@ -29,7 +29,9 @@ class TestWindowFit : public QObject {
     Q_OBJECT
     std::unique_ptr<MainWindow> m_window;
 
-    static QRect onScreen(const QWidget* w) { return QRect(w->mapToGlobal(QPoint(0, 0)), w->size()); }
+    static QRect onScreen(const QWidget* w) {
+        return QRect(w->mapToGlobal(QPoint(0, 0)), w->size());
+    }
 
   private slots:
     void initTestCase() {
@@ -48,13 +50,16 @@ class TestWindowFit : public QObject {
 
     void theWindowLiesOnTheScreenInBothLayouts() {
         const QRect screen = m_window->screen()->availableGeometry();
-        qInfo("screen %dx%d, window %dx%d, minimum %dx%d", screen.width(), screen.height(), m_window->width(),
-              m_window->height(), m_window->minimumSizeHint().width(), m_window->minimumSizeHint().height());
-        QVERIFY(m_window->minimumSizeHint().width() <= 1024 && m_window->minimumSizeHint().height() <= 640);
+        qInfo("screen %dx%d, window %dx%d, minimum %dx%d", screen.width(), screen.height(),
+              m_window->width(), m_window->height(), m_window->minimumSizeHint().width(),
+              m_window->minimumSizeHint().height());
+        QVERIFY(m_window->minimumSizeHint().width() <= 1024 &&
+                m_window->minimumSizeHint().height() <= 640);
         for (bool slices : {false, true, false}) {
             m_window->findChild<QAction*>("sliceLayoutAction")->setChecked(slices);
             QVERIFY(test::waitIdle(*m_window));
-            QVERIFY2(screen.contains(m_window->frameGeometry()), slices ? "slice layout" : "3-D layout");
+            QVERIFY2(screen.contains(m_window->frameGeometry()),
+                     slices ? "slice layout" : "3-D layout");
             QVERIFY(screen.contains(onScreen(m_window->statusBar())));
             QVERIFY(m_window->statusBar()->isVisible());
             // The view whole on the screen: its four edge letters with it.
@@ -67,8 +72,12 @@ class TestWindowFit : public QObject {
             QVERIFY2(roi->x >= 0 && roi->y >= 0 && roi->x + roi->width <= view.width() &&
                          roi->y + roi->height <= view.height(),
                      qPrintable(QStringLiteral("ROI %1,%2 %3x%4 in %5x%6")
-                                    .arg(roi->x).arg(roi->y).arg(roi->width).arg(roi->height)
-                                    .arg(view.width()).arg(view.height())));
+                                    .arg(roi->x)
+                                    .arg(roi->y)
+                                    .arg(roi->width)
+                                    .arg(roi->height)
+                                    .arg(view.width())
+                                    .arg(view.height())));
             QCOMPARE(m_window->view()->roi(), roi);
         }
     }
@@ -112,17 +121,21 @@ class TestWindowFit : public QObject {
         driving.start();
         for (int i = 0; driving.elapsed() < 1500; ++i) {
             QSignalSpy shown(m_window->view(), &VolumeView::frameShown);
-            m_window->findChild<QAction*>(i % 2 ? "leftViewAction" : "anteriorViewAction")->trigger();
+            m_window->findChild<QAction*>(i % 2 ? "leftViewAction" : "anteriorViewAction")
+                ->trigger();
             QVERIFY(shown.wait(test::WorkstationTimeout));
         }
         const qint64 now = dock->nowMs();
         disconnect(counting);
-        const auto counted = std::count_if(painted.begin(), painted.end(), [now](qint64 at) { return at > now - 1000; });
+        const auto counted = std::count_if(painted.begin(), painted.end(),
+                                           [now](qint64 at) { return at > now - 1000; });
         dock->showRateAt(now);
         const double shown = rate->text().section(' ', 0, 0).toDouble();
-        qInfo("counted %lld frames in the last second, the dock says '%s'", qlonglong(counted), qPrintable(rate->text()));
+        qInfo("counted %lld frames in the last second, the dock says '%s'", qlonglong(counted),
+              qPrintable(rate->text()));
         QVERIFY(counted >= 3);
-        QVERIFY2(std::abs(shown - double(counted)) <= std::max(1.0, 0.1 * double(counted)), qPrintable(rate->text()));
+        QVERIFY2(std::abs(shown - double(counted)) <= std::max(1.0, 0.1 * double(counted)),
+                 qPrintable(rate->text()));
         QVERIFY(test::waitIdle(*m_window));
         QTRY_COMPARE_WITH_TIMEOUT(rate->text(), QStringLiteral("idle"), 3000);
     }
@@ -137,14 +150,17 @@ class TestWindowFit : public QObject {
         QVERIFY(view->annotations().topLeft.contains("ID phantom:tiny"));
         QVERIFY(view->annotations().topRight.join(' ').contains("Fovea torso phantom"));
         QVERIFY(view->annotations().bottomRight.join(' ').contains("hybrid"));
-        QCOMPARE(m_window->windowTitle(), QStringLiteral("Fovea — Tiny Phantom (phantom:tiny) — Fovea torso phantom"));
+        QCOMPARE(m_window->windowTitle(),
+                 QStringLiteral("Fovea — Tiny Phantom (phantom:tiny) — Fovea torso phantom"));
         const QRect corner(0, 0, view->width() / 3, 40);
         const QImage named = view->grab().toImage().copy(corner);
         m_window->findChild<QAction*>("anonymiseAction")->setChecked(true);
         for (const QStringList& lines : {view->annotations().topLeft, view->annotations().topRight})
-            QVERIFY(!lines.join(' ').contains("phantom:tiny") && !lines.join(' ').contains("Tiny Phantom"));
+            QVERIFY(!lines.join(' ').contains("phantom:tiny") &&
+                    !lines.join(' ').contains("Tiny Phantom"));
         QVERIFY(!m_window->windowTitle().contains("phantom:tiny"));
-        QTRY_VERIFY_WITH_TIMEOUT(view->grab().toImage().copy(corner) != named, 3000); // what is drawn changed with it
+        QTRY_VERIFY_WITH_TIMEOUT(view->grab().toImage().copy(corner) != named,
+                                 3000); // what is drawn changed with it
         m_window->findChild<QAction*>("anonymiseAction")->setChecked(false);
         m_window->findChild<QAction*>("sliceLayoutAction")->setChecked(true);
         auto* axial = m_window->findChild<SliceView*>("axialSliceView");

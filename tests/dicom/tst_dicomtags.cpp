@@ -11,7 +11,6 @@
 #include <QFile>
 #include <QTemporaryDir>
 #include <QTest>
-
 #include <sys/stat.h>
 
 using namespace fovea;
@@ -46,12 +45,14 @@ class TestDicomTags : public QObject {
         DicomWriteOptions options;
         options.patientName = "Doe^Jane";
         options.patientId = "P001";
-        const auto files = writeDicomSeries(test::smallPhantom(2), m_dir.filePath("ct").toStdString(), options);
+        const auto files =
+            writeDicomSeries(test::smallPhantom(2), m_dir.filePath("ct").toStdString(), options);
         QVERIFY(!files.empty());
         const DicomTagList tags = readDicomTags(files.front());
         QVERIFY2(tags.error.empty(), tags.error.c_str());
         QVERIFY(!tags.truncated);
-        QCOMPARE(QString::fromStdString(tags.rows.front().tag).left(5), QStringLiteral("(0002")); // the meta header first
+        QCOMPARE(QString::fromStdString(tags.rows.front().tag).left(5),
+                 QStringLiteral("(0002")); // the meta header first
         const DicomTagRow name = find(tags, "(0010,0010)");
         QCOMPARE(name.value, std::string("Doe^Jane"));
         QCOMPARE(name.vr, std::string("PN"));

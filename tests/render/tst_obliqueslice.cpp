@@ -1,6 +1,5 @@
-#include "ObliqueSlice.h"
-
 #include "ImageCheck.h"
+#include "ObliqueSlice.h"
 #include "Phantom.h"
 #include "ResliceBaseline.h"
 
@@ -23,7 +22,8 @@ Volume affineVolume(Dims d, Vec3 spacing, const Mat3& direction) {
     for (int64_t k = 0; k < d.z; ++k)
         for (int64_t j = 0; j < d.y; ++j)
             for (int64_t i = 0; i < d.x; ++i)
-                v.data()[v.grid().index(i, j, k)] = int16_t(FieldA * double(i) + FieldB * double(j) + FieldC * double(k) + FieldD);
+                v.data()[v.grid().index(i, j, k)] =
+                    int16_t(FieldA * double(i) + FieldB * double(j) + FieldC * double(k) + FieldD);
     v.spacing = spacing;
     v.direction = direction;
     v.origin = {-20, 13, 4};
@@ -42,8 +42,9 @@ Volume noisyVolume(Dims d, Vec3 spacing) {
     return v;
 }
 
-std::vector<uint8_t> oblique(const Volume& v, const SlicePlane& plane, double depth, const SliceViewport& vp,
-                             SliceInterpolation interpolation, int w, int h, const SliceSlab& slab = {}) {
+std::vector<uint8_t> oblique(const Volume& v, const SlicePlane& plane, double depth,
+                             const SliceViewport& vp, SliceInterpolation interpolation, int w,
+                             int h, const SliceSlab& slab = {}) {
     std::vector<uint8_t> grey(size_t(w * h), 7);
     renderObliqueSlice(v, plane, depth, vp, Window, interpolation, grey.data(), w, w, h, slab);
     return grey;
@@ -63,11 +64,13 @@ struct Tilted {
     double depth;
     SliceViewport viewport;
 };
-Tilted tilted(const Volume& v, SliceOrientation orientation, Vec3 about, double degrees, int w, int h) {
+Tilted tilted(const Volume& v, SliceOrientation orientation, Vec3 about, double degrees, int w,
+              int h) {
     const VolumeGeometry g = v.geometry();
     const SliceAxes axes = sliceAxes(g.direction, orientation);
     const Dims d = v.dims();
-    const Vec3 centre = v.indexToWorld({0.5 * double(d.x - 1), 0.5 * double(d.y - 1), 0.5 * double(d.z - 1)});
+    const Vec3 centre =
+        v.indexToWorld({0.5 * double(d.x - 1), 0.5 * double(d.y - 1), 0.5 * double(d.z - 1)});
     const SlicePlane plane =
         tiltedPlane(g, axes, rotationAbout(about, degrees * Radians), indexPlane(g, axes), centre);
     return {plane, planeCoordinates(plane, centre).depth, fitSlice(g, axes, w, h)};
@@ -113,15 +116,20 @@ class TestObliqueSlice : public QObject {
             const SliceViewport vp = fitSlice(g, axes, 173, 131);
             const int64_t slice = g.dims[axes.normal] / 2;
             const double depth = double(slice) * g.spacing[axes.normal];
-            for (SliceInterpolation interpolation : {SliceInterpolation::Nearest, SliceInterpolation::Linear}) {
+            for (SliceInterpolation interpolation :
+                 {SliceInterpolation::Nearest, SliceInterpolation::Linear}) {
                 std::vector<uint8_t> gather(size_t(173 * 131));
-                renderSlice(v, axes, slice, vp, Window, interpolation, gather.data(), 173, 173, 131);
-                const std::vector<uint8_t> resampled = oblique(v, plane, depth, vp, interpolation, 173, 131);
+                renderSlice(v, axes, slice, vp, Window, interpolation, gather.data(), 173, 173,
+                            131);
+                const std::vector<uint8_t> resampled =
+                    oblique(v, plane, depth, vp, interpolation, 173, 131);
                 int worst = 0;
                 for (size_t i = 0; i < gather.size(); ++i)
                     worst = std::max(worst, std::abs(int(gather[i]) - int(resampled[i])));
                 QVERIFY2(worst <= (interpolation == SliceInterpolation::Linear ? 1 : 0),
-                         qPrintable(QStringLiteral("%1: %2 grey levels apart").arg(sliceOrientationName(o)).arg(worst)));
+                         qPrintable(QStringLiteral("%1: %2 grey levels apart")
+                                        .arg(sliceOrientationName(o))
+                                        .arg(worst)));
             }
         }
     }
@@ -136,13 +144,15 @@ class TestObliqueSlice : public QObject {
         const GreyRamp ramp(v.valueMap, Window);
         for (SliceOrientation o : AllSliceOrientations) {
             const Tilted t = tilted(v, o, {1, 1, 0}, 30, 120, 100);
-            const std::vector<uint8_t> grey = oblique(v, t.plane, t.depth, t.viewport, SliceInterpolation::Linear, 120, 100);
+            const std::vector<uint8_t> grey =
+                oblique(v, t.plane, t.depth, t.viewport, SliceInterpolation::Linear, 120, 100);
             int inside = 0;
             for (int y = 0; y < 100; ++y)
                 for (int x = 0; x < 120; ++x) {
                     const double mpp = t.viewport.mmPerPixel;
-                    const Vec3 p = planePoint(t.plane, {t.viewport.leftMm + (x + 0.5) * mpp,
-                                                        t.viewport.topMm + (y + 0.5) * mpp, t.depth});
+                    const Vec3 p =
+                        planePoint(t.plane, {t.viewport.leftMm + (x + 0.5) * mpp,
+                                             t.viewport.topMm + (y + 0.5) * mpp, t.depth});
                     Vec3 ijk = v.worldToIndex(p);
                     bool in = true;
                     for (int a = 0; a < 3; ++a) {
@@ -151,11 +161,16 @@ class TestObliqueSlice : public QObject {
                         ijk[a] = std::clamp(ijk[a], 0.0, n - 1);
                     }
                     const int expected =
-                        in ? ramp(float(FieldA * ijk.x + FieldB * ijk.y + FieldC * ijk.z + FieldD)) : 0;
+                        in ? ramp(float(FieldA * ijk.x + FieldB * ijk.y + FieldC * ijk.z + FieldD))
+                           : 0;
                     const int got = grey[size_t(y * 120 + x)];
                     if (std::abs(got - expected) > 1)
                         QFAIL(qPrintable(QStringLiteral("%1 (%2, %3): %4, not %5")
-                                             .arg(sliceOrientationName(o)).arg(x).arg(y).arg(got).arg(expected)));
+                                             .arg(sliceOrientationName(o))
+                                             .arg(x)
+                                             .arg(y)
+                                             .arg(got)
+                                             .arg(expected)));
                     inside += in;
                 }
             QVERIFY(inside > 3000); // the plane crosses the volume
@@ -171,18 +186,23 @@ class TestObliqueSlice : public QObject {
         test::ResliceBaseline vtk(v);
         constexpr int W = 200, H = 160;
         for (SliceOrientation o : AllSliceOrientations)
-            for (SliceInterpolation interpolation : {SliceInterpolation::Linear, SliceInterpolation::Nearest}) {
+            for (SliceInterpolation interpolation :
+                 {SliceInterpolation::Linear, SliceInterpolation::Nearest}) {
                 const Tilted t = tilted(v, o, {1, 0, 1}, 30, W, H);
-                const std::vector<uint8_t> fovea = oblique(v, t.plane, t.depth, t.viewport, interpolation, W, H);
+                const std::vector<uint8_t> fovea =
+                    oblique(v, t.plane, t.depth, t.viewport, interpolation, W, H);
                 std::vector<uint8_t> baseline(size_t(W * H));
-                vtk.render(t.plane, t.depth, t.viewport, Window, interpolation, baseline.data(), W, W, H);
-                const QString name = QStringLiteral("oblique-vs-vtk-%1-%2")
-                                         .arg(sliceOrientationName(o))
-                                         .arg(interpolation == SliceInterpolation::Linear ? "linear" : "nearest");
+                vtk.render(t.plane, t.depth, t.viewport, Window, interpolation, baseline.data(), W,
+                           W, H);
+                const QString name =
+                    QStringLiteral("oblique-vs-vtk-%1-%2")
+                        .arg(sliceOrientationName(o))
+                        .arg(interpolation == SliceInterpolation::Linear ? "linear" : "nearest");
                 const double need = interpolation == SliceInterpolation::Linear ? 50 : 45;
                 const double db = test::psnr(imageOf(fovea, W, H), imageOf(baseline, W, H));
                 qInfo("%s: %.1f dB", qPrintable(name), db);
-                const auto lit = std::count_if(fovea.begin(), fovea.end(), [](uint8_t g) { return g > 0; });
+                const auto lit =
+                    std::count_if(fovea.begin(), fovea.end(), [](uint8_t g) { return g > 0; });
                 QVERIFY2(lit > W * H / 4, qPrintable(name + ": the plane misses the phantom"));
                 QVERIFY(test::matches(imageOf(fovea, W, H), imageOf(baseline, W, H), need, name));
             }
@@ -197,10 +217,12 @@ class TestObliqueSlice : public QObject {
         QCOMPARE(obliqueSlabPlanes(v.geometry(), 3 * step), int64_t(3));
         std::vector<std::vector<uint8_t>> planes;
         for (int k = -1; k <= 1; ++k)
-            planes.push_back(oblique(v, t.plane, t.depth + k * step, t.viewport, SliceInterpolation::Linear, 90, 80));
+            planes.push_back(oblique(v, t.plane, t.depth + k * step, t.viewport,
+                                     SliceInterpolation::Linear, 90, 80));
         for (Blend mode : {Blend::Mip, Blend::MinIp}) {
             const std::vector<uint8_t> slab =
-                oblique(v, t.plane, t.depth, t.viewport, SliceInterpolation::Linear, 90, 80, {3 * step, mode});
+                oblique(v, t.plane, t.depth, t.viewport, SliceInterpolation::Linear, 90, 80,
+                        {3 * step, mode});
             int differ = 0;
             for (size_t i = 0; i < slab.size(); ++i) {
                 // A pixel outside the volume in one plane is black there and ignored by the slab.
@@ -208,8 +230,10 @@ class TestObliqueSlice : public QObject {
                 for (const auto& p : planes)
                     if (p[i] != 0)
                         in.push_back(p[i]);
-                const int expected = in.empty() ? 0 : (mode == Blend::Mip ? *std::max_element(in.begin(), in.end())
-                                                                          : *std::min_element(in.begin(), in.end()));
+                const int expected =
+                    in.empty() ? 0
+                               : (mode == Blend::Mip ? *std::max_element(in.begin(), in.end())
+                                                     : *std::min_element(in.begin(), in.end()));
                 differ += int(slab[i]) != expected && slab[i] != 0 && expected != 0;
             }
             QCOMPARE(differ, 0);
@@ -227,14 +251,20 @@ class TestObliqueSlice : public QObject {
         const SliceAxes axes = sliceAxes(g.direction, SliceOrientation::Coronal);
         const SlicePlane index = indexPlane(g, axes);
         const Vec3 pivot{-12, 20, 10};
-        const SlicePlane turned = tiltedPlane(g, axes, rotationAbout({0, 0, 1}, 30 * Radians), index, pivot);
-        const PlaneCoordinates before = planeCoordinates(index, pivot), after = planeCoordinates(turned, pivot);
+        const SlicePlane turned =
+            tiltedPlane(g, axes, rotationAbout({0, 0, 1}, 30 * Radians), index, pivot);
+        const PlaneCoordinates before = planeCoordinates(index, pivot),
+                               after = planeCoordinates(turned, pivot);
         QVERIFY(std::abs(before.u - after.u) < 1e-9 && std::abs(before.v - after.v) < 1e-9);
-        QVERIFY(std::abs(after.depth) < 1e-9); // the tilted origin lies in the plane through the pivot
+        QVERIFY(std::abs(after.depth) <
+                1e-9); // the tilted origin lies in the plane through the pivot
         QVERIFY(std::abs(dot(turned.right, turned.down)) < 1e-12);
         QVERIFY(std::abs(dot(turned.right, turned.normal)) < 1e-12);
-        QVERIFY(std::abs(norm(turned.right) - 1) < 1e-12 && std::abs(norm(turned.down) - 1) < 1e-12);
-        QVERIFY(dot(cross(turned.right, turned.down), turned.normal) * dot(cross(index.right, index.down), index.normal) > 0);
+        QVERIFY(std::abs(norm(turned.right) - 1) < 1e-12 &&
+                std::abs(norm(turned.down) - 1) < 1e-12);
+        QVERIFY(dot(cross(turned.right, turned.down), turned.normal) *
+                    dot(cross(index.right, index.down), index.normal) >
+                0);
         QVERIFY(std::abs(dot(turned.down, index.down) - 1) < 1e-12); // superior still up
         QVERIFY(std::abs(tiltDegrees(g, axes, turned) - 30) < 1e-9);
         QCOMPARE(QString::fromStdString(planeEdgeLetters(turned).top), QStringLiteral("S"));
@@ -244,7 +274,8 @@ class TestObliqueSlice : public QObject {
     void aPlaneOutsideTheVolumeIsBlack() {
         const Volume v = noisyVolume({10, 10, 10}, {1, 1, 1});
         const Tilted t = tilted(v, SliceOrientation::Axial, {1, 0, 0}, 30, 40, 40);
-        const std::vector<uint8_t> grey = oblique(v, t.plane, t.depth + 1e4, t.viewport, SliceInterpolation::Linear, 40, 40);
+        const std::vector<uint8_t> grey =
+            oblique(v, t.plane, t.depth + 1e4, t.viewport, SliceInterpolation::Linear, 40, 40);
         QVERIFY(std::all_of(grey.begin(), grey.end(), [](uint8_t g) { return g == 0; }));
     }
 };

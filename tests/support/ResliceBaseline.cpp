@@ -16,7 +16,8 @@ struct ResliceBaseline::Pipeline {
     vtkNew<vtkMatrix4x4> axes;
 };
 
-ResliceBaseline::ResliceBaseline(const Volume& volume, int threads) : m_pipeline(new Pipeline{volume, {}, {}, {}}) {
+ResliceBaseline::ResliceBaseline(const Volume& volume, int threads)
+    : m_pipeline(new Pipeline{volume, {}, {}, {}}) {
     const Dims d = volume.dims();
     Pipeline& p = *m_pipeline;
     // VTK's image in the volume's own frame: ijk times the spacing, no direction.
@@ -35,13 +36,15 @@ ResliceBaseline::ResliceBaseline(const Volume& volume, int threads) : m_pipeline
 
 ResliceBaseline::~ResliceBaseline() = default;
 
-void ResliceBaseline::render(const SlicePlane& plane, double depth, const SliceViewport& viewport, WindowLevel window,
-                             SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width, int height) {
+void ResliceBaseline::render(const SlicePlane& plane, double depth, const SliceViewport& viewport,
+                             WindowLevel window, SliceInterpolation interpolation, uint8_t* grey,
+                             int64_t stride, int width, int height) {
     Pipeline& p = *m_pipeline;
     const Mat3 toLocal = p.volume.direction.transposed();
     const double half = 0.5 * viewport.mmPerPixel;
-    const Vec3 first = toLocal * (planePoint(plane, {viewport.leftMm + half, viewport.topMm + half, depth}) -
-                                  p.volume.origin);
+    const Vec3 first =
+        toLocal * (planePoint(plane, {viewport.leftMm + half, viewport.topMm + half, depth}) -
+                   p.volume.origin);
     const Vec3 columns[3] = {toLocal * plane.right, toLocal * plane.down, toLocal * plane.normal};
     for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c)

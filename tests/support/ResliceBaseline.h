@@ -21,8 +21,9 @@ class ResliceBaseline {
     // The plane at `depth`, on the viewport's pixel grid, resampled by VTK
     // (its default half-voxel border, as Fovea's inside) and put through the
     // same window; black outside the volume.
-    void render(const SlicePlane& plane, double depth, const SliceViewport& viewport, WindowLevel window,
-                SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width, int height);
+    void render(const SlicePlane& plane, double depth, const SliceViewport& viewport,
+                WindowLevel window, SliceInterpolation interpolation, uint8_t* grey, int64_t stride,
+                int width, int height);
 
   private:
     struct Pipeline;
