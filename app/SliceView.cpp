@@ -436,13 +436,19 @@ void SliceView::drawRuler(QPainter& painter) const {
     painter.drawText(b + QPointF(6, -6), rulerText());
 }
 
+// Both are set with every frame the window requests: unchanged, no repaint.
 void SliceView::setAnnotationsShown(bool shown) {
+    if (shown == m_annotations)
+        return;
     m_annotations = shown;
     update();
 }
 
 void SliceView::setSliceThickness(double mm) {
-    m_sliceThicknessMm = std::isfinite(mm) && mm > 0 ? mm : 0;
+    const double thickness = std::isfinite(mm) && mm > 0 ? mm : 0;
+    if (thickness == m_sliceThicknessMm)
+        return;
+    m_sliceThicknessMm = thickness;
     update();
 }
 

@@ -251,8 +251,7 @@ void renderObliqueSlice(const Volume& volume, const SlicePlane& plane, double de
                         int height, const SliceSlab& slab) {
     if (width < 1 || height < 1)
         return;
-    for (int y = 0; y < height; ++y)
-        std::fill(grey + int64_t(y) * stride, grey + int64_t(y) * stride + width, uint8_t(0));
+    fillBlack(grey, stride, width, height);
     if (volume.isEmpty() || !(viewport.mmPerPixel > 0) || !std::isfinite(depth))
         return;
     const VolumeGeometry g = volume.geometry();

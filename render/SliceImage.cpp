@@ -246,6 +246,11 @@ std::array<double, 2> sliceScreenOf(const VolumeGeometry& geometry, const SliceA
             (v - viewport.topMm) / viewport.mmPerPixel};
 }
 
+void fillBlack(uint8_t* grey, int64_t stride, int width, int height) {
+    for (int y = 0; y < height; ++y)
+        std::fill(grey + int64_t(y) * stride, grey + int64_t(y) * stride + width, uint8_t(0));
+}
+
 void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice,
                  const SliceViewport& viewport, WindowLevel window,
                  SliceInterpolation interpolation, uint8_t* grey, int64_t stride, int width,
@@ -255,8 +260,7 @@ void renderSlice(const Volume& volume, const SliceAxes& axes, int64_t slice,
     const VolumeGeometry g = volume.geometry();
     if (volume.isEmpty() || slice < 0 || slice >= g.dims[axes.normal] ||
         !(viewport.mmPerPixel > 0)) {
-        for (int y = 0; y < height; ++y)
-            std::fill(grey + int64_t(y) * stride, grey + int64_t(y) * stride + width, uint8_t(0));
+        fillBlack(grey, stride, width, height);
         return;
     }
     const std::vector<double> columns =

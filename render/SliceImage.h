@@ -107,6 +107,9 @@ struct GreyRamp {
 // normal's spacing, rounded, 1 at least and the volume's planes at most.
 int64_t slabPlanes(const VolumeGeometry& geometry, const SliceAxes& axes, double thicknessMm);
 
+// Fills width x height pixels (rows of `stride` bytes) with black.
+void fillBlack(uint8_t* grey, int64_t stride, int width, int height);
+
 // Draws slice `slice` (0 .. dims[axes.normal] - 1) into `grey` (width x
 // height, rows of `stride` bytes): data value through the window's ramp to
 // 0..255, 0 outside the slice (a pixel is inside within half a voxel of a

@@ -1,6 +1,7 @@
 #include "ImageCheck.h"
 #include "ObliqueSlice.h"
 #include "Phantom.h"
+#include "RenderCheck.h"
 #include "ResliceBaseline.h"
 
 #include <QTest>
@@ -30,17 +31,6 @@ Volume affineVolume(Dims d, Vec3 spacing, const Mat3& direction) {
     return v;
 }
 
-// Deterministic noise in -500..1500.
-Volume noisyVolume(Dims d, Vec3 spacing) {
-    Volume v(d);
-    uint32_t state = 777;
-    for (int64_t i = 0; i < v.voxelCount(); ++i) {
-        state = state * 1664525u + 1013904223u;
-        v.data()[i] = int16_t(int(state >> 16) % 2000 - 500);
-    }
-    v.spacing = spacing;
-    return v;
-}
 
 std::vector<uint8_t> oblique(const Volume& v, const SlicePlane& plane, double depth,
                              const SliceViewport& vp, SliceInterpolation interpolation, int w,
@@ -108,7 +98,7 @@ class TestObliqueSlice : public QObject {
     // The resampling itself at 0 degrees, on a voxel plane: nearest gives the
     // gather's bytes, trilinear its bilinear values within one grey level.
     void resamplingAtZeroDegreesIsTheGather() {
-        const Volume v = noisyVolume({23, 17, 11}, {0.9, 1.3, 2.0});
+        const Volume v = test::noisyVolume({23, 17, 11}, {0.9, 1.3, 2.0}, 777);
         const VolumeGeometry g = v.geometry();
         for (SliceOrientation o : AllSliceOrientations) {
             const SliceAxes axes = sliceAxes(g.direction, o);
@@ -211,7 +201,7 @@ class TestObliqueSlice : public QObject {
     // A slab on an oblique plane: its maximum (minimum) is the brightest
     // (darkest) of its planes pixel by pixel, each drawn alone.
     void anObliqueSlabIsTheExtremeOfItsPlanes() {
-        const Volume v = noisyVolume({30, 26, 22}, {1.0, 1.0, 1.0});
+        const Volume v = test::noisyVolume({30, 26, 22}, {1.0, 1.0, 1.0}, 777);
         const Tilted t = tilted(v, SliceOrientation::Coronal, {0, 0, 1}, 25, 90, 80);
         const double step = obliqueStepMm(v.geometry());
         QCOMPARE(obliqueSlabPlanes(v.geometry(), 3 * step), int64_t(3));
@@ -272,7 +262,7 @@ class TestObliqueSlice : public QObject {
 
     // Far off the volume every pixel is black.
     void aPlaneOutsideTheVolumeIsBlack() {
-        const Volume v = noisyVolume({10, 10, 10}, {1, 1, 1});
+        const Volume v = test::noisyVolume({10, 10, 10}, {1, 1, 1}, 777);
         const Tilted t = tilted(v, SliceOrientation::Axial, {1, 0, 0}, 30, 40, 40);
         const std::vector<uint8_t> grey =
             oblique(v, t.plane, t.depth + 1e4, t.viewport, SliceInterpolation::Linear, 40, 40);

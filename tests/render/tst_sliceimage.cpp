@@ -1,5 +1,7 @@
 #include "SliceImage.h"
 
+#include "RenderCheck.h"
+
 #include <QTest>
 #include <cmath>
 #include <vector>
@@ -40,17 +42,6 @@ std::vector<uint8_t> draw(const Volume& v, const SliceAxes& axes, int64_t slice,
     return grey;
 }
 
-// Deterministic noise in -500..1500, so that planes differ pixel by pixel.
-Volume noisyVolume(Dims d, Vec3 spacing) {
-    Volume v(d);
-    uint32_t state = 12345;
-    for (int64_t i = 0; i < v.voxelCount(); ++i) {
-        state = state * 1664525u + 1013904223u;
-        v.data()[i] = int16_t(int(state >> 16) % 2000 - 500);
-    }
-    v.spacing = spacing;
-    return v;
-}
 
 } // namespace
 
@@ -227,7 +218,7 @@ class TestSliceImage : public QObject {
         QFETCH(Blend, mode);
         QFETCH(SliceInterpolation, interpolation);
         QFETCH(int, orientation);
-        const Volume v = noisyVolume({23, 19, 17}, {0.8, 0.9, 2.0});
+        const Volume v = test::noisyVolume({23, 19, 17}, {0.8, 0.9, 2.0}, 12345);
         const SliceAxes axes = sliceAxes(v.direction, AllSliceOrientations[orientation]);
         const int w = 41, h = 37;
         const SliceViewport vp = fitSlice(v.geometry(), axes, w, h);

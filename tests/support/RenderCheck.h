@@ -71,20 +71,19 @@ inline Camera phantomCamera(const Volume& v, double az, double el, double aspect
 }
 
 // The rotation by `degrees` about `axis` (a direction matrix for tests).
-inline Mat3 rotation(Vec3 axis, double degrees) {
-    const Vec3 u = normalized(axis);
-    const double a = degrees * M_PI / 180.0, c = std::cos(a), s = std::sin(a), t = 1 - c;
-    Mat3 r;
-    r.m[0][0] = t * u.x * u.x + c;
-    r.m[0][1] = t * u.x * u.y - s * u.z;
-    r.m[0][2] = t * u.x * u.z + s * u.y;
-    r.m[1][0] = t * u.x * u.y + s * u.z;
-    r.m[1][1] = t * u.y * u.y + c;
-    r.m[1][2] = t * u.y * u.z - s * u.x;
-    r.m[2][0] = t * u.x * u.z - s * u.y;
-    r.m[2][1] = t * u.y * u.z + s * u.x;
-    r.m[2][2] = t * u.z * u.z + c;
-    return r;
+inline Mat3 rotation(Vec3 axis, double degrees) { return rotationAbout(axis, degrees * M_PI / 180.0); }
+
+// Deterministic noise in -500..1500 from `seed`, so that neighbouring
+// voxels (and planes) differ.
+inline Volume noisyVolume(Dims d, Vec3 spacing, uint32_t seed) {
+    Volume v(d);
+    uint32_t state = seed;
+    for (int64_t i = 0; i < v.voxelCount(); ++i) {
+        state = state * 1664525u + 1013904223u;
+        v.data()[i] = int16_t(int(state >> 16) % 2000 - 500);
+    }
+    v.spacing = spacing;
+    return v;
 }
 
 } // namespace fovea::test
