@@ -31,6 +31,7 @@ add_library(fovea_app STATIC
   PerformanceDock.h PerformanceDock.cpp
   LensDock.h LensDock.cpp
   TransferFunctionEditor.h TransferFunctionEditor.cpp
+  VolumeRenderingPresets.h VolumeRenderingPresets.cpp
   TransferFunctionDock.h TransferFunctionDock.cpp
   OversamplingDock.h OversamplingDock.cpp
   CutDock.h CutDock.cpp

@@ -571,6 +571,8 @@ void MainWindow::connectDocks() {
     connect(m_transferFunction, &TransferFunctionDock::transferFunctionChanged, this,
             [this](const TransferFunction& tf) { changeTransferFunction(tf); });
     connect(m_transferFunction, &TransferFunctionDock::presetChosen, m_lens, &LensDock::offerStartingTransferFunction);
+    connect(m_transferFunction, &TransferFunctionDock::message, this,
+            [this](const QString& text) { statusBar()->showMessage(text, 15000); });
     // A preset that says how it is lit sets the Rendering dock's shading (the user's setting from then on).
     connect(m_transferFunction, &TransferFunctionDock::presetShadingChosen, this, [this](bool shaded) {
         Shading shading = m_scene.shading;
@@ -911,6 +913,7 @@ void MainWindow::updateScene(const std::function<void(Scene&)>& change) {
 
 void MainWindow::requestFrame() {
     m_view->setOrientation(m_scene.camera);
+    m_transferFunction->setLook(m_study.modality, m_scene.blend, m_scene.shading.enabled);
     if (m_annotationsAction)
         showAnnotations();
     showCrosshairMarker();

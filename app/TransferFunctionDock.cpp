@@ -1,74 +1,166 @@
 #include "TransferFunctionDock.h"
 
 #include "TransferFunctionEditor.h"
-#include "PresetFile.h"
 #include "WidgetNames.h"
 
 #include <QComboBox>
-#include <QFile>
+#include <QFileDialog>
 #include <QFormLayout>
-#include <QJsonArray>
-#include <QJsonDocument>
-#include <QJsonObject>
+#include <QHBoxLayout>
+#include <QInputDialog>
+#include <QMenu>
 #include <QSignalBlocker>
+#include <QToolButton>
 #include <QVBoxLayout>
 
 namespace fovea {
 
-QList<VolumeRenderingPreset> volumeRenderingPresets() {
-    QList<VolumeRenderingPreset> presets;
-    for (const QJsonValue& v : readPresetFile("volume-rendering")) {
-        const QJsonObject o = v.toObject();
-        QString error;
-        QJsonObject points;
-        points["opacity"] = o["opacity"];
-        points["color"] = o["color"];
-        const auto blend = blendFromName(o["blend"].toString(QStringLiteral("composite")).toStdString());
-        if (!blend)
-            error = QStringLiteral("\"blend\" must be composite, mip, minip or average");
-        if (o.contains("shading") && !o["shading"].isBool())
-            error = QStringLiteral("\"shading\" must be true or false");
-        const auto tf = blend && error.isEmpty() ? TransferFunction::fromJson(points, &error) : std::nullopt;
-        const std::optional<bool> shaded = o.contains("shading") ? std::optional(o["shading"].toBool()) : std::nullopt;
-        if (tf)
-            presets.append({o["name"].toString(), o["modality"].toString(), *tf, o["default"].toBool(), *blend, shaded});
-        else
-            qWarning("volume-rendering preset '%s' skipped: %s", qPrintable(o["name"].toString()), qPrintable(error));
-    }
-    return presets;
-}
-
 TransferFunctionDock::TransferFunctionDock(QWidget* parent)
-    : QDockWidget(tr("Transfer Function"), parent), m_presets(volumeRenderingPresets()) {
+    : QDockWidget(tr("Transfer Function"), parent), m_builtIn(volumeRenderingPresets()) {
     named(this, "transferFunctionDock");
     auto* body = new QWidget(this);
     auto* layout = new QVBoxLayout(body);
     auto* form = new QFormLayout;
     layout->addLayout(form);
     m_presetBox = named(new QComboBox(body), "vrPresetCombo");
-    m_presetBox->addItem(tr("Custom"));
-    for (const VolumeRenderingPreset& p : m_presets)
-        m_presetBox->addItem(QStringLiteral("%1 (%2)").arg(p.name, p.modality));
+    m_presetBox->setToolTip(tr("Volume-rendering presets: the built-in ones, then yours"));
+    auto* row = new QHBoxLayout;
+    row->addWidget(m_presetBox, 1);
+    row->addWidget(makePresetMenu(body));
     m_editor = named(new TransferFunctionEditor(body), "tfEditor");
-    form->addRow(tr("Preset"), m_presetBox);
+    form->addRow(tr("Preset"), row);
     m_editor->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
     layout->addWidget(m_editor, 1); // the editor takes the dock's height
     setWidget(body);
-    connect(m_presetBox, &QComboBox::activated, this, [this](int index) {
-        if (index < 1 || index > m_presets.size())
-            return;
-        const VolumeRenderingPreset& preset = m_presets[index - 1];
-        m_editor->setTransferFunction(preset.tf);
-        emit transferFunctionChanged(preset.tf);
-        emit presetChosen(preset.tf);
-        emit presetBlendChosen(preset.blend);
-        if (preset.shaded)
-            emit presetShadingChosen(*preset.shaded);
-    });
+    if (const QString error = m_user.load(); !error.isEmpty())
+        qWarning("user presets: %s", qPrintable(error)); // the window's status bar is not there yet
+    listPresets();
+    connect(m_presetBox, &QComboBox::activated, this, &TransferFunctionDock::choosePreset);
     connect(m_editor, &TransferFunctionEditor::edited, this, [this](const TransferFunction& tf) {
         showMatchingPreset();
         emit transferFunctionChanged(tf);
     });
+}
+
+QToolButton* TransferFunctionDock::makePresetMenu(QWidget* parent) {
+    auto* button = named(new QToolButton(parent), "vrPresetMenuButton");
+    button->setText(tr("Presets"));
+    button->setToolTip(tr("Save, rename, delete, import or export your presets"));
+    button->setPopupMode(QToolButton::InstantPopup);
+    auto* menu = new QMenu(button);
+    auto action = [&](const char* name, const QString& text, auto run) {
+        QAction* a = menu->addAction(text);
+        a->setObjectName(QLatin1String(name));
+        connect(a, &QAction::triggered, this, run);
+        return a;
+    };
+    action("vrPresetSaveAction", tr("Save as Preset…"), [this] {
+        bool ok = false;
+        const QString name = QInputDialog::getText(this, tr("Save as Preset"), tr("Name of the new preset:"),
+                                                   QLineEdit::Normal, QString(), &ok);
+        if (ok)
+            saveUserPreset(name);
+    });
+    m_renameAction = action("vrPresetRenameAction", tr("Rename…"), [this] {
+        const VolumeRenderingPreset* chosen = chosenUserPreset();
+        bool ok = false;
+        const QString name = chosen ? QInputDialog::getText(this, tr("Rename Preset"), tr("New name:"),
+                                                            QLineEdit::Normal, chosen->name, &ok)
+                                    : QString();
+        if (ok)
+            renameUserPreset(chosen->name, name);
+    });
+    m_deleteAction = action("vrPresetDeleteAction", tr("Delete"), [this] {
+        if (const VolumeRenderingPreset* chosen = chosenUserPreset())
+            deleteUserPreset(chosen->name);
+    });
+    menu->addSeparator();
+    action("vrPresetImportAction", tr("Import…"), [this] {
+        const QString file = QFileDialog::getOpenFileName(this, tr("Import Presets"), QString(),
+                                                          tr("Preset lists (*.json)"));
+        if (!file.isEmpty())
+            importPresets(file);
+    });
+    action("vrPresetExportAction", tr("Export…"), [this] {
+        const QString file = QFileDialog::getSaveFileName(this, tr("Export Presets"), QStringLiteral("presets.json"),
+                                                          tr("Preset lists (*.json)"));
+        if (!file.isEmpty())
+            exportPresets(file);
+    });
+    button->setMenu(menu);
+    return button;
+}
+
+void TransferFunctionDock::choosePreset(int index) {
+    if (index < 1 || index > m_presets.size())
+        return;
+    const VolumeRenderingPreset preset = m_presets[index - 1]; // a copy: the slots may relist
+    m_editor->setTransferFunction(preset.tf);
+    showMatchingPreset();
+    emit transferFunctionChanged(preset.tf);
+    emit presetChosen(preset.tf);
+    emit presetBlendChosen(preset.blend);
+    if (preset.shaded)
+        emit presetShadingChosen(*preset.shaded);
+}
+
+void TransferFunctionDock::listPresets() {
+    m_presets = m_builtIn + m_user.presets();
+    const QSignalBlocker block(m_presetBox);
+    m_presetBox->clear();
+    m_presetBox->addItem(tr("Custom"));
+    for (int i = 0; i < m_presets.size(); ++i) {
+        const VolumeRenderingPreset& p = m_presets[i];
+        const QString kind = i >= m_builtIn.size() ? tr("yours") : p.modality.isEmpty() ? tr("any") : p.modality;
+        m_presetBox->addItem(QStringLiteral("%1 (%2)").arg(p.name, kind));
+        m_presetBox->setItemData(i + 1, p.name, Qt::ToolTipRole);
+    }
+    showMatchingPreset();
+}
+
+const VolumeRenderingPreset* TransferFunctionDock::chosenUserPreset() const {
+    const int at = m_presetBox->currentIndex() - 1 - int(m_builtIn.size());
+    return at >= 0 && at < m_user.presets().size() ? &m_user.presets()[at] : nullptr;
+}
+
+void TransferFunctionDock::setLook(const QString& modality, Blend blend, bool shaded) {
+    m_modality = modality;
+    m_blend = blend;
+    m_shaded = shaded;
+}
+
+QString TransferFunctionDock::report(const QString& error, const QString& done) {
+    listPresets();
+    emit message(error.isEmpty() ? done : tr("Presets: %1").arg(error));
+    return error;
+}
+
+QString TransferFunctionDock::saveUserPreset(const QString& name) {
+    const QString error =
+        m_user.save({name, m_modality, m_editor->transferFunction(), false, m_blend, std::optional(m_shaded)});
+    return report(error, tr("Saved the preset '%1'").arg(name.trimmed()));
+}
+
+QString TransferFunctionDock::renameUserPreset(const QString& from, const QString& to) {
+    return report(m_user.rename(from, to), tr("Renamed the preset '%1' to '%2'").arg(from, to.trimmed()));
+}
+
+QString TransferFunctionDock::deleteUserPreset(const QString& name) {
+    return report(m_user.remove(name), tr("Deleted the preset '%1'").arg(name));
+}
+
+QString TransferFunctionDock::importPresets(const QString& file) {
+    int imported = 0;
+    QStringList skipped;
+    const QString error = m_user.importFrom(file, &imported, &skipped);
+    QString done = tr("Imported %n preset(s) from %1", "", imported).arg(file);
+    if (!skipped.isEmpty())
+        done += tr("; skipped %1").arg(skipped.join(QStringLiteral("; ")));
+    return report(error, done);
+}
+
+QString TransferFunctionDock::exportPresets(const QString& file) {
+    return report(m_user.exportTo(file), tr("Exported %n preset(s) to %1", "", int(m_user.presets().size())).arg(file));
 }
 
 void TransferFunctionDock::setTransferFunction(const TransferFunction& tf) {
@@ -101,6 +193,11 @@ void TransferFunctionDock::showMatchingPreset() {
         if (m_presets[i].tf == m_editor->transferFunction())
             index = i + 1;
     m_presetBox->setCurrentIndex(index);
+    const bool user = chosenUserPreset() != nullptr;
+    if (m_renameAction) {
+        m_renameAction->setEnabled(user);
+        m_deleteAction->setEnabled(user);
+    }
 }
 
 } // namespace fovea

@@ -36,6 +36,7 @@ add_dependencies(tst_hybridworkstation fovea)
 fovea_add_test(NAME tst_lensdock SOURCES tst_lensdock.cpp LIBS fovea_app LABELS gui)
 fovea_add_test(NAME tst_oversamplingdock SOURCES tst_oversamplingdock.cpp LIBS fovea_app LABELS gui)
 fovea_add_test(NAME tst_cutdock SOURCES tst_cutdock.cpp LIBS fovea_app LABELS gui)
+fovea_add_test(NAME tst_userpresets SOURCES tst_userpresets.cpp LIBS fovea_app LABELS unit)
 # A fake Open Gaze tracker (QTcpServer) and replays through the real plugins of the build tree.
 find_package(Qt6 REQUIRED COMPONENTS Network)
 fovea_add_test(NAME tst_eyetrackerdock SOURCES tst_eyetrackerdock.cpp LIBS fovea_app fovea_gaze_replay_core Qt6::Network LABELS gui)

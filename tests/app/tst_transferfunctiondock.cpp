@@ -15,7 +15,13 @@
 #include <QDockWidget>
 #include <QDir>
 #include <QJsonArray>
+#include <QInputDialog>
+#include <QMenu>
 #include <QSignalSpy>
+#include <QStandardPaths>
+#include <QStatusBar>
+#include <QTimer>
+#include <QToolButton>
 #include <QTemporaryDir>
 #include <QTest>
 
@@ -30,7 +36,11 @@ class TestTransferFunctionDock : public QObject {
     TransferFunctionEditor* editor() { return window().findChild<TransferFunctionEditor*>("tfEditor"); }
 
   private slots:
-    void initTestCase() { QCoreApplication::setOrganizationName("FoveaTests"); }
+    void initTestCase() {
+        QCoreApplication::setOrganizationName("FoveaTests");
+        QStandardPaths::setTestModeEnabled(true); // the user presets' data folder is the test's
+        QFile::remove(UserPresets::defaultFile());
+    }
 
     void init() {
         m_window = test::openTinyPhantom({1000, 640});
@@ -43,6 +53,78 @@ class TestTransferFunctionDock : public QObject {
     }
 
     void cleanup() { m_window.reset(); }
+
+    // Answers the next modal text dialog with `text`, as a user would type it.
+    static void answerNextDialog(const QString& text) {
+        QTimer::singleShot(0, [text] {
+            auto* dialog = qobject_cast<QInputDialog*>(QApplication::activeModalWidget());
+            QVERIFY(dialog);
+            dialog->setTextValue(text);
+            dialog->accept();
+        });
+    }
+
+    QAction* presetAction(const char* name) {
+        auto* button = window().findChild<QToolButton*>("vrPresetMenuButton");
+        return button && button->menu() ? button->menu()->findChild<QAction*>(name) : nullptr;
+    }
+
+    // Saved from the menu's dialog with the scene's TF, blend and shading; in
+    // the box after a restart; choosing it brings them back; renamed,
+    // deleted, exported and imported in the same list form.
+    void aSavedUserPresetSurvivesARestart() {
+        auto* box = window().findChild<QComboBox*>("vrPresetCombo");
+        const int bone = box->findText("CT Bone (CT)");
+        emit box->activated(bone);
+        QVERIFY(waitIdle());
+        const TransferFunction bones = window().scene().tf;
+        QVERIFY(window().scene().shading.enabled); // the bone preset lights the volume
+        answerNextDialog(QStringLiteral("  My bones "));
+        QAction* save = presetAction("vrPresetSaveAction");
+        QVERIFY(save);
+        save->trigger();
+        QCOMPARE(window().statusBar()->currentMessage(), QString("Saved the preset 'My bones'"));
+        QVERIFY(QFileInfo::exists(UserPresets::defaultFile()));
+        QCOMPARE(box->currentText(), QString("My bones (yours)")); // the saved one is what the box shows
+        QVERIFY(presetAction("vrPresetRenameAction")->isEnabled());
+
+        m_window.reset();
+        m_window = test::openTinyPhantom({1000, 640});
+        QVERIFY(m_window && waitIdle());
+        box = window().findChild<QComboBox*>("vrPresetCombo");
+        const int mine = box->findText("My bones (yours)");
+        QVERIFY2(mine > bone, "the user's presets follow the built-in ones");
+        QVERIFY(window().scene().tf != bones);
+        QVERIFY(!presetAction("vrPresetDeleteAction")->isEnabled()); // a built-in or custom TF: nothing to delete
+        box->setCurrentIndex(mine);
+        emit box->activated(mine);
+        QCOMPARE(window().scene().tf, bones);
+        auto* dock = window().findChild<TransferFunctionDock*>("transferFunctionDock");
+        answerNextDialog(QStringLiteral("Bones, mine"));
+        presetAction("vrPresetRenameAction")->trigger();
+        QCOMPARE(box->currentText(), QString("Bones, mine (yours)"));
+        QVERIFY(!dock->renameUserPreset("Bones, mine", " ").isEmpty()); // no empty names
+        QCOMPARE(dock->userPresets().presets().size(), 1);
+        QCOMPARE(dock->userPresets().presets()[0].shaded, std::optional(true)); // it keeps the scene's lighting
+        QTemporaryDir dir;
+        const QString exported = dir.filePath("presets.json");
+        QVERIFY(dock->exportPresets(exported).isEmpty());
+        presetAction("vrPresetDeleteAction")->trigger();
+        QCOMPARE(box->findText("Bones, mine (yours)"), -1);
+        QCOMPARE(box->currentText(), QString("CT Bone (CT)")); // the TF stays: the built-in it came from
+        QCOMPARE(window().scene().tf, bones);
+        QVERIFY(dock->importPresets(exported).isEmpty());
+        QCOMPARE(window().statusBar()->currentMessage(), QString("Imported 1 preset(s) from %1").arg(exported));
+        QVERIFY(box->findText("Bones, mine (yours)") > 0);
+        // A file that is not a preset list says so and changes nothing.
+        QFile junk(dir.filePath("junk.json"));
+        QVERIFY(junk.open(QIODevice::WriteOnly) && junk.write("{\"not\": \"a list\"}") > 0);
+        junk.close();
+        QVERIFY(dock->importPresets(junk.fileName()).contains("not a preset list"));
+        QVERIFY(window().statusBar()->currentMessage().startsWith("Presets: "));
+        QCOMPARE(dock->userPresets().presets().size(), 1);
+        QVERIFY(dock->deleteUserPreset("Bones, mine").isEmpty());
+    }
 
     void namesAndHistogram() {
         for (const char* name : {"transferFunctionDock", "vrPresetCombo", "tfEditor"}) {

@@ -31,6 +31,7 @@ find_package(Qt6 REQUIRED COMPONENTS Core)
 fovea_fuzz_target(fuzz_dicom_file SOURCES fuzz_dicom_file.cpp FuzzSupport.h LIBS fovea_dicom)
 fovea_fuzz_target(fuzz_dicomdir SOURCES fuzz_dicomdir.cpp FuzzSupport.h LIBS fovea_dicom)
 fovea_fuzz_target(fuzz_scene_json SOURCES fuzz_scene_json.cpp FuzzSupport.h LIBS fovea_frame)
+fovea_fuzz_target(fuzz_preset_list SOURCES fuzz_preset_list.cpp FuzzSupport.h LIBS fovea_app)
 
 # Writes the DICOM and DICOMDIR seed corpora (run by hand; see make_seeds.cpp).
 add_executable(fovea_fuzz_seeds make_seeds.cpp)
