@@ -13,9 +13,10 @@ RUNTIME_PACKAGES=(
   qt6-qpa-plugins libgl1-mesa-dri libqt6sql6-sqlite
   xvfb xauth mesa-utils
 )
-# The PACS tests' real peer, started on 127.0.0.1 by the tests themselves.
+# The PACS tests' real peer, started on 127.0.0.1 by the tests themselves;
+# matplotlib for the bench's plots (tests/bench/plots.py, run by bench_smoke).
 TEST_PACKAGES=(
-  orthanc
+  orthanc python3-matplotlib
 )
 
 missing=()

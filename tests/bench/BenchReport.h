@@ -6,7 +6,6 @@
 #include <QStringList>
 
 #include <limits>
-#include <utility>
 #include <vector>
 
 namespace fovea::bench {
@@ -29,25 +28,9 @@ struct BenchRow {
 };
 
 bool writeCsv(const QString& path, const std::vector<BenchRow>& rows);
-// Bar chart of median ms per renderer and variant, grouped by scene and
-// window size, each bar labelled with its PSNR against the reference.
-bool writeTimingPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
-// Frame time against ROI area, one line per renderer and variant, for one
-// scene, window and budget (the paper's Figures 5 and 6).
-bool writeRoiSweepPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
-// Context error against its downsampling factor, one line per scene and size.
-bool writeScalePlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
-// ms (log axis) against dB, one point per oversampling setting, joined along
-// the step factors of each rays-per-pixel setting, or else along rays per pixel.
-bool writeQualityPlot(const QString& path, const QString& title, const std::vector<BenchRow>& rows);
-
-// Named curves of (x, y) with y a fraction from 0 to 1 (the refined part of
-// the view against ms).
-bool writeCurvePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
-                    const std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>& curves);
-
-// Named polylines of (x, y), both axes linear from 0 to their largest value.
-bool writeLinePlot(const QString& path, const QString& title, const QString& xLabel, const QString& yLabel,
-                   const std::vector<std::pair<QString, std::vector<std::pair<double, double>>>>& curves);
+// Draws the folder's plots from its CSV files with tests/bench/plots.py
+// (matplotlib); `only` names CSV files, empty for all. Returns why it could
+// not, empty on success.
+QString drawPlots(const QString& folder, const QStringList& only = {});
 
 } // namespace fovea::bench

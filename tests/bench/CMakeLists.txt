@@ -1,5 +1,6 @@
 # The benchmark harness (tests/bench): Fovea vs VTK's mappers. Only --smoke
-# runs in the test suite (label bench); the full runs are by hand.
+# runs in the test suite (label bench); the full runs are by hand. The
+# harness writes CSV; plots.py (matplotlib) draws the plots from it.
 find_package(MPI COMPONENTS C)
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel
@@ -59,5 +60,5 @@ target_include_directories(bench_pacs PRIVATE ${PROJECT_SOURCE_DIR}/tests/suppor
 # volume cache cold and warm, ROI frame time against the memory budget.
 add_executable(bench_outofcore bench_outofcore.cpp BenchReport.h BenchReport.cpp)
 target_link_libraries(bench_outofcore PRIVATE fovea_render Qt6::Gui fovea_warnings)
-target_compile_definitions(bench_outofcore PRIVATE FOVEA_BINARY="$<TARGET_FILE:fovea>")
+target_compile_definitions(bench_outofcore PRIVATE FOVEA_BINARY="$<TARGET_FILE:fovea>" FOVEA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_outofcore fovea)

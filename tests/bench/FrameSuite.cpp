@@ -328,12 +328,6 @@ std::vector<BenchRow> runFrameSuite(const BenchOptions& options, double budgetMi
         return rows;
     }
     writeCurves(QDir(outDir).filePath("refinement.csv"), curves);
-    std::vector<std::pair<QString, std::vector<std::pair<double, double>>>> plotted;
-    for (const Curve& c : curves)
-        plotted.emplace_back(c.name, c.points);
-    if (!writeCurvePlot(QDir(outDir).filePath("refinement.png"), "Full-resolution fraction of the view after a camera move",
-                        "ms since the camera stopped", "full-resolution fraction", plotted))
-        failures.append("cannot write refinement.png");
     writeGaps(QDir(outDir).filePath("drag-gaps.csv"), gaps);
     for (const BenchRow& r : rows)
         if (!(r.msMedian > 0))

@@ -16,8 +16,8 @@ namespace fovea::bench {
 // refinement (RenderController on an offscreen context), with the refined
 // fraction over time. (3) The longest gap between the events of a 5 ms
 // timer during a rotate drag in the real MainWindow, serial against
-// concurrent. Rows go to frame.csv; the curves to refinement.csv and
-// refinement.png; the gaps to drag-gaps.csv.
+// concurrent. Rows go to frame.csv; the curves to refinement.csv (drawn
+// by plots.py); the gaps to drag-gaps.csv.
 std::vector<BenchRow> runFrameSuite(const BenchOptions& options, double budgetMiB,
                                     const std::vector<double>& roiFractions, const QString& outDir,
                                     double dragSeconds, bool dragOnly, QStringList& failures);

@@ -7,7 +7,7 @@
 // Run under X (the hybrid mode's GL pass):
 //   xvfb-run -a bench_outofcore [--size vhf|giant] [--budgets 64,128,...]
 //       [--frames N] [--out DIR] [--cache DIR] [--no-memory]
-// Writes DIR/outofcore-SIZE.csv and DIR/outofcore-SIZE.png.
+// Writes DIR/outofcore-SIZE.csv; tests/bench/plots.py draws DIR/outofcore-SIZE.png.
 #include "BenchReport.h"
 
 #include <QCommandLineParser>
@@ -162,33 +162,9 @@ int main(int argc, char** argv) {
                           .toUtf8());
         }
     }
-    std::vector<std::pair<QString, std::vector<std::pair<double, double>>>> curves;
-    double largestBudget = 0;
-    for (const Row& r : rows)
-        if (r.phase == "sweep")
-            largestBudget = std::max(largestBudget, r.budgetMiB);
-    for (double roi : {0.10, 0.25}) {
-        std::vector<std::pair<double, double>> sweep, memory;
-        for (const Row& r : rows) {
-            if (r.roi != roi || !r.run.ok)
-                continue;
-            if (r.phase == "sweep")
-                sweep.emplace_back(r.budgetMiB, r.run.report["ms_roi"].toDouble());
-            else if (r.phase == "memory")
-                memory = {{0, r.run.report["ms_roi"].toDouble()},
-                          {largestBudget, r.run.report["ms_roi"].toDouble()}};
-        }
-        const QString name = QString("%1 % ROI").arg(roi * 100, 0, 'f', 0);
-        if (!sweep.empty())
-            curves.emplace_back(name + ", voxels on disk", sweep);
-        if (!memory.empty())
-            curves.emplace_back(name + ", in memory", memory);
+    if (const QString error = drawPlots(out, {"outofcore-" + size + ".csv"}); !error.isEmpty()) {
+        std::fprintf(stderr, "%s\n", qPrintable(error));
+        return 1;
     }
-    if (!curves.empty())
-        writeLinePlot(
-            out + "/outofcore-" + size + ".png",
-            QString("phantom:%1, ROI frame time against the memory budget (720x380, hybrid)")
-                .arg(size),
-            "memory budget, MiB", "ROI ms (median)", curves);
     return 0;
 }

@@ -45,40 +45,14 @@ std::vector<QSize> parseSizes(const QString& text) {
     return sizes;
 }
 
-void writeCpuResults(const std::vector<BenchRow>& rows, const QString& outDir, QStringList& failures) {
-    std::vector<BenchRow> timing, quality;
-    for (const BenchRow& r : rows)
-        (r.variant == "oversampling" ? quality : timing).push_back(r);
-    const QString csv = QDir(outDir).filePath("cpu.csv");
-    if (!writeCsv(csv, rows))
+// The suite's CSV; tests/bench/plots.py draws its plots at the end.
+void writeResults(const std::vector<BenchRow>& rows, const QString& outDir, const char* csvName, QStringList& written,
+                  QStringList& failures) {
+    const QString csv = QDir(outDir).filePath(QLatin1String(csvName));
+    if (writeCsv(csv, rows))
+        written.append(QLatin1String(csvName));
+    else
         failures.append("cannot write " + csv);
-    if (!writeTimingPlot(QDir(outDir).filePath("cpu-timing.png"), "CPU pass vs vtkFixedPointVolumeRayCastMapper", timing))
-        failures.append("cannot write the timing plot");
-    if (!quality.empty() &&
-        !writeQualityPlot(QDir(outDir).filePath("cpu-oversampling.png"), "Oversampling: ms against PSNR", quality))
-        failures.append("cannot write the oversampling plot");
-}
-
-void writeGpuResults(const std::vector<BenchRow>& rows, const QString& outDir, QStringList& failures) {
-    const QString csv = QDir(outDir).filePath("gpu.csv");
-    if (!writeCsv(csv, rows))
-        failures.append("cannot write " + csv);
-    if (!writeTimingPlot(QDir(outDir).filePath("gpu-timing.png"), "Context pass vs vtkGPUVolumeRayCastMapper", rows))
-        failures.append("cannot write the gpu timing plot");
-    if (!writeScalePlot(QDir(outDir).filePath("gpu-context-error.png"), "Context error against the downsampling factor", rows))
-        failures.append("cannot write the context error plot");
-}
-
-void writeHybridResults(const std::vector<BenchRow>& rows, const QString& outDir, QStringList& failures) {
-    const QString csv = QDir(outDir).filePath("hybrid.csv");
-    if (!writeCsv(csv, rows))
-        failures.append("cannot write " + csv);
-    std::map<QString, std::vector<BenchRow>> groups;
-    for (const BenchRow& r : rows)
-        groups[QStringLiteral("hybrid-%1-%2x%3-%4MiB").arg(r.scene).arg(r.width).arg(r.height).arg(r.budgetMiB)].push_back(r);
-    for (const auto& [name, group] : groups)
-        if (!writeRoiSweepPlot(QDir(outDir).filePath(name + ".png"), "Frame time against ROI area: " + name, group))
-            failures.append("cannot write the plot " + name);
 }
 
 } // namespace
@@ -137,13 +111,13 @@ int main(int argc, char** argv) {
     QDir().mkpath(outDir);
     options.cacheDir = parser.value("cache").isEmpty() ? QDir(outDir).filePath("reference-cache") : parser.value("cache");
 
-    QStringList failures;
+    QStringList failures, written;
     const QStringList suites = parser.value("suites").split(',', Qt::SkipEmptyParts);
     // The tiny phantom (512 KiB) needs budgets below its size to shrink.
     const std::vector<double> budgets = smoke ? std::vector<double>{0.1, 1} : parseNumbers(parser.value("budgets"));
     try {
         if (suites.contains("cpu"))
-            writeCpuResults(runCpuSuite(options, failures), outDir, failures);
+            writeResults(runCpuSuite(options, failures), outDir, "cpu.csv", written, failures);
         BenchOptions gpu = options; // the gpu and hybrid suites' scenes
         if (!smoke) {
             gpu.scenes.clear();
@@ -151,29 +125,23 @@ int main(int argc, char** argv) {
                 gpu.scenes.append(QDir(sceneDir).filePath(n + ".json"));
         }
         if (suites.contains("gpu"))
-            writeGpuResults(runGpuSuite(gpu, budgets, failures), outDir, failures);
+            writeResults(runGpuSuite(gpu, budgets, failures), outDir, "gpu.csv", written, failures);
         if (suites.contains("hybrid")) {
             const QString areaList = smoke ? QStringLiteral("0,0.1,1") : parser.value("roi-areas");
             std::vector<double> areas;
             for (const QString& a : areaList.split(',', Qt::SkipEmptyParts))
                 areas.push_back(std::clamp(a.toDouble(), 0.0, 1.0));
-            writeHybridResults(runHybridSuite(gpu, budgets, areas, failures), outDir, failures);
+            writeResults(runHybridSuite(gpu, budgets, areas, failures), outDir, "hybrid.csv", written, failures);
         }
         if (suites.contains("frame")) {
             std::vector<double> areas;
             for (const QString& a : (smoke ? QStringLiteral("0.1,0.5") : parser.value("frame-roi-areas")).split(',', Qt::SkipEmptyParts))
                 areas.push_back(std::clamp(a.toDouble(), 0.0, 1.0));
             const double drag = smoke ? 0.5 : std::clamp(parser.value("drag-seconds").toDouble(), 0.5, 60.0);
-            const std::vector<BenchRow> rows = runFrameSuite(gpu, budgets.front(), areas, outDir, drag, parser.isSet("drag-only"), failures);
-            if (!writeCsv(QDir(outDir).filePath("frame.csv"), rows))
-                failures.append("cannot write frame.csv");
-            std::map<QString, std::vector<BenchRow>> groups;
-            for (const BenchRow& r : rows)
-                if (r.variant == "camera-moved")
-                    groups[QStringLiteral("frame-%1-%2x%3").arg(r.scene).arg(r.width).arg(r.height)].push_back(r);
-            for (const auto& [name, group] : groups)
-                if (!writeRoiSweepPlot(QDir(outDir).filePath(name + ".png"), "Serial vs concurrent passes: " + name, group))
-                    failures.append("cannot write the plot " + name);
+            writeResults(runFrameSuite(gpu, budgets.front(), areas, outDir, drag, parser.isSet("drag-only"), failures),
+                         outDir, "frame.csv", written, failures);
+            if (!parser.isSet("drag-only"))
+                written.append(QStringLiteral("refinement.csv"));
         }
         if (suites.contains("shading")) {
             BenchOptions local = options;
@@ -183,11 +151,7 @@ int main(int argc, char** argv) {
                     local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
             }
             const std::vector<BenchRow> rows = runShadingSuite(local, budgets.front(), failures);
-            if (!writeCsv(QDir(outDir).filePath("shading.csv"), rows))
-                failures.append("cannot write shading.csv");
-            if (!writeTimingPlot(QDir(outDir).filePath("shading-timing.png"),
-                                 "Shading on and off: Fovea against VTK's mappers with SetShade(1)", rows))
-                failures.append("cannot write the shading timing plot");
+            writeResults(rows, outDir, "shading.csv", written, failures);
         }
         if (suites.contains("classification")) {
             BenchOptions local = options;
@@ -197,16 +161,7 @@ int main(int argc, char** argv) {
                     local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
             }
             const std::vector<BenchRow> rows = runClassificationSuite(local, budgets.front(), failures);
-            if (!writeCsv(QDir(outDir).filePath("classification.csv"), rows))
-                failures.append("cannot write classification.csv");
-            std::map<QString, std::vector<BenchRow>> perScene; // the CPU pass's sweep, a plot per scene
-            for (const BenchRow& r : rows)
-                if (r.renderer == "fovea-cpu" && (r.variant == "post" || r.variant == "preintegrated"))
-                    perScene[r.scene].push_back(r);
-            for (const auto& [scene, group] : perScene)
-                if (!writeQualityPlot(QDir(outDir).filePath("classification-" + scene + ".png"),
-                                      "Pre-integrated and post-classified CPU pass: " + scene, group))
-                    failures.append("cannot write the classification plot of " + scene);
+            writeResults(rows, outDir, "classification.csv", written, failures);
         }
         if (suites.contains("projection")) {
             BenchOptions local = options;
@@ -219,11 +174,7 @@ int main(int argc, char** argv) {
                 local.referenceRays = 4;
             }
             const std::vector<BenchRow> rows = runProjectionSuite(local, budgets.front(), failures);
-            if (!writeCsv(QDir(outDir).filePath("projection.csv"), rows))
-                failures.append("cannot write projection.csv");
-            if (!writeTimingPlot(QDir(outDir).filePath("projection-timing.png"),
-                                 "MIP, MinIP and mean: Fovea against VTK's mappers in the same mode", rows))
-                failures.append("cannot write the projection timing plot");
+            writeResults(rows, outDir, "projection.csv", written, failures);
         }
         if (suites.contains("cut")) {
             BenchOptions local = options;
@@ -235,11 +186,7 @@ int main(int argc, char** argv) {
                 local.referenceRays = 4;
             }
             const std::vector<BenchRow> rows = runCutSuite(local, budgets.front(), failures);
-            if (!writeCsv(QDir(outDir).filePath("cut.csv"), rows))
-                failures.append("cannot write cut.csv");
-            if (!writeTimingPlot(QDir(outDir).filePath("cut-timing.png"),
-                                 "Crop box and clip plane: Fovea against VTK's mappers with the same cuts", rows))
-                failures.append("cannot write the cut timing plot");
+            writeResults(rows, outDir, "cut.csv", written, failures);
         }
         if (suites.contains("context")) {
             BenchOptions local = options;
@@ -249,18 +196,13 @@ int main(int argc, char** argv) {
                     local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
             }
             const std::vector<BenchRow> rows = runContextSuite(local, budgets.front(), failures);
-            if (!writeCsv(QDir(outDir).filePath("context.csv"), rows))
-                failures.append("cannot write context.csv");
-            if (!writeTimingPlot(QDir(outDir).filePath("context-build.png"),
-                                 "Building the context volume: Fovea's streamed filter against ITK's", rows))
-                failures.append("cannot write the context plot");
+            writeResults(rows, outDir, "context.csv", written, failures);
         }
         if (suites.contains("slices")) {
             const QString spec = smoke ? QStringLiteral("phantom:tiny") : parser.value("slice-volume");
             const int side = smoke ? 96 : std::max(16, parser.value("slice-size").toInt());
             const std::vector<BenchRow> rows = runSliceSuite(spec, side, 60.0, failures);
-            if (!writeCsv(QDir(outDir).filePath("slices.csv"), rows))
-                failures.append("cannot write slices.csv");
+            writeResults(rows, outDir, "slices.csv", written, failures); // a table, no plot
         }
         if (suites.contains("oversampling")) {
             BenchOptions local = options;
@@ -270,14 +212,14 @@ int main(int argc, char** argv) {
                     local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
             }
             const std::vector<BenchRow> rows = runOversamplingSuite(local, failures);
-            if (!writeCsv(QDir(outDir).filePath("oversampling.csv"), rows))
-                failures.append("cannot write oversampling.csv");
-            if (!writeQualityPlot(QDir(outDir).filePath("oversampling.png"), "Oversampling in a 10 % ROI and the whole view", rows))
-                failures.append("cannot write the oversampling plot");
+            writeResults(rows, outDir, "oversampling.csv", written, failures);
         }
     } catch (const std::exception& e) {
         failures.append(QStringLiteral("the benchmark stopped: %1").arg(QString::fromUtf8(e.what())));
     }
+    if (!written.isEmpty())
+        if (const QString error = drawPlots(outDir, written); !error.isEmpty())
+            failures.append(error);
     std::printf("results: %s\n", qPrintable(QDir(outDir).absolutePath()));
     for (const QString& f : failures)
         std::fprintf(stderr, "FAIL: %s\n", qPrintable(f));
