@@ -596,6 +596,8 @@ void MainWindow::connectDocks() {
             [this](Classification c) { updateScene([c](Scene& s) { s.classification = c; }); });
     connect(m_rendering, &RenderingDock::blendChanged, this,
             [this](Blend b) { updateScene([b](Scene& s) { s.blend = b; }); });
+    connect(m_rendering, &RenderingDock::rayJitterChanged, this,
+            [this](bool on) { updateScene([on](Scene& s) { s.rayJitter = on; }); });
     connect(m_rendering, &RenderingDock::sampleDistanceChanged, this,
             [this](std::optional<double> mm) { updateScene([mm](Scene& s) { s.sampleDistance = mm; }); });
     connect(m_rendering, &RenderingDock::vramBudgetChanged, this,

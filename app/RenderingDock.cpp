@@ -47,10 +47,16 @@ RenderingDock::RenderingDock(QWidget* parent) : QDockWidget(tr("Rendering"), par
     m_refine->setChecked(true);
     m_overlay = named(new QCheckBox(tr("Show which pixels are full resolution"), body),
                       "showFullResolutionOverlayCheckBox");
+    m_jitter = named(new QCheckBox(tr("Jitter ray starts (fine noise instead of wood grain)"), body),
+                     "rayJitterCheckBox");
+    m_jitter->setChecked(Scene{}.rayJitter);
+    m_jitter->setToolTip(tr("Each ray starts a fraction of a step nearer, different from pixel to pixel: "
+                            "the banding of a steep transfer function at the normal step becomes fine noise"));
     form->addRow(tr("Mode"), m_mode);
     form->addRow(tr("Blend"), m_blend);
     form->addRow(tr("Classification"), m_classification);
     form->addRow(tr("Sample distance"), buildSampleDistanceRow(body));
+    form->addRow(m_jitter);
     form->addRow(tr("VRAM budget"), buildVramBudgetRow(body));
     form->addRow(tr("Memory budget"), new MemoryBudgetRow(body));
     form->addRow(tr("Context"), m_contextScale);
@@ -126,6 +132,7 @@ void RenderingDock::connectControls() {
     connect(m_keepFullResolution, &QCheckBox::toggled, this, &RenderingDock::keepFullResolutionChanged);
     connect(m_overlay, &QCheckBox::toggled, this, &RenderingDock::overlayChanged);
     connect(m_refine, &QCheckBox::toggled, this, &RenderingDock::progressiveRefinementChanged);
+    connect(m_jitter, &QCheckBox::toggled, this, &RenderingDock::rayJitterChanged);
     connect(m_keepFullResolution, &QCheckBox::toggled, this, &RenderingDock::updateEnabled);
     connect(m_shading, &ShadingGroup::shadingChanged, this, [this] { emit shadingChanged(shading()); });
     connect(m_gradientOpacity, &GradientOpacityEditor::pointsChanged, this, [this] { emit shadingChanged(shading()); });
@@ -164,6 +171,13 @@ std::optional<double> RenderingDock::vramBudgetMiB() const {
 bool RenderingDock::keepFullResolution() const { return m_keepFullResolution->isChecked(); }
 bool RenderingDock::showFullResolutionOverlay() const { return m_overlay->isChecked(); }
 bool RenderingDock::progressiveRefinement() const { return m_refine->isChecked(); }
+
+bool RenderingDock::rayJitter() const { return m_jitter->isChecked(); }
+
+void RenderingDock::setRayJitter(bool on) {
+    const QSignalBlocker blocker(m_jitter);
+    m_jitter->setChecked(on);
+}
 Shading RenderingDock::shading() const {
     Shading s = m_shading->shading();
     s.gradientOpacity = m_gradientOpacity->points();
@@ -227,6 +241,7 @@ void RenderingDock::setScene(const Scene& scene) {
     setClassification(scene.classification);
     setBlend(scene.blend);
     setSampleDistance(scene.sampleDistance);
+    setRayJitter(scene.rayJitter);
     setVramBudgetMiB(scene.vramBudgetMiB);
     m_shading->setShading(scene.shading);
     m_gradientOpacity->setPoints(scene.shading.gradientOpacity);

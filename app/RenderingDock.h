@@ -31,6 +31,7 @@ class RenderingDock : public QDockWidget {
     bool keepFullResolution() const;
     bool showFullResolutionOverlay() const;
     bool progressiveRefinement() const;
+    bool rayJitter() const;
 
     Classification classification() const;
     Blend blend() const;
@@ -48,8 +49,9 @@ class RenderingDock : public QDockWidget {
     void setKeepFullResolution(bool keep);
     void setShowFullResolutionOverlay(bool show);
     void setProgressiveRefinement(bool on);
+    void setRayJitter(bool on);
     Shading shading() const;
-    // Mode, sample distance, budget and shading from a scene.
+    // Mode, sample distance, jitter, budget and shading from a scene.
     void setScene(const Scene& scene);
     // The context volume the budget led to; clearContextInfo() when there is none.
     void setContextInfo(double scale, Dims dims, const QString& gpuName);
@@ -64,6 +66,7 @@ class RenderingDock : public QDockWidget {
     void keepFullResolutionChanged(bool keep);
     void overlayChanged(bool show);
     void progressiveRefinementChanged(bool on);
+    void rayJitterChanged(bool on);
     void shadingChanged(const fovea::Shading& shading);
 
   private:
@@ -83,6 +86,7 @@ class RenderingDock : public QDockWidget {
     QCheckBox* m_keepFullResolution;
     QCheckBox* m_overlay;
     QCheckBox* m_refine;
+    QCheckBox* m_jitter;
     ShadingGroup* m_shading;
     GradientOpacityEditor* m_gradientOpacity;
     double m_voxelDiagonal = 1.0;

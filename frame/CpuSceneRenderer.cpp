@@ -30,6 +30,7 @@ RayCastSettings sceneSettings(const Scene& scene, const Volume& volume) {
     s.opacityUnitDistance = scene.opacityUnitDistance;
     s.raysPerPixel = scene.raysPerPixel;
     s.stepFactor = scene.stepFactor;
+    s.rayJitter = scene.rayJitter;
     s.background = scene.background;
     s.shading = scene.shading;
     s.classification = scene.classification;

@@ -29,13 +29,13 @@ FrameKeys FrameKeys::of(const Scene& scene) {
     // is given a key below.
     const auto& [volume, series, width, height, camera, tf, shading, lensTf, lensShading, classification, blend,
                  lensBlend, cuts, roi,
-                 raysPerPixel, stepFactor, mode, sampleDistance, opacityUnitDistance, vramBudgetMiB, memoryBudgetMiB,
+                 raysPerPixel, stepFactor, rayJitter, mode, sampleDistance, opacityUnitDistance, vramBudgetMiB, memoryBudgetMiB,
                  background] = scene;
     FrameKeys keys;
     // Where the voxels live changes no pixel: the memory budget is no key.
     (void)memoryBudgetMiB;
-    keys.context = {volume, series, width, height, camera, tf, shading, classification, blend, cuts, mode, sampleDistance,
-                    opacityUnitDistance, vramBudgetMiB, background};
+    keys.context = {volume, series, width, height, camera, tf, shading, classification, blend, cuts, rayJitter, mode,
+                    sampleDistance, opacityUnitDistance, vramBudgetMiB, background};
     keys.sampling = {raysPerPixel, stepFactor};
     keys.lens = {lensTf, lensShading, lensBlend};
     keys.roi = roi;

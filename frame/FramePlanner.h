@@ -28,6 +28,7 @@ struct ContextKey { // the context image: the GPU pass over the whole view
     Classification classification = Classification::Post;
     Blend blend = Blend::Composite;
     Cuts cuts;
+    bool rayJitter = false; // both passes' samples move
     RenderMode mode = RenderMode::Hybrid;
     std::optional<double> sampleDistance;
     double opacityUnitDistance = 1;

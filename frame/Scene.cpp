@@ -16,7 +16,7 @@ namespace fovea {
 namespace {
 
 const QStringList KnownKeys = {"volume", "series", "viewport", "camera", "tf", "shading", "lens_tf", "lens_shading", "classification", "blend", "lens_blend", "crop", "clip_planes", "roi", "oversampling",
-                               "mode", "sample_distance", "opacity_unit_distance",
+                               "ray_jitter", "mode", "sample_distance", "opacity_unit_distance",
                                "vram_budget_mib", "memory_budget_mib", "background"};
 
 [[noreturn]] void fail(const QString& why) { throw SceneError(why.toStdString()); }
@@ -316,6 +316,7 @@ QJsonObject Scene::toJson() const {
     o["roi"] = roi ? QJsonValue(QJsonArray{roi->x, roi->y, roi->width, roi->height})
                    : QJsonValue(QJsonValue::Null);
     o["oversampling"] = QJsonObject{{"rays_per_pixel", raysPerPixel}, {"step_factor", stepFactor}};
+    o["ray_jitter"] = rayJitter;
     o["mode"] = renderModeName(mode);
     if (sampleDistance)
         o["sample_distance"] = *sampleDistance;
@@ -394,6 +395,11 @@ Scene Scene::fromJson(const QJsonObject& o, QStringList* unknownKeys) {
         }
         if (os.contains("step_factor"))
             s.stepFactor = wholeInRange(os["step_factor"], "oversampling.step_factor", 1, SceneLimits::MaxStepFactor);
+    }
+    if (o.contains("ray_jitter")) {
+        if (!o["ray_jitter"].isBool())
+            fail("\"ray_jitter\" must be true or false");
+        s.rayJitter = o["ray_jitter"].toBool();
     }
     if (o.contains("mode")) {
         const auto m = renderModeFromName(o["mode"].toString());

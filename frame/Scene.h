@@ -78,6 +78,7 @@ struct Scene {
     std::optional<PixelRect> roi;
     int raysPerPixel = 1;
     int stepFactor = 1;
+    bool rayJitter = true; // "ray_jitter": each ray starts a hashed fraction of a step nearer (RayJitter.h)
     RenderMode mode = RenderMode::Hybrid;
     std::optional<double> sampleDistance; // none: the volume's voxel diagonal
     double opacityUnitDistance = 1.0;

@@ -1,5 +1,7 @@
 #include "CpuRayCaster.h"
 
+#include "RayJitter.h"
+
 #include "ParallelRows.h"
 #include "RayFootprint.h"
 #include "RayMarch.h"
@@ -245,8 +247,14 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
             for (int sy = 0; sy < grid; ++sy)
                 for (int sx = 0; sx < grid; ++sx) {
                     const double fy = y + (sy + 0.5) / grid;
+                    // Where ray i starts within its first step (RayJitter.h).
+                    auto startSteps = [&](int i) {
+                        return settings.rayJitter
+                                   ? subRayJitter(uint32_t(xa + i), uint32_t(y), sy * grid + sx, grid * grid)
+                                   : 0.0;
+                    };
                     auto rayAt = [&](int i) {
-                        return toIndexRay(toIndex, rays.through(xa + i + (sx + 0.5) / grid, fy), dt);
+                        return toIndexRay(toIndex, rays.through(xa + i + (sx + 0.5) / grid, fy), dt, startSteps(i));
                     };
                     auto add = [&](int i, const Rgba& acc) {
                         const float rest = 1.0f - acc.a;
@@ -260,8 +268,12 @@ RayCastStats CpuRayCaster::render(const Camera& camera, int width, int height, P
                         const int lanes = kernelLanes(wide);
                         for (; i + lanes <= count; i += lanes) {
                             IndexRay packet[16];
+                            double starts[16];
+                            for (int l = 0; l < lanes; ++l)
+                                starts[l] = startSteps(i + l);
                             for (int h = 0; h < lanes; h += 8)
-                                indexRays8(toIndex, rays, double(xa + i + h), (sx + 0.5) / grid, fy, dt, packet + h);
+                                indexRays8(toIndex, rays, double(xa + i + h), (sx + 0.5) / grid, fy, dt, starts + h,
+                                           packet + h);
                             bool fits = true;
                             for (int l = 0; l < lanes; ++l)
                                 fits = fits && packet[l].kEnd < (int64_t(1) << 30) &&

@@ -44,6 +44,9 @@ struct RayCastSettings {
     // Pre-integrated segments spanning a larger TF change are refined (1: none).
     float refineThreshold = PreintegrationTable::DefaultRefineThreshold;
     bool emptySpaceSkipping = true;
+    // Each ray starts a hashed fraction of a step nearer the eye (RayJitter.h),
+    // in the CPU and GL passes alike.
+    bool rayJitter = false;
     // Pixels whose rays cannot meet the volume's box and the crop box (by
     // their corners' projections) are the background without a ray; off
     // marches every ray (the tests compare the two).

@@ -81,6 +81,8 @@ QString withFeatures(const QString& source, GlRayCaster::ShaderFeatures f) {
         defines += QStringLiteral("#define FOVEA_PROJECTION %1\n").arg(int(f.blend));
     if (f.cuts)
         defines += QStringLiteral("#define FOVEA_CUTS\n");
+    if (f.jitter)
+        defines += QStringLiteral("#define FOVEA_JITTER\n");
     const qsizetype versionEnd = source.startsWith(QStringLiteral("#version")) ? source.indexOf('\n') + 1 : 0;
     return source.left(versionEnd) + defines + source.mid(versionEnd);
 }
@@ -149,9 +151,10 @@ unsigned GlRayCaster::programFor(ShaderFeatures features) {
 }
 
 GlRayCaster::ShaderFeatures GlRayCaster::featuresFor(const std::optional<ShadingFrame>& shading,
-                                                     const Cuts& cuts) const {
+                                                     const RayCastSettings& settings) const {
     ShaderFeatures f;
-    f.cuts = !cuts.empty();
+    f.cuts = !settings.cuts.empty();
+    f.jitter = settings.rayJitter;
     if (isProjection(m_blend)) {
         f.blend = m_blend;
         return f;
@@ -443,7 +446,7 @@ void GlRayCaster::issue(const Camera& camera, int width, int height, const RayCa
     std::optional<ShadingFrame> shading;
     if (settings.shading.needsGradient() && !isProjection(m_blend))
         shading = shadingFrame(settings.shading, camera, m_direction, m_spacing, double(m_tableLast), m_valueScale);
-    m_lastFeatures = featuresFor(shading, settings.cuts);
+    m_lastFeatures = featuresFor(shading, settings);
     m_program = programFor(m_lastFeatures);
     m_gl->glUseProgram(m_program);
     m_gl->glActiveTexture(GL_TEXTURE0);

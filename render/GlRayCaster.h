@@ -87,9 +87,11 @@ class GlRayCaster {
         bool preintegrated = false, gradient = false, lit = false, gradientOpacity = false;
         Blend blend = Blend::Composite; // a projection has none of the others
         bool cuts = false;              // a crop box or clip planes, in any blend
+        bool jitter = false;            // ray-start jitter (RayJitter.h), in any blend
         unsigned bits() const {
             return unsigned(preintegrated) | unsigned(gradient) << 1 | unsigned(lit) << 2 |
-                   unsigned(gradientOpacity) << 3 | unsigned(blend) << 4 | unsigned(cuts) << 6;
+                   unsigned(gradientOpacity) << 3 | unsigned(blend) << 4 | unsigned(cuts) << 6 |
+                   unsigned(jitter) << 7;
         }
     };
     // The features the last issue ran with, and how many variants are built.
@@ -99,7 +101,7 @@ class GlRayCaster {
   private:
     unsigned programFor(ShaderFeatures features);
     unsigned compile(const QString& fragmentSource, ShaderFeatures features);
-    ShaderFeatures featuresFor(const std::optional<ShadingFrame>& shading, const Cuts& cuts) const;
+    ShaderFeatures featuresFor(const std::optional<ShadingFrame>& shading, const RayCastSettings& settings) const;
     void allocate3D(unsigned& texture, int internalFormat, int format, int type, int w, int h, int d, bool linear);
     void ensureFrame(int width, int height);
     void uploadSegments(const PreintegrationTable& table);

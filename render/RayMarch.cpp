@@ -44,12 +44,14 @@ IndexTransform::IndexTransform(const VolumeGeometry& volume, const Cuts& kept)
             m[r][c] = volume.direction.m[c][r] / volume.spacing[r];
 }
 
-IndexRay toIndexRay(const IndexTransform& x, const Ray& ray, double dt) {
+IndexRay toIndexRay(const IndexTransform& x, const Ray& ray, double dt, double startSteps) {
     const Vec3 rel = ray.origin - x.origin;
     double o[3], d[3];
+    const double shift = startSteps * dt;
     for (int r = 0; r < 3; ++r) {
         o[r] = x.m[r][0] * rel.x + x.m[r][1] * rel.y + x.m[r][2] * rel.z;
         d[r] = x.m[r][0] * ray.direction.x + x.m[r][1] * ray.direction.y + x.m[r][2] * ray.direction.z;
+        o[r] = o[r] - shift * d[r];
     }
     double tEnter = 0.0, tExit = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a) {

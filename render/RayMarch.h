@@ -90,8 +90,9 @@ struct IndexTransform {
 };
 
 // The ray in index space and the samples t_k = k * dt inside [0, n-1]^3
-// and the cuts.
-IndexRay toIndexRay(const IndexTransform& transform, const Ray& ray, double dt);
+// and the cuts. `startSteps` (0 to 1, RayJitter.h) moves the ray's origin
+// that many steps back along it, so its samples lie that far nearer the eye.
+IndexRay toIndexRay(const IndexTransform& transform, const Ray& ray, double dt, double startSteps = 0.0);
 // The face samples and lengths of a ray entering and leaving the volume at
 // these ray parameters, in steps of dt.
 void setFaceLengths(IndexRay& ray, double enterSteps, double exitSteps, double dt);
@@ -263,9 +264,10 @@ SampleShade shadeSample(const MarchContext& c, const int64_t cell[3], const floa
 void shadingGradient(const MarchContext& c, const int64_t cell[3], const float f[3], float g[3]);
 
 // The rays through pixel centres (x0 + i + subX, y) for i in 0..7, exactly as
-// toIndexRay(transform, rays.through(...), dt) gives them one by one.
+// toIndexRay(transform, rays.through(...), dt, startSteps[i]) gives them one
+// by one (startSteps null: none).
 void indexRays8(const IndexTransform& transform, const class ViewRays& rays, double x0, double subX,
-                double y, double dt, IndexRay out[8]);
+                double y, double dt, const double* startSteps, IndexRay out[8]);
 
 // Whether the wide kernels (render/march/Kernels.h) can march in c: 32-bit
 // gather offsets reach every voxel, and x neighbours lie side by side.

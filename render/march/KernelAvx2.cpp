@@ -47,7 +47,7 @@ void cutLanes(const IndexCuts& cuts, const __m256d o[3], const __m256d d[3], dou
 }
 
 // The operations of ViewRays::through and toIndexRay, four rays at a time.
-void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, double py, double dt,
+void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, double py, double dt, __m256d shift,
                 IndexRay* out) {
     const Camera& cam = rays.camera();
     const Vec3 corner = rays.corner(), xs = rays.xStep(), ys = rays.yStep(), fw = rays.forward();
@@ -90,6 +90,7 @@ void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, doub
         d[r] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(splat(xf.m[r][0]), dir.x),
                                            _mm256_mul_pd(splat(xf.m[r][1]), dir.y)),
                              _mm256_mul_pd(splat(xf.m[r][2]), dir.z));
+        o[r] = _mm256_sub_pd(o[r], _mm256_mul_pd(shift, d[r]));
     }
     __m256d tEnter = _mm256_setzero_pd(), tExit = splat(__builtin_inf());
     const __m256d zero = _mm256_setzero_pd();
@@ -147,14 +148,18 @@ void indexRays4(const IndexTransform& xf, const ViewRays& rays, __m256d px, doub
 } // namespace
 
 void indexRays8(const IndexTransform& transform, const ViewRays& rays, double x0, double subX,
-                double y, double dt, IndexRay out[8]) {
+                double y, double dt, const double* startSteps, IndexRay out[8]) {
     // px = x0 + i + subX, summed in this order like the scalar caller does.
     const __m256d base = _mm256_set1_pd(x0);
     const __m256d sub = _mm256_set1_pd(subX);
+    // shift = startSteps * dt, as toIndexRay multiplies it
+    const __m256d step = splat(dt);
+    const __m256d shift0 = startSteps ? _mm256_mul_pd(_mm256_loadu_pd(startSteps), step) : _mm256_setzero_pd();
+    const __m256d shift1 = startSteps ? _mm256_mul_pd(_mm256_loadu_pd(startSteps + 4), step) : _mm256_setzero_pd();
     indexRays4(transform, rays, _mm256_add_pd(_mm256_add_pd(base, _mm256_setr_pd(0, 1, 2, 3)), sub),
-               y, dt, out);
+               y, dt, shift0, out);
     indexRays4(transform, rays, _mm256_add_pd(_mm256_add_pd(base, _mm256_setr_pd(4, 5, 6, 7)), sub),
-               y, dt, out + 4);
+               y, dt, shift1, out + 4);
 }
 
 } // namespace fovea

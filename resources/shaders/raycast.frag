@@ -16,6 +16,7 @@
 //   FOVEA_PROJECTION b      a projection instead of compositing: b is Blend's
 //                           value (1 MIP, 2 MinIP, 3 mean); none of the above
 //   FOVEA_CUTS              a crop box or clip planes narrow each ray's interval
+//   FOVEA_JITTER            each ray starts a hashed fraction of a step nearer the eye
 #ifdef FOVEA_GRADIENT
 const bool shading = true;
 #else
@@ -94,6 +95,21 @@ struct IndexRay {
     float firstLength, lastLength, enterT, exitT, enterLength, exitLength;
 };
 
+#ifdef FOVEA_JITTER
+// RayJitter.h's jitterHash and rayStartJitter, in the same integer steps.
+uint jitterHash(uint x) {
+    x ^= x >> 16;
+    x *= 0x7feb352du;
+    x ^= x >> 15;
+    x *= 0x846ca68bu;
+    x ^= x >> 16;
+    return x;
+}
+float rayStartJitter(uvec2 grid) {
+    return float(jitterHash(grid.x ^ jitterHash(grid.y)) >> 8) * (1.0 / 16777216.0);
+}
+#endif
+
 IndexRay rayThrough(vec2 pixel) {
     IndexRay r;
     vec3 offset = pixel.x * xStepWorld - pixel.y * yStepWorld;
@@ -104,6 +120,10 @@ IndexRay rayThrough(vec2 pixel) {
         r.o = originIndex;
         r.d = worldToIndex * normalize(forwardWorld + offset);
     }
+#ifdef FOVEA_JITTER
+    // toIndexRay's startSteps: the origin a fraction of a step back along the ray.
+    r.o = r.o - (rayStartJitter(uvec2(pixel)) * dt) * r.d;
+#endif
     float tEnter = 0.0, tExit = Infinity;
     for (int a = 0; a < 3; ++a) {
         float hi = float(dims[a] - 1);

@@ -42,10 +42,10 @@ class TestFramePlanner : public QObject {
   private slots:
     void everySceneFieldMovesAKey_data() {
         QTest::addColumn<int>("field");
-        // Scene's 22 fields, in its order (FrameKeys::of names them all).
+        // Scene's 23 fields, in its order (FrameKeys::of names them all).
         const char* fields[] = {"volume", "series", "viewportWidth", "viewportHeight", "camera", "tf", "shading",
                                 "lensTf", "lensShading", "classification", "blend", "lensBlend", "cuts", "roi", "raysPerPixel", "stepFactor",
-                                "mode", "sampleDistance", "opacityUnitDistance", "vramBudgetMiB",
+                                "rayJitter", "mode", "sampleDistance", "opacityUnitDistance", "vramBudgetMiB",
                                 "memoryBudgetMiB", "background"};
         for (int i = 0; i < int(std::size(fields)); ++i)
             QTest::newRow(fields[i]) << i;
@@ -71,6 +71,7 @@ class TestFramePlanner : public QObject {
             [](Scene& s) { s.roi->x += 1; },
             [](Scene& s) { s.raysPerPixel = 4; },
             [](Scene& s) { s.stepFactor = 2; },
+            [](Scene& s) { s.rayJitter = !s.rayJitter; },
             [](Scene& s) { s.mode = RenderMode::Gpu; },
             [](Scene& s) { s.sampleDistance = 0.7; },
             [](Scene& s) { s.opacityUnitDistance = 2; },
@@ -78,7 +79,7 @@ class TestFramePlanner : public QObject {
             [](Scene& s) { s.memoryBudgetMiB = 512; },
             [](Scene& s) { s.background = {0.1, 0.2, 0.3}; },
         };
-        static_assert(std::size(change) == 22);
+        static_assert(std::size(change) == 23);
         change[field](b);
         QVERIFY(!(a == b));
         // Where the voxels live changes no pixel: the memory budget is the one field that moves no key.

@@ -37,7 +37,7 @@ class TestRenderingDock : public QObject {
         QCOMPARE(dock.accessibleName(), QString("renderingDock"));
         for (const char* name : {"renderModeCombo", "sampleDistanceSpinBox", "sampleDistanceAutoCheckBox",
                                  "vramBudgetSpinBox", "vramBudgetAutoCheckBox", "contextScaleLabel",
-                                 "keepFullResolutionCheckBox", "showFullResolutionOverlayCheckBox"}) {
+                                 "keepFullResolutionCheckBox", "showFullResolutionOverlayCheckBox", "rayJitterCheckBox"}) {
             QWidget* w = dock.findChild<QWidget*>(name);
             QVERIFY2(w, name);
             QCOMPARE(w->accessibleName(), QString(name));
@@ -50,6 +50,7 @@ class TestRenderingDock : public QObject {
         QCOMPARE(dock.mode(), scene.mode);
         QCOMPARE(dock.sampleDistance(), scene.sampleDistance);
         QCOMPARE(dock.vramBudgetMiB(), scene.vramBudgetMiB);
+        QCOMPARE(dock.rayJitter(), scene.rayJitter);
         QVERIFY(dock.keepFullResolution());
         QVERIFY(!dock.showFullResolutionOverlay());
         auto* spin = child<QDoubleSpinBox>(dock, "sampleDistanceSpinBox");
@@ -142,8 +143,12 @@ class TestRenderingDock : public QObject {
         RenderingDock dock;
         QSignalSpy keep(&dock, &RenderingDock::keepFullResolutionChanged);
         QSignalSpy overlay(&dock, &RenderingDock::overlayChanged);
+        QSignalSpy jitter(&dock, &RenderingDock::rayJitterChanged);
         child<QCheckBox>(dock, "keepFullResolutionCheckBox")->click();
         child<QCheckBox>(dock, "showFullResolutionOverlayCheckBox")->click();
+        child<QCheckBox>(dock, "rayJitterCheckBox")->click();
+        QCOMPARE(jitter.count(), 1);
+        QCOMPARE(jitter.last().first().toBool(), !Scene{}.rayJitter);
         QCOMPARE(keep.count(), 1);
         QCOMPARE(keep.last().first().toBool(), false);
         QCOMPARE(overlay.count(), 1);
@@ -157,7 +162,9 @@ class TestRenderingDock : public QObject {
         QSignalSpy budget(&dock, &RenderingDock::vramBudgetChanged);
         QSignalSpy keep(&dock, &RenderingDock::keepFullResolutionChanged);
         QSignalSpy overlay(&dock, &RenderingDock::overlayChanged);
+        QSignalSpy jitter(&dock, &RenderingDock::rayJitterChanged);
         Scene scene;
+        scene.rayJitter = !scene.rayJitter;
         scene.mode = RenderMode::Gpu;
         scene.sampleDistance = 1.73;
         scene.vramBudgetMiB = 256;
@@ -168,8 +175,9 @@ class TestRenderingDock : public QObject {
         dock.setSampleDistance(std::nullopt);
         dock.setVramBudgetMiB(std::nullopt);
         dock.setMode(RenderMode::Cpu);
-        for (const QSignalSpy* spy : {&mode, &distance, &budget, &keep, &overlay})
+        for (const QSignalSpy* spy : {&mode, &distance, &budget, &keep, &overlay, &jitter})
             QCOMPARE(spy->count(), 0);
+        QCOMPARE(dock.rayJitter(), scene.rayJitter);
         dock.setScene(scene);
         QCOMPARE(dock.mode(), RenderMode::Gpu);
         QCOMPARE(dock.sampleDistance(), std::optional(1.73));

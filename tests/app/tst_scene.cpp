@@ -52,11 +52,14 @@ class TestScene : public QObject {
           "crop": [-50, 50.5, -20, 30, 0, 0],
           "clip_planes": [{"origin": [1, 2, 3], "normal": [0, 0, 2]}, {"origin": [0, 0, 0], "normal": [1, 1, 0]}],
           "roi": [10, 20, 100, 50],
-          "oversampling": {"rays_per_pixel": 16, "step_factor": 2},
+          "oversampling": {"rays_per_pixel": 16, "step_factor": 2}, "ray_jitter": %1,
           "mode": "cpu", "sample_distance": 0.5, "opacity_unit_distance": 2.0,
           "vram_budget_mib": 256, "memory_budget_mib": 2048, "background": [0.1, 0.2, 0.3]})";
-        const Scene s = Scene::fromJson(QJsonDocument::fromJson(json).object());
+        const bool jitter = !Scene{}.rayJitter; // not the default, so the key is read
+        const Scene s = Scene::fromJson(
+            QJsonDocument::fromJson(QString::fromUtf8(json).arg(jitter ? "true" : "false").toUtf8()).object());
         QCOMPARE(s.viewportWidth, 640);
+        QCOMPARE(s.rayJitter, jitter);
         QCOMPARE(s.series, QString("1.2.840.99.7:2"));
         QVERIFY(s.camera && s.camera->parallel && s.camera->parallelScale == 80);
         QCOMPARE(s.roi, std::optional(PixelRect{10, 20, 100, 50}));
@@ -113,6 +116,7 @@ class TestScene : public QObject {
         QTest::newRow("clip no origin") << QByteArray(R"({"clip_planes": [{"normal": [0, 0, 1]}]})");
         QTest::newRow("clip seven") << QByteArray(R"({"clip_planes": [{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]},{"origin":[0,0,0],"normal":[0,0,1]}]})");
         QTest::newRow("rays") << QByteArray(R"({"oversampling": {"rays_per_pixel": 3}})");
+        QTest::newRow("ray jitter type") << QByteArray(R"({"ray_jitter": 1})");
         QTest::newRow("camera") << QByteArray(R"({"camera": {"position": [0, 0, 1]}})");
         QTest::newRow("camera same") << QByteArray(R"({"camera": {"position": [1,1,1], "focal_point": [1,1,1], "view_up": [0,1,0]}})");
         QTest::newRow("tf") << QByteArray(R"({"tf": 3})");

@@ -6,7 +6,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel
   CommonMath ImagingCore RenderingCore RenderingOpenGL2 RenderingVolume RenderingVolumeOpenGL2)
 
-add_executable(fovea_bench main.cpp CpuSuite.h CpuSuite.cpp GpuSuite.h GpuSuite.cpp HybridSuite.h HybridSuite.cpp OversamplingSuite.h OversamplingSuite.cpp FrameSuite.h FrameSuite.cpp ShadingSuite.h ShadingSuite.cpp ClassificationSuite.h ClassificationSuite.cpp ContextSuite.h ContextSuite.cpp SliceSuite.h SliceSuite.cpp ProjectionSuite.h ProjectionSuite.cpp CutSuite.h CutSuite.cpp SideBySide.h SideBySide.cpp ${PROJECT_SOURCE_DIR}/tests/support/ContextBaselines.cpp ${PROJECT_SOURCE_DIR}/tests/support/ResliceBaseline.cpp BenchCommon.h BenchCommon.cpp BenchReport.h BenchReport.cpp
+add_executable(fovea_bench main.cpp CpuSuite.h CpuSuite.cpp GpuSuite.h GpuSuite.cpp HybridSuite.h HybridSuite.cpp OversamplingSuite.h OversamplingSuite.cpp FrameSuite.h FrameSuite.cpp ShadingSuite.h ShadingSuite.cpp ClassificationSuite.h ClassificationSuite.cpp ContextSuite.h ContextSuite.cpp SliceSuite.h SliceSuite.cpp ProjectionSuite.h ProjectionSuite.cpp CutSuite.h CutSuite.cpp JitterSuite.h JitterSuite.cpp SideBySide.h SideBySide.cpp ${PROJECT_SOURCE_DIR}/tests/support/ContextBaselines.cpp ${PROJECT_SOURCE_DIR}/tests/support/ResliceBaseline.cpp BenchCommon.h BenchCommon.cpp BenchReport.h BenchReport.cpp
   VtkBaseline.h VtkBaseline.cpp)
 # ITK's filters are the context suite's baselines.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKSmoothing ITKImageGrid)

@@ -13,6 +13,7 @@
 #include "SliceSuite.h"
 #include "ProjectionSuite.h"
 #include "CutSuite.h"
+#include "JitterSuite.h"
 #include "VolumeView.h"
 
 #include <QApplication>
@@ -76,8 +77,8 @@ int main(int argc, char** argv) {
         {"reference-step", "Reference step divisor (dt / N).", "N", QString::number(BenchOptions{}.referenceStepDivisor)},
         {"reference-rays", "Reference rays per pixel.", "N", QString::number(BenchOptions{}.referenceRays)},
         {"suites", "Comma-separated suites: cpu (issue 4), gpu (issue 5), hybrid (issue 6), oversampling (issue 7), "
-                   "frame (issue 15), shading (issue 14), classification (issue 19), context (issue 18), slices (issue 16), projection (issue 33), cut (issue 34).",
-         "names", "cpu,gpu,hybrid,oversampling,frame,shading,classification,context,slices,projection,cut"},
+                   "frame (issue 15), shading (issue 14), classification (issue 19), context (issue 18), slices (issue 16), projection (issue 33), cut (issue 34), jitter (issue 35).",
+         "names", "cpu,gpu,hybrid,oversampling,frame,shading,classification,context,slices,projection,cut,jitter"},
         {"slice-volume", "Volume the slices suite pages through.", "spec", "phantom:vhf"},
         {"slice-size", "Side of the slices suite's square view, pixels.", "N", "512"},
         {"context-scenes", "Scenes for the context suite.", "names", "paper-vhf,paper"},
@@ -85,6 +86,8 @@ int main(int argc, char** argv) {
         {"classification-scenes", "Scenes for the classification suite.", "names", "steep,paper,angio"},
         {"projection-scenes", "Scenes for the projection suite.", "names", "paper,angio,paper-vhf"},
         {"cut-scenes", "Scenes for the cut suite.", "names", "paper,angio,paper-vhf"},
+        {"jitter-scenes", "Scenes for the jitter suite.", "names",
+         "paper,angio,steep,paper-vhf,oblique,oblique-shaded,oblique-preintegrated"},
         {"frame-roi-areas", "ROI areas for the frame suite's serial-vs-concurrent sweep.", "f,...", "0.05,0.1,0.25,0.5"},
         {"drag-seconds", "Length of each rotate drag of the frame suite.", "S", "3"},
         {"drag-only", "Run only the frame suite's drag."},
@@ -187,6 +190,15 @@ int main(int argc, char** argv) {
             }
             const std::vector<BenchRow> rows = runCutSuite(local, budgets.front(), failures);
             writeResults(rows, outDir, "cut.csv", written, failures);
+        }
+        if (suites.contains("jitter")) {
+            BenchOptions local = options;
+            if (!smoke) {
+                local.scenes.clear();
+                for (const QString& n : parser.value("jitter-scenes").split(',', Qt::SkipEmptyParts))
+                    local.scenes.append(QDir(sceneDir).filePath(n + ".json"));
+            }
+            writeResults(runJitterSuite(local, budgets.front(), outDir, failures), outDir, "jitter.csv", written, failures);
         }
         if (suites.contains("context")) {
             BenchOptions local = options;

@@ -1,5 +1,6 @@
 #include "CpuRayCaster.h"
 #include "Phantom.h"
+#include "RayJitter.h"
 #include "ReferenceRenderer.h"
 #include "RenderCheck.h"
 
@@ -84,6 +85,88 @@ class TestCpuRayCaster : public QObject {
                              qPrintable(QString("dt %1 phase %2: %3 vs %4")
                                             .arg(dt).arg(phase).arg(img.at(3, 2, 0)).arg(expected)));
                 }
+            }
+        }
+    }
+
+    // Jittered rays start anywhere within a step, and the face samples still
+    // hold the slab to its thickness: every pixel of a homogeneous slab
+    // keeps the closed form, in every kernel.
+    void jitteredRaysKeepTheSlabsClosedForm() {
+        const Volume slab = constantVolume({2, 2, 11}, 100); // L = 10 mm
+        const double a = 0.1, sigma = -std::log(1 - a);
+        const double expected = 255.0 * (1 - std::exp(-sigma * 10.0));
+        for (double dt : {0.5, 2.0, 3.0}) {
+            RayCastSettings s;
+            s.sampleDistance = dt;
+            s.rayJitter = true;
+            for (MarchKernel kernel : kernelsOfThisCpu()) {
+                s.kernel = kernel;
+                const Image img = render(slab, constantTf(a), slabCamera(10, dt), 8, 8, s); // all inside the slab
+                for (int y = 0; y < 8; ++y)
+                    for (int x = 0; x < 8; ++x)
+                        QVERIFY2(std::abs(img.at(x, y, 0) - expected) <= 0.5 + 1e-3,
+                                 qPrintable(QString("dt %1 pixel %2,%3: %4 vs %5")
+                                                .arg(dt).arg(x).arg(y).arg(img.at(x, y, 0)).arg(expected)));
+            }
+        }
+    }
+
+    // The hash is pinned (GLSL computes the same integers), spreads its
+    // starts evenly over the step, and neighbours do not share a start.
+    void rayStartJitterIsPinnedAndEven() {
+        QCOMPARE(jitterHash(0), 0u);
+        QCOMPARE(jitterHash(1), 0x688990c0u); // lowbias32(1)
+        static_assert(rayStartJitter(0, 0) == 0.0);
+        double sum = 0;
+        int histogram[8] = {};
+        int sameAsLeft = 0;
+        for (uint32_t y = 0; y < 256; ++y)
+            for (uint32_t x = 0; x < 256; ++x) {
+                const double j = rayStartJitter(x, y);
+                QVERIFY(j >= 0.0 && j < 1.0);
+                QCOMPARE(double(float(j)), j); // 24 bits: exact in a float, as the shader has it
+                sum += j;
+                ++histogram[int(j * 8)];
+                sameAsLeft += x > 0 && std::abs(j - rayStartJitter(x - 1, y)) < 1.0 / 64;
+            }
+        QVERIFY2(std::abs(sum / 65536.0 - 0.5) < 0.005, qPrintable(QString::number(sum / 65536.0)));
+        for (int bin : histogram)
+            QVERIFY2(std::abs(bin - 8192) < 400, qPrintable(QString::number(bin)));
+        QVERIFY2(sameAsLeft < 65536 / 64 * 2, qPrintable(QString::number(sameAsLeft)));
+    }
+
+    // Jittered or not, a pixel does not depend on the kernel, the thread
+    // count or the rectangle it was cast in; jitter moves the samples of
+    // every ray (the picture changes) and the same way every time.
+    void jitterKeepsEveryKernelAlikeAndIsDeterministic() {
+        const Volume v = makePhantom(PhantomSize::Tiny);
+        const MinMaxBlocks blocks(v);
+        const TransferFunction bone({{150, 0}, {400, 0.6}, {1000, 0.9}}, {{150, {0.8, 0.3, 0.2}}, {1000, {1, 1, 0.9}}});
+        for (int rpp : {1, 4}) {
+            RayCastSettings s;
+            s.sampleDistance = 1.3;
+            s.raysPerPixel = rpp;
+            const Camera c = phantomCamera(v, 33, 25, 1.5);
+            const Image plain = render(v, bone, c, 61, 40, s);
+            s.rayJitter = true;
+            const Image jittered = render(v, bone, c, 61, 40, s);
+            QVERIFY(plain.rgba != jittered.rgba);
+            QVERIFY(render(v, bone, c, 61, 40, s).rgba == jittered.rgba);
+            for (int threads : {1, 3}) {
+                s.threads = threads;
+                QVERIFY(render(v, bone, c, 61, 40, s).rgba == jittered.rgba);
+            }
+            const PreparedTransferFunction tf(bone, v, blocks);
+            std::vector<uint8_t> part(size_t(61 * 40 * 4), 0);
+            const PixelRect roi{13, 7, 29, 21};
+            CpuRayCaster(v, blocks).render(c, 61, 40, roi, tf, s, part.data(), 61 * 4);
+            for (int y = roi.y; y < roi.y + roi.height; ++y)
+                for (int x = roi.x; x < roi.x + roi.width; ++x)
+                    QCOMPARE(part[size_t((y * 61 + x) * 4)], jittered.rgba[size_t((y * 61 + x) * 4)]);
+            if (cpuHasKernel(MarchKernel::Avx2)) {
+                std::string why;
+                QVERIFY2(test::everyKernelGivesTheSameBytes(v, bone, c, 61, 40, s, &why), why.c_str());
             }
         }
     }

@@ -130,6 +130,39 @@ class TestGlRayCaster : public QObject {
         QVERIFY(test::matches(gpu, cpu, MinPsnr, QStringLiteral("gl-full-%1").arg(QTest::currentDataTag()).replace(' ', '_').replace(',', "")));
     }
 
+    // The shader hashes the same pixels to the same starts as the CPU pass:
+    // jittered frames agree as closely as plain ones, and far better than a
+    // jittered frame agrees with a plain one (at this step the jitter moves
+    // the picture by much more than the passes differ).
+    void jitterMatchesTheCpuPass_data() {
+        QTest::addColumn<bool>("parallel");
+        QTest::addColumn<int>("blend");
+        QTest::newRow("perspective") << false << int(Blend::Composite);
+        QTest::newRow("parallel") << true << int(Blend::Composite);
+        QTest::newRow("mip") << false << int(Blend::Mip);
+    }
+    void jitterMatchesTheCpuPass() {
+        QFETCH(bool, parallel);
+        QFETCH(int, blend);
+        const Camera camera = viewOf(*m_tiny, 30, 20, parallel, 1.3);
+        RayCastSettings s = settingsFor(*m_tiny);
+        s.sampleDistance *= 2.5; // coarse: where jitter shows
+        s.blend = Blend(blend);
+        s.rayJitter = true;
+        ContextPass pass(m_tiny);
+        QVERIFY(pass.build(int64_t(1) << 30, queryGlLimits().maxTexture3D));
+        pass.setTransferFunction(angioTf());
+        pass.render(camera, Width, Height, s);
+        const QImage gpu = pass.readFrame();
+        const QImage cpu = cpuFrame(*m_tiny, angioTf(), camera, s);
+        RayCastSettings plain = s;
+        plain.rayJitter = false;
+        const double apart = test::psnr(gpu, cpuFrame(*m_tiny, angioTf(), camera, plain));
+        qInfo("jittered GPU vs jittered CPU %.2f dB, vs plain CPU %.2f dB", test::psnr(gpu, cpu), apart);
+        QVERIFY(test::matches(gpu, cpu, MinPsnr, QStringLiteral("gl-jitter-%1").arg(QTest::currentDataTag())));
+        QVERIFY2(apart < test::psnr(gpu, cpu) - 10, qPrintable(QString::number(apart)));
+    }
+
     void downsampledMatchesTheCpuPassOnTheSameVolume_data() {
         QTest::addColumn<bool>("shaded");
         QTest::addColumn<bool>("preintegrated");
