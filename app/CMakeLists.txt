@@ -18,6 +18,7 @@ add_library(fovea_app STATIC
   CropOutline.h CropOutline.cpp
   CutHandles.h CutHandles.cpp
   Annotations.h Annotations.cpp
+  ImageFile.h ImageFile.cpp
   DicomTagsDock.h DicomTagsDock.cpp
   SliceView.h SliceView.cpp
   ViewArea.h ViewArea.cpp

@@ -8,6 +8,7 @@
 #include "EyeTrackerDock.h"
 #include "GazeRoiDriver.h"
 #include "HelpDialogs.h"
+#include "ImageFile.h"
 #include "LensDock.h"
 #include "OpenVolumeFlow.h"
 #include "OversamplingDock.h"
@@ -886,7 +887,7 @@ bool MainWindow::loadScene(const QString& path) {
 void MainWindow::saveSceneDialog() {
     const QString path = QFileDialog::getSaveFileName(this, tr("Save Scene"), "scene.json", tr("Scenes (*.json)"));
     if (!path.isEmpty() && !saveScene(path))
-        QMessageBox::warning(this, tr("Save Scene"), tr("Could not save the scene to %1.").arg(path));
+        QMessageBox::warning(this, tr("Save Scene"), statusBar()->currentMessage()); // what saveScene said
 }
 
 void MainWindow::loadSceneDialog() {
@@ -951,8 +952,9 @@ void MainWindow::exportScreenshot() {
                                                       tr("PNG images (*.png)"));
     if (path.isEmpty())
         return;
-    if (!m_view->lastFrame().convertToFormat(QImage::Format_RGB888).save(path, "PNG"))
-        QMessageBox::warning(this, tr("Export Screenshot"), tr("Could not write %1.").arg(path));
+    if (const QString error = writeImageFile(m_view->lastFrame().convertToFormat(QImage::Format_RGB888), path);
+        !error.isEmpty())
+        QMessageBox::warning(this, tr("Export Screenshot"), error);
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {

@@ -5,6 +5,7 @@
 #include "CpuSceneRenderer.h"
 #include "FullResolutionCache.h"
 #include "HeadlessRenderer.h"
+#include "ImageFile.h"
 #include "Median.h"
 #include "Scene.h"
 #include "MemoryBudget.h"
@@ -194,8 +195,9 @@ int runRenderCommand(const QStringList& args) {
         checkSceneForVolume(scene, *loaded.volume);
         const FrameReport report = renderFrames(scene, loaded, options, prepareTimer);
         const QString outPath = parser.value("out");
-        if (!report.image.convertToFormat(QImage::Format_RGB888).save(outPath, "PNG")) {
-            printError("render", QStringLiteral("cannot write %1").arg(outPath));
+        if (const QString error = writeImageFile(report.image.convertToFormat(QImage::Format_RGB888), outPath);
+            !error.isEmpty()) {
+            printError("render", error);
             return ExitBadInput;
         }
         if (parser.isSet("json")) {

@@ -1,5 +1,6 @@
 #include "VolumeRenderingPresets.h"
 
+#include "AtomicFile.h"
 #include "PresetFile.h"
 #include "RegularFile.h"
 
@@ -8,7 +9,6 @@
 #include <QFileInfo>
 #include <QJsonDocument>
 #include <QJsonObject>
-#include <QSaveFile>
 #include <QStandardPaths>
 
 namespace fovea {
@@ -136,13 +136,7 @@ std::optional<QJsonArray> readPresetList(const QString& file, QString* error) {
 QString writePresetList(const QString& file, const QList<VolumeRenderingPreset>& presets) {
     if (!QDir().mkpath(QFileInfo(file).absolutePath()))
         return QStringLiteral("cannot make the folder %1").arg(QFileInfo(file).absolutePath());
-    QSaveFile out(file);
-    if (!out.open(QIODevice::WriteOnly))
-        return QStringLiteral("cannot write %1: %2").arg(file, out.errorString());
-    const QByteArray bytes = QJsonDocument(volumeRenderingPresetsToJson(presets)).toJson();
-    if (out.write(bytes) != bytes.size() || !out.commit())
-        return QStringLiteral("cannot write %1: %2").arg(file, out.errorString());
-    return {};
+    return writeFileAtomically(file, QJsonDocument(volumeRenderingPresetsToJson(presets)).toJson());
 }
 
 QString UserPresets::defaultFile() {

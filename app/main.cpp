@@ -1,5 +1,6 @@
 #include "Commands.h"
 #include "GuardedApplication.h"
+#include "ImageFile.h"
 #include "MainWindow.h"
 #include "MemoryBudget.h"
 #include "Version.h"
@@ -172,10 +173,10 @@ int runWorkstation(int argc, char** argv, const GuiOptions& options) {
             // Let the window finish painting the docks around the view.
             QTimer::singleShot(200, &app, [&] {
                 const QString path = QFileInfo(options.screenshot).absoluteFilePath();
-                if (window.grab().save(path, "PNG")) {
+                if (const QString error = writeImageFile(window.grab().toImage(), path); error.isEmpty()) {
                     std::printf("fovea: wrote the workstation's first frame to %s\n", qPrintable(path));
                 } else {
-                    std::fprintf(stderr, "fovea: cannot write %s\n", qPrintable(path));
+                    std::fprintf(stderr, "fovea: %s\n", qPrintable(error));
                     exitCode = ExitBadInput;
                 }
                 app.quit();

@@ -1,11 +1,12 @@
 #include "Scene.h"
 
+#include "AtomicFile.h"
+
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
-#include <QSaveFile>
 
 #include <QRegularExpression>
 
@@ -497,12 +498,9 @@ void checkSceneForVolume(const Scene& scene, const Volume& volume) {
 }
 
 void Scene::save(const QString& path) const {
-    QSaveFile file(path);
-    if (!file.open(QIODevice::WriteOnly))
-        fail(QStringLiteral("cannot write scene file %1: %2").arg(path, file.errorString()));
-    file.write(QJsonDocument(toJson()).toJson(QJsonDocument::Indented));
-    if (!file.commit())
-        fail(QStringLiteral("cannot write scene file %1: %2").arg(path, file.errorString()));
+    if (const QString error = writeFileAtomically(path, QJsonDocument(toJson()).toJson(QJsonDocument::Indented));
+        !error.isEmpty())
+        fail(QStringLiteral("the scene was not saved: %1").arg(error));
 }
 
 } // namespace fovea

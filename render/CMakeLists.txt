@@ -6,6 +6,7 @@ add_library(fovea_render STATIC
   Volume.h Volume.cpp
   VolumeChecks.h VolumeChecks.cpp
   RegularFile.h RegularFile.cpp
+  AtomicFile.h AtomicFile.cpp
   Phantom.h Phantom.cpp
   Camera.h Camera.cpp
   PatientOrientation.h PatientOrientation.cpp

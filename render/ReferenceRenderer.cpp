@@ -1,5 +1,7 @@
 #include "ReferenceRenderer.h"
 
+#include "AtomicFile.h"
+
 #include "Cuts.h"
 #include "OpacityCorrection.h"
 #include "ParallelRows.h"
@@ -7,7 +9,6 @@
 #include <QCryptographicHash>
 #include <QDir>
 #include <QFile>
-#include <QSaveFile>
 
 #include <algorithm>
 #include <cmath>
@@ -328,11 +329,8 @@ FloatImage cachedReference(const QString& dir, const QByteArray& sceneKey, const
     }
     FloatImage img = renderReference(volume, blocks, camera, width, height, tf, settings, reference);
     QDir().mkpath(dir);
-    QSaveFile save(file);
-    if (save.open(QIODevice::WriteOnly)) {
-        save.write(reinterpret_cast<const char*>(img.rgb.data()), bytes);
-        save.commit();
-    }
+    // A cache: a failed write costs the next run a render, nothing else.
+    writeFileAtomically(file, QByteArray::fromRawData(reinterpret_cast<const char*>(img.rgb.data()), qsizetype(bytes)));
     return img;
 }
 

@@ -187,6 +187,10 @@ StudyIndex::StudyIndex(const QString& databaseFile)
     if (!d.open())
         throw StudyIndexError("cannot open the study index " + databaseFile.toStdString() + ": " +
                               d.lastError().text().toStdString());
+    // The rollback journal, not write-ahead logging: a WAL database must
+    // make its shared-memory file to be read at all, so on a full disk the
+    // browser could not even list what it held (tst_diskfull). A second
+    // Fovea waits for the other's commit through the busy timeout instead.
     QSqlQuery version = run(m_connection, "PRAGMA user_version");
     const int found = version.next() ? version.value(0).toInt() : 0;
     if (found > SchemaVersion)
@@ -194,7 +198,8 @@ StudyIndex::StudyIndex(const QString& databaseFile)
                               " was written by a newer Fovea; remove it to index afresh");
     for (const char* sql : Schema)
         run(m_connection, sql);
-    run(m_connection, QString("PRAGMA user_version = %1").arg(SchemaVersion));
+    if (found != SchemaVersion) // written only when it changes: a full disk still opens an index to read
+        run(m_connection, QString("PRAGMA user_version = %1").arg(SchemaVersion));
 }
 
 StudyIndex::~StudyIndex() {
@@ -300,7 +305,14 @@ RescanReport StudyIndex::rescan(const QString& folderPath, const RescanProgress&
                 }
         }
         refreshThumbnails(m_connection);
-        d.commit();
+        // A full disk (SQLITE_FULL) or an I/O error fails here: the index
+        // keeps what it held before this re-scan.
+        if (!d.commit())
+            throw StudyIndexError(d.lastError().text().toStdString());
+    } catch (const StudyIndexError& e) {
+        d.rollback();
+        throw StudyIndexError("the re-scan of " + folder.toStdString() +
+                              " was not saved; the index keeps what it held before (" + e.what() + ")");
     } catch (...) {
         d.rollback();
         throw;

@@ -46,3 +46,6 @@ fovea_add_test(NAME tst_inspectiontools SOURCES tst_inspectiontools.cpp LIBS fov
 target_compile_definitions(tst_inspectiontools PRIVATE FOVEA_BUILD_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
 add_dependencies(tst_inspectiontools fovea_gaze_plugins)
 fovea_add_test(NAME tst_concurrentframes SOURCES tst_concurrentframes.cpp LIBS fovea_app LABELS gl DISPLAY)
+# A full disk at every writer: a tmpfs the test mounts and fills (label faults).
+fovea_add_test(NAME tst_diskfull SOURCES tst_diskfull.cpp LIBS fovea_app fovea_studies fovea_dicom LABELS unit faults)
+add_dependencies(tst_diskfull fovea)

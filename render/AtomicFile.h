@@ -1,0 +1,21 @@
+#pragma once
+
+#include <QByteArray>
+#include <QString>
+
+namespace fovea {
+
+// Replaces `path` with `bytes` so that the file is always either the old
+// one or the whole new one: the bytes go to "<path>.<pid>.part" beside it,
+// every write checked, fsync'ed and closed (both checked), then renamed
+// over the path and the folder fsync'ed. On any failure the part file is
+// removed and the previous file is untouched. Returns why not, in plain
+// words naming the file ("cannot write scene.json: No space left on
+// device"), empty on success.
+//
+// Not QSaveFile: Qt 6.4's commit() returned true on a full disk after its
+// buffered flush had failed, and renamed an empty file over the previous
+// one (tst_diskfull caught it).
+QString writeFileAtomically(const QString& path, const QByteArray& bytes);
+
+} // namespace fovea
