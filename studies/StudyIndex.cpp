@@ -56,6 +56,33 @@ QSqlQuery run(const QString& connection, const QString& sql, const QVariantList&
     return q;
 }
 
+// A write transaction begun IMMEDIATE: the write lock is taken at BEGIN,
+// where the busy timeout waits for another process's commit. A deferred
+// transaction that read first and then wanted to write would get
+// SQLITE_BUSY at once ("database is locked") whenever another process held
+// its read lock, since waiting could deadlock (tst_twoinstances).
+class WriteTransaction {
+  public:
+    explicit WriteTransaction(const QString& connection) : m_connection(connection) {
+        run(m_connection, "BEGIN IMMEDIATE");
+    }
+    ~WriteTransaction() {
+        if (!m_done) // no throw here: a failed rollback leaves SQLite's own
+            QSqlQuery(db(m_connection)).exec("ROLLBACK");
+    }
+    WriteTransaction(const WriteTransaction&) = delete;
+    WriteTransaction& operator=(const WriteTransaction&) = delete;
+    // A full disk (SQLITE_FULL) or an I/O error fails here; the transaction is then rolled back.
+    void commit() {
+        run(m_connection, "COMMIT");
+        m_done = true;
+    }
+
+  private:
+    QString m_connection;
+    bool m_done = false;
+};
+
 QString cleanFolder(const QString& folder) {
     return QDir::cleanPath(QFileInfo(folder).absoluteFilePath());
 }
@@ -191,8 +218,15 @@ StudyIndex::StudyIndex(const QString& databaseFile)
     // make its shared-memory file to be read at all, so on a full disk the
     // browser could not even list what it held (tst_diskfull). A second
     // Fovea waits for the other's commit through the busy timeout instead.
-    QSqlQuery version = run(m_connection, "PRAGMA user_version");
-    const int found = version.next() ? version.value(0).toInt() : 0;
+    const int found = [this] {
+        // Finished before any write: a statement left open holds a read lock,
+        // and a write after it would get "database is locked" at once
+        // whenever another process waits to commit (tst_twoinstances).
+        QSqlQuery version = run(m_connection, "PRAGMA user_version");
+        const int value = version.next() ? version.value(0).toInt() : 0;
+        version.finish();
+        return value;
+    }();
     if (found > SchemaVersion)
         throw StudyIndexError("the study index " + databaseFile.toStdString() +
                               " was written by a newer Fovea; remove it to index afresh");
@@ -223,9 +257,11 @@ void StudyIndex::addFolder(const QString& folder) {
 
 void StudyIndex::removeFolder(const QString& folder) {
     const QString path = cleanFolder(folder);
+    WriteTransaction transaction(m_connection);
     run(m_connection, "DELETE FROM folders WHERE path = ?", {path});
     run(m_connection, "DELETE FROM files WHERE folder = ?", {path});
     refreshThumbnails(m_connection);
+    transaction.commit();
 }
 
 QStringList StudyIndex::folders() const {
@@ -282,9 +318,8 @@ RescanReport StudyIndex::rescan(const QString& folderPath, const RescanProgress&
         cancel, 8);
     report.cancelled = cancel && cancel->load();
 
-    QSqlDatabase d = db(m_connection);
-    d.transaction();
     try {
+        WriteTransaction transaction(m_connection);
         FileWriter writer(m_connection);
         for (size_t i : toRead) {
             if (!found[i].header)
@@ -305,17 +340,10 @@ RescanReport StudyIndex::rescan(const QString& folderPath, const RescanProgress&
                 }
         }
         refreshThumbnails(m_connection);
-        // A full disk (SQLITE_FULL) or an I/O error fails here: the index
-        // keeps what it held before this re-scan.
-        if (!d.commit())
-            throw StudyIndexError(d.lastError().text().toStdString());
+        transaction.commit();
     } catch (const StudyIndexError& e) {
-        d.rollback();
         throw StudyIndexError("the re-scan of " + folder.toStdString() +
                               " was not saved; the index keeps what it held before (" + e.what() + ")");
-    } catch (...) {
-        d.rollback();
-        throw;
     }
     return report;
 }

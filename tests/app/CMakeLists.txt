@@ -49,3 +49,6 @@ fovea_add_test(NAME tst_concurrentframes SOURCES tst_concurrentframes.cpp LIBS f
 # A full disk at every writer: a tmpfs the test mounts and fills (label faults).
 fovea_add_test(NAME tst_diskfull SOURCES tst_diskfull.cpp LIBS fovea_app fovea_studies fovea_dicom LABELS unit faults)
 add_dependencies(tst_diskfull fovea)
+# Two processes sharing the study index and the volume cache (label faults).
+fovea_add_test(NAME tst_twoinstances SOURCES tst_twoinstances.cpp LIBS fovea_studies fovea_dicom fovea_render Qt6::Gui LABELS unit faults)
+add_dependencies(tst_twoinstances fovea)
