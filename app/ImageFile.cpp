@@ -10,9 +10,9 @@ namespace fovea {
 
 QString writeImageFile(const QImage& image, const QString& path) {
     const QString suffix = QFileInfo(path).suffix().toLower();
-    const QByteArray format = suffix == "tif" || suffix == "tiff" ? "tiff"
+    const QByteArray format = suffix == "tif" || suffix == "tiff"   ? "tiff"
                               : suffix == "jpg" || suffix == "jpeg" ? "jpeg"
-                                                                     : "png";
+                                                                    : "png";
     // Encoded in memory first: the file is written once, whole, or not at all.
     QByteArray bytes;
     QBuffer buffer(&bytes);

@@ -20,7 +20,8 @@ std::optional<VolumeRenderingPreset> parsePreset(const QJsonObject& o, QString* 
         *error = QStringLiteral("a preset needs a \"name\"");
         return std::nullopt;
     }
-    const auto blend = blendFromName(o["blend"].toString(QStringLiteral("composite")).toStdString());
+    const auto blend =
+        blendFromName(o["blend"].toString(QStringLiteral("composite")).toStdString());
     if (!blend)
         *error = QStringLiteral("\"blend\" must be composite, mip, minip or average");
     else if (o.contains("shading") && !o["shading"].isBool())
@@ -36,9 +37,14 @@ std::optional<VolumeRenderingPreset> parsePreset(const QJsonObject& o, QString* 
     const auto tf = TransferFunction::fromJson(points, error);
     if (!tf)
         return std::nullopt;
-    const std::optional<bool> shaded = o.contains("shading") ? std::optional(o["shading"].toBool()) : std::nullopt;
-    return VolumeRenderingPreset{o["name"].toString().trimmed(), o["modality"].toString(), *tf,
-                                 o["default"].toBool(), *blend, shaded};
+    const std::optional<bool> shaded =
+        o.contains("shading") ? std::optional(o["shading"].toBool()) : std::nullopt;
+    return VolumeRenderingPreset{o["name"].toString().trimmed(),
+                                 o["modality"].toString(),
+                                 *tf,
+                                 o["default"].toBool(),
+                                 *blend,
+                                 shaded};
 }
 
 int indexIn(const QList<VolumeRenderingPreset>& list, const QString& name) {
@@ -50,12 +56,14 @@ int indexIn(const QList<VolumeRenderingPreset>& list, const QString& name) {
 
 QString describe(const QJsonObject& o, int index) {
     const QString name = o["name"].toString();
-    return name.isEmpty() ? QStringLiteral("entry %1").arg(index + 1) : QStringLiteral("'%1'").arg(name);
+    return name.isEmpty() ? QStringLiteral("entry %1").arg(index + 1)
+                          : QStringLiteral("'%1'").arg(name);
 }
 
 } // namespace
 
-QList<VolumeRenderingPreset> parseVolumeRenderingPresets(const QJsonArray& list, QStringList* skipped) {
+QList<VolumeRenderingPreset> parseVolumeRenderingPresets(const QJsonArray& list,
+                                                         QStringList* skipped) {
     QList<VolumeRenderingPreset> presets;
     for (int i = 0; i < list.size(); ++i) {
         const QJsonObject o = list[i].toObject();
@@ -91,7 +99,8 @@ QJsonArray volumeRenderingPresetsToJson(const QList<VolumeRenderingPreset>& pres
 
 QList<VolumeRenderingPreset> volumeRenderingPresets() {
     QStringList skipped;
-    const QList<VolumeRenderingPreset> presets = parseVolumeRenderingPresets(readPresetFile("volume-rendering"), &skipped);
+    const QList<VolumeRenderingPreset> presets =
+        parseVolumeRenderingPresets(readPresetFile("volume-rendering"), &skipped);
     for (const QString& why : skipped)
         qWarning("volume-rendering preset skipped: %s", qPrintable(why));
     return presets;
@@ -119,7 +128,9 @@ std::optional<QJsonArray> readPresetList(const QString& file, QString* error) {
     const QJsonDocument doc = QJsonDocument::fromJson(in.read(UserPresets::MaxFileBytes), &parse);
     if (parse.error != QJsonParseError::NoError || !doc.isArray()) {
         *error = parse.error != QJsonParseError::NoError
-                     ? QStringLiteral("%1 is not JSON (%2 at byte %3)").arg(file, parse.errorString()).arg(parse.offset)
+                     ? QStringLiteral("%1 is not JSON (%2 at byte %3)")
+                           .arg(file, parse.errorString())
+                           .arg(parse.offset)
                      : QStringLiteral("%1 is not a preset list (a JSON array)").arg(file);
         return std::nullopt;
     }
@@ -158,10 +169,13 @@ QString UserPresets::load() {
     m_presets = parseVolumeRenderingPresets(*list, &skipped);
     for (VolumeRenderingPreset& p : m_presets)
         p.isDefault = false; // a user's preset is chosen, never opened with
-    return skipped.isEmpty() ? QString() : QStringLiteral("%1: skipped %2").arg(m_file, skipped.join("; "));
+    return skipped.isEmpty() ? QString()
+                             : QStringLiteral("%1: skipped %2").arg(m_file, skipped.join("; "));
 }
 
-int UserPresets::indexOf(const QString& name) const { return indexIn(m_presets, name); }
+int UserPresets::indexOf(const QString& name) const {
+    return indexIn(m_presets, name);
+}
 
 QString UserPresets::save(const VolumeRenderingPreset& preset) {
     VolumeRenderingPreset kept = preset;
@@ -218,13 +232,17 @@ QString UserPresets::importFrom(const QString& file, int* imported, QStringList*
         ++*imported;
     }
     if (next.size() > MaxPresets)
-        return QStringLiteral("the import would make %1 presets; at most %2 are kept").arg(next.size()).arg(MaxPresets);
+        return QStringLiteral("the import would make %1 presets; at most %2 are kept")
+            .arg(next.size())
+            .arg(MaxPresets);
     if (*imported == 0)
         return QStringLiteral("%1 holds no preset Fovea can read").arg(file);
     return commit(std::move(next));
 }
 
-QString UserPresets::exportTo(const QString& file) const { return writePresetList(file, m_presets); }
+QString UserPresets::exportTo(const QString& file) const {
+    return writePresetList(file, m_presets);
+}
 
 QString UserPresets::commit(QList<VolumeRenderingPreset> next) {
     if (QString error = writePresetList(m_file, next); !error.isEmpty())

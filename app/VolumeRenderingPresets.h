@@ -7,7 +7,6 @@
 #include <QList>
 #include <QString>
 #include <QStringList>
-
 #include <optional>
 
 namespace fovea {
@@ -16,15 +15,17 @@ struct VolumeRenderingPreset {
     QString name;
     QString modality; // "CT", "MR"; empty: any
     TransferFunction tf;
-    bool isDefault = false; // what a study of its modality opens with
+    bool isDefault = false;         // what a study of its modality opens with
     Blend blend = Blend::Composite; // a preset carries its mode ("blend": "mip" is an angio MIP)
-    std::optional<bool> shaded;     // "shading": whether it lights the volume; absent: the user's setting stays
+    std::optional<bool>
+        shaded; // "shading": whether it lights the volume; absent: the user's setting stays
 };
 
 // A preset list in the JSON form of resources/presets/volume-rendering.json:
 // [{name, modality, default, blend, shading, opacity, color | window}, ...].
 // An entry that does not parse is left out and described in *skipped.
-QList<VolumeRenderingPreset> parseVolumeRenderingPresets(const QJsonArray& list, QStringList* skipped);
+QList<VolumeRenderingPreset> parseVolumeRenderingPresets(const QJsonArray& list,
+                                                         QStringList* skipped);
 QJsonArray volumeRenderingPresetsToJson(const QList<VolumeRenderingPreset>& presets);
 
 // The built-in presets (numbers from 3D Slicer's presets.xml); an entry that

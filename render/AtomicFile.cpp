@@ -2,7 +2,6 @@
 
 #include <QFile>
 #include <QFileInfo>
-
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
@@ -12,7 +11,8 @@ namespace fovea {
 namespace {
 
 QString failure(const QString& path, int error) {
-    return QStringLiteral("cannot write %1: %2").arg(path, QString::fromLocal8Bit(std::strerror(error)));
+    return QStringLiteral("cannot write %1: %2")
+        .arg(path, QString::fromLocal8Bit(std::strerror(error)));
 }
 
 bool writeAll(int fd, const char* data, qsizetype size) {
@@ -33,7 +33,8 @@ bool writeAll(int fd, const char* data, qsizetype size) {
 QString writeFileAtomically(const QString& path, const QByteArray& bytes) {
     const QByteArray target = QFile::encodeName(path);
     const QByteArray part = target + '.' + QByteArray::number(qint64(::getpid())) + ".part";
-    const int fd = ::open(part.constData(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644);
+    const int fd =
+        ::open(part.constData(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644);
     if (fd < 0)
         return failure(path, errno);
     const bool written = writeAll(fd, bytes.constData(), bytes.size()) && ::fsync(fd) == 0;

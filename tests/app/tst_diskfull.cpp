@@ -18,14 +18,12 @@
 #include <QFile>
 #include <QTemporaryDir>
 #include <QTest>
-
-#include <fcntl.h>
-#include <sys/mount.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
 #include <memory>
+#include <sys/mount.h>
+#include <unistd.h>
 
 using namespace fovea;
 
@@ -38,8 +36,8 @@ class SmallDisk {
   public:
     explicit SmallDisk(int kib) {
         const QByteArray options = "size=" + QByteArray::number(kib) + "k";
-        m_mounted = ::mount("tmpfs", QFile::encodeName(m_dir.path()).constData(), "tmpfs", MS_NOSUID | MS_NODEV,
-                            options.constData()) == 0;
+        m_mounted = ::mount("tmpfs", QFile::encodeName(m_dir.path()).constData(), "tmpfs",
+                            MS_NOSUID | MS_NODEV, options.constData()) == 0;
         if (!m_mounted)
             m_error = QString::fromUtf8(std::strerror(errno));
     }
@@ -53,7 +51,8 @@ class SmallDisk {
     // Writes a filler file until the disk refuses another byte (unbuffered:
     // a buffered file would hold back what it could not write).
     bool fill() {
-        const int fd = ::open(QFile::encodeName(path("filler")).constData(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+        const int fd = ::open(QFile::encodeName(path("filler")).constData(),
+                              O_WRONLY | O_CREAT | O_APPEND, 0644);
         if (fd < 0)
             return false;
         const QByteArray block(4096, 'x');
@@ -67,7 +66,9 @@ class SmallDisk {
     // Files other than the filler and those named: what a failed write left.
     QStringList leftovers(const QStringList& expected) const {
         QStringList found;
-        for (QDirIterator it(m_dir.path(), QDir::Files | QDir::Hidden, QDirIterator::Subdirectories); it.hasNext();) {
+        for (QDirIterator it(m_dir.path(), QDir::Files | QDir::Hidden,
+                             QDirIterator::Subdirectories);
+             it.hasNext();) {
             const QString name = QFileInfo(it.next()).fileName();
             if (name != "filler" && !expected.contains(name))
                 found << name;
@@ -126,10 +127,12 @@ class TestDiskFull : public QObject {
     void aPresetSaveKeepsThePreviousList() {
         const QString file = disk().path("presets/volume-rendering.json");
         UserPresets presets(file);
-        QVERIFY(presets.save({"Kept", "CT", TransferFunction(), false, Blend::Composite, {}}).isEmpty());
+        QVERIFY(presets.save({"Kept", "CT", TransferFunction(), false, Blend::Composite, {}})
+                    .isEmpty());
         const QByteArray saved = bytesOf(file);
         QVERIFY(disk().fill());
-        const QString error = presets.save({"Lost", "CT", TransferFunction(), false, Blend::Mip, {}});
+        const QString error =
+            presets.save({"Lost", "CT", TransferFunction(), false, Blend::Mip, {}});
         QVERIFY2(error.contains(file) && error.contains(NoSpace), qPrintable(error));
         QCOMPARE(presets.presets().size(), 1); // nor kept in memory
         QCOMPARE(bytesOf(file), saved);
@@ -143,9 +146,11 @@ class TestDiskFull : public QObject {
         QVERIFY(writeImageFile(first, file).isEmpty());
         QVERIFY(disk().fill());
         QImage second(512, 512, QImage::Format_RGB888);
-        for (int y = 0; y < second.height(); ++y) // noise: it does not compress into the last few bytes
+        for (int y = 0; y < second.height();
+             ++y) // noise: it does not compress into the last few bytes
             for (int x = 0; x < second.width(); ++x)
-                second.setPixel(x, y, qRgb((x * 7919 + y * 104729) & 255, (x * y) & 255, (x ^ y) & 255));
+                second.setPixel(x, y,
+                                qRgb((x * 7919 + y * 104729) & 255, (x * y) & 255, (x ^ y) & 255));
         const QString error = writeImageFile(second, file);
         QVERIFY2(error.contains(file) && error.contains(NoSpace), qPrintable(error));
         QCOMPARE(QImage(file).convertToFormat(QImage::Format_RGB888), first);
@@ -156,14 +161,16 @@ class TestDiskFull : public QObject {
     // previous frame kept.
     void theRenderCommandSaysWhatWasNotSaved() {
         QTemporaryDir scratch;
-        const QString scene = test::writeFile(QDir(scratch.path()), "scene.json",
-                                              R"({"volume": "phantom:tiny", "viewport": [160, 120], "mode": "cpu"})");
+        const QString scene =
+            test::writeFile(QDir(scratch.path()), "scene.json",
+                            R"({"volume": "phantom:tiny", "viewport": [160, 120], "mode": "cpu"})");
         const QString frame = disk().path("frame.png");
         QImage previous(8, 8, QImage::Format_RGB888);
         previous.fill(Qt::blue);
         QVERIFY(writeImageFile(previous, frame).isEmpty());
         QVERIFY(disk().fill());
-        const test::ProcessRun run = test::runFovea({"render", scene, "--out", frame}, false, 120000);
+        const test::ProcessRun run =
+            test::runFovea({"render", scene, "--out", frame}, false, 120000);
         QCOMPARE(run.code, 2);
         const QString err = QString::fromUtf8(run.err);
         QVERIFY2(err.contains("cannot write " + frame) && err.contains(NoSpace), qPrintable(err));
@@ -218,7 +225,8 @@ class TestDiskFull : public QObject {
                 QFAIL("a re-scan was saved to a full disk");
             } catch (const StudyIndexError& e) {
                 const QString why = QString::fromUtf8(e.what());
-                QVERIFY2(why.contains("was not saved") && why.contains("full", Qt::CaseInsensitive), qPrintable(why));
+                QVERIFY2(why.contains("was not saved") && why.contains("full", Qt::CaseInsensitive),
+                         qPrintable(why));
                 qInfo("%s", qPrintable(why));
             }
             QCOMPARE(index.series().size(), size_t(1)); // what it held

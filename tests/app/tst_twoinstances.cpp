@@ -15,7 +15,6 @@
 #include <QProcess>
 #include <QTemporaryDir>
 #include <QTest>
-
 #include <cstdio>
 #include <cstring>
 #include <vector>
@@ -62,9 +61,12 @@ class TestTwoInstances : public QObject {
   private slots:
     void twoProcessesRescanOneIndex() {
         const QDir dir(m_dir.path());
-        writeSeries(dir.filePath("shared"), "1.2.826.0.1.3680043.10.1039.1", "1.2.826.0.1.3680043.10.1039.10");
-        writeSeries(dir.filePath("a"), "1.2.826.0.1.3680043.10.1039.2", "1.2.826.0.1.3680043.10.1039.20");
-        writeSeries(dir.filePath("b"), "1.2.826.0.1.3680043.10.1039.3", "1.2.826.0.1.3680043.10.1039.30");
+        writeSeries(dir.filePath("shared"), "1.2.826.0.1.3680043.10.1039.1",
+                    "1.2.826.0.1.3680043.10.1039.10");
+        writeSeries(dir.filePath("a"), "1.2.826.0.1.3680043.10.1039.2",
+                    "1.2.826.0.1.3680043.10.1039.20");
+        writeSeries(dir.filePath("b"), "1.2.826.0.1.3680043.10.1039.3",
+                    "1.2.826.0.1.3680043.10.1039.30");
         const QString database = dir.filePath("studies.sqlite");
         std::vector<std::unique_ptr<QProcess>> children;
         for (const char* own : {"a", "b"}) {
@@ -100,14 +102,18 @@ class TestTwoInstances : public QObject {
             QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
             env.remove("DISPLAY");
             p->setProcessEnvironment(env);
-            p->start(FOVEA_BINARY, {"render", scene, "--out", dir.filePath(QString("frame%1.png").arg(i)), "--json"});
+            p->start(FOVEA_BINARY, {"render", scene, "--out",
+                                    dir.filePath(QString("frame%1.png").arg(i)), "--json"});
             renders.push_back(std::move(p));
         }
         QStringList uses;
         for (auto& p : renders) {
             QVERIFY(p->waitForFinished(300000));
-            QVERIFY2(p->exitStatus() == QProcess::NormalExit && p->exitCode() == 0, p->readAllStandardError().constData());
-            uses << QJsonDocument::fromJson(p->readAllStandardOutput()).object()["volume_cache"].toString();
+            QVERIFY2(p->exitStatus() == QProcess::NormalExit && p->exitCode() == 0,
+                     p->readAllStandardError().constData());
+            uses << QJsonDocument::fromJson(p->readAllStandardOutput())
+                        .object()["volume_cache"]
+                        .toString();
         }
         qInfo("the three renders' cache use: %s", qPrintable(uses.join(", ")));
         for (const QString& use : uses)
@@ -122,7 +128,8 @@ class TestTwoInstances : public QObject {
         const test::ProcessRun again =
             test::runFovea({"render", scene, "--out", dir.filePath("again.png"), "--json"}, false);
         QCOMPARE(again.code, 0);
-        QCOMPARE(QJsonDocument::fromJson(again.out).object()["volume_cache"].toString(), QString("reused"));
+        QCOMPARE(QJsonDocument::fromJson(again.out).object()["volume_cache"].toString(),
+                 QString("reused"));
         QCOMPARE(QImage(dir.filePath("again.png")), first);
     }
 };

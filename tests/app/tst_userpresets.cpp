@@ -10,7 +10,6 @@
 #include <QJsonObject>
 #include <QTemporaryDir>
 #include <QTest>
-
 #include <sys/stat.h>
 
 using namespace fovea;
@@ -24,7 +23,8 @@ void writeFile(const QString& path, const QByteArray& bytes) {
 }
 
 VolumeRenderingPreset mipPreset() {
-    return {"Vessels", "MR", TransferFunction::fromWindowLevel({300, 600}), false, Blend::Mip, false};
+    return {"Vessels", "MR",       TransferFunction::fromWindowLevel({300, 600}),
+            false,     Blend::Mip, false};
 }
 
 } // namespace
@@ -38,7 +38,8 @@ class TestUserPresets : public QObject {
         const QList<VolumeRenderingPreset> builtIn = volumeRenderingPresets();
         QVERIFY(builtIn.size() >= 8);
         QStringList skipped;
-        const auto again = parseVolumeRenderingPresets(volumeRenderingPresetsToJson(builtIn), &skipped);
+        const auto again =
+            parseVolumeRenderingPresets(volumeRenderingPresetsToJson(builtIn), &skipped);
         QVERIFY2(skipped.isEmpty(), qPrintable(skipped.join("; ")));
         QCOMPARE(again.size(), builtIn.size());
         for (int i = 0; i < again.size(); ++i) {
@@ -51,7 +52,8 @@ class TestUserPresets : public QObject {
     }
 
     void aSavedPresetIsReadBackWhole() {
-        const QString file = m_dir.filePath("a/presets/volume-rendering.json"); // folders made on the way
+        const QString file =
+            m_dir.filePath("a/presets/volume-rendering.json"); // folders made on the way
         UserPresets presets(file);
         QVERIFY(presets.load().isEmpty()); // no file yet: an empty list
         QVERIFY(presets.save(mipPreset()).isEmpty());
@@ -70,7 +72,8 @@ class TestUserPresets : public QObject {
         lit.shaded = true;
         QVERIFY(reread.save(lit).isEmpty());
         QCOMPARE(reread.presets().size(), 1);
-        QVERIFY(reread.save({"Other", {}, TransferFunction(), false, Blend::Composite, {}}).isEmpty());
+        QVERIFY(
+            reread.save({"Other", {}, TransferFunction(), false, Blend::Composite, {}}).isEmpty());
         QVERIFY(reread.rename("Vessels", "Other").contains("exists already"));
         QVERIFY(reread.rename("Nope", "X").contains("no preset"));
         QVERIFY(reread.rename("Vessels", " Arteries ").isEmpty());
@@ -86,11 +89,15 @@ class TestUserPresets : public QObject {
     void badEntriesAreLeftOutAndNamed() {
         const QString file = m_dir.filePath("mixed.json");
         QJsonArray list = volumeRenderingPresetsToJson({mipPreset()});
-        list.append(QJsonObject{{"name", "Bad blend"}, {"blend", "xray"}, {"window", QJsonObject{{"level", 0}, {"width", 1}}}});
+        list.append(QJsonObject{{"name", "Bad blend"},
+                                {"blend", "xray"},
+                                {"window", QJsonObject{{"level", 0}, {"width", 1}}}});
         list.append(QJsonObject{{"name", "No points"}});
         list.append(QJsonObject{{"opacity", QJsonArray{}}});
         list.append(42);
-        list.append(QJsonObject{{"name", "Bad shading"}, {"shading", "yes"}, {"window", QJsonObject{{"level", 0}, {"width", 1}}}});
+        list.append(QJsonObject{{"name", "Bad shading"},
+                                {"shading", "yes"},
+                                {"window", QJsonObject{{"level", 0}, {"width", 1}}}});
         writeFile(file, QJsonDocument(list).toJson());
         UserPresets target(m_dir.filePath("target.json"));
         int imported = 0;
@@ -111,7 +118,8 @@ class TestUserPresets : public QObject {
         QStringList skipped;
         const QString fifo = m_dir.filePath("fifo.json");
         QCOMPARE(mkfifo(QFile::encodeName(fifo).constData(), 0600), 0);
-        QVERIFY(target.importFrom(fifo, &imported, &skipped).contains("not a regular file")); // and no hang
+        QVERIFY(target.importFrom(fifo, &imported, &skipped)
+                    .contains("not a regular file")); // and no hang
         const QString big = m_dir.filePath("big.json");
         writeFile(big, QByteArray(UserPresets::MaxFileBytes + 1, ' '));
         QVERIFY(target.importFrom(big, &imported, &skipped).contains("at most 4 MiB"));
@@ -122,9 +130,11 @@ class TestUserPresets : public QObject {
         writeFile(many, QJsonDocument(list).toJson(QJsonDocument::Compact));
         QVERIFY(target.importFrom(many, &imported, &skipped).contains("at most 1000"));
         const QString notJson = m_dir.filePath("truncated.json");
-        writeFile(notJson, QJsonDocument(volumeRenderingPresetsToJson({mipPreset()})).toJson().chopped(5));
+        writeFile(notJson,
+                  QJsonDocument(volumeRenderingPresetsToJson({mipPreset()})).toJson().chopped(5));
         QVERIFY(target.importFrom(notJson, &imported, &skipped).contains("is not JSON"));
-        QVERIFY(target.importFrom(m_dir.filePath("absent.json"), &imported, &skipped).contains("cannot be opened"));
+        QVERIFY(target.importFrom(m_dir.filePath("absent.json"), &imported, &skipped)
+                    .contains("cannot be opened"));
         QCOMPARE(target.presets().size(), 1); // nothing changed
         QCOMPARE(imported, 0);
     }

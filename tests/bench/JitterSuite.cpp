@@ -1,7 +1,6 @@
 #include "JitterSuite.h"
 
 #include "BenchCommon.h"
-
 #include "ContextPass.h"
 #include "CpuRayCaster.h"
 #include "CpuSceneRenderer.h"
@@ -9,7 +8,6 @@
 
 #include <QDir>
 #include <QElapsedTimer>
-
 #include <cstdio>
 #include <functional>
 
@@ -25,7 +23,8 @@ struct Side {
 };
 
 // Off and on frame for frame after a warm-up each, so drift hits both alike.
-std::array<Side, 2> interleaveOffOn(int frames, const RayCastSettings& base, const RenderFrame& render) {
+std::array<Side, 2> interleaveOffOn(int frames, const RayCastSettings& base,
+                                    const RenderFrame& render) {
     std::array<Side, 2> sides;
     RayCastSettings s[2] = {base, base};
     s[0].rayJitter = false;
@@ -38,8 +37,9 @@ std::array<Side, 2> interleaveOffOn(int frames, const RayCastSettings& base, con
     return sides;
 }
 
-void addRows(const QString& scene, QSize size, const QString& renderer, int rays, const std::array<Side, 2>& sides,
-             const FloatImage& ref, int threads, std::vector<BenchRow>& rows) {
+void addRows(const QString& scene, QSize size, const QString& renderer, int rays,
+             const std::array<Side, 2>& sides, const FloatImage& ref, int threads,
+             std::vector<BenchRow>& rows) {
     for (int j = 0; j < 2; ++j) {
         BenchRow r;
         r.suite = "jitter";
@@ -47,7 +47,8 @@ void addRows(const QString& scene, QSize size, const QString& renderer, int rays
         r.width = size.width();
         r.height = size.height();
         r.renderer = renderer;
-        r.variant = QStringLiteral("%1 %2").arg(rays == 1 ? QStringLiteral("1-ray") : QStringLiteral("%1-rays").arg(rays),
+        r.variant = QStringLiteral("%1 %2").arg(rays == 1 ? QStringLiteral("1-ray")
+                                                          : QStringLiteral("%1-rays").arg(rays),
                                                 j ? QStringLiteral("on") : QStringLiteral("off"));
         r.raysPerPixel = rays;
         r.threads = threads;
@@ -57,25 +58,28 @@ void addRows(const QString& scene, QSize size, const QString& renderer, int rays
     }
     const BenchRow& off = rows[rows.size() - 2];
     const BenchRow& on = rows.back();
-    std::printf("jitter %-10s %-9s %-7s %4dx%-4d off %7.1f ms %5.2f dB  on %7.1f ms %5.2f dB  (%+.2f dB, x%.2f)\n",
-                qPrintable(scene), qPrintable(renderer), qPrintable(off.variant.section(' ', 0, 0)), off.width,
-                off.height, off.msMedian, off.psnrRef, on.msMedian, on.psnrRef, on.psnrRef - off.psnrRef,
-                on.msMedian / off.msMedian);
+    std::printf("jitter %-10s %-9s %-7s %4dx%-4d off %7.1f ms %5.2f dB  on %7.1f ms %5.2f dB  "
+                "(%+.2f dB, x%.2f)\n",
+                qPrintable(scene), qPrintable(renderer), qPrintable(off.variant.section(' ', 0, 0)),
+                off.width, off.height, off.msMedian, off.psnrRef, on.msMedian, on.psnrRef,
+                on.psnrRef - off.psnrRef, on.msMedian / off.msMedian);
     std::fflush(stdout);
 }
 
-void savePair(const QString& outDir, const QString& scene, const QString& pass, QSize size, const std::array<Side, 2>& sides) {
+void savePair(const QString& outDir, const QString& scene, const QString& pass, QSize size,
+              const std::array<Side, 2>& sides) {
     for (int j = 0; j < 2; ++j) {
-        const QImage image(sides[size_t(j)].rgba.data(), size.width(), size.height(), size.width() * 4,
-                           QImage::Format_RGBA8888);
-        image.save(QDir(outDir).filePath(QStringLiteral("jitter-%1-%2-%3.png").arg(scene, pass, j ? "on" : "off")));
+        const QImage image(sides[size_t(j)].rgba.data(), size.width(), size.height(),
+                           size.width() * 4, QImage::Format_RGBA8888);
+        image.save(QDir(outDir).filePath(
+            QStringLiteral("jitter-%1-%2-%3.png").arg(scene, pass, j ? "on" : "off")));
     }
 }
 
 } // namespace
 
-std::vector<BenchRow> runJitterSuite(const BenchOptions& options, double budgetMiB, const QString& outDir,
-                                     QStringList& failures) {
+std::vector<BenchRow> runJitterSuite(const BenchOptions& options, double budgetMiB,
+                                     const QString& outDir, QStringList& failures) {
     std::vector<BenchRow> rows;
     OffscreenGl gl;
     for (const QString& file : options.scenes) {
@@ -88,14 +92,17 @@ std::vector<BenchRow> runJitterSuite(const BenchOptions& options, double budgetM
             const Camera camera = sceneCamera(scene, *volume);
             RayCastSettings settings = sceneSettings(scene, *volume);
             settings.threads = options.threads;
-            std::fprintf(stderr, "  %s reference (cached in %s)...\n", qPrintable(name), qPrintable(options.cacheDir));
-            const FloatImage ref = sceneReference(options, name, scene, *volume, blocks, camera, settings);
+            std::fprintf(stderr, "  %s reference (cached in %s)...\n", qPrintable(name),
+                         qPrintable(options.cacheDir));
+            const FloatImage ref =
+                sceneReference(options, name, scene, *volume, blocks, camera, settings);
             const int w = size.width(), h = size.height();
             const RenderFrame cpu = [&](const RayCastSettings& s, std::vector<uint8_t>& rgba) {
                 rgba.assign(size_t(w) * size_t(h) * 4, 0);
                 QElapsedTimer t;
                 t.start();
-                CpuRayCaster(*volume, blocks).render(camera, w, h, {0, 0, w, h}, tf, s, rgba.data(), w * 4);
+                CpuRayCaster(*volume, blocks)
+                    .render(camera, w, h, {0, 0, w, h}, tf, s, rgba.data(), w * 4);
                 return double(t.nsecsElapsed()) / 1e6;
             };
             for (int rays : {1, 4}) {
@@ -121,7 +128,8 @@ std::vector<BenchRow> runJitterSuite(const BenchOptions& options, double budgetM
                 s.stepFactor = 1;
                 const auto sides = interleaveOffOn(options.frames, s, gpu);
                 addRows(name, size, "fovea-gpu", 1, sides, ref, options.threads, rows);
-                rows[rows.size() - 1].contextScale = rows[rows.size() - 2].contextScale = pass.scale().factor;
+                rows[rows.size() - 1].contextScale = rows[rows.size() - 2].contextScale =
+                    pass.scale().factor;
                 if (name == "steep")
                     savePair(outDir, name, "gpu", size, sides);
             }

@@ -4,7 +4,6 @@
 #include "CpuSuite.h"
 
 #include <QStringList>
-
 #include <vector>
 
 namespace fovea::bench {
@@ -15,7 +14,7 @@ namespace fovea::bench {
 // scene's reference (which has no jitter: it is the integral the jitter
 // approximates). Writes the steep scene's frames off and on to
 // OUT/jitter-<scene>-<pass>-<off|on>.png to look at.
-std::vector<BenchRow> runJitterSuite(const BenchOptions& options, double budgetMiB, const QString& outDir,
-                                     QStringList& failures);
+std::vector<BenchRow> runJitterSuite(const BenchOptions& options, double budgetMiB,
+                                     const QString& outDir, QStringList& failures);
 
 } // namespace fovea::bench
