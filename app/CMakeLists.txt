@@ -19,6 +19,7 @@ add_library(fovea_app STATIC
   CutHandles.h CutHandles.cpp
   Annotations.h Annotations.cpp
   ImageFile.h ImageFile.cpp
+  ExportFile.h ExportFile.cpp
   DicomTagsDock.h DicomTagsDock.cpp
   SliceView.h SliceView.cpp
   ViewArea.h ViewArea.cpp

@@ -5,7 +5,7 @@
 #include "CpuSceneRenderer.h"
 #include "FullResolutionCache.h"
 #include "HeadlessRenderer.h"
-#include "ImageFile.h"
+#include "ExportFile.h"
 #include "Median.h"
 #include "Scene.h"
 #include "MemoryBudget.h"
@@ -139,7 +139,7 @@ FrameReport renderFrames(const Scene& scene, const LoadedVolume& loaded, const R
 int parseOptions(QCommandLineParser& parser, const QStringList& args, RenderOptions& options) {
     parser.setApplicationDescription("Render one frame of a scene file headless.");
     parser.addPositionalArgument("scene", "Scene file (JSON).");
-    parser.addOptions({{"out", "PNG file to write.", "FRAME.png"},
+    parser.addOptions({{"out", "File to write: PNG, TIFF (.tif) or DICOM Secondary Capture (.dcm, for a DICOM series).", "FRAME.png"},
                        {"json", "Print timings and frame facts as one JSON object."},
                        {"frames", "Render the frame N times and report medians.", "N", "1"},
                        {"overlay", "Draw the ROI outline and full-resolution overlay."},
@@ -193,10 +193,13 @@ int runRenderCommand(const QStringList& args) {
         for (const QString& w : loaded.warnings)
             printError("render", w);
         checkSceneForVolume(scene, *loaded.volume);
-        const FrameReport report = renderFrames(scene, loaded, options, prepareTimer);
         const QString outPath = parser.value("out");
-        if (const QString error = writeImageFile(report.image.convertToFormat(QImage::Format_RGB888), outPath);
-            !error.isEmpty()) {
+        if (isDicomPath(outPath) && loaded.slicePaths.isEmpty()) { // said before the frames are rendered
+            printError("render", writeExport({}, outPath, scene, loaded));
+            return ExitBadInput;
+        }
+        const FrameReport report = renderFrames(scene, loaded, options, prepareTimer);
+        if (const QString error = writeExport(report.image, outPath, scene, loaded); !error.isEmpty()) {
             printError("render", error);
             return ExitBadInput;
         }

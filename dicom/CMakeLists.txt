@@ -21,6 +21,7 @@ add_library(fovea_dicom STATIC
   DicomPixels.h DicomPixels.cpp
   DicomLoader.h DicomLoader.cpp
   DicomWriter.h DicomWriter.cpp
+  SecondaryCapture.h SecondaryCapture.cpp
   DicomJpeg2000.h DicomJpeg2000.cpp
 )
 target_include_directories(fovea_dicom PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -21,3 +21,6 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   fovea_add_test(NAME tst_inforss SOURCES tst_inforss.cpp LIBS Qt6::Core LABELS rss)
   add_dependencies(tst_inforss fovea)
 endif()
+fovea_add_test(NAME tst_secondarycapture SOURCES tst_secondarycapture.cpp DicomTestUtil.h
+  LIBS fovea_dicom DCMTK::dcmdata LABELS unit cli)
+add_dependencies(tst_secondarycapture fovea)

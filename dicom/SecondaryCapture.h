@@ -1,0 +1,31 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace fovea {
+
+// A rendering as DICOM Secondary Capture, so that it can go into the
+// patient's record next to its source series (DESIGN.md, "Export").
+struct SecondaryCapture {
+    // One image file of the source series: its Patient and General Study
+    // modules (and character set) are copied, so the capture joins that
+    // patient's study; the file is checked as the header scan checks it.
+    std::string sourceFile;
+    // (0008,2111): what the picture shows ("Fovea volume rendering: hybrid,
+    // composite, TF CT Bone, crop …").
+    std::string derivation;
+    std::string seriesDescription = "Fovea rendering";
+    int seriesNumber = 9001;
+    std::string seriesUid; // empty: a new one
+    bool burnedInAnnotation = false; // the pixels carry the patient's name
+};
+
+// Writes `rgb` (width x height, 3 bytes a pixel, rows top first, no
+// padding) as one Secondary Capture Image Storage object (RGB, 8 bits,
+// explicit little endian) to `path`, atomically. Throws InputError naming
+// the source or the file when either fails. Returns the SOP Instance UID.
+std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t* rgb, int width, int height,
+                                  const std::string& path);
+
+} // namespace fovea

@@ -1,0 +1,168 @@
+// A rendering as DICOM Secondary Capture: the source's patient and study
+// copied, a new series, the pixels exact, read back with DCMTK; a source
+// that is no DICOM image and a path that cannot be written are plain
+// errors with nothing left behind; the loader still opens the series the
+// capture joined.
+#include "DicomLoader.h"
+#include "DicomTestUtil.h"
+#include "DicomWriter.h"
+#include "FoveaProcess.h"
+#include "SecondaryCapture.h"
+#include "StudyTestData.h"
+
+#include <QDir>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <dcmtk/dcmdata/dcdeftag.h>
+#include <dcmtk/dcmdata/dcfilefo.h>
+#include <dcmtk/dcmdata/dcmetinf.h>
+#include <dcmtk/dcmdata/dcuid.h>
+
+#include <vector>
+
+using namespace fovea;
+
+namespace {
+
+std::string stringOf(DcmItem& ds, const DcmTagKey& key) {
+    OFString value;
+    ds.findAndGetOFStringArray(key, value);
+    return value.c_str();
+}
+
+// An odd width: DICOM's rows are tight, QImage's would be padded.
+std::vector<uint8_t> pattern(int w, int h) {
+    std::vector<uint8_t> rgb(size_t(w) * size_t(h) * 3);
+    for (size_t i = 0; i < rgb.size(); ++i)
+        rgb[i] = uint8_t((i * 7919) >> 3);
+    return rgb;
+}
+
+} // namespace
+
+class TestSecondaryCapture : public QObject {
+    Q_OBJECT
+    QTemporaryDir m_dir;
+
+    std::vector<std::string> writeSource(const QString& name) {
+        return writeDicomSeries(test::smallPhantom(8), QDir(m_dir.path()).filePath(name).toStdString(), test::doeCtOptions());
+    }
+
+  private slots:
+    void joinsTheSourceStudyWithExactPixels() {
+        const std::vector<std::string> source = writeSource("series");
+        const int w = 37, h = 23;
+        const std::vector<uint8_t> rgb = pattern(w, h);
+        SecondaryCapture capture;
+        capture.sourceFile = source.front();
+        capture.derivation = "Fovea volume rendering: hybrid, composite";
+        const std::string path = QDir(m_dir.path()).filePath("series/render.dcm").toStdString();
+        const std::string uid = writeSecondaryCapture(capture, rgb.data(), w, h, path);
+
+        DcmFileFormat sourceFile, file;
+        QVERIFY(sourceFile.loadFile(source.front().c_str()).good());
+        QVERIFY(file.loadFile(path.c_str()).good());
+        DcmDataset& ds = *file.getDataset();
+        DcmDataset& src = *sourceFile.getDataset();
+        QCOMPARE(stringOf(ds, DCM_SOPClassUID), std::string(UID_SecondaryCaptureImageStorage));
+        QCOMPARE(stringOf(ds, DCM_SOPInstanceUID), uid);
+        QCOMPARE(stringOf(*file.getMetaInfo(), DCM_MediaStorageSOPClassUID), std::string(UID_SecondaryCaptureImageStorage));
+        for (const DcmTagKey& key : {DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate, DCM_StudyInstanceUID,
+                                     DCM_StudyDate, DCM_StudyDescription})
+            QCOMPARE(stringOf(ds, key), stringOf(src, key));
+        QCOMPARE(stringOf(ds, DCM_PatientName), std::string("Doe^Jane"));
+        QVERIFY(stringOf(ds, DCM_SeriesInstanceUID) != stringOf(src, DCM_SeriesInstanceUID));
+        QVERIFY(!stringOf(ds, DCM_SeriesInstanceUID).empty());
+        QCOMPARE(stringOf(ds, DCM_Modality), std::string("OT"));
+        QCOMPARE(stringOf(ds, DCM_ConversionType), std::string("WSD"));
+        QCOMPARE(stringOf(ds, DCM_ImageType), std::string("DERIVED\\SECONDARY"));
+        QCOMPARE(stringOf(ds, DCM_BurnedInAnnotation), std::string("NO"));
+        QCOMPARE(stringOf(ds, DCM_DerivationDescription), capture.derivation);
+        QCOMPARE(stringOf(ds, DCM_PhotometricInterpretation), std::string("RGB"));
+        Uint16 rows = 0, columns = 0, samples = 0, bits = 0;
+        ds.findAndGetUint16(DCM_Rows, rows);
+        ds.findAndGetUint16(DCM_Columns, columns);
+        ds.findAndGetUint16(DCM_SamplesPerPixel, samples);
+        ds.findAndGetUint16(DCM_BitsAllocated, bits);
+        QCOMPARE(int(rows), h);
+        QCOMPARE(int(columns), w);
+        QCOMPARE(int(samples), 3);
+        QCOMPARE(int(bits), 8);
+        const Uint8* pixels = nullptr;
+        unsigned long count = 0;
+        QVERIFY(ds.findAndGetUint8Array(DCM_PixelData, pixels, &count).good());
+        QCOMPARE(count, static_cast<unsigned long>((rgb.size() + 1) & ~size_t(1))); // DICOM pads to an even length
+        QVERIFY(std::equal(rgb.begin(), rgb.end(), pixels));
+        // The series folder still opens as the CT it was, the capture beside it.
+        const DicomVolume volume = openDicom(QDir(m_dir.path()).filePath("series").toStdString());
+        QCOMPARE(volume.volume.dims().z, int64_t(8));
+        QCOMPARE(volume.seriesUid, stringOf(src, DCM_SeriesInstanceUID));
+    }
+
+    // `fovea render --out FRAME.dcm`: the frame as a capture of the scene's
+    // series; a scene of a phantom is exit 2, said before any rendering.
+    void theRenderCommandWritesACapture() {
+        const std::vector<std::string> source = writeSource("cli");
+        const QDir dir(m_dir.path());
+        const QString scene = test::writeFile(
+            dir, "cli.json",
+            QStringLiteral(R"({"volume": "%1", "mode": "cpu", "viewport": [64, 48]})").arg(dir.filePath("cli")).toUtf8());
+        const QString out = dir.filePath("cli-frame.dcm");
+        const test::ProcessRun run = test::runFovea({"render", scene, "--out", out}, false, 120000);
+        QVERIFY2(run.code == 0, run.err.constData());
+        DcmFileFormat file;
+        QVERIFY(file.loadFile(out.toLocal8Bit().constData()).good());
+        QCOMPARE(stringOf(*file.getDataset(), DCM_SOPClassUID), std::string(UID_SecondaryCaptureImageStorage));
+        QCOMPARE(stringOf(*file.getDataset(), DCM_PatientName), std::string("Doe^Jane"));
+        QVERIFY(QString::fromStdString(stringOf(*file.getDataset(), DCM_DerivationDescription))
+                    .startsWith("Fovea volume rendering"));
+        const QString phantom = test::writeFile(dir, "phantom.json", R"({"volume": "phantom:tiny", "mode": "cpu"})");
+        const test::ProcessRun refused =
+            test::runFovea({"render", phantom, "--out", dir.filePath("phantom.dcm")}, false, 120000);
+        QCOMPARE(refused.code, 2);
+        QVERIFY2(refused.err.contains("phantom:tiny is not a DICOM series"), refused.err.constData());
+        QVERIFY(!QFile::exists(dir.filePath("phantom.dcm")));
+    }
+
+    void aSourceThatIsNoDicomImageIsRefused() {
+        const QString text = QDir(m_dir.path()).filePath("notes.txt");
+        QFile f(text);
+        QVERIFY(f.open(QIODevice::WriteOnly) && f.write("not DICOM") > 0);
+        f.close();
+        SecondaryCapture capture;
+        capture.sourceFile = text.toStdString();
+        const std::vector<uint8_t> rgb = pattern(4, 4);
+        const QString out = QDir(m_dir.path()).filePath("refused.dcm");
+        try {
+            writeSecondaryCapture(capture, rgb.data(), 4, 4, out.toStdString());
+            QFAIL("a capture without a DICOM source was written");
+        } catch (const InputError& e) {
+            QVERIFY2(QString(e.what()).contains("the source image " + text), e.what());
+        }
+        QVERIFY(!QFile::exists(out));
+    }
+
+    void aPathThatCannotBeWrittenLeavesNothing() {
+        const std::vector<std::string> source = writeSource("series2");
+        SecondaryCapture capture;
+        capture.sourceFile = source.front();
+        const std::vector<uint8_t> rgb = pattern(4, 4);
+        const QString out = QDir(m_dir.path()).filePath("no/such/folder/x.dcm");
+        try {
+            writeSecondaryCapture(capture, rgb.data(), 4, 4, out.toStdString());
+            QFAIL("a capture was written into a missing folder");
+        } catch (const InputError& e) {
+            QVERIFY2(QString(e.what()).startsWith("cannot write " + out), e.what());
+        }
+        try {
+            writeSecondaryCapture(capture, rgb.data(), 0, 4, QDir(m_dir.path()).filePath("empty.dcm").toStdString());
+            QFAIL("an empty capture was written");
+        } catch (const InputError& e) {
+            QVERIFY2(QString(e.what()).contains("1 to 65535 pixels"), e.what());
+        }
+    }
+};
+
+QTEST_GUILESS_MAIN(TestSecondaryCapture)
+#include "tst_secondarycapture.moc"
