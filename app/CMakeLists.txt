@@ -20,6 +20,7 @@ add_library(fovea_app STATIC
   Annotations.h Annotations.cpp
   ImageFile.h ImageFile.cpp
   ExportFile.h ExportFile.cpp
+  ExportDialog.h ExportDialog.cpp
   DicomTagsDock.h DicomTagsDock.cpp
   SliceView.h SliceView.cpp
   ViewArea.h ViewArea.cpp

@@ -21,7 +21,7 @@ bool isDicomPath(const QString& path);
 // patient and study for a .dcm path (`loaded` must then be a DICOM series),
 // else an image file (writeImageFile). Atomic either way. Returns why not,
 // in plain words, empty on success.
-QString writeExport(const QImage& image, const QString& path, const Scene& scene, const LoadedVolume& loaded,
-                    bool burnedInAnnotation = false);
+QString writeExport(const QImage& image, const QString& path, const Scene& scene,
+                    const LoadedVolume& loaded, bool burnedInAnnotation = false);
 
 } // namespace fovea

@@ -8,6 +8,8 @@
 #include "EyeTrackerDock.h"
 #include "GazeRoiDriver.h"
 #include "HelpDialogs.h"
+#include "ExportFile.h"
+#include "ExportRenderer.h"
 #include "ImageFile.h"
 #include "LensDock.h"
 #include "OpenVolumeFlow.h"
@@ -41,6 +43,11 @@
 #include <QSettings>
 #include <QStatusBar>
 #include <QToolBar>
+#include <QProgressDialog>
+#include <QFutureWatcher>
+#include <QEventLoop>
+#include <QPainter>
+#include <QTimer>
 #include <QUndoCommand>
 #include <QUndoStack>
 #include <QtConcurrent/QtConcurrentRun>
@@ -251,7 +258,11 @@ void MainWindow::buildMenus() {
     saveScene->setObjectName("saveSceneAction");
     saveScene->setShortcut(QKeySequence::Save);
     file->addSeparator();
-    QAction* shot = file->addAction(tr("&Export Screenshot…"), this, &MainWindow::exportScreenshot);
+    QAction* exportView = file->addAction(tr("&Export…"), this, &MainWindow::exportDialog);
+    exportView->setObjectName("exportAction");
+    exportView->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+    exportView->setToolTip(tr("The 3-D view at full quality, or a slice view, as PNG, TIFF or DICOM Secondary Capture"));
+    QAction* shot = file->addAction(tr("Export &Screenshot…"), this, &MainWindow::exportScreenshot);
     shot->setObjectName("exportScreenshotAction");
     file->addSeparator();
     buildCacheAction(file);
@@ -536,16 +547,22 @@ void MainWindow::applyTransferFunction(const TransferFunction& tf) {
 
 // Whose study this is, in the views' corners and the title; the mode in the
 // 3-D view's lower right.
-void MainWindow::showAnnotations() {
-    const bool open = m_controller->hasVolume();
-    const bool shown = open && m_annotationsAction->isChecked(), anonymise = m_anonymiseAction->isChecked();
+CornerText MainWindow::cornerText(bool evenWhenHidden) const {
+    const bool shown = m_controller->hasVolume() && (evenWhenHidden || m_annotationsAction->isChecked());
+    const bool anonymise = m_anonymiseAction->isChecked();
     CornerText text;
     if (shown) {
         text.topLeft = patientLines(m_study, anonymise);
         text.topRight = studyLines(m_study, anonymise);
         text.bottomRight = {renderModeName(m_scene.mode) + " · " + QString::fromLatin1(blendName(m_scene.blend))};
     }
-    m_view->setAnnotations(text);
+    return text;
+}
+
+void MainWindow::showAnnotations() {
+    const bool open = m_controller->hasVolume();
+    const bool shown = open && m_annotationsAction->isChecked(), anonymise = m_anonymiseAction->isChecked();
+    m_view->setAnnotations(cornerText());
     m_area->setAnnotations(shown, m_study.sliceThicknessMm);
     setWindowTitle(open ? windowTitleFor(m_study, anonymise) : tr("Fovea"));
 }
@@ -955,6 +972,70 @@ void MainWindow::exportScreenshot() {
     if (const QString error = writeImageFile(m_view->lastFrame().convertToFormat(QImage::Format_RGB888), path);
         !error.isEmpty())
         QMessageBox::warning(this, tr("Export Screenshot"), error);
+}
+
+void MainWindow::exportDialog() {
+    ExportDialog dialog(m_view->pixelSize(), m_area->sliceLayout(), this);
+    if (dialog.exec() != QDialog::Accepted)
+        return;
+    const QString error = exportView(dialog.request());
+    if (!error.isEmpty() && error != tr("the export was cancelled"))
+        QMessageBox::warning(this, tr("Export"), error);
+}
+
+QString MainWindow::exportView(const ExportRequest& request) {
+    const auto finish = [this](const QString& error, const QString& path) {
+        statusBar()->showMessage(error.isEmpty() ? tr("Exported %1").arg(path) : error, 15000);
+        return error;
+    };
+    if (!m_controller->hasVolume())
+        return finish(tr("nothing to export: no volume is open"), {});
+    if (request.path.isEmpty())
+        return finish(tr("the export needs a file name"), {});
+    LoadedVolume source; // what a Secondary Capture joins
+    source.slicePaths = m_slicePaths;
+    source.study = m_study;
+    QImage image;
+    if (request.slice) {
+        image = m_area->sliceView(*request.slice)->sliceImage();
+    } else {
+        QProgressDialog progress(tr("Rendering the export at full quality…"), tr("Cancel"), 0, 1000, this);
+        named(&progress, "exportProgressDialog");
+        progress.setWindowModality(Qt::WindowModal);
+        progress.setMinimumDuration(0);
+        progress.setValue(0);
+        progress.show(); // at once: the cancel button is there before the first strip
+        std::atomic<bool> cancel{false};
+        std::atomic<int> permille{0};
+        QFutureWatcher<QImage> watcher;
+        QEventLoop loop;
+        connect(&watcher, &QFutureWatcher<QImage>::finished, &loop, &QEventLoop::quit);
+        connect(&progress, &QProgressDialog::canceled, this, [&cancel] { cancel = true; });
+        QTimer tick;
+        connect(&tick, &QTimer::timeout, this, [&] {
+            if (progress.wasCanceled()) // cancel() from automation sets it without the signal
+                cancel = true;
+            progress.setValue(permille.load());
+        });
+        tick.start(50);
+        const ExportRender how{request.scale, request.raysPerPixel};
+        watcher.setFuture(QtConcurrent::run([scene = m_scene, volume = m_controller->volume(), how, &permille, &cancel] {
+            return renderForExport(scene, volume, how, [&permille](double f) { permille = int(f * 1000); }, &cancel);
+        }));
+        if (!watcher.isFinished())
+            loop.exec();
+        image = watcher.result();
+        if (cancel || image.isNull())
+            return finish(tr("the export was cancelled"), {});
+        if (request.burnedInAnnotation) {
+            QPainter painter(&image);
+            QFont font = painter.font();
+            font.setPointSizeF(font.pointSizeF() * request.scale);
+            painter.setFont(font);
+            drawCornerText(painter, QRectF(image.rect()), cornerText(true), 6.0 * request.scale); // asked for: shown
+        }
+    }
+    return finish(writeExport(image, request.path, m_scene, source, request.burnedInAnnotation), request.path);
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {

@@ -1,5 +1,8 @@
 #pragma once
 
+#include "Annotations.h"
+#include "ExportDialog.h"
+
 #include "PatientOrientation.h"
 #include "RenderController.h"
 #include "VolumeHistogram.h"
@@ -68,6 +71,11 @@ class MainWindow : public QMainWindow {
     // reason in the status bar) when the file cannot be used.
     bool loadScene(const QString& path);
     bool saveScene(const QString& path);
+    // File → Export without its dialog: renders (the 3-D view offline at
+    // full quality, with a progress dialog `exportProgressDialog` and its
+    // cancel) and writes. Returns why not in plain words ("the export was
+    // cancelled"), empty on success; the status bar says either.
+    QString exportView(const ExportRequest& request);
     // Where the window opens: the saved geometry, else about 80 % of the
     // screen's available area, centred.
     void placeOnScreen();
@@ -135,6 +143,10 @@ class MainWindow : public QMainWindow {
     void addClipPlaneFacingTheCamera();
     void openFileDialog();
     void exportScreenshot();
+    void exportDialog();
+    // The corner text the 3-D view shows now (empty where annotations are
+    // off, unless `evenWhenHidden`: an export that burns it in).
+    CornerText cornerText(bool evenWhenHidden = false) const;
     void saveSceneDialog();
     void loadSceneDialog();
 

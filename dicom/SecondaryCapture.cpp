@@ -5,27 +5,34 @@
 #include "Volume.h"
 
 #include <QFile>
-
-#include <dcmtk/dcmdata/dcdeftag.h>
-#include <dcmtk/dcmdata/dcfilefo.h>
-#include <dcmtk/dcmdata/dcuid.h>
-
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
-#include <utility>
+#include <dcmtk/dcmdata/dcdeftag.h>
+#include <dcmtk/dcmdata/dcfilefo.h>
+#include <dcmtk/dcmdata/dcuid.h>
 #include <fcntl.h>
 #include <unistd.h>
+#include <utility>
 
 namespace fovea {
 namespace {
 
 // The Patient and General Study modules' attributes a PACS files a study by.
 const DcmTagKey Copied[] = {
-    DCM_SpecificCharacterSet, DCM_PatientName,      DCM_PatientID,         DCM_IssuerOfPatientID,
-    DCM_PatientBirthDate,     DCM_PatientSex,       DCM_StudyInstanceUID, DCM_StudyDate,
-    DCM_StudyTime,            DCM_AccessionNumber,  DCM_ReferringPhysicianName, DCM_StudyID,
+    DCM_SpecificCharacterSet,
+    DCM_PatientName,
+    DCM_PatientID,
+    DCM_IssuerOfPatientID,
+    DCM_PatientBirthDate,
+    DCM_PatientSex,
+    DCM_StudyInstanceUID,
+    DCM_StudyDate,
+    DCM_StudyTime,
+    DCM_AccessionNumber,
+    DCM_ReferringPhysicianName,
+    DCM_StudyID,
     DCM_StudyDescription,
 };
 
@@ -38,7 +45,8 @@ std::string newUid(const char* root) {
 void readSource(const std::string& path, DcmFileFormat& file) {
     if (const std::string why = sniffFile(path); !why.empty())
         throw InputError("the source image " + path + " cannot be read: " + why);
-    const OFCondition status = file.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, HeaderReadLimit);
+    const OFCondition status =
+        file.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, HeaderReadLimit);
     if (status.bad())
         throw InputError("the source image " + path + " cannot be read: " + status.text());
     OFString study;
@@ -48,7 +56,8 @@ void readSource(const std::string& path, DcmFileFormat& file) {
 
 void put(DcmDataset& ds, const DcmTagKey& key, const std::string& value) {
     if (ds.putAndInsertString(key, value.c_str()).bad())
-        throw InputError("cannot make the Secondary Capture's " + std::string(DcmTag(key).getTagName()));
+        throw InputError("cannot make the Secondary Capture's " +
+                         std::string(DcmTag(key).getTagName()));
 }
 
 // Today's date and the time now, as DICOM's DA and TM.
@@ -72,7 +81,8 @@ void saveAtomically(DcmFileFormat& file, const std::string& path) {
     if (fd >= 0)
         ::close(fd);
     if (!synced || ::rename(part.c_str(), path.c_str()) != 0) {
-        const std::string why = status.bad() ? status.text() : std::strerror(synced ? errno : error);
+        const std::string why =
+            status.bad() ? status.text() : std::strerror(synced ? errno : error);
         ::unlink(part.c_str());
         throw InputError("cannot write " + path + ": " + why);
     }
@@ -80,22 +90,24 @@ void saveAtomically(DcmFileFormat& file, const std::string& path) {
 
 } // namespace
 
-std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t* rgb, int width, int height,
-                                  const std::string& path) {
+std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t* rgb, int width,
+                                  int height, const std::string& path) {
     if (width < 1 || height < 1 || width > 65535 || height > 65535)
-        throw InputError("a Secondary Capture is 1 to 65535 pixels a side, not " + std::to_string(width) + "x" +
-                         std::to_string(height));
+        throw InputError("a Secondary Capture is 1 to 65535 pixels a side, not " +
+                         std::to_string(width) + "x" + std::to_string(height));
     DcmFileFormat source;
     readSource(capture.sourceFile, source);
     DcmFileFormat out;
     DcmDataset& ds = *out.getDataset();
     for (const DcmTagKey& key : Copied)
-        if (DcmElement* element = nullptr; source.getDataset()->findAndGetElement(key, element).good() && element)
+        if (DcmElement* element = nullptr;
+            source.getDataset()->findAndGetElement(key, element).good() && element)
             ds.insert(OFstatic_cast(DcmElement*, element->clone()), OFTrue);
     const std::string instance = newUid(SITE_INSTANCE_UID_ROOT);
     put(ds, DCM_SOPClassUID, UID_SecondaryCaptureImageStorage);
     put(ds, DCM_SOPInstanceUID, instance);
-    put(ds, DCM_SeriesInstanceUID, capture.seriesUid.empty() ? newUid(SITE_SERIES_UID_ROOT) : capture.seriesUid);
+    put(ds, DCM_SeriesInstanceUID,
+        capture.seriesUid.empty() ? newUid(SITE_SERIES_UID_ROOT) : capture.seriesUid);
     put(ds, DCM_SeriesNumber, std::to_string(capture.seriesNumber));
     put(ds, DCM_InstanceNumber, "1");
     put(ds, DCM_SeriesDescription, capture.seriesDescription);

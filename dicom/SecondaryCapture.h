@@ -17,7 +17,7 @@ struct SecondaryCapture {
     std::string derivation;
     std::string seriesDescription = "Fovea rendering";
     int seriesNumber = 9001;
-    std::string seriesUid; // empty: a new one
+    std::string seriesUid;           // empty: a new one
     bool burnedInAnnotation = false; // the pixels carry the patient's name
 };
 
@@ -25,7 +25,7 @@ struct SecondaryCapture {
 // padding) as one Secondary Capture Image Storage object (RGB, 8 bits,
 // explicit little endian) to `path`, atomically. Throws InputError naming
 // the source or the file when either fails. Returns the SOP Instance UID.
-std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t* rgb, int width, int height,
-                                  const std::string& path);
+std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t* rgb, int width,
+                                  int height, const std::string& path);
 
 } // namespace fovea

@@ -8,6 +8,7 @@ find_package(Qt6 REQUIRED COMPONENTS Concurrent)
 add_library(fovea_frame STATIC
   Scene.h Scene.cpp
   CpuSceneRenderer.h CpuSceneRenderer.cpp
+  ExportRenderer.h ExportRenderer.cpp
   ContextBudget.h ContextBudget.cpp
   MemoryBudget.h MemoryBudget.cpp
   FramePlanner.h FramePlanner.cpp

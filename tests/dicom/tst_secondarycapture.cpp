@@ -13,12 +13,10 @@
 #include <QDir>
 #include <QTemporaryDir>
 #include <QTest>
-
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
 #include <dcmtk/dcmdata/dcmetinf.h>
 #include <dcmtk/dcmdata/dcuid.h>
-
 #include <vector>
 
 using namespace fovea;
@@ -46,7 +44,9 @@ class TestSecondaryCapture : public QObject {
     QTemporaryDir m_dir;
 
     std::vector<std::string> writeSource(const QString& name) {
-        return writeDicomSeries(test::smallPhantom(8), QDir(m_dir.path()).filePath(name).toStdString(), test::doeCtOptions());
+        return writeDicomSeries(test::smallPhantom(8),
+                                QDir(m_dir.path()).filePath(name).toStdString(),
+                                test::doeCtOptions());
     }
 
   private slots:
@@ -67,9 +67,10 @@ class TestSecondaryCapture : public QObject {
         DcmDataset& src = *sourceFile.getDataset();
         QCOMPARE(stringOf(ds, DCM_SOPClassUID), std::string(UID_SecondaryCaptureImageStorage));
         QCOMPARE(stringOf(ds, DCM_SOPInstanceUID), uid);
-        QCOMPARE(stringOf(*file.getMetaInfo(), DCM_MediaStorageSOPClassUID), std::string(UID_SecondaryCaptureImageStorage));
-        for (const DcmTagKey& key : {DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate, DCM_StudyInstanceUID,
-                                     DCM_StudyDate, DCM_StudyDescription})
+        QCOMPARE(stringOf(*file.getMetaInfo(), DCM_MediaStorageSOPClassUID),
+                 std::string(UID_SecondaryCaptureImageStorage));
+        for (const DcmTagKey& key : {DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate,
+                                     DCM_StudyInstanceUID, DCM_StudyDate, DCM_StudyDescription})
             QCOMPARE(stringOf(ds, key), stringOf(src, key));
         QCOMPARE(stringOf(ds, DCM_PatientName), std::string("Doe^Jane"));
         QVERIFY(stringOf(ds, DCM_SeriesInstanceUID) != stringOf(src, DCM_SeriesInstanceUID));
@@ -92,7 +93,8 @@ class TestSecondaryCapture : public QObject {
         const Uint8* pixels = nullptr;
         unsigned long count = 0;
         QVERIFY(ds.findAndGetUint8Array(DCM_PixelData, pixels, &count).good());
-        QCOMPARE(count, static_cast<unsigned long>((rgb.size() + 1) & ~size_t(1))); // DICOM pads to an even length
+        QCOMPARE(count, static_cast<unsigned long>((rgb.size() + 1) &
+                                                   ~size_t(1))); // DICOM pads to an even length
         QVERIFY(std::equal(rgb.begin(), rgb.end(), pixels));
         // The series folder still opens as the CT it was, the capture beside it.
         const DicomVolume volume = openDicom(QDir(m_dir.path()).filePath("series").toStdString());
@@ -107,21 +109,26 @@ class TestSecondaryCapture : public QObject {
         const QDir dir(m_dir.path());
         const QString scene = test::writeFile(
             dir, "cli.json",
-            QStringLiteral(R"({"volume": "%1", "mode": "cpu", "viewport": [64, 48]})").arg(dir.filePath("cli")).toUtf8());
+            QStringLiteral(R"({"volume": "%1", "mode": "cpu", "viewport": [64, 48]})")
+                .arg(dir.filePath("cli"))
+                .toUtf8());
         const QString out = dir.filePath("cli-frame.dcm");
         const test::ProcessRun run = test::runFovea({"render", scene, "--out", out}, false, 120000);
         QVERIFY2(run.code == 0, run.err.constData());
         DcmFileFormat file;
         QVERIFY(file.loadFile(out.toLocal8Bit().constData()).good());
-        QCOMPARE(stringOf(*file.getDataset(), DCM_SOPClassUID), std::string(UID_SecondaryCaptureImageStorage));
+        QCOMPARE(stringOf(*file.getDataset(), DCM_SOPClassUID),
+                 std::string(UID_SecondaryCaptureImageStorage));
         QCOMPARE(stringOf(*file.getDataset(), DCM_PatientName), std::string("Doe^Jane"));
         QVERIFY(QString::fromStdString(stringOf(*file.getDataset(), DCM_DerivationDescription))
                     .startsWith("Fovea volume rendering"));
-        const QString phantom = test::writeFile(dir, "phantom.json", R"({"volume": "phantom:tiny", "mode": "cpu"})");
-        const test::ProcessRun refused =
-            test::runFovea({"render", phantom, "--out", dir.filePath("phantom.dcm")}, false, 120000);
+        const QString phantom =
+            test::writeFile(dir, "phantom.json", R"({"volume": "phantom:tiny", "mode": "cpu"})");
+        const test::ProcessRun refused = test::runFovea(
+            {"render", phantom, "--out", dir.filePath("phantom.dcm")}, false, 120000);
         QCOMPARE(refused.code, 2);
-        QVERIFY2(refused.err.contains("phantom:tiny is not a DICOM series"), refused.err.constData());
+        QVERIFY2(refused.err.contains("phantom:tiny is not a DICOM series"),
+                 refused.err.constData());
         QVERIFY(!QFile::exists(dir.filePath("phantom.dcm")));
     }
 
@@ -156,7 +163,8 @@ class TestSecondaryCapture : public QObject {
             QVERIFY2(QString(e.what()).startsWith("cannot write " + out), e.what());
         }
         try {
-            writeSecondaryCapture(capture, rgb.data(), 0, 4, QDir(m_dir.path()).filePath("empty.dcm").toStdString());
+            writeSecondaryCapture(capture, rgb.data(), 0, 4,
+                                  QDir(m_dir.path()).filePath("empty.dcm").toStdString());
             QFAIL("an empty capture was written");
         } catch (const InputError& e) {
             QVERIFY2(QString(e.what()).contains("1 to 65535 pixels"), e.what());

@@ -1,0 +1,96 @@
+#include "ExportDialog.h"
+
+#include "WidgetNames.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+
+namespace fovea {
+
+ExportDialog::ExportDialog(QSize viewSize, bool slices, QWidget* parent)
+    : QDialog(parent), m_viewSize(viewSize) {
+    named(this, "exportDialog");
+    setWindowTitle(tr("Export"));
+    auto* form = new QFormLayout(this);
+    m_source = named(new QComboBox(this), "exportSourceCombo");
+    m_source->addItem(tr("3-D view"), -1);
+    if (slices)
+        for (SliceOrientation o : AllSliceOrientations)
+            m_source->addItem(tr("%1 slice view").arg(QString::fromLatin1(sliceOrientationName(o))),
+                              int(o));
+    m_path = named(new QLineEdit(QStringLiteral("fovea.png"), this), "exportPathEdit");
+    m_path->setToolTip(
+        tr(".png or .tif: an image; .dcm: a DICOM Secondary Capture in the open series' study"));
+    auto* browse = named(new QPushButton(tr("Browse…"), this), "exportBrowseButton");
+    auto* pathRow = new QHBoxLayout;
+    pathRow->addWidget(m_path, 1);
+    pathRow->addWidget(browse);
+    m_scale = named(new QComboBox(this), "exportScaleCombo");
+    for (int s : {1, 2, 4})
+        m_scale->addItem(tr("%1×").arg(s), s);
+    m_rays = named(new QComboBox(this), "exportRaysCombo");
+    for (int r : {1, 4, 16})
+        m_rays->addItem(tr("%n ray(s) per pixel", "", r), r);
+    m_annotations =
+        named(new QCheckBox(tr("Burn the patient and study text into the picture"), this),
+              "exportAnnotationsCheckBox");
+    m_size = named(new QLabel(this), "exportSizeLabel");
+    auto* buttons =
+        named(new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this),
+              "exportButtons");
+    buttons->button(QDialogButtonBox::Ok)->setText(tr("Export"));
+    form->addRow(tr("View"), m_source);
+    form->addRow(tr("File"), pathRow);
+    form->addRow(tr("Scale"), m_scale);
+    form->addRow(tr("Quality"), m_rays);
+    form->addRow(tr("Size"), m_size);
+    form->addRow(m_annotations);
+    form->addRow(buttons);
+    connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+    connect(browse, &QPushButton::clicked, this, [this] {
+        const QString path = QFileDialog::getSaveFileName(
+            this, tr("Export"), m_path->text(),
+            tr("PNG (*.png);;TIFF (*.tif);;DICOM Secondary Capture (*.dcm)"));
+        if (!path.isEmpty())
+            m_path->setText(path);
+    });
+    connect(m_source, &QComboBox::currentIndexChanged, this, &ExportDialog::showSize);
+    connect(m_scale, &QComboBox::currentIndexChanged, this, &ExportDialog::showSize);
+    showSize();
+}
+
+void ExportDialog::showSize() {
+    const bool volume = m_source->currentData().toInt() < 0;
+    m_scale->setEnabled(volume); // a slice view exports as it is shown
+    m_rays->setEnabled(volume);
+    const int s = m_scale->currentData().toInt();
+    m_size->setText(volume ? tr("%1 × %2 pixels, rendered on the CPU at full resolution")
+                                 .arg(m_viewSize.width() * s)
+                                 .arg(m_viewSize.height() * s)
+                           : tr("as the slice view shows it"));
+}
+
+void ExportDialog::setPath(const QString& path) {
+    m_path->setText(path);
+}
+
+ExportRequest ExportDialog::request() const {
+    ExportRequest r;
+    if (const int o = m_source->currentData().toInt(); o >= 0)
+        r.slice = SliceOrientation(o);
+    r.path = m_path->text().trimmed();
+    r.scale = m_scale->currentData().toInt();
+    r.raysPerPixel = m_rays->currentData().toInt();
+    r.burnedInAnnotation = m_annotations->isChecked();
+    return r;
+}
+
+} // namespace fovea

@@ -1,0 +1,48 @@
+#pragma once
+
+#include "SliceImage.h"
+
+#include <QDialog>
+#include <QSize>
+#include <optional>
+
+class QCheckBox;
+class QComboBox;
+class QLabel;
+class QLineEdit;
+
+namespace fovea {
+
+// What File → Export writes (DESIGN.md, "Export").
+struct ExportRequest {
+    std::optional<SliceOrientation> slice; // none: the 3-D view
+    QString path;                          // .png, .tif or .dcm (Secondary Capture)
+    int scale = 1;                         // the 3-D view's pixels times this a side
+    int raysPerPixel = 1;
+    bool burnedInAnnotation = false; // the corners' patient and study text in the pixels
+};
+
+// The export's choices: which view, the file (its suffix is the format),
+// the 3-D view's scale and rays per pixel, and whether the corner text is
+// burned in (off by default: a capture for the record says "NO").
+class ExportDialog : public QDialog {
+    Q_OBJECT
+  public:
+    // `viewSize`: the 3-D view's pixels; `slices`: whether the slice views are shown.
+    ExportDialog(QSize viewSize, bool slices, QWidget* parent = nullptr);
+    ExportRequest request() const;
+    void setPath(const QString& path);
+
+  private:
+    void showSize();
+
+    QSize m_viewSize;
+    QComboBox* m_source;
+    QLineEdit* m_path;
+    QComboBox* m_scale;
+    QComboBox* m_rays;
+    QCheckBox* m_annotations;
+    QLabel* m_size;
+};
+
+} // namespace fovea

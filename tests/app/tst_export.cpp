@@ -1,0 +1,186 @@
+// File → Export in the real MainWindow under Xvfb: the 3-D view rendered
+// offline on the CPU at a larger size is the CPU pass's frame of the same
+// camera, byte for byte; a DICOM Secondary Capture joins the open series'
+// patient and study; a phantom has no study to join; a long export can be
+// cancelled; the dialog writes what it is given.
+#include "CpuSceneRenderer.h"
+#include "DicomTags.h"
+#include "DicomWriter.h"
+#include "ExportDialog.h"
+#include "MainWindow.h"
+#include "StudyTestData.h"
+#include "VolumeView.h"
+#include "WorkstationCheck.h"
+
+#include <QApplication>
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QLineEdit>
+#include <QMessageBox>
+#include <QProgressDialog>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+#include <functional>
+
+using namespace fovea;
+
+namespace {
+
+// Calls `act` on the first top-level widget of type W once it is shown
+// (polled: a modal dialog's own event loop runs the timer).
+template <typename W> void whenShown(QObject* context, std::function<void(W*)> act) {
+    auto* timer = new QTimer(context);
+    QObject::connect(timer, &QTimer::timeout, context, [timer, act] {
+        for (QWidget* w : QApplication::topLevelWidgets())
+            if (auto* found = qobject_cast<W*>(w); found && found->isVisible()) {
+                timer->deleteLater();
+                timer->stop();
+                act(found);
+                return;
+            }
+    });
+    timer->start(10);
+}
+
+QString tagValue(const DicomTagList& tags, const char* tag) {
+    for (const DicomTagRow& row : tags.rows)
+        if (row.tag == tag)
+            return QString::fromStdString(row.value);
+    return {};
+}
+
+} // namespace
+
+class TestExport : public QObject {
+    Q_OBJECT
+    std::unique_ptr<MainWindow> m_window;
+    QTemporaryDir m_dir;
+
+    MainWindow& window() { return *m_window; }
+    QString file(const char* name) const { return QDir(m_dir.path()).filePath(name); }
+
+  private slots:
+    void initTestCase() { QCoreApplication::setOrganizationName("FoveaTests"); }
+
+    void init() {
+        m_window = test::openTinyPhantom({900, 600});
+        QVERIFY(m_window);
+        QVERIFY(test::waitIdle(*m_window));
+    }
+    void cleanup() { m_window.reset(); }
+
+    void theViewAtTwiceItsSizeIsTheCpuFrameOfTheSameCamera() {
+        ExportRequest request;
+        request.path = file("twice.png");
+        request.scale = 2;
+        QCOMPARE(window().exportView(request), QString());
+        const QImage written(request.path);
+        const Scene scene = window().scene();
+        QCOMPARE(written.size(), QSize(scene.viewportWidth * 2, scene.viewportHeight * 2));
+        Scene big = scene;
+        big.camera = sceneCamera(scene, *window().controller()->volume());
+        big.viewportWidth *= 2;
+        big.viewportHeight *= 2;
+        CpuSceneRenderer cpu(window().controller()->volume());
+        const QImage expected = cpu.render(big).image.convertToFormat(QImage::Format_RGB888);
+        QCOMPARE(written.convertToFormat(QImage::Format_RGB888), expected);
+    }
+
+    void burnedInTextIsInThePixelsOnlyWhenAsked() {
+        ExportRequest plain;
+        plain.path = file("plain.png");
+        ExportRequest burned = plain;
+        burned.path = file("burned.png");
+        burned.burnedInAnnotation = true;
+        QCOMPARE(window().exportView(plain), QString());
+        QCOMPARE(window().exportView(burned), QString());
+        const QImage a(plain.path), b(burned.path);
+        QCOMPARE(a.size(), b.size());
+        QVERIFY(a.copy(0, 0, a.width() / 3, a.height() / 6) !=
+                b.copy(0, 0, b.width() / 3, b.height() / 6));
+    }
+
+    void aSecondaryCaptureJoinsTheOpenSeries() {
+        const QString folder = file("ct");
+        QVERIFY(QDir().mkpath(folder));
+        writeDicomSeries(*window().controller()->volume(), folder.toStdString(),
+                         test::doeCtOptions());
+        QSignalSpy loaded(&window(), &MainWindow::volumeLoaded);
+        window().openVolume(folder);
+        QVERIFY(loaded.wait(test::WorkstationTimeout));
+        QVERIFY(test::waitIdle(window()));
+        ExportRequest request;
+        request.path = file("capture.dcm");
+        QCOMPARE(window().exportView(request), QString());
+        const DicomTagList tags = readDicomTags(request.path.toStdString());
+        QVERIFY2(tags.error.empty(), tags.error.c_str());
+        QCOMPARE(tagValue(tags, "(0008,0016)"),
+                 QString("1.2.840.10008.5.1.4.1.1.7")); // Secondary Capture
+        QCOMPARE(tagValue(tags, "(0010,0010)"), QString("Doe^Jane"));
+        QCOMPARE(tagValue(tags, "(0028,0004)"), QString("RGB"));
+        QVERIFY(tagValue(tags, "(0008,2111)").startsWith("Fovea volume rendering"));
+    }
+
+    void aPhantomHasNoStudyToJoin() {
+        ExportRequest request;
+        request.path = file("phantom.dcm");
+        const QString error = window().exportView(request);
+        QVERIFY2(error.contains("is not a DICOM series"), qPrintable(error));
+        QVERIFY(!QFile::exists(request.path));
+    }
+
+    void aLongExportCanBeCancelled() {
+        ExportRequest request;
+        request.path = file("cancelled.png");
+        request.scale = 4;
+        request.raysPerPixel = 16;
+        whenShown<QProgressDialog>(this, [](QProgressDialog* progress) {
+            QCOMPARE(progress->objectName(), QString("exportProgressDialog"));
+            progress->cancel();
+        });
+        QCOMPARE(window().exportView(request), QString("the export was cancelled"));
+        QVERIFY(!QFile::exists(request.path));
+        QVERIFY(test::waitIdle(window())); // the workstation goes on
+    }
+
+    void theDialogWritesWhatItIsGiven() {
+        QStringList missing;
+        whenShown<ExportDialog>(this, [this, &missing](ExportDialog* dialog) {
+            for (const char* name :
+                 {"exportSourceCombo", "exportPathEdit", "exportScaleCombo", "exportRaysCombo",
+                  "exportAnnotationsCheckBox", "exportSizeLabel", "exportButtons"})
+                if (QWidget* w = dialog->findChild<QWidget*>(name);
+                    !w || w->accessibleName() != name)
+                    missing << name;
+            if (auto* path = dialog->findChild<QLineEdit*>("exportPathEdit"))
+                path->setText(file("dialog.tif"));
+            if (auto* scale = dialog->findChild<QComboBox*>("exportScaleCombo"))
+                scale->setCurrentIndex(scale->findData(2));
+            dialog->accept(); // always: the test must not hang on a missing widget
+        });
+        QString warning; // an export that fails says so in a message box: read and closed, not
+                         // waited on
+        whenShown<QMessageBox>(this, [&warning](QMessageBox* box) {
+            warning = box->text();
+            box->reject();
+        });
+        QAction* action = window().findChild<QAction*>("exportAction");
+        QVERIFY(action);
+        action->trigger();
+        QVERIFY2(missing.isEmpty(), qPrintable(missing.join(", ")));
+        QVERIFY2(warning.isEmpty(), qPrintable(warning));
+        const QImage written(file("dialog.tif"));
+        QCOMPARE(written.size(),
+                 QSize(window().scene().viewportWidth * 2, window().scene().viewportHeight * 2));
+    }
+};
+
+int main(int argc, char** argv) {
+    setDefaultSurfaceFormat();
+    QApplication app(argc, argv);
+    TestExport test;
+    return QTest::qExec(&test, argc, argv);
+}
+#include "tst_export.moc"
