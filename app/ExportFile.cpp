@@ -39,8 +39,8 @@ bool isDicomPath(const QString& path) {
 
 QString writeExport(const QImage& image, const QString& path, const Scene& scene,
                     const LoadedVolume& loaded, bool burnedInAnnotation) {
-    if (!isDicomPath(path))
-        return writeImageFile(image, path);
+    if (!isDicomPath(path)) // a rendering is opaque: no alpha channel in the file
+        return writeImageFile(image.convertToFormat(QImage::Format_RGB888), path);
     if (loaded.slicePaths.isEmpty())
         return QStringLiteral(
                    "%1 would be a DICOM Secondary Capture, which joins its source series' study; "
