@@ -11,7 +11,7 @@ void printError(const QString& command, const QString& message) {
 }
 
 int parseSubcommand(QCommandLineParser& parser, const QString& name, const QStringList& args,
-                    int positionalCount) {
+                    int positionalCount, bool orMore) {
     const QCommandLineOption help({"h", "help"}, "Show this help.");
     parser.addOption(help);
     if (!parser.parse(QStringList{QStringLiteral("fovea ") + name} + args)) {
@@ -22,9 +22,11 @@ int parseSubcommand(QCommandLineParser& parser, const QString& name, const QStri
         std::fputs(qPrintable(parser.helpText()), stdout);
         return ExitOk;
     }
-    if (parser.positionalArguments().size() != positionalCount) {
-        printError(name, QStringLiteral("expected %1 argument(s), got %2 (see --help)")
+    const qsizetype given = parser.positionalArguments().size();
+    if (orMore ? given < positionalCount : given != positionalCount) {
+        printError(name, QStringLiteral("expected %1%2 argument(s), got %3 (see --help)")
                              .arg(positionalCount)
+                             .arg(orMore ? QStringLiteral(" or more") : QString())
                              .arg(parser.positionalArguments().size()));
         return ExitUsage;
     }

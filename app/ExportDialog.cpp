@@ -1,5 +1,6 @@
 #include "ExportDialog.h"
 
+#include "PacsSettings.h"
 #include "WidgetNames.h"
 
 #include <QCheckBox>
@@ -41,6 +42,12 @@ ExportDialog::ExportDialog(QSize viewSize, bool slices, QWidget* parent)
     m_annotations =
         named(new QCheckBox(tr("Burn the patient and study text into the picture"), this),
               "exportAnnotationsCheckBox");
+    m_send = named(new QComboBox(this), "exportSendCombo");
+    m_send->addItem(tr("Keep it on this computer"), QString());
+    for (const NamedPacsNode& n : loadPacsPreferences().nodes)
+        m_send->addItem(tr("Also send it to %1").arg(n.name), n.name);
+    m_send->setToolTip(
+        tr("A DICOM Secondary Capture can be sent to a PACS node of the PACS settings (C-STORE)"));
     m_size = named(new QLabel(this), "exportSizeLabel");
     auto* buttons =
         named(new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this),
@@ -52,6 +59,7 @@ ExportDialog::ExportDialog(QSize viewSize, bool slices, QWidget* parent)
     form->addRow(tr("Quality"), m_rays);
     form->addRow(tr("Size"), m_size);
     form->addRow(m_annotations);
+    form->addRow(tr("PACS"), m_send);
     form->addRow(buttons);
     connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
     connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
@@ -64,12 +72,15 @@ ExportDialog::ExportDialog(QSize viewSize, bool slices, QWidget* parent)
     });
     connect(m_source, &QComboBox::currentIndexChanged, this, &ExportDialog::showSize);
     connect(m_scale, &QComboBox::currentIndexChanged, this, &ExportDialog::showSize);
+    connect(m_path, &QLineEdit::textChanged, this, &ExportDialog::showSize);
     showSize();
 }
 
 void ExportDialog::showSize() {
     const bool volume = m_source->currentData().toInt() < 0;
     m_scale->setEnabled(volume); // a slice view exports as it is shown
+    m_send->setEnabled(
+        m_path->text().trimmed().endsWith(QStringLiteral(".dcm"), Qt::CaseInsensitive));
     m_rays->setEnabled(volume);
     const int s = m_scale->currentData().toInt();
     m_size->setText(volume ? tr("%1 × %2 pixels, rendered on the CPU at full resolution")
@@ -90,6 +101,8 @@ ExportRequest ExportDialog::request() const {
     r.scale = m_scale->currentData().toInt();
     r.raysPerPixel = m_rays->currentData().toInt();
     r.burnedInAnnotation = m_annotations->isChecked();
+    if (m_send->isEnabled())
+        r.sendTo = m_send->currentData().toString();
     return r;
 }
 

@@ -20,6 +20,7 @@ struct ExportRequest {
     int scale = 1;                         // the 3-D view's pixels times this a side
     int raysPerPixel = 1;
     bool burnedInAnnotation = false; // the corners' patient and study text in the pixels
+    QString sendTo; // a configured PACS node's name: a .dcm is sent there once written
 };
 
 // The export's choices: which view, the file (its suffix is the format),
@@ -42,6 +43,7 @@ class ExportDialog : public QDialog {
     QComboBox* m_scale;
     QComboBox* m_rays;
     QCheckBox* m_annotations;
+    QComboBox* m_send;
     QLabel* m_size;
 };
 

@@ -14,6 +14,8 @@
 #include "LensDock.h"
 #include "OpenVolumeFlow.h"
 #include "OversamplingDock.h"
+#include "PacsClient.h"
+#include "PacsSettings.h"
 #include "PerformanceDock.h"
 #include "RecentFiles.h"
 #include "RenderingDock.h"
@@ -1035,7 +1037,48 @@ QString MainWindow::exportView(const ExportRequest& request) {
             drawCornerText(painter, QRectF(image.rect()), cornerText(true), 6.0 * request.scale); // asked for: shown
         }
     }
-    return finish(writeExport(image, request.path, m_scene, source, request.burnedInAnnotation), request.path);
+    if (const QString error = writeExport(image, request.path, m_scene, source, request.burnedInAnnotation);
+        !error.isEmpty())
+        return finish(error, request.path);
+    if (request.sendTo.isEmpty() || !isDicomPath(request.path))
+        return finish({}, request.path);
+    if (const QString error = sendExport(request.path, request.sendTo); !error.isEmpty())
+        return finish(error, request.path);
+    statusBar()->showMessage(tr("Exported %1 and sent it to %2").arg(request.path, request.sendTo), 15000);
+    return {};
+}
+
+QString MainWindow::sendExport(const QString& path, const QString& nodeName) {
+    const PacsPreferences pacs = loadPacsPreferences();
+    const auto node = std::find_if(pacs.nodes.begin(), pacs.nodes.end(),
+                                   [&](const NamedPacsNode& n) { return n.name == nodeName; });
+    if (node == pacs.nodes.end())
+        return tr("exported %1, but there is no PACS node '%2' to send it to").arg(path, nodeName);
+    QProgressDialog progress(tr("Sending %1 to %2…").arg(QFileInfo(path).fileName(), nodeName), tr("Cancel"), 0, 1,
+                             this);
+    named(&progress, "exportSendProgressDialog");
+    progress.setWindowModality(Qt::WindowModal);
+    progress.setMinimumDuration(0);
+    progress.setValue(0);
+    progress.show();
+    std::atomic<bool> cancel{false};
+    connect(&progress, &QProgressDialog::canceled, this, [&cancel] { cancel = true; });
+    QFutureWatcher<QString> watcher;
+    QEventLoop loop;
+    connect(&watcher, &QFutureWatcher<QString>::finished, &loop, &QEventLoop::quit);
+    watcher.setFuture(QtConcurrent::run([target = node->node, settings = pacs.clientSettings(), file = path.toStdString(),
+                                         &cancel]() -> QString {
+        try {
+            const StoreResult r = storeFiles(target, settings, {file}, [&cancel](const StoreProgress&) { return !cancel; });
+            return r.stored == 1 ? QString() : QString::fromStdString(r.files.front().message);
+        } catch (const PacsError& e) {
+            return QString::fromUtf8(e.what());
+        }
+    }));
+    if (!watcher.isFinished())
+        loop.exec();
+    const QString why = watcher.result();
+    return why.isEmpty() ? QString() : tr("exported %1, but %2 did not store it: %3").arg(path, nodeName, why);
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {

@@ -144,6 +144,9 @@ class MainWindow : public QMainWindow {
     void openFileDialog();
     void exportScreenshot();
     void exportDialog();
+    // C-STORE of an exported file to a configured node, behind a progress
+    // dialog with Cancel; why not, empty when stored.
+    QString sendExport(const QString& path, const QString& nodeName);
     // The corner text the 3-D view shows now (empty where annotations are
     // off, unless `evenWhenHidden`: an export that burns it in).
     CornerText cornerText(bool evenWhenHidden = false) const;

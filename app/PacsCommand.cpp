@@ -78,15 +78,35 @@ int runGet(const QCommandLineParser& parser, const PacsArgs& a) {
     return result.received > 0 || result.failed == 0 ? ExitOk : ExitBadInput;
 }
 
+// One line per file on stderr in plain words, the summary as JSON on stdout;
+// exit 0 only when every file was stored.
+int runStore(const QStringList& files, const PacsArgs& a) {
+    std::vector<std::string> paths;
+    for (const QString& f : files)
+        paths.push_back(f.toStdString());
+    const StoreResult result = storeFiles(a.node, a.settings, paths);
+    QJsonArray outcomes;
+    for (const StoreOutcome& o : result.files) {
+        if (!o.stored)
+            printError("pacs", QStringLiteral("%1: %2").arg(QString::fromStdString(o.file), QString::fromStdString(o.message)));
+        outcomes.append(QJsonObject{{"file", QString::fromStdString(o.file)},
+                                    {"stored", o.stored},
+                                    {"status", QString::fromStdString(o.message)}});
+    }
+    printJson(QJsonDocument(QJsonObject{{"stored", result.stored}, {"failed", result.failed}, {"files", outcomes}}));
+    return result.failed == 0 ? ExitOk : ExitBadInput;
+}
+
 } // namespace
 
 int runPacsCommand(const QStringList& args) {
     QCommandLineParser parser;
     parser.setApplicationDescription(
-        "Talk to a PACS: echo (C-ECHO), find (C-FIND) or get (C-GET, or C-MOVE "
-        "with --move). NODE is AET@HOST:PORT.");
-    parser.addPositionalArgument("action", "echo, find or get");
+        "Talk to a PACS: echo (C-ECHO), find (C-FIND), get (C-GET, or C-MOVE "
+        "with --move) or store FILES (C-STORE). NODE is AET@HOST:PORT.");
+    parser.addPositionalArgument("action", "echo, find, get or store");
     parser.addPositionalArgument("node", "The PACS: AET@HOST:PORT.");
+    parser.addPositionalArgument("files", "store: the DICOM files to send.", "[FILES...]");
     parser.addOptions({
         {"aet", "Fovea's own (calling) AE title.", "TITLE", "FOVEA"},
         {"timeout", "Seconds to wait for the peer (connection and each message).", "S", "30"},
@@ -101,10 +121,15 @@ int runPacsCommand(const QStringList& args) {
         {"move", "get: by C-MOVE to Fovea's own storage SCP instead of C-GET."},
         {"port", "get --move: the port Fovea's storage SCP listens on.", "P"},
     });
-    if (const int code = parseSubcommand(parser, "pacs", args, 2); code >= 0)
+    if (const int code = parseSubcommand(parser, "pacs", args, 2, true); code >= 0)
         return code;
     PacsArgs a;
     a.action = parser.positionalArguments().at(0);
+    if ((a.action == "store") != (parser.positionalArguments().size() > 2)) {
+        printError("pacs", a.action == "store" ? QStringLiteral("store needs the files to send")
+                                               : QStringLiteral("only store takes files"));
+        return ExitUsage;
+    }
     std::string error;
     const auto node = parsePacsNode(parser.positionalArguments().at(1).toStdString(), &error);
     if (!node) {
@@ -136,11 +161,13 @@ int runPacsCommand(const QStringList& args) {
             return runFind(parser, a);
         if (a.action == "get")
             return runGet(parser, a);
+        if (a.action == "store")
+            return runStore(parser.positionalArguments().mid(2), a);
     } catch (const PacsError& e) {
         printError("pacs", QString::fromUtf8(e.what()));
         return ExitBadInput;
     }
-    printError("pacs", "the action is echo, find or get, not '" + a.action + "'");
+    printError("pacs", "the action is echo, find, get or store, not '" + a.action + "'");
     return ExitUsage;
 }
 

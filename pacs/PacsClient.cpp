@@ -6,6 +6,7 @@
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
+#include <dcmtk/dcmdata/dcmetinf.h>
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/dcmnet/scu.h>
 
@@ -416,6 +417,92 @@ RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings,
     if (a.lastStatus() != 0 && a.result.received == 0)
         throw PacsError(where(node) + " refused the C-GET (" + statusText(a.lastStatus()) + ")");
     return a.result;
+}
+
+namespace {
+
+// What a file says it is, from its meta header alone (group 0002: no
+// dataset parsed, so a hostile body cannot reach DCMTK's parser here).
+struct FileKind {
+    std::string sopClass, transferSyntax, error;
+};
+FileKind kindOf(const std::string& path) {
+    DcmMetaInfo meta;
+    FileKind kind;
+    if (meta.loadFile(path.c_str()).bad()) {
+        kind.error = "not a DICOM file with a meta header (Part 10)";
+        return kind;
+    }
+    OFString sop, syntax;
+    meta.findAndGetOFString(DCM_MediaStorageSOPClassUID, sop);
+    meta.findAndGetOFString(DCM_TransferSyntaxUID, syntax);
+    if (sop.empty() || syntax.empty())
+        kind.error = "its meta header names no SOP class or transfer syntax";
+    kind.sopClass = sop.c_str();
+    kind.transferSyntax = syntax.c_str();
+    return kind;
+}
+
+std::string storeStatusText(Uint16 status) {
+    if (status == STATUS_Success)
+        return "stored";
+    if ((status & 0xF000) == 0xB000)
+        return "stored with a warning (" + statusText(status) + ")";
+    return "refused by the PACS (" + statusText(status) + ")";
+}
+
+} // namespace
+
+StoreResult storeFiles(const PacsNode& node, const PacsSettings& settings, const std::vector<std::string>& files,
+                       const StoreMonitor& monitor) {
+    StoreResult result;
+    std::vector<FileKind> kinds;
+    std::map<std::string, std::vector<std::string>> syntaxesOf; // SOP class -> the files' syntaxes
+    for (const std::string& f : files) {
+        kinds.push_back(kindOf(f));
+        if (kinds.back().error.empty())
+            syntaxesOf[kinds.back().sopClass].push_back(kinds.back().transferSyntax);
+    }
+    Association a(node, settings);
+    for (auto& [sop, syntaxes] : syntaxesOf) {
+        OFList<OFString> offered;
+        for (const std::string& ts : syntaxes)
+            if (std::find(offered.begin(), offered.end(), OFString(ts.c_str())) == offered.end())
+                offered.push_back(ts.c_str());
+        a.addPresentationContext(sop.c_str(), offered);
+    }
+    if (!syntaxesOf.empty())
+        a.open();
+    StoreProgress progress{0, 0, int(files.size())};
+    for (size_t i = 0; i < files.size(); ++i) {
+        StoreOutcome outcome{files[i], false, kinds[i].error};
+        if (outcome.message.empty()) {
+            const T_ASC_PresentationContextID id =
+                a.findPresentationContextID(kinds[i].sopClass.c_str(), kinds[i].transferSyntax.c_str());
+            if (id == 0) {
+                outcome.message = where(node) + " does not accept this kind of image (" + kinds[i].sopClass + " in " +
+                                  kinds[i].transferSyntax + ")";
+            } else {
+                Uint16 status = 0;
+                const OFCondition c = a.sendSTORERequest(id, files[i].c_str(), nullptr, status);
+                if (c.bad())
+                    throw PacsError("the C-STORE to " + where(node) + " stopped after " +
+                                    std::to_string(result.stored) + " of " + std::to_string(files.size()) +
+                                    " file(s): " + c.text());
+                outcome.stored = status == STATUS_Success || (status & 0xF000) == 0xB000;
+                outcome.message = storeStatusText(status);
+            }
+        }
+        ++(outcome.stored ? result.stored : result.failed);
+        result.files.push_back(std::move(outcome));
+        progress.stored = result.stored;
+        progress.failed = result.failed;
+        if (monitor && !monitor(progress) && i + 1 < files.size()) {
+            result.cancelled = true;
+            break;
+        }
+    }
+    return result;
 }
 
 RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings,

@@ -1,8 +1,9 @@
 #pragma once
 
 // Fovea as a DICOM network client (DCMTK's DcmSCU): C-ECHO, C-FIND at
-// patient, study and series level, and retrieval of a study or series by
-// C-GET, or by C-MOVE to Fovea's own storage SCP (StorageReceiver). Every
+// patient, study and series level, retrieval of a study or series by
+// C-GET, or by C-MOVE to Fovea's own storage SCP (StorageReceiver), and
+// C-STORE of files (an export sent to the PACS). Every
 // call opens its own association and closes it; errors are PacsError in
 // plain words. docs/DESIGN.md, "PACS", has the contract.
 
@@ -61,6 +62,29 @@ struct RetrieveResult {
 // images throws PacsError naming how many arrived; they stay on disk.
 RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings,
                          const RetrieveRequest& request, const RetrieveMonitor& monitor = {});
+// C-STORE of DICOM files (Part 10, with a meta header) to the peer, on
+// one association: each file's SOP class and transfer syntax as it is.
+struct StoreProgress {
+    int stored = 0, failed = 0, total = 0;
+};
+// Called after each file; false cancels (the files sent stay sent).
+using StoreMonitor = std::function<bool(const StoreProgress&)>;
+struct StoreOutcome {
+    std::string file;
+    bool stored = false;
+    std::string message; // "stored", "stored with a warning (status 0xB000)", or why not in plain words
+};
+struct StoreResult {
+    int stored = 0, failed = 0;
+    bool cancelled = false;
+    std::vector<StoreOutcome> files; // one per file tried, in order
+};
+// A file that is not DICOM or that the peer refuses is one failed outcome
+// and the others go on; a lost association throws PacsError naming how
+// many were stored.
+StoreResult storeFiles(const PacsNode& node, const PacsSettings& settings, const std::vector<std::string>& files,
+                       const StoreMonitor& monitor = {});
+
 // C-MOVE to settings.callingAeTitle, which the peer must know at this
 // host and `storagePort`; Fovea's storage SCP listens there meanwhile.
 RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings,

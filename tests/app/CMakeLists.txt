@@ -52,5 +52,5 @@ add_dependencies(tst_diskfull fovea)
 # Two processes sharing the study index and the volume cache (label faults).
 fovea_add_test(NAME tst_twoinstances SOURCES tst_twoinstances.cpp LIBS fovea_studies fovea_dicom fovea_render Qt6::Gui LABELS unit faults)
 add_dependencies(tst_twoinstances fovea)
-fovea_add_test(NAME tst_export SOURCES tst_export.cpp LIBS fovea_app fovea_dicom LABELS gui DISPLAY)
+fovea_add_test(NAME tst_export SOURCES tst_export.cpp LIBS fovea_app fovea_dicom fovea_pacs Qt6::Network LABELS gui pacs DISPLAY)
 target_include_directories(tst_export PRIVATE ${PROJECT_SOURCE_DIR}/tests/dicom)

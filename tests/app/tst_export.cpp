@@ -8,6 +8,9 @@
 #include "DicomWriter.h"
 #include "ExportDialog.h"
 #include "MainWindow.h"
+#include "OrthancPeer.h"
+#include "PacsClient.h"
+#include "PacsSettings.h"
 #include "StudyTestData.h"
 #include "VolumeView.h"
 #include "WorkstationCheck.h"
@@ -19,6 +22,7 @@
 #include <QMessageBox>
 #include <QProgressDialog>
 #include <QSignalSpy>
+#include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
@@ -121,6 +125,39 @@ class TestExport : public QObject {
         QCOMPARE(tagValue(tags, "(0010,0010)"), QString("Doe^Jane"));
         QCOMPARE(tagValue(tags, "(0028,0004)"), QString("RGB"));
         QVERIFY(tagValue(tags, "(0008,2111)").startsWith("Fovea volume rendering"));
+    }
+
+    // A capture sent to a configured PACS node (a real Orthanc) lands in
+    // the open series' study there.
+    void aCaptureIsSentToThePacs() {
+        test::OrthancPeer peer("FOVEA", test::freePort());
+        QString why;
+        QVERIFY2(peer.start(&why), qPrintable(why));
+        PacsPreferences pacs = loadPacsPreferences();
+        pacs.nodes = {{"Test PACS", *parsePacsNode(peer.node().toStdString())}};
+        savePacsPreferences(pacs);
+        const QString folder = file("sent-ct");
+        QVERIFY(QDir().mkpath(folder));
+        writeDicomSeries(*window().controller()->volume(), folder.toStdString(),
+                         test::doeCtOptions());
+        QSignalSpy loaded(&window(), &MainWindow::volumeLoaded);
+        window().openVolume(folder);
+        QVERIFY(loaded.wait(test::WorkstationTimeout));
+        QVERIFY(test::waitIdle(window()));
+        ExportRequest request;
+        request.path = file("sent.dcm");
+        request.sendTo = "Test PACS";
+        QCOMPARE(window().exportView(request), QString());
+        QCOMPARE(window().statusBar()->currentMessage(),
+                 QString("Exported %1 and sent it to Test PACS").arg(request.path));
+        const std::vector<DicomRecord> series =
+            find(*parsePacsNode(peer.node().toStdString()), pacs.clientSettings(),
+                 QueryLevel::Series, QueryFilter{"", "", test::doeCtOptions().studyUid, "", ""});
+        QCOMPARE(series.size(), size_t(1));
+        QCOMPARE(series.front().at("Modality"), std::string("OT"));
+        request.sendTo = "No such node";
+        QVERIFY(window().exportView(request).contains("there is no PACS node 'No such node'"));
+        savePacsPreferences({});
     }
 
     void aPhantomHasNoStudyToJoin() {

@@ -8,6 +8,7 @@
 #include "FoveaProcess.h"
 #include "OrthancPeer.h"
 #include "PacsClient.h"
+#include "SecondaryCapture.h"
 #include "StudyTestData.h"
 #include "VolumeLoader.h"
 
@@ -17,6 +18,7 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QTemporaryDir>
+#include <QFile>
 #include <QTest>
 #include <functional>
 #include <set>
@@ -296,6 +298,56 @@ class TestPacs : public QObject {
         QCOMPARE(run({"echo", "not-a-node"}).code, 1);
         QCOMPARE(run({"find", node, "--level", "image"}).code, 1);
         QCOMPARE(run({"frobnicate", node}).code, 1);
+    }
+
+    // An export goes into its study on the PACS: the capture of a CT image
+    // is stored beside the CT's series; a file that is not DICOM is one
+    // failure in words and the others go on; `fovea pacs store` does the same.
+    void storesAnExportIntoItsStudy() {
+        const QString ctFile = QDir(QString::fromStdString(m_ct.folder)).entryInfoList({"*.dcm"}, QDir::Files).first().filePath();
+        SecondaryCapture capture;
+        capture.sourceFile = ctFile.toStdString();
+        capture.derivation = "Fovea volume rendering: a test";
+        std::vector<uint8_t> rgb(16 * 8 * 3, 200);
+        const std::string sc = m_work.filePath("export.dcm").toStdString();
+        writeSecondaryCapture(capture, rgb.data(), 16, 8, sc);
+        const std::string junk = m_work.filePath("junk.dcm").toStdString();
+        QFile f(QString::fromStdString(junk));
+        QVERIFY(f.open(QIODevice::WriteOnly) && f.write("no DICOM here") > 0);
+        f.close();
+        std::vector<StoreProgress> seen;
+        const StoreResult result = storeFiles(m_node, m_settings, {junk, sc}, [&seen](const StoreProgress& p) {
+            seen.push_back(p);
+            return true;
+        });
+        QCOMPARE(result.stored, 1);
+        QCOMPARE(result.failed, 1);
+        QCOMPARE(result.files.size(), size_t(2));
+        QVERIFY2(result.files[0].message.find("not a DICOM file") != std::string::npos, result.files[0].message.c_str());
+        QCOMPARE(result.files[1].message, std::string("stored"));
+        QCOMPARE(seen.size(), size_t(2));
+        QCOMPARE(seen.back().total, 2);
+        const std::vector<DicomRecord> series =
+            find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", m_ct.studyUid, "", ""});
+        QCOMPARE(series.size(), size_t(3)); // the two CT series and the capture
+        QCOMPARE(valuesOf(series, "Modality").count("OT"), size_t(1));
+
+        capture.seriesUid = ""; // another capture, by the command line
+        const std::string second = m_work.filePath("export2.dcm").toStdString();
+        writeSecondaryCapture(capture, rgb.data(), 16, 8, second);
+        const test::ProcessRun stored =
+            test::runFovea({"pacs", "store", m_peer->node(), QString::fromStdString(second)}, false, 120000);
+        QCOMPARE(stored.code, 0);
+        QCOMPARE(QJsonDocument::fromJson(stored.out).object()["stored"].toInt(), 1);
+        const test::ProcessRun partly = test::runFovea(
+            {"pacs", "store", m_peer->node(), QString::fromStdString(junk), QString::fromStdString(second)}, false, 120000);
+        QCOMPARE(partly.code, 2); // one file was not stored: said on stderr, in the JSON too
+        QVERIFY2(partly.err.contains("junk.dcm: not a DICOM file"), partly.err.constData());
+        QCOMPARE(test::runFovea({"pacs", "store", m_peer->node()}, false, 120000).code, 1);
+        // The study's series as the command line counts them stay right for the tests after.
+        const std::vector<DicomRecord> after =
+            find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", m_ct.studyUid, "", ""});
+        QCOMPARE(after.size(), size_t(4));
     }
 
     // Last: the peer dies early in a C-GET of a series too large to sit in
