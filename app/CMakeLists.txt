@@ -50,7 +50,7 @@ add_library(fovea_app STATIC
   HelpDialogs.h HelpDialogs.cpp
   GuardedApplication.h GuardedApplication.cpp
   Commands.h CommandLine.h CommandLine.cpp
-  RenderCommand.cpp InfoCommand.cpp GazeCommand.cpp PacsCommand.cpp
+  RenderCommand.cpp InfoCommand.cpp GazeCommand.cpp PacsCommand.cpp MovieCommand.cpp
 )
 target_include_directories(fovea_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(fovea_app

@@ -15,7 +15,9 @@ int runRenderCommand(const QStringList& args);
 int runInfoCommand(const QStringList& args);
 // `fovea gaze SOURCE [--seconds S]`
 int runGazeCommand(const QStringList& args);
-// `fovea pacs echo|find|get NODE ...`
+// `fovea pacs echo|find|get|store NODE ...`
 int runPacsCommand(const QStringList& args);
+// `fovea movie SCENE.json --orbit N --out FILE.mp4|FILE.dcm`
+int runMovieCommand(const QStringList& args);
 
 } // namespace fovea

@@ -5,6 +5,7 @@
 
 #include <QImage>
 #include <QString>
+#include <vector>
 
 namespace fovea {
 
@@ -23,5 +24,12 @@ bool isDicomPath(const QString& path);
 // in plain words, empty on success.
 QString writeExport(const QImage& image, const QString& path, const Scene& scene,
                     const LoadedVolume& loaded, bool burnedInAnnotation = false);
+
+// Writes the frames (all of one size) as a movie: an MP4 (H.264 by
+// Debian's `ffmpeg` program, `fps` frames a second) for a .mp4 path, a
+// Multi-frame True Color Secondary Capture for a .dcm path (the source
+// series' study, as writeExport). Atomic either way. Returns why not.
+QString writeMovie(const std::vector<QImage>& frames, int fps, const QString& path,
+                   const Scene& scene, const LoadedVolume& loaded);
 
 } // namespace fovea

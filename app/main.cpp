@@ -225,6 +225,10 @@ int run(int argc, char** argv) {
         QCoreApplication app(argc, argv);
         return runPacsCommand(QCoreApplication::arguments().mid(2));
     }
+    if (command == "movie") { // the CPU pass only: no display needed
+        QCoreApplication app(argc, argv);
+        return runMovieCommand(QCoreApplication::arguments().mid(2));
+    }
     if (command == "info" || command == "render" || command == "gaze") {
         // `fovea gaze mouse` reads the pointer and the gpu and hybrid modes of
         // `render` need a GL context: both take a GUI application, which

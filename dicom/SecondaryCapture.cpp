@@ -95,6 +95,12 @@ std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t
     if (width < 1 || height < 1 || width > 65535 || height > 65535)
         throw InputError("a Secondary Capture is 1 to 65535 pixels a side, not " +
                          std::to_string(width) + "x" + std::to_string(height));
+    const int64_t pixelBytes = int64_t(width) * height * 3 * int64_t(capture.frames);
+    if (capture.frames < 1 ||
+        pixelBytes >= (int64_t(1) << 32) - 2) // one pixel-data element: under 4 GiB
+        throw InputError("a Secondary Capture of " + std::to_string(capture.frames) +
+                         " frame(s) of " + std::to_string(width) + "x" + std::to_string(height) +
+                         " does not fit one DICOM object");
     DcmFileFormat source;
     readSource(capture.sourceFile, source);
     DcmFileFormat out;
@@ -104,7 +110,16 @@ std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t
             source.getDataset()->findAndGetElement(key, element).good() && element)
             ds.insert(OFstatic_cast(DcmElement*, element->clone()), OFTrue);
     const std::string instance = newUid(SITE_INSTANCE_UID_ROOT);
-    put(ds, DCM_SOPClassUID, UID_SecondaryCaptureImageStorage);
+    const bool movie = capture.frames > 1;
+    put(ds, DCM_SOPClassUID,
+        movie ? UID_MultiframeTrueColorSecondaryCaptureImageStorage
+              : UID_SecondaryCaptureImageStorage);
+    if (movie) {
+        put(ds, DCM_NumberOfFrames, std::to_string(capture.frames));
+        put(ds, DCM_FrameTime, std::to_string(capture.frameTimeMs));
+        if (ds.putAndInsertTagKey(DCM_FrameIncrementPointer, DCM_FrameTime).bad())
+            throw InputError("cannot make the Secondary Capture's FrameIncrementPointer");
+    }
     put(ds, DCM_SOPInstanceUID, instance);
     put(ds, DCM_SeriesInstanceUID,
         capture.seriesUid.empty() ? newUid(SITE_SERIES_UID_ROOT) : capture.seriesUid);
@@ -130,7 +145,7 @@ std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t
     ds.putAndInsertUint16(DCM_BitsStored, 8);
     ds.putAndInsertUint16(DCM_HighBit, 7);
     ds.putAndInsertUint16(DCM_PixelRepresentation, 0);
-    const auto bytes = static_cast<unsigned long>(width) * static_cast<unsigned long>(height) * 3UL;
+    const auto bytes = static_cast<unsigned long>(pixelBytes);
     if (ds.putAndInsertUint8Array(DCM_PixelData, rgb, bytes).bad())
         throw InputError("cannot make the Secondary Capture's pixel data");
     saveAtomically(out, path);

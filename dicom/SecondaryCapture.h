@@ -19,11 +19,16 @@ struct SecondaryCapture {
     int seriesNumber = 9001;
     std::string seriesUid;           // empty: a new one
     bool burnedInAnnotation = false; // the pixels carry the patient's name
+    // More than one: a Multi-frame True Color Secondary Capture (a movie),
+    // its frames this many ms apart.
+    int frames = 1;
+    double frameTimeMs = 40;
 };
 
-// Writes `rgb` (width x height, 3 bytes a pixel, rows top first, no
-// padding) as one Secondary Capture Image Storage object (RGB, 8 bits,
-// explicit little endian) to `path`, atomically. Throws InputError naming
+// Writes `rgb` (capture.frames frames of width x height, 3 bytes a pixel,
+// rows top first, no padding) as one Secondary Capture Image Storage object
+// (RGB, 8 bits, explicit little endian), or for several frames one
+// Multi-frame True Color Secondary Capture object, to `path`, atomically. Throws InputError naming
 // the source or the file when either fails. Returns the SOP Instance UID.
 std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t* rgb, int width,
                                   int height, const std::string& path);

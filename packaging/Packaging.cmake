@@ -14,6 +14,6 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # plugins (xcb) and SQLite driver (the study index), Mesa's GL drivers, and
 # DCMTK's data dictionary.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "qt6-qpa-plugins, qt6-image-formats-plugins, libgl1-mesa-dri, libdcmtk17, libqt6sql6-sqlite")
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "xvfb, xauth")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "xvfb, xauth, ffmpeg") # ffmpeg: fovea movie --out FILE.mp4
 set(CPACK_STRIP_FILES ON)
 include(CPack)

@@ -10,7 +10,7 @@ BUILD_PACKAGES=(
   libdcmtk-dev dcmtk libgdcm-dev zlib1g-dev
 )
 RUNTIME_PACKAGES=(
-  qt6-qpa-plugins qt6-image-formats-plugins libgl1-mesa-dri libqt6sql6-sqlite
+  qt6-qpa-plugins qt6-image-formats-plugins libgl1-mesa-dri libqt6sql6-sqlite ffmpeg
   xvfb xauth mesa-utils
 )
 # The PACS tests' real peer, started on 127.0.0.1 by the tests themselves;

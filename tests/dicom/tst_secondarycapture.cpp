@@ -11,6 +11,8 @@
 #include "StudyTestData.h"
 
 #include <QDir>
+#include <QImage>
+#include <QProcess>
 #include <QTemporaryDir>
 #include <QTest>
 #include <dcmtk/dcmdata/dcdeftag.h>
@@ -130,6 +132,63 @@ class TestSecondaryCapture : public QObject {
         QVERIFY2(refused.err.contains("phantom:tiny is not a DICOM series"),
                  refused.err.constData());
         QVERIFY(!QFile::exists(dir.filePath("phantom.dcm")));
+    }
+
+    // `fovea movie --orbit N`: N frames in an H.264 MP4 (counted by ffprobe)
+    // or in one Multi-frame True Color Secondary Capture, whose first frame
+    // is `fovea render`'s frame of the same scene, byte for byte.
+    void theMovieCommandWritesAnOrbit() {
+        writeSource("movie");
+        const QDir dir(m_dir.path());
+        const QString scene = test::writeFile(
+            dir, "movie.json",
+            QStringLiteral(R"({"volume": "%1", "mode": "cpu", "viewport": [45, 31]})")
+                .arg(dir.filePath("movie"))
+                .toUtf8());
+        const QString mp4 = dir.filePath("orbit.mp4");
+        const test::ProcessRun made =
+            test::runFovea({"movie", scene, "--orbit", "6", "--out", mp4}, false, 120000);
+        QVERIFY2(made.code == 0, made.err.constData());
+        QProcess probe;
+        probe.start("ffprobe",
+                    {"-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+                     "stream=nb_read_frames,codec_name", "-of", "csv=p=0", mp4});
+        QVERIFY(probe.waitForFinished(60000));
+        QCOMPARE(QString::fromLatin1(probe.readAllStandardOutput()).trimmed(), QString("h264,6"));
+
+        const QString dcm = dir.filePath("orbit.dcm");
+        const test::ProcessRun captured =
+            test::runFovea({"movie", scene, "--orbit", "4", "--out", dcm}, false, 120000);
+        QVERIFY2(captured.code == 0, captured.err.constData());
+        DcmFileFormat file;
+        QVERIFY(file.loadFile(dcm.toLocal8Bit().constData()).good());
+        DcmDataset& ds = *file.getDataset();
+        QCOMPARE(stringOf(ds, DCM_SOPClassUID),
+                 std::string(UID_MultiframeTrueColorSecondaryCaptureImageStorage));
+        QCOMPARE(stringOf(ds, DCM_NumberOfFrames), std::string("4"));
+        QCOMPARE(stringOf(ds, DCM_PatientName), std::string("Doe^Jane"));
+        const Uint8* pixels = nullptr;
+        unsigned long count = 0;
+        QVERIFY(ds.findAndGetUint8Array(DCM_PixelData, pixels, &count).good());
+        QCOMPARE(count, static_cast<unsigned long>((4 * 45 * 31 * 3 + 1) & ~1));
+        const QString png = dir.filePath("still.png");
+        QCOMPARE(test::runFovea({"render", scene, "--out", png}, false, 120000).code, 0);
+        const QImage still = QImage(png).convertToFormat(QImage::Format_RGB888);
+        for (int y = 0; y < 31; ++y)
+            QVERIFY(
+                std::equal(pixels + y * 45 * 3, pixels + (y + 1) * 45 * 3, still.constScanLine(y)));
+
+        const QString phantom =
+            test::writeFile(dir, "orbit-phantom.json", R"({"volume": "phantom:tiny"})");
+        const test::ProcessRun refused = test::runFovea(
+            {"movie", phantom, "--orbit", "4", "--out", dir.filePath("p.dcm")}, false, 120000);
+        QCOMPARE(refused.code, 2);
+        QVERIFY2(refused.err.contains("is not a DICOM series"), refused.err.constData());
+        QCOMPARE(test::runFovea({"movie", scene, "--orbit", "1", "--out", mp4}, false).code, 1);
+        QCOMPARE(
+            test::runFovea({"movie", scene, "--keyframes", "a.json,b.json", "--out", mp4}, false)
+                .code,
+            3);
     }
 
     void aSourceThatIsNoDicomImageIsRefused() {
