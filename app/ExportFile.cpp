@@ -97,31 +97,21 @@ QString mp4Of(const std::vector<QImage>& frames, int fps, const QString& path) {
     const QSize size = frames.front().size();
     QProcess encoder;
     encoder.setProcessChannelMode(QProcess::SeparateChannels);
-    encoder.start(ffmpeg, {"-hide_banner",
-                           "-loglevel",
-                           "error",
-                           "-y",
-                           "-f",
-                           "rawvideo",
-                           "-pix_fmt",
-                           "rgb24",
-                           "-s",
-                           QStringLiteral("%1x%2").arg(size.width()).arg(size.height()),
-                           "-r",
-                           QString::number(fps),
-                           "-i",
-                           "-",
-                           "-vf",
-                           "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-                           "-c:v",
-                           "libx264",
-                           "-pix_fmt",
-                           "yuv420p",
-                           "-movflags",
-                           "+faststart",
-                           "-f",
-                           "mp4",
-                           part});
+    encoder.start(ffmpeg,
+                  {"-hide_banner", "-loglevel",
+                   "error",        "-y",
+                   "-f",           "rawvideo",
+                   "-pix_fmt",     "rgb24",
+                   "-s",           QStringLiteral("%1x%2").arg(size.width()).arg(size.height()),
+                   "-r",           QString::number(fps),
+                   "-i",           "-",
+                   "-vf",          "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                   "-c:v",         "libx264",
+                   "-crf", // near-lossless: a movie for a tumour board, not for the web
+                   "12",           "-pix_fmt",
+                   "yuv420p",      "-movflags",
+                   "+faststart",   "-f",
+                   "mp4",          part});
     if (!encoder.waitForStarted(30000))
         return QStringLiteral("cannot write %1: ffmpeg did not start (%2)")
             .arg(path, encoder.errorString());

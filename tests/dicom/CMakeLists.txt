@@ -22,5 +22,5 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_dependencies(tst_inforss fovea)
 endif()
 fovea_add_test(NAME tst_secondarycapture SOURCES tst_secondarycapture.cpp DicomTestUtil.h
-  LIBS fovea_dicom DCMTK::dcmdata Qt6::Gui LABELS unit cli)
+  LIBS fovea_app DCMTK::dcmdata LABELS unit cli)
 add_dependencies(tst_secondarycapture fovea)

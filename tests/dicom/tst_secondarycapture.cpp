@@ -3,12 +3,15 @@
 // that is no DICOM image and a path that cannot be written are plain
 // errors with nothing left behind; the loader still opens the series the
 // capture joined.
+#include "CpuSceneRenderer.h"
 #include "DicomLoader.h"
 #include "DicomTestUtil.h"
 #include "DicomWriter.h"
 #include "FoveaProcess.h"
+#include "ImageCheck.h"
 #include "SecondaryCapture.h"
 #include "StudyTestData.h"
+#include "VolumeLoader.h"
 
 #include <QDir>
 #include <QImage>
@@ -155,6 +158,27 @@ class TestSecondaryCapture : public QObject {
                      "stream=nb_read_frames,codec_name", "-of", "csv=p=0", mp4});
         QVERIFY(probe.waitForFinished(60000));
         QCOMPARE(QString::fromLatin1(probe.readAllStandardOutput()).trimmed(), QString("h264,6"));
+        // Each decoded frame is within 40 dB of `fovea render`'s frame for that frame's camera.
+        QProcess decode;
+        decode.start("ffmpeg", {"-v", "error", "-i", mp4, "-vf", "crop=45:31:0:0",
+                                dir.filePath("decoded-%d.png")});
+        QVERIFY(decode.waitForFinished(60000) && decode.exitCode() == 0);
+        const Scene base = Scene::load(scene);
+        const LoadedVolume loaded = loadVolume(dir.filePath("movie"));
+        for (int i : {0, 1, 3}) {
+            Scene turned = base;
+            turned.camera = sceneCamera(base, *loaded.volume);
+            azimuth(*turned.camera, 360.0 * i / 6);
+            const QString turnedScene = dir.filePath(QString("turned-%1.json").arg(i));
+            turned.save(turnedScene);
+            const QString still = dir.filePath(QString("turned-%1.png").arg(i));
+            QCOMPARE(test::runFovea({"render", turnedScene, "--out", still}, false, 120000).code,
+                     0);
+            const QImage decoded(dir.filePath(QString("decoded-%1.png").arg(i + 1)));
+            const double db = test::psnr(decoded, QImage(still));
+            qInfo("movie frame %d against fovea render: %.1f dB", i, db);
+            QVERIFY2(db >= 40.0, qPrintable(QString("frame %1: %2 dB").arg(i).arg(db)));
+        }
 
         const QString dcm = dir.filePath("orbit.dcm");
         const test::ProcessRun captured =
