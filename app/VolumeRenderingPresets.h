@@ -34,7 +34,7 @@ QList<VolumeRenderingPreset> volumeRenderingPresets();
 
 // The user's own presets, one JSON list in the data folder in the built-in
 // file's form. Every change is written to a temporary file and renamed over
-// the list (QSaveFile), so a failed write leaves the previous list intact
+// the list (writeFileAtomically), so a failed write leaves the previous list intact
 // and the change is undone in memory too. Methods return an error in plain
 // words, empty on success.
 class UserPresets {
