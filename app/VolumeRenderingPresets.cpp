@@ -159,6 +159,7 @@ UserPresets::UserPresets(QString file) : m_file(std::move(file)) {}
 
 QString UserPresets::load() {
     m_presets.clear();
+    removeStalePartFiles(m_file); // a save killed mid-write: its part was never the list
     if (!QFileInfo::exists(m_file))
         return {};
     QString error;

@@ -1,8 +1,10 @@
 #include "AtomicFile.h"
 
+#include <QDir>
 #include <QFile>
 #include <QFileInfo>
 #include <cerrno>
+#include <csignal>
 #include <cstring>
 #include <fcntl.h>
 #include <unistd.h>
@@ -57,6 +59,23 @@ QString writeFileAtomically(const QString& path, const QByteArray& bytes) {
         ::close(dir);
     }
     return {};
+}
+
+int removeStalePartFiles(const QString& path) {
+    const QFileInfo target(path);
+    const QDir folder = target.absoluteDir();
+    int removed = 0;
+    for (const QFileInfo& part : folder.entryInfoList(
+             {target.fileName() + QStringLiteral(".*.part")}, QDir::Files | QDir::Hidden)) {
+        const QString pidText =
+            part.fileName().mid(target.fileName().size() + 1).chopped(5); // between the dots
+        bool ok = false;
+        const long pid = pidText.toLong(&ok);
+        const bool dead = !ok || pid <= 0 || (::kill(pid_t(pid), 0) != 0 && errno == ESRCH);
+        if (dead && QFile::remove(part.filePath()))
+            ++removed;
+    }
+    return removed;
 }
 
 } // namespace fovea

@@ -18,4 +18,10 @@ namespace fovea {
 // one (tst_diskfull caught it).
 QString writeFileAtomically(const QString& path, const QByteArray& bytes);
 
+// Removes what a writer killed mid-write (SIGKILL, a power cut) left
+// beside `path`: "<path>.<pid>.part" files whose process is gone. A live
+// writer's part stays. Nothing ever reads a part file; this only frees its
+// space. Returns how many were removed.
+int removeStalePartFiles(const QString& path);
+
 } // namespace fovea

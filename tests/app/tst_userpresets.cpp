@@ -4,6 +4,7 @@
 // cannot be written leaves the list as it was.
 #include "VolumeRenderingPresets.h"
 
+#include <QCoreApplication>
 #include <QFile>
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -137,6 +138,26 @@ class TestUserPresets : public QObject {
                     .contains("cannot be opened"));
         QCOMPARE(target.presets().size(), 1); // nothing changed
         QCOMPARE(imported, 0);
+    }
+
+    // A save killed mid-write leaves "<list>.<pid>.part": the next start
+    // removes it (its process is gone) and never reads it; a live writer's
+    // part (this process's own) stays.
+    void aKilledSavesPartFileIsRemovedAtTheNextStart() {
+        const QString file = m_dir.filePath("killed/volume-rendering.json");
+        UserPresets presets(file);
+        QVERIFY(presets.save(mipPreset()).isEmpty());
+        const QString dead =
+            file + QStringLiteral(".2147483646.part"); // above any pid_max: no such process
+        const QString live =
+            file + QStringLiteral(".%1.part").arg(QCoreApplication::applicationPid());
+        writeFile(dead, "[{\"name\": \"half");
+        writeFile(live, "[");
+        UserPresets reread(file);
+        QVERIFY(reread.load().isEmpty());
+        QCOMPARE(reread.presets().size(), 1);
+        QVERIFY(!QFile::exists(dead));
+        QVERIFY(QFile::exists(live));
     }
 
     // A list that cannot be written (its path is a folder) is not changed in
