@@ -429,6 +429,13 @@ struct FileKind {
 FileKind kindOf(const std::string& path) {
     DcmMetaInfo meta;
     FileKind kind;
+    // stat first: DCMTK's open of a FIFO would wait for a writer for ever.
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        kind.error = std::filesystem::exists(path, ec) ? "not a regular file (a FIFO, a device, a folder)"
+                                                       : "no such file";
+        return kind;
+    }
     if (meta.loadFile(path.c_str()).bad()) {
         kind.error = "not a DICOM file with a meta header (Part 10)";
         return kind;

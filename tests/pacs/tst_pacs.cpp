@@ -21,6 +21,7 @@
 #include <QFile>
 #include <QTest>
 #include <functional>
+#include <sys/stat.h>
 #include <set>
 
 using namespace fovea;
@@ -315,6 +316,12 @@ class TestPacs : public QObject {
         QFile f(QString::fromStdString(junk));
         QVERIFY(f.open(QIODevice::WriteOnly) && f.write("no DICOM here") > 0);
         f.close();
+        const QString fifo = m_work.filePath("fifo.dcm");
+        QCOMPARE(mkfifo(QFile::encodeName(fifo).constData(), 0600), 0);
+        const StoreResult refused = storeFiles(m_node, m_settings, {fifo.toStdString()}); // and no hang
+        QCOMPARE(refused.failed, 1);
+        QVERIFY2(refused.files[0].message.find("not a regular file") != std::string::npos,
+                 refused.files[0].message.c_str());
         std::vector<StoreProgress> seen;
         const StoreResult result = storeFiles(m_node, m_settings, {junk, sc}, [&seen](const StoreProgress& p) {
             seen.push_back(p);
