@@ -46,7 +46,7 @@ add_library(fovea_app STATIC
   PacsSettings.h PacsSettings.cpp
   PacsNodesDialog.h PacsNodesDialog.cpp
   StudyBrowserDock.h StudyBrowserDock.cpp
-  MainWindow.h MainWindow.cpp
+  MainWindow.h MainWindow.cpp MainWindowExport.cpp
   HelpDialogs.h HelpDialogs.cpp
   GuardedApplication.h GuardedApplication.cpp
   Commands.h CommandLine.h CommandLine.cpp

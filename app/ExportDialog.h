@@ -10,13 +10,23 @@ class QCheckBox;
 class QComboBox;
 class QLabel;
 class QLineEdit;
+class QSpinBox;
 
 namespace fovea {
+
+// A movie of the 3-D view: one turn about the view-up, or the keyframes
+// added with File → Add Movie Keyframe.
+enum class MovieKind { None, Orbit, Keyframes };
 
 // What File → Export writes (DESIGN.md, "Export").
 struct ExportRequest {
     std::optional<SliceOrientation> slice; // none: the 3-D view
-    QString path;                          // .png, .tif or .dcm (Secondary Capture)
+    MovieKind movie = MovieKind::None;     // the 3-D view as a movie
+    int frames = 36;                       // a movie's
+    int fps = 25;
+    // .png, .tif or .dcm (Secondary Capture); a movie: .mp4, .dcm (one
+    // Multi-frame capture) or a folder (a series of single-frame captures)
+    QString path;
     int scale = 1;                         // the 3-D view's pixels times this a side
     int raysPerPixel = 1;
     bool burnedInAnnotation = false; // the corners' patient and study text in the pixels
@@ -29,19 +39,23 @@ struct ExportRequest {
 class ExportDialog : public QDialog {
     Q_OBJECT
   public:
-    // `viewSize`: the 3-D view's pixels; `slices`: whether the slice views are shown.
-    ExportDialog(QSize viewSize, bool slices, QWidget* parent = nullptr);
+    // `viewSize`: the 3-D view's pixels; `slices`: whether the slice views
+    // are shown; `keyframes`: the movie keyframes added (two make a movie).
+    ExportDialog(QSize viewSize, bool slices, int keyframes = 0, QWidget* parent = nullptr);
     ExportRequest request() const;
     void setPath(const QString& path);
 
   private:
     void showSize();
+    // A still's suffix for a still, a movie's for a movie.
+    void matchSuffix();
 
     QSize m_viewSize;
     QComboBox* m_source;
     QLineEdit* m_path;
     QComboBox* m_scale;
     QComboBox* m_rays;
+    QSpinBox* m_frames;
     QCheckBox* m_annotations;
     QComboBox* m_send;
     QLabel* m_size;

@@ -4,6 +4,7 @@
 #include "SecondaryCapture.h"
 
 #include <QCoreApplication>
+#include <QDir>
 #include <QFile>
 #include <QFileInfo>
 #include <QProcess>
@@ -45,6 +46,11 @@ bool isDicomPath(const QString& path) {
     return QFileInfo(path).suffix().compare("dcm", Qt::CaseInsensitive) == 0;
 }
 
+bool isFolderPath(const QString& path) {
+    const QFileInfo info(path);
+    return info.isDir() || (!info.exists() && info.suffix().isEmpty());
+}
+
 namespace {
 
 // Frames as tight RGB rows, one after the other (QImage pads its rows to 4 bytes).
@@ -82,6 +88,47 @@ QString captureOf(const std::vector<QImage>& frames, double frameTimeMs, const Q
     } catch (const InputError& e) {
         return QString::fromUtf8(e.what());
     }
+    return {};
+}
+
+// One single-frame Secondary Capture per frame, IM00001.dcm …, all in one
+// new series, written into "<dir>.<pid>.part" and renamed to `dir` once whole.
+QString seriesOf(const std::vector<QImage>& frames, const QString& dir, const Scene& scene,
+                 const LoadedVolume& loaded) {
+    const QFileInfo target(dir);
+    if (target.exists() && !(target.isDir() && QDir(dir).isEmpty(QDir::AllEntries | QDir::NoDotAndDotDot | QDir::Hidden)))
+        return QStringLiteral("cannot write the movie into %1: it exists and is not an empty folder")
+            .arg(dir);
+    if (loaded.slicePaths.isEmpty())
+        return captureOf(frames, 0, dir, scene, loaded, false); // says why, writes nothing
+    const QString part = dir + QStringLiteral(".%1.part").arg(QCoreApplication::applicationPid());
+    QDir(part).removeRecursively();
+    if (!QDir().mkpath(part))
+        return QStringLiteral("cannot make the folder %1").arg(part);
+    const auto fail = [&part](const QString& why) {
+        QDir(part).removeRecursively();
+        return why;
+    };
+    SecondaryCapture capture;
+    capture.sourceFile = loaded.slicePaths.first().toStdString();
+    capture.derivation = describeScene(scene, loaded.study).toStdString();
+    capture.seriesUid = newSeriesUid();
+    for (size_t i = 0; i < frames.size(); ++i) {
+        const std::vector<uint8_t> pixels = tightRgb({frames[i]});
+        capture.instanceNumber = int(i) + 1;
+        const QString file = QDir(part).filePath(QStringLiteral("IM%1.dcm").arg(i + 1, 5, 10, QChar('0')));
+        try {
+            writeSecondaryCapture(capture, pixels.data(), frames[i].width(), frames[i].height(),
+                                  file.toStdString());
+        } catch (const InputError& e) {
+            return fail(QString::fromUtf8(e.what()));
+        }
+    }
+    if (target.exists())
+        QDir().rmdir(dir);
+    if (::rename(QFile::encodeName(part).constData(), QFile::encodeName(dir).constData()) != 0)
+        return fail(QStringLiteral("cannot write %1: %2")
+                        .arg(dir, QString::fromLocal8Bit(std::strerror(errno))));
     return {};
 }
 
@@ -152,8 +199,11 @@ QString writeMovie(const std::vector<QImage>& frames, int fps, const QString& pa
             return QStringLiteral("the frames of a movie must be of one size");
     if (isDicomPath(path))
         return captureOf(frames, 1000.0 / std::max(fps, 1), path, scene, loaded, false);
+    if (isFolderPath(path))
+        return seriesOf(frames, path, scene, loaded);
     if (QFileInfo(path).suffix().compare("mp4", Qt::CaseInsensitive) != 0)
-        return QStringLiteral("%1: a movie is written as .mp4 or as a DICOM .dcm").arg(path);
+        return QStringLiteral("%1: a movie is written as .mp4, as a DICOM .dcm or into a folder")
+            .arg(path);
     return mp4Of(frames, std::clamp(fps, 1, 120), path);
 }
 

@@ -18,6 +18,10 @@ QString describeScene(const Scene& scene, const StudyLabel& study);
 // Whether `path` names a DICOM file (.dcm): a Secondary Capture is written.
 bool isDicomPath(const QString& path);
 
+// Whether a movie at `path` is a folder of single-frame captures: an
+// existing folder, or a name with no suffix.
+bool isFolderPath(const QString& path);
+
 // Writes `image` to `path`: a DICOM Secondary Capture in the source series'
 // patient and study for a .dcm path (`loaded` must then be a DICOM series),
 // else an image file (writeImageFile). Atomic either way. Returns why not,
@@ -28,7 +32,9 @@ QString writeExport(const QImage& image, const QString& path, const Scene& scene
 // Writes the frames (all of one size) as a movie: an MP4 (H.264 by
 // Debian's `ffmpeg` program, `fps` frames a second) for a .mp4 path, a
 // Multi-frame True Color Secondary Capture for a .dcm path (the source
-// series' study, as writeExport). Atomic either way. Returns why not.
+// series' study, as writeExport), a series of single-frame captures
+// (IM00001.dcm …) for a folder (isFolderPath: absent or empty, for PACS
+// that show no multi-frame object). Atomic each way. Returns why not.
 QString writeMovie(const std::vector<QImage>& frames, int fps, const QString& path,
                    const Scene& scene, const LoadedVolume& loaded);
 

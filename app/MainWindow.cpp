@@ -266,6 +266,14 @@ void MainWindow::buildMenus() {
     exportView->setToolTip(tr("The 3-D view at full quality, or a slice view, as PNG, TIFF or DICOM Secondary Capture"));
     QAction* shot = file->addAction(tr("Export &Screenshot…"), this, &MainWindow::exportScreenshot);
     shot->setObjectName("exportScreenshotAction");
+    QAction* keyframe = file->addAction(tr("Add Movie &Keyframe"), this, &MainWindow::addMovieKeyframe);
+    keyframe->setObjectName("movieKeyframeAction");
+    keyframe->setToolTip(tr("The 3-D view as it is now becomes the movie's next keyframe (Export… makes the movie)"));
+    QAction* clearKeys = file->addAction(tr("Clear Movie Keyframes"), this, [this] {
+        m_movieKeyframes.clear();
+        statusBar()->showMessage(tr("The movie keyframes are cleared"), 5000);
+    });
+    clearKeys->setObjectName("movieClearKeyframesAction");
     file->addSeparator();
     buildCacheAction(file);
     file->addSeparator();
@@ -964,121 +972,6 @@ void MainWindow::openFileDialog() {
         tr("Volumes (*.dcm DICOMDIR *.nrrd *.nhdr *.mha *.mhd *.nii *.nii.gz);;All files (*)"));
     if (!path.isEmpty())
         openVolume(path);
-}
-
-void MainWindow::exportScreenshot() {
-    const QString path = QFileDialog::getSaveFileName(this, tr("Export Screenshot"), "fovea.png",
-                                                      tr("PNG images (*.png)"));
-    if (path.isEmpty())
-        return;
-    if (const QString error = writeImageFile(m_view->lastFrame().convertToFormat(QImage::Format_RGB888), path);
-        !error.isEmpty())
-        QMessageBox::warning(this, tr("Export Screenshot"), error);
-}
-
-void MainWindow::exportDialog() {
-    ExportDialog dialog(m_view->pixelSize(), m_area->sliceLayout(), this);
-    if (dialog.exec() != QDialog::Accepted)
-        return;
-    const QString error = exportView(dialog.request());
-    if (!error.isEmpty() && error != tr("the export was cancelled"))
-        QMessageBox::warning(this, tr("Export"), error);
-}
-
-QString MainWindow::exportView(const ExportRequest& request) {
-    const auto finish = [this](const QString& error, const QString& path) {
-        statusBar()->showMessage(error.isEmpty() ? tr("Exported %1").arg(path) : error, 15000);
-        return error;
-    };
-    if (!m_controller->hasVolume())
-        return finish(tr("nothing to export: no volume is open"), {});
-    if (request.path.isEmpty())
-        return finish(tr("the export needs a file name"), {});
-    LoadedVolume source; // what a Secondary Capture joins
-    source.slicePaths = m_slicePaths;
-    source.study = m_study;
-    QImage image;
-    if (request.slice) {
-        image = m_area->sliceView(*request.slice)->sliceImage();
-    } else {
-        QProgressDialog progress(tr("Rendering the export at full quality…"), tr("Cancel"), 0, 1000, this);
-        named(&progress, "exportProgressDialog");
-        progress.setWindowModality(Qt::WindowModal);
-        progress.setMinimumDuration(0);
-        progress.setValue(0);
-        progress.show(); // at once: the cancel button is there before the first strip
-        std::atomic<bool> cancel{false};
-        std::atomic<int> permille{0};
-        QFutureWatcher<QImage> watcher;
-        QEventLoop loop;
-        connect(&watcher, &QFutureWatcher<QImage>::finished, &loop, &QEventLoop::quit);
-        connect(&progress, &QProgressDialog::canceled, this, [&cancel] { cancel = true; });
-        QTimer tick;
-        connect(&tick, &QTimer::timeout, this, [&] {
-            if (progress.wasCanceled()) // cancel() from automation sets it without the signal
-                cancel = true;
-            progress.setValue(permille.load());
-        });
-        tick.start(50);
-        const ExportRender how{request.scale, request.raysPerPixel};
-        watcher.setFuture(QtConcurrent::run([scene = m_scene, volume = m_controller->volume(), how, &permille, &cancel] {
-            return renderForExport(scene, volume, how, [&permille](double f) { permille = int(f * 1000); }, &cancel);
-        }));
-        if (!watcher.isFinished())
-            loop.exec();
-        image = watcher.result();
-        if (cancel || image.isNull())
-            return finish(tr("the export was cancelled"), {});
-        if (request.burnedInAnnotation) {
-            QPainter painter(&image);
-            QFont font = painter.font();
-            font.setPointSizeF(font.pointSizeF() * request.scale);
-            painter.setFont(font);
-            drawCornerText(painter, QRectF(image.rect()), cornerText(true), 6.0 * request.scale); // asked for: shown
-        }
-    }
-    if (const QString error = writeExport(image, request.path, m_scene, source, request.burnedInAnnotation);
-        !error.isEmpty())
-        return finish(error, request.path);
-    if (request.sendTo.isEmpty() || !isDicomPath(request.path))
-        return finish({}, request.path);
-    if (const QString error = sendExport(request.path, request.sendTo); !error.isEmpty())
-        return finish(error, request.path);
-    statusBar()->showMessage(tr("Exported %1 and sent it to %2").arg(request.path, request.sendTo), 15000);
-    return {};
-}
-
-QString MainWindow::sendExport(const QString& path, const QString& nodeName) {
-    const PacsPreferences pacs = loadPacsPreferences();
-    const auto node = std::find_if(pacs.nodes.begin(), pacs.nodes.end(),
-                                   [&](const NamedPacsNode& n) { return n.name == nodeName; });
-    if (node == pacs.nodes.end())
-        return tr("exported %1, but there is no PACS node '%2' to send it to").arg(path, nodeName);
-    QProgressDialog progress(tr("Sending %1 to %2…").arg(QFileInfo(path).fileName(), nodeName), tr("Cancel"), 0, 1,
-                             this);
-    named(&progress, "exportSendProgressDialog");
-    progress.setWindowModality(Qt::WindowModal);
-    progress.setMinimumDuration(0);
-    progress.setValue(0);
-    progress.show();
-    std::atomic<bool> cancel{false};
-    connect(&progress, &QProgressDialog::canceled, this, [&cancel] { cancel = true; });
-    QFutureWatcher<QString> watcher;
-    QEventLoop loop;
-    connect(&watcher, &QFutureWatcher<QString>::finished, &loop, &QEventLoop::quit);
-    watcher.setFuture(QtConcurrent::run([target = node->node, settings = pacs.clientSettings(), file = path.toStdString(),
-                                         &cancel]() -> QString {
-        try {
-            const StoreResult r = storeFiles(target, settings, {file}, [&cancel](const StoreProgress&) { return !cancel; });
-            return r.stored == 1 ? QString() : QString::fromStdString(r.files.front().message);
-        } catch (const PacsError& e) {
-            return QString::fromUtf8(e.what());
-        }
-    }));
-    if (!watcher.isFinished())
-        loop.exec();
-    const QString why = watcher.result();
-    return why.isEmpty() ? QString() : tr("exported %1, but %2 did not store it: %3").arg(path, nodeName, why);
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {

@@ -76,6 +76,10 @@ class MainWindow : public QMainWindow {
     // cancel) and writes. Returns why not in plain words ("the export was
     // cancelled"), empty on success; the status bar says either.
     QString exportView(const ExportRequest& request);
+    // File → Add Movie Keyframe: the scene now (its camera resolved) is the
+    // next keyframe of a movie; one of another viewport starts a new list.
+    void addMovieKeyframe();
+    const std::vector<Scene>& movieKeyframes() const { return m_movieKeyframes; }
     // Where the window opens: the saved geometry, else about 80 % of the
     // screen's available area, centred.
     void placeOnScreen();
@@ -146,7 +150,10 @@ class MainWindow : public QMainWindow {
     void exportDialog();
     // C-STORE of an exported file to a configured node, behind a progress
     // dialog with Cancel; why not, empty when stored.
-    QString sendExport(const QString& path, const QString& nodeName);
+    QString sendExport(const QStringList& files, const QString& nodeName);
+    // The 3-D view's pixels for an export: a still or a movie's frames,
+    // rendered behind `exportProgressDialog`; none when cancelled.
+    std::vector<QImage> renderExportFrames(const ExportRequest& request);
     // The corner text the 3-D view shows now (empty where annotations are
     // off, unless `evenWhenHidden`: an export that burns it in).
     CornerText cornerText(bool evenWhenHidden = false) const;
@@ -154,6 +161,7 @@ class MainWindow : public QMainWindow {
     void loadSceneDialog();
 
     Scene m_scene;
+    std::vector<Scene> m_movieKeyframes; // File → Add Movie Keyframe
     VolumeView* m_view;
     ViewArea* m_area;
     VolumePicker* m_picker;

@@ -90,6 +90,10 @@ void saveAtomically(DcmFileFormat& file, const std::string& path) {
 
 } // namespace
 
+std::string newSeriesUid() {
+    return newUid(SITE_SERIES_UID_ROOT);
+}
+
 std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t* rgb, int width,
                                   int height, const std::string& path) {
     if (width < 1 || height < 1 || width > 65535 || height > 65535)
@@ -122,9 +126,9 @@ std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t
     }
     put(ds, DCM_SOPInstanceUID, instance);
     put(ds, DCM_SeriesInstanceUID,
-        capture.seriesUid.empty() ? newUid(SITE_SERIES_UID_ROOT) : capture.seriesUid);
+        capture.seriesUid.empty() ? newSeriesUid() : capture.seriesUid);
     put(ds, DCM_SeriesNumber, std::to_string(capture.seriesNumber));
-    put(ds, DCM_InstanceNumber, "1");
+    put(ds, DCM_InstanceNumber, std::to_string(capture.instanceNumber));
     put(ds, DCM_SeriesDescription, capture.seriesDescription);
     put(ds, DCM_Modality, "OT");
     put(ds, DCM_ConversionType, "WSD"); // a workstation made it

@@ -17,7 +17,8 @@ struct SecondaryCapture {
     std::string derivation;
     std::string seriesDescription = "Fovea rendering";
     int seriesNumber = 9001;
-    std::string seriesUid;           // empty: a new one
+    std::string seriesUid;           // empty: a new one (newSeriesUid)
+    int instanceNumber = 1;          // its place in the series: a movie as single frames
     bool burnedInAnnotation = false; // the pixels carry the patient's name
     // More than one: a Multi-frame True Color Secondary Capture (a movie),
     // its frames this many ms apart.
@@ -30,6 +31,9 @@ struct SecondaryCapture {
 // (RGB, 8 bits, explicit little endian), or for several frames one
 // Multi-frame True Color Secondary Capture object, to `path`, atomically. Throws InputError naming
 // the source or the file when either fails. Returns the SOP Instance UID.
+// A new Series Instance UID, for captures that share one series.
+std::string newSeriesUid();
+
 std::string writeSecondaryCapture(const SecondaryCapture& capture, const uint8_t* rgb, int width,
                                   int height, const std::string& path);
 

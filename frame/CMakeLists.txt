@@ -9,6 +9,7 @@ add_library(fovea_frame STATIC
   Scene.h Scene.cpp
   CpuSceneRenderer.h CpuSceneRenderer.cpp
   ExportRenderer.h ExportRenderer.cpp
+  Keyframes.h Keyframes.cpp
   ContextBudget.h ContextBudget.cpp
   MemoryBudget.h MemoryBudget.cpp
   FramePlanner.h FramePlanner.cpp

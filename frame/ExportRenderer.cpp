@@ -26,18 +26,15 @@ bool castInStrips(const CpuRayCaster& caster, const Camera& camera, QImage& imag
     return !(cancel && cancel->load());
 }
 
-} // namespace
-
-QImage renderForExport(const Scene& scene, std::shared_ptr<const Volume> volume, ExportRender how,
-                       const std::function<void(double)>& progress,
-                       const std::atomic<bool>* cancel) {
+// One frame with `tables` (the volume's blocks, kept from frame to frame of a movie).
+QImage renderWith(TransferFunctionCache& tables, const Scene& scene, ExportRender how,
+                  const std::function<void(double)>& progress, const std::atomic<bool>* cancel) {
     const int scale = std::clamp(how.scale, 1, 8);
     Scene big = scene;
     big.viewportWidth = scene.viewportWidth * scale;
     big.viewportHeight = scene.viewportHeight * scale;
     big.raysPerPixel = how.raysPerPixel;
-    big.camera = sceneCamera(scene, *volume); // the view's camera: the same picture at any scale
-    TransferFunctionCache tables(std::move(volume));
+    big.camera = sceneCamera(scene, tables.volume()); // the view's camera: the same picture at any scale
     const Camera camera = *big.camera;
     QImage image(big.viewportWidth, big.viewportHeight, QImage::Format_RGBA8888);
     image.fill(Qt::black);
@@ -65,6 +62,34 @@ QImage renderForExport(const Scene& scene, std::shared_ptr<const Volume> volume,
             return {};
     }
     return image;
+}
+
+} // namespace
+
+QImage renderForExport(const Scene& scene, std::shared_ptr<const Volume> volume, ExportRender how,
+                       const std::function<void(double)>& progress,
+                       const std::atomic<bool>* cancel) {
+    TransferFunctionCache tables(std::move(volume));
+    return renderWith(tables, scene, how, progress, cancel);
+}
+
+std::vector<QImage> renderMovieFrames(const std::vector<Scene>& scenes,
+                                      std::shared_ptr<const Volume> volume, ExportRender how,
+                                      const std::function<void(int, double)>& progress,
+                                      const std::atomic<bool>* cancel) {
+    TransferFunctionCache tables(std::move(volume));
+    std::vector<QImage> frames;
+    for (size_t i = 0; i < scenes.size(); ++i) {
+        const auto frameProgress = [&](double f) {
+            if (progress)
+                progress(int(i), (double(i) + f) / double(scenes.size()));
+        };
+        QImage frame = renderWith(tables, scenes[i], how, frameProgress, cancel);
+        if (frame.isNull())
+            return {};
+        frames.push_back(std::move(frame));
+    }
+    return frames;
 }
 
 } // namespace fovea

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <vector>
 
 namespace fovea {
 
@@ -24,5 +25,13 @@ struct ExportRender {
 QImage renderForExport(const Scene& scene, std::shared_ptr<const Volume> volume, ExportRender how,
                        const std::function<void(double)>& progress = {},
                        const std::atomic<bool>* cancel = nullptr);
+
+// A movie's frames (Keyframes.h's scenes, all of one viewport), each as
+// renderForExport renders it; `progress` gets the frame being rendered and
+// the whole movie's fraction done. Cancelled: none.
+std::vector<QImage> renderMovieFrames(const std::vector<Scene>& scenes,
+                                      std::shared_ptr<const Volume> volume, ExportRender how,
+                                      const std::function<void(int frame, double done)>& progress = {},
+                                      const std::atomic<bool>* cancel = nullptr);
 
 } // namespace fovea

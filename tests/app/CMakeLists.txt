@@ -1,6 +1,7 @@
 fovea_add_test(NAME tst_scene SOURCES tst_scene.cpp LIBS fovea_frame LABELS unit)
 fovea_add_test(NAME tst_rendercontroller SOURCES tst_rendercontroller.cpp LIBS fovea_frame LABELS unit tsan)
 fovea_add_test(NAME tst_frameplanner SOURCES tst_frameplanner.cpp LIBS fovea_frame LABELS unit tsan)
+fovea_add_test(NAME tst_keyframes SOURCES tst_keyframes.cpp LIBS fovea_frame LABELS unit)
 fovea_add_test(NAME tst_cli SOURCES tst_cli.cpp LIBS Qt6::Gui fovea_render LABELS unit)
 add_dependencies(tst_cli fovea)
 # Peak RSS of a hybrid frame of the vhf phantom: optimised builds only (label rss).

@@ -160,6 +160,78 @@ class TestExport : public QObject {
         savePacsPreferences({});
     }
 
+    // An orbit of the view as one Multi-frame capture, then a movie of two
+    // keyframes (File → Add Movie Keyframe, the view turned between them)
+    // as a series of single-frame captures sent to a real Orthanc; the
+    // dialog offers the keyframe movie once two are added.
+    void moviesOfTheViewAndOfKeyframes() {
+        test::OrthancPeer peer("FOVEA", test::freePort());
+        QString why;
+        QVERIFY2(peer.start(&why), qPrintable(why));
+        PacsPreferences pacs = loadPacsPreferences();
+        pacs.nodes = {{"Test PACS", *parsePacsNode(peer.node().toStdString())}};
+        savePacsPreferences(pacs);
+        const QString folder = file("movie-ct");
+        QVERIFY(QDir().mkpath(folder));
+        writeDicomSeries(*window().controller()->volume(), folder.toStdString(),
+                         test::doeCtOptions());
+        QSignalSpy loaded(&window(), &MainWindow::volumeLoaded);
+        window().openVolume(folder);
+        QVERIFY(loaded.wait(test::WorkstationTimeout));
+        QVERIFY(test::waitIdle(window()));
+
+        ExportRequest orbit;
+        orbit.movie = MovieKind::Orbit;
+        orbit.frames = 4;
+        orbit.path = file("orbit.dcm");
+        QCOMPARE(window().exportView(orbit), QString());
+        const DicomTagList tags = readDicomTags(orbit.path.toStdString());
+        QVERIFY2(tags.error.empty(), tags.error.c_str());
+        QCOMPARE(tagValue(tags, "(0008,0016)"),
+                 QString("1.2.840.10008.5.1.4.1.1.7.4")); // Multi-frame True Color SC
+        QCOMPARE(tagValue(tags, "(0028,0008)"), QString("4"));
+
+        ExportRequest refused;
+        refused.movie = MovieKind::Keyframes;
+        refused.path = file("keys.mp4");
+        QVERIFY(window().exportView(refused).contains("needs two keyframes"));
+        QAction* add = window().findChild<QAction*>("movieKeyframeAction");
+        QVERIFY(add);
+        add->trigger();
+        window().showStandardView(StandardView::Left);
+        QVERIFY(test::waitIdle(window()));
+        add->trigger();
+        QCOMPARE(window().movieKeyframes().size(), size_t(2));
+        QVERIFY(window().movieKeyframes()[0].camera != window().movieKeyframes()[1].camera);
+
+        bool offered = false;
+        whenShown<ExportDialog>(this, [&offered](ExportDialog* dialog) {
+            if (auto* source = dialog->findChild<QComboBox*>("exportSourceCombo"))
+                offered = source->findText("3-D view: movie of the 2 keyframes") >= 0;
+            dialog->reject();
+        });
+        window().findChild<QAction*>("exportAction")->trigger();
+        QVERIFY(offered);
+
+        ExportRequest keys;
+        keys.movie = MovieKind::Keyframes;
+        keys.frames = 3;
+        keys.path = file("keys-series");
+        keys.sendTo = "Test PACS";
+        QCOMPARE(window().exportView(keys), QString());
+        QCOMPARE(QDir(keys.path).entryList(QDir::Files).size(), 3);
+        QCOMPARE(window().statusBar()->currentMessage(),
+                 QString("Exported %1 and sent it to Test PACS").arg(keys.path));
+        const std::vector<DicomRecord> series =
+            find(*parsePacsNode(peer.node().toStdString()), pacs.clientSettings(),
+                 QueryLevel::Series, QueryFilter{"", "", test::doeCtOptions().studyUid, "", ""});
+        QCOMPARE(series.size(), size_t(1));
+        QCOMPARE(series.front().at("Modality"), std::string("OT"));
+        window().findChild<QAction*>("movieClearKeyframesAction")->trigger();
+        QVERIFY(window().movieKeyframes().empty());
+        savePacsPreferences({});
+    }
+
     void aPhantomHasNoStudyToJoin() {
         ExportRequest request;
         request.path = file("phantom.dcm");
@@ -187,7 +259,8 @@ class TestExport : public QObject {
         whenShown<ExportDialog>(this, [this, &missing](ExportDialog* dialog) {
             for (const char* name :
                  {"exportSourceCombo", "exportPathEdit", "exportScaleCombo", "exportRaysCombo",
-                  "exportAnnotationsCheckBox", "exportSizeLabel", "exportButtons"})
+                  "exportFramesSpin", "exportAnnotationsCheckBox", "exportSizeLabel",
+                  "exportButtons"})
                 if (QWidget* w = dialog->findChild<QWidget*>(name);
                     !w || w->accessibleName() != name)
                     missing << name;

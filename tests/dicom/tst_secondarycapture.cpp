@@ -9,6 +9,7 @@
 #include "DicomWriter.h"
 #include "FoveaProcess.h"
 #include "ImageCheck.h"
+#include "Keyframes.h"
 #include "SecondaryCapture.h"
 #include "StudyTestData.h"
 #include "VolumeLoader.h"
@@ -150,14 +151,14 @@ class TestSecondaryCapture : public QObject {
                 .toUtf8());
         const QString mp4 = dir.filePath("orbit.mp4");
         const test::ProcessRun made =
-            test::runFovea({"movie", scene, "--orbit", "6", "--out", mp4}, false, 120000);
+            test::runFovea({"movie", scene, "--orbit", "36", "--out", mp4}, false, 120000);
         QVERIFY2(made.code == 0, made.err.constData());
         QProcess probe;
         probe.start("ffprobe",
                     {"-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
                      "stream=nb_read_frames,codec_name", "-of", "csv=p=0", mp4});
         QVERIFY(probe.waitForFinished(60000));
-        QCOMPARE(QString::fromLatin1(probe.readAllStandardOutput()).trimmed(), QString("h264,6"));
+        QCOMPARE(QString::fromLatin1(probe.readAllStandardOutput()).trimmed(), QString("h264,36"));
         // Each decoded frame is within 40 dB of `fovea render`'s frame for that frame's camera.
         QProcess decode;
         decode.start("ffmpeg", {"-v", "error", "-i", mp4, "-vf", "crop=45:31:0:0",
@@ -165,10 +166,11 @@ class TestSecondaryCapture : public QObject {
         QVERIFY(decode.waitForFinished(60000) && decode.exitCode() == 0);
         const Scene base = Scene::load(scene);
         const LoadedVolume loaded = loadVolume(dir.filePath("movie"));
-        for (int i : {0, 1, 3}) {
+        double worst = 1e9;
+        for (int i = 0; i < 36; ++i) {
             Scene turned = base;
             turned.camera = sceneCamera(base, *loaded.volume);
-            azimuth(*turned.camera, 360.0 * i / 6);
+            azimuth(*turned.camera, 360.0 * i / 36);
             const QString turnedScene = dir.filePath(QString("turned-%1.json").arg(i));
             turned.save(turnedScene);
             const QString still = dir.filePath(QString("turned-%1.png").arg(i));
@@ -176,9 +178,10 @@ class TestSecondaryCapture : public QObject {
                      0);
             const QImage decoded(dir.filePath(QString("decoded-%1.png").arg(i + 1)));
             const double db = test::psnr(decoded, QImage(still));
-            qInfo("movie frame %d against fovea render: %.1f dB", i, db);
+            worst = std::min(worst, db);
             QVERIFY2(db >= 40.0, qPrintable(QString("frame %1: %2 dB").arg(i).arg(db)));
         }
+        qInfo("36 movie frames against fovea render: worst %.1f dB", worst);
 
         const QString dcm = dir.filePath("orbit.dcm");
         const test::ProcessRun captured =
@@ -209,10 +212,96 @@ class TestSecondaryCapture : public QObject {
         QCOMPARE(refused.code, 2);
         QVERIFY2(refused.err.contains("is not a DICOM series"), refused.err.constData());
         QCOMPARE(test::runFovea({"movie", scene, "--orbit", "1", "--out", mp4}, false).code, 1);
-        QCOMPARE(
-            test::runFovea({"movie", scene, "--keyframes", "a.json,b.json", "--out", mp4}, false)
-                .code,
-            3);
+        QCOMPARE(test::runFovea({"movie", scene, "--keyframes", "--out", mp4}, false).code, 1);
+    }
+
+    // `fovea movie A.json B.json --keyframes --frames 3`: the middle frame is
+    // `fovea render`'s frame of the scene halfway (the camera slerped, the
+    // TFs blended), byte for byte; written into a folder, the same frames
+    // are a series of single-frame captures; keys of another size, and a
+    // folder that holds files, are refused with nothing written.
+    void theMovieCommandInterpolatesKeyframes() {
+        writeSource("keys");
+        const QDir dir(m_dir.path());
+        const QString volume = dir.filePath("keys");
+        const QString a = test::writeFile(
+            dir, "key-a.json",
+            QStringLiteral(R"({"volume": "%1", "mode": "cpu", "viewport": [40, 30]})")
+                .arg(volume)
+                .toUtf8());
+        const QString b = test::writeFile(
+            dir, "key-b.json",
+            QStringLiteral(R"({"volume": "%1", "mode": "cpu", "viewport": [40, 30],
+                "camera": {"position": [0, -400, 40], "focal_point": [0, 0, 0], "view_up": [0, 0, 1]},
+                "tf": {"opacity": [[0, 0], [300, 0.4]], "color": [[0, 1, 0.5, 0], [300, 1, 1, 1]]}})")
+                .arg(volume)
+                .toUtf8());
+        const QString dcm = dir.filePath("keys.dcm");
+        const test::ProcessRun made = test::runFovea(
+            {"movie", a, b, "--keyframes", "--frames", "3", "--out", dcm}, false, 120000);
+        QVERIFY2(made.code == 0, made.err.constData());
+        DcmFileFormat file;
+        QVERIFY(file.loadFile(dcm.toLocal8Bit().constData()).good());
+        DcmDataset& ds = *file.getDataset();
+        QCOMPARE(stringOf(ds, DCM_NumberOfFrames), std::string("3"));
+        const Uint8* pixels = nullptr;
+        unsigned long count = 0;
+        QVERIFY(ds.findAndGetUint8Array(DCM_PixelData, pixels, &count).good());
+        const size_t frameBytes = 40 * 30 * 3;
+
+        const LoadedVolume loaded = loadVolume(volume);
+        Scene keyA = Scene::load(a), keyB = Scene::load(b);
+        keyA.camera = sceneCamera(keyA, *loaded.volume);
+        const Scene halfway = interpolateScene(keyA, keyB, 0.5);
+        QCOMPARE(*halfway.camera, interpolateCamera(*keyA.camera, *keyB.camera, 0.5));
+        const QString halfwayScene = dir.filePath("halfway.json");
+        halfway.save(halfwayScene);
+        const QString png = dir.filePath("halfway.png");
+        QCOMPARE(test::runFovea({"render", halfwayScene, "--out", png}, false, 120000).code, 0);
+        const QImage still = QImage(png).convertToFormat(QImage::Format_RGB888);
+        for (int y = 0; y < 30; ++y)
+            QVERIFY(std::equal(pixels + frameBytes + y * 40 * 3,
+                               pixels + frameBytes + (y + 1) * 40 * 3, still.constScanLine(y)));
+        QVERIFY(!std::equal(pixels, pixels + frameBytes, pixels + frameBytes)); // it moved
+
+        const QString series = dir.filePath("keys-series");
+        const test::ProcessRun folder = test::runFovea(
+            {"movie", a, b, "--keyframes", "--frames", "3", "--out", series}, false, 120000);
+        QVERIFY2(folder.code == 0, folder.err.constData());
+        const QStringList files = QDir(series).entryList(QDir::Files, QDir::Name);
+        QCOMPARE(files, (QStringList{"IM00001.dcm", "IM00002.dcm", "IM00003.dcm"}));
+        std::string seriesUid;
+        for (int i = 0; i < 3; ++i) {
+            DcmFileFormat single;
+            QVERIFY(single.loadFile(QDir(series).filePath(files[i]).toLocal8Bit().constData()).good());
+            DcmDataset& one = *single.getDataset();
+            QCOMPARE(stringOf(one, DCM_SOPClassUID), std::string(UID_SecondaryCaptureImageStorage));
+            QCOMPARE(stringOf(one, DCM_InstanceNumber), std::to_string(i + 1));
+            QCOMPARE(stringOf(one, DCM_PatientName), std::string("Doe^Jane"));
+            if (i == 0)
+                seriesUid = stringOf(one, DCM_SeriesInstanceUID);
+            QCOMPARE(stringOf(one, DCM_SeriesInstanceUID), seriesUid);
+            const Uint8* framePixels = nullptr;
+            QVERIFY(one.findAndGetUint8Array(DCM_PixelData, framePixels, &count).good());
+            QVERIFY(std::equal(framePixels, framePixels + frameBytes, pixels + size_t(i) * frameBytes));
+        }
+        QVERIFY(QDir(dir).entryList({"keys-series.*.part"}, QDir::AllEntries).isEmpty());
+
+        const test::ProcessRun full = test::runFovea(
+            {"movie", a, b, "--keyframes", "--frames", "3", "--out", series}, false, 120000);
+        QCOMPARE(full.code, 2);
+        QVERIFY2(full.err.contains("is not an empty folder"), full.err.constData());
+        QCOMPARE(QDir(series).entryList(QDir::Files).size(), 3);
+        const QString wide = test::writeFile(
+            dir, "key-wide.json",
+            QStringLiteral(R"({"volume": "%1", "mode": "cpu", "viewport": [80, 30]})")
+                .arg(volume)
+                .toUtf8());
+        const test::ProcessRun refused = test::runFovea(
+            {"movie", a, wide, "--keyframes", "--out", dir.filePath("wide.mp4")}, false, 120000);
+        QCOMPARE(refused.code, 2);
+        QVERIFY2(refused.err.contains("a movie's frames are of one size"), refused.err.constData());
+        QVERIFY(!QFile::exists(dir.filePath("wide.mp4")));
     }
 
     void aSourceThatIsNoDicomImageIsRefused() {
