@@ -103,9 +103,10 @@ int runPacsCommand(const QStringList& args) {
     QCommandLineParser parser;
     parser.setApplicationDescription(
         "Talk to a PACS: echo (C-ECHO), find (C-FIND), get (C-GET, or C-MOVE "
-        "with --move) or store FILES (C-STORE). NODE is AET@HOST:PORT.");
+        "with --move) or store FILES (C-STORE). NODE is AET@HOST:PORT, or a DICOMweb service "
+        "dicomweb+http(s)://HOST:PORT/PATH (QIDO-RS, WADO-RS, STOW-RS).");
     parser.addPositionalArgument("action", "echo, find, get or store");
-    parser.addPositionalArgument("node", "The PACS: AET@HOST:PORT.");
+    parser.addPositionalArgument("node", "The PACS: AET@HOST:PORT or dicomweb+http(s)://HOST:PORT/PATH.");
     parser.addPositionalArgument("files", "store: the DICOM files to send.", "[FILES...]");
     parser.addOptions({
         {"aet", "Fovea's own (calling) AE title.", "TITLE", "FOVEA"},
@@ -120,6 +121,10 @@ int runPacsCommand(const QStringList& args) {
         {"out", "get: the folder the images land in.", "DIR"},
         {"move", "get: by C-MOVE to Fovea's own storage SCP instead of C-GET."},
         {"port", "get --move: the port Fovea's storage SCP listens on.", "P"},
+        {"user", "DICOMweb: the user for HTTP basic authentication.", "NAME"},
+        {"password-file", "DICOMweb: the file holding that user's password (never the password itself).", "FILE"},
+        {"token-file", "DICOMweb: the file holding a bearer token.", "FILE"},
+        {"ca-file", "DICOMweb over https: the PEM certificates of the authorities to trust.", "FILE"},
     });
     if (const int code = parseSubcommand(parser, "pacs", args, 2, true); code >= 0)
         return code;
@@ -137,6 +142,17 @@ int runPacsCommand(const QStringList& args) {
         return ExitUsage;
     }
     a.node = *node;
+    a.node.access = {parser.value("user").toStdString(), parser.value("password-file").toStdString(),
+                     parser.value("token-file").toStdString(), parser.value("ca-file").toStdString()};
+    const bool signsIn = !(a.node.access == WebAccess{});
+    if (signsIn && !a.node.web) {
+        printError("pacs", "--user, --password-file, --token-file and --ca-file are for a DICOMweb node");
+        return ExitUsage;
+    }
+    if (a.node.web && parser.isSet("move")) {
+        printError("pacs", "--move is DIMSE's: a DICOMweb node is retrieved by WADO-RS (leave --move out)");
+        return ExitUsage;
+    }
     a.settings.callingAeTitle = parser.value("aet").toStdString();
     if (!validAeTitle(a.settings.callingAeTitle)) {
         printError("pacs", "--aet: '" + parser.value("aet") + "' is no AE title");

@@ -66,7 +66,7 @@ PacsNodesDialog::PacsNodesDialog(const PacsPreferences& p, QWidget* parent)
     connect(box, &QDialogButtonBox::accepted, this, &PacsNodesDialog::accept);
     connect(box, &QDialogButtonBox::rejected, this, &QDialog::reject);
     connect(add, &QPushButton::clicked, this, [this] {
-        addNode({tr("PACS"), {"ORTHANC", "127.0.0.1", 4242}});
+        addNode({tr("PACS"), *parsePacsNode("ORTHANC@127.0.0.1:4242")});
     });
     connect(remove, &QPushButton::clicked, this, [this] {
         if (m_table->currentRow() >= 0)

@@ -13,10 +13,12 @@ RUNTIME_PACKAGES=(
   qt6-qpa-plugins qt6-image-formats-plugins libgl1-mesa-dri libqt6sql6-sqlite ffmpeg
   xvfb xauth mesa-utils
 )
-# The PACS tests' real peer, started on 127.0.0.1 by the tests themselves;
+# The PACS tests' real peer, started on 127.0.0.1 by the tests themselves,
+# with its DICOMweb plugin, openssl for the certificate of the https test
+# and socat as its TLS front (bookworm's Orthanc crashes on its own https);
 # matplotlib for the bench's plots (tests/bench/plots.py, run by bench_smoke).
 TEST_PACKAGES=(
-  orthanc python3-matplotlib
+  orthanc orthanc-dicomweb openssl socat python3-matplotlib
 )
 
 missing=()

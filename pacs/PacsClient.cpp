@@ -1,5 +1,8 @@
 #include "PacsClient.h"
 
+#include "DicomWebClient.h"
+#include "FileKind.h"
+
 #include "StoragePresentation.h"
 #include "StorageReceiver.h"
 
@@ -23,10 +26,6 @@ namespace fovea {
 namespace {
 
 constexpr Uint16 StatusPending = 0xFF00, StatusPendingWarning = 0xFF01;
-
-std::string where(const PacsNode& node) {
-    return "'" + node.aeTitle + "' at " + node.host + ":" + std::to_string(node.port);
-}
 
 // One association with the peer, released when it goes out of scope.
 class Association : public DcmSCU {
@@ -330,6 +329,8 @@ const std::vector<std::string>& returnKeys(QueryLevel level) {
 }
 
 void echo(const PacsNode& node, const PacsSettings& settings) {
+    if (node.web)
+        return webEcho(node, settings);
     Association a(node, settings);
     a.propose(UID_VerificationSOPClass);
     a.open();
@@ -342,6 +343,8 @@ void echo(const PacsNode& node, const PacsSettings& settings) {
 std::vector<DicomRecord> find(const PacsNode& node, const PacsSettings& settings, QueryLevel level,
                               const QueryFilter& filter) {
     checkFilter(filter);
+    if (node.web)
+        return webFind(node, settings, level, filter);
     // Patient level exists only in the Patient Root model; the others use Study Root.
     const char* model = level == QueryLevel::Patient
                             ? UID_FINDPatientRootQueryRetrieveInformationModel
@@ -401,6 +404,8 @@ RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings,
                          const RetrieveRequest& request, const RetrieveMonitor& monitor) {
     DcmDataset keys = retrieveKeys(request);
     prepareOutDir(request.outDir);
+    if (node.web)
+        return webGet(node, settings, request, monitor);
     GetAssociation a(node, settings, request, monitor);
     a.propose(UID_GETStudyRootQueryRetrieveInformationModel);
     for (const char* sopClass : storageSopClasses())
@@ -420,35 +425,6 @@ RetrieveResult getImages(const PacsNode& node, const PacsSettings& settings,
 }
 
 namespace {
-
-// What a file says it is, from its meta header alone (group 0002: no
-// dataset parsed, so a hostile body cannot reach DCMTK's parser here).
-struct FileKind {
-    std::string sopClass, transferSyntax, error;
-};
-FileKind kindOf(const std::string& path) {
-    DcmMetaInfo meta;
-    FileKind kind;
-    // stat first: DCMTK's open of a FIFO would wait for a writer for ever.
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) {
-        kind.error = std::filesystem::exists(path, ec) ? "not a regular file (a FIFO, a device, a folder)"
-                                                       : "no such file";
-        return kind;
-    }
-    if (meta.loadFile(path.c_str()).bad()) {
-        kind.error = "not a DICOM file with a meta header (Part 10)";
-        return kind;
-    }
-    OFString sop, syntax;
-    meta.findAndGetOFString(DCM_MediaStorageSOPClassUID, sop);
-    meta.findAndGetOFString(DCM_TransferSyntaxUID, syntax);
-    if (sop.empty() || syntax.empty())
-        kind.error = "its meta header names no SOP class or transfer syntax";
-    kind.sopClass = sop.c_str();
-    kind.transferSyntax = syntax.c_str();
-    return kind;
-}
 
 std::string storeStatusText(Uint16 status) {
     if (status == STATUS_Success)
@@ -470,6 +446,8 @@ StoreResult storeFiles(const PacsNode& node, const PacsSettings& settings, const
         if (kinds.back().error.empty())
             syntaxesOf[kinds.back().sopClass].push_back(kinds.back().transferSyntax);
     }
+    if (node.web)
+        return webStore(node, settings, files, kinds, monitor);
     Association a(node, settings);
     for (auto& [sop, syntaxes] : syntaxesOf) {
         OFList<OFString> offered;
@@ -515,6 +493,8 @@ StoreResult storeFiles(const PacsNode& node, const PacsSettings& settings, const
 RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings,
                           const RetrieveRequest& request, uint16_t storagePort,
                           const RetrieveMonitor& monitor) {
+    if (node.web) // a DICOMweb service sends nothing to a port: WADO-RS is its one retrieve
+        return getImages(node, settings, request, monitor);
     DcmDataset keys = retrieveKeys(request);
     prepareOutDir(request.outDir);
     StorageReceiver receiver(settings.callingAeTitle, storagePort, request.outDir);

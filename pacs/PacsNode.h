@@ -14,11 +14,27 @@ class PacsError : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-// A DICOM application entity on the network: "AET@HOST:PORT".
+// How Fovea signs in to a DICOMweb service and whom it trusts. The secrets
+// stay in their files, read when a request is made: never in a node's
+// name, the command line, the settings or a log.
+struct WebAccess {
+    std::string user;         // HTTP basic, with the password in passwordFile
+    std::string passwordFile;
+    std::string tokenFile;    // a bearer token (OAuth 2)
+    std::string caFile;       // PEM: the authorities trusted for https; empty: the system's
+    friend bool operator==(const WebAccess&, const WebAccess&) = default;
+};
+
+// A DICOM application entity on the network, "AET@HOST:PORT", or a
+// DICOMweb service, "dicomweb+http://HOST:PORT/PATH" (or +https).
 struct PacsNode {
-    std::string aeTitle;
+    std::string aeTitle; // DIMSE only
     std::string host;
     uint16_t port = 104;
+    bool web = false;    // DICOMweb: QIDO-RS, WADO-RS, STOW-RS over HTTP
+    bool tls = false;    // https
+    std::string path;    // the service's root, "/dicom-web"; no trailing slash
+    WebAccess access;
     friend bool operator==(const PacsNode&, const PacsNode&) = default;
 };
 
@@ -26,9 +42,13 @@ struct PacsNode {
 // repertoire, no backslash, no control characters, not all spaces.
 bool validAeTitle(const std::string& title);
 
-// Parses "AET@HOST:PORT"; none (and the reason in *error) when malformed.
+// Parses "AET@HOST:PORT" or "dicomweb+http(s)://HOST[:PORT][/PATH]"; none
+// (and the reason in *error) when malformed. User names and passwords in
+// the URL are refused: they belong in WebAccess.
 std::optional<PacsNode> parsePacsNode(const std::string& text, std::string* error = nullptr);
-std::string nodeName(const PacsNode& node); // back to "AET@HOST:PORT"
+std::string nodeName(const PacsNode& node); // back to the text it was parsed from
+// The node for messages: "'ORTHANC' at host:4242" or the DICOMweb URL.
+std::string where(const PacsNode& node);
 
 // Fovea's side of an association.
 struct PacsSettings {

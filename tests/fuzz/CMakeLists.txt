@@ -46,4 +46,6 @@ fovea_fuzz_target(fuzz_volume_header SOURCES fuzz_volume_header.cpp FuzzSupport.
 fovea_fuzz_target(fuzz_replay_csv SOURCES fuzz_replay_csv.cpp LIBS fovea_gaze_replay_core fovea_tools)
 fovea_fuzz_target(fuzz_opengaze_record SOURCES fuzz_opengaze_record.cpp LIBS fovea_gaze_opengaze_core)
 fovea_fuzz_target(fuzz_pacs_node SOURCES fuzz_pacs_node.cpp LIBS fovea_pacs)
+fovea_fuzz_target(fuzz_multipart SOURCES fuzz_multipart.cpp LIBS fovea_pacs)
+fovea_fuzz_target(fuzz_dicom_json SOURCES fuzz_dicom_json.cpp LIBS fovea_pacs)
 fovea_fuzz_target(fuzz_brick_file SOURCES fuzz_brick_file.cpp FuzzSupport.h LIBS fovea_render)

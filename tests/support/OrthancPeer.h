@@ -47,6 +47,28 @@ class OrthancPeer {
     OrthancPeer(const OrthancPeer&) = delete;
     OrthancPeer& operator=(const OrthancPeer&) = delete;
 
+    // Before start(): the DICOMweb plugin on at /dicom-web, HTTP basic
+    // authentication for `user` (empty: none), and https with the PEM file
+    // (key and certificate) `tlsPem` (empty: plain http). Bookworm's
+    // Orthanc 1.10 crashes on its first https connection (CivetWeb 1.15
+    // calls an OpenSSL 1.1 function OpenSSL 3 no longer has: SIGSEGV at
+    // address 0 in a civetweb-worker), so https is terminated by socat in
+    // front of its plain port, as a hospital's reverse proxy would.
+    void enableDicomWeb(const QString& user = {}, const QString& password = {},
+                        const QString& tlsPem = {}) {
+        m_dicomWeb = true;
+        m_user = user;
+        m_password = password;
+        m_tlsPem = tlsPem;
+    }
+    static QString dicomWebPlugin() { return "/usr/share/orthanc/plugins/libOrthancDicomWeb.so"; }
+    QString webNode() const {
+        return QString("dicomweb+%1://127.0.0.1:%2/dicom-web")
+            .arg(m_tlsPem.isEmpty() ? "http" : "https")
+            .arg(m_tlsPem.isEmpty() ? m_httpPort : m_tlsPort);
+    }
+    uint16_t httpPort() const { return m_httpPort; }
+
     static QString executable() {
         return QStandardPaths::findExecutable("Orthanc",
                                               {"/usr/sbin", "/usr/bin", "/usr/local/bin"});
@@ -63,8 +85,13 @@ class OrthancPeer {
             *error = "no temporary folder or free port for Orthanc";
             return false;
         }
+        if (m_dicomWeb && !QFile::exists(dicomWebPlugin())) {
+            *error = "Orthanc's DICOMweb plugin is not installed (packaging/install-deps.sh "
+                     "installs Debian's orthanc-dicomweb)";
+            return false;
+        }
         const QString db = m_dir.filePath("db");
-        const QJsonObject config{
+        QJsonObject config{
             {"Name", "FoveaTestPacs"},
             {"StorageDirectory", db},
             {"IndexDirectory", db},
@@ -81,6 +108,14 @@ class OrthancPeer {
             {"DicomModalities",
              QJsonObject{{"fovea", QJsonArray{m_foveaAe, "127.0.0.1", int(m_foveaPort)}}}},
         };
+        if (m_dicomWeb) {
+            config["Plugins"] = QJsonArray{dicomWebPlugin()};
+            config["DicomWeb"] = QJsonObject{{"Enable", true}, {"Root", "/dicom-web/"}};
+        }
+        if (!m_user.isEmpty()) {
+            config["AuthenticationEnabled"] = true;
+            config["RegisteredUsers"] = QJsonObject{{m_user, m_password}};
+        }
         QFile file(m_dir.filePath("orthanc.json"));
         if (!file.open(QIODevice::WriteOnly) || file.write(QJsonDocument(config).toJson()) < 0) {
             *error = "cannot write Orthanc's configuration";
@@ -101,9 +136,12 @@ class OrthancPeer {
             *error = "Orthanc did not start: " + m_process.errorString();
             return false;
         }
+        if (!m_tlsPem.isEmpty() && !startTlsFront(error))
+            return false;
         // Its REST API answers before its DICOM server listens: wait for both.
         for (int i = 0; i < 300; ++i) {
-            if (get("/system").contains("DicomAet") && dicomListening())
+            if (get("/system").contains("DicomAet") && dicomListening() &&
+                (m_tlsPem.isEmpty() || listening(m_tlsPort)))
                 return true;
             if (m_process.state() != QProcess::Running)
                 break;
@@ -114,6 +152,10 @@ class OrthancPeer {
     }
 
     void stop() {
+        if (m_tlsFront.state() != QProcess::NotRunning) {
+            m_tlsFront.kill();
+            m_tlsFront.waitForFinished(5000);
+        }
         if (m_process.state() == QProcess::NotRunning)
             return;
         m_process.terminate();
@@ -143,17 +185,42 @@ class OrthancPeer {
     }
 
   private:
-    bool dicomListening() const {
+    bool dicomListening() const { return listening(m_dicomPort); }
+    static bool listening(uint16_t port) {
         QTcpSocket socket;
-        socket.connectToHost(QHostAddress::LocalHost, m_dicomPort);
+        socket.connectToHost(QHostAddress::LocalHost, port);
         const bool up = socket.waitForConnected(500);
         socket.abort();
         return up;
     }
 
+    bool startTlsFront(QString* error) {
+        const QString socat = QStandardPaths::findExecutable("socat");
+        if (socat.isEmpty()) {
+            *error = "socat is not installed (packaging/install-deps.sh installs it)";
+            return false;
+        }
+        m_tlsPort = freePort();
+        m_tlsFront.setChildProcessModifier([] { prctl(PR_SET_PDEATHSIG, SIGTERM); });
+        m_tlsFront.setProcessChannelMode(QProcess::MergedChannels);
+        m_tlsFront.setStandardOutputFile(m_dir.filePath("socat.log"));
+        m_tlsFront.start(socat, {QString("OPENSSL-LISTEN:%1,bind=127.0.0.1,reuseaddr,fork,cert=%2,verify=0")
+                                     .arg(m_tlsPort)
+                                     .arg(m_tlsPem),
+                                 QString("TCP:127.0.0.1:%1").arg(m_httpPort)});
+        if (!m_tlsFront.waitForStarted(10000)) {
+            *error = "socat did not start: " + m_tlsFront.errorString();
+            return false;
+        }
+        return true;
+    }
+
     QByteArray request(const QByteArray& verb, const QString& path, const QByteArray& body) {
         QNetworkRequest r(QUrl(QString("http://127.0.0.1:%1%2").arg(m_httpPort).arg(path)));
         r.setHeader(QNetworkRequest::ContentTypeHeader, "application/dicom");
+        if (!m_user.isEmpty())
+            r.setRawHeader("Authorization",
+                           "Basic " + (m_user + ":" + m_password).toUtf8().toBase64());
         QNetworkReply* reply = m_network.sendCustomRequest(r, verb, body);
         QEventLoop loop;
         QObject::connect(reply, &QNetworkReply::finished, &loop, &QEventLoop::quit);
@@ -173,6 +240,10 @@ class OrthancPeer {
     uint16_t m_foveaPort;
     QProcess m_process;
     QNetworkAccessManager m_network;
+    bool m_dicomWeb = false;
+    QString m_user, m_password, m_tlsPem;
+    uint16_t m_tlsPort = 0;
+    QProcess m_tlsFront;
 };
 
 } // namespace fovea::test
