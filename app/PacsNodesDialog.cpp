@@ -23,8 +23,13 @@ PacsNodesDialog::PacsNodesDialog(const PacsPreferences& p, QWidget* parent)
     named(this, "pacsNodesDialog");
     setWindowTitle(tr("PACS Nodes"));
     auto* layout = new QVBoxLayout(this);
-    m_table = named(new QTableWidget(0, 4, this), "pacsNodeTable");
-    m_table->setHorizontalHeaderLabels({tr("Name"), tr("AE title"), tr("Host"), tr("Port")});
+    m_table = named(new QTableWidget(0, ColumnCount, this), "pacsNodeTable");
+    m_table->setHorizontalHeaderLabels({tr("Name"), tr("Address"), tr("User"), tr("Password or token file"),
+                                        tr("CA file")});
+    m_table->setToolTip(tr("Address: AET@HOST:PORT (DIMSE), or dicomweb+http(s)://HOST:PORT/PATH (DICOMweb).\n"
+                           "DICOMweb signs in with a user and the file holding the password, or without a user "
+                           "with the file holding a bearer token; the CA file (PEM) is whom https trusts. "
+                           "Only the files' names are kept in the settings, never the secrets."));
     m_table->horizontalHeader()->setStretchLastSection(true);
     m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
     layout->addWidget(m_table);
@@ -88,9 +93,11 @@ PacsNodesDialog::~PacsNodesDialog() {
 void PacsNodesDialog::addNode(const NamedPacsNode& n) {
     const int row = m_table->rowCount();
     m_table->insertRow(row);
-    const QStringList cells{n.name, QString::fromStdString(n.node.aeTitle),
-                            QString::fromStdString(n.node.host), QString::number(n.node.port)};
-    for (int c = 0; c < 4; ++c)
+    const WebAccess& a = n.node.access;
+    const QStringList cells{n.name, QString::fromStdString(nodeName(n.node)), QString::fromStdString(a.user),
+                            QString::fromStdString(a.user.empty() ? a.tokenFile : a.passwordFile),
+                            QString::fromStdString(a.caFile)};
+    for (int c = 0; c < ColumnCount; ++c)
         m_table->setItem(row, c, new QTableWidgetItem(cells[c]));
 }
 
@@ -99,11 +106,14 @@ std::optional<NamedPacsNode> PacsNodesDialog::nodeAt(int row) {
         return m_table->item(row, c) ? m_table->item(row, c)->text().trimmed() : QString();
     };
     std::string error;
-    const auto node =
-        parsePacsNode(QString("%1@%2:%3").arg(cell(1), cell(2), cell(3)).toStdString(), &error);
+    auto node = parsePacsNode(cell(AddressColumn).toStdString(), &error);
+    if (node)
+        node->access = webAccess(cell(UserColumn), cell(SecretColumn), cell(CaColumn));
+    if (node && !node->web && !(node->access == WebAccess{}))
+        error = "a user, a password or token file and a CA file are for a DICOMweb node";
     if (cell(0).isEmpty())
         error = "a node needs a name";
-    if (!node || cell(0).isEmpty()) {
+    if (!node || !error.empty()) {
         m_error->setText(tr("Row %1: %2").arg(row + 1).arg(QString::fromStdString(error)));
         return std::nullopt;
     }
@@ -140,7 +150,8 @@ void PacsNodesDialog::echoRow(int row) {
         QtConcurrent::run([node = n->node, settings = p->clientSettings(), name = n->name] {
             try {
                 echo(node, settings);
-                return tr("%1 answered the C-ECHO.").arg(name);
+                return node.web ? tr("%1 answered a DICOMweb search (QIDO-RS).").arg(name)
+                                : tr("%1 answered the C-ECHO.").arg(name);
             } catch (const PacsError& e) {
                 return QString::fromUtf8(e.what());
             }

@@ -14,8 +14,10 @@ class QTableWidget;
 
 namespace fovea {
 
-// The PACS settings page (pacsNodesDialog): the nodes (name, AE title,
-// host, port), each verified with C-ECHO on demand, Fovea's own AE title
+// The PACS settings page (pacsNodesDialog): the nodes (name; address,
+// AET@HOST:PORT or a DICOMweb URL; for DICOMweb the user, the password or
+// token file and the CA file), each verified on demand (C-ECHO, or a
+// QIDO-RS search), Fovea's own AE title
 // and storage port, and C-GET or C-MOVE. OK keeps them only when every row
 // is a valid node; the reason shows otherwise.
 class PacsNodesDialog : public QDialog {
@@ -37,6 +39,7 @@ class PacsNodesDialog : public QDialog {
     void accept() override;
 
   private:
+    enum Column { NameColumn, AddressColumn, UserColumn, SecretColumn, CaColumn, ColumnCount };
     std::optional<NamedPacsNode> nodeAt(int row);
 
     QTableWidget* m_table;

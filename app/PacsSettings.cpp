@@ -10,6 +10,14 @@ PacsSettings PacsPreferences::clientSettings() const {
     return s;
 }
 
+WebAccess webAccess(const QString& user, const QString& secretFile, const QString& caFile) {
+    WebAccess a;
+    a.user = user.trimmed().toStdString();
+    (a.user.empty() ? a.tokenFile : a.passwordFile) = secretFile.trimmed().toStdString();
+    a.caFile = caFile.trimmed().toStdString();
+    return a;
+}
+
 PacsPreferences loadPacsPreferences() {
     QSettings settings;
     PacsPreferences p;
@@ -17,7 +25,10 @@ PacsPreferences loadPacsPreferences() {
     for (int i = 0; i < count; ++i) {
         settings.setArrayIndex(i);
         const QString name = settings.value("name").toString();
-        const auto node = parsePacsNode(settings.value("node").toString().toStdString());
+        auto node = parsePacsNode(settings.value("node").toString().toStdString());
+        if (node && node->web)
+            node->access = webAccess(settings.value("user").toString(), settings.value("secretFile").toString(),
+                                     settings.value("caFile").toString());
         if (node && !name.trimmed().isEmpty())
             p.nodes.append({name.trimmed(), *node});
     }
@@ -38,7 +49,12 @@ void savePacsPreferences(const PacsPreferences& p) {
     for (int i = 0; i < p.nodes.size(); ++i) {
         settings.setArrayIndex(i);
         settings.setValue("name", p.nodes[i].name);
-        settings.setValue("node", QString::fromStdString(nodeName(p.nodes[i].node)));
+        const PacsNode& node = p.nodes[i].node;
+        settings.setValue("node", QString::fromStdString(nodeName(node)));
+        const WebAccess& a = node.access; // the files' names: the secrets stay in them
+        settings.setValue("user", QString::fromStdString(a.user));
+        settings.setValue("secretFile", QString::fromStdString(a.user.empty() ? a.tokenFile : a.passwordFile));
+        settings.setValue("caFile", QString::fromStdString(a.caFile));
     }
     settings.endArray();
     settings.setValue("pacs/ownAeTitle", p.ownAeTitle);

@@ -13,7 +13,9 @@ struct NamedPacsNode {
     PacsNode node;
 };
 
-// Fovea's PACS settings (QSettings "pacs/..."): the nodes, Fovea's own AE
+// Fovea's PACS settings (QSettings "pacs/..."): the nodes (a DICOMweb
+// node's user and the names of its secret and CA files, never a secret),
+// Fovea's own AE
 // title, the port of its storage SCP and whether to retrieve by C-MOVE
 // (else C-GET).
 struct PacsPreferences {
@@ -24,6 +26,10 @@ struct PacsPreferences {
 
     PacsSettings clientSettings() const;
 };
+
+// How a DICOMweb node signs in, from the settings page's cells: with a
+// user the secret file holds the password, without one a bearer token.
+WebAccess webAccess(const QString& user, const QString& secretFile, const QString& caFile);
 
 // Entries that do not parse are dropped, so a hand-edited setting cannot
 // reach the network unchecked.

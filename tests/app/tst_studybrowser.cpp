@@ -24,6 +24,7 @@
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
+#include <QTableWidget>
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QTest>
@@ -205,6 +206,75 @@ class TestStudyBrowser : public QObject {
         dock->setSource(0);
         QVERIFY(!findItem(dock->tree(), "CT venous (incomplete)"));
         QVERIFY(test::waitIdle(window));
+    }
+
+    // A DICOMweb node typed into the settings page's cells (address, user,
+    // password file): verified by a QIDO-RS search, kept with the file's
+    // name only (never the password), searched and retrieved by WADO-RS
+    // into a series that opens voxel for voxel.
+    void dicomWebSearchRetrieveOpen() {
+        QSettings().remove("pacs");
+        test::OrthancPeer peer("FOVEA", test::freePort());
+        peer.enableDicomWeb("bob", "pw-of-bob");
+        QString error;
+        QVERIFY2(peer.start(&error), qPrintable(error));
+        for (const QString& f : QDir(m_dir.filePath("studies/roe")).entryList(QDir::Files))
+            QVERIFY(peer.upload(m_dir.filePath("studies/roe/" + f)));
+        const QString passwordFile = m_dir.filePath("bob.password");
+        QFile pw(passwordFile);
+        QVERIFY(pw.open(QIODevice::WriteOnly) && pw.write("pw-of-bob\n") > 0);
+        pw.close();
+
+        MainWindow window;
+        window.resize(1400, 900);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        auto* dock = window.findChild<StudyBrowserDock*>("studyBrowser");
+        dock->show();
+        dock->raise();
+        QTest::mouseClick(window.findChild<QPushButton*>("pacsNodesButton"), Qt::LeftButton);
+        auto* dialog = window.findChild<PacsNodesDialog*>("pacsNodesDialog");
+        QVERIFY(dialog && QTest::qWaitForWindowExposed(dialog));
+        QTest::mouseClick(dialog->findChild<QPushButton*>("pacsAddNodeButton"), Qt::LeftButton);
+        auto* table = dialog->findChild<QTableWidget*>("pacsNodeTable");
+        QCOMPARE(table->rowCount(), 1);
+        table->item(0, 0)->setText("Cloud");
+        table->item(0, 1)->setText(peer.webNode());
+        table->item(0, 2)->setText("bob");
+        table->item(0, 3)->setText(passwordFile);
+        QSignalSpy echoed(dialog, &PacsNodesDialog::echoFinished);
+        dialog->echoRow(0);
+        QVERIFY(echoed.wait(30000));
+        QVERIFY2(echoed.front().front().toString().contains("answered a DICOMweb search"),
+                 qPrintable(echoed.front().front().toString()));
+        dialog->accept();
+        QSettings settings;
+        settings.sync();
+        {
+            QFile file(settings.fileName());
+            QVERIFY(file.open(QIODevice::ReadOnly));
+            const QByteArray text = file.readAll();
+            QVERIFY(text.contains("bob.password") && !text.contains("pw-of-bob"));
+        }
+        dock->setSource(1);
+        QSignalSpy searched(dock, &StudyBrowserDock::pacsSearched);
+        QTest::mouseClick(window.findChild<QPushButton*>("studySearchButton"), Qt::LeftButton);
+        QVERIFY(searched.wait(30000));
+        QTreeWidgetItem* remote = findItem(dock->tree(), "MR enhanced");
+        QVERIFY(remote);
+        QSignalSpy finished(dock, &StudyBrowserDock::retrieveFinished);
+        QSignalSpy loaded(&window, &MainWindow::volumeLoaded);
+        dock->tree()->scrollToItem(remote);
+        const QPoint at = dock->tree()->visualItemRect(remote).center();
+        QTest::mouseClick(dock->tree()->viewport(), Qt::LeftButton, {}, at);
+        QTest::mouseDClick(dock->tree()->viewport(), Qt::LeftButton, {}, at);
+        QVERIFY(finished.wait(60000));
+        QCOMPARE(finished.takeFirst().front().toBool(), true);
+        QVERIFY(loaded.wait(test::WorkstationTimeout));
+        const LoadedVolume original = loadVolume(m_dir.filePath("studies/roe"));
+        QCOMPARE(test::mappedDifferences(*window.controller()->volume(), *original.volume), int64_t(0));
+        QVERIFY(test::waitIdle(window));
+        QSettings().remove("pacs");
     }
 };
 

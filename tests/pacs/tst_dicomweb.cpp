@@ -155,6 +155,13 @@ class TestDicomWeb : public QObject {
         PacsNode missing = m_web;
         missing.access.passwordFile = m_work.filePath("no-such-file").toStdString();
         expectPacsError([&] { echo(missing, m_settings); }, "password file");
+        PacsNode bearer = m_web; // sent, and refused: this Orthanc knows users, not tokens
+        bearer.access = {};
+        writeText(m_work.filePath("token"), "not-a-token-it-knows\n");
+        bearer.access.tokenFile = m_work.filePath("token").toStdString();
+        expectPacsError([&] { echo(bearer, m_settings); }, "check the user and the password or token file");
+        bearer.access.user = "alice";
+        expectPacsError([&] { echo(bearer, m_settings); }, "not both");
         PacsNode dead = m_web;
         dead.port = test::freePort();
         expectPacsError([&] { echo(dead, m_settings); }, "cannot reach");
