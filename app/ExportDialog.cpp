@@ -112,7 +112,6 @@ void ExportDialog::showSize() {
     const bool volume = m_source->currentData().toInt() < 0;
     const bool movie = m_source->currentData().toInt() <= OrbitData;
     m_frames->setEnabled(movie);
-    m_scale->setEnabled(volume); // a slice view exports as it is shown
     const QString path = m_path->text().trimmed();
     m_send->setEnabled(isDicomPath(path) || (movie && isFolderPath(path)));
     m_rays->setEnabled(volume);
@@ -120,7 +119,7 @@ void ExportDialog::showSize() {
     m_size->setText(volume ? tr("%1 × %2 pixels, rendered on the CPU at full resolution")
                                  .arg(m_viewSize.width() * s)
                                  .arg(m_viewSize.height() * s)
-                           : tr("as the slice view shows it"));
+                           : tr("the slice view as shown, at %1× its pixels (resliced from the volume)").arg(s));
 }
 
 void ExportDialog::setPath(const QString& path) {

@@ -168,7 +168,7 @@ QString MainWindow::exportView(const ExportRequest& request) {
     source.study = m_study;
     std::vector<QImage> frames;
     if (request.slice)
-        frames = {m_area->sliceView(*request.slice)->sliceImage()};
+        frames = {m_area->sliceView(*request.slice)->sliceImageAt(request.scale)};
     else
         frames = renderExportFrames(request);
     if (frames.empty() || frames.front().isNull())

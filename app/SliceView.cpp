@@ -332,6 +332,22 @@ void SliceView::renderImage() {
     m_imageDirty = false;
 }
 
+QImage SliceView::sliceImageAt(int scale) const {
+    if (scale <= 1 || !m_volume)
+        return m_image;
+    const int w = m_image.width() * scale, h = m_image.height() * scale;
+    QImage image(w, h, QImage::Format_Grayscale8);
+    SliceViewport finer = m_viewport; // the same top-left corner, pixels `scale` times smaller
+    finer.mmPerPixel /= scale;
+    if (oblique())
+        renderObliqueSlice(*m_volume, m_plane, m_imageDepth, finer, m_window, m_interpolation, image.bits(),
+                           image.bytesPerLine(), w, h, m_slab);
+    else
+        renderSlice(*m_volume, m_axes, m_imageSlice, finer, m_window, m_interpolation, image.bits(),
+                    image.bytesPerLine(), w, h, m_slab);
+    return image;
+}
+
 void SliceView::paintEvent(QPaintEvent*) {
     if (m_imageDirty || (oblique() ? m_imageDepth != depthOfCrosshair() : m_imageSlice != sliceIndex()))
         renderImage();

@@ -61,6 +61,9 @@ class SliceView : public QWidget {
     Vec3 pointAt(QPointF widgetPos) const;
     // What was drawn last: the slice through the window (Grayscale8, device pixels).
     QImage sliceImage() const { return m_image; }
+    // The slice as shown, `scale` times its pixels a side: resliced again
+    // from the volume at the finer pixel (not the shown image enlarged).
+    QImage sliceImageAt(int scale) const;
     // The ruler's ends and length in mm (none when there is no ruler).
     std::optional<double> rulerMm() const;
     void clearRuler();

@@ -7,11 +7,14 @@
 #include "DicomTags.h"
 #include "DicomWriter.h"
 #include "ExportDialog.h"
+#include "ImageCheck.h"
 #include "MainWindow.h"
 #include "OrthancPeer.h"
 #include "PacsClient.h"
 #include "PacsSettings.h"
+#include "SliceView.h"
 #include "StudyTestData.h"
+#include "ViewArea.h"
 #include "VolumeView.h"
 #include "WorkstationCheck.h"
 
@@ -230,6 +233,28 @@ class TestExport : public QObject {
         window().findChild<QAction*>("movieClearKeyframesAction")->trigger();
         QVERIFY(window().movieKeyframes().empty());
         savePacsPreferences({});
+    }
+
+    // A slice view at 2× is resliced from the volume at half the pixel:
+    // twice the size, and shrunk back it is the slice as shown.
+    void aSliceViewExportsAtTwiceItsPixels() {
+        window().viewArea()->setSliceLayout(true);
+        QVERIFY(test::waitIdle(window()));
+        QTest::qWait(200); // the slice views lay out and paint
+        const QImage shown = window().viewArea()->sliceView(SliceOrientation::Axial)->sliceImage();
+        ExportRequest request;
+        request.slice = SliceOrientation::Axial;
+        request.scale = 2;
+        request.path = file("axial-2x.png");
+        QCOMPARE(window().exportView(request), QString());
+        const QImage written(request.path);
+        QCOMPARE(written.size(), shown.size() * 2);
+        const QImage back = written.scaled(shown.size(), Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
+        const double db = test::psnr(back.convertToFormat(QImage::Format_RGB888),
+                                     shown.convertToFormat(QImage::Format_RGB888));
+        qInfo("the 2x slice shrunk back against the shown slice: %.1f dB", db);
+        QVERIFY2(db >= 25, qPrintable(QString::number(db)));
+        window().viewArea()->setSliceLayout(false);
     }
 
     void aPhantomHasNoStudyToJoin() {

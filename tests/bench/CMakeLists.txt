@@ -62,3 +62,10 @@ add_executable(bench_outofcore bench_outofcore.cpp BenchReport.h BenchReport.cpp
 target_link_libraries(bench_outofcore PRIVATE fovea_render Qt6::Gui fovea_warnings)
 target_compile_definitions(bench_outofcore PRIVATE FOVEA_BINARY="$<TARGET_FILE:fovea>" FOVEA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_outofcore fovea)
+
+# Issue 36's movie measurement through `fovea` processes: `fovea movie
+# --orbit N` frames a second against `fovea render`'s frame time.
+add_executable(bench_movie bench_movie.cpp)
+target_link_libraries(bench_movie PRIVATE fovea_render Qt6::Core fovea_warnings)
+target_compile_definitions(bench_movie PRIVATE FOVEA_BINARY="$<TARGET_FILE:fovea>" FOVEA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(bench_movie fovea)

@@ -5,9 +5,11 @@
 // MB) and given to Orthanc over REST. Then, interleaved run by run:
 //   index: scanDicom (the loader's header-only scan) | StudyIndex::rescan into
 //          a fresh database | the same rescan again (nothing changed)
-//   retrieve: Fovea's C-GET | getscu | Fovea's C-MOVE | movescu
-// and one JSON object with medians, throughputs and the ratios the issue
-// asks for (index / scan < 2, Fovea / DCMTK >= 0.8).
+//   retrieve: Fovea's C-GET | getscu | Fovea's C-MOVE | movescu |
+//             Fovea's WADO-RS (Orthanc's DICOMweb plugin) | curl fetching
+//             the same WADO-RS answer into one file, unparsed
+// and one JSON object with medians, throughputs and the ratios the issues
+// ask for (index / scan < 2, Fovea / DCMTK >= 0.8, WADO-RS against C-GET).
 #include "DicomScan.h"
 #include "DicomWriter.h"
 #include "Median.h"
@@ -105,12 +107,14 @@ int main(int argc, char** argv) {
     const bool indexOnly = parser.isSet("index-only");
     const uint16_t movePort = test::freePort();
     test::OrthancPeer peer("FOVEA", movePort);
+    peer.enableDicomWeb();
+    const QString curl = QStandardPaths::findExecutable("curl");
     QString error;
     if (!indexOnly && !peer.start(&error)) {
         std::fprintf(stderr, "bench_pacs: %s\n", qPrintable(error));
         return 1;
     }
-    PacsNode node;
+    PacsNode node, web;
     const PacsSettings settings;
     QString seriesUid, port;
     const QString studyUid = QString::fromStdString(options.studyUid);
@@ -121,6 +125,7 @@ int main(int argc, char** argv) {
                 return 1;
             }
         node = *parsePacsNode(peer.node().toStdString());
+        web = *parsePacsNode(peer.webNode().toStdString());
         const auto found =
             find(node, settings, QueryLevel::Series, QueryFilter{"", "", options.studyUid, "", ""});
         if (found.size() != 1) {
@@ -166,18 +171,41 @@ int main(int argc, char** argv) {
         }
         if (indexOnly)
             continue;
-        auto retrieve = [&](const QString& name, const std::function<bool(const QString&)>& fetch) {
+        auto retrieve = [&](const QString& name, const std::function<bool(const QString&)>& fetch,
+                            bool oneFile = false) {
             const QString dir = work.filePath("out-" + name);
             QDir(dir).removeRecursively();
             QDir().mkpath(dir);
             bool ok = false;
             const double t = timedMs([&] { ok = fetch(dir); }); // before filesIn(dir) below
-            if (!ok || filesIn(dir) != int(files.size()))
+            if (!ok || filesIn(dir) != (oneFile ? 1 : int(files.size())))
                 std::fprintf(stderr, "bench_pacs: %s got %d of %zu files\n", qPrintable(name),
                              filesIn(dir), files.size());
-            record(run, name, t, filesIn(dir));
+            record(run, name, t, oneFile ? int(files.size()) : filesIn(dir));
             QDir(dir).removeRecursively();
         };
+        retrieve("fovea-wado", [&](const QString& dir) {
+            return getImages(web, settings,
+                             {studyUid.toStdString(), seriesUid.toStdString(), dir.toStdString()})
+                       .received > 0;
+        });
+        if (!curl.isEmpty())
+            retrieve(
+                "curl-wado",
+                [&](const QString& dir) {
+                    QString log;
+                    const bool ok = runTool(
+                        curl,
+                        {"-sf", "-H", "Accept: multipart/related; type=\"application/dicom\"; transfer-syntax=*",
+                         "-o", dir + "/answer.multipart",
+                         peer.webNode().mid(QString("dicomweb+").size()) + "/studies/" + studyUid +
+                             "/series/" + seriesUid},
+                        &log);
+                    if (!ok)
+                        std::fprintf(stderr, "curl: %s\n", qPrintable(log));
+                    return ok;
+                },
+                true);
         retrieve("fovea-get", [&](const QString& dir) {
             return getImages(node, settings,
                              {studyUid.toStdString(), seriesUid.toStdString(), dir.toStdString()})
@@ -228,6 +256,10 @@ int main(int argc, char** argv) {
         {"fovea_move_mb_s", mb / (med("fovea-move") / 1000)},
         {"movescu_mb_s", mb / (med("dcmtk-movescu") / 1000)},
         {"get_ratio", med("dcmtk-getscu") / med("fovea-get")},
+        {"fovea_wado_mb_s", mb / (med("fovea-wado") / 1000)},
+        {"curl_wado_mb_s", mb / (med("curl-wado") / 1000)},
+        {"wado_over_get", med("fovea-get") / med("fovea-wado")},
+        {"wado_over_curl", med("curl-wado") / med("fovea-wado")},
         {"move_ratio", med("dcmtk-movescu") / med("fovea-move")},
     };
     std::printf("%s\n", QJsonDocument(result).toJson(QJsonDocument::Compact).constData());
