@@ -118,8 +118,9 @@ class ImageSink {
             ++m_result.failed;
             return;
         }
-        // No fsync per image (one each cost 60 ms here: a 1734-image series took 112 s, not
-        // 2); the retrieve syncs its folder's file system once at the end, as C-GET leaves it.
+        // No fsync: a retrieved image is a copy of what the archive keeps, and a sync
+        // each cost 60 ms here (a 1734-image series took 112 s, not 2). As for C-GET,
+        // a process killed mid-series leaves the folder's incomplete marker.
         const bool written = ::close(m_fd) == 0;
         m_fd = -1;
         const std::string instance = written ? instanceOf(m_part) : std::string();
@@ -241,8 +242,8 @@ RetrieveResult webGet(const PacsNode& node, const PacsSettings& settings,
         reader = std::make_unique<MultipartReader>(*boundary, handler, MaxImageBytes);
         return true;
     };
-    stream.onData = [&](const QByteArray& bytes) {
-        if (!reader->feed(std::string_view(bytes.constData(), size_t(bytes.size()))))
+    stream.onData = [&](std::string_view bytes) {
+        if (!reader->feed(bytes))
             refused = "sent a malformed multipart answer (" + reader->error() + ")";
         else if (!sink.error().empty())
             refused = "could not be saved: " + sink.error();
@@ -253,10 +254,12 @@ RetrieveResult webGet(const PacsNode& node, const PacsSettings& settings,
         resource += "/series/" + QByteArray::fromStdString(request.seriesUid);
     WebReply r;
     try {
-        r = web.get(
-            resource,
-            {{"Accept", "multipart/related; type=\"application/dicom\"; transfer-syntax=*"}},
-            stream);
+        // Identity: pixel data gain little from gzip, and Orthanc compresses whatever
+        // the client says it accepts (Qt says gzip, deflate, br and zstd).
+        r = web.get(resource,
+                    {{"Accept", "multipart/related; type=\"application/dicom\"; transfer-syntax=*"},
+                     {"Accept-Encoding", "identity"}},
+                    stream);
     } catch (const PacsError& e) {
         if (result.received == 0)
             throw;
@@ -280,10 +283,6 @@ RetrieveResult webGet(const PacsNode& node, const PacsSettings& settings,
     if (!reader || !reader->done())
         throw PacsError("the WADO-RS retrieve from " + web.where() + " stopped after " +
                         std::to_string(result.received) + " images: the answer was cut short");
-    if (const int dir = ::open(request.outDir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dir >= 0) {
-        ::syncfs(dir);
-        ::close(dir);
-    }
     return result;
 }
 

@@ -62,6 +62,7 @@ bool MultipartReader::fail(std::string why) {
     m_state = State::Failed;
     m_error = std::move(why);
     m_buffer.clear();
+    m_pos = 0;
     return false;
 }
 
@@ -73,6 +74,8 @@ bool MultipartReader::feed(std::string_view bytes) {
     m_buffer.append(bytes);
     while (step()) {
     }
+    m_buffer.erase(0, m_pos); // once a feed: what is left is a delimiter's tail or a header block
+    m_pos = 0;
     return m_state != State::Failed;
 }
 
@@ -98,76 +101,78 @@ bool MultipartReader::parseHeaders(std::string_view block) {
     return true;
 }
 
-// One transition, consuming what it can; false when it needs more bytes
-// (or the body has ended or failed).
+// One transition, consuming what it can (m_pos moves; feed compacts the
+// buffer once); false when it needs more bytes (or the body has ended or
+// failed).
 bool MultipartReader::step() {
+    const std::string_view buf = std::string_view(m_buffer).substr(m_pos);
     switch (m_state) {
     case State::Preamble: {
-        const size_t at = m_buffer.find(m_delimiter);
-        if (at == std::string::npos) { // the preamble is ignored: keep only a delimiter's tail
-            if (m_buffer.size() >= m_delimiter.size())
-                m_buffer.erase(0, m_buffer.size() - m_delimiter.size() + 1);
+        const size_t at = buf.find(m_delimiter);
+        if (at == std::string_view::npos) { // the preamble is ignored: keep only a delimiter's tail
+            if (buf.size() >= m_delimiter.size())
+                m_pos += buf.size() - m_delimiter.size() + 1;
             return false;
         }
-        m_buffer.erase(0, at + m_delimiter.size());
+        m_pos += at + m_delimiter.size();
         m_state = State::AfterDelimiter;
         return true;
     }
     case State::AfterDelimiter: {
         size_t pad = 0; // transport padding: spaces and tabs before the line's end
-        while (pad < m_buffer.size() && (m_buffer[pad] == ' ' || m_buffer[pad] == '\t'))
+        while (pad < buf.size() && (buf[pad] == ' ' || buf[pad] == '\t'))
             ++pad;
         if (pad > 1024)
             return fail("a delimiter line is padded past 1 KiB");
-        if (m_buffer.size() < pad + 2)
+        if (buf.size() < pad + 2)
             return false;
-        if (m_buffer.compare(pad, 2, "--") == 0) {
+        if (buf.substr(pad, 2) == "--") {
             m_state = State::Done;
             m_buffer.clear();
+            m_pos = 0;
             return false;
         }
-        if (m_buffer.compare(pad, 2, "\r\n") != 0)
+        if (buf.substr(pad, 2) != "\r\n")
             return fail("a delimiter is followed by neither a line's end nor '--'");
-        m_buffer.erase(0, pad + 2);
+        m_pos += pad + 2;
         m_state = State::Headers;
         return true;
     }
     case State::Headers: {
-        if (m_buffer.starts_with("\r\n")) { // a part without headers
-            m_buffer.erase(0, 2);
+        if (buf.starts_with("\r\n")) { // a part without headers
+            m_pos += 2;
             m_state = State::Body;
             return parseHeaders({});
         }
-        const size_t end = m_buffer.find("\r\n\r\n");
-        if (end == std::string::npos) {
-            if (m_buffer.size() > MaxHeaderBytes)
+        const size_t end = buf.find("\r\n\r\n");
+        if (end == std::string_view::npos) {
+            if (buf.size() > MaxHeaderBytes)
                 return fail("a part's headers are longer than 16 KiB");
             return false;
         }
         if (end > MaxHeaderBytes)
             return fail("a part's headers are longer than 16 KiB");
-        const std::string block = m_buffer.substr(0, end);
-        m_buffer.erase(0, end + 4);
+        const std::string block(buf.substr(0, end));
+        m_pos += end + 4;
         m_state = State::Body;
         return parseHeaders(block);
     }
     case State::Body: {
-        const size_t at = m_buffer.find(m_delimiter);
-        const size_t take = at != std::string::npos ? at
-                            : m_buffer.size() >= m_delimiter.size()
-                                ? m_buffer.size() - m_delimiter.size() + 1
-                                : 0;
+        const size_t at = buf.find(m_delimiter);
+        const size_t take = at != std::string_view::npos ? at
+                            : buf.size() >= m_delimiter.size() ? buf.size() - m_delimiter.size() + 1
+                                                               : 0;
         if (take > 0) {
             m_partBytes += take;
             if (m_partBytes > m_maxPartBytes)
                 return fail("a part is larger than " + std::to_string(m_maxPartBytes) + " bytes");
             if (m_handler.data)
-                m_handler.data(std::string_view(m_buffer).substr(0, take));
-            m_buffer.erase(0, take);
+                m_handler.data(buf.substr(0, take));
+            m_pos += take;
         }
-        if (at == std::string::npos)
+        if (at == std::string_view::npos)
             return false;
-        m_buffer.erase(0, m_delimiter.size());
+        m_pos += m_delimiter.size();
         if (m_handler.end)
             m_handler.end();
         m_state = State::AfterDelimiter;

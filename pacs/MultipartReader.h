@@ -50,7 +50,8 @@ class MultipartReader {
     Handler m_handler;
     uint64_t m_maxPartBytes;
     State m_state = State::Preamble;
-    std::string m_buffer; // bytes not yet consumed
+    std::string m_buffer; // bytes not yet consumed, from m_pos on
+    size_t m_pos = 0;
     uint64_t m_partBytes = 0;
     int m_parts = 0;
     std::string m_error;

@@ -13,6 +13,8 @@
 #include <QUrl>
 #include <algorithm>
 #include <filesystem>
+#include <string_view>
+#include <vector>
 
 namespace fovea {
 
@@ -34,6 +36,20 @@ QByteArray readSecretFile(const std::string& path, const char* what) {
         throw PacsError(std::string("the ") + what + " file " + path + " holds more than one line");
     return secret;
 }
+
+namespace {
+
+// What has arrived, handed on through one reused buffer: a fresh buffer a
+// chunk (readAll) faulted in new pages for every megabyte of a series.
+bool streamOut(QNetworkReply& reply, const WebSession::Stream& stream) {
+    thread_local std::vector<char> chunk(1 << 20);
+    for (qint64 n; (n = reply.read(chunk.data(), qint64(chunk.size()))) > 0;)
+        if (!stream.onData(std::string_view(chunk.data(), size_t(n))))
+            return false;
+    return true;
+}
+
+} // namespace
 
 WebSession::WebSession(const PacsNode& node, const PacsSettings& settings)
     : m_node(node), m_settings(settings), m_network(std::make_unique<QNetworkAccessManager>()) {
@@ -137,15 +153,14 @@ WebReply WebSession::send(const QByteArray& verb, const QByteArray& relative,
             reply->abort();
             return;
         }
-        const QByteArray bytes = reply->readAll();
         if (stream.onData && out.status >= 200 && out.status < 300) {
-            if (!stream.onData(bytes)) {
+            if (!streamOut(*reply, stream)) {
                 m_cancelled = true;
                 reply->abort();
             }
             return;
         }
-        out.body += bytes;
+        out.body += reply->readAll();
         if (out.body.size() > maxBodyBytes) {
             tooLarge = true;
             reply->abort();
@@ -179,7 +194,7 @@ WebReply WebSession::send(const QByteArray& verb, const QByteArray& relative,
     }
     if (!stream.onData || out.status < 200 || out.status >= 300)
         out.body += reply->readAll();
-    else if (const QByteArray rest = reply->readAll(); !rest.isEmpty() && !stream.onData(rest))
+    else if (!streamOut(*reply, stream))
         m_cancelled = true;
     if (out.status == 401)
         throw PacsError(where() + " refused the credentials (HTTP 401)" +

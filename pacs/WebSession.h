@@ -7,6 +7,7 @@
 #include <QPair>
 #include <functional>
 #include <memory>
+#include <string_view>
 
 class QHttpMultiPart;
 class QNetworkAccessManager;
@@ -41,7 +42,7 @@ class WebSession {
     // false to cancel (the exchange is aborted; `cancelled` says so).
     struct Stream {
         std::function<bool(int status, const QByteArray& contentType)> onHead;
-        std::function<bool(const QByteArray& bytes)> onData;
+        std::function<bool(std::string_view bytes)> onData;
     };
     // `relative` is appended to the node's path ("/studies?..."). A body
     // collected without onData is refused past maxBodyBytes.
