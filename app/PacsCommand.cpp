@@ -1,5 +1,6 @@
 // `fovea pacs echo|find|get NODE ...`: Fovea's DICOM network client from
 // the command line, for scripts and tests (DESIGN.md, "Command line").
+#include "AtomicFile.h"
 #include "CommandLine.h"
 #include "Commands.h"
 #include "PacsClient.h"
@@ -58,6 +59,7 @@ int runGet(const QCommandLineParser& parser, const PacsArgs& a) {
         printError("pacs", "get needs --study-uid and --out");
         return ExitUsage;
     }
+    removeStalePartFilesIn(QString::fromStdString(request.outDir)); // a killed retrieve's unfinished images
     RetrieveResult result;
     if (parser.isSet("move")) {
         bool ok = false;

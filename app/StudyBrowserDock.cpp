@@ -1,6 +1,7 @@
 #include "StudyBrowserDock.h"
 
 #include "Annotations.h"
+#include "AtomicFile.h"
 #include "PacsNodesDialog.h"
 #include "WidgetNames.h"
 
@@ -420,6 +421,7 @@ void StudyBrowserDock::retrieveSeries(const QString& seriesUid) {
                     remaining->store(p.remaining);
                 return !cancel->load();
             };
+            removeStalePartFilesIn(folder); // a retrieve killed before: its unfinished images
             try {
                 out.result = prefs.retrieveByMove
                                  ? moveImages(node, prefs.clientSettings(), request,

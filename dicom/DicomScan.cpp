@@ -112,8 +112,12 @@ Found filesOfFolder(const std::string& path) {
     std::error_code ec;
     for (fs::recursive_directory_iterator it(path, fs::directory_options::skip_permission_denied, ec), end;
          !ec && it != end; it.increment(ec))
-        if (it->is_regular_file(ec))
-            found.files.push_back(it->path().string());
+        if (it->is_regular_file(ec)) {
+            if (it->path().extension() == ".part") // a writer's unfinished file: never read
+                found.skipped.push_back({it->path().string(), "an unfinished download or save (.part), not read"});
+            else
+                found.files.push_back(it->path().string());
+        }
     if (ec)
         found.skipped.push_back({path, "folder could not be read completely (" + ec.message() + ")"});
     std::sort(found.files.begin(), found.files.end());

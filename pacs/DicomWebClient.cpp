@@ -94,9 +94,8 @@ class ImageSink {
 
     void begin() {
         discard();
-        m_part = (std::filesystem::path(m_dir) / ("wado-" + std::to_string(::getpid()) + "-" +
-                                                  std::to_string(++m_count) + ".dcm.part"))
-                     .string();
+        m_part = (std::filesystem::path(m_dir) / ("wado-" + std::to_string(++m_count))).string() +
+                 partSuffix();
         m_fd = ::open(m_part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
         if (m_fd < 0)
             m_error = "cannot write " + m_part + ": " + std::strerror(errno);

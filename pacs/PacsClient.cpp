@@ -130,7 +130,7 @@ void checkFilter(const QueryFilter& f) {
 }
 
 // Saves a received dataset (taken over) as <SOPInstanceUID>.dcm under
-// `dir`: written to a temporary name first and renamed once whole. Empty on
+// `dir`: written to a temporary name (partSuffix) first and renamed once whole. Empty on
 // failure.
 std::string saveWhole(std::unique_ptr<DcmDataset> dataset, const std::string& dir) {
     OFString instance;
@@ -139,7 +139,8 @@ std::string saveWhole(std::unique_ptr<DcmDataset> dataset, const std::string& di
         return {};
     const std::filesystem::path final =
         std::filesystem::path(dir) / (std::string(instance.c_str()) + ".dcm");
-    const std::filesystem::path part = final.string() + ".part";
+    const std::filesystem::path part =
+        (std::filesystem::path(dir) / std::string(instance.c_str())).string() + partSuffix();
     DcmFileFormat file(dataset.release(), OFFalse); // takes the dataset over: no copy of the pixels
     if (file.saveFile(part.c_str(), EXS_Unknown).bad())
         return {};

@@ -4,6 +4,8 @@
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/oflog/oflog.h>
 #include <mutex>
+#include <string>
+#include <unistd.h>
 
 namespace fovea {
 
@@ -46,6 +48,10 @@ void prepareDcmtkNetwork() {
         OFLog::configure(OFLogger::OFF_LOG_LEVEL);
         setenv("TCP_NODELAY", "1", 0); // read by DCMTK's dul.cc at each connection
     });
+}
+
+std::string partSuffix() {
+    return ".dcm." + std::to_string(::getpid()) + ".part";
 }
 
 } // namespace fovea

@@ -23,6 +23,11 @@ OFList<OFString> transferSyntaxes(bool storage);
 // a path.
 bool isFileSafeUid(const std::string& uid);
 
+// ".dcm.<pid>.part": what an image being received is called until it is
+// whole; the pid lets the next start tell a killed retrieve's parts from a
+// live one's (removeStalePartFilesIn), and the loader never reads them.
+std::string partSuffix();
+
 // Once per process, before the first association: DCMTK's own log off
 // (failures reach the user as one PacsError line, and a command's stdout
 // carries its JSON only), and Nagle's algorithm off on DCMTK's sockets

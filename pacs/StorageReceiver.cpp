@@ -63,7 +63,7 @@ class StorageScp : public DcmStorageSCP {
             return EC_IllegalParameter;
         directoryName = m_dir.c_str();
         filename =
-            (std::filesystem::path(m_dir) / (std::string(sopInstanceUID.c_str()) + ".dcm.part"))
+            (std::filesystem::path(m_dir) / (std::string(sopInstanceUID.c_str()) + partSuffix()))
                 .c_str();
         return EC_Normal;
     }
@@ -83,7 +83,7 @@ class StorageScp : public DcmStorageSCP {
     void notifyInstanceStored(const OFString& filename, const OFString&, const OFString&,
                               DcmDataset*) const override {
         const std::string part = filename.c_str();
-        const std::string whole = part.substr(0, part.size() - std::string(".part").size());
+        const std::string whole = part.substr(0, part.size() - partSuffix().size() + 4); // keeps ".dcm"
         std::error_code ec;
         std::filesystem::rename(part, whole, ec);
         if (ec) {

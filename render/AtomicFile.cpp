@@ -33,6 +33,7 @@ bool writeAll(int fd, const char* data, qsizetype size) {
 } // namespace
 
 QString writeFileAtomically(const QString& path, const QByteArray& bytes) {
+    removeStalePartFiles(path); // a writer killed before: its part was never the file
     const QByteArray target = QFile::encodeName(path);
     const QByteArray part = target + '.' + QByteArray::number(qint64(::getpid())) + ".part";
     const int fd =
@@ -63,14 +64,15 @@ QString writeFileAtomically(const QString& path, const QByteArray& bytes) {
 
 int removeStalePartFiles(const QString& path) {
     const QFileInfo target(path);
-    const QDir folder = target.absoluteDir();
+    return removeStalePartFilesIn(target.absolutePath(), target.fileName() + QStringLiteral(".*.part"));
+}
+
+int removeStalePartFilesIn(const QString& folder, const QString& pattern) {
     int removed = 0;
-    for (const QFileInfo& part : folder.entryInfoList(
-             {target.fileName() + QStringLiteral(".*.part")}, QDir::Files | QDir::Hidden)) {
-        const QString pidText =
-            part.fileName().mid(target.fileName().size() + 1).chopped(5); // between the dots
+    for (const QFileInfo& part : QDir(folder).entryInfoList({pattern}, QDir::Files | QDir::Hidden)) {
+        const QStringList fields = part.fileName().split('.'); // ….<pid>.part
         bool ok = false;
-        const long pid = pidText.toLong(&ok);
+        const long pid = fields.size() >= 3 ? fields[fields.size() - 2].toLong(&ok) : 0;
         const bool dead = !ok || pid <= 0 || (::kill(pid_t(pid), 0) != 0 && errno == ESRCH);
         if (dead && QFile::remove(part.filePath()))
             ++removed;

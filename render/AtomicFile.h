@@ -9,7 +9,8 @@ namespace fovea {
 // one or the whole new one: the bytes go to "<path>.<pid>.part" beside it,
 // every write checked, fsync'ed and closed (both checked), then renamed
 // over the path and the folder fsync'ed. On any failure the part file is
-// removed and the previous file is untouched. Returns why not, in plain
+// removed and the previous file is untouched; the parts of writers killed
+// before (removeStalePartFiles) go first. Returns why not, in plain
 // words naming the file ("cannot write scene.json: No space left on
 // device"), empty on success.
 //
@@ -23,5 +24,10 @@ QString writeFileAtomically(const QString& path, const QByteArray& bytes);
 // writer's part stays. Nothing ever reads a part file; this only frees its
 // space. Returns how many were removed.
 int removeStalePartFiles(const QString& path);
+
+// The same for a folder: every "<name>.<pid>.part" in `folder` matching
+// `pattern` whose process is gone (a killed retrieve's images, a killed
+// cache build). Returns how many were removed.
+int removeStalePartFilesIn(const QString& folder, const QString& pattern = QStringLiteral("*.part"));
 
 } // namespace fovea

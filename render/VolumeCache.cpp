@@ -1,5 +1,7 @@
 #include "VolumeCache.h"
 
+#include "AtomicFile.h"
+
 #include "BrickFile.h"
 
 #include <QDateTime>
@@ -23,20 +25,6 @@ constexpr const char* CacheGeneration = "fovea volume cache 1";
 
 QString cacheFolder() {
     return QString::fromStdString(voxelStoragePolicy().cacheFolder);
-}
-
-// "<key>.fvb.<pid>.part": the pid tells a live writer's part from a dead one's.
-bool isStalePart(const QFileInfo& part) {
-    const QStringList fields = part.fileName().split('.');
-    bool ok = false;
-    const long pid = fields.size() >= 4 ? fields[fields.size() - 2].toLong(&ok) : 0;
-    return !ok || pid <= 0 || (::kill(pid_t(pid), 0) != 0 && errno == ESRCH);
-}
-
-void removeStaleParts(const QDir& folder, const QString& pattern) {
-    for (const QFileInfo& part : folder.entryInfoList({pattern}, QDir::Files))
-        if (isStalePart(part))
-            QFile::remove(part.filePath());
 }
 
 // Least recently used files go until `needed` fits with a tenth of the disk free.
@@ -111,7 +99,7 @@ CachedVolume::CachedVolume(const std::string& identity, const VolumeGeometry& ge
         return;
     if (m_cancel && m_cancel->load())
         throw InputError("loading was cancelled");
-    removeStaleParts(dir, key + QStringLiteral(".fvb.*.part"));
+    removeStalePartFilesIn(dir.path(), key + QStringLiteral(".fvb.*.part"));
     makeRoom(dir, grid.voxelCount() * int64_t(sizeof(int16_t)));
     const QString part = path + QStringLiteral(".%1.part").arg(::getpid());
     m_builder = std::make_unique<SlabFileBuilder>(path, part, geometry, key);
@@ -196,7 +184,7 @@ CacheFolderUse removeCachedVolumes() {
             removed.bytes += bytes;
         }
     }
-    removeStaleParts(dir, QStringLiteral("*.fvb.*.part"));
+    removeStalePartFilesIn(dir.path(), QStringLiteral("*.fvb.*.part"));
     return removed;
 }
 

@@ -286,8 +286,8 @@ RescanReport StudyIndex::rescan(const QString& folderPath, const RescanProgress&
     for (QDirIterator it(folder, QDir::Files | QDir::Hidden, QDirIterator::Subdirectories);
          it.hasNext();) {
         const QFileInfo info(it.next());
-        if (info.fileName() == QLatin1String(IncompleteMarker))
-            continue;
+        if (info.fileName() == QLatin1String(IncompleteMarker) || info.suffix() == QLatin1String("part"))
+            continue; // the marker, and a writer's unfinished files (a killed retrieve's)
         found.push_back(
             {info.absoluteFilePath(), info.size(), info.lastModified().toMSecsSinceEpoch(), {}});
     }
