@@ -95,11 +95,11 @@ CachedVolume::CachedVolume(const std::string& identity, const VolumeGeometry& ge
         brickCacheKey(QString::fromStdString(CacheGeneration + ("|" + identity)), placed);
     const QDir dir(folder);
     const QString path = dir.filePath(key + QStringLiteral(".fvb"));
+    removeStalePartFilesIn(dir.path(), key + QStringLiteral(".fvb.*.part")); // builds killed before
     if (QFile::exists(path) && tryReuse(path.toStdString(), placed, key.toStdString()))
         return;
     if (m_cancel && m_cancel->load())
         throw InputError("loading was cancelled");
-    removeStalePartFilesIn(dir.path(), key + QStringLiteral(".fvb.*.part"));
     makeRoom(dir, grid.voxelCount() * int64_t(sizeof(int16_t)));
     const QString part = path + QStringLiteral(".%1.part").arg(::getpid());
     m_builder = std::make_unique<SlabFileBuilder>(path, part, geometry, key);

@@ -53,5 +53,8 @@ add_dependencies(tst_diskfull fovea)
 # Two processes sharing the study index and the volume cache (label faults).
 fovea_add_test(NAME tst_twoinstances SOURCES tst_twoinstances.cpp LIBS fovea_studies fovea_dicom fovea_render Qt6::Gui LABELS unit faults)
 add_dependencies(tst_twoinstances fovea)
+fovea_add_test(NAME tst_killed SOURCES tst_killed.cpp LIBS fovea_studies fovea_dicom fovea_pacs fovea_render Qt6::Gui Qt6::Network LABELS faults pacs)
+target_include_directories(tst_killed PRIVATE ${PROJECT_SOURCE_DIR}/tests/dicom)
+add_dependencies(tst_killed fovea)
 fovea_add_test(NAME tst_export SOURCES tst_export.cpp LIBS fovea_app fovea_dicom fovea_pacs Qt6::Network LABELS gui pacs DISPLAY)
 target_include_directories(tst_export PRIVATE ${PROJECT_SOURCE_DIR}/tests/dicom)
