@@ -196,9 +196,9 @@ class TestKilled : public QObject {
         const QString folder = dir.filePath("index-studies");
         for (int s = 0; s < 3; ++s) {
             DicomWriteOptions options;
-            options.seriesUid = "1.2.826.0.1.3680043.10.1038." + std::to_string(s + 1);
+            options.seriesUid = QString("1.2.826.0.1.3680043.10.1038.%1").arg(s + 1).toStdString();
             options.studyUid = "1.2.826.0.1.3680043.10.1038.100";
-            options.fileNamePrefix = "s" + std::to_string(s);
+            options.fileNamePrefix = QString("s%1").arg(s).toStdString();
             writeDicomSeries(makePhantom(PhantomSize::Cenovix),
                              QDir(folder).filePath(QString::number(s)).toStdString(), options);
         }
