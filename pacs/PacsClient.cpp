@@ -498,7 +498,8 @@ RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings,
         return getImages(node, settings, request, monitor);
     DcmDataset keys = retrieveKeys(request);
     prepareOutDir(request.outDir);
-    StorageReceiver receiver(settings.callingAeTitle, storagePort, request.outDir);
+    StorageReceiver receiver(settings.callingAeTitle, storagePort, request.outDir,
+                             {node.host, settings.maxRetrieveBytes, settings.keepFreeBytes});
     receiver.start();
     MoveAssociation a(node, settings, receiver, monitor);
     a.propose(UID_MOVEStudyRootQueryRetrieveInformationModel);
@@ -510,6 +511,8 @@ RetrieveResult moveImages(const PacsNode& node, const PacsSettings& settings,
     RetrieveResult result{receiver.received(), receiver.failed(), a.cancelled, receiver.files()};
     if (a.cancelled)
         return result;
+    if (const std::string why = receiver.refusal(); !why.empty() && result.received == 0)
+        throw PacsError("Fovea refused the images of the C-MOVE from " + where(node) + ": " + why);
     const std::string refused =
         where(node) + " refused the C-MOVE to '" + settings.callingAeTitle + "' (";
     const std::string hint = "): is Fovea known to it under that AE title at this host and port " +

@@ -56,6 +56,10 @@ struct PacsSettings {
     int connectTimeoutSeconds = 10; // TCP connect and association negotiation
     int dimseTimeoutSeconds = 30;   // each message the peer owes us
     int maxFindAnswers = 10000;     // a C-FIND with more matches is stopped: narrow the query
+    // What one retrieve may write (C-MOVE's receiver refuses images past it),
+    // and the free space it leaves on the folder's disk.
+    int64_t maxRetrieveBytes = int64_t(256) << 30;
+    int64_t keepFreeBytes = int64_t(256) << 20;
 };
 
 } // namespace fovea

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <dcmtk/dcmdata/dcuid.h>
+#include <dcmtk/dcmnet/dul.h>
 #include <dcmtk/oflog/oflog.h>
 #include <mutex>
 #include <string>
@@ -47,6 +48,9 @@ void prepareDcmtkNetwork() {
     std::call_once(once, [] {
         OFLog::configure(OFLogger::OFF_LOG_LEVEL);
         setenv("TCP_NODELAY", "1", 0); // read by DCMTK's dul.cc at each connection
+        // A caller's numeric address, not its reverse DNS name: what the receiver checks
+        // against the PACS asked, and no DNS timeout while a peer waits.
+        dcmDisableGethostbyaddr.set(OFTrue);
     });
 }
 

@@ -9,6 +9,7 @@
 #include "OrthancPeer.h"
 #include "PacsClient.h"
 #include "SecondaryCapture.h"
+#include "StorageReceiver.h"
 #include "StudyTestData.h"
 #include "VolumeLoader.h"
 
@@ -355,6 +356,60 @@ class TestPacs : public QObject {
         const std::vector<DicomRecord> after =
             find(m_node, m_settings, QueryLevel::Series, QueryFilter{"", "", m_ct.studyUid, "", ""});
         QCOMPARE(after.size(), size_t(4));
+    }
+
+    // Fovea's storage SCP lets in only associations that call its own AE
+    // title, from the PACS it asked when one is named, and only images that
+    // fit the retrieve's limit and leave the disk's reserve; each refusal
+    // is said in words.
+    void theReceiverLetsInOnlyWhatItAskedFor() {
+        const std::vector<std::string> ct = [this] {
+            std::vector<std::string> files;
+            for (const QFileInfo& f : QDir(QString::fromStdString(m_ct.folder)).entryInfoList({"*.dcm"}, QDir::Files))
+                files.push_back(f.filePath().toStdString());
+            return files;
+        }();
+        const uint16_t port = test::freePort();
+        const QString dir = freshDir("receiver");
+        QDir().mkpath(dir);
+        {
+            StorageReceiver receiver("FOVEA", port, dir.toStdString());
+            receiver.start();
+            const PacsNode wrongTitle = *parsePacsNode("NOT-FOVEA@127.0.0.1:" + std::to_string(port));
+            expectPacsError([&] { storeFiles(wrongTitle, m_settings, {ct.front()}); }, "rejected the association");
+            QVERIFY2(receiver.refusal().find("called 'NOT-FOVEA'") != std::string::npos, receiver.refusal().c_str());
+            const PacsNode fovea = *parsePacsNode("FOVEA@127.0.0.1:" + std::to_string(port));
+            QCOMPARE(storeFiles(fovea, m_settings, {ct.front()}).stored, 1);
+            receiver.finish();
+            QCOMPARE(receiver.received(), 1);
+        }
+        {
+            ReceiverLimits elsewhere;
+            elsewhere.peerHost = "192.0.2.1"; // TEST-NET-1: never this machine
+            StorageReceiver receiver("FOVEA", port, dir.toStdString(), elsewhere);
+            receiver.start();
+            const PacsNode fovea = *parsePacsNode("FOVEA@127.0.0.1:" + std::to_string(port));
+            expectPacsError([&] { storeFiles(fovea, m_settings, {ct.front()}); }, "rejected the association");
+            QVERIFY2(receiver.refusal().find("not from the PACS asked (192.0.2.1)") != std::string::npos,
+                     receiver.refusal().c_str());
+        }
+        {
+            ReceiverLimits small;
+            small.maxBytes = QFileInfo(QString::fromStdString(ct.front())).size() * 3 / 2; // one and a half images
+            const QString limited = freshDir("receiver-limited");
+            QDir().mkpath(limited);
+            StorageReceiver receiver("FOVEA", port, limited.toStdString(), small);
+            receiver.start();
+            const PacsNode fovea = *parsePacsNode("FOVEA@127.0.0.1:" + std::to_string(port));
+            const std::vector<std::string> three(ct.begin(), ct.begin() + 3);
+            const StoreResult r = storeFiles(fovea, m_settings, three);
+            receiver.finish();
+            QCOMPARE(r.stored, 1);
+            QCOMPARE(r.failed, 2);
+            QCOMPARE(receiver.received(), 1);
+            QVERIFY2(receiver.refusal().find("the limit of one retrieve") != std::string::npos, receiver.refusal().c_str());
+            QVERIFY(QDir(limited).entryList({"*.part"}, QDir::Files).isEmpty());
+        }
     }
 
     // Last: the peer dies early in a C-GET of a series too large to sit in
