@@ -3,11 +3,11 @@
 #include "PacsNode.h"
 #include "StoragePresentation.h"
 
+#include <arpa/inet.h>
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/dcmnet/dstorscp.h>
-#include <arpa/inet.h>
 #include <filesystem>
 #include <mutex>
 #include <netdb.h>
@@ -31,8 +31,10 @@ std::set<std::string> addressesOf(const std::string& host) {
     for (const addrinfo* a = found; a; a = a->ai_next) {
         char text[INET6_ADDRSTRLEN] = {};
         const void* raw = a->ai_family == AF_INET
-                              ? static_cast<const void*>(&reinterpret_cast<const sockaddr_in*>(a->ai_addr)->sin_addr)
-                              : static_cast<const void*>(&reinterpret_cast<const sockaddr_in6*>(a->ai_addr)->sin6_addr);
+                              ? static_cast<const void*>(
+                                    &reinterpret_cast<const sockaddr_in*>(a->ai_addr)->sin_addr)
+                              : static_cast<const void*>(
+                                    &reinterpret_cast<const sockaddr_in6*>(a->ai_addr)->sin6_addr);
         if (::inet_ntop(a->ai_family, raw, text, sizeof text))
             out.insert(text);
     }
@@ -89,7 +91,8 @@ class StorageScp : public DcmStorageSCP {
     OFBool checkCalledAETitleAccepted(const OFString& calledAE) override {
         if (trimmed(calledAE) == m_aeTitle)
             return OFTrue;
-        refuse("an association called '" + trimmed(calledAE) + "', not Fovea's '" + m_aeTitle + "'");
+        refuse("an association called '" + trimmed(calledAE) + "', not Fovea's '" + m_aeTitle +
+               "'");
         return OFFalse;
     }
     // DCMTK 3.6.7 hands this an empty string; the connected peer's address is getPeerIP's
@@ -98,7 +101,8 @@ class StorageScp : public DcmStorageSCP {
         const std::string from = getPeerIP().c_str();
         if (m_limits.peerHost.empty() || m_peerAddresses.count(from))
             return OFTrue;
-        refuse("an association came from " + from + ", not from the PACS asked (" + m_limits.peerHost + ")");
+        refuse("an association came from " + from + ", not from the PACS asked (" +
+               m_limits.peerHost + ")");
         return OFFalse;
     }
     OFBool stopAfterConnectionTimeout() override { return stop.load(); }
@@ -144,7 +148,8 @@ class StorageScp : public DcmStorageSCP {
     void notifyInstanceStored(const OFString& filename, const OFString&, const OFString&,
                               DcmDataset*) const override {
         const std::string part = filename.c_str();
-        const std::string whole = part.substr(0, part.size() - partSuffix().size() + 4); // keeps ".dcm"
+        const std::string whole =
+            part.substr(0, part.size() - partSuffix().size() + 4); // keeps ".dcm"
         std::error_code ec;
         std::filesystem::rename(part, whole, ec);
         if (ec) {
@@ -165,8 +170,8 @@ class StorageScp : public DcmStorageSCP {
         struct statvfs fs {};
         if (::statvfs(m_dir.c_str(), &fs) == 0 &&
             int64_t(fs.f_bavail) * int64_t(fs.f_frsize) - bytes < m_limits.keepFreeBytes)
-            return "the disk of " + m_dir + " is full (" + std::to_string(m_limits.keepFreeBytes >> 20) +
-                   " MiB are kept free)";
+            return "the disk of " + m_dir + " is full (" +
+                   std::to_string(m_limits.keepFreeBytes >> 20) + " MiB are kept free)";
         return {};
     }
     void refuse(const std::string& why) const {
@@ -185,7 +190,8 @@ class StorageScp : public DcmStorageSCP {
     mutable std::atomic<int> m_failed{0};
 };
 
-StorageReceiver::StorageReceiver(std::string aeTitle, uint16_t port, std::string outDir, ReceiverLimits limits)
+StorageReceiver::StorageReceiver(std::string aeTitle, uint16_t port, std::string outDir,
+                                 ReceiverLimits limits)
     : m_scp(std::make_unique<StorageScp>(aeTitle, port, std::move(outDir), std::move(limits))) {}
 
 StorageReceiver::~StorageReceiver() {

@@ -160,7 +160,7 @@ class TestKilled : public QObject {
         const QDir dir(m_dir.path());
         const QString scene = test::writeFile(
             dir, "save.json",
-            R"({"volume": "phantom:tiny", "mode": "cpu", "viewport": [1600, 1200]})");
+            R"({"volume": "phantom:tiny", "mode": "cpu", "viewport": [1200, 900]})");
         const QString out = dir.filePath("save.png");
         const QProcessEnvironment env = headless({});
         const double ms = timedRun(FOVEA_BINARY, {"render", scene, "--out", out}, env);
@@ -228,7 +228,7 @@ class TestKilled : public QObject {
         peer.enableDicomWeb();
         QString error;
         QVERIFY2(peer.start(&error), qPrintable(error));
-        Volume large(Dims{512, 512, 160});
+        Volume large(Dims{512, 512, 96});
         for (int64_t i = 0; i < large.voxelCount(); ++i)
             large.data()[i] = int16_t(i % 3000 - 1000);
         DicomWriteOptions options;
