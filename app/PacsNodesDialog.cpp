@@ -160,7 +160,10 @@ void PacsNodesDialog::echoRow(int row) {
 
 void PacsNodesDialog::accept() {
     if (const auto p = preferences()) {
-        savePacsPreferences(*p);
+        if (const QString error = savePacsPreferences(*p); !error.isEmpty()) {
+            m_error->setText(error); // the dialog stays open: nothing the user typed is lost
+            return;
+        }
         QDialog::accept();
     }
 }

@@ -43,7 +43,7 @@ PacsPreferences loadPacsPreferences() {
     return p;
 }
 
-void savePacsPreferences(const PacsPreferences& p) {
+QString savePacsPreferences(const PacsPreferences& p) {
     QSettings settings;
     settings.beginWriteArray("pacs/nodes", int(p.nodes.size()));
     for (int i = 0; i < p.nodes.size(); ++i) {
@@ -60,6 +60,11 @@ void savePacsPreferences(const PacsPreferences& p) {
     settings.setValue("pacs/ownAeTitle", p.ownAeTitle);
     settings.setValue("pacs/storagePort", p.storagePort);
     settings.setValue("pacs/retrieveByMove", p.retrieveByMove);
+    settings.sync();
+    if (settings.status() == QSettings::NoError)
+        return {};
+    return QStringLiteral("the PACS settings were not saved: %1 cannot be written (is the disk full?)")
+        .arg(settings.fileName());
 }
 
 } // namespace fovea

@@ -34,6 +34,8 @@ WebAccess webAccess(const QString& user, const QString& secretFile, const QStrin
 // Entries that do not parse are dropped, so a hand-edited setting cannot
 // reach the network unchecked.
 PacsPreferences loadPacsPreferences();
-void savePacsPreferences(const PacsPreferences& preferences);
+// Why the settings could not be written, in plain words naming the file
+// (a full disk: QSettings keeps the previous file); empty when saved.
+QString savePacsPreferences(const PacsPreferences& preferences);
 
 } // namespace fovea

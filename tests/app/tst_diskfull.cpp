@@ -8,15 +8,18 @@
 #include "FoveaProcess.h"
 #include "ImageFile.h"
 #include "Phantom.h"
+#include "PacsSettings.h"
 #include "Scene.h"
 #include "StudyIndex.h"
 #include "VolumeCache.h"
 #include "VolumeRenderingPresets.h"
 
+#include <QCoreApplication>
 #include <QDir>
 #include <QDirIterator>
 #include <QFile>
 #include <QTemporaryDir>
+#include <QSettings>
 #include <QTest>
 #include <cerrno>
 #include <cstring>
@@ -122,6 +125,28 @@ class TestDiskFull : public QObject {
         QCOMPARE(bytesOf(file), saved);
         QCOMPARE(Scene::load(file).volume, QString("phantom:tiny"));
         QCOMPARE(disk().leftovers({"scene.json"}), QStringList());
+    }
+
+    // QSettings on a full disk: the PACS settings say they were not saved,
+    // and the previous file stays whole for the next start (this process
+    // keeps the new values in QSettings' memory until it ends).
+    void thePacsSettingsSayTheyWereNotSaved() {
+        QCoreApplication::setOrganizationName("FoveaTests");
+        QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, disk().path("config"));
+        PacsPreferences kept;
+        kept.nodes = {{"Kept", *parsePacsNode("ORTHANC@127.0.0.1:4242")}};
+        QCOMPARE(savePacsPreferences(kept), QString());
+        const QString file = QSettings().fileName();
+        const QByteArray saved = bytesOf(file);
+        QVERIFY(saved.contains("Kept"));
+        QVERIFY(disk().fill());
+        PacsPreferences lost = kept;
+        lost.nodes.append({"Lost", *parsePacsNode("OTHER@127.0.0.1:104")});
+        lost.ownAeTitle = "CHANGED";
+        const QString error = savePacsPreferences(lost);
+        QVERIFY2(error.contains("the PACS settings were not saved") && error.contains(disk().path("config")),
+                 qPrintable(error));
+        QCOMPARE(bytesOf(file), saved); // the next start reads the previous settings, whole
     }
 
     void aPresetSaveKeepsThePreviousList() {
