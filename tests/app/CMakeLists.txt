@@ -48,7 +48,7 @@ target_compile_definitions(tst_inspectiontools PRIVATE FOVEA_BUILD_PLUGIN_DIR="$
 add_dependencies(tst_inspectiontools fovea_gaze_plugins)
 fovea_add_test(NAME tst_concurrentframes SOURCES tst_concurrentframes.cpp LIBS fovea_app LABELS gl DISPLAY)
 # A full disk at every writer: a tmpfs the test mounts and fills (label faults).
-fovea_add_test(NAME tst_diskfull SOURCES tst_diskfull.cpp LIBS fovea_app fovea_studies fovea_dicom LABELS unit faults)
+fovea_add_test(NAME tst_diskfull SOURCES tst_diskfull.cpp LIBS fovea_app fovea_studies fovea_dicom fovea_pacs Qt6::Network LABELS unit faults)
 add_dependencies(tst_diskfull fovea)
 # Two processes sharing the study index and the volume cache (label faults).
 fovea_add_test(NAME tst_twoinstances SOURCES tst_twoinstances.cpp LIBS fovea_studies fovea_dicom fovea_render Qt6::Gui LABELS unit faults)

@@ -8,8 +8,10 @@
 #include "FoveaProcess.h"
 #include "ImageFile.h"
 #include "Phantom.h"
+#include "PacsClient.h"
 #include "PacsSettings.h"
 #include "Scene.h"
+#include "StorageReceiver.h"
 #include "StudyIndex.h"
 #include "VolumeCache.h"
 #include "VolumeRenderingPresets.h"
@@ -20,6 +22,7 @@
 #include <QFile>
 #include <QTemporaryDir>
 #include <QSettings>
+#include <QTcpServer>
 #include <QTest>
 #include <cerrno>
 #include <cstring>
@@ -220,6 +223,38 @@ class TestDiskFull : public QObject {
             QVERIFY2(why.contains("needs") && why.contains("free"), qPrintable(why));
         }
         QCOMPARE(disk().leftovers({}), QStringList());
+    }
+
+    // Fovea's storage SCP on a full disk: with its reserve it refuses the
+    // images up front, in words; without one, the kernel's ENOSPC fails the
+    // image, and neither leaves a part file or a partial image.
+    void theReceiverRefusesWhatTheDiskCannotHold() {
+        QTemporaryDir elsewhere;
+        const std::vector<std::string> images =
+            writeDicomSeries(makePhantom(PhantomSize::Tiny), elsewhere.filePath("ct").toStdString(), {});
+        const QString out = disk().path("retrieved");
+        QVERIFY(QDir().mkpath(out));
+        for (const int64_t reserve : {int64_t(256) << 20, int64_t(0)}) {
+            if (reserve == 0)
+                QVERIFY(disk().fill());
+            QTcpServer probe;
+            QVERIFY(probe.listen(QHostAddress::LocalHost, 0));
+            const uint16_t port = uint16_t(probe.serverPort());
+            probe.close();
+            ReceiverLimits limits;
+            limits.keepFreeBytes = reserve;
+            StorageReceiver receiver("FOVEA", port, out.toStdString(), limits);
+            receiver.start();
+            const StoreResult sent = storeFiles(*parsePacsNode("FOVEA@127.0.0.1:" + std::to_string(port)), {},
+                                                {images.begin(), images.begin() + 2});
+            receiver.finish();
+            QCOMPARE(sent.stored, 0);
+            QCOMPARE(receiver.received(), 0);
+            if (reserve > 0)
+                QVERIFY2(receiver.refusal().find("is full (256 MiB are kept free)") != std::string::npos,
+                         receiver.refusal().c_str());
+            QCOMPARE(QDir(out).entryList(QDir::Files | QDir::Hidden), QStringList());
+        }
     }
 
     // The study index on a full disk: the re-scan fails in words, the index
