@@ -204,6 +204,10 @@ std::vector<DicomRecord> webFind(const PacsNode& node, const PacsSettings& setti
 
 RetrieveResult webGet(const PacsNode& node, const PacsSettings& settings,
                       const RetrieveRequest& request, const RetrieveMonitor& monitor) {
+    // The UIDs become the URL's path: digits and dots only, nothing that walks it.
+    if (!isFileSafeUid(request.studyUid) || (!request.seriesUid.empty() && !isFileSafeUid(request.seriesUid)))
+        throw PacsError("a WADO-RS retrieve needs UIDs of digits and dots, not '" + request.studyUid + "' / '" +
+                        request.seriesUid + "'");
     WebSession web(node, settings);
     RetrieveResult result;
     ImageSink sink(request.outDir, result);

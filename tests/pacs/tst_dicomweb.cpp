@@ -219,6 +219,9 @@ class TestDicomWeb : public QObject {
                 getImages(m_web, m_settings, {"1.2.3.4", "", freshDir("none").toStdString()});
             },
             "holds no such study");
+        expectPacsError(
+            [&] { getImages(m_web, m_settings, {"1.2/../../studies", "", freshDir("walk").toStdString()}); },
+            "UIDs of digits and dots");
     }
 
     void aCancelledRetrieveKeepsOnlyWholeImages() {
